@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(kinoatlas VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(KINOATLAS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(KINOATLAS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+# nanoflann is header-only and Debian ships no CMake config for it.
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+add_library(kinoatlas
+  src/error.cpp
+  src/yaml_fields.cpp
+  src/model_io.cpp
+  src/kinematics.cpp
+  src/closure.cpp
+  src/dynamics.cpp
+  src/projection.cpp
+  src/simulation.cpp
+  src/trajectory_io.cpp
+)
+target_include_directories(kinoatlas PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(kinoatlas SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
+target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+
+add_executable(kinoatlas_cli apps/kinoatlas.cpp)
+target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11)
+set_target_properties(kinoatlas_cli PROPERTIES
+  OUTPUT_NAME kinoatlas
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(swing_example examples/swing.cpp)
+target_link_libraries(swing_example PRIVATE kinoatlas)
+
+if(KINOATLAS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(KINOATLAS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

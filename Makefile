@@ -1,0 +1,31 @@
+# Thin wrapper around CMake. `make demo` and `make test` install the Debian
+# packages they need (as root, through apt-get) when they are missing.
+BUILD ?= build
+JOBS  ?= $(shell nproc)
+
+DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
+                  libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
+                  libbenchmark-dev
+
+.PHONY: deps configure build demo test bench clean
+
+deps:
+	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
+
+configure: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	./scripts/demo.sh $(BUILD)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	$(BUILD)/bench/bench_kernels
+
+clean:
+	rm -rf $(BUILD)

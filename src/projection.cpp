@@ -1,0 +1,90 @@
+#include <kinoatlas/error.hpp>
+#include <kinoatlas/projection.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <fmt/format.h>
+
+namespace kinoatlas {
+
+namespace {
+
+// Solves (Phi_q Phi_q^T) y = r and returns Phi_q^T y: the minimum-norm
+// correction whose image under Phi_q is r.
+VecX minimum_norm_correction(const MatX& phi_q, const VecX& r) {
+  const Eigen::LDLT<MatX> gram(phi_q * phi_q.transpose());
+  if (gram.info() != Eigen::Success || gram.vectorD().cwiseAbs().minCoeff() < 1e-14)
+    throw NumericalError("projection: the loop-closure Jacobian Phi_q has lost rank");
+  return phi_q.transpose() * gram.solve(r);
+}
+
+}  // namespace
+
+int project_position(const Model& model, VecX& q, ClosureData& data,
+                     const ProjectionSettings& settings) {
+  if (model.ne() == 0) return 0;
+  for (int it = 0; it <= settings.max_iterations; ++it) {
+    compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
+    if (!data.phi.allFinite()) throw NumericalError("projection: closure residual is not finite");
+    if (data.phi.norm() <= settings.tolerance) return it;
+    q -= minimum_norm_correction(data.phi_q, data.phi);
+  }
+  throw NumericalError(fmt::format("projection: Newton did not close the loops in {} iterations "
+                                   "(residual {:.3g})",
+                                   settings.max_iterations, data.phi.norm()));
+}
+
+void project_velocity(const Model& model, const VecX& q, VecX& v, ClosureData& data) {
+  if (model.ne() == 0) return;
+  compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
+  v -= minimum_norm_correction(data.phi_q, data.phi_q * v);
+}
+
+double position_residual(const Model& model, const VecX& q, ClosureData& data) {
+  if (model.ne() == 0) return 0.0;
+  compute_closure(model, q, nullptr, ClosureOrder::residual, data);
+  return data.phi.norm();
+}
+
+double velocity_residual(const Model& model, const VecX& q, const VecX& v, ClosureData& data) {
+  if (model.ne() == 0) return 0.0;
+  compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
+  return (data.phi_q * v).norm();
+}
+
+}  // namespace kinoatlas
+
+namespace kinoatlas {
+
+void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origin,
+                  bool force_projection) {
+  auto fail = [&](const std::string& field, const std::string& problem) {
+    throw InputError(origin.file, origin.line, field, problem);
+  };
+  if (q.size() != model.nq())
+    fail(origin.q_field, fmt::format("expected {} positions (one per joint of '{}'), got {}",
+                                     model.nq(), model.name, q.size()));
+  if (v.size() != model.nq())
+    fail(origin.v_field, fmt::format("expected {} velocities (one per joint of '{}'), got {}",
+                                     model.nq(), model.name, v.size()));
+  if (!q.allFinite()) fail(origin.q_field, "positions must be finite numbers");
+  if (!v.allFinite()) fail(origin.v_field, "velocities must be finite numbers");
+  ClosureData data(model);
+  const double position_error = position_residual(model, q, data);
+  if (position_error > kStateTolerance && !force_projection)
+    fail(origin.q_field, fmt::format("the loops do not close at this state (residual {:.3g} > "
+                                     "{:.0e})",
+                                     position_error, kStateTolerance));
+  try {
+    project_position(model, q, data);
+  } catch (const NumericalError& e) {
+    fail(origin.q_field, e.what());
+  }
+  const double velocity_error = velocity_residual(model, q, v, data);
+  if (velocity_error > kStateTolerance * std::max(1.0, v.norm()) && !force_projection)
+    fail(origin.v_field, fmt::format("velocities violate the loop constraints (|Phi_q v| = {:.3g})",
+                                     velocity_error));
+  project_velocity(model, q, v, data);
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(KINOATLAS_TESTS
+  test_model_io
+  test_kinematics
+  test_dynamics
+  test_simulation
+)
+foreach(name ${KINOATLAS_TESTS})
+  add_executable(${name} ${name}.cpp test_support.cpp)
+  target_link_libraries(${name} PRIVATE kinoatlas GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    KINOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    KINOATLAS_CLI="$<TARGET_FILE:kinoatlas_cli>")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+endforeach()
+add_dependencies(test_model_io kinoatlas_cli)

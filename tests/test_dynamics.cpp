@@ -1,0 +1,176 @@
+// Constrained dynamics against closed forms, the reference tables, energy
+// balance and finite differences.
+#include "test_support.hpp"
+
+#include <kinoatlas/dynamics.hpp>
+#include <kinoatlas/simulation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace kinoatlas {
+namespace {
+
+using testing::shipped_model;
+
+double total_energy(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
+  return kinetic_energy(model, q, v, data) + potential_energy(model, q, data);
+}
+
+TEST(FiveBarReference, Energies) {
+  const Model model = shipped_model("five_bar");
+  DynamicsData data(model);
+  const VecX zero = VecX::Zero(5);
+  EXPECT_NEAR(total_energy(model, testing::five_bar_start_q(), zero, data), -40.136398, 1e-5);
+  EXPECT_NEAR(total_energy(model, testing::five_bar_goal_q(), testing::five_bar_goal_v(), data),
+              112.399515, 1e-5);
+}
+
+TEST(FourBarReference, Energies) {
+  const Model model = shipped_model("four_bar");
+  DynamicsData data(model);
+  const VecX zero = VecX::Zero(4);
+  EXPECT_NEAR(total_energy(model, testing::four_bar_start_q(), zero, data), -31.006839, 1e-5);
+  EXPECT_NEAR(total_energy(model, testing::four_bar_goal_q(), zero, data), 20.593965, 1e-5);
+}
+
+TEST(FiveBarReference, HoldingTorquesAtTheStart) {
+  const Model model = shipped_model("five_bar");
+  DynamicsData data(model);
+  const VecX zero = VecX::Zero(5);
+  const VecX& u = inverse_dynamics(model, testing::five_bar_start_q(), zero, zero, data);
+  EXPECT_NEAR(u[0], -4.573409, 1e-5);
+  EXPECT_NEAR(u[1], -2.694671, 1e-5);
+  // ... and the robot indeed stays at rest under them.
+  const VecX ddq = forward_dynamics(model, testing::five_bar_start_q(), zero, VecX(u), data);
+  EXPECT_LT(ddq.norm(), 1e-9);
+}
+
+TEST(Pendulum, AccelerationIsTheClosedForm) {
+  Model model = shipped_model("pendulum");
+  DynamicsData data(model);
+  const double g = 9.80665, l = 1.0, m = 1.0;
+  for (double c : {0.0, 0.3}) {
+    model.joints[0].damping = c;
+    for (double theta : {-2.5, -0.4, 0.0, 0.7, 3.0}) {
+      for (double omega : {0.0, 1.5}) {
+        const VecX q = VecX::Constant(1, theta), v = VecX::Constant(1, omega);
+        const double ddq = forward_dynamics(model, q, v, VecX::Zero(1), data)[0];
+        EXPECT_NEAR(ddq, -(g / l) * std::sin(theta) - c * omega / (m * l * l), 1e-12);
+      }
+    }
+  }
+}
+
+// With no damping and no torque the swing conserves energy.
+TEST(FiveBar, UndampedSwingConservesEnergy) {
+  Model model = shipped_model("five_bar");
+  for (Joint& joint : model.joints) joint.damping = 0.0;
+  DynamicsData data(model);
+  ProjectedRk4 rk4(model);
+  VecX q = testing::five_bar_start_q(), v = VecX::Zero(5);
+  ClosureData closure(model);
+  const VecX u = VecX::Zero(2);
+  const double e0 = total_energy(model, q, v, data);
+  double worst = 0.0;
+  for (int i = 0; i < 2000; ++i) {  // 2 s at 1 ms
+    rk4.step(model, q, v, u, 1e-3);
+    worst = std::max(worst, std::abs(total_energy(model, q, v, data) - e0));
+  }
+  EXPECT_LT(worst / std::abs(e0), 1e-6);
+  EXPECT_GT(v.norm(), 0.1);  // it did swing
+}
+
+class ShippedModel : public ::testing::TestWithParam<std::string> {};
+
+// dE/dt = u . d(a)/dt - sum c_i v_i^2, with dE/dt from finite differences
+// of the energy along (v, ddq).
+TEST_P(ShippedModel, PowerBalanceAtRandomStates) {
+  const Model model = shipped_model(GetParam());
+  DynamicsData data(model);
+  std::mt19937 rng(21);
+  const double eps = 1e-6;
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    const VecX u = testing::random_action(model, rng);
+    const VecX ddq = forward_dynamics(model, q, v, u, data);
+    const double rate =
+        (total_energy(model, q + eps * v, v + eps * ddq, data) -
+         total_energy(model, q - eps * v, v - eps * ddq, data)) / (2 * eps);
+    double power = 0.0;
+    for (int i = 0; i < model.na(); ++i) power += u[i] * v[model.actuated[i]];
+    for (int i = 0; i < model.nq(); ++i) power -= model.joints[i].damping * v[i] * v[i];
+    EXPECT_NEAR(rate, power, 1e-5 * (1 + std::abs(power))) << "trial " << trial;
+  }
+}
+
+// The velocity-product part of h is dM/dt v - 1/2 d(v^T M v)/dq, the
+// Lagrangian's derivative terms, computed here by finite differences of M.
+TEST_P(ShippedModel, VelocityProductsAreTheMassMatrixDerivatives) {
+  Model model = shipped_model(GetParam());
+  for (Joint& joint : model.joints) joint.damping = 0.0;
+  DynamicsData data(model);
+  std::mt19937 rng(22);
+  const double eps = 1e-6;
+  const int nq = model.nq();
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    compute_mass_and_bias(model, q, VecX::Zero(nq), data);
+    const VecX gravity_part = data.bias;
+    compute_mass_and_bias(model, q, v, data);
+    const VecX velocity_products = data.bias - gravity_part;
+
+    compute_mass_and_bias(model, q + eps * v, v, data);
+    const MatX m_plus = data.mass;
+    compute_mass_and_bias(model, q - eps * v, v, data);
+    const VecX m_dot_v = (m_plus - data.mass) / (2 * eps) * v;
+    VecX dT_dq(nq);
+    for (int k = 0; k < nq; ++k) {
+      VecX qp = q, qm = q;
+      qp[k] += eps;
+      qm[k] -= eps;
+      // kinetic energy as a function of the coordinates, at fixed v
+      dT_dq[k] = (kinetic_energy(model, qp, v, data) - kinetic_energy(model, qm, v, data)) /
+                 (2 * eps);
+    }
+    EXPECT_LT((velocity_products - (m_dot_v - dT_dq)).norm(),
+              1e-6 * (1 + velocity_products.norm()))
+        << "trial " << trial;
+  }
+}
+
+TEST_P(ShippedModel, InverseDynamicsReturnsTheAppliedForces) {
+  const Model model = shipped_model(GetParam());
+  DynamicsData data(model);
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    const VecX u = testing::random_action(model, rng);
+    const VecX ddq = forward_dynamics(model, q, v, u, data);
+    const VecX recovered = inverse_dynamics(model, q, v, ddq, data);
+    EXPECT_LT((recovered - u).norm(), 1e-9 * (1 + u.norm())) << "trial " << trial;
+  }
+}
+
+TEST_P(ShippedModel, AccelerationsSatisfyTheConstraints) {
+  const Model model = shipped_model(GetParam());
+  DynamicsData data(model);
+  std::mt19937 rng(24);
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    const VecX ddq = forward_dynamics(model, q, v, testing::random_action(model, rng), data);
+    if (model.ne() == 0) continue;
+    EXPECT_LT((data.closure.phi_q * ddq + data.closure.phi_q_rate_v).norm(), 1e-10);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllModels, ShippedModel,
+                         ::testing::Values("five_bar", "four_bar", "pendulum"));
+
+}  // namespace
+}  // namespace kinoatlas

@@ -1,0 +1,191 @@
+// Loop closure, its derivatives and the singularity function, against the
+// reference tables, closed forms and central finite differences.
+#include "test_support.hpp"
+
+#include <kinoatlas/closure.hpp>
+#include <kinoatlas/dynamics.hpp>
+#include <kinoatlas/kinematics.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+using testing::shipped_model;
+
+Vec2 point_on(const Model& model, const std::string& link, const Vec2& local, const VecX& q) {
+  PathKinematics walk(model);
+  return link_point_position(model, model.link_index(link), local, q, walk);
+}
+
+TEST(FiveBarReference, StartAndGoalCloseTheLoop) {
+  const Model model = shipped_model("five_bar");
+  ClosureData data(model);
+  for (const VecX& q : {testing::five_bar_start_q(), testing::five_bar_goal_q()}) {
+    compute_closure(model, q, nullptr, ClosureOrder::residual, data);
+    EXPECT_LT(data.phi.norm(), 1e-7);  // the table's values are rounded (~4e-9)
+  }
+}
+
+TEST(FiveBarReference, PointsMatchTheDerivedChecks) {
+  const Model model = shipped_model("five_bar");
+  const VecX start = testing::five_bar_start_q(), goal = testing::five_bar_goal_q();
+  const double tol = 2e-6;  // the table has six decimals
+  EXPECT_NEAR(point_on(model, "link2", {1.14, 0}, start).x(), 0.741037, tol);
+  EXPECT_NEAR(point_on(model, "link2", {1.14, 0}, start).y(), -1.136131, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.9, 0}, start).x(), 0.403227, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.9, 0}, start).y(), -1.970328, tol);
+  EXPECT_NEAR(point_on(model, "link4", {0.9, 0}, start).x(), 0.059793, tol);
+  EXPECT_NEAR(point_on(model, "link4", {0.9, 0}, start).y(), -1.138431, tol);
+  EXPECT_NEAR(point_on(model, "link2", {1.14, 0}, goal).x(), -0.023994, tol);
+  EXPECT_NEAR(point_on(model, "link2", {1.14, 0}, goal).y(), 0.921465, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.9, 0}, goal).x(), 0.282207, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.9, 0}, goal).y(), 1.767775, tol);
+  EXPECT_NEAR(point_on(model, "link4", {0.9, 0}, goal).x(), 0.641299, tol);
+  EXPECT_NEAR(point_on(model, "link4", {0.9, 0}, goal).y(), 0.942516, tol);
+}
+
+TEST(FiveBarReference, GoalVelocityOfQ) {
+  const Model model = shipped_model("five_bar");
+  PathKinematics walk(model);
+  const VecX q = testing::five_bar_goal_q(), v = testing::five_bar_goal_v();
+  walk_path(model, model.link_paths[model.link_index("link3")], Vec2(0.9, 0.0), q, &v, walk);
+  EXPECT_NEAR(walk.point_rate.x(), -9.5, 1e-5);
+  EXPECT_NEAR(walk.point_rate.y(), 2.0, 1e-5);
+  // Q reached through the other branch moves the same way.
+  walk_path(model, model.link_paths[model.link_index("link4")], Vec2::Zero(), q, &v, walk);
+  EXPECT_NEAR(walk.point_rate.x(), -9.5, 1e-5);
+  EXPECT_NEAR(walk.point_rate.y(), 2.0, 1e-5);
+}
+
+TEST(FiveBarReference, SingularityFunctionAtStartAndGoal) {
+  const Model model = shipped_model("five_bar");
+  DynamicsData data(model);
+  EXPECT_NEAR(singularity_function(model, testing::five_bar_start_q(), data), -0.567515, 2e-6);
+  EXPECT_NEAR(singularity_function(model, testing::five_bar_goal_q(), data), -0.556599, 2e-6);
+}
+
+TEST(FourBarReference, PointsAndSingularityMatchTheDerivedChecks) {
+  const Model model = shipped_model("four_bar");
+  ClosureData closure(model);
+  DynamicsData data(model);
+  const VecX start = testing::four_bar_start_q(), goal = testing::four_bar_goal_q();
+  for (const VecX& q : {start, goal}) {
+    compute_closure(model, q, nullptr, ClosureOrder::residual, closure);
+    EXPECT_LT(closure.phi.norm(), 1e-7);
+  }
+  const double tol = 2e-6;
+  EXPECT_NEAR(point_on(model, "link2", {1.0, 0}, start).x(), 0.3, tol);
+  EXPECT_NEAR(point_on(model, "link2", {1.0, 0}, start).y(), 0.953939, tol);
+  EXPECT_NEAR(point_on(model, "link3", {1.1, 0}, start).x(), -0.8, tol);
+  EXPECT_NEAR(point_on(model, "link3", {1.1, 0}, start).y(), 0.953939, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.55, -0.3}, start).x(), -0.25, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.55, -0.3}, start).y(), 1.253939, tol);
+  EXPECT_NEAR(point_on(model, "link2", {1.0, 0}, goal).x(), -0.8, tol);
+  EXPECT_NEAR(point_on(model, "link2", {1.0, 0}, goal).y(), -0.6, tol);
+  EXPECT_NEAR(point_on(model, "link3", {1.1, 0}, goal).x(), 0.3, tol);
+  EXPECT_NEAR(point_on(model, "link3", {1.1, 0}, goal).y(), -0.6, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.55, -0.3}, goal).x(), -0.25, tol);
+  EXPECT_NEAR(point_on(model, "link3", {0.55, -0.3}, goal).y(), -0.9, tol);
+  EXPECT_NEAR(singularity_function(model, start, data), 1.049333, 2e-6);
+  EXPECT_NEAR(singularity_function(model, goal, data), 0.66, 2e-6);
+}
+
+// det(Phi_r) is -L3 L4 sin(q3) for the five-bar and L2 L3 sin(q3) for the
+// four-bar (closed forms written here, not taken from the library).
+TEST(SingularityFunction, IsTheClosedFormAtRandomStates) {
+  std::mt19937 rng(7);
+  struct Case {
+    std::string model;
+    double factor;
+  };
+  for (const Case& c : {Case{"five_bar", -0.9 * 0.9}, Case{"four_bar", 1.1 * 1.0}}) {
+    const Model model = shipped_model(c.model);
+    DynamicsData data(model);
+    for (int trial = 0; trial < 20; ++trial) {
+      const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng, 1.0);
+      EXPECT_NEAR(singularity_function(model, q, data), c.factor * std::sin(q[2]), 1e-10)
+          << c.model << " trial " << trial;
+    }
+  }
+}
+
+class ClosedChainModel : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClosedChainModel, ClosureJacobianMatchesFiniteDifferences) {
+  const Model model = shipped_model(GetParam());
+  std::mt19937 rng(11);
+  ClosureData data(model), probe(model);
+  const double eps = 1e-6;
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
+    for (int k = 0; k < model.nq(); ++k) {
+      VecX qp = q, qm = q;
+      qp[k] += eps;
+      qm[k] -= eps;
+      compute_closure(model, qp, nullptr, ClosureOrder::residual, probe);
+      const VecX fp = probe.phi;
+      compute_closure(model, qm, nullptr, ClosureOrder::residual, probe);
+      const VecX fd = (fp - probe.phi) / (2 * eps);
+      EXPECT_LT((fd - data.phi_q.col(k)).norm(), 1e-8) << "column " << k;
+    }
+  }
+}
+
+TEST_P(ClosedChainModel, ClosureHessianAndVelocityTermMatchFiniteDifferences) {
+  const Model model = shipped_model(GetParam());
+  std::mt19937 rng(12);
+  ClosureData data(model), probe(model);
+  const int nq = model.nq();
+  const double eps = 1e-6;
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    compute_closure(model, q, &v, ClosureOrder::hessian, data);
+    for (int k = 0; k < nq; ++k) {
+      VecX qp = q, qm = q;
+      qp[k] += eps;
+      qm[k] -= eps;
+      compute_closure(model, qp, nullptr, ClosureOrder::jacobian, probe);
+      const MatX jp = probe.phi_q;
+      compute_closure(model, qm, nullptr, ClosureOrder::jacobian, probe);
+      const MatX djac = (jp - probe.phi_q) / (2 * eps);  // d Phi_q / d q_k
+      for (int j = 0; j < nq; ++j)
+        EXPECT_LT((djac.col(j) - data.phi_qq.col(j * nq + k)).norm(), 1e-7)
+            << "d col " << j << " / d q" << k;
+    }
+    // d/dt(Phi_q) v = d/ds [Phi_q(q + s v)] v at s = 0.
+    compute_closure(model, VecX(q + eps * v), nullptr, ClosureOrder::jacobian, probe);
+    const VecX jp = probe.phi_q * v;
+    compute_closure(model, VecX(q - eps * v), nullptr, ClosureOrder::jacobian, probe);
+    const VecX rate = (jp - probe.phi_q * v) / (2 * eps);
+    EXPECT_LT((rate - data.phi_q_rate_v).norm(), 1e-6 * (1 + rate.norm()));
+  }
+}
+
+TEST_P(ClosedChainModel, SingularityGradientMatchesFiniteDifferences) {
+  const Model model = shipped_model(GetParam());
+  std::mt19937 rng(13);
+  DynamicsData data(model);
+  const double eps = 1e-6;
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    singularity_gradient(model, q, data);
+    const VecX gradient = data.det_gradient;
+    for (int k = 0; k < model.nq(); ++k) {
+      VecX qp = q, qm = q;
+      qp[k] += eps;
+      qm[k] -= eps;
+      const double fd =
+          (singularity_function(model, qp, data) - singularity_function(model, qm, data)) /
+          (2 * eps);
+      EXPECT_NEAR(gradient[k], fd, 1e-8) << "coordinate " << k;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel, ::testing::Values("five_bar", "four_bar"));
+
+}  // namespace
+}  // namespace kinoatlas

@@ -1,0 +1,54 @@
+// The simulate command end to end: file format, sampling, constraint residuals.
+#include "test_support.hpp"
+
+#include <kinoatlas/closure.hpp>
+#include <kinoatlas/model_io.hpp>
+#include <kinoatlas/trajectory.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+TEST(SimulateCommand, WritesAVersionOneTrajectoryOnTheManifold) {
+  const std::string out = ::testing::TempDir() + "/swing.json";
+  const std::string csv = ::testing::TempDir() + "/swing.csv";
+  std::string err;
+  const int code = testing::run_cli(
+      "simulate " + testing::source_path("models/five_bar.yaml") +
+          " --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
+          "1.6232703534308268 --u 1,-1 --duration 1.5 --out " + out + " --csv " + csv,
+      &err);
+  ASSERT_EQ(code, 0) << err;
+  const Trajectory t = read_trajectory_json(out);
+  EXPECT_TRUE(t.success);
+  EXPECT_EQ(t.model, "five_bar");
+  EXPECT_EQ(t.coordinates, (std::vector<std::string>{"q1", "q2", "q3", "q4", "q5"}));
+  EXPECT_EQ(t.actuated, (std::vector<std::string>{"q1", "q5"}));
+  ASSERT_GT(t.samples.size(), 10u);
+  EXPECT_NEAR(t.samples.back().t, 1.5, 1e-12);
+  const Model model = testing::shipped_model("five_bar");
+  ClosureData closure(model);
+  for (std::size_t i = 0; i < t.samples.size(); ++i) {
+    const Sample& s = t.samples[i];
+    if (i > 0) {
+      EXPECT_LE(s.t - t.samples[i - 1].t, 0.05 + 1e-12);
+    }
+    EXPECT_DOUBLE_EQ(s.u[0], 1.0);
+    EXPECT_DOUBLE_EQ(s.u[1], -1.0);
+    compute_closure(model, s.q, nullptr, ClosureOrder::jacobian, closure);
+    EXPECT_LT(closure.phi.norm(), 1e-10);
+    EXPECT_LT((closure.phi_q * s.v).norm(), 1e-9);
+  }
+  EXPECT_GT((t.samples.back().q - t.samples.front().q).norm(), 0.01);  // it moved
+}
+
+TEST(SimulateCommand, HelpExplainsTheOptions) {
+  std::string err;
+  EXPECT_EQ(testing::run_cli("simulate --help", &err), 0);
+  EXPECT_EQ(testing::run_cli("--help", &err), 0);
+  EXPECT_EQ(testing::run_cli("no-such-command", &err), 2);
+}
+
+}  // namespace
+}  // namespace kinoatlas

@@ -1,0 +1,106 @@
+#include "test_support.hpp"
+
+#include <kinoatlas/closure.hpp>
+#include <kinoatlas/model_io.hpp>
+#include <kinoatlas/projection.hpp>
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace kinoatlas::testing {
+
+std::string source_path(const std::string& relative) {
+  return std::string(KINOATLAS_SOURCE_DIR) + "/" + relative;
+}
+
+Model shipped_model(const std::string& name) {
+  return load_model(source_path("models/" + name + ".yaml"));
+}
+
+namespace {
+VecX vec(std::initializer_list<double> values) {
+  VecX v(static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (double x : values) v[i++] = x;
+  return v;
+}
+}  // namespace
+
+VecX five_bar_start_q() {
+  return vec({1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651,
+              1.6232703534308268});
+}
+VecX five_bar_goal_q() {
+  return vec({-2.2003289671234887, 0.9766878207847952, 2.3840215553861461, 1.0078742071966940,
+              -2.1682546162441461});
+}
+VecX five_bar_goal_v() {
+  return vec({-1.430612088309548, -8.236934400988266, 4.818671465738205, -0.984895566039733,
+              5.833770589599342});
+}
+VecX four_bar_start_q() {
+  return vec({1.266103673046205, 1.875488980166699, 1.875488980763652, 1.266103673203655});
+}
+VecX four_bar_goal_q() {
+  return vec({-2.498091546180760, 2.498091544128014, 2.498091545489701, -2.498091543436972});
+}
+
+VecX seed_configuration(const Model& model) {
+  if (model.name == "five_bar") return five_bar_start_q();
+  if (model.name == "four_bar") return four_bar_start_q();
+  return VecX::Constant(model.nq(), 0.3);
+}
+
+VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng,
+                          double spread) {
+  std::uniform_real_distribution<double> noise(-spread, spread);
+  VecX q = seed_q;
+  for (int i = 0; i < q.size(); ++i) q[i] += noise(rng);
+  ClosureData data(model);
+  project_position(model, q, data);
+  return q;
+}
+
+VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng,
+                             double speed) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  VecX v(model.nq());
+  for (int i = 0; i < v.size(); ++i) v[i] = normal(rng);
+  ClosureData data(model);
+  project_velocity(model, q, v, data);
+  return v * (speed / std::max(v.norm(), 1e-12));
+}
+
+VecX random_action(const Model& model, std::mt19937& rng) {
+  VecX u(model.na());
+  for (int i = 0; i < model.na(); ++i) {
+    const double limit = model.joints[model.actuated[i]].effort_limit;
+    u[i] = std::uniform_real_distribution<double>(-limit, limit)(rng);
+  }
+  return u;
+}
+
+int run_cli(const std::string& arguments, std::string* stderr_text) {
+  // One file per call and process: ctest runs test programs in parallel.
+  static int calls = 0;
+  const std::string err_file = ::testing::TempDir() + "/kinoatlas_cli_stderr_" +
+                               std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt";
+  const std::string command =
+      std::string(KINOATLAS_CLI) + " " + arguments + " >/dev/null 2>" + err_file;
+  const int status = std::system(command.c_str());
+  if (stderr_text) {
+    std::ifstream in(err_file);
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    *stderr_text = buffer.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace kinoatlas::testing

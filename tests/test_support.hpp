@@ -1,0 +1,36 @@
+#pragma once
+// Shared fixtures for the tests: shipped models, the reference states and
+// random states on the constraint manifold.
+
+#include <kinoatlas/model.hpp>
+
+#include <random>
+#include <string>
+
+namespace kinoatlas::testing {
+
+std::string source_path(const std::string& relative);  // inside the source tree
+Model shipped_model(const std::string& name);            // models/NAME.yaml
+
+// shared/reference/five_bar_throw.md
+VecX five_bar_start_q();
+VecX five_bar_goal_q();
+VecX five_bar_goal_v();
+// shared/reference/four_bar_lift.md
+VecX four_bar_start_q();
+VecX four_bar_goal_q();
+
+// A configuration near `seed_q` moved onto Phi = 0, and a random velocity
+// tangent to the constraints, scaled to about `speed` rad/s.
+VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng,
+                          double spread = 0.3);
+VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng,
+                             double speed = 3.0);
+VecX random_action(const Model& model, std::mt19937& rng);
+// A generic starting configuration for each shipped model.
+VecX seed_configuration(const Model& model);
+
+// Runs the command-line program; returns its exit code and fills stderr text.
+int run_cli(const std::string& arguments, std::string* stderr_text = nullptr);
+
+}  // namespace kinoatlas::testing
