@@ -29,6 +29,11 @@ add_library(kinoatlas
   src/closure.cpp
   src/dynamics.cpp
   src/projection.cpp
+  src/manifold.cpp
+  src/chart.cpp
+  src/point_index.cpp
+  src/atlas.cpp
+  src/integrator.cpp
   src/simulation.cpp
   src/trajectory_io.cpp
 )

@@ -5,6 +5,7 @@
 // stopped early, no plan within the limits), 2 bad input, 3 internal error.
 
 #include <kinoatlas/error.hpp>
+#include <kinoatlas/manifold.hpp>
 #include <kinoatlas/model_io.hpp>
 #include <kinoatlas/projection.hpp>
 #include <kinoatlas/simulation.hpp>
@@ -43,9 +44,9 @@ VecX parse_list(const std::string& text, const std::string& option) {
 }
 
 struct SimulateOptions {
-  std::string model, q, v, u, out, csv;
-  double duration = 1.0, step = 0.01;
-  bool force_projection = false;
+  std::string model, q, v, u, out, csv, integrator = "rk4";
+  double duration = 1.0, step = 0.01, margin = SingularityAvoidance{}.margin;
+  bool force_projection = false, no_avoidance = false;
 };
 
 int run_simulate(const SimulateOptions& o) {
@@ -62,11 +63,18 @@ int run_simulate(const SimulateOptions& o) {
     throw InputError("command line", 0, "--duration", "must be a positive number of seconds");
   if (!(o.step > 0.0) || o.step > 0.05)
     throw InputError("command line", 0, "--step", "must be in (0, 0.05] seconds");
-  accept_state(model, request.q0, request.v0, {"command line", 0, "--q", "--v"},
-               o.force_projection);
+  if (!parse_integration_method(o.integrator, request.method))
+    throw InputError("command line", 0, "--integrator",
+                     fmt::format("unknown method '{}' (trapezoid, rk4 or ambient-rk4)", o.integrator));
+  if (!(o.margin > 0.0))
+    throw InputError("command line", 0, "--margin", "must be positive");
+  const StateOrigin origin{"command line", 0, "--q", "--v"};
+  accept_state(model, request.q0, request.v0, origin, o.force_projection);
+  request.avoidance = {!o.no_avoidance, o.margin};
+  require_outside_margin(model, request.q0, request.avoidance, origin);
   request.duration = o.duration;
   request.step = o.step;
-  const Trajectory trajectory = simulate_projected_rk4(model, request);
+  const Trajectory trajectory = simulate(model, request);
   write_trajectory_json(trajectory, o.out);
   if (!o.csv.empty()) write_trajectory_csv(trajectory, o.csv);
   const double t_end = trajectory.samples.back().t;
@@ -103,6 +111,14 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", sim.out, "Trajectory output (JSON, kinoatlas.trajectory.v1)")
       ->required();
   simulate->add_option("--csv", sim.csv, "Also write the trajectory as CSV");
+  simulate->add_option("--integrator", sim.integrator,
+                       "rk4 (chart coordinates; default), trapezoid (implicit, chart "
+                       "coordinates) or ambient-rk4 (no projection: drifts, for comparison)");
+  simulate->add_option("--margin", sim.margin,
+                       "Singularity margin: keep |det(Phi_r)| >= margin (default 0.054, the "
+                       "reference five-bar value: |sin q3| >= 1/15)");
+  simulate->add_flag("--no-singularity-avoidance", sim.no_avoidance,
+                     "Simulate on (q, v) without the b det(Phi_r) = 1 equation");
   simulate->add_flag("--project", sim.force_projection,
                      "Project a state that is off the manifold instead of rejecting it");
 

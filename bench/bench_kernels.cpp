@@ -2,6 +2,7 @@
 // goal state (a fast, generic state).
 #include <kinoatlas/dynamics.hpp>
 #include <kinoatlas/model_io.hpp>
+#include <kinoatlas/integrator.hpp>
 #include <kinoatlas/simulation.hpp>
 
 #include <benchmark/benchmark.h>
@@ -66,6 +67,83 @@ void BM_ProjectedRk4Step(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ProjectedRk4Step);
+
+// The manifold with singularity avoidance at the goal state (b derived).
+struct FiveBarManifold {
+  const FiveBar& f = five_bar();
+  StateManifold manifold{f.model, {true, 0.054}};
+  VecX x;
+  FiveBarManifold() {
+    DynamicsData data(f.model);
+    x = manifold.compose(f.q, f.v, manifold.b_of(f.q, data));
+    ChartWorkspace work(manifold);
+    // Move the rounded reference state exactly onto X.
+    MatX basis;
+    tangent_basis(manifold, x, work, basis);
+    Chart exact(manifold, x, basis);
+    VecX on;
+    exact.psi(manifold, VecX::Zero(manifold.dim()), on, work);
+    x = on;
+  }
+};
+
+void BM_VectorField(benchmark::State& state) {
+  FiveBarManifold m;
+  ManifoldData data(m.manifold);
+  for (auto _ : state) {
+    m.manifold.vector_field(m.x, m.f.u, data);
+    benchmark::DoNotOptimize(data.dx.data());
+  }
+}
+BENCHMARK(BM_VectorField);
+
+void BM_ChartConstruction(benchmark::State& state) {
+  FiveBarManifold m;
+  ChartWorkspace work(m.manifold);
+  MatX basis;
+  for (auto _ : state) {
+    tangent_basis(m.manifold, m.x, work, basis);
+    Chart chart(m.manifold, m.x, basis);
+    benchmark::DoNotOptimize(chart.basis().data());
+  }
+}
+BENCHMARK(BM_ChartConstruction);
+
+void BM_Psi(benchmark::State& state) {
+  FiveBarManifold m;
+  ChartWorkspace work(m.manifold);
+  MatX basis;
+  tangent_basis(m.manifold, m.x, work, basis);
+  const Chart chart(m.manifold, m.x, basis);
+  const VecX y = VecX::Constant(m.manifold.dim(), 0.3);  // |y| = 0.6, inside the default radius
+  VecX x;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(chart.psi(m.manifold, y, x, work));
+  }
+  state.counters["newton_iterations"] = work.last_iterations;
+}
+BENCHMARK(BM_Psi);
+
+// One 0.1 s action with the default step (0.01 s), as the planner does it.
+void BM_Integrate100ms(benchmark::State& state) {
+  FiveBarManifold m;
+  const auto method = static_cast<IntegrationMethod>(state.range(0));
+  Atlas atlas(m.manifold, {});
+  LocalIntegrator integrator(atlas, {method, 0.01});
+  ManifoldState start{m.x, -1};
+  integrator.step(start, VecX::Zero(2), 0.0);  // creates the first chart
+  double elapsed = 0.0;
+  for (auto _ : state) {
+    ManifoldState s = start;
+    benchmark::DoNotOptimize(integrator.integrate(s, m.f.u, 0.1, elapsed));
+  }
+  state.SetLabel(to_string(method));
+  state.counters["charts"] = atlas.size();
+}
+BENCHMARK(BM_Integrate100ms)
+    ->Arg(static_cast<int>(IntegrationMethod::rk4))
+    ->Arg(static_cast<int>(IntegrationMethod::trapezoid))
+    ->Arg(static_cast<int>(IntegrationMethod::ambient_rk4));
 
 }  // namespace
 

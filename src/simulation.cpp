@@ -58,3 +58,40 @@ Trajectory simulate_projected_rk4(const Model& model, const SimulationRequest& r
 }
 
 }  // namespace kinoatlas
+
+namespace kinoatlas {
+
+Trajectory simulate(const Model& model, const SimulationRequest& request) {
+  const StateManifold manifold(model, request.avoidance);
+  require_outside_margin(model, request.q0, request.avoidance, {"", 0, "q0", "v0"});
+  DynamicsData dynamics(model);
+  const double b = manifold.has_b() ? manifold.b_of(request.q0, dynamics) : 0.0;
+  Atlas atlas(manifold, request.atlas);
+  IntegratorSettings settings;
+  settings.method = request.method;
+  settings.step = request.step;
+  LocalIntegrator integrator(atlas, settings);
+
+  Trajectory trajectory = make_trajectory(model);
+  auto record = [&](double t, const VecX& x) {
+    Sample s{t, manifold.q(x), manifold.v(x), request.u, std::nullopt};
+    if (manifold.has_b()) s.b = manifold.b(x);
+    trajectory.samples.push_back(std::move(s));
+  };
+  ManifoldState state{manifold.compose(request.q0, request.v0, b), -1};
+  record(0.0, state.x);
+  double elapsed = 0.0;
+  const StepStatus status = integrator.integrate(
+      state, request.u, request.duration, elapsed,
+      [&](double t, const ManifoldState& s) { record(t, s.x); });
+  if (status != StepStatus::ok) {
+    trajectory.success = false;
+    trajectory.extra["message"] = to_string(status);
+  }
+  trajectory.extra["singularity_avoidance"] = manifold.has_b();
+  trajectory.extra["integrator"] = to_string(request.method);
+  trajectory.extra["charts"] = atlas.size();
+  return trajectory;
+}
+
+}  // namespace kinoatlas

@@ -6,6 +6,9 @@ set(KINOATLAS_TESTS
   test_kinematics
   test_dynamics
   test_simulation
+  test_manifold
+  test_atlas
+  test_integrator
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

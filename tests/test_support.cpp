@@ -104,3 +104,12 @@ int run_cli(const std::string& arguments, std::string* stderr_text) {
 }
 
 }  // namespace kinoatlas::testing
+
+namespace kinoatlas::testing {
+VecX on_manifold(const StateManifold& manifold, VecX q, VecX v) {
+  const Model& model = manifold.model();
+  accept_state(model, q, v, {"test", 0, "q", "v"});
+  DynamicsData data(model);
+  return manifold.compose(q, v, manifold.has_b() ? manifold.b_of(q, data) : 0.0);
+}
+}  // namespace kinoatlas::testing

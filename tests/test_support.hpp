@@ -34,3 +34,10 @@ VecX seed_configuration(const Model& model);
 int run_cli(const std::string& arguments, std::string* stderr_text = nullptr);
 
 }  // namespace kinoatlas::testing
+
+#include <kinoatlas/manifold.hpp>
+
+namespace kinoatlas::testing {
+// The state x = (q, v[, b]) of a (nearly) consistent q, v, moved onto X.
+VecX on_manifold(const StateManifold& manifold, VecX q, VecX v);
+}  // namespace kinoatlas::testing

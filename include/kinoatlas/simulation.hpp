@@ -1,9 +1,14 @@
 #pragma once
-// Simulation in ambient coordinates: classical RK4 on (q, v) followed by a
-// projection back onto {Phi = 0, Phi_q v = 0}. Simple and independent of the
-// chart machinery, which is why `kinoatlas check` uses it to re-simulate plans.
+// Simulation under a constant action.
+//
+// simulate() integrates on the state-space manifold with the chart-based
+// integrators (integrator.hpp). ProjectedRk4 is the other way: classical RK4
+// on (q, v) followed by a projection back onto {Phi = 0, Phi_q v = 0}.
+// Simple and independent of the chart machinery, which is why `kinoatlas
+// check` uses it to re-simulate plans.
 
 #include <kinoatlas/dynamics.hpp>
+#include <kinoatlas/integrator.hpp>
 #include <kinoatlas/trajectory.hpp>
 
 namespace kinoatlas {
@@ -23,13 +28,21 @@ struct ProjectedRk4 {
 };
 
 struct SimulationRequest {
-  VecX q0, v0, u;
-  double duration = 1.0;  // s
-  double step = 0.01;     // s, at most 0.05 (one sample per step)
+  VecX q0, v0, u;           // (q0, v0) must lie on the manifold (see accept_state)
+  double duration = 1.0;    // s
+  double step = 0.01;       // s, at most 0.05 (one sample per step)
+  IntegrationMethod method = IntegrationMethod::rk4;
+  SingularityAvoidance avoidance;
+  AtlasSettings atlas;
 };
 
-// Simulates under a constant action and records every step. A failure
-// mid-way ends the trajectory early with success = false and a "message".
+// Simulates under a constant action and records every step (with b when
+// singularity avoidance is on). A refused step ends the trajectory early
+// with success = false and a "message". Throws InputError (field "q0") when
+// the start is inside the singularity margin.
+Trajectory simulate(const Model& model, const SimulationRequest& request);
+
+// The same with ProjectedRk4 (method, avoidance and atlas are ignored).
 Trajectory simulate_projected_rk4(const Model& model, const SimulationRequest& request);
 
 }  // namespace kinoatlas

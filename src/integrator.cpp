@@ -1,0 +1,201 @@
+#include <kinoatlas/error.hpp>
+#include <kinoatlas/integrator.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace kinoatlas {
+
+const char* to_string(IntegrationMethod method) {
+  switch (method) {
+    case IntegrationMethod::trapezoid: return "trapezoid";
+    case IntegrationMethod::rk4: return "rk4";
+    case IntegrationMethod::ambient_rk4: return "ambient-rk4";
+  }
+  return "?";
+}
+
+bool parse_integration_method(const std::string& name, IntegrationMethod& method) {
+  for (IntegrationMethod m :
+       {IntegrationMethod::trapezoid, IntegrationMethod::rk4, IntegrationMethod::ambient_rk4}) {
+    if (name == to_string(m)) {
+      method = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* to_string(StepStatus status) {
+  switch (status) {
+    case StepStatus::ok: return "ok";
+    case StepStatus::newton_failed: return "chart map psi did not converge";
+    case StepStatus::implicit_failed: return "implicit trapezoidal step did not converge";
+    case StepStatus::singularity_margin: return "motion would cross the singularity margin";
+    case StepStatus::velocity_limit: return "joint velocity limit reached";
+    case StepStatus::position_limit: return "joint position limit reached";
+    case StepStatus::not_finite: return "state is not finite";
+    case StepStatus::dynamics_failed: return "constrained dynamics are singular";
+    case StepStatus::atlas_full: return "no chart could be added (atlas full or F_x singular)";
+  }
+  return "?";
+}
+
+LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings)
+    : atlas_(&atlas),
+      manifold_(&atlas.manifold()),
+      model_(&atlas.manifold().model()),
+      settings_(settings),
+      work_(atlas.manifold()) {
+  const int k = manifold_->dim(), nx = manifold_->ambient_dim();
+  for (VecX* v : {&y0_, &y1_, &y_stage_, &g0_, &g1_, &residual_, &update_}) *v = VecX::Zero(k);
+  for (VecX& v : k_) v = VecX::Zero(nx);  // ambient RK4 needs nx; chart RK4 uses the head
+  x_stage_ = VecX::Zero(nx);
+  x_next_ = VecX::Zero(nx);
+  x_start_ = VecX::Zero(nx);
+  jacobian_ = MatX::Zero(k, k);
+  jacobian_lu_ = Eigen::PartialPivLU<MatX>(k);
+}
+
+StepStatus LocalIntegrator::check_limits(const VecX& x) const {
+  if (!x.allFinite()) return StepStatus::not_finite;
+  const int nq = model_->nq();
+  for (int i = 0; i < nq; ++i) {
+    const Joint& j = model_->joints[i];
+    if (std::abs(x[nq + i]) > j.velocity_limit) return StepStatus::velocity_limit;
+    if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper))
+      return StepStatus::position_limit;
+  }
+  if (!manifold_->within_margin(x)) return StepStatus::singularity_margin;
+  return StepStatus::ok;
+}
+
+bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y) {
+  if (!c.psi(*manifold_, y, x_stage_, work_, atlas_->settings().newton, &x_start_)) return false;
+  manifold_->vector_field(x_stage_, u, work_.manifold);
+  g_y.noalias() = c.to_chart() * work_.manifold.dx;
+  return g_y.allFinite();
+}
+
+StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
+  const int k = manifold_->dim();
+  auto stage = [&](int s) { return k_[s].head(k); };
+  // First stage at the current state itself (no Newton needed).
+  stage(0).noalias() = c.to_chart() * work_.manifold.dx;
+  static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  for (int s = 1; s < 4; ++s) {
+    y_stage_ = y0_;
+    y_stage_.noalias() += weight[s - 1] * h * stage(s - 1);
+    if (!chart_field(c, y_stage_, u, g1_)) return StepStatus::newton_failed;
+    stage(s) = g1_;
+  }
+  y1_ = y0_;
+  y1_.noalias() += (h / 6.0) * (stage(0) + 2.0 * stage(1) + 2.0 * stage(2) + stage(3));
+  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_start_))
+    return StepStatus::newton_failed;
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double h) {
+  const int k = manifold_->dim();
+  g0_.noalias() = c.to_chart() * work_.manifold.dx;
+  // Predictor: explicit Euler.
+  y1_ = y0_;
+  y1_.noalias() += h * g0_;
+  if (!chart_field(c, y1_, u, g1_)) return StepStatus::newton_failed;
+  // Newton on r(y1) = y1 - y0 - h/2 (G(y0) + G(y1)). The Jacobian
+  // I - h/2 dG/dy comes from forward differences and is kept for a few
+  // iterations (chord method), refreshed when convergence is slow.
+  const double delta = 1e-7;
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < settings_.implicit_iterations; ++it) {
+    if (it == 0 || it % 4 == 0) {
+      for (int i = 0; i < k; ++i) {
+        y_stage_ = y1_;
+        y_stage_[i] += delta;
+        if (!chart_field(c, y_stage_, u, update_)) return StepStatus::newton_failed;
+        jacobian_.col(i) = -(0.5 * h / delta) * (update_ - g1_);
+        jacobian_(i, i) += 1.0;
+      }
+      jacobian_lu_.compute(jacobian_);
+    }
+    residual_ = y1_ - y0_;
+    residual_.noalias() -= (0.5 * h) * (g0_ + g1_);
+    update_.noalias() = jacobian_lu_.solve(residual_);
+    y1_ -= update_;
+    if (!chart_field(c, y1_, u, g1_)) return StepStatus::newton_failed;
+    const double size = update_.norm();
+    if (size <= settings_.implicit_tolerance * (1.0 + y1_.norm())) {
+      x_next_ = x_stage_;  // psi(y1), from the last field evaluation
+      return StepStatus::ok;
+    }
+    if (!(size < previous)) return StepStatus::implicit_failed;  // diverging
+    previous = size;
+  }
+  return StepStatus::implicit_failed;
+}
+
+StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, double h) {
+  static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  manifold_->vector_field(state.x, u, work_.manifold);
+  k_[0] = work_.manifold.dx;
+  for (int s = 1; s < 4; ++s) {
+    x_stage_ = state.x;
+    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
+    manifold_->vector_field(x_stage_, u, work_.manifold);
+    k_[s] = work_.manifold.dx;
+  }
+  x_next_ = state.x;
+  x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+  const StepStatus limits = check_limits(x_next_);
+  if (limits != StepStatus::ok) return limits;
+  state.x = x_next_;
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::step(ManifoldState& state, const VecX& u, double h) {
+  try {
+    if (settings_.method == IntegrationMethod::ambient_rk4) return step_ambient(state, u, h);
+    if (state.chart < 0) state.chart = atlas_->add_chart(state.x, work_);
+    const Chart& c = atlas_->chart(state.chart);
+    x_start_ = state.x;
+    c.phi(state.x, y0_);
+    manifold_->vector_field(state.x, u, work_.manifold);
+    const double b_rate = manifold_->has_b() ? work_.manifold.dx[manifold_->ambient_dim() - 1] : 0.0;
+    const StepStatus status = settings_.method == IntegrationMethod::rk4
+                                  ? step_rk4(c, u, h)
+                                  : step_trapezoid(c, u, h);
+    // A step that would cross det(Phi_r) = 0 has no solution on X, so psi
+    // fails; when b is heading past its bound that is the margin speaking.
+    if (status == StepStatus::newton_failed &&
+        !manifold_->b_within_margin(manifold_->b(state.x) + h * b_rate))
+      return StepStatus::singularity_margin;
+    if (status != StepStatus::ok) return status;
+    const StepStatus limits = check_limits(x_next_);
+    if (limits != StepStatus::ok) return limits;
+    state.x = x_next_;
+    if (!atlas_->covers(state.chart, state.x, y1_))
+      state.chart = atlas_->switch_chart(state.chart, state.x, work_);
+    return StepStatus::ok;
+  } catch (const NumericalError&) {
+    // The dynamics or a new chart could not be computed at this state.
+    return state.chart < 0 ? StepStatus::atlas_full : StepStatus::dynamics_failed;
+  }
+}
+
+StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, double duration,
+                                      double& elapsed,
+                                      const std::function<void(double, const ManifoldState&)>& on_step) {
+  elapsed = 0.0;
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(duration) / settings_.step - 1e-9)));
+  const double h = duration / steps;
+  for (int i = 0; i < steps; ++i) {
+    const StepStatus status = step(state, u, h);
+    if (status != StepStatus::ok) return status;
+    elapsed = (i + 1) * h;
+    if (on_step) on_step(elapsed, state);
+  }
+  return StepStatus::ok;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,116 @@
+// Charts and the atlas: tangent bases, psi/phi round trips, sampling on X.
+#include "test_support.hpp"
+
+#include <kinoatlas/atlas.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+struct FiveBarManifold : ::testing::Test {
+  Model model = testing::shipped_model("five_bar");
+  StateManifold manifold{model, {true, 0.054}};
+  ChartWorkspace work{manifold};
+
+  VecX start() { return testing::on_manifold(manifold, testing::five_bar_start_q(), VecX::Zero(5)); }
+  VecX goal() {
+    return testing::on_manifold(manifold, testing::five_bar_goal_q(), testing::five_bar_goal_v());
+  }
+};
+
+TEST_F(FiveBarManifold, TangentBasisIsOrthonormalNullSpace) {
+  for (const VecX& x : {start(), goal()}) {
+    MatX basis;
+    tangent_basis(manifold, x, work, basis);
+    ASSERT_EQ(basis.rows(), 11);
+    ASSERT_EQ(basis.cols(), 4);
+    EXPECT_LT((basis.transpose() * basis - MatX::Identity(4, 4)).norm(), 1e-12);
+    manifold.jacobian(x, work.manifold);
+    const Chart chart(manifold, x, basis);
+    EXPECT_LT((work.manifold.f_x * chart.to_ambient()).norm(), 1e-12);
+    EXPECT_LT((chart.to_chart() * chart.to_ambient() - MatX::Identity(4, 4)).norm(), 1e-12);
+  }
+}
+
+TEST_F(FiveBarManifold, PsiOfPhiIsIdentityInTheChartRegion) {
+  for (const VecX& centre : {start(), goal()}) {
+    Atlas atlas(manifold, {});
+    const int c = atlas.add_chart(centre, work);
+    Rng rng(5);
+    VecX x, y, back;
+    int checked = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      if (!atlas.sample_state(rng, x, work)) continue;  // outside the validity region
+      atlas.chart(c).phi(x, y);
+      ASSERT_TRUE(atlas.chart(c).psi(manifold, y, back, work));
+      EXPECT_LT((back - x).norm(), 1e-10);
+      ++checked;
+    }
+    // At the fast goal state the manifold curves within a fraction of the
+    // radius, so fewer samples fall inside the error bound there.
+    EXPECT_GE(checked, 15);
+  }
+}
+
+TEST_F(FiveBarManifold, AtlasSamplesLieOnTheManifold) {
+  Atlas atlas(manifold, {});
+  atlas.add_chart(start(), work);
+  atlas.add_chart(goal(), work);
+  Rng rng(6);
+  VecX x;
+  for (int trial = 0; trial < 100; ++trial) {
+    if (!atlas.sample_state(rng, x, work)) continue;
+    manifold.residual(x, work.manifold);
+    EXPECT_LT(work.manifold.f.norm(), 1e-10);
+  }
+}
+
+TEST_F(FiveBarManifold, NeighbouringChartsShareABisectingHalfPlane) {
+  Atlas atlas(manifold, {});
+  const int a = atlas.add_chart(start(), work);
+  // A nearby state: psi of a small step in the first chart.
+  VecX y = VecX::Zero(4);
+  y[0] = 1.0;
+  VecX x;
+  ASSERT_TRUE(atlas.chart(a).psi(manifold, y, x, work));
+  const int b = atlas.add_chart(x, work);
+  ASSERT_EQ(atlas.chart(a).neighbours(), std::vector<int>{b});
+  ASSERT_EQ(atlas.chart(b).neighbours(), std::vector<int>{a});
+  // Each centre lies inside its own polytope and outside the other's.
+  VecX ya, yb;
+  atlas.chart(a).phi(atlas.chart(b).center(), ya);
+  EXPECT_FALSE(atlas.chart(a).inside_polytope(ya));
+  EXPECT_TRUE(atlas.chart(a).inside_polytope(VecX::Zero(4)));
+  atlas.chart(b).phi(atlas.chart(a).center(), yb);
+  EXPECT_FALSE(atlas.chart(b).inside_polytope(yb));
+  // A chart far away is not linked.
+  const int c = atlas.add_chart(goal(), work);
+  EXPECT_TRUE(atlas.chart(c).neighbours().empty());
+}
+
+TEST_F(FiveBarManifold, CoversRespectsRadiusAndError) {
+  AtlasSettings settings;
+  settings.chart_radius = 0.5;
+  Atlas atlas(manifold, settings);
+  const int c = atlas.add_chart(start(), work);
+  VecX y = VecX::Zero(4), x, yy;
+  y[1] = 0.4;
+  ASSERT_TRUE(atlas.chart(c).psi(manifold, y, x, work));
+  EXPECT_TRUE(atlas.covers(c, x, yy));
+  y[1] = 0.6;
+  ASSERT_TRUE(atlas.chart(c).psi(manifold, y, x, work));
+  EXPECT_FALSE(atlas.covers(c, x, yy));  // beyond the radius
+}
+
+TEST(TangentAngle, OfKnownSubspaces) {
+  MatX a = MatX::Zero(3, 1), b = MatX::Zero(3, 1);
+  a(0, 0) = 1.0;
+  b(0, 0) = std::cos(0.3);
+  b(1, 0) = std::sin(0.3);
+  EXPECT_NEAR(tangent_angle(a, b), 0.3, 1e-12);
+  EXPECT_NEAR(tangent_angle(a, a), 0.0, 1e-7);
+}
+
+}  // namespace
+}  // namespace kinoatlas

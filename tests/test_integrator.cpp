@@ -1,0 +1,173 @@
+// Integration on the manifold through charts: no drift, reversibility, the
+// singularity margin as a hard stop, equivalence with the plain state space.
+#include "test_support.hpp"
+
+#include <kinoatlas/dynamics.hpp>
+#include <kinoatlas/integrator.hpp>
+#include <kinoatlas/trajectory.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+Model undamped_five_bar() {
+  Model model = testing::shipped_model("five_bar");
+  for (Joint& joint : model.joints) joint.damping = 0.0;
+  return model;
+}
+
+double energy(const Model& model, const VecX& q, const VecX& v) {
+  DynamicsData data(model);
+  return kinetic_energy(model, q, v, data) + potential_energy(model, q, data);
+}
+
+struct SwingResult {
+  double worst_residual = 0.0;
+  double energy_drift = 0.0;  // relative, worst over the swing
+  int charts = 0;
+};
+
+// Released at the reference start, the undamped swing reaches the margin in
+// about half a second, so it runs on the plain manifold (no b) here.
+SwingResult undamped_swing(IntegrationMethod method, double duration) {
+  const Model model = undamped_five_bar();
+  const StateManifold manifold(model, {false, 0.054});
+  Atlas atlas(manifold, {});
+  LocalIntegrator integrator(atlas, {method, 0.01});
+  ManifoldData data(manifold);
+  ManifoldState state{testing::on_manifold(manifold, testing::five_bar_start_q(), VecX::Zero(5))};
+  const double e0 = energy(model, manifold.q(state.x), manifold.v(state.x));
+  SwingResult result;
+  double elapsed = 0.0;
+  const StepStatus status = integrator.integrate(
+      state, VecX::Zero(2), duration, elapsed, [&](double, const ManifoldState& s) {
+        manifold.residual(s.x, data);
+        result.worst_residual = std::max(result.worst_residual, data.f.norm());
+        const double e = energy(model, manifold.q(s.x), manifold.v(s.x));
+        result.energy_drift = std::max(result.energy_drift, std::abs(e - e0) / std::abs(e0));
+      });
+  EXPECT_EQ(status, StepStatus::ok) << to_string(status);
+  EXPECT_NEAR(elapsed, duration, 1e-12);
+  result.charts = atlas.size();
+  return result;
+}
+
+TEST(LocalIntegration, TenSecondSwingStaysOnTheManifold) {
+  for (IntegrationMethod method : {IntegrationMethod::trapezoid, IntegrationMethod::rk4}) {
+    const SwingResult r = undamped_swing(method, 10.0);
+    EXPECT_LE(r.worst_residual, 1e-9) << to_string(method);
+    EXPECT_LE(r.energy_drift, 1e-3) << to_string(method);
+    EXPECT_GT(r.charts, 1) << to_string(method);
+    ::testing::Test::RecordProperty(std::string("energy_drift_") + to_string(method),
+                                    std::to_string(r.energy_drift));
+    std::printf("%s: max ||F|| = %.2e, relative energy drift = %.2e, charts = %d\n",
+                to_string(method), r.worst_residual, r.energy_drift, r.charts);
+  }
+  const SwingResult ambient = undamped_swing(IntegrationMethod::ambient_rk4, 10.0);
+  std::printf("ambient-rk4: max ||F|| = %.2e\n", ambient.worst_residual);
+  EXPECT_GT(ambient.worst_residual, 1e-7);  // drifts measurably
+}
+
+TEST(LocalIntegration, ForwardThenBackwardReturnsToTheStart) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  std::mt19937 rng(41);
+  // The trapezoidal rule is symmetric, but each chart switch costs it an
+  // O(h^3) asymmetry; it needs a finer step than RK4 for the same bound.
+  struct Method {
+    IntegrationMethod method;
+    double step;
+  };
+  for (const Method m : {Method{IntegrationMethod::trapezoid, 0.0001}, Method{IntegrationMethod::rk4, 0.0025}}) {
+    const IntegrationMethod method = m.method;
+    int trials = 0;
+    for (int draw = 0; draw < 20 && trials < 3; ++draw) {
+      Atlas atlas(manifold, {});
+      LocalIntegrator integrator(atlas, {method, m.step});
+      const VecX q = testing::random_configuration(model, testing::five_bar_start_q(), rng, 0.1);
+      const VecX x0 = testing::on_manifold(manifold, q, testing::random_tangent_velocity(model, q, rng, 1.0));
+      const VecX u = (VecX(2) << -3.0, 2.0).finished() + 0.1 * testing::random_action(model, rng);
+      ManifoldState state{x0};
+      double elapsed = 0.0;
+      // Draws whose motion runs into the singularity margin are not this test's case.
+      if (integrator.integrate(state, u, 1.0, elapsed) == StepStatus::singularity_margin) continue;
+      ++trials;
+      const int trial = draw;
+      EXPECT_GT((state.x - x0).norm(), 0.1);
+      ASSERT_EQ(integrator.integrate(state, u, -1.0, elapsed), StepStatus::ok);
+      EXPECT_LE((state.x - x0).norm(), 1e-6) << to_string(method) << " trial " << trial;
+    }
+    EXPECT_EQ(trials, 3);
+  }
+}
+
+// Pushing the distal links into alignment: the motion stops at the margin,
+// with the documented status, and no accepted state is past it.
+class MarginStop : public ::testing::TestWithParam<IntegrationMethod> {};
+
+TEST_P(MarginStop, StopsAtTheSingularityMargin) {
+  const Model model = testing::shipped_model("five_bar");
+  const double margin = 0.054;
+  const StateManifold manifold(model, {true, margin});
+  Atlas atlas(manifold, {});
+  LocalIntegrator integrator(atlas, {GetParam(), 0.01});
+  ManifoldState state{testing::on_manifold(manifold, testing::five_bar_start_q(), VecX::Zero(5))};
+  DynamicsData data(model);
+  double smallest = 1e9, elapsed = 0.0;
+  const VecX u = (VecX(2) << 15.0, -15.0).finished();
+  const StepStatus status = integrator.integrate(state, u, 5.0, elapsed, [&](double, const ManifoldState& s) {
+    smallest = std::min(smallest, std::abs(singularity_function(model, manifold.q(s.x), data)));
+  });
+  EXPECT_EQ(status, StepStatus::singularity_margin) << to_string(status);
+  EXPECT_LT(elapsed, 5.0);
+  EXPECT_GE(smallest, margin);
+  EXPECT_LT(smallest, 3 * margin);  // it did get close before stopping
+  EXPECT_LE(std::abs(manifold.b(state.x)) * margin, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(LocalMethods, MarginStop,
+                         ::testing::Values(IntegrationMethod::trapezoid, IntegrationMethod::rk4),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+// X with b is diffeomorphic to the plain state space: dropping b gives the
+// plain trajectory (same action, away from the singularity).
+TEST(LocalIntegration, AvoidanceStateIsDiffeomorphicToThePlainOne) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold with_b(model, {true, 0.054}), plain(model, {false, 0.054});
+  Atlas atlas_b(with_b, {}), atlas_plain(plain, {});
+  LocalIntegrator int_b(atlas_b, {IntegrationMethod::rk4, 0.005});
+  LocalIntegrator int_plain(atlas_plain, {IntegrationMethod::rk4, 0.005});
+  // From the start under this action |sin q3| stays above 0.36.
+  const VecX q = testing::five_bar_start_q(), v = VecX::Zero(5);
+  ManifoldState sb{testing::on_manifold(with_b, q, v)}, sp{testing::on_manifold(plain, q, v)};
+  const VecX u = (VecX(2) << -3.0, 2.0).finished();
+  double worst = 0.0, elapsed = 0.0;
+  for (int segment = 0; segment < 10; ++segment) {
+    ASSERT_EQ(int_b.integrate(sb, u, 0.1, elapsed), StepStatus::ok);
+    ASSERT_EQ(int_plain.integrate(sp, u, 0.1, elapsed), StepStatus::ok);
+    worst = std::max(worst, (sb.x.head(10) - sp.x).norm());
+  }
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(SimulateCommand, StopsAtTheMarginWithAClearMessage) {
+  const std::string out = ::testing::TempDir() + "/margin.json";
+  std::string err;
+  const int code = testing::run_cli(
+      "simulate " + testing::source_path("models/five_bar.yaml") +
+          " --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
+          "1.6232703534308268 --u 15,-15 --duration 5 --out " + out,
+      &err);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(err.find("singularity margin"), std::string::npos) << err;
+  const Trajectory t = read_trajectory_json(out);
+  EXPECT_FALSE(t.success);
+  ASSERT_TRUE(t.samples.back().b.has_value());
+  for (const Sample& s : t.samples) {
+    EXPECT_LE(std::abs(*s.b) * 0.054, 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace kinoatlas
