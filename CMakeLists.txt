@@ -16,6 +16,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
@@ -33,6 +34,12 @@ add_library(kinoatlas
   src/chart.cpp
   src/point_index.cpp
   src/atlas.cpp
+  src/metric.cpp
+  src/problem_io.cpp
+  src/motion_tree.cpp
+  src/planner.cpp
+  src/check.cpp
+  src/benchmark.cpp
   src/integrator.cpp
   src/simulation.cpp
   src/trajectory_io.cpp
@@ -40,9 +47,15 @@ add_library(kinoatlas
 target_include_directories(kinoatlas PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(kinoatlas SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
-target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 
-add_executable(kinoatlas_cli apps/kinoatlas.cpp)
+add_executable(kinoatlas_cli
+  apps/kinoatlas.cpp
+  apps/cli_common.cpp
+  apps/cmd_simulate.cpp
+  apps/cmd_plan.cpp
+  apps/cmd_check.cpp
+  apps/cmd_bench.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

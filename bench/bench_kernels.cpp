@@ -80,7 +80,7 @@ struct FiveBarManifold {
     // Move the rounded reference state exactly onto X.
     MatX basis;
     tangent_basis(manifold, x, work, basis);
-    Chart exact(manifold, x, basis);
+    Chart exact(manifold, x, basis, 1.0);
     VecX on;
     exact.psi(manifold, VecX::Zero(manifold.dim()), on, work);
     x = on;
@@ -103,7 +103,7 @@ void BM_ChartConstruction(benchmark::State& state) {
   MatX basis;
   for (auto _ : state) {
     tangent_basis(m.manifold, m.x, work, basis);
-    Chart chart(m.manifold, m.x, basis);
+    Chart chart(m.manifold, m.x, basis, 1.0);
     benchmark::DoNotOptimize(chart.basis().data());
   }
 }
@@ -114,7 +114,7 @@ void BM_Psi(benchmark::State& state) {
   ChartWorkspace work(m.manifold);
   MatX basis;
   tangent_basis(m.manifold, m.x, work, basis);
-  const Chart chart(m.manifold, m.x, basis);
+  const Chart chart(m.manifold, m.x, basis, 1.0);
   const VecX y = VecX::Constant(m.manifold.dim(), 0.3);  // |y| = 0.6, inside the default radius
   VecX x;
   for (auto _ : state) {

@@ -16,11 +16,12 @@ int Atlas::add_chart(const VecX& x, ChartWorkspace& work) {
   return add_chart(x, std::move(basis));
 }
 
+
 int Atlas::add_chart(const VecX& x, MatX basis) {
   if (size() >= settings_.max_charts)
     throw NumericalError(fmt::format("atlas is full ({} charts)", settings_.max_charts));
   const int index = size();
-  charts_.emplace_back(*manifold_, x, std::move(basis));
+  charts_.emplace_back(*manifold_, x, std::move(basis), settings_.chart_radius);
   // Charts whose balls overlap split the overlap by the bisecting half-plane.
   scaled_ = manifold_->scale().cwiseProduct(x);
   centres_.within(scaled_.data(), 2.0 * settings_.chart_radius, found_);
@@ -29,6 +30,7 @@ int Atlas::add_chart(const VecX& x, MatX basis) {
   for (int other : found_) {
     Chart& neighbour = charts_[other];
     neighbour.phi(x, y);
+    if (y.norm() >= neighbour.radius() + settings_.chart_radius) continue;  // balls apart
     neighbour.add_half_plane({y, 0.5 * y.squaredNorm(), index});
     charts_[index].phi(neighbour.center(), y);
     charts_[index].add_half_plane({y, 0.5 * y.squaredNorm(), other});
@@ -39,8 +41,12 @@ int Atlas::add_chart(const VecX& x, MatX basis) {
 bool Atlas::covers(int index, const VecX& x, VecX& y) const {
   const Chart& c = charts_[index];
   c.phi(x, y);
-  if (y.norm() > settings_.chart_radius || !c.inside_polytope(y)) return false;
-  return manifold_->scale().cwiseProduct(x - c.tangent_point(y)).norm() <= settings_.chart_error;
+  if (y.norm() > c.radius() || !c.inside_polytope(y)) return false;
+  return tangent_error(c, x, y) <= settings_.chart_error;
+}
+
+double Atlas::tangent_error(const Chart& c, const VecX& x, const VecX& y) const {
+  return manifold_->scale().cwiseProduct(x - c.tangent_point(y)).norm();
 }
 
 bool Atlas::usable(int index, const VecX& x, const MatX& basis, VecX& y) const {
@@ -48,9 +54,16 @@ bool Atlas::usable(int index, const VecX& x, const MatX& basis, VecX& y) const {
 }
 
 int Atlas::switch_chart(int current, const VecX& x, ChartWorkspace& work) {
+  // Where the manifold has curved away from the tangent space within the
+  // radius, the chart is smaller than its radius said: shrink it, so that
+  // later charts are linked with it only where they really overlap.
+  VecX y;
+  Chart& left = charts_[current];
+  left.phi(x, y);
+  if (y.norm() <= left.radius() && tangent_error(left, x, y) > settings_.chart_error)
+    left.shrink_radius(y.norm());
   MatX basis;
   tangent_basis(*manifold_, x, work, basis);
-  VecX y;
   for (int n : charts_[current].neighbours())
     if (usable(n, x, basis, y)) return n;
   scaled_ = manifold_->scale().cwiseProduct(x);
@@ -85,7 +98,7 @@ bool Atlas::sample_state(Rng& rng, VecX& x, ChartWorkspace& work) const {
   for (;;) {
     const int index = pick(rng);
     const Chart& c = charts_[index];
-    const VecX y = uniform_in_ball(rng, settings_.chart_radius);
+    const VecX y = uniform_in_ball(rng, c.radius());
     if (!c.inside_polytope(y)) continue;
     // Within the chart's region: psi converged and the manifold stays near
     // the tangent space there.

@@ -38,11 +38,12 @@ double tangent_angle(const MatX& a, const MatX& b) {
   return std::acos(std::clamp(smallest, -1.0, 1.0));
 }
 
-Chart::Chart(const StateManifold& manifold, VecX center, MatX basis)
+Chart::Chart(const StateManifold& manifold, VecX center, MatX basis, double radius)
     : center_(std::move(center)),
       basis_(std::move(basis)),
       to_ambient_(manifold.scale().cwiseInverse().asDiagonal() * basis_),
-      to_chart_(basis_.transpose() * manifold.scale().asDiagonal()) {}
+      to_chart_(basis_.transpose() * manifold.scale().asDiagonal()),
+      radius_(radius) {}
 
 void Chart::phi(const VecX& x, VecX& y) const { y.noalias() = to_chart_ * (x - center_); }
 
@@ -57,9 +58,12 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
     x = center_;
     x.noalias() += to_ambient_ * y;
   }
+  // Chord Newton: the factorised Jacobian [F_x; T^T S] is kept while the
+  // residual keeps falling fast, and refreshed when it does not.
   double previous = std::numeric_limits<double>::infinity();
+  bool fresh_jacobian = false;
   for (int it = 0; it < newton.max_iterations; ++it) {
-    manifold.jacobian(x, work.manifold);
+    manifold.residual(x, work.manifold);
     work.rhs.head(nf) = work.manifold.f;
     work.rhs.tail(k).noalias() = to_chart_ * (x - center_);
     work.rhs.tail(k) -= y;
@@ -71,10 +75,16 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
       work.last_iterations = it;
       return true;
     }
+    if (it == 0 || (!fresh_jacobian && residual > 0.25 * previous)) {
+      manifold.jacobian(x, work.manifold);
+      work.system.topRows(nf) = work.manifold.f_x;
+      work.system.bottomRows(k) = to_chart_;
+      work.lu.compute(work.system);
+      fresh_jacobian = true;
+    } else {
+      fresh_jacobian = false;
+    }
     previous = residual;
-    work.system.topRows(nf) = work.manifold.f_x;
-    work.system.bottomRows(k) = to_chart_;
-    work.lu.compute(work.system);
     work.step.noalias() = work.lu.solve(work.rhs);
     x -= work.step;
   }

@@ -137,7 +137,6 @@ StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double
 
 StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, double h) {
   static constexpr double weight[3] = {0.5, 0.5, 1.0};
-  manifold_->vector_field(state.x, u, work_.manifold);
   k_[0] = work_.manifold.dx;
   for (int s = 1; s < 4; ++s) {
     x_stage_ = state.x;
@@ -155,12 +154,20 @@ StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, do
 
 StepStatus LocalIntegrator::step(ManifoldState& state, const VecX& u, double h) {
   try {
+    manifold_->vector_field(state.x, u, work_.manifold);
+  } catch (const NumericalError&) {
+    return StepStatus::dynamics_failed;
+  }
+  return advance(state, u, h);
+}
+
+StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double h) {
+  try {
     if (settings_.method == IntegrationMethod::ambient_rk4) return step_ambient(state, u, h);
     if (state.chart < 0) state.chart = atlas_->add_chart(state.x, work_);
     const Chart& c = atlas_->chart(state.chart);
     x_start_ = state.x;
     c.phi(state.x, y0_);
-    manifold_->vector_field(state.x, u, work_.manifold);
     const double b_rate = manifold_->has_b() ? work_.manifold.dx[manifold_->ambient_dim() - 1] : 0.0;
     const StepStatus status = settings_.method == IntegrationMethod::rk4
                                   ? step_rk4(c, u, h)
@@ -183,16 +190,39 @@ StepStatus LocalIntegrator::step(ManifoldState& state, const VecX& u, double h) 
   }
 }
 
+double LocalIntegrator::step_length(const VecX& x, const VecX& u) {
+  double h = settings_.step;
+  manifold_->vector_field(x, u, work_.manifold);  // also the step's first stage
+  if (settings_.max_rotation > 0.0) {
+    // The fastest-moving scaled coordinate (angles, rates, b) sets the step.
+    const double speed = manifold_->scale().cwiseProduct(work_.manifold.dx).cwiseAbs().maxCoeff();
+    if (speed * h > settings_.max_rotation) h = settings_.max_rotation / speed;
+  }
+  return h;
+}
+
 StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, double duration,
                                       double& elapsed,
                                       const std::function<void(double, const ManifoldState&)>& on_step) {
   elapsed = 0.0;
-  const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(duration) / settings_.step - 1e-9)));
-  const double h = duration / steps;
-  for (int i = 0; i < steps; ++i) {
-    const StepStatus status = step(state, u, h);
+  const double direction = duration < 0 ? -1.0 : 1.0;
+  const double total = std::abs(duration);
+  // Times are summed exactly as a later call summing the same steps would,
+  // and a remainder below this is rounding, not a step.
+  constexpr double kTimeEpsilon = 1e-9;
+  double done = 0.0;
+  while (total - done > kTimeEpsilon) {
+    double h = 0.0;
+    try {
+      h = step_length(state.x, u);
+    } catch (const NumericalError&) {
+      return StepStatus::dynamics_failed;
+    }
+    if (done + h > total - kTimeEpsilon) h = total - done;
+    const StepStatus status = advance(state, u, direction * h);
     if (status != StepStatus::ok) return status;
-    elapsed = (i + 1) * h;
+    done += h;
+    elapsed = direction * done;
     if (on_step) on_step(elapsed, state);
   }
   return StepStatus::ok;

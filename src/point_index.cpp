@@ -58,6 +58,18 @@ int PointIndex::nearest(const double* query, double* squared_distance) const {
   return index;
 }
 
+void PointIndex::nearest(const double* query, int k, std::vector<int>& out) const {
+  out.clear();
+  k = std::min(k, size());
+  if (k <= 0) return;
+  std::vector<int> indices(k);
+  std::vector<double> distances(k);
+  nanoflann::KNNResultSet<double, int> result(k);
+  result.init(indices.data(), distances.data());
+  tree_->index.findNeighbors(result, query, nanoflann::SearchParams());
+  for (std::size_t i = 0; i < result.size(); ++i) out.push_back(indices[i]);
+}
+
 void PointIndex::within(const double* query, double radius, std::vector<int>& out) const {
   out.clear();
   hits_.clear();

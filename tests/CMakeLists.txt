@@ -9,6 +9,8 @@ set(KINOATLAS_TESTS
   test_manifold
   test_atlas
   test_integrator
+  test_planner
+  test_problem_io
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

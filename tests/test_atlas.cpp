@@ -27,7 +27,7 @@ TEST_F(FiveBarManifold, TangentBasisIsOrthonormalNullSpace) {
     ASSERT_EQ(basis.cols(), 4);
     EXPECT_LT((basis.transpose() * basis - MatX::Identity(4, 4)).norm(), 1e-12);
     manifold.jacobian(x, work.manifold);
-    const Chart chart(manifold, x, basis);
+    const Chart chart(manifold, x, basis, 1.0);
     EXPECT_LT((work.manifold.f_x * chart.to_ambient()).norm(), 1e-12);
     EXPECT_LT((chart.to_chart() * chart.to_ambient() - MatX::Identity(4, 4)).norm(), 1e-12);
   }

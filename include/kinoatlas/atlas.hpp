@@ -40,8 +40,9 @@ class Atlas {
   int add_chart(const VecX& x, ChartWorkspace& work);
   int add_chart(const VecX& x, MatX basis);
 
-  // Whether chart `index` is valid at x (on X): y = phi(x) within rho and
-  // the chart's polytope, and x within chart_error of the tangent space.
+  // Whether chart `index` is valid at x (on X): y = phi(x) within the
+  // chart's radius (rho, or less once shrunk) and polytope, and x within
+  // chart_error of the tangent space.
   bool covers(int index, const VecX& x, VecX& y) const;
 
   // The chart to continue in once x has left chart `current`: an existing
@@ -62,6 +63,7 @@ class Atlas {
  private:
   VecX uniform_in_ball(Rng& rng, double radius) const;
   bool usable(int index, const VecX& x, const MatX& basis, VecX& y) const;
+  double tangent_error(const Chart& c, const VecX& x, const VecX& y) const;
 
   const StateManifold* manifold_;
   AtlasSettings settings_;

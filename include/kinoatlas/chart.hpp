@@ -15,6 +15,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <vector>
 
 namespace kinoatlas {
@@ -53,7 +54,7 @@ struct HalfPlane {
 class Chart {
  public:
   // `basis` must be tangent_basis at `center`, which must lie on X.
-  Chart(const StateManifold& manifold, VecX center, MatX basis);
+  Chart(const StateManifold& manifold, VecX center, MatX basis, double radius);
 
   const VecX& center() const { return center_; }
   const MatX& basis() const { return basis_; }              // T, scaled coordinates
@@ -72,6 +73,11 @@ class Chart {
   // The tangent-space point x_c + S^-1 T y.
   VecX tangent_point(const VecX& y) const { return center_ + to_ambient_ * y; }
 
+  // Validity radius: the atlas's chart_radius until the manifold is found to
+  // leave the tangent space (chart_error) closer to the centre.
+  double radius() const { return radius_; }
+  void shrink_radius(double radius) { radius_ = std::min(radius_, radius); }
+
   bool inside_polytope(const VecX& y) const;
   const std::vector<HalfPlane>& half_planes() const { return half_planes_; }
   const std::vector<int>& neighbours() const { return neighbours_; }
@@ -80,6 +86,7 @@ class Chart {
  private:
   VecX center_;
   MatX basis_, to_ambient_, to_chart_;
+  double radius_;
   std::vector<HalfPlane> half_planes_;
   std::vector<int> neighbours_;
 };

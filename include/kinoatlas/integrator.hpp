@@ -27,7 +27,12 @@ bool parse_integration_method(const std::string& name, IntegrationMethod& method
 
 struct IntegratorSettings {
   IntegrationMethod method = IntegrationMethod::rk4;
-  double step = 0.01;                  // s (magnitude; the sign comes from the duration)
+  double step = 0.01;                  // s, largest step (the sign comes from the duration)
+  // Steps are also limited so that no state coordinate, scaled as in the
+  // metric (StateManifold::scale()), moves more than this per step at the
+  // rate g(x, u) of the step's start: fast motions get short steps, slow
+  // ones the full `step`. 0 disables the limit.
+  double max_rotation = 0.1;
   double implicit_tolerance = 1e-10;   // trapezoid: on the chart-coordinate update
   int implicit_iterations = 12;
 };
@@ -60,9 +65,12 @@ class LocalIntegrator {
   StepStatus step(ManifoldState& state, const VecX& u, double h);
 
   // Integrates for `duration` seconds (negative: backward) in steps of at
-  // most settings.step, calling `on_step(t, state)` after every accepted
-  // step. Stops at the first refused step; returns its status and leaves in
-  // `elapsed` the time actually integrated (signed).
+  // most settings.step (shorter where the state moves fast, see
+  // max_rotation), calling `on_step(t, state)` after every accepted step.
+  // The step sequence depends only on the states, so integrating for the
+  // time of any step reached reproduces the same states. Stops at the first
+  // refused step; returns its status and leaves in `elapsed` the time
+  // actually integrated (signed).
   StepStatus integrate(ManifoldState& state, const VecX& u, double duration, double& elapsed,
                        const std::function<void(double, const ManifoldState&)>& on_step = {});
 
@@ -76,6 +84,10 @@ class LocalIntegrator {
   StepStatus step_trapezoid(const Chart& c, const VecX& u, double h);
   StepStatus step_ambient(ManifoldState& state, const VecX& u, double h);
   StepStatus check_limits(const VecX& x) const;
+  // The step to take from x; leaves g(x, u) in work_.manifold.dx.
+  double step_length(const VecX& x, const VecX& u);
+  // One step, given g(state.x, u) in work_.manifold.dx.
+  StepStatus advance(ManifoldState& state, const VecX& u, double h);
 
   Atlas* atlas_;
   const StateManifold* manifold_;

@@ -27,6 +27,8 @@ class PointIndex {
 
   // The nearest point to `query` (-1 when empty) and its squared distance.
   int nearest(const double* query, double* squared_distance = nullptr) const;
+  // The k nearest points to `query`, nearest first, into `out` (cleared first).
+  void nearest(const double* query, int k, std::vector<int>& out) const;
   // All points within `radius` of `query`, into `out` (cleared first).
   void within(const double* query, double radius, std::vector<int>& out) const;
 

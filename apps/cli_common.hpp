@@ -1,0 +1,39 @@
+#pragma once
+// Shared pieces of the command-line program.
+
+#include <kinoatlas/error.hpp>
+#include <kinoatlas/model.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace kinoatlas::cli {
+
+// Exit codes (docs/CLI.md).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;    // task not achieved
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInternal = 3;
+
+// "1.5,-2,0" -> vector; InputError naming `option` on anything else.
+VecX parse_list(const std::string& text, const std::string& option);
+
+// "1-20" or "3" or "1,4,7" -> seeds.
+std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::string& option);
+
+// Each command registers its sub-command and options and returns it with
+// the function that runs it once parsed.
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+Command add_simulate(CLI::App& app);
+Command add_plan(CLI::App& app);
+Command add_check(CLI::App& app);
+Command add_bench(CLI::App& app);
+
+}  // namespace kinoatlas::cli

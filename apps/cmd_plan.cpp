@@ -1,0 +1,79 @@
+// kinoatlas plan: plan a problem and write the trajectory.
+#include "cli_common.hpp"
+
+#include <kinoatlas/planner.hpp>
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+
+namespace kinoatlas::cli {
+
+namespace {
+
+struct PlanOptions {
+  std::string problem, out = "plan.json";
+  std::int64_t seed = -1;
+  double time_limit = -1.0;
+  bool no_avoidance = false, single_tree = false, quiet = false;
+};
+
+std::string progress_line(const PlannerStats& s) {
+  return fmt::format("{:7.1f} s  nodes {} + {}  charts {}  closest {:.4f}", s.planning_time_s,
+                     s.start_tree_nodes, s.goal_tree_nodes, s.charts, s.best_gap);
+}
+
+int run_plan(const PlanOptions& o) {
+  Problem problem = load_problem(o.problem);
+  if (o.seed >= 0) problem.planner.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.time_limit >= 0) {
+    if (!(o.time_limit > 0)) throw InputError("command line", 0, "--time-limit", "must be positive");
+    problem.planner.time_limit = o.time_limit;
+  }
+  if (o.no_avoidance) problem.avoidance.enabled = false;
+  if (o.single_tree) problem.planner.bidirectional = false;
+
+  const bool terminal = !o.quiet && isatty(STDERR_FILENO);
+  Progress progress;
+  if (terminal)
+    progress.report = [](const PlannerStats& s) { std::cerr << '\r' << progress_line(s) << std::flush; };
+  const PlanResult result = plan(problem, progress);
+  if (terminal) std::cerr << '\r' << std::string(70, ' ') << '\r';
+  write_trajectory_json(result.trajectory, o.out);
+
+  if (result.status != PlanStatus::solved) {
+    std::cerr << fmt::format("kinoatlas plan: {} [{}]; statistics in {}\n", result.message,
+                             progress_line(result.stats), o.out);
+    return kExitFailed;
+  }
+  const Trajectory& t = result.trajectory;
+  std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s (seed {}): {:.2f} s motion, {} samples, "
+                           "{} nodes, {} charts, junction gap {:.4f}; written to {}\n",
+                           result.stats.planning_time_s, result.stats.seed, t.samples.back().t,
+                           t.samples.size(), result.stats.nodes, result.stats.charts,
+                           t.extra["junction"].is_object() ? t.extra["junction"]["gap"].get<double>() : 0.0,
+                           o.out);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_plan(CLI::App& app) {
+  auto o = std::make_shared<PlanOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "plan", "Plan a dynamic motion from the problem's start to its goal (bidirectional atlas-RRT).");
+  sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
+  sub->add_option("--seed", o->seed, "Random seed (default: the problem's planner.seed)");
+  sub->add_option("--time-limit", o->time_limit, "Wall-time limit in seconds (default: the problem's)");
+  sub->add_option("--out", o->out, "Trajectory output (JSON, default plan.json)");
+  sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
+                "Plan on (q, v) only, allowing forward singularities to be crossed");
+  sub->add_flag("--single-tree", o->single_tree, "Grow only the start tree, towards the goal");
+  sub->add_flag("--quiet", o->quiet, "No progress line, even on a terminal");
+  return {sub, [o] { return run_plan(*o); }};
+}
+
+}  // namespace kinoatlas::cli

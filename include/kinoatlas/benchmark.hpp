@@ -1,0 +1,36 @@
+#pragma once
+// Running the planner over many seeds and summarising it (kinoatlas bench).
+
+#include <kinoatlas/check.hpp>
+#include <kinoatlas/planner.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace kinoatlas {
+
+struct BenchmarkRun {
+  std::uint64_t seed = 0;
+  bool solved = false;
+  bool check_passed = false;
+  bool crosses_singularity = false;  // det(Phi_r) changes sign along the plan
+  PlannerStats stats;
+  double duration = 0.0;       // s of motion
+  double junction_gap = 0.0;
+};
+
+// Plans `problem` once per seed on `jobs` threads (each run single-threaded
+// with its own atlas), checks every plan, and calls `on_run` as runs finish.
+std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
+                                        const std::vector<std::uint64_t>& seeds, int jobs,
+                                        const std::function<void(const BenchmarkRun&)>& on_run = {});
+
+// A Markdown table: one line per seed, then the summary (success rate,
+// median / min / max planning time, nodes, charts, duration).
+std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title);
+nlohmann::json benchmark_json(const std::vector<BenchmarkRun>& runs);
+
+}  // namespace kinoatlas

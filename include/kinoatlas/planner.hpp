@@ -1,0 +1,54 @@
+#pragma once
+// The bidirectional kinodynamic atlas-RRT of the paper (Section 3).
+//
+// One tree grows from the start forward in time, one from the goal backward
+// in time, over one atlas shared by both. Each iteration, for each tree:
+// draw a target (a random atlas sample, or with some probability the other
+// tree's root or newest node), find the tree's nearest node, simulate a few
+// random actions from it in local chart coordinates, keep the motion that
+// comes closest to the target (each action is held for up to action_time,
+// cut where it is closest), add it if feasible, and try to connect the new
+// node to the other tree. The plan is the start branch forward, then the
+// goal branch in forward time, with the junction marked.
+
+#include <kinoatlas/problem.hpp>
+#include <kinoatlas/trajectory.hpp>
+
+#include <functional>
+#include <string>
+
+namespace kinoatlas {
+
+struct PlannerStats {
+  double planning_time_s = 0.0;  // wall
+  double cpu_time_s = 0.0;       // this thread
+  int nodes = 0, start_tree_nodes = 0, goal_tree_nodes = 0;
+  int charts = 0;
+  long iterations = 0;
+  std::uint64_t seed = 0;
+  double best_gap = 0.0;  // closest the trees (or the tree and the goal) came, metric units
+};
+
+enum class PlanStatus { solved, limit_reached, no_solution_exists };
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::limit_reached;
+  Trajectory trajectory;  // success = (status == solved); stats in trajectory.extra
+  PlannerStats stats;
+  std::string message;
+};
+
+// Called about every `interval` seconds while planning.
+struct Progress {
+  std::function<void(const PlannerStats&)> report;
+  double interval = 0.5;
+};
+
+// Plans the problem (seed, limits and settings from problem.planner).
+// Deterministic: the same problem and seed give the same plan on one build.
+PlanResult plan(const Problem& problem, const Progress& progress = {});
+
+// Statistics and plan metadata as the trajectory file's "stats" object.
+nlohmann::json stats_to_json(const PlannerStats& stats);
+
+}  // namespace kinoatlas

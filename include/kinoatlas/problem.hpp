@@ -1,0 +1,50 @@
+#pragma once
+// A planning problem: a mechanism, start and goal states, the goal
+// tolerance, singularity avoidance and the planner's settings.
+// Read from YAML (docs/PROBLEM_FORMAT.md); every field has a documented
+// default except the model and the two states.
+
+#include <kinoatlas/atlas.hpp>
+#include <kinoatlas/integrator.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace kinoatlas {
+
+struct PlannerSettings {
+  bool bidirectional = true;
+  double action_time = 0.1;       // s, each action is held for up to this long
+  int actions_per_extension = 0;  // random candidates per extension; 0 means 2 n_a
+  double goal_bias = 0.05;        // probability of steering a tree to the other's root
+  double connect_bias = 0.2;      // probability of steering to the other tree's newest node
+  IntegratorSettings integration;
+  int max_nodes = 2000000;        // both trees together
+  double time_limit = 600.0;      // s of wall time
+  std::uint64_t seed = 1;
+
+  int candidates(const Model& model) const {
+    return actions_per_extension > 0 ? actions_per_extension : 2 * model.na();
+  }
+};
+
+struct Problem {
+  std::string source;  // the problem file ("" when built in code)
+  Model model;
+  VecX start_q, start_v, goal_q, goal_v;  // on the manifold after loading
+  double goal_tolerance = 0.1;            // in the planner metric (metric.hpp)
+  SingularityAvoidance avoidance;
+  AtlasSettings atlas;
+  PlannerSettings planner;
+};
+
+// Reads a problem file. The model path is relative to the problem file.
+// States within kStateTolerance of the manifold are projected silently;
+// further away they are an error unless `project_states: true`. Throws
+// InputError naming the file, line and field.
+Problem load_problem(const std::string& path);
+
+// Checks the states of a problem built in code (as load_problem does).
+void validate_problem(Problem& problem, bool project_states = false);
+
+}  // namespace kinoatlas

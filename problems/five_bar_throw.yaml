@@ -1,0 +1,30 @@
+# The paper's weight throw (shared reference: five_bar_throw.md): pick the
+# 1 kg load up at rest and throw it from Q_g at (-9.5, 2.0) m/s, with
+# |u| <= 15 N m, never crossing a forward singularity.
+model: ../models/five_bar.yaml
+
+start:
+  q: [1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651, 1.6232703534308268]
+  v: [0, 0, 0, 0, 0]
+goal:
+  q: [-2.2003289671234887, 0.9766878207847952, 2.3840215553861461, 1.0078742071966940, -2.1682546162441461]
+  v: [-1.430612088309548, -8.236934400988266, 4.818671465738205, -0.984895566039733, 5.833770589599342]
+
+goal_tolerance: 0.31622776601683794   # 0.1 sqrt(10), in the reference metric
+
+singularity_avoidance:
+  enabled: true
+  margin: 0.054                       # |det(Phi_r)| = 0.81 |sin q3| >= 0.054, i.e. |sin q3| >= 1/15
+
+planner:
+  bidirectional: true
+  action_time: 0.1                    # each random action held for up to 0.1 s
+  actions_per_extension: 4            # 2 n_a, as the reference
+  integrator: rk4
+  step: 0.01                          # shorter where joints move fast (at most 0.1 rad per step)
+  time_limit: 600
+  seed: 1
+
+atlas:
+  chart_radius: 2.0
+  sampling_radius: 4.0

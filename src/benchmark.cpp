@@ -1,0 +1,104 @@
+#include <kinoatlas/benchmark.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+namespace kinoatlas {
+
+std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
+                                        const std::vector<std::uint64_t>& seeds, int jobs,
+                                        const std::function<void(const BenchmarkRun&)>& on_run) {
+  std::vector<BenchmarkRun> runs(seeds.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex report;
+  auto worker = [&] {
+    for (std::size_t i = next++; i < seeds.size(); i = next++) {
+      Problem p = problem;
+      p.planner.seed = seeds[i];
+      const PlanResult result = plan(p);
+      BenchmarkRun& run = runs[i];
+      run.seed = seeds[i];
+      run.solved = result.status == PlanStatus::solved;
+      run.stats = result.stats;
+      if (run.solved) {
+        const Trajectory& t = result.trajectory;
+        run.duration = t.samples.back().t;
+        if (t.extra["junction"].is_object()) run.junction_gap = t.extra["junction"]["gap"];
+        const CheckReport check = check_trajectory(p, t);
+        run.check_passed = check.passed();
+        run.crosses_singularity = check.det_sign_changes;
+      }
+      const std::lock_guard lock(report);
+      if (on_run) on_run(run);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  return runs;
+}
+
+namespace {
+
+struct Summary {
+  double median = 0, min = 0, max = 0;
+};
+
+Summary summarise(std::vector<double> values) {
+  if (values.empty()) return {};
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  const double median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  return {median, values.front(), values.back()};
+}
+
+}  // namespace
+
+std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title) {
+  std::string out = fmt::format("### {}\n\n", title);
+  out += "| seed | solved | check | time (s) | cpu (s) | nodes | charts | duration (s) | junction gap | crosses singularity |\n";
+  out += "|---:|:---:|:---:|---:|---:|---:|---:|---:|---:|:---:|\n";
+  std::vector<double> times, nodes, charts, durations, all_times;
+  int solved = 0, checked = 0, crossing = 0;
+  for (const BenchmarkRun& r : runs) {
+    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} |\n", r.seed,
+                       r.solved ? "yes" : "no", r.solved ? (r.check_passed ? "pass" : "FAIL") : "-",
+                       r.stats.planning_time_s, r.stats.cpu_time_s, r.stats.nodes, r.stats.charts,
+                       r.solved ? fmt::format("{:.2f}", r.duration) : "-",
+                       r.solved ? fmt::format("{:.4f}", r.junction_gap) : "-",
+                       r.solved ? (r.crosses_singularity ? "yes" : "no") : "-");
+    all_times.push_back(r.stats.planning_time_s);
+    if (!r.solved) continue;
+    ++solved;
+    checked += r.check_passed;
+    crossing += r.crosses_singularity;
+    times.push_back(r.stats.planning_time_s);
+    nodes.push_back(r.stats.nodes);
+    charts.push_back(r.stats.charts);
+    durations.push_back(r.duration);
+  }
+  const Summary t = summarise(times), n = summarise(nodes), c = summarise(charts), d = summarise(durations);
+  out += fmt::format(
+      "\nsolved {}/{} (check passed {}, crossing the singularity {}); over solved runs: planning time "
+      "median {:.2f} s (min {:.2f}, max {:.2f}), nodes median {:.0f}, charts median {:.0f}, "
+      "duration median {:.2f} s (min {:.2f}, max {:.2f}); median planning time over all runs "
+      "{:.2f} s\n",
+      solved, runs.size(), checked, crossing, t.median, t.min, t.max, n.median, c.median, d.median,
+      d.min, d.max, summarise(all_times).median);
+  return out;
+}
+
+nlohmann::json benchmark_json(const std::vector<BenchmarkRun>& runs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const BenchmarkRun& r : runs)
+    out.push_back({{"seed", r.seed}, {"solved", r.solved}, {"check_passed", r.check_passed},
+                   {"crosses_singularity", r.crosses_singularity}, {"duration_s", r.duration},
+                   {"junction_gap", r.junction_gap}, {"stats", stats_to_json(r.stats)}});
+  return out;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,292 @@
+#include <kinoatlas/motion_tree.hpp>
+#include <kinoatlas/planner.hpp>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <ctime>
+#include <optional>
+
+namespace kinoatlas {
+
+namespace {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+class AtlasRrt {
+ public:
+  explicit AtlasRrt(const Problem& problem)
+      : problem_(problem),
+        model_(problem.model),
+        manifold_(model_, problem.avoidance),
+        metric_(manifold_),
+        atlas_(manifold_, problem.atlas),
+        integrator_(atlas_, problem.planner.integration),
+        work_(manifold_),
+        rng_(problem.planner.seed),
+        dynamics_(model_) {
+    start_ = manifold_.compose(problem.start_q, problem.start_v,
+                               manifold_.has_b() ? manifold_.b_of(problem.start_q, dynamics_) : 0.0);
+    goal_ = manifold_.compose(problem.goal_q, problem.goal_v,
+                              manifold_.has_b() ? manifold_.b_of(problem.goal_q, dynamics_) : 0.0);
+  }
+
+  PlanResult solve(const Progress& progress);
+
+ private:
+  // The best motion found by one extension.
+  struct Motion {
+    VecX x;
+    int chart = -1;
+    VecX u;
+    double duration = 0.0;
+    double distance = 0.0;  // to the target
+  };
+
+  VecX random_action();
+  VecX draw_target(const MotionTree& other, bool bidirectional);
+  bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best);
+  void append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse);
+  Trajectory extract(const MotionTree& start_tree, int start_node,
+                     const MotionTree* goal_tree, int goal_node);
+
+  const Problem& problem_;
+  const Model& model_;
+  StateManifold manifold_;
+  StateMetric metric_;
+  Atlas atlas_;
+  LocalIntegrator integrator_;
+  ChartWorkspace work_;
+  Rng rng_;
+  DynamicsData dynamics_;
+  VecX start_, goal_;
+};
+
+VecX AtlasRrt::random_action() {
+  VecX u(model_.na());
+  for (int i = 0; i < model_.na(); ++i) {
+    const double limit = model_.joints[model_.actuated[i]].effort_limit;
+    u[i] = std::uniform_real_distribution<double>(-limit, limit)(rng_);
+  }
+  return u;
+}
+
+VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {
+  const PlannerSettings& s = problem_.planner;
+  const double r = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+  if (r < s.goal_bias) return VecX(other.state(0));
+  if (bidirectional && r < s.goal_bias + s.connect_bias) return VecX(other.state(other.size() - 1));
+  return atlas_.sample_target(rng_);
+}
+
+bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
+  const double time = tree.direction() * problem_.planner.action_time;
+  best.distance = metric_.distance(tree.state(from), target);
+  bool found = false;
+  for (int c = 0; c < problem_.planner.candidates(model_); ++c) {
+    const VecX u = random_action();
+    ManifoldState state{VecX(tree.state(from)), tree.chart(from)};
+    double elapsed = 0.0;
+    // Every accepted step is feasible; keep the one closest to the target.
+    integrator_.integrate(state, u, time, elapsed, [&](double t, const ManifoldState& s) {
+      const double d = metric_.distance(s.x, target);
+      if (d < best.distance) {
+        best = {s.x, s.chart, u, std::abs(t), d};
+        found = true;
+      }
+    });
+  }
+  return found;
+}
+
+// Samples of the motion into `child`: from its parent for a forward tree;
+// for a backward tree the motion runs from the child to the parent in
+// forward time, so it is re-simulated backward and reversed.
+void AtlasRrt::append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse) {
+  const int parent = tree.parent(child);
+  const VecX u = tree.action(child);
+  const double duration = tree.duration(child);
+  const int from = reverse ? child : parent;
+  const int to = reverse ? parent : child;
+  // Re-simulate the edge from the parent: the same steps as when it was grown.
+  std::vector<std::pair<double, VecX>> steps;  // (time from the parent, state)
+  ManifoldState state{VecX(tree.state(parent)), tree.chart(parent)};
+  double elapsed = 0.0;
+  LocalIntegrator integrator(atlas_, problem_.planner.integration);
+  integrator.integrate(state, u, tree.direction() * duration, elapsed,
+                       [&](double time, const ManifoldState& s) { steps.emplace_back(std::abs(time), s.x); });
+  // The stored end node stands in for the last re-simulated state (they agree
+  // to the integrator's reproducibility), so edges join exactly.
+  if (!steps.empty()) steps.pop_back();
+  // Times of the intermediate states measured from the edge's first sample.
+  std::vector<std::pair<double, VecX>> inner;
+  for (const auto& [time, x] : steps) inner.emplace_back(reverse ? duration - time : time, x);
+  if (reverse) std::reverse(inner.begin(), inner.end());
+
+  auto push = [&](double time, const VecX& x) {
+    Sample s{time, manifold_.q(x), manifold_.v(x), u, std::nullopt};
+    if (manifold_.has_b()) s.b = manifold_.b(x);
+    t.samples.push_back(std::move(s));
+  };
+  if (t.samples.empty()) push(0.0, VecX(tree.state(from)));
+  t.samples.back().u = u;
+  const double t0 = t.samples.back().t;
+  for (const auto& [time, x] : inner) push(t0 + time, x);
+  push(t0 + duration, VecX(tree.state(to)));
+}
+
+Trajectory AtlasRrt::extract(const MotionTree& start_tree, int start_node,
+                             const MotionTree* goal_tree, int goal_node) {
+  Trajectory t = make_trajectory(model_);
+  const std::vector<int> forward = start_tree.branch(start_node);
+  for (std::size_t i = 1; i < forward.size(); ++i) append_edge(t, start_tree, forward[i], false);
+  if (t.samples.empty()) {  // the start itself met the goal tree
+    Sample s{0.0, manifold_.q(start_), manifold_.v(start_), VecX::Zero(model_.na()), std::nullopt};
+    if (manifold_.has_b()) s.b = manifold_.b(start_);
+    t.samples.push_back(s);
+  }
+  if (!goal_tree) {
+    t.extra["junction"] = nullptr;
+    return t;
+  }
+  const int junction = static_cast<int>(t.samples.size()) - 1;
+  std::vector<int> backward = goal_tree->branch(goal_node);
+  std::reverse(backward.begin(), backward.end());  // junction node ... goal root
+  // The junction sample k+1: the goal tree's node, at the same time.
+  const VecX x = VecX(goal_tree->state(goal_node));
+  Sample s{t.samples.back().t, manifold_.q(x), manifold_.v(x), VecX::Zero(model_.na()), std::nullopt};
+  if (manifold_.has_b()) s.b = manifold_.b(x);
+  t.samples.push_back(s);
+  for (std::size_t i = 0; i + 1 < backward.size(); ++i) append_edge(t, *goal_tree, backward[i], true);
+  // The zero-length junction interval carries the next action.
+  t.samples[junction].u = t.samples[junction + 1].u;
+  t.extra["junction"] = {
+      {"index", junction},
+      {"gap", metric_.distance(VecX(start_tree.state(start_node)), x)}};
+  return t;
+}
+
+PlanResult AtlasRrt::solve(const Progress& progress) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall_start = Clock::now();
+  const double cpu_start = thread_cpu_seconds();
+  const PlannerSettings& settings = problem_.planner;
+  PlanResult result;
+  result.stats.seed = settings.seed;
+
+  const bool bidirectional = settings.bidirectional;
+  MotionTree start_tree(metric_, +1, manifold_.ambient_dim(), model_.na());
+  MotionTree goal_tree(metric_, -1, manifold_.ambient_dim(), model_.na());
+  const VecX no_action = VecX::Zero(model_.na());
+  start_tree.add(start_, atlas_.add_chart(start_, work_), -1, no_action, 0.0);
+  goal_tree.add(goal_, atlas_.add_chart(goal_, work_), -1, no_action, 0.0);
+
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - wall_start).count(); };
+  auto update_stats = [&] {
+    PlannerStats& s = result.stats;
+    s.planning_time_s = elapsed();
+    s.cpu_time_s = thread_cpu_seconds() - cpu_start;
+    s.start_tree_nodes = start_tree.size();
+    s.goal_tree_nodes = bidirectional ? goal_tree.size() : 0;
+    s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
+    s.charts = atlas_.size();
+  };
+
+  double best_gap = bidirectional ? metric_.distance(start_, goal_) : metric_.distance(start_, goal_);
+  std::optional<std::pair<int, int>> meeting;  // (start node, goal node)
+  if (best_gap < problem_.goal_tolerance) meeting = {0, 0};
+  double next_report = progress.interval;
+  Motion motion;
+
+  while (!meeting) {
+    if (elapsed() >= settings.time_limit || start_tree.size() + goal_tree.size() >= settings.max_nodes ||
+        atlas_.size() >= problem_.atlas.max_charts)
+      break;
+    for (int side = 0; side < (bidirectional ? 2 : 1) && !meeting; ++side) {
+      MotionTree& tree = side == 0 ? start_tree : goal_tree;
+      const MotionTree& other = side == 0 ? goal_tree : start_tree;
+      const VecX target = draw_target(other, bidirectional);
+      const int near = tree.nearest(target);
+      if (!extend(tree, near, target, motion)) continue;
+      const int added = tree.add(motion.x, motion.chart, near, motion.u, motion.duration);
+      // Try to connect: the other tree's nearest node (the goal for one tree).
+      const int partner = bidirectional ? other.nearest(motion.x) : 0;
+      const double gap = metric_.distance(motion.x, other.state(partner));
+      best_gap = std::min(best_gap, gap);
+      if (gap < problem_.goal_tolerance)
+        meeting = side == 0 ? std::make_pair(added, partner) : std::make_pair(partner, added);
+    }
+    ++result.stats.iterations;
+    if (progress.report && elapsed() >= next_report) {
+      update_stats();
+      result.stats.best_gap = best_gap;
+      progress.report(result.stats);
+      next_report = elapsed() + progress.interval;
+    }
+  }
+  update_stats();
+  result.stats.best_gap = best_gap;
+
+  if (meeting) {
+    result.status = PlanStatus::solved;
+    result.trajectory = bidirectional ? extract(start_tree, meeting->first, &goal_tree, meeting->second)
+                                      : extract(start_tree, meeting->first, nullptr, 0);
+    const Sample& last = result.trajectory.samples.back();
+    result.trajectory.extra["goal_error"] =
+        metric_.distance(last.q, last.v, problem_.goal_q, problem_.goal_v);
+  } else {
+    result.status = PlanStatus::limit_reached;
+    result.trajectory = make_trajectory(model_);
+    result.trajectory.success = false;
+    result.message = fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
+                                 best_gap, problem_.goal_tolerance);
+    result.trajectory.extra["message"] = result.message;
+    result.trajectory.extra["junction"] = nullptr;
+  }
+  result.trajectory.success = result.status == PlanStatus::solved;
+  update_stats();  // extraction adds charts
+  return result;
+}
+
+}  // namespace
+
+nlohmann::json stats_to_json(const PlannerStats& s) {
+  return {{"planning_time_s", s.planning_time_s}, {"cpu_time_s", s.cpu_time_s},
+          {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
+          {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
+          {"iterations", s.iterations},           {"seed", s.seed},
+          {"best_gap", s.best_gap}};
+}
+
+PlanResult plan(const Problem& problem, const Progress& progress) {
+  PlanResult result;
+  if (problem.avoidance.enabled) {
+    // b det(Phi_r) = 1 has two sheets, one per sign of det: no motion on X
+    // joins states on different sheets.
+    DynamicsData data(problem.model);
+    const double start_det = singularity_function(problem.model, problem.start_q, data);
+    const double goal_det = singularity_function(problem.model, problem.goal_q, data);
+    if ((start_det > 0) != (goal_det > 0)) {
+      result.status = PlanStatus::no_solution_exists;
+      result.message = fmt::format(
+          "start and goal have opposite signs of det(Phi_r) ({:+.4f} and {:+.4f}): no "
+          "singularity-free trajectory joins them",
+          start_det, goal_det);
+      result.trajectory = make_trajectory(problem.model);
+      result.trajectory.success = false;
+      result.trajectory.extra["message"] = result.message;
+      result.trajectory.extra["junction"] = nullptr;
+      result.stats.seed = problem.planner.seed;
+    }
+  }
+  if (result.status != PlanStatus::no_solution_exists) result = AtlasRrt(problem).solve(progress);
+  result.trajectory.extra["singularity_avoidance"] = problem.avoidance.enabled;
+  result.trajectory.extra["stats"] = stats_to_json(result.stats);
+  return result;
+}
+
+}  // namespace kinoatlas

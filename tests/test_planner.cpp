@@ -1,0 +1,186 @@
+// The planner end to end on the small problems, its determinism, and the
+// independent check catching tampered plans.
+#include "test_support.hpp"
+
+#include <kinoatlas/check.hpp>
+#include <kinoatlas/kinematics.hpp>
+#include <kinoatlas/planner.hpp>
+#include <kinoatlas/simulation.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+Problem problem(const std::string& name) {
+  return load_problem(testing::source_path("problems/" + name + ".yaml"));
+}
+
+// One plan per problem, shared by the tests that only read it.
+const PlanResult& planned(const std::string& name) {
+  static std::map<std::string, PlanResult> cache;
+  auto found = cache.find(name);
+  if (found == cache.end()) found = cache.emplace(name, plan(problem(name))).first;
+  return found->second;
+}
+
+class SmallProblem : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SmallProblem, IsPlannedAndPassesTheCheck) {
+  const Problem p = problem(GetParam());
+  const PlanResult& result = planned(GetParam());
+  ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
+  const Trajectory& t = result.trajectory;
+  EXPECT_TRUE(t.success);
+  const CheckReport report = check_trajectory(p, t);
+  EXPECT_TRUE(report.passed()) << format_report(report, p);
+  EXPECT_LT(report.max_resimulation_q, 1e-6);  // far inside the 1e-3 tolerance
+  EXPECT_FALSE(report.det_sign_changes);
+  EXPECT_GT(t.samples.back().t, 1.0);  // it had to swing
+  ASSERT_TRUE(t.extra["junction"].is_object());
+  EXPECT_LT(t.extra["junction"]["gap"].get<double>(), p.goal_tolerance);
+  EXPECT_EQ(t.extra["stats"]["seed"], p.planner.seed);
+  for (std::size_t i = 1; i < t.samples.size(); ++i)
+    EXPECT_LE(t.samples[i].t - t.samples[i - 1].t, 0.05 + 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, SmallProblem,
+                         ::testing::Values("four_bar_lift", "pendulum_swing_up"));
+
+TEST(Planner, SameSeedGivesTheSamePlan) {
+  const Problem p = problem("four_bar_lift");
+  const PlanResult again = plan(p);
+  ASSERT_EQ(again.status, PlanStatus::solved);
+  nlohmann::json a = to_json(planned("four_bar_lift").trajectory), b = to_json(again.trajectory);
+  a.erase("stats");  // timings differ
+  b.erase("stats");
+  EXPECT_EQ(a, b);
+}
+
+TEST(Planner, DifferentSeedsGiveDifferentPlans) {
+  Problem p = problem("four_bar_lift");
+  p.planner.seed = 2;
+  const PlanResult other = plan(p);
+  ASSERT_EQ(other.status, PlanStatus::solved);
+  EXPECT_NE(to_json(other.trajectory)["samples"], to_json(planned("four_bar_lift").trajectory)["samples"]);
+}
+
+TEST(Planner, SingleTreeAlsoSolvesTheLift) {
+  Problem p = problem("four_bar_lift");
+  p.planner.bidirectional = false;
+  const PlanResult result = plan(p);
+  ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
+  EXPECT_TRUE(result.trajectory.extra["junction"].is_null());
+  EXPECT_TRUE(check_trajectory(p, result.trajectory).passed());
+}
+
+// The five-bar's other assembly of the same actuator angles: Q reflected
+// across the line through the elbows, which flips the sign of q3.
+VecX mirrored_five_bar(const Model& model, const VecX& q) {
+  PathKinematics walk(model);
+  const Vec2 a = link_point_position(model, model.link_index("link3"), Vec2::Zero(), q, walk);
+  const Vec2 b = link_point_position(model, model.link_index("link5"), Vec2::Zero(), q, walk);
+  const double elbow_line = std::atan2(-(b - a).y(), (b - a).x());  // clockwise-positive angle
+  const double phi3 = q[0] + q[1], phi5 = phi3 + q[2] + q[3];
+  VecX m = q;
+  m[1] = 2 * elbow_line - phi3 - q[0];
+  m[2] = -q[2];
+  m[3] = phi5 - (2 * elbow_line - phi3 - q[2]);
+  return m;
+}
+
+TEST(Planner, ReportsOppositeSingularitySignsAtOnce) {
+  Problem p = problem("five_bar_throw");
+  DynamicsData data(p.model);
+  VecX q = mirrored_five_bar(p.model, p.goal_q), v = VecX::Zero(5);
+  accept_state(p.model, q, v, {"test", 0, "q", "v"});  // it closes the loop
+  EXPECT_LT(singularity_function(p.model, q, data) * singularity_function(p.model, p.start_q, data), 0.0);
+  p.goal_q = q;
+  p.goal_v = v;
+  const PlanResult result = plan(p);
+  EXPECT_EQ(result.status, PlanStatus::no_solution_exists);
+  EXPECT_NE(result.message.find("opposite signs"), std::string::npos);
+  EXPECT_EQ(result.stats.iterations, 0);
+  EXPECT_FALSE(result.trajectory.success);
+}
+
+TEST(Planner, GivesUpAtTheTimeLimit) {
+  Problem p = problem("four_bar_lift");
+  p.goal_tolerance = 1e-9;  // unreachable in practice
+  p.planner.time_limit = 0.3;
+  const PlanResult result = plan(p);
+  EXPECT_EQ(result.status, PlanStatus::limit_reached);
+  EXPECT_FALSE(result.trajectory.success);
+  EXPECT_GT(result.stats.nodes, 2);
+  EXPECT_NE(result.message.find("no plan within the limits"), std::string::npos);
+}
+
+// --- the check catches tampering ---------------------------------------------
+
+struct Tampering : ::testing::Test {
+  Problem p = problem("four_bar_lift");
+  Trajectory t = planned("four_bar_lift").trajectory;
+  void SetUp() override { ASSERT_TRUE(check_trajectory(p, t).passed()); }
+  bool fails_with(const std::string& failure) {
+    const CheckReport r = check_trajectory(p, t);
+    for (const std::string& f : r.failures)
+      if (f.find(failure) != std::string::npos) return true;
+    ADD_FAILURE() << "expected a failure '" << failure << "':\n" << format_report(r, p);
+    return false;
+  }
+};
+
+TEST_F(Tampering, ChangedAction) {
+  t.samples[10].u[0] = -t.samples[10].u[0] + 1.0;
+  EXPECT_TRUE(fails_with("re-simulated"));
+}
+
+TEST_F(Tampering, ActionOverItsLimit) {
+  t.samples[5].u[0] = 10.5;
+  EXPECT_TRUE(fails_with("actuator force exceeds"));
+}
+
+TEST_F(Tampering, VelocityOverItsLimit) {
+  t.samples[20].v *= 1e3;
+  EXPECT_TRUE(fails_with("joint velocity exceeds"));
+}
+
+TEST_F(Tampering, SampleMovedOffTheManifold) {
+  t.samples[30].q[1] += 0.01;
+  EXPECT_TRUE(fails_with("loop-closure residual"));
+}
+
+TEST_F(Tampering, WrongStart) {
+  t.samples[0].q[0] += 1e-3;
+  EXPECT_TRUE(fails_with("not the start state"));
+}
+
+// A swing simulated without avoidance through q3 = 0, checked against a
+// problem that demands avoidance.
+TEST(CheckSingularity, CrossingIsCaught) {
+  Problem p = problem("five_bar_throw");
+  SimulationRequest request;
+  request.q0 = p.goal_q;
+  request.v0 = 0.2 * p.goal_v;
+  request.u = (VecX(2) << 4.0, -6.0).finished();
+  request.duration = 0.7;
+  request.avoidance.enabled = false;
+  accept_state(p.model, request.q0, request.v0, {"test", 0, "q", "v"});
+  const Trajectory t = simulate(p.model, request);
+  ASSERT_TRUE(t.success);
+  p.start_q = t.samples.front().q;
+  p.start_v = t.samples.front().v;
+  p.goal_q = t.samples.back().q;
+  p.goal_v = t.samples.back().v;
+  const CheckReport r = check_trajectory(p, t);
+  EXPECT_TRUE(r.det_sign_changes);
+  bool reported = false;
+  for (const std::string& f : r.failures) reported |= f.find("changes sign") != std::string::npos;
+  EXPECT_TRUE(reported) << format_report(r, p);
+  // Without avoidance the same motion is a valid plan.
+  p.avoidance.enabled = false;
+  EXPECT_TRUE(check_trajectory(p, t).passed()) << format_report(check_trajectory(p, t), p);
+}
+
+}  // namespace
+}  // namespace kinoatlas

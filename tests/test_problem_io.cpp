@@ -1,0 +1,116 @@
+// Problem files: the shipped ones, and bad input giving exit code 2 with a
+// message naming the file, line and field.
+#include "test_support.hpp"
+
+#include <kinoatlas/problem.hpp>
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace kinoatlas {
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+// A variant of problems/four_bar_lift.yaml written next to the original
+// (so the relative model path still resolves) and removed afterwards.
+struct ProblemVariant {
+  std::string path;
+  ProblemVariant(const std::string& name, const std::string& from, const std::string& to) {
+    std::string text = read_text(testing::source_path("problems/four_bar_lift.yaml"));
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    path = ::testing::TempDir() + "/" + name + ".yaml";
+    // The model path is relative to the problem file: make it absolute.
+    const std::string model = "model: ../models/four_bar.yaml";
+    const auto m = text.find(model);
+    if (m != std::string::npos)
+      text.replace(m, model.size(), "model: " + testing::source_path("models/four_bar.yaml"));
+    std::ofstream(path) << text;
+  }
+};
+
+void expect_plan_rejects(const ProblemVariant& v, const std::string& field, const std::string& problem) {
+  std::string err;
+  const int code = testing::run_cli("plan " + v.path + " --out " + ::testing::TempDir() + "/never.json", &err);
+  EXPECT_EQ(code, 2) << err;
+  EXPECT_NE(err.find(v.path + ":"), std::string::npos) << err;
+  EXPECT_NE(err.find(field), std::string::npos) << err;
+  EXPECT_NE(err.find(problem), std::string::npos) << err;
+}
+
+TEST(ProblemFiles, ShippedProblemsLoad) {
+  const Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  EXPECT_EQ(throw_problem.model.name, "five_bar");
+  EXPECT_NEAR(throw_problem.goal_tolerance, 0.1 * std::sqrt(10.0), 1e-15);
+  EXPECT_TRUE(throw_problem.avoidance.enabled);
+  EXPECT_DOUBLE_EQ(throw_problem.avoidance.margin, 0.054);
+  EXPECT_EQ(throw_problem.planner.candidates(throw_problem.model), 4);
+  EXPECT_DOUBLE_EQ(throw_problem.planner.action_time, 0.1);
+  const Problem lift = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  EXPECT_NEAR(lift.goal_tolerance, 0.1 * std::sqrt(8.0), 1e-15);
+  load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+}
+
+TEST(ProblemFiles, ReferenceStatesAreProjectedSilently) {
+  const Problem p = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  // Projected: moved by about the rounding of the reference values.
+  EXPECT_LT((p.start_q - testing::five_bar_start_q()).norm(), 1e-7);
+  EXPECT_GT((p.start_q - testing::five_bar_start_q()).norm(), 0.0);
+}
+
+TEST(ProblemFiles, UnknownModelFile) {
+  const ProblemVariant v("unknown_model", "model: ../models/four_bar.yaml", "model: no_such_model.yaml");
+  expect_plan_rejects(v, ":3: model", "not found");
+}
+
+TEST(ProblemFiles, StartOffTheManifold) {
+  const ProblemVariant v("start_off", "q: [1.266103673046205,", "q: [1.366103673046205,");
+  expect_plan_rejects(v, "start.q", "the loops do not close");
+}
+
+TEST(ProblemFiles, StartInsideTheSingularityMargin) {
+  const ProblemVariant v("start_margin", "margin: 0.07333333333333333", "margin: 1.06");
+  expect_plan_rejects(v, "start.q", "inside the singularity margin");
+}
+
+TEST(ProblemFiles, GoalInsideTheSingularityMargin) {
+  const ProblemVariant v("goal_margin", "margin: 0.07333333333333333", "margin: 0.7");
+  expect_plan_rejects(v, "goal.q", "inside the singularity margin");
+}
+
+TEST(ProblemFiles, GoalVelocityOverItsLimit) {
+  const ProblemVariant v("goal_fast", "  v: [0, 0, 0, 0]\n\ngoal_tolerance", "  v: [20, 0, 0, 0]\n\ngoal_tolerance");
+  expect_plan_rejects(v, "goal.v", "limit");
+}
+
+TEST(ProblemFiles, NonPositiveTolerance) {
+  const ProblemVariant v("zero_tolerance", "goal_tolerance: 0.28284271247461906", "goal_tolerance: 0");
+  expect_plan_rejects(v, "goal_tolerance", "must be positive");
+}
+
+TEST(ProblemFiles, UnknownPlannerField) {
+  const ProblemVariant v("unknown_field", "  seed: 1", "  sead: 1");
+  expect_plan_rejects(v, "planner.sead", "unknown field");
+}
+
+TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
+  std::string err;
+  const std::string swing = ::testing::TempDir() + "/pendulum_swing.json";
+  ASSERT_EQ(testing::run_cli("simulate " + testing::source_path("models/pendulum.yaml") +
+                                 " --q 0.5 --duration 0.2 --out " + swing, &err), 0) << err;
+  EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/four_bar_lift.yaml") + " " + swing, &err), 2);
+  EXPECT_NE(err.find("trajectory is for 'pendulum'"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace kinoatlas
