@@ -61,8 +61,8 @@ set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-add_executable(swing_example examples/swing.cpp)
-target_link_libraries(swing_example PRIVATE kinoatlas)
+add_executable(plan_lift_example examples/plan_lift.cpp)
+target_link_libraries(plan_lift_example PRIVATE kinoatlas)
 
 if(KINOATLAS_BUILD_TESTS)
   enable_testing()

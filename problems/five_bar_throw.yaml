@@ -21,7 +21,7 @@ planner:
   action_time: 0.1                    # each random action held for up to 0.1 s
   actions_per_extension: 4            # 2 n_a, as the reference
   integrator: rk4
-  step: 0.01                          # shorter where joints move fast (at most 0.1 rad per step)
+  step: 0.01                          # shorter where the state moves fast (integrator max_rotation)
   time_limit: 600
   seed: 1
 

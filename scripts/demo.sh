@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
-# The main job, run by `make demo`: the five-bar released at the reference
-# start state and left to swing under gravity for three seconds.
+# The main job, run by `make demo`: plan the paper's five-bar throw with a
+# seed that solves quickly, check the plan independently, say where it is.
 set -euo pipefail
 build=${1:-build}
 mkdir -p out
-"$build/kinoatlas" simulate models/five_bar.yaml \
-  --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,1.6232703534308268 \
-  --v 0,0,0,0,0 --u 0,0 --duration 3 --out out/five_bar_swing.json --csv out/five_bar_swing.csv
-echo "trajectory written to out/five_bar_swing.json (CSV: out/five_bar_swing.csv)"
+"$build/kinoatlas" plan problems/five_bar_throw.yaml --seed "${DEMO_SEED:-1}" --out out/five_bar_throw.json
+"$build/kinoatlas" check problems/five_bar_throw.yaml out/five_bar_throw.json
+echo "trajectory written to out/five_bar_throw.json"

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 
 namespace kinoatlas {
@@ -38,12 +39,20 @@ double tangent_angle(const MatX& a, const MatX& b) {
   return std::acos(std::clamp(smallest, -1.0, 1.0));
 }
 
+namespace {
+long next_serial() {
+  static std::atomic<long> counter{0};
+  return counter++;
+}
+}  // namespace
+
 Chart::Chart(const StateManifold& manifold, VecX center, MatX basis, double radius)
     : center_(std::move(center)),
       basis_(std::move(basis)),
       to_ambient_(manifold.scale().cwiseInverse().asDiagonal() * basis_),
       to_chart_(basis_.transpose() * manifold.scale().asDiagonal()),
-      radius_(radius) {}
+      radius_(radius),
+      serial_(next_serial()) {}
 
 void Chart::phi(const VecX& x, VecX& y) const { y.noalias() = to_chart_ * (x - center_); }
 
@@ -62,6 +71,7 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
   // residual keeps falling fast, and refreshed when it does not.
   double previous = std::numeric_limits<double>::infinity();
   bool fresh_jacobian = false;
+  const bool reuse = near && work.lu_serial == serial_;
   for (int it = 0; it < newton.max_iterations; ++it) {
     manifold.residual(x, work.manifold);
     work.rhs.head(nf) = work.manifold.f;
@@ -75,11 +85,12 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
       work.last_iterations = it;
       return true;
     }
-    if (it == 0 || (!fresh_jacobian && residual > 0.25 * previous)) {
+    if ((it == 0 && !reuse) || (!fresh_jacobian && residual > 0.25 * previous)) {
       manifold.jacobian(x, work.manifold);
       work.system.topRows(nf) = work.manifold.f_x;
       work.system.bottomRows(k) = to_chart_;
       work.lu.compute(work.system);
+      work.lu_serial = serial_;
       fresh_jacobian = true;
     } else {
       fresh_jacobian = false;

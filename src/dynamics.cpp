@@ -22,7 +22,8 @@ DynamicsData::DynamicsData(const Model& model)
       phi_r_inverse(MatX::Zero(model.ne(), model.ne())),
       det_gradient(VecX::Zero(model.nq())) {}
 
-void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
+void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data,
+                           ClosureOrder closure_order) {
   data.mass.setZero();
   data.bias.setZero();
   PathKinematics& walk = data.body_walk;
@@ -36,7 +37,7 @@ void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, Dyn
     data.bias.noalias() += walk.jacobian.transpose() * force;
   }
   for (int i = 0; i < model.nq(); ++i) data.bias[i] += model.joints[i].damping * v[i];
-  if (model.ne() > 0) compute_closure(model, q, &v, ClosureOrder::velocity, data.closure);
+  if (model.ne() > 0) compute_closure(model, q, &v, closure_order, data.closure);
 }
 
 namespace {
@@ -50,6 +51,10 @@ void require_finite(const VecX& x, const char* what) {
 const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u,
                              DynamicsData& data) {
   compute_mass_and_bias(model, q, v, data);
+  return solve_forward_dynamics(model, u, data);
+}
+
+const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data) {
   const int nq = model.nq(), ne = model.ne();
   data.kkt.topLeftCorner(nq, nq) = data.mass;
   data.kkt_rhs.head(nq) = -data.bias;
@@ -121,9 +126,13 @@ double singularity_function(const Model& model, const VecX& q, DynamicsData& dat
 }
 
 double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data) {
+  if (model.ne() > 0) compute_closure(model, q, nullptr, ClosureOrder::hessian, data.closure);
+  return singularity_gradient_from_closure(model, data);
+}
+
+double singularity_gradient_from_closure(const Model& model, DynamicsData& data) {
   data.det_gradient.setZero();
   if (model.ne() == 0) return 1.0;
-  compute_closure(model, q, nullptr, ClosureOrder::hessian, data.closure);
   unactuated_columns(model, data.closure.phi_q, data.phi_r);
   data.phi_r_lu.compute(data.phi_r);
   const double det = data.phi_r_lu.determinant();

@@ -1,5 +1,7 @@
 #include <kinoatlas/kinematics.hpp>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 
 namespace kinoatlas {
@@ -33,6 +35,7 @@ void walk_path(const Model& model, const Path& path, const Vec2& local_point,
                const VecX& q, const VecX* v, PathKinematics& out) {
   Vec2 origin(0.0, 0.0), origin_rate(0.0, 0.0);
   double angle = 0.0, omega = 0.0;
+  Eigen::Rotation2Dd rotation(0.0);  // of the link being left, then entered
   for (std::size_t i = 0; i < path.size(); ++i) {
     const Joint& joint = model.joints[path[i].joint];
     const int dir = path[i].direction;
@@ -40,7 +43,7 @@ void walk_path(const Model& model, const Path& path, const Vec2& local_point,
     const Vec2& from_point = dir > 0 ? joint.parent_point : joint.child_point;
     const Vec2& to_point = dir > 0 ? joint.child_point : joint.parent_point;
 
-    const Vec2 arm = rotate(angle, from_point);
+    const Vec2 arm = rotation * from_point;
     Vec2 attach = origin + arm;
     Vec2 attach_rate = origin_rate + omega * perp(arm);
     out.joint_point[i] = attach;
@@ -50,17 +53,18 @@ void walk_path(const Model& model, const Path& path, const Vec2& local_point,
     if (joint.type == JointType::revolute) {
       angle += turn_rate(joint, dir) * q[j];
       if (v) omega += turn_rate(joint, dir) * (*v)[j];
+      rotation = Eigen::Rotation2Dd(angle);
     } else {
-      const Vec2 axis = rotate(angle, joint.direction);
+      const Vec2 axis = rotation * joint.direction;
       out.slide_axis[i] = axis;
       attach += dir * q[j] * axis;
       if (v) attach_rate += dir * ((*v)[j] * axis + q[j] * omega * perp(axis));
     }
-    const Vec2 back = rotate(angle, to_point);
+    const Vec2 back = rotation * to_point;
     origin = attach - back;
     origin_rate = attach_rate - omega * perp(back);
   }
-  const Vec2 arm = rotate(angle, local_point);
+  const Vec2 arm = rotation * local_point;
   out.point = origin + arm;
   out.angle = angle;
   out.point_rate = origin_rate + omega * perp(arm);

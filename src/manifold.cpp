@@ -90,9 +90,12 @@ void StateManifold::vector_field(const VecX& x, const VecX& u, ManifoldData& dat
   data.q = x.head(nq);
   data.v = x.segment(nq, nq);
   data.dx.head(nq) = data.v;
-  data.dx.segment(nq, nq) = forward_dynamics(*model_, data.q, data.v, u, data.dynamics);
+  // One closure evaluation serves the dynamics and, with its Hessian, db/dt.
+  compute_mass_and_bias(*model_, data.q, data.v, data.dynamics,
+                        has_b() ? ClosureOrder::hessian : ClosureOrder::velocity);
+  data.dx.segment(nq, nq) = solve_forward_dynamics(*model_, u, data.dynamics);
   if (has_b()) {
-    const double det = singularity_gradient(*model_, data.q, data.dynamics);
+    const double det = singularity_gradient_from_closure(*model_, data.dynamics);
     data.dx[2 * nq] = -(b(x) / det) * data.dynamics.det_gradient.dot(data.v);  // Eq. (6)
   }
 }

@@ -11,6 +11,7 @@ set(KINOATLAS_TESTS
   test_integrator
   test_planner
   test_problem_io
+  test_commands
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

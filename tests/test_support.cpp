@@ -91,8 +91,10 @@ int run_cli(const std::string& arguments, std::string* stderr_text) {
   static int calls = 0;
   const std::string err_file = ::testing::TempDir() + "/kinoatlas_cli_stderr_" +
                                std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt";
-  const std::string command =
-      std::string(KINOATLAS_CLI) + " " + arguments + " >/dev/null 2>" + err_file;
+  // Standard output goes nowhere unless the arguments redirect it.
+  const bool redirected = arguments.find('>') != std::string::npos;
+  const std::string command = std::string(KINOATLAS_CLI) + " " + arguments +
+                              (redirected ? "" : " >/dev/null") + " 2>" + err_file;
   const int status = std::system(command.c_str());
   if (stderr_text) {
     std::ifstream in(err_file);

@@ -32,6 +32,7 @@ struct ChartWorkspace {
   MatX system;
   VecX rhs, step, y;
   Eigen::PartialPivLU<MatX> lu;
+  long lu_serial = -1;  // the chart `lu` was factorised for (see Chart::psi)
   int last_iterations = 0;  // Newton iterations of the last psi
 };
 
@@ -67,7 +68,10 @@ class Chart {
   // x = psi(y). Returns false (x unspecified) when Newton does not converge.
   // Newton starts from the tangent point x_c + T y, or, given a nearby point
   // `near` of X, from near + T (y - phi(near)): far from the centre of a
-  // curved chart that start is much closer.
+  // curved chart that start is much closer. With `near`, Newton may also
+  // start with the factorised Jacobian of the previous psi in this chart
+  // (chord steps, refreshed as soon as they converge slowly): the stages of
+  // one integration step are close together.
   bool psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWorkspace& work,
            const NewtonSettings& newton = {}, const VecX* near = nullptr) const;
   // The tangent-space point x_c + S^-1 T y.
@@ -87,6 +91,7 @@ class Chart {
   VecX center_;
   MatX basis_, to_ambient_, to_chart_;
   double radius_;
+  long serial_;  // unique per chart object, to recognise a reusable factorisation
   std::vector<HalfPlane> half_planes_;
   std::vector<int> neighbours_;
 };

@@ -40,8 +40,12 @@ struct DynamicsData {
 };
 
 // M(q) and h(q, v) into data.mass and data.bias; also leaves Phi, Phi_q and
-// d/dt(Phi_q) v in data.closure.
-void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data);
+// d/dt(Phi_q) v (and Phi_qq with ClosureOrder::hessian) in data.closure.
+void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data,
+                           ClosureOrder closure_order = ClosureOrder::velocity);
+
+// ddq from the terms compute_mass_and_bias left in `data`, into data.ddq.
+const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data);
 
 // ddq = f(q, v, u) into data.ddq (and lambda). Throws NumericalError when
 // the constrained system is singular (Phi_q rank deficient) or not finite.
@@ -63,5 +67,7 @@ double singularity_function(const Model& model, const VecX& q, DynamicsData& dat
 // det(Phi_r) and, in data.det_gradient, its gradient by Jacobi's formula
 // d det / dq_k = det * trace(Phi_r^-1 dPhi_r/dq_k). Needs det != 0.
 double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data);
+// The same from the closure terms already in data.closure (ClosureOrder::hessian).
+double singularity_gradient_from_closure(const Model& model, DynamicsData& data);
 
 }  // namespace kinoatlas

@@ -32,7 +32,7 @@ struct IntegratorSettings {
   // metric (StateManifold::scale()), moves more than this per step at the
   // rate g(x, u) of the step's start: fast motions get short steps, slow
   // ones the full `step`. 0 disables the limit.
-  double max_rotation = 0.1;
+  double max_rotation = 0.2;
   double implicit_tolerance = 1e-10;   // trapezoid: on the chart-coordinate update
   int implicit_iterations = 12;
 };

@@ -1,0 +1,79 @@
+// plan, check and bench as a user runs them: exit codes and output files.
+#include "test_support.hpp"
+
+#include <kinoatlas/trajectory.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace kinoatlas {
+namespace {
+
+std::string problem_path(const std::string& name) {
+  return testing::source_path("problems/" + name + ".yaml");
+}
+
+TEST(PlanCommand, SolvesAndWritesTheAnnotatedTrajectory) {
+  const std::string out = ::testing::TempDir() + "/swing_up.json";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 3 --out " + out, &err), 0) << err;
+  EXPECT_NE(err.find("solved in"), std::string::npos) << err;
+  const Trajectory t = read_trajectory_json(out);
+  EXPECT_TRUE(t.success);
+  EXPECT_TRUE(t.extra["singularity_avoidance"].get<bool>());
+  EXPECT_TRUE(t.extra["junction"].is_object());
+  EXPECT_EQ(t.extra["stats"]["seed"], 3);
+  for (const char* key : {"planning_time_s", "cpu_time_s", "nodes", "charts", "iterations"})
+    EXPECT_TRUE(t.extra["stats"].contains(key)) << key;
+  EXPECT_TRUE(t.extra.contains("goal_error"));
+  ASSERT_TRUE(t.samples.front().b.has_value());
+
+  EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 0) << err;
+}
+
+TEST(PlanCommand, ExitsOneAtTheLimitWithStatistics) {
+  const std::string out = ::testing::TempDir() + "/throw_limit.json";
+  std::string err;
+  EXPECT_EQ(testing::run_cli("plan " + problem_path("five_bar_throw") + " --time-limit 0.3 --out " + out, &err), 1);
+  EXPECT_NE(err.find("no plan within the limits"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one line when not a terminal: " << err;
+  const Trajectory t = read_trajectory_json(out);
+  EXPECT_FALSE(t.success);
+  EXPECT_GT(t.extra["stats"]["nodes"].get<int>(), 2);
+}
+
+TEST(CheckCommand, FailsOnATamperedPlan) {
+  const std::string out = ::testing::TempDir() + "/swing_up_tampered.json";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --out " + out, &err), 0) << err;
+  nlohmann::json doc;
+  std::ifstream(out) >> doc;
+  doc["samples"][5]["u"][0] = -doc["samples"][5]["u"][0].get<double>();
+  std::ofstream(out) << doc.dump();
+  EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 1);
+}
+
+TEST(BenchCommand, PrintsOneTableOverSeeds) {
+  const std::string json = ::testing::TempDir() + "/bench.json";
+  const std::string table = ::testing::TempDir() + "/bench.md";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 2 --out " +
+                                 json + " > " + table, &err), 0) << err;
+  std::ifstream in(table);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("solved 3/3 (check passed 3"), std::string::npos) << text;
+  nlohmann::json doc;
+  std::ifstream(json) >> doc;
+  EXPECT_EQ(doc["runs"].size(), 3u);
+}
+
+TEST(BenchCommand, RejectsBadSeeds) {
+  std::string err;
+  EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 5-2", &err), 2);
+  EXPECT_NE(err.find("--seeds"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace kinoatlas
