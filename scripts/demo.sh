@@ -4,6 +4,6 @@
 set -euo pipefail
 build=${1:-build}
 mkdir -p out
-"$build/kinoatlas" plan problems/five_bar_throw.yaml --seed "${DEMO_SEED:-1}" --out out/five_bar_throw.json
+"$build/kinoatlas" plan problems/five_bar_throw.yaml --seed "${DEMO_SEED:-16}" --out out/five_bar_throw.json
 "$build/kinoatlas" check problems/five_bar_throw.yaml out/five_bar_throw.json
 echo "trajectory written to out/five_bar_throw.json"

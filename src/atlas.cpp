@@ -16,7 +16,6 @@ int Atlas::add_chart(const VecX& x, ChartWorkspace& work) {
   return add_chart(x, std::move(basis));
 }
 
-
 int Atlas::add_chart(const VecX& x, MatX basis) {
   if (size() >= settings_.max_charts)
     throw NumericalError(fmt::format("atlas is full ({} charts)", settings_.max_charts));
