@@ -100,6 +100,12 @@ void StateManifold::vector_field(const VecX& x, const VecX& u, ManifoldData& dat
   }
 }
 
+Sample make_sample(const StateManifold& manifold, double t, const VecX& x, const VecX& u) {
+  Sample s{t, manifold.q(x), manifold.v(x), u, std::nullopt};
+  if (manifold.has_b()) s.b = manifold.b(x);
+  return s;
+}
+
 void require_outside_margin(const Model& model, const VecX& q,
                             const SingularityAvoidance& avoidance, const StateOrigin& origin) {
   if (!avoidance.enabled) return;

@@ -127,11 +127,7 @@ void AtlasRrt::append_edge(Trajectory& t, const MotionTree& tree, int child, boo
   for (const auto& [time, x] : steps) inner.emplace_back(reverse ? duration - time : time, x);
   if (reverse) std::reverse(inner.begin(), inner.end());
 
-  auto push = [&](double time, const VecX& x) {
-    Sample s{time, manifold_.q(x), manifold_.v(x), u, std::nullopt};
-    if (manifold_.has_b()) s.b = manifold_.b(x);
-    t.samples.push_back(std::move(s));
-  };
+  auto push = [&](double time, const VecX& x) { t.samples.push_back(make_sample(manifold_, time, x, u)); };
   if (t.samples.empty()) push(0.0, VecX(tree.state(from)));
   t.samples.back().u = u;
   const double t0 = t.samples.back().t;
@@ -144,11 +140,8 @@ Trajectory AtlasRrt::extract(const MotionTree& start_tree, int start_node,
   Trajectory t = make_trajectory(model_);
   const std::vector<int> forward = start_tree.branch(start_node);
   for (std::size_t i = 1; i < forward.size(); ++i) append_edge(t, start_tree, forward[i], false);
-  if (t.samples.empty()) {  // the start itself met the goal tree
-    Sample s{0.0, manifold_.q(start_), manifold_.v(start_), VecX::Zero(model_.na()), std::nullopt};
-    if (manifold_.has_b()) s.b = manifold_.b(start_);
-    t.samples.push_back(s);
-  }
+  if (t.samples.empty())  // the start itself met the goal tree
+    t.samples.push_back(make_sample(manifold_, 0.0, start_, VecX::Zero(model_.na())));
   if (!goal_tree) {
     t.extra["junction"] = nullptr;
     return t;
@@ -158,9 +151,7 @@ Trajectory AtlasRrt::extract(const MotionTree& start_tree, int start_node,
   std::reverse(backward.begin(), backward.end());  // junction node ... goal root
   // The junction sample k+1: the goal tree's node, at the same time.
   const VecX x = VecX(goal_tree->state(goal_node));
-  Sample s{t.samples.back().t, manifold_.q(x), manifold_.v(x), VecX::Zero(model_.na()), std::nullopt};
-  if (manifold_.has_b()) s.b = manifold_.b(x);
-  t.samples.push_back(s);
+  t.samples.push_back(make_sample(manifold_, t.samples.back().t, x, VecX::Zero(model_.na())));
   for (std::size_t i = 0; i + 1 < backward.size(); ++i) append_edge(t, *goal_tree, backward[i], true);
   // The zero-length junction interval carries the next action.
   t.samples[junction].u = t.samples[junction + 1].u;
@@ -196,7 +187,7 @@ PlanResult AtlasRrt::solve(const Progress& progress) {
     s.charts = atlas_.size();
   };
 
-  double best_gap = bidirectional ? metric_.distance(start_, goal_) : metric_.distance(start_, goal_);
+  double best_gap = metric_.distance(start_, goal_);
   std::optional<std::pair<int, int>> meeting;  // (start node, goal node)
   if (best_gap < problem_.goal_tolerance) meeting = {0, 0};
   double next_report = progress.interval;

@@ -74,9 +74,7 @@ Trajectory simulate(const Model& model, const SimulationRequest& request) {
 
   Trajectory trajectory = make_trajectory(model);
   auto record = [&](double t, const VecX& x) {
-    Sample s{t, manifold.q(x), manifold.v(x), request.u, std::nullopt};
-    if (manifold.has_b()) s.b = manifold.b(x);
-    trajectory.samples.push_back(std::move(s));
+    trajectory.samples.push_back(make_sample(manifold, t, x, request.u));
   };
   ManifoldState state{manifold.compose(request.q0, request.v0, b), -1};
   record(0.0, state.x);

@@ -17,10 +17,6 @@ namespace kinoatlas {
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
 inline Vec2 perp(const Vec2& a) { return Vec2(-a.y(), a.x()); }  // z x a
-inline Vec2 rotate(double angle, const Vec2& a) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  return Vec2(c * a.x() - s * a.y(), s * a.x() + c * a.y());
-}
 
 // Scratch and results of one walk. Sized once for a model (no allocation in
 // walk_path).

@@ -11,6 +11,7 @@
 
 #include <kinoatlas/dynamics.hpp>
 #include <kinoatlas/projection.hpp>
+#include <kinoatlas/trajectory.hpp>
 
 #include <cmath>
 
@@ -84,6 +85,9 @@ class StateManifold {
   SingularityAvoidance avoidance_;
   VecX scale_;
 };
+
+// A trajectory sample of state x at time t with action u (b when in use).
+Sample make_sample(const StateManifold& manifold, double t, const VecX& x, const VecX& u);
 
 // Throws InputError (naming `origin.q_field`) when avoidance is on and q is at
 // or inside the singularity margin, |det(Phi_r(q))| < margin.
