@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace kinoatlas {
 
@@ -195,7 +196,18 @@ double LocalIntegrator::step_length(const VecX& x, const VecX& u) {
   manifold_->vector_field(x, u, work_.manifold);  // also the step's first stage
   if (settings_.max_rotation > 0.0) {
     // The fastest-moving scaled coordinate (angles, rates, b) sets the step.
-    const double speed = manifold_->scale().cwiseProduct(work_.manifold.dx).cwiseAbs().maxCoeff();
+    double speed = manifold_->scale().cwiseProduct(work_.manifold.dx).cwiseAbs().maxCoeff();
+    if (!manifold_->has_b() && model_->ne() > 0) {
+      // Without b in the state the motion near a singularity changes faster
+      // than its rates show. Bound the step by the rate b = 1/det(Phi_r)
+      // would have, as with avoidance, but saturated inside the margin so
+      // that a crossing of det = 0 takes finitely many steps.
+      const double margin = manifold_->avoidance().margin;
+      const double det = singularity_gradient(*model_, work_.manifold.q, work_.manifold.dynamics);
+      const double det_rate = work_.manifold.dynamics.det_gradient.dot(work_.manifold.v);
+      const double b_scale = std::numbers::pi * margin;  // as StateManifold::scale() for b
+      speed = std::max(speed, b_scale * std::abs(det_rate) / std::max(det * det, margin * margin));
+    }
     if (speed * h > settings_.max_rotation) h = settings_.max_rotation / speed;
   }
   return h;
