@@ -47,17 +47,6 @@ int PointIndex::add(const double* point) {
   return index;
 }
 
-int PointIndex::nearest(const double* query, double* squared_distance) const {
-  if (size() == 0) return -1;
-  int index = -1;
-  double distance = 0.0;
-  nanoflann::KNNResultSet<double, int> result(1);
-  result.init(&index, &distance);
-  tree_->index.findNeighbors(result, query, nanoflann::SearchParams());
-  if (squared_distance) *squared_distance = distance;
-  return index;
-}
-
 void PointIndex::nearest(const double* query, int k, std::vector<int>& out) const {
   out.clear();
   k = std::min(k, size());

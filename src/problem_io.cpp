@@ -45,13 +45,6 @@ void check_state(Problem& p, VecX& q, VecX& v, const std::string& which, int lin
 
 }  // namespace
 
-void validate_problem(Problem& p, bool project_states) {
-  if (!(p.goal_tolerance > 0.0))
-    throw InputError(p.source, 0, "goal_tolerance", "must be positive");
-  check_state(p, p.start_q, p.start_v, "start", 0, project_states);
-  check_state(p, p.goal_q, p.goal_v, "goal", 0, project_states);
-}
-
 Problem load_problem(const std::string& path) {
   const YAML::Node root = detail::parse_yaml_file(path);
   const YamlFields in(path);

@@ -17,13 +17,6 @@ using testing::run_cli;
 using testing::shipped_model;
 using testing::source_path;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 std::string replace_once(std::string text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << "test setup: '" << from << "' not in the model";
@@ -35,7 +28,7 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 std::string five_bar_variant(const std::string& name, const std::string& from,
                              const std::string& to) {
   const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
-  std::ofstream(path) << replace_once(read_text(source_path("models/five_bar.yaml")), from, to);
+  std::ofstream(path) << replace_once(testing::read_text(source_path("models/five_bar.yaml")), from, to);
   return path;
 }
 

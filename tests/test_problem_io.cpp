@@ -13,19 +13,12 @@
 namespace kinoatlas {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 // A variant of problems/four_bar_lift.yaml written next to the original
 // (so the relative model path still resolves) and removed afterwards.
 struct ProblemVariant {
   std::string path;
   ProblemVariant(const std::string& name, const std::string& from, const std::string& to) {
-    std::string text = read_text(testing::source_path("problems/four_bar_lift.yaml"));
+    std::string text = testing::read_text(testing::source_path("problems/four_bar_lift.yaml"));
     const auto at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     if (at != std::string::npos) text.replace(at, from.size(), to);

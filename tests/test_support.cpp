@@ -86,6 +86,13 @@ VecX random_action(const Model& model, std::mt19937& rng) {
   return u;
 }
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
 int run_cli(const std::string& arguments, std::string* stderr_text) {
   // One file per call and process: ctest runs test programs in parallel.
   static int calls = 0;

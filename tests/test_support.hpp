@@ -30,6 +30,9 @@ VecX random_action(const Model& model, std::mt19937& rng);
 // A generic starting configuration for each shipped model.
 VecX seed_configuration(const Model& model);
 
+// The whole content of a text file.
+std::string read_text(const std::string& path);
+
 // Runs the command-line program; returns its exit code and fills stderr text.
 int run_cli(const std::string& arguments, std::string* stderr_text = nullptr);
 

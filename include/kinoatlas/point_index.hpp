@@ -25,8 +25,6 @@ class PointIndex {
   int add(const double* point);
   int add(const VecX& point) { return add(point.data()); }
 
-  // The nearest point to `query` (-1 when empty) and its squared distance.
-  int nearest(const double* query, double* squared_distance = nullptr) const;
   // The k nearest points to `query`, nearest first, into `out` (cleared first).
   void nearest(const double* query, int k, std::vector<int>& out) const;
   // All points within `radius` of `query`, into `out` (cleared first).

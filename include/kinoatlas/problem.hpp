@@ -44,7 +44,4 @@ struct Problem {
 // InputError naming the file, line and field.
 Problem load_problem(const std::string& path);
 
-// Checks the states of a problem built in code (as load_problem does).
-void validate_problem(Problem& problem, bool project_states = false);
-
 }  // namespace kinoatlas
