@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <limits>
 #include <memory>
 
 namespace kinoatlas::cli {
@@ -66,7 +67,8 @@ Command add_plan(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "plan", "Plan a dynamic motion from the problem's start to its goal (bidirectional atlas-RRT).");
   sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
-  sub->add_option("--seed", o->seed, "Random seed (default: the problem's planner.seed)");
+  sub->add_option("--seed", o->seed, "Random seed, >= 0 (default: the problem's planner.seed)")
+      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit in seconds (default: the problem's)");
   sub->add_option("--out", o->out, "Trajectory output (JSON, default plan.json)");
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
