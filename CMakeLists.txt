@@ -22,6 +22,13 @@ find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
+# The page's template and script are embedded into the library, so that a
+# rendered page needs nothing but itself.
+file(READ src/page/page.html KINOATLAS_PAGE_HTML)
+file(READ src/page/page.js KINOATLAS_PAGE_JS)
+configure_file(src/page/page_assets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/page/page.html src/page/page.js)
+
 add_library(kinoatlas
   src/error.cpp
   src/yaml_fields.cpp
@@ -43,6 +50,14 @@ add_library(kinoatlas
   src/integrator.cpp
   src/simulation.cpp
   src/trajectory_io.cpp
+  src/workspace.cpp
+  src/sketch.cpp
+  src/motion_figures.cpp
+  src/svg.cpp
+  src/scene.cpp
+  src/figures_svg.cpp
+  src/page.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp
 )
 target_include_directories(kinoatlas PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -55,7 +70,8 @@ add_executable(kinoatlas_cli
   apps/cmd_simulate.cpp
   apps/cmd_plan.cpp
   apps/cmd_check.cpp
-  apps/cmd_bench.cpp)
+  apps/cmd_bench.cpp
+  apps/cmd_render.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

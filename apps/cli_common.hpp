@@ -35,5 +35,7 @@ Command add_simulate(CLI::App& app);
 Command add_plan(CLI::App& app);
 Command add_check(CLI::App& app);
 Command add_bench(CLI::App& app);
+Command add_render(CLI::App& app);
+Command add_workspace(CLI::App& app);
 
 }  // namespace kinoatlas::cli

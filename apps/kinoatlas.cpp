@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
                "forward singularity.\nExit codes: 0 success, 1 task not achieved, 2 bad input, "
                "3 internal error."};
   app.require_subcommand(1);
-  const Command commands[] = {add_simulate(app), add_plan(app), add_check(app), add_bench(app)};
+  const Command commands[] = {add_simulate(app), add_plan(app), add_check(app), add_bench(app),
+                              add_render(app), add_workspace(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -52,3 +52,6 @@ loads:
   - {name: weight, link: link3, mass: 1.0, com: Q, inertia: 0.016}   # 2/5 m r^2, r = 0.2 m
 
 end_effector: {link: link3, point: Q}
+
+# The four working modes are the signs of the elbow angles (paper, Sec. V).
+working_mode: [q2, q4]

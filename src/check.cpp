@@ -18,7 +18,9 @@ double wrapped(double d, const Joint& joint) {
   return joint.type == JointType::revolute ? std::remainder(d, 2.0 * std::numbers::pi) : d;
 }
 
-void require_matches(const Problem& problem, const Trajectory& t, const std::string& source) {
+}  // namespace
+
+void require_trajectory_matches(const Problem& problem, const Trajectory& t, const std::string& source) {
   const Model& m = problem.model;
   if (t.model != m.name)
     throw InputError(source, 0, "model", fmt::format("trajectory is for '{}', problem for '{}'", t.model, m.name));
@@ -29,11 +31,9 @@ void require_matches(const Problem& problem, const Trajectory& t, const std::str
   if (t.samples.empty()) throw InputError(source, 0, "samples", "the trajectory has no samples");
 }
 
-}  // namespace
-
 CheckReport check_trajectory(const Problem& problem, const Trajectory& t,
                              const CheckTolerances& tolerances) {
-  require_matches(problem, t, "trajectory");
+  require_trajectory_matches(problem, t, "trajectory");
   const Model& model = problem.model;
   const int nq = model.nq();
   CheckReport r;

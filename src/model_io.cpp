@@ -48,7 +48,7 @@ class ModelReader {
 
   Model read() {
     in_.allow_only(root_, {"name", "gravity", "base", "links", "joints", "loops", "loads",
-                           "end_effector"},
+                           "end_effector", "working_mode"},
                    "");
     model_.name = in_.text(in_.require(root_, "name", ""), "name");
     model_.source = in_.file();
@@ -60,6 +60,7 @@ class ModelReader {
     build_tree();
     read_loops();
     read_end_effector();
+    read_working_mode();
     check_actuation();
     return model_;
   }
@@ -342,6 +343,23 @@ class ModelReader {
     ee.link = link_ref(in_.require(node, "link", "end_effector"), "end_effector.link");
     ee.point = point(in_.require(node, "point", "end_effector"), ee.link, "end_effector.point");
     model_.end_effector = ee;
+  }
+
+  void read_working_mode() {
+    const YAML::Node node = root_["working_mode"];
+    if (!node) return;
+    in_.require_sequence(node, "working_mode");
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string field = index_field("working_mode", i);
+      const std::string name = in_.text(node[i], field);
+      const int j = model_.joint_index(name);
+      if (j < 0) in_.fail(node[i], field, fmt::format("unknown joint '{}'", name));
+      for (int seen : model_.working_mode)
+        if (seen == j) in_.fail(node[i], field, fmt::format("joint '{}' is listed twice", name));
+      model_.working_mode.push_back(j);
+    }
+    if (model_.working_mode.size() > 8)
+      in_.fail(node, "working_mode", "at most 8 coordinates (256 working modes)");
   }
 
   void check_actuation() const {

@@ -12,6 +12,8 @@ set(KINOATLAS_TESTS
   test_planner
   test_problem_io
   test_commands
+  test_workspace
+  test_figures
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)
@@ -22,3 +24,8 @@ foreach(name ${KINOATLAS_TESTS})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 endforeach()
 add_dependencies(test_model_io kinoatlas_cli)
+
+# The figures in headless Chromium (make deps installs chromium and python3-pil).
+add_test(NAME browser_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.sh $<TARGET_FILE:kinoatlas_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(browser_test PROPERTIES TIMEOUT 300)

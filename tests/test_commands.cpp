@@ -81,5 +81,38 @@ TEST(BenchCommand, RejectsBadSeeds) {
   EXPECT_NE(err.find("--seeds"), std::string::npos) << err;
 }
 
+TEST(RenderCommand, WritesPageStripAndPlotsAndRejectsBadOutputs) {
+  const std::string dir = ::testing::TempDir();
+  const std::string motion = dir + "/render_motion.json";
+  const std::string lift = problem_path("four_bar_lift");
+  std::string err;
+  ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 2 --quiet --out " + motion, &err), 0) << err;
+  ASSERT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.html --samples 5000 --plot energy", &err), 0) << err;
+  EXPECT_NE(testing::read_text(dir + "/lift.html").find("kinoatlas check"), std::string::npos);
+  EXPECT_NE(testing::read_text(dir + "/energy.svg").find("kinetic"), std::string::npos);
+  ASSERT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.svg --frames 3 --samples 5000", &err), 0) << err;
+
+  EXPECT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.png", &err), 2);
+  EXPECT_NE(err.find("--out"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/x.svg --samples 5000 --plot power", &err), 2);
+  EXPECT_NE(err.find("unknown plot 'power'"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("render " + problem_path("five_bar_throw") + " " + motion + " --out " + dir + "/x.html", &err), 2);
+  EXPECT_NE(err.find("trajectory is for 'four_bar'"), std::string::npos) << err;
+}
+
+TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
+  const std::string dir = ::testing::TempDir();
+  std::string err;
+  ASSERT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/pendulum_ws.svg --samples 2000", &err), 0) << err;
+  EXPECT_NE(testing::read_text(dir + "/pendulum_ws.svg").find("<svg"), std::string::npos);
+  EXPECT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.txt", &err), 2);
+  const std::string no_ee = dir + "/no_ee.yaml";
+  std::string text = testing::read_text(testing::source_path("models/pendulum.yaml"));
+  text = text.substr(0, text.find("end_effector:"));
+  { std::ofstream(no_ee) << text; }
+  EXPECT_EQ(testing::run_cli("workspace " + no_ee + " --out " + dir + "/ws.svg --samples 2000", &err), 2);
+  EXPECT_NE(err.find("end_effector"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace kinoatlas

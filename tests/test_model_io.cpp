@@ -106,6 +106,11 @@ TEST(ModelFiles, LoopThatIsNotACycle) {
   expect_rejected(path, 49, "loops[0][1]", "does not touch link");
 }
 
+TEST(ModelFiles, UnknownWorkingModeJoint) {
+  const std::string path = five_bar_variant("bad_mode", "working_mode: [q2, q4]", "working_mode: [q2, q7]");
+  expect_rejected(path, 57, "working_mode[1]", "unknown joint 'q7'");
+}
+
 TEST(ModelFiles, UnknownField) {
   const std::string path = five_bar_variant("unknown_field", "gravity:", "gravty:");
   expect_rejected(path, 8, "gravty", "unknown field");

@@ -90,6 +90,10 @@ struct Model {
   std::vector<int> actuated;    // coordinate indices of a, in the order of u
   std::vector<int> unactuated;  // coordinate indices of r
   std::optional<EndEffector> end_effector;
+  // Coordinates whose signs (angles wrapped to (-pi, pi]) name the working
+  // mode, the inverse-kinematics branch (five-bar: the elbows q2, q4).
+  // Empty: the whole configuration space is one mode.
+  std::vector<int> working_mode;
 
   int nq() const { return static_cast<int>(joints.size()); }
   int na() const { return static_cast<int>(actuated.size()); }

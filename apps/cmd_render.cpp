@@ -1,0 +1,125 @@
+// kinoatlas render: a plan as a page (HTML) or a figure (SVG); kinoatlas
+// workspace: a model's workspace and forward-singularity loci.
+#include "cli_common.hpp"
+
+#include <kinoatlas/figures.hpp>
+#include <kinoatlas/model_io.hpp>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+namespace kinoatlas::cli {
+
+namespace {
+
+struct RenderOptions {
+  std::string problem, trajectory, out;
+  int frames = 8;
+  std::vector<std::string> plots;  // KIND or KIND=FILE
+  int samples = WorkspaceSettings{}.configuration_samples;
+};
+
+std::string extension_of(const std::string& path) {
+  return std::filesystem::path(path).extension().string();
+}
+
+WorkspaceSettings workspace_settings(int samples) {
+  if (samples < 1000)
+    throw InputError("command line", 0, "--samples", "must be at least 1000");
+  WorkspaceSettings settings;
+  settings.configuration_samples = samples;
+  settings.singularity_samples = std::max(samples / 6, 1000);
+  return settings;
+}
+
+void wrote(const std::string& what, const std::string& path) {
+  std::cout << what << ": " << path << '\n';
+}
+
+int run_render(const RenderOptions& o) {
+  const std::string ext = extension_of(o.out);
+  if (ext != ".html" && ext != ".svg")
+    throw InputError("command line", 0, "--out",
+                     "'" + o.out + "': the extension chooses the output, .html (page) or .svg (strip)");
+  const Problem problem = load_problem(o.problem);
+  const Trajectory trajectory = read_trajectory_json(o.trajectory);
+  const MotionFigures motion = describe_motion(problem, trajectory);
+  if (!problem.model.end_effector)
+    throw InputError(problem.model.source, 0, "end_effector",
+                     "render draws the end effector's workspace: name one in the model file");
+  const Workspace workspace = compute_workspace(problem.model, workspace_settings(o.samples));
+  if (ext == ".html") {
+    const CheckReport check = check_trajectory(problem, trajectory);
+    write_text_file(o.out, render_page_html(problem, trajectory, motion, workspace, check));
+    wrote("page", o.out);
+  } else {
+    write_text_file(o.out, render_strip_svg(problem, motion, workspace, o.frames));
+    wrote("strip", o.out);
+  }
+  const std::filesystem::path folder = std::filesystem::path(o.out).parent_path();
+  for (const std::string& plot : o.plots) {
+    const std::size_t eq = plot.find('=');
+    const std::string kind = plot.substr(0, eq);
+    const std::string path = eq == std::string::npos ? (folder / (kind + ".svg")).string()
+                                                     : plot.substr(eq + 1);
+    write_text_file(path, render_plot_svg(motion, kind, "--plot"));
+    wrote("plot", path);
+  }
+  return kExitOk;
+}
+
+struct WorkspaceOptions {
+  std::string model, out;
+  int samples = WorkspaceSettings{}.configuration_samples;
+  std::uint64_t seed = 1;
+};
+
+int run_workspace(const WorkspaceOptions& o) {
+  if (extension_of(o.out) != ".svg")
+    throw InputError("command line", 0, "--out", "'" + o.out + "': the workspace is written as .svg");
+  const Model model = load_model(o.model);
+  WorkspaceSettings settings = workspace_settings(o.samples);
+  settings.seed = o.seed;
+  const Workspace workspace = compute_workspace(model, settings);
+  write_text_file(o.out, render_workspace_svg(model, workspace));
+  std::size_t points = 0;
+  for (const SingularityLocus& locus : workspace.loci) points += locus.points.size();
+  wrote(fmt::format("workspace ({} singular points in {} working mode(s))", points,
+                    workspace.loci.size()),
+        o.out);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_render(CLI::App& app) {
+  auto o = std::make_shared<RenderOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "render", "Draw a trajectory: a self-contained page (.html) or a strip of snapshots (.svg).");
+  sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
+  sub->add_option("trajectory", o->trajectory, "Trajectory file (JSON)")->required();
+  sub->add_option("--out", o->out, "Output: .html for the page, .svg for the strip")->required();
+  sub->add_option("--frames", o->frames, "Snapshots in the strip (default 8)");
+  sub->add_option("--plot", o->plots,
+                  "Also write a plot: torques, singularity, velocities or energy, as KIND "
+                  "(KIND.svg next to --out) or KIND=FILE; repeatable");
+  sub->add_option("--samples", o->samples,
+                  "Random configurations for the workspace and loci (default 200000)");
+  return {sub, [o] { return run_render(*o); }};
+}
+
+Command add_workspace(CLI::App& app) {
+  auto o = std::make_shared<WorkspaceOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "workspace", "Draw a model's end-effector workspace and forward-singularity loci (.svg).");
+  sub->add_option("model", o->model, "Mechanism file (YAML)")->required();
+  sub->add_option("--out", o->out, "Output figure (.svg)")->required();
+  sub->add_option("--samples", o->samples, "Random configurations (default 200000)");
+  sub->add_option("--seed", o->seed, "Random seed (default 1)");
+  return {sub, [o] { return run_workspace(*o); }};
+}
+
+}  // namespace kinoatlas::cli
