@@ -45,6 +45,7 @@ add_library(kinoatlas
   src/problem_io.cpp
   src/motion_tree.cpp
   src/planner.cpp
+  src/gap_closing.cpp
   src/check.cpp
   src/benchmark.cpp
   src/integrator.cpp

@@ -19,7 +19,7 @@ struct PlanOptions {
   std::string problem, out = "plan.json";
   std::int64_t seed = -1;
   double time_limit = -1.0;
-  bool no_avoidance = false, single_tree = false, quiet = false;
+  bool no_avoidance = false, single_tree = false, quiet = false, no_close_gap = false;
 };
 
 std::string progress_line(const PlannerStats& s) {
@@ -36,6 +36,7 @@ int run_plan(const PlanOptions& o) {
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
+  if (o.no_close_gap) problem.planner.close_gap = false;
 
   const bool terminal = !o.quiet && isatty(STDERR_FILENO);
   Progress progress;
@@ -51,8 +52,11 @@ int run_plan(const PlanOptions& o) {
     return kExitFailed;
   }
   const Trajectory& t = result.trajectory;
+  if (t.extra.contains("gap_closing") && !t.extra["gap_closing"]["closed"].get<bool>())
+    std::cerr << "kinoatlas plan: could not close the junction gap: "
+              << t.extra["gap_closing"]["message"].get<std::string>() << '\n';
   std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s (seed {}): {:.2f} s motion, {} samples, "
-                           "{} nodes, {} charts, junction gap {:.4f}; written to {}\n",
+                           "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
                            result.stats.planning_time_s, result.stats.seed, t.samples.back().t,
                            t.samples.size(), result.stats.nodes, result.stats.charts,
                            t.extra["junction"].is_object() ? t.extra["junction"]["gap"].get<double>() : 0.0,
@@ -74,6 +78,8 @@ Command add_plan(CLI::App& app) {
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
   sub->add_flag("--single-tree", o->single_tree, "Grow only the start tree, towards the goal");
+  sub->add_flag("--no-close-gap", o->no_close_gap,
+                "Keep the raw plan: do not refine the actions before the junction to close its gap");
   sub->add_flag("--quiet", o->quiet, "No progress line, even on a terminal");
   return {sub, [o] { return run_plan(*o); }};
 }

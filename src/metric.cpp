@@ -13,20 +13,25 @@ StateMetric::StateMetric(const StateManifold& manifold)
   for (bool w : wraps_) embedding_dim_ += w ? 1 : 0;
 }
 
+double StateMetric::weighted_difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b,
+                                        int i) const {
+  double d = a[i] - b[i];
+  if (i < model_->nq() && wraps_[i]) d = std::remainder(d, 2.0 * std::numbers::pi);
+  return weight_[i] * d;
+}
+
 double StateMetric::distance(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b) const {
-  const int nq = model_->nq();
   double sum = 0.0;
-  for (int i = 0; i < nq; ++i) {
-    double d = a[i] - b[i];
-    if (wraps_[i]) d = std::remainder(d, 2.0 * std::numbers::pi);
-    d *= weight_[i];
-    sum += d * d;
-  }
-  for (int i = nq; i < 2 * nq; ++i) {
-    const double d = weight_[i] * (a[i] - b[i]);
+  for (int i = 0; i < 2 * model_->nq(); ++i) {
+    const double d = weighted_difference(a, b, i);
     sum += d * d;
   }
   return std::sqrt(sum);
+}
+
+void StateMetric::difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b,
+                             Eigen::Ref<VecX> out) const {
+  for (int i = 0; i < 2 * model_->nq(); ++i) out[i] = weighted_difference(a, b, i);
 }
 
 double StateMetric::distance(const VecX& qa, const VecX& va, const VecX& qb,

@@ -1,4 +1,5 @@
 #include <kinoatlas/motion_tree.hpp>
+#include <kinoatlas/gap_closing.hpp>
 #include <kinoatlas/planner.hpp>
 
 #include <fmt/format.h>
@@ -275,6 +276,13 @@ PlanResult plan(const Problem& problem, const Progress& progress) {
     }
   }
   if (result.status != PlanStatus::no_solution_exists) result = AtlasRrt(problem).solve(progress);
+  if (result.status == PlanStatus::solved && problem.planner.close_gap &&
+      result.trajectory.extra["junction"].is_object()) {
+    const GapClosingResult closing = close_gap(problem, result.trajectory);
+    result.trajectory.extra["gap_closing"] = to_json(closing);
+    result.stats.planning_time_s += closing.time_s;  // the plan is not done before
+    result.stats.cpu_time_s += closing.time_s;
+  }
   result.trajectory.extra["singularity_avoidance"] = problem.avoidance.enabled;
   result.trajectory.extra["stats"] = stats_to_json(result.stats);
   return result;

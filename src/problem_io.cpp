@@ -74,10 +74,12 @@ Problem load_problem(const std::string& path) {
     const std::string f = "planner";
     in.require_map(node, f);
     in.allow_only(node, {"bidirectional", "action_time", "actions_per_extension", "goal_bias",
-                         "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed"},
+                         "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
+                         "close_gap"},
                   f);
     PlannerSettings& s = p.planner;
     if (node["bidirectional"]) s.bidirectional = in.boolean(node["bidirectional"], sub_field(f, "bidirectional"));
+    if (node["close_gap"]) s.close_gap = in.boolean(node["close_gap"], sub_field(f, "close_gap"));
     if (node["action_time"]) s.action_time = in.positive(node["action_time"], sub_field(f, "action_time"));
     if (node["actions_per_extension"]) {
       s.actions_per_extension = in.integer(node["actions_per_extension"], sub_field(f, "actions_per_extension"));

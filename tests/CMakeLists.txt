@@ -14,6 +14,7 @@ set(KINOATLAS_TESTS
   test_commands
   test_workspace
   test_figures
+  test_gap_closing
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

@@ -52,8 +52,10 @@ TEST(Planner, SameSeedGivesTheSamePlan) {
   const PlanResult again = plan(p);
   ASSERT_EQ(again.status, PlanStatus::solved);
   nlohmann::json a = to_json(planned("four_bar_lift").trajectory), b = to_json(again.trajectory);
-  a.erase("stats");  // timings differ
-  b.erase("stats");
+  for (nlohmann::json* t : {&a, &b}) {  // timings differ
+    t->erase("stats");
+    (*t)["gap_closing"].erase("time_s");
+  }
   EXPECT_EQ(a, b);
 }
 

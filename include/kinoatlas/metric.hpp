@@ -25,10 +25,16 @@ class StateMetric {
   double distance(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b) const;
   double distance(const VecX& qa, const VecX& va, const VecX& qb, const VecX& vb) const;
 
+  // The weighted, wrapped difference a - b (2 nq entries): its norm is the
+  // distance. For least-squares problems in the metric.
+  void difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b, Eigen::Ref<VecX> out) const;
+
   int embedding_dim() const { return embedding_dim_; }
   void embed(const VecX& x, VecX& out) const;
 
  private:
+  double weighted_difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b, int i) const;
+
   const Model* model_;
   VecX weight_;  // 2 nq: s_i then w_i
   std::vector<bool> wraps_;

@@ -14,6 +14,7 @@ namespace kinoatlas {
 
 struct PlannerSettings {
   bool bidirectional = true;
+  bool close_gap = true;          // refine the plan where the trees met (gap_closing.hpp)
   double action_time = 0.1;       // s, each action is held for up to this long
   int actions_per_extension = 0;  // random candidates per extension; 0 means 2 n_a
   double goal_bias = 0.05;        // probability of steering a tree to the other's root

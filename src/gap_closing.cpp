@@ -1,0 +1,301 @@
+#include <kinoatlas/error.hpp>
+#include <kinoatlas/gap_closing.hpp>
+#include <kinoatlas/metric.hpp>
+#include <kinoatlas/simulation.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace kinoatlas {
+
+namespace {
+
+// A run of samples [first, last] under one action.
+struct Segment {
+  int first = 0, last = 0;
+  VecX u;
+  double duration = 0.0;
+  int steps = 0;  // fixed step count of the re-simulation
+};
+
+// The actions of samples [begin, end): a new segment wherever u changes.
+std::vector<Segment> segments_of(const Trajectory& t, int begin, int end) {
+  std::vector<Segment> segments;
+  for (int i = begin; i < end; ++i) {
+    if (segments.empty() || !(t.samples[i].u == segments.back().u))
+      segments.push_back({i, i, t.samples[i].u, 0.0, 0});
+    Segment& s = segments.back();
+    s.last = i + 1;
+    s.duration = t.samples[i + 1].t - t.samples[s.first].t;
+  }
+  return segments;
+}
+
+// One side of the junction: a chain of segments simulated from a fixed
+// state towards the junction, forward in time before it (direction +1) or
+// backward in time after it (-1). Parameters are scaled: forces by their
+// limits, durations by their original values (bounded to 0.5x-1.5x).
+class Side {
+ public:
+  Side(const Problem& problem, const StateManifold& manifold, std::vector<Segment> segments,
+       int direction, const VecX& x0, bool adjust_durations)
+      : problem_(problem), manifold_(manifold), rk4_(problem.model), dynamics_(problem.model),
+        segments_(std::move(segments)), direction_(direction), x0_(x0),
+        adjust_durations_(adjust_durations) {
+    const Model& m = problem.model;
+    limit_.resize(m.na());
+    for (int a = 0; a < m.na(); ++a) limit_[a] = m.joints[m.actuated[a]].effort_limit;
+    for (Segment& s : segments_)
+      s.steps = std::max(s.last - s.first, static_cast<int>(std::ceil(s.duration / kStep)));
+  }
+
+  int per_segment() const { return problem_.model.na() + (adjust_durations_ ? 1 : 0); }
+  int size() const { return static_cast<int>(segments_.size()) * per_segment(); }
+  const std::vector<Segment>& segments() const { return segments_; }
+
+  VecX initial() const {
+    VecX p(size());
+    for (std::size_t j = 0; j < segments_.size(); ++j) {
+      p.segment(j * per_segment(), problem_.model.na()) = segments_[j].u.cwiseQuotient(limit_);
+      if (adjust_durations_) p[j * per_segment() + problem_.model.na()] = 1.0;
+    }
+    return p;
+  }
+  double lower(int i) const { return is_duration(i) ? 0.5 : -1.0; }
+  double upper(int i) const { return is_duration(i) ? 1.5 : 1.0; }
+
+  VecX action(const Eigen::Ref<const VecX>& p, std::size_t j) const {
+    return p.segment(j * per_segment(), problem_.model.na()).cwiseProduct(limit_);
+  }
+  double duration(const Eigen::Ref<const VecX>& p, std::size_t j) const {
+    return segments_[j].duration * (adjust_durations_ ? p[j * per_segment() + problem_.model.na()] : 1.0);
+  }
+
+  // The state at the junction end of the chain under p; false when a state
+  // is infeasible (a limit, the singularity margin) or the dynamics fail.
+  // With `record`, every state after x0 is appended with the time from x0
+  // (signed) and the action of its step.
+  bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end,
+                std::vector<std::pair<double, VecX>>* record = nullptr,
+                std::vector<VecX>* actions = nullptr) {
+    VecX q = manifold_.q(x0_), v = manifold_.v(x0_);
+    x_end = x0_;
+    double t = 0.0;
+    for (std::size_t j = 0; j < segments_.size(); ++j) {
+      const VecX u = action(p, j);
+      const double h = direction_ * duration(p, j) / segments_[j].steps;
+      for (int s = 0; s < segments_[j].steps; ++s) {
+        try {
+          rk4_.step(problem_.model, q, v, u, h);
+        } catch (const NumericalError&) {
+          return false;
+        }
+        t += h;
+        if (!feasible(q, v, x_end)) return false;
+        if (record) record->emplace_back(t, x_end);
+        if (actions) actions->push_back(u);
+      }
+    }
+    return true;
+  }
+
+ private:
+  // Projected RK4 with fixed steps: the end state is a smooth function of
+  // the actions, as finite differences need (the atlas integrator's chart
+  // switches would add jumps of the integration error's size).
+  static constexpr double kStep = 0.004;
+
+  bool is_duration(int i) const { return adjust_durations_ && i % per_segment() == problem_.model.na(); }
+
+  // Limits and margin at (q, v); composes x (with b) when feasible.
+  bool feasible(const VecX& q, const VecX& v, VecX& x) {
+    const Model& m = problem_.model;
+    for (int i = 0; i < m.nq(); ++i) {
+      const Joint& joint = m.joints[i];
+      if (std::abs(v[i]) > joint.velocity_limit) return false;
+      if ((joint.lower && q[i] < *joint.lower) || (joint.upper && q[i] > *joint.upper)) return false;
+    }
+    double b = 0.0;
+    if (manifold_.has_b()) {
+      b = 1.0 / singularity_function(m, q, dynamics_);
+      if (!std::isfinite(b) || !manifold_.b_within_margin(b)) return false;
+    }
+    x = manifold_.compose(q, v, b);
+    return true;
+  }
+
+  const Problem& problem_;
+  const StateManifold& manifold_;
+  ProjectedRk4 rk4_;
+  DynamicsData dynamics_;
+  std::vector<Segment> segments_;
+  int direction_;
+  VecX x0_;
+  bool adjust_durations_;
+  VecX limit_;
+};
+
+// r(p) into r; false where r is not defined (an infeasible motion).
+using Residual = std::function<bool(const VecX& p, VecX& r)>;
+
+// Damped Gauss-Newton (Levenberg-Marquardt) within the box [lo, hi]. The
+// Jacobian is taken by forward differences once and then kept up to date by
+// Broyden's rank-one updates; it is taken afresh only when a step fails.
+// p is updated in place; returns |r(p)| (infinity when r(p) is undefined).
+double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
+                     const GapClosingSettings& settings, VecX& p, int& iterations) {
+  const int n = static_cast<int>(p.size());
+  VecX r(rows), r_trial(rows);
+  MatX jacobian(rows, n);
+  if (!residual(p, r)) return std::numeric_limits<double>::infinity();
+  auto finite_differences = [&] {
+    for (int i = 0; i < n; ++i) {
+      VecX p_i = p;
+      const double h = p[i] + 1e-6 <= hi[i] ? 1e-6 : -1e-6;  // stay within the box
+      p_i[i] += h;
+      if (!residual(p_i, r_trial)) return false;
+      jacobian.col(i) = (r_trial - r) / h;
+    }
+    return true;
+  };
+  if (!finite_differences()) return r.norm();
+  bool fresh = true;
+  double damping = 1e-3;
+  for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance; ++it) {
+    ++iterations;
+    const MatX normal = jacobian.transpose() * jacobian;
+    MatX system = normal;
+    system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
+    const VecX trial = (p - system.ldlt().solve(jacobian.transpose() * r)).cwiseMax(lo).cwiseMin(hi);
+    if (residual(trial, r_trial) && r_trial.norm() < r.norm()) {
+      const VecX step = trial - p;
+      jacobian += (r_trial - r - jacobian * step) * step.transpose() / step.squaredNorm();
+      p = trial;
+      r = r_trial;
+      damping = std::max(damping / 3.0, 1e-9);
+      fresh = false;
+    } else if (!fresh) {
+      if (!finite_differences()) break;
+      fresh = true;
+    } else if ((damping *= 4.0) > 1e8) {
+      break;
+    }
+  }
+  return r.norm();
+}
+
+VecX state_of(const StateManifold& manifold, const Sample& s) {
+  return manifold.compose(s.q, s.v, s.b.value_or(0.0));
+}
+
+}  // namespace
+
+GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  GapClosingResult result;
+  if (!t.extra.contains("junction") || !t.extra["junction"].is_object()) {
+    result.message = "no junction";
+    return result;
+  }
+  result.attempted = true;
+  const int k = t.extra["junction"]["index"].get<int>();
+  const int last = static_cast<int>(t.samples.size()) - 1;
+  const StateManifold manifold(problem.model, problem.avoidance);
+  const StateMetric metric(manifold);
+  const int rows = 2 * problem.model.nq();
+  result.gap_before = metric.distance(state_of(manifold, t.samples[k]), state_of(manifold, t.samples[k + 1]));
+  result.gap_after = result.gap_before;
+  const std::vector<Segment> before = segments_of(t, 0, k);
+  const std::vector<Segment> after = segments_of(t, k + 1, last);
+
+  for (int wanted : settings.segments) {
+    // Half of the adjusted actions on each side of the junction, where there are.
+    const int m_before = std::min<int>((wanted + 1) / 2, static_cast<int>(before.size()));
+    const int m_after = std::min<int>(wanted / 2, static_cast<int>(after.size()));
+    if (m_before + m_after <= result.segments) continue;  // nothing more to adjust
+    result.segments = m_before + m_after;
+    const int first = before.empty() ? k : before[before.size() - m_before].first;
+    const int end = m_after == 0 ? k + 1 : after[m_after - 1].last;
+    // The forward side starts at sample `first`; the backward side at `end`,
+    // its segments in the order it meets them (nearest to `end` first).
+    Side forward(problem, manifold, {before.end() - m_before, before.end()}, +1,
+                 state_of(manifold, t.samples[first]), settings.adjust_durations);
+    Side backward(problem, manifold, {std::make_reverse_iterator(after.begin() + m_after),
+                                      std::make_reverse_iterator(after.begin())},
+                  -1, state_of(manifold, t.samples[end]), settings.adjust_durations);
+    const int nf = forward.size(), nb = backward.size();
+    VecX p(nf + nb), lo(nf + nb), hi(nf + nb);
+    p << forward.initial(), backward.initial();
+    for (int i = 0; i < nf + nb; ++i) {
+      const Side& side = i < nf ? forward : backward;
+      lo[i] = side.lower(i < nf ? i : i - nf);
+      hi[i] = side.upper(i < nf ? i : i - nf);
+    }
+    VecX xf, xb;
+    const Residual residual = [&](const VecX& params, VecX& r) {
+      if (!forward.simulate(params.head(nf), xf) || !backward.simulate(params.tail(nb), xb)) return false;
+      metric.difference(xf, xb, r);
+      return true;
+    };
+    const double gap = least_squares(residual, lo, hi, rows, settings, p, result.iterations);
+    result.gap_after = std::min(result.gap_after, gap);
+    if (gap > settings.accept) continue;
+
+    // Splice: samples up to `first`, the forward side, the backward side in
+    // forward time, then the rest shifted by the change of duration.
+    std::vector<std::pair<double, VecX>> fwd, bwd;
+    std::vector<VecX> fwd_u, bwd_u;
+    forward.simulate(p.head(nf), xf, &fwd, &fwd_u);  // the same motions as the last residual
+    backward.simulate(p.tail(nb), xb, &bwd, &bwd_u);
+    std::vector<Sample> samples(t.samples.begin(), t.samples.begin() + first + 1);
+    const double t0 = t.samples[first].t;
+    for (std::size_t i = 0; i < fwd.size(); ++i) {
+      samples.back().u = fwd_u[i];
+      samples.push_back(make_sample(manifold, t0 + fwd[i].first, fwd[i].second, fwd_u[i]));
+    }
+    const int junction = static_cast<int>(samples.size()) - 1;
+    const double t_junction = samples.back().t;
+    const double backward_span = bwd.empty() ? 0.0 : -bwd.back().first;
+    // bwd runs from `end` back to the junction: reversed, state i is followed
+    // by state i - 1 under the action of step i.
+    for (int i = static_cast<int>(bwd.size()) - 1; i >= 0; --i) {
+      const double time = t_junction + backward_span + bwd[i].first;  // bwd times are negative
+      samples.push_back(make_sample(manifold, time, bwd[i].second, bwd_u[i]));
+    }
+    if (bwd.empty()) samples.push_back(t.samples[k + 1]);
+    const double shift = t_junction + backward_span - t.samples[end].t;
+    for (int i = end; i <= last; ++i) {
+      samples.push_back(t.samples[i]);
+      samples.back().t += shift;
+    }
+    samples[junction].u = samples[junction + 1].u;  // the zero-length interval carries the next action
+    t.samples = std::move(samples);
+    result.closed = true;
+    result.gap_after = metric.distance(state_of(manifold, t.samples[junction]),
+                                       state_of(manifold, t.samples[junction + 1]));
+    t.extra["junction"] = {{"index", junction}, {"gap", result.gap_after}, {"gap_before", result.gap_before}};
+    break;
+  }
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  if (!result.closed)
+    result.message = fmt::format("the gap stayed at {:.3g} (> {:.0e}); the raw plan is kept",
+                                 result.gap_after, settings.accept);
+  return result;
+}
+
+nlohmann::json to_json(const GapClosingResult& r) {
+  nlohmann::json j = {{"closed", r.closed},         {"gap_before", r.gap_before},
+                      {"gap_after", r.gap_after},   {"segments", r.segments},
+                      {"iterations", r.iterations}, {"time_s", r.time_s}};
+  if (!r.message.empty()) j["message"] = r.message;
+  return j;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,85 @@
+// Closing the junction gap (gap_closing.hpp) on the four-bar lift.
+#include <kinoatlas/check.hpp>
+#include <kinoatlas/gap_closing.hpp>
+#include <kinoatlas/planner.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+Problem lift() {
+  Problem p = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  p.planner.close_gap = false;
+  p.planner.seed = 4;  // a junction gap of 0.26, closed with 16 actions
+  return p;
+}
+
+const Trajectory& raw_plan() {
+  static const Trajectory t = [] {
+    const PlanResult r = plan(lift());
+    EXPECT_EQ(r.status, PlanStatus::solved);
+    return r.trajectory;
+  }();
+  return t;
+}
+
+TEST(GapClosing, ClosesTheLiftsJunctionAndTheResultPassesCheck) {
+  const Problem problem = lift();
+  Trajectory t = raw_plan();
+  const double raw_gap = t.extra["junction"]["gap"].get<double>();
+  ASSERT_GT(raw_gap, 1e-2);
+  const GapClosingResult r = close_gap(problem, t);
+  ASSERT_TRUE(r.closed) << r.message;
+  EXPECT_LE(r.gap_after, 1e-6);
+  EXPECT_DOUBLE_EQ(r.gap_before, raw_gap);
+  EXPECT_LE(t.extra["junction"]["gap"].get<double>(), 1e-6);
+  EXPECT_DOUBLE_EQ(t.extra["junction"]["gap_before"].get<double>(), raw_gap);
+
+  CheckTolerances tight;
+  tight.junction = 1e-6;
+  const CheckReport report = check_trajectory(problem, t, tight);
+  EXPECT_TRUE(report.passed()) << format_report(report, problem);
+  EXPECT_LE(report.max_effort_ratio, 1.0);
+  // Start and goal untouched, time never runs backward.
+  EXPECT_EQ(t.samples.front().q, raw_plan().samples.front().q);
+  EXPECT_EQ(t.samples.back().q, raw_plan().samples.back().q);
+  for (std::size_t i = 1; i < t.samples.size(); ++i) EXPECT_GE(t.samples[i].t, t.samples[i - 1].t);
+}
+
+TEST(GapClosing, FailureKeepsTheRawPlan) {
+  const Problem problem = lift();
+  Trajectory t = raw_plan();
+  GapClosingSettings settings;
+  settings.max_iterations = 0;
+  const GapClosingResult r = close_gap(problem, t, settings);
+  EXPECT_TRUE(r.attempted);
+  EXPECT_FALSE(r.closed);
+  EXPECT_FALSE(r.message.empty());
+  ASSERT_EQ(t.samples.size(), raw_plan().samples.size());
+  for (std::size_t i = 0; i < t.samples.size(); ++i) EXPECT_EQ(t.samples[i].q, raw_plan().samples[i].q);
+  EXPECT_EQ(t.extra["junction"], raw_plan().extra["junction"]);
+}
+
+TEST(GapClosing, NothingToDoWithoutAJunction) {
+  Trajectory t = raw_plan();
+  t.extra["junction"] = nullptr;
+  const std::size_t n = t.samples.size();
+  EXPECT_FALSE(close_gap(lift(), t).attempted);
+  EXPECT_EQ(t.samples.size(), n);
+}
+
+TEST(GapClosing, PlanClosesByDefault) {
+  Problem problem = lift();
+  problem.planner.close_gap = true;
+  const PlanResult r = plan(problem);
+  ASSERT_EQ(r.status, PlanStatus::solved);
+  ASSERT_TRUE(r.trajectory.extra.contains("gap_closing"));
+  EXPECT_TRUE(r.trajectory.extra["gap_closing"]["closed"].get<bool>());
+  EXPECT_LE(r.trajectory.extra["junction"]["gap"].get<double>(), 1e-6);
+}
+
+}  // namespace
+}  // namespace kinoatlas
