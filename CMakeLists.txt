@@ -17,6 +17,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+# MuJoCo, the independent simulator of `track --engine mujoco`; its CMake
+# config needs Qhull and OpenGL's development files to be present.
+find_package(mujoco REQUIRED)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
@@ -46,6 +49,10 @@ add_library(kinoatlas
   src/motion_tree.cpp
   src/planner.cpp
   src/gap_closing.cpp
+  src/state_estimator.cpp
+  src/engine.cpp
+  src/mujoco_engine.cpp
+  src/tracking.cpp
   src/check.cpp
   src/benchmark.cpp
   src/integrator.cpp
@@ -64,6 +71,7 @@ target_include_directories(kinoatlas PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(kinoatlas SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+target_link_libraries(kinoatlas PRIVATE mujoco::mujoco)
 
 add_executable(kinoatlas_cli
   apps/kinoatlas.cpp
@@ -72,7 +80,8 @@ add_executable(kinoatlas_cli
   apps/cmd_plan.cpp
   apps/cmd_check.cpp
   apps/cmd_bench.cpp
-  apps/cmd_render.cpp)
+  apps/cmd_render.cpp
+  apps/cmd_track.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

@@ -37,5 +37,7 @@ Command add_check(CLI::App& app);
 Command add_bench(CLI::App& app);
 Command add_render(CLI::App& app);
 Command add_workspace(CLI::App& app);
+Command add_track(CLI::App& app);
+Command add_replay(CLI::App& app);
 
 }  // namespace kinoatlas::cli

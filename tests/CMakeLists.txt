@@ -15,6 +15,7 @@ set(KINOATLAS_TESTS
   test_workspace
   test_figures
   test_gap_closing
+  test_execution
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

@@ -114,5 +114,25 @@ TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
   EXPECT_NE(err.find("end_effector"), std::string::npos) << err;
 }
 
+TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
+  const std::string dir = ::testing::TempDir();
+  const std::string plan = dir + "/track_plan.json", out = dir + "/tracked.json";
+  const std::string lift = problem_path("four_bar_lift");
+  std::string err;
+  ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 3 --quiet --out " + plan, &err), 0) << err;
+  for (const char* engine : {"kinoatlas", "mujoco"}) {
+    ASSERT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine " + engine +
+                               " --mass-error 0.1 --initial-error 0.01", &err), 0) << err;
+    const Trajectory t = read_trajectory_json(out);
+    EXPECT_EQ(t.extra["engine"], engine);
+    EXPECT_LE(t.extra["tracking"]["max_error"].get<double>(), 0.0101);
+    ASSERT_EQ(testing::run_cli("replay " + lift + " " + plan + " --out " + out + " --engine " + engine, &err), 0) << err;
+  }
+  EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine bullet", &err), 2);
+  EXPECT_NE(err.find("unknown engine 'bullet'"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --step 0", &err), 2);
+  EXPECT_NE(err.find("--step"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace kinoatlas

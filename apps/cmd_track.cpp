@@ -1,0 +1,82 @@
+// kinoatlas track / replay: execute a plan on a simulated robot (ours or
+// MuJoCo), with computed-torque feedback or open loop.
+#include "cli_common.hpp"
+
+#include <kinoatlas/problem.hpp>
+#include <kinoatlas/tracking.hpp>
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+
+namespace kinoatlas::cli {
+
+namespace {
+
+struct TrackOptions {
+  std::string problem, trajectory, out, engine = "kinoatlas";
+  TrackingSettings settings;
+  double mass_error = 0.0;
+};
+
+int run_track(const TrackOptions& o, bool feedback) {
+  const Problem problem = load_problem(o.problem);
+  const Trajectory plan = read_trajectory_json(o.trajectory);
+  if (!(o.mass_error > -1.0)) throw InputError("command line", 0, "--mass-error", "must be > -1");
+  if (o.settings.sensor_noise < 0.0)
+    throw InputError("command line", 0, "--sensor-noise", "must not be negative");
+  if (!(o.settings.step > 0.0) || o.settings.step > 0.01)
+    throw InputError("command line", 0, "--step", "must be in (0, 0.01] seconds");
+  const std::unique_ptr<PhysicsEngine> robot =
+      make_engine(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
+  TrackingSettings settings = o.settings;
+  settings.feedback = feedback;
+  const TrackingResult result = track(problem.model, plan, *robot, settings);
+  write_trajectory_json(result.executed, o.out);
+  const TrackingReport& r = result.report;
+  std::cout << fmt::format(
+      "kinoatlas {} on {} ({} steps, mass error {:+.0f}%): max error {:.3g} rad (rms {:.3g}, final "
+      "{:.3g}), all joints {:.3g} rad, rates {:.3g} rad/s; max |u|/limit {:.2f}, saturated {:.1f}% of "
+      "steps; min |det(Phi_r)| {:.4f}; loop residual <= {:.2g} m; written to {}\n",
+      feedback ? "track" : "replay", robot->name(), r.steps, 100 * o.mass_error, r.max_error,
+      r.rms_error, r.final_error, r.max_full_error, r.max_velocity_error, r.max_effort_ratio,
+      r.steps > 0 ? 100.0 * r.saturated_steps / r.steps : 0.0, r.min_abs_det, r.max_loop_residual, o.out);
+  if (!r.message.empty()) {
+    std::cerr << "kinoatlas " << (feedback ? "track" : "replay") << ": " << r.message << '\n';
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+Command add_execution(CLI::App& app, bool feedback) {
+  auto o = std::make_shared<TrackOptions>();
+  CLI::App* sub = app.add_subcommand(
+      feedback ? "track" : "replay",
+      feedback ? "Execute a plan with computed-torque control, sensing only the actuated joints."
+               : "Apply a plan's actions open loop to a simulated robot.");
+  sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
+  sub->add_option("trajectory", o->trajectory, "Plan (JSON)")->required();
+  sub->add_option("--out", o->out, "Executed trajectory (JSON)")->required();
+  sub->add_option("--engine", o->engine, "Simulated robot: kinoatlas (default) or mujoco");
+  sub->add_option("--mass-error", o->mass_error,
+                  "Scale every mass and inertia of the simulated robot by 1 + this (e.g. 0.1)");
+  sub->add_option("--step", o->settings.step, "Simulation (and control) step in seconds (default 0.001)");
+  sub->add_option("--initial-error", o->settings.initial_error,
+                  "Offset of every actuated joint at the start, rad or m (default 0)");
+  if (feedback) {
+    sub->add_option("--kp", o->settings.kp, "Position gain, 1/s^2 (default 400)");
+    sub->add_option("--kd", o->settings.kd, "Velocity gain, 1/s (default 40)");
+    sub->add_option("--sensor-noise", o->settings.sensor_noise,
+                    "Standard deviation of the measured joint positions (rad) and rates (rad/s)");
+    sub->add_option("--seed", o->settings.seed, "Seed of the sensor noise (default 1)");
+  }
+  return {sub, [o, feedback] { return run_track(*o, feedback); }};
+}
+
+}  // namespace
+
+Command add_track(CLI::App& app) { return add_execution(app, true); }
+Command add_replay(CLI::App& app) { return add_execution(app, false); }
+
+}  // namespace kinoatlas::cli

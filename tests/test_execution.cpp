@@ -1,0 +1,138 @@
+// From plan to motion: forward-kinematics state recovery, computed-torque
+// tracking and MuJoCo as an independent simulator (docs/EXECUTION.md).
+#include <kinoatlas/engine.hpp>
+#include <kinoatlas/error.hpp>
+#include <kinoatlas/planner.hpp>
+#include <kinoatlas/state_estimator.hpp>
+#include <kinoatlas/tracking.hpp>
+#include <kinoatlas/workspace.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace kinoatlas {
+namespace {
+
+VecX actuated_part(const Model& model, const VecX& x) {
+  VecX a(model.na());
+  for (int i = 0; i < model.na(); ++i) a[i] = x[model.actuated[i]];
+  return a;
+}
+
+TEST(StateEstimator, RecoversTheFullStateAwayFromSingularities) {
+  const Model model = testing::shipped_model("five_bar");
+  ActuatorStateEstimator estimator(model);
+  DynamicsData data(model);
+  std::mt19937 rng(7);
+  int tested = 0;
+  for (int i = 0; i < 200 && tested < 50; ++i) {
+    const VecX q = testing::random_configuration(model, testing::five_bar_start_q(), rng, 0.5);
+    if (std::abs(singularity_function(model, q, data)) < 0.05) continue;  // keep away
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    VecX previous = q;
+    for (int r : model.unactuated) previous[r] += 0.05;  // the last estimate, a little off
+    estimator.reset(previous);
+    ASSERT_EQ(estimator.estimate(actuated_part(model, q), actuated_part(model, v)), EstimateStatus::ok);
+    EXPECT_LT((estimator.q() - q).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((estimator.v() - v).cwiseAbs().maxCoeff(), 1e-9);
+    ++tested;
+  }
+  EXPECT_EQ(tested, 50);
+}
+
+TEST(StateEstimator, ReportsFailureAtASingularity) {
+  const Model model = testing::shipped_model("five_bar");
+  DynamicsData data(model);
+  VecX q = testing::five_bar_start_q();
+  ASSERT_TRUE(project_to_singularity(model, q, data));  // the distal links aligned
+  ActuatorStateEstimator estimator(model);
+  estimator.reset(q);
+  const EstimateStatus status = estimator.estimate(actuated_part(model, q), VecX::Zero(2));
+  EXPECT_EQ(status, EstimateStatus::near_singularity);
+  EXPECT_LT(std::abs(estimator.det()), 1e-6);
+}
+
+struct LiftPlan {
+  Problem problem = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  Trajectory plan;
+  LiftPlan() {
+    problem.planner.seed = 3;
+    const PlanResult r = kinoatlas::plan(problem);
+    EXPECT_EQ(r.status, PlanStatus::solved);
+    plan = r.trajectory;
+  }
+};
+const LiftPlan& lift() {
+  static const LiftPlan l;
+  return l;
+}
+
+TEST(Tracking, ExactModelReproducesThePlan) {
+  const LiftPlan& l = lift();
+  const auto robot = make_engine("kinoatlas", l.problem.model);
+  const TrackingResult r = track(l.problem.model, l.plan, *robot, {});
+  ASSERT_TRUE(r.report.message.empty()) << r.report.message;
+  EXPECT_LT(r.report.max_full_error, 1e-5);  // the plan's own integration accuracy
+  EXPECT_NEAR(r.executed.samples.back().t, l.plan.samples.back().t, 1e-9);
+  EXPECT_EQ(r.report.saturated_steps, 0);
+}
+
+TEST(Tracking, TenPercentMassErrorStaysBoundedWhereOpenLoopDrifts) {
+  const LiftPlan& l = lift();
+  const auto robot = make_engine("kinoatlas", with_scaled_masses(l.problem.model, 1.1));
+  TrackingSettings settings;
+  settings.initial_error = 0.01;
+  const TrackingResult closed = track(l.problem.model, l.plan, *robot, settings);
+  ASSERT_TRUE(closed.report.message.empty()) << closed.report.message;
+  EXPECT_LE(closed.report.max_error, 0.0101);  // never worse than the initial offset
+  EXPECT_LT(closed.report.final_error, 2e-3);
+  settings.feedback = false;
+  const TrackingResult open = track(l.problem.model, l.plan, *robot, settings);
+  EXPECT_GT(open.report.max_error, 10 * closed.report.max_error);
+}
+
+TEST(Tracking, SensorNoiseIsSeededAndBounded) {
+  const LiftPlan& l = lift();
+  const auto robot = make_engine("kinoatlas", l.problem.model);
+  TrackingSettings settings;
+  settings.sensor_noise = 1e-4;
+  const TrackingResult a = track(l.problem.model, l.plan, *robot, settings);
+  const TrackingResult b = track(l.problem.model, l.plan, *robot, settings);
+  EXPECT_EQ(a.executed.samples.back().q, b.executed.samples.back().q);
+  EXPECT_LT(a.report.max_error, 1e-3);
+}
+
+// Ours and MuJoCo's physics from the same state under the same forces.
+void compare_engines(const VecX& u, double duration) {
+  const Problem p = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  const auto ours = make_engine("kinoatlas", p.model);
+  const auto mujoco = make_engine("mujoco", p.model);
+  ours->reset(p.start_q, p.start_v);
+  mujoco->reset(p.start_q, p.start_v);
+  VecX qa, va, qb, vb;
+  for (int i = 0; i < static_cast<int>(std::lround(duration / 1e-3)); ++i) {
+    ours->step(u, 1e-3);
+    mujoco->step(u, 1e-3);
+    EXPECT_LT(mujoco->loop_residual(), 1e-5);  // MuJoCo's soft loops stay closed
+  }
+  ours->state(qa, va);
+  mujoco->state(qb, vb);
+  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), 2e-4) << (qa - qb).transpose();
+  EXPECT_LT((va - vb).cwiseAbs().maxCoeff(), 2e-3) << (va - vb).transpose();
+  // And the motion was not trivial.
+  EXPECT_GT((qa - p.start_q).cwiseAbs().maxCoeff(), 0.05);
+}
+
+TEST(Mujoco, AgreesWithOurDynamicsOnAnUnactuatedSwing) { compare_engines(VecX::Zero(2), 0.3); }
+
+TEST(Mujoco, AgreesWithOurDynamicsUnderConstantTorques) { compare_engines(Vec2(5.0, -3.0), 0.3); }
+
+TEST(Engine, UnknownEngineIsAnInputError) {
+  EXPECT_THROW(make_engine("bullet", testing::shipped_model("five_bar")), InputError);
+}
+
+}  // namespace
+}  // namespace kinoatlas
