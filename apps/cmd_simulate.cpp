@@ -36,7 +36,7 @@ int run_simulate(const SimulateOptions& o) {
     throw InputError("command line", 0, "--step", "must be in (0, 0.05] seconds");
   if (!parse_integration_method(o.integrator, request.method))
     throw InputError("command line", 0, "--integrator",
-                     fmt::format("unknown method '{}' (rk4, trapezoid or ambient-rk4)", o.integrator));
+                     fmt::format("unknown method '{}' (rk4, trapezoid, projected-rk4 or ambient-rk4)", o.integrator));
   if (!(o.margin > 0.0)) throw InputError("command line", 0, "--margin", "must be positive");
   const StateOrigin origin{"command line", 0, "--q", "--v"};
   accept_state(model, request.q0, request.v0, origin, o.force_projection);

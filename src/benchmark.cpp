@@ -28,6 +28,13 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
         const Trajectory& t = result.trajectory;
         run.duration = t.samples.back().t;
         if (t.extra["junction"].is_object()) run.junction_gap = t.extra["junction"]["gap"];
+        run.gap_before = run.junction_gap;
+        if (t.extra.contains("gap_closing")) {
+          const nlohmann::json& g = t.extra["gap_closing"];
+          run.gap_closed = g["closed"].get<bool>();
+          run.gap_before = g["gap_before"].get<double>();
+          run.gap_closing_time_s = g["time_s"].get<double>();
+        }
         const CheckReport check = check_trajectory(p, t);
         run.check_passed = check.passed();
         run.crosses_singularity = check.det_sign_changes;
@@ -60,22 +67,26 @@ Summary summarise(std::vector<double> values) {
 
 std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title) {
   std::string out = fmt::format("### {}\n\n", title);
-  out += "| seed | solved | check | time (s) | cpu (s) | nodes | charts | duration (s) | junction gap | crosses singularity |\n";
-  out += "|---:|:---:|:---:|---:|---:|---:|---:|---:|---:|:---:|\n";
-  std::vector<double> times, nodes, charts, durations, all_times;
-  int solved = 0, checked = 0, crossing = 0;
+  out += "| seed | solved | check | time (s) | cpu (s) | nodes | charts | duration (s) | raw gap | gap | closing (s) | crosses singularity |\n";
+  out += "|---:|:---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|\n";
+  std::vector<double> times, nodes, charts, durations, all_times, closing;
+  int solved = 0, checked = 0, crossing = 0, closed = 0;
   for (const BenchmarkRun& r : runs) {
-    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} |\n", r.seed,
+    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} | {} | {} |\n", r.seed,
                        r.solved ? "yes" : "no", r.solved ? (r.check_passed ? "pass" : "FAIL") : "-",
                        r.stats.planning_time_s, r.stats.cpu_time_s, r.stats.nodes, r.stats.charts,
                        r.solved ? fmt::format("{:.2f}", r.duration) : "-",
-                       r.solved ? fmt::format("{:.4f}", r.junction_gap) : "-",
+                       r.solved ? fmt::format("{:.4f}", r.gap_before) : "-",
+                       r.solved ? fmt::format("{:.1e}", r.junction_gap) : "-",
+                       r.solved ? fmt::format("{:.2f}", r.gap_closing_time_s) : "-",
                        r.solved ? (r.crosses_singularity ? "yes" : "no") : "-");
     all_times.push_back(r.stats.planning_time_s);
     if (!r.solved) continue;
     ++solved;
     checked += r.check_passed;
     crossing += r.crosses_singularity;
+    closed += r.gap_closed;
+    closing.push_back(r.gap_closing_time_s);
     times.push_back(r.stats.planning_time_s);
     nodes.push_back(r.stats.nodes);
     charts.push_back(r.stats.charts);
@@ -86,9 +97,10 @@ std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::st
       "\nsolved {}/{} (check passed {}, crossing the singularity {}); over solved runs: planning time "
       "median {:.2f} s (min {:.2f}, max {:.2f}), nodes median {:.0f}, charts median {:.0f}, "
       "duration median {:.2f} s (min {:.2f}, max {:.2f}); median planning time over all runs "
-      "{:.2f} s\n",
+      "{:.2f} s; junction gap closed in {}/{} (closing time median {:.2f} s, max {:.2f} s)\n",
       solved, runs.size(), checked, crossing, t.median, t.min, t.max, n.median, c.median, d.median,
-      d.min, d.max, summarise(all_times).median);
+      d.min, d.max, summarise(all_times).median, closed, solved, summarise(closing).median,
+      summarise(closing).max);
   return out;
 }
 
@@ -97,7 +109,9 @@ nlohmann::json benchmark_json(const std::vector<BenchmarkRun>& runs) {
   for (const BenchmarkRun& r : runs)
     out.push_back({{"seed", r.seed}, {"solved", r.solved}, {"check_passed", r.check_passed},
                    {"crosses_singularity", r.crosses_singularity}, {"duration_s", r.duration},
-                   {"junction_gap", r.junction_gap}, {"stats", stats_to_json(r.stats)}});
+                   {"junction_gap", r.junction_gap}, {"gap_before", r.gap_before},
+                   {"gap_closed", r.gap_closed}, {"gap_closing_time_s", r.gap_closing_time_s},
+                   {"stats", stats_to_json(r.stats)}});
   return out;
 }
 

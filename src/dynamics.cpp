@@ -120,7 +120,15 @@ double potential_energy(const Model& model, const VecX& q, DynamicsData& data) {
 double singularity_function(const Model& model, const VecX& q, DynamicsData& data) {
   if (model.ne() == 0) return 1.0;
   compute_closure(model, q, nullptr, ClosureOrder::jacobian, data.closure);
+  return singularity_function_from_closure(model, data);
+}
+
+double singularity_function_from_closure(const Model& model, DynamicsData& data) {
+  if (model.ne() == 0) return 1.0;
   unactuated_columns(model, data.closure.phi_q, data.phi_r);
+  // One loop (the common case) gives a 3 x 3 Phi_r: its determinant in
+  // closed form is several times cheaper than a dynamic-size LU.
+  if (data.phi_r.rows() == 3) return Eigen::Matrix3d(data.phi_r).determinant();
   data.phi_r_lu.compute(data.phi_r);
   return data.phi_r_lu.determinant();
 }
@@ -134,9 +142,16 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
   data.det_gradient.setZero();
   if (model.ne() == 0) return 1.0;
   unactuated_columns(model, data.closure.phi_q, data.phi_r);
-  data.phi_r_lu.compute(data.phi_r);
-  const double det = data.phi_r_lu.determinant();
-  data.phi_r_inverse = data.phi_r_lu.inverse();
+  double det = 0.0;
+  if (data.phi_r.rows() == 3) {  // closed forms for one loop, as above
+    const Eigen::Matrix3d phi_r = data.phi_r;
+    det = phi_r.determinant();
+    data.phi_r_inverse = phi_r.inverse();
+  } else {
+    data.phi_r_lu.compute(data.phi_r);
+    det = data.phi_r_lu.determinant();
+    data.phi_r_inverse = data.phi_r_lu.inverse();
+  }
   const int nq = model.nq();
   const int nr = static_cast<int>(model.unactuated.size());
   // trace(Phi_r^-1 dPhi_r/dq_k) = sum_{a,b} inv(a,b) * d phi_r(b,a)/dq_k

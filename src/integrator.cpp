@@ -1,5 +1,6 @@
 #include <kinoatlas/error.hpp>
 #include <kinoatlas/integrator.hpp>
+#include <kinoatlas/projection.hpp>
 
 #include <cmath>
 #include <limits>
@@ -11,6 +12,7 @@ const char* to_string(IntegrationMethod method) {
   switch (method) {
     case IntegrationMethod::trapezoid: return "trapezoid";
     case IntegrationMethod::rk4: return "rk4";
+    case IntegrationMethod::projected_rk4: return "projected-rk4";
     case IntegrationMethod::ambient_rk4: return "ambient-rk4";
   }
   return "?";
@@ -18,7 +20,8 @@ const char* to_string(IntegrationMethod method) {
 
 bool parse_integration_method(const std::string& name, IntegrationMethod& method) {
   for (IntegrationMethod m :
-       {IntegrationMethod::trapezoid, IntegrationMethod::rk4, IntegrationMethod::ambient_rk4}) {
+       {IntegrationMethod::trapezoid, IntegrationMethod::rk4, IntegrationMethod::projected_rk4,
+        IntegrationMethod::ambient_rk4}) {
     if (name == to_string(m)) {
       method = m;
       return true;
@@ -153,6 +156,33 @@ StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, do
   return StepStatus::ok;
 }
 
+StepStatus LocalIntegrator::step_projected(const VecX& x, const VecX& u, double h) {
+  static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  k_[0] = work_.manifold.dx;
+  for (int s = 1; s < 4; ++s) {
+    x_stage_ = x;
+    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
+    manifold_->vector_field(x_stage_, u, work_.manifold);
+    k_[s] = work_.manifold.dx;
+  }
+  x_next_ = x;
+  x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+  const int nq = model_->nq();
+  VecX q = x_next_.head(nq), v = x_next_.segment(nq, nq);
+  project_position(*model_, q, work_.manifold.dynamics.closure);  // throws when it cannot
+  project_velocity(*model_, q, v, work_.manifold.dynamics.closure);
+  x_next_.head(nq) = q;
+  x_next_.segment(nq, nq) = v;
+  if (manifold_->has_b()) {
+    const double b = manifold_->b_of(q, work_.manifold.dynamics);
+    // b det = 1 has one sheet per sign of det: a step that lands on the other
+    // one jumped over the singularity.
+    if (!(b * manifold_->b(x) > 0.0)) return StepStatus::singularity_margin;
+    x_next_[manifold_->ambient_dim() - 1] = b;
+  }
+  return StepStatus::ok;
+}
+
 StepStatus LocalIntegrator::step(ManifoldState& state, const VecX& u, double h) {
   try {
     manifold_->vector_field(state.x, u, work_.manifold);
@@ -170,9 +200,9 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
     x_start_ = state.x;
     c.phi(state.x, y0_);
     const double b_rate = manifold_->has_b() ? work_.manifold.dx[manifold_->ambient_dim() - 1] : 0.0;
-    const StepStatus status = settings_.method == IntegrationMethod::rk4
-                                  ? step_rk4(c, u, h)
-                                  : step_trapezoid(c, u, h);
+    const StepStatus status = settings_.method == IntegrationMethod::rk4         ? step_rk4(c, u, h)
+                              : settings_.method == IntegrationMethod::trapezoid ? step_trapezoid(c, u, h)
+                                                                                 : step_projected(state.x, u, h);
     // A step that would cross det(Phi_r) = 0 has no solution on X, so psi
     // fails; when b is heading past its bound that is the margin speaking.
     if (status == StepStatus::newton_failed &&

@@ -57,7 +57,7 @@ void StateManifold::residual(const VecX& x, ManifoldData& data) const {
     data.f.head(ne) = c.phi;
     data.f.segment(ne, ne).noalias() = c.phi_q * data.v;
   }
-  if (has_b()) data.f[2 * ne] = b(x) * singularity_function(*model_, data.q, data.dynamics) - 1.0;
+  if (has_b()) data.f[2 * ne] = b(x) * singularity_function_from_closure(*model_, data.dynamics) - 1.0;
 }
 
 void StateManifold::jacobian(const VecX& x, ManifoldData& data) const {

@@ -99,7 +99,7 @@ Problem load_problem(const std::string& path) {
       if (!parse_integration_method(name, s.integration.method) ||
           s.integration.method == IntegrationMethod::ambient_rk4)
         in.fail(node["integrator"], sub_field(f, "integrator"),
-                fmt::format("unknown integrator '{}' (rk4 or trapezoid)", name));
+                fmt::format("unknown integrator '{}' (rk4, trapezoid or projected-rk4)", name));
     }
     if (node["step"]) {
       s.integration.step = in.positive(node["step"], sub_field(f, "step"));

@@ -77,7 +77,7 @@ TEST(Tracking, ExactModelReproducesThePlan) {
   ASSERT_TRUE(r.report.message.empty()) << r.report.message;
   EXPECT_LT(r.report.max_full_error, 1e-5);  // the plan's own integration accuracy
   EXPECT_NEAR(r.executed.samples.back().t, l.plan.samples.back().t, 1e-9);
-  EXPECT_EQ(r.report.saturated_steps, 0);
+  EXPECT_LT(r.report.max_effort_ratio, 1.001);  // the plan's own forces, at most at their limits
 }
 
 TEST(Tracking, TenPercentMassErrorStaysBoundedWhereOpenLoopDrifts) {

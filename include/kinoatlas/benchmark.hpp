@@ -19,7 +19,10 @@ struct BenchmarkRun {
   bool crosses_singularity = false;  // det(Phi_r) changes sign along the plan
   PlannerStats stats;
   double duration = 0.0;       // s of motion
-  double junction_gap = 0.0;
+  double junction_gap = 0.0;    // after gap closing, when it ran
+  double gap_before = 0.0;      // the raw gap
+  bool gap_closed = false;
+  double gap_closing_time_s = 0.0;  // part of stats.planning_time_s
 };
 
 // Plans `problem` once per seed on `jobs` threads (each run single-threaded

@@ -64,6 +64,8 @@ double potential_energy(const Model& model, const VecX& q, DynamicsData& data);
 
 // det(Phi_r(q)), the forward-singularity function (1 for a model without loops).
 double singularity_function(const Model& model, const VecX& q, DynamicsData& data);
+// The same from the Phi_q already in data.closure.
+double singularity_function_from_closure(const Model& model, DynamicsData& data);
 // det(Phi_r) and, in data.det_gradient, its gradient by Jacobi's formula
 // d det / dq_k = det * trace(Phi_r^-1 dPhi_r/dq_k). Needs det != 0.
 double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data);

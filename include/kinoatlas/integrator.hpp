@@ -9,8 +9,11 @@
 //
 // Methods: the implicit trapezoidal rule (solved by a chord Newton method
 // with a finite-difference Jacobian in chart coordinates), classical RK4 in
-// chart coordinates, and, for comparisons only, plain ambient RK4 with no
-// projection at all (it drifts off X).
+// chart coordinates, projected RK4 (classical RK4 in the ambient space, then
+// the state is moved back onto X: q by minimum-norm Newton on Phi, v by
+// orthogonal projection, b = 1/det(Phi_r); the atlas still grows along the
+// motion, for sampling), and, for comparisons only, plain ambient RK4 with
+// no projection at all (it drifts off X).
 
 #include <kinoatlas/atlas.hpp>
 
@@ -19,10 +22,10 @@
 
 namespace kinoatlas {
 
-enum class IntegrationMethod { trapezoid, rk4, ambient_rk4 };
+enum class IntegrationMethod { trapezoid, rk4, projected_rk4, ambient_rk4 };
 
 const char* to_string(IntegrationMethod method);
-// "trapezoid" | "rk4" | "ambient-rk4"; false when the name is unknown.
+// "trapezoid" | "rk4" | "projected-rk4" | "ambient-rk4"; false when the name is unknown.
 bool parse_integration_method(const std::string& name, IntegrationMethod& method);
 
 struct IntegratorSettings {
@@ -83,6 +86,8 @@ class LocalIntegrator {
   StepStatus step_rk4(const Chart& c, const VecX& u, double h);
   StepStatus step_trapezoid(const Chart& c, const VecX& u, double h);
   StepStatus step_ambient(ManifoldState& state, const VecX& u, double h);
+  // RK4 in the ambient space into x_next_, then moved back onto X.
+  StepStatus step_projected(const VecX& x, const VecX& u, double h);
   StepStatus check_limits(const VecX& x) const;
   // The step to take from x; leaves g(x, u) in work_.manifold.dx.
   double step_length(const VecX& x, const VecX& u);
