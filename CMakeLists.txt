@@ -20,6 +20,8 @@ find_package(Threads REQUIRED)
 # MuJoCo, the independent simulator of `track --engine mujoco`; its CMake
 # config needs Qhull and OpenGL's development files to be present.
 find_package(mujoco REQUIRED)
+# OMPL, for its control planners side by side with ours (ompl_planner.hpp).
+find_package(ompl REQUIRED)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
@@ -53,6 +55,7 @@ add_library(kinoatlas
   src/engine.cpp
   src/mujoco_engine.cpp
   src/tracking.cpp
+  src/ompl_planner.cpp
   src/check.cpp
   src/benchmark.cpp
   src/integrator.cpp
@@ -71,7 +74,8 @@ target_include_directories(kinoatlas PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(kinoatlas SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
-target_link_libraries(kinoatlas PRIVATE mujoco::mujoco)
+target_link_libraries(kinoatlas PRIVATE mujoco::mujoco ${OMPL_LIBRARIES})
+target_include_directories(kinoatlas SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 
 add_executable(kinoatlas_cli
   apps/kinoatlas.cpp

@@ -1,7 +1,7 @@
 // kinoatlas plan: plan a problem and write the trajectory.
 #include "cli_common.hpp"
 
-#include <kinoatlas/planner.hpp>
+#include <kinoatlas/ompl_planner.hpp>
 
 #include <fmt/format.h>
 
@@ -16,7 +16,7 @@ namespace kinoatlas::cli {
 namespace {
 
 struct PlanOptions {
-  std::string problem, out = "plan.json";
+  std::string problem, out = "plan.json", planner = "atlas-rrt";
   std::int64_t seed = -1;
   double time_limit = -1.0;
   bool no_avoidance = false, single_tree = false, quiet = false, no_close_gap = false;
@@ -37,12 +37,16 @@ int run_plan(const PlanOptions& o) {
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
   if (o.no_close_gap) problem.planner.close_gap = false;
+  PlannerKind kind;
+  if (!parse_planner_kind(o.planner, kind))
+    throw InputError("command line", 0, "--planner",
+                     "unknown planner '" + o.planner + "' (atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt)");
 
   const bool terminal = !o.quiet && isatty(STDERR_FILENO);
   Progress progress;
   if (terminal)
     progress.report = [](const PlannerStats& s) { std::cerr << '\r' << progress_line(s) << std::flush; };
-  const PlanResult result = plan(problem, progress);
+  const PlanResult result = plan_with(problem, kind, progress);
   if (terminal) std::cerr << '\r' << std::string(70, ' ') << '\r';
   write_trajectory_json(result.trajectory, o.out);
 
@@ -77,6 +81,9 @@ Command add_plan(CLI::App& app) {
   sub->add_option("--out", o->out, "Trajectory output (JSON, default plan.json)");
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
+  sub->add_option("--planner", o->planner,
+                  "atlas-rrt (default), or OMPL's ompl-kpiece, ompl-sst, ompl-rrt on the same "
+                  "manifold, integrator and goal");
   sub->add_flag("--single-tree", o->single_tree, "Grow only the start tree, towards the goal");
   sub->add_flag("--no-close-gap", o->no_close_gap,
                 "Keep the raw plan: do not refine the actions before the junction to close its gap");

@@ -65,10 +65,21 @@ int Atlas::switch_chart(int current, const VecX& x, ChartWorkspace& work) {
   tangent_basis(*manifold_, x, work, basis);
   for (int n : charts_[current].neighbours())
     if (usable(n, x, basis, y)) return n;
+  return nearby_or_new_chart(current, x, std::move(basis));
+}
+
+int Atlas::chart_at(const VecX& x, ChartWorkspace& work) {
+  MatX basis;
+  tangent_basis(*manifold_, x, work, basis);
+  return nearby_or_new_chart(-1, x, std::move(basis));
+}
+
+int Atlas::nearby_or_new_chart(int skip, const VecX& x, MatX basis) {
+  VecX y;
   scaled_ = manifold_->scale().cwiseProduct(x);
   centres_.within(scaled_.data(), settings_.chart_radius, found_);
   for (int n : found_)
-    if (n != current && usable(n, x, basis, y)) return n;
+    if (n != skip && usable(n, x, basis, y)) return n;
   return add_chart(x, std::move(basis));
 }
 

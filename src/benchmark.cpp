@@ -11,7 +11,8 @@ namespace kinoatlas {
 
 std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
                                         const std::vector<std::uint64_t>& seeds, int jobs,
-                                        const std::function<void(const BenchmarkRun&)>& on_run) {
+                                        const std::function<void(const BenchmarkRun&)>& on_run,
+                                        PlannerKind planner) {
   std::vector<BenchmarkRun> runs(seeds.size());
   std::atomic<std::size_t> next{0};
   std::mutex report;
@@ -19,7 +20,7 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
     for (std::size_t i = next++; i < seeds.size(); i = next++) {
       Problem p = problem;
       p.planner.seed = seeds[i];
-      const PlanResult result = plan(p);
+      const PlanResult result = plan_with(p, planner);
       BenchmarkRun& run = runs[i];
       run.seed = seeds[i];
       run.solved = result.status == PlanStatus::solved;
@@ -101,6 +102,27 @@ std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::st
       solved, runs.size(), checked, crossing, t.median, t.min, t.max, n.median, c.median, d.median,
       d.min, d.max, summarise(all_times).median, closed, solved, summarise(closing).median,
       summarise(closing).max);
+  return out;
+}
+
+std::string planner_comparison_table(
+    const std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>& planners) {
+  std::string out =
+      "| planner | solved | check passed | planning time median (s) | min | max | duration median (s) | min | max |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& [name, runs] : planners) {
+    std::vector<double> times, durations;
+    int checked = 0;
+    for (const BenchmarkRun& r : runs) {
+      if (!r.solved) continue;
+      times.push_back(r.stats.planning_time_s);
+      durations.push_back(r.duration);
+      checked += r.check_passed;
+    }
+    const Summary t = summarise(times), d = summarise(durations);
+    out += fmt::format("| {} | {}/{} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f} |\n", name,
+                       times.size(), runs.size(), checked, t.median, t.min, t.max, d.median, d.min, d.max);
+  }
   return out;
 }
 

@@ -66,13 +66,29 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
   const std::string table = ::testing::TempDir() + "/bench.md";
   std::string err;
   ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 2 --out " +
-                                 json + " > " + table, &err), 0) << err;
-  std::ifstream in(table);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+                                 json + " --planners atlas-rrt,ompl-kpiece > " + table, &err), 0) << err;
+  const std::string text = testing::read_text(table);
   EXPECT_NE(text.find("solved 3/3 (check passed 3"), std::string::npos) << text;
+  EXPECT_NE(text.find("### Planners side by side"), std::string::npos) << text;
+  EXPECT_NE(text.find("| ompl-kpiece | 3/3 | 3 |"), std::string::npos) << text;
   nlohmann::json doc;
   std::ifstream(json) >> doc;
-  EXPECT_EQ(doc["runs"].size(), 3u);
+  EXPECT_EQ(doc["planners"]["atlas-rrt"].size(), 3u);
+  EXPECT_EQ(doc["planners"]["ompl-kpiece"].size(), 3u);
+}
+
+TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
+  const std::string out = ::testing::TempDir() + "/swing_up_ompl.json";
+  std::string err;
+  for (const char* planner : {"ompl-kpiece", "ompl-sst", "ompl-rrt"}) {
+    ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner " + planner +
+                               " --time-limit 20 --out " + out, &err), 0) << planner << ": " << err;
+    const Trajectory t = read_trajectory_json(out);
+    EXPECT_EQ(t.extra["planner"], planner);
+    EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 0) << planner << ": " << err;
+  }
+  EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner prm --out " + out, &err), 2);
+  EXPECT_NE(err.find("unknown planner 'prm'"), std::string::npos) << err;
 }
 
 TEST(BenchCommand, RejectsBadSeeds) {

@@ -50,6 +50,9 @@ class Atlas {
   // neighbours first, then any chart centred within rho of x), else a new
   // chart at x.
   int switch_chart(int current, const VecX& x, ChartWorkspace& work);
+  // A chart for x with no current one: any usable chart centred within rho
+  // of x, else a new chart at x.
+  int chart_at(const VecX& x, ChartWorkspace& work);
 
   // A planner target: a random chart, y uniform in its sampling ball (and
   // its polytope), returned as the tangent-space point x_c + T y.
@@ -61,6 +64,7 @@ class Atlas {
   bool sample_state(Rng& rng, VecX& x, ChartWorkspace& work) const;
 
  private:
+  int nearby_or_new_chart(int skip, const VecX& x, MatX basis);
   VecX uniform_in_ball(Rng& rng, double radius) const;
   bool usable(int index, const VecX& x, const MatX& basis, VecX& y) const;
   double tangent_error(const Chart& c, const VecX& x, const VecX& y) const;

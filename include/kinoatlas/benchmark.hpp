@@ -2,7 +2,7 @@
 // Running the planner over many seeds and summarising it (kinoatlas bench).
 
 #include <kinoatlas/check.hpp>
-#include <kinoatlas/planner.hpp>
+#include <kinoatlas/ompl_planner.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -29,7 +29,13 @@ struct BenchmarkRun {
 // with its own atlas), checks every plan, and calls `on_run` as runs finish.
 std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
                                         const std::vector<std::uint64_t>& seeds, int jobs,
-                                        const std::function<void(const BenchmarkRun&)>& on_run = {});
+                                        const std::function<void(const BenchmarkRun&)>& on_run = {},
+                                        PlannerKind planner = PlannerKind::atlas_rrt);
+
+// One line per planner: success, planning time and trajectory duration
+// (medians over solved runs, min and max), from runs of the same seeds.
+std::string planner_comparison_table(
+    const std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>& planners);
 
 // A Markdown table: one line per seed, then the summary (success rate,
 // median / min / max planning time, nodes, charts, duration).

@@ -1,0 +1,298 @@
+// OMPL's control planners on a kinoatlas problem (ompl_planner.hpp).
+#include <kinoatlas/error.hpp>
+#include <kinoatlas/integrator.hpp>
+#include <kinoatlas/metric.hpp>
+#include <kinoatlas/ompl_planner.hpp>
+
+#include <ompl/base/goals/GoalRegion.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/control/SimpleSetup.h>
+#include <ompl/control/planners/kpiece/KPIECE1.h>
+#include <ompl/control/planners/rrt/RRT.h>
+#include <ompl/control/planners/sst/SST.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <numbers>
+
+namespace kinoatlas {
+
+namespace ob = ompl::base;
+namespace oc = ompl::control;
+
+namespace {
+
+// The ambient coordinates of X with the planner metric as OMPL's distance.
+class ManifoldStateSpace : public ob::RealVectorStateSpace {
+ public:
+  ManifoldStateSpace(const StateManifold& manifold, const StateMetric& metric)
+      : ob::RealVectorStateSpace(manifold.ambient_dim()), metric_(metric), dim_(manifold.ambient_dim()) {
+    setName("kinoatlas");
+  }
+  double distance(const ob::State* a, const ob::State* b) const override {
+    return metric_.distance(as_vector(a), as_vector(b));
+  }
+  Eigen::Map<const VecX> as_vector(const ob::State* s) const {
+    return {s->as<StateType>()->values, dim_};
+  }
+  Eigen::Map<VecX> as_vector(ob::State* s) const { return {s->as<StateType>()->values, dim_}; }
+
+ private:
+  const StateMetric& metric_;
+  int dim_;
+};
+
+// KPIECE's projection: the actuated coordinates and their rates.
+class ActuatedProjection : public ob::ProjectionEvaluator {
+ public:
+  ActuatedProjection(const ob::StateSpacePtr& space, const Model& model)
+      : ob::ProjectionEvaluator(space), model_(model) {
+    std::vector<double> cells;
+    for (int a = 0; a < model.na(); ++a) cells.push_back(0.25);  // rad (or m)
+    for (int a = 0; a < model.na(); ++a)
+      cells.push_back(2.0 * model.joints[model.actuated[a]].velocity_limit / 25.0);
+    setCellSizes(cells);
+  }
+  unsigned int getDimension() const override { return 2 * model_.na(); }
+  void project(const ob::State* state, Eigen::Ref<Eigen::VectorXd> projection) const override {
+    const double* x = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    for (int a = 0; a < model_.na(); ++a) {
+      projection[a] = x[model_.actuated[a]];
+      projection[model_.na() + a] = x[model_.nq() + model_.actuated[a]];
+    }
+  }
+
+ private:
+  const Model& model_;
+};
+
+// Our integrator as OMPL's propagator: from the chart that covers the
+// state, for the given duration. A refused step leaves a state the
+// validity checker rejects.
+class ManifoldPropagator : public oc::StatePropagator {
+ public:
+  ManifoldPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space,
+                     Atlas& atlas, const IntegratorSettings& settings, const StateMetric& metric,
+                     const VecX& goal, double tolerance)
+      : oc::StatePropagator(si), space_(space), atlas_(atlas), integrator_(atlas, settings),
+        na_(atlas.manifold().model().na()), metric_(metric), goal_(goal), tolerance_(tolerance) {}
+
+  // Whether some propagated state has reached the goal region (SST only
+  // reports its solution when its search ends: this ends it).
+  bool goal_reached() const { return goal_reached_; }
+
+  void propagate(const ob::State* from, const oc::Control* control, double duration,
+                 ob::State* result) const override {
+    const double* c = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+    const VecX u = Eigen::Map<const VecX>(c, na_);
+    ManifoldState state{VecX(space_.as_vector(from)), -1};
+    double elapsed = 0.0;
+    StepStatus status = StepStatus::ok;
+    try {
+      state.chart = atlas_.chart_at(state.x, work_);
+      status = integrator_.integrate(state, u, duration, elapsed);
+    } catch (const NumericalError&) {
+      status = StepStatus::dynamics_failed;
+    }
+    auto out = space_.as_vector(result);
+    out = state.x;
+    if (status != StepStatus::ok) out[0] = std::numeric_limits<double>::quiet_NaN();
+    else if (metric_.distance(state.x, goal_) <= tolerance_) goal_reached_ = true;
+  }
+
+ private:
+  const ManifoldStateSpace& space_;
+  Atlas& atlas_;
+  mutable LocalIntegrator integrator_;
+  mutable ChartWorkspace work_{atlas_.manifold()};
+  int na_;
+  const StateMetric& metric_;
+  VecX goal_;
+  double tolerance_;
+  mutable bool goal_reached_ = false;
+};
+
+class MetricGoal : public ob::GoalRegion {
+ public:
+  MetricGoal(const ob::SpaceInformationPtr& si, const ManifoldStateSpace& space, const StateMetric& metric,
+             const VecX& goal, double tolerance)
+      : ob::GoalRegion(si), space_(space), metric_(metric), goal_(goal) {
+    setThreshold(tolerance);
+  }
+  double distanceGoal(const ob::State* s) const override {
+    return metric_.distance(space_.as_vector(s), goal_);
+  }
+
+ private:
+  const ManifoldStateSpace& space_;
+  const StateMetric& metric_;
+  VecX goal_;
+};
+
+// Within limits and outside the singularity margin (checked again: OMPL
+// also asks about states it did not propagate, e.g. the start).
+bool valid_state(const StateManifold& manifold, const Eigen::Ref<const VecX>& x) {
+  if (!x.allFinite()) return false;
+  const Model& m = manifold.model();
+  for (int i = 0; i < m.nq(); ++i) {
+    const Joint& j = m.joints[i];
+    if (std::abs(x[m.nq() + i]) > j.velocity_limit) return false;
+    if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper)) return false;
+  }
+  return manifold.within_margin(x);
+}
+
+PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Model& model = problem.model;
+  ompl::msg::setLogLevel(std::getenv("KINOATLAS_OMPL_LOG") ? ompl::msg::LOG_DEBUG : ompl::msg::LOG_WARN);
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(problem.planner.seed + 1));
+  const StateManifold manifold(model, problem.avoidance);
+  const StateMetric metric(manifold);
+  Atlas atlas(manifold, problem.atlas);
+  DynamicsData dynamics(model);
+  const VecX start = manifold.compose(problem.start_q, problem.start_v,
+                                      manifold.has_b() ? manifold.b_of(problem.start_q, dynamics) : 0.0);
+  const VecX goal = manifold.compose(problem.goal_q, problem.goal_v,
+                                     manifold.has_b() ? manifold.b_of(problem.goal_q, dynamics) : 0.0);
+
+  auto space = std::make_shared<ManifoldStateSpace>(manifold, metric);
+  ob::RealVectorBounds bounds(manifold.ambient_dim());
+  for (int i = 0; i < model.nq(); ++i) {  // where OMPL samples states (its "random targets")
+    bounds.setLow(i, start[i] - std::numbers::pi);
+    bounds.setHigh(i, start[i] + std::numbers::pi);
+    bounds.setLow(model.nq() + i, -model.joints[i].velocity_limit);
+    bounds.setHigh(model.nq() + i, model.joints[i].velocity_limit);
+  }
+  if (manifold.has_b()) {
+    bounds.setLow(manifold.ambient_dim() - 1, -1.0 / problem.avoidance.margin);
+    bounds.setHigh(manifold.ambient_dim() - 1, 1.0 / problem.avoidance.margin);
+  }
+  space->setBounds(bounds);
+  space->registerDefaultProjection(std::make_shared<ActuatedProjection>(space, model));
+
+  auto controls = std::make_shared<oc::RealVectorControlSpace>(space, model.na());
+  ob::RealVectorBounds control_bounds(model.na());
+  for (int a = 0; a < model.na(); ++a) {
+    const double limit = model.joints[model.actuated[a]].effort_limit;
+    control_bounds.setLow(a, -limit);
+    control_bounds.setHigh(a, limit);
+  }
+  controls->setBounds(control_bounds);
+
+  oc::SimpleSetup setup(controls);
+  const oc::SpaceInformationPtr si = setup.getSpaceInformation();
+  // Actions held for 1 to 5 propagation steps of a fifth of the action time.
+  si->setPropagationStepSize(problem.planner.action_time / 5.0);
+  si->setMinMaxControlDuration(1, 5);
+  const auto propagator = std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration,
+                                                               metric, goal, problem.goal_tolerance);
+  setup.setStatePropagator(propagator);
+  setup.setStateValidityChecker([&](const ob::State* s) { return valid_state(manifold, space->as_vector(s)); });
+  ob::ScopedState<> start_state(space), goal_state(space);
+  space->as_vector(start_state.get()) = start;
+  setup.setStartState(start_state);
+  setup.setGoal(std::make_shared<MetricGoal>(si, *space, metric, goal, problem.goal_tolerance));
+  switch (kind) {
+    case PlannerKind::ompl_kpiece: setup.setPlanner(std::make_shared<oc::KPIECE1>(si)); break;
+    case PlannerKind::ompl_sst: {
+      // SST's default radii come from the bounding box's extent, far larger
+      // than distances in the planner metric; these are in metric units.
+      auto sst = std::make_shared<oc::SST>(si);
+      sst->setSelectionRadius(0.1);
+      sst->setPruningRadius(0.01);
+      setup.setPlanner(sst);
+      break;
+    }
+    default: setup.setPlanner(std::make_shared<oc::RRT>(si)); break;
+  }
+  setup.setup();
+  // Stop at the first solution: planning time means time to a plan, as for
+  // atlas-rrt (SST would keep improving its plan until the time limit).
+  const ob::PlannerStatus status = setup.solve(ob::plannerOrTerminationCondition(
+      ob::timedPlannerTerminationCondition(problem.planner.time_limit),
+      ob::PlannerTerminationCondition([&] { return propagator->goal_reached(); })));
+
+  PlanResult result;
+  result.stats.seed = problem.planner.seed;
+  const bool solved = status == ob::PlannerStatus::EXACT_SOLUTION;
+  ob::PlannerData data(si);
+  setup.getPlannerData(data);
+  result.stats.nodes = static_cast<int>(data.numVertices());
+  result.stats.start_tree_nodes = result.stats.nodes;
+  result.trajectory = make_trajectory(model);
+  if (solved) {
+    // Re-simulate every control of the path, recording each integrator step.
+    const oc::PathControl& path = setup.getSolutionPath();
+    LocalIntegrator integrator(atlas, problem.planner.integration);
+    ChartWorkspace work(manifold);
+    double t = 0.0;
+    for (std::size_t i = 0; i < path.getControlCount(); ++i) {
+      const double* c = path.getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values;
+      const VecX u = Eigen::Map<const VecX>(c, model.na());
+      ManifoldState state{VecX(space->as_vector(path.getState(i))), -1};
+      state.chart = atlas.chart_at(state.x, work);
+      if (i == 0) result.trajectory.samples.push_back(make_sample(manifold, t, state.x, u));
+      result.trajectory.samples.back().u = u;
+      const double t0 = t;
+      double elapsed = 0.0;
+      integrator.integrate(state, u, path.getControlDuration(i), elapsed,
+                           [&](double time, const ManifoldState& s) {
+                             result.trajectory.samples.push_back(make_sample(manifold, t0 + time, s.x, u));
+                           });
+      t = t0 + path.getControlDuration(i);
+    }
+    result.trajectory.samples.back().u.setZero();
+    const Sample& last = result.trajectory.samples.back();
+    result.trajectory.extra["goal_error"] = metric.distance(last.q, last.v, problem.goal_q, problem.goal_v);
+    result.status = PlanStatus::solved;
+  } else {
+    result.status = PlanStatus::limit_reached;
+    result.message = fmt::format("no plan within the limits ({} could not reach the goal tolerance)",
+                                 to_string(kind));
+    result.trajectory.extra["message"] = result.message;
+  }
+  result.trajectory.success = solved;
+  result.trajectory.extra["junction"] = nullptr;
+  result.trajectory.extra["planner"] = to_string(kind);
+  result.stats.charts = atlas.size();
+  result.stats.planning_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.stats.cpu_time_s = result.stats.planning_time_s;
+  result.trajectory.extra["singularity_avoidance"] = problem.avoidance.enabled;
+  result.trajectory.extra["stats"] = stats_to_json(result.stats);
+  return result;
+}
+
+}  // namespace
+
+const char* to_string(PlannerKind kind) {
+  switch (kind) {
+    case PlannerKind::atlas_rrt: return "atlas-rrt";
+    case PlannerKind::ompl_kpiece: return "ompl-kpiece";
+    case PlannerKind::ompl_sst: return "ompl-sst";
+    case PlannerKind::ompl_rrt: return "ompl-rrt";
+  }
+  return "?";
+}
+
+bool parse_planner_kind(const std::string& name, PlannerKind& kind) {
+  for (PlannerKind k : {PlannerKind::atlas_rrt, PlannerKind::ompl_kpiece, PlannerKind::ompl_sst,
+                        PlannerKind::ompl_rrt})
+    if (name == to_string(k)) {
+      kind = k;
+      return true;
+    }
+  return false;
+}
+
+PlanResult plan_with(const Problem& problem, PlannerKind kind, const Progress& progress) {
+  if (kind == PlannerKind::atlas_rrt) return plan(problem, progress);
+  return plan_with_ompl(problem, kind);
+}
+
+}  // namespace kinoatlas
