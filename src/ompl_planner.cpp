@@ -76,14 +76,9 @@ class ActuatedProjection : public ob::ProjectionEvaluator {
 class ManifoldPropagator : public oc::StatePropagator {
  public:
   ManifoldPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space,
-                     Atlas& atlas, const IntegratorSettings& settings, const StateMetric& metric,
-                     const VecX& goal, double tolerance)
+                     Atlas& atlas, const IntegratorSettings& settings)
       : oc::StatePropagator(si), space_(space), atlas_(atlas), integrator_(atlas, settings),
-        na_(atlas.manifold().model().na()), metric_(metric), goal_(goal), tolerance_(tolerance) {}
-
-  // Whether some propagated state has reached the goal region (SST only
-  // reports its solution when its search ends: this ends it).
-  bool goal_reached() const { return goal_reached_; }
+        na_(atlas.manifold().model().na()) {}
 
   void propagate(const ob::State* from, const oc::Control* control, double duration,
                  ob::State* result) const override {
@@ -101,7 +96,6 @@ class ManifoldPropagator : public oc::StatePropagator {
     auto out = space_.as_vector(result);
     out = state.x;
     if (status != StepStatus::ok) out[0] = std::numeric_limits<double>::quiet_NaN();
-    else if (metric_.distance(state.x, goal_) <= tolerance_) goal_reached_ = true;
   }
 
  private:
@@ -110,10 +104,6 @@ class ManifoldPropagator : public oc::StatePropagator {
   mutable LocalIntegrator integrator_;
   mutable ChartWorkspace work_{atlas_.manifold()};
   int na_;
-  const StateMetric& metric_;
-  VecX goal_;
-  double tolerance_;
-  mutable bool goal_reached_ = false;
 };
 
 class MetricGoal : public ob::GoalRegion {
@@ -189,9 +179,7 @@ PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   // Actions held for 1 to 5 propagation steps of a fifth of the action time.
   si->setPropagationStepSize(problem.planner.action_time / 5.0);
   si->setMinMaxControlDuration(1, 5);
-  const auto propagator = std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration,
-                                                               metric, goal, problem.goal_tolerance);
-  setup.setStatePropagator(propagator);
+  setup.setStatePropagator(std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration));
   setup.setStateValidityChecker([&](const ob::State* s) { return valid_state(manifold, space->as_vector(s)); });
   ob::ScopedState<> start_state(space), goal_state(space);
   space->as_vector(start_state.get()) = start;
@@ -212,10 +200,17 @@ PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   }
   setup.setup();
   // Stop at the first solution: planning time means time to a plan, as for
-  // atlas-rrt (SST would keep improving its plan until the time limit).
-  const ob::PlannerStatus status = setup.solve(ob::plannerOrTerminationCondition(
-      ob::timedPlannerTerminationCondition(problem.planner.time_limit),
-      ob::PlannerTerminationCondition([&] { return propagator->goal_reached(); })));
+  // atlas-rrt. SST keeps improving its plan until told to stop and only
+  // then reports it, so every planner searches in slices of 50 ms (each
+  // continues the previous one's tree) until one ends with a solution.
+  ob::PlannerStatus status = ob::PlannerStatus::TIMEOUT;
+  for (;;) {
+    const double left = problem.planner.time_limit -
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    if (left <= 0.0) break;
+    status = setup.solve(std::min(left, 0.05));
+    if (status == ob::PlannerStatus::EXACT_SOLUTION) break;
+  }
 
   PlanResult result;
   result.stats.seed = problem.planner.seed;
