@@ -53,7 +53,7 @@ class Side {
     limit_.resize(m.na());
     for (int a = 0; a < m.na(); ++a) limit_[a] = m.joints[m.actuated[a]].effort_limit;
     for (Segment& s : segments_)
-      s.steps = std::max(s.last - s.first, static_cast<int>(std::ceil(s.duration / kStep)));
+      s.steps = std::max(2 * (s.last - s.first), static_cast<int>(std::ceil(s.duration / kStep)));
   }
 
   int per_segment() const { return problem_.model.na() + (adjust_durations_ ? 1 : 0); }
@@ -195,6 +195,23 @@ VecX state_of(const StateManifold& manifold, const Sample& s) {
   return manifold.compose(s.q, s.v, s.b.value_or(0.0));
 }
 
+// How many segments, counted from the junction outwards, re-simulate
+// feasibly on their own with their planned actions. The fine fixed steps
+// can find a limit crossed between two of the planner's samples (a rate
+// peaking at 25.03 rad/s between samples at 24.98): such a segment and
+// those beyond it cannot be part of the adjusted chain.
+int usable_segments(const Problem& problem, const StateManifold& manifold, const Trajectory& t,
+                    const std::vector<Segment>& outwards, int direction, bool adjust_durations) {
+  for (std::size_t i = 0; i < outwards.size(); ++i) {
+    const Segment& s = outwards[i];
+    Side alone(problem, manifold, {s}, direction, state_of(manifold, t.samples[direction > 0 ? s.first : s.last]),
+               adjust_durations);
+    VecX x_end;
+    if (!alone.simulate(alone.initial(), x_end)) return static_cast<int>(i);
+  }
+  return static_cast<int>(outwards.size());
+}
+
 }  // namespace
 
 GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings) {
@@ -214,14 +231,21 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
   result.gap_after = result.gap_before;
   const std::vector<Segment> before = segments_of(t, 0, k);
   const std::vector<Segment> after = segments_of(t, k + 1, last);
+  const int largest = *std::max_element(settings.segments.begin(), settings.segments.end());
+  const std::vector<Segment> before_outwards(before.rbegin(), before.rbegin() + std::min<int>(largest, before.size()));
+  const std::vector<Segment> after_outwards(after.begin(), after.begin() + std::min<int>(largest, after.size()));
+  const int usable_before = usable_segments(problem, manifold, t, before_outwards, +1, settings.adjust_durations);
+  const int usable_after = usable_segments(problem, manifold, t, after_outwards, -1, settings.adjust_durations);
 
   for (int wanted : settings.segments) {
-    // Half of the adjusted actions on each side of the junction, where there are.
-    const int m_before = std::min<int>((wanted + 1) / 2, static_cast<int>(before.size()));
-    const int m_after = std::min<int>(wanted / 2, static_cast<int>(after.size()));
+    // Half of the adjusted actions on each side of the junction, where there
+    // are usable ones; the other side takes what one side cannot.
+    int m_after = std::min(wanted / 2, usable_after);
+    const int m_before = std::min(wanted - m_after, usable_before);
+    m_after = std::min(wanted - m_before, usable_after);
     if (m_before + m_after <= result.segments) continue;  // nothing more to adjust
     result.segments = m_before + m_after;
-    const int first = before.empty() ? k : before[before.size() - m_before].first;
+    const int first = m_before == 0 ? k : before[before.size() - m_before].first;
     const int end = m_after == 0 ? k + 1 : after[m_after - 1].last;
     // The forward side starts at sample `first`; the backward side at `end`,
     // its segments in the order it meets them (nearest to `end` first).
