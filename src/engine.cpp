@@ -23,13 +23,7 @@ class KinoatlasEngine final : public PhysicsEngine {
     q = q_;
     v = v_;
   }
-  double loop_residual() override {
-    if (model_.ne() == 0) return 0.0;
-    compute_closure(model_, q_, nullptr, ClosureOrder::residual, closure_);
-    double sum = 0.0;
-    for (int i = 0; i < model_.ne(); i += 3) sum += closure_.phi.segment(i, 2).squaredNorm();
-    return std::sqrt(sum);
-  }
+  double loop_residual() override { return loop_position_residual(model_, q_, closure_); }
 
  private:
   Model model_;

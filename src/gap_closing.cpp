@@ -1,5 +1,6 @@
 #include <kinoatlas/error.hpp>
 #include <kinoatlas/gap_closing.hpp>
+#include <kinoatlas/integrator.hpp>
 #include <kinoatlas/metric.hpp>
 #include <kinoatlas/simulation.hpp>
 
@@ -116,19 +117,13 @@ class Side {
 
   // Limits and margin at (q, v); composes x (with b) when feasible.
   bool feasible(const VecX& q, const VecX& v, VecX& x) {
-    const Model& m = problem_.model;
-    for (int i = 0; i < m.nq(); ++i) {
-      const Joint& joint = m.joints[i];
-      if (std::abs(v[i]) > joint.velocity_limit) return false;
-      if ((joint.lower && q[i] < *joint.lower) || (joint.upper && q[i] > *joint.upper)) return false;
-    }
     double b = 0.0;
     if (manifold_.has_b()) {
-      b = 1.0 / singularity_function(m, q, dynamics_);
-      if (!std::isfinite(b) || !manifold_.b_within_margin(b)) return false;
+      b = 1.0 / singularity_function(problem_.model, q, dynamics_);
+      if (!std::isfinite(b)) return false;
     }
     x = manifold_.compose(q, v, b);
-    return true;
+    return state_limits(manifold_, x) == StepStatus::ok;
   }
 
   const Problem& problem_;

@@ -61,18 +61,21 @@ LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings)
   jacobian_lu_ = Eigen::PartialPivLU<MatX>(k);
 }
 
-StepStatus LocalIntegrator::check_limits(const VecX& x) const {
+StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x) {
   if (!x.allFinite()) return StepStatus::not_finite;
-  const int nq = model_->nq();
+  const Model& model = manifold.model();
+  const int nq = model.nq();
   for (int i = 0; i < nq; ++i) {
-    const Joint& j = model_->joints[i];
+    const Joint& j = model.joints[i];
     if (std::abs(x[nq + i]) > j.velocity_limit) return StepStatus::velocity_limit;
     if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper))
       return StepStatus::position_limit;
   }
-  if (!manifold_->within_margin(x)) return StepStatus::singularity_margin;
+  if (!manifold.within_margin(x)) return StepStatus::singularity_margin;
   return StepStatus::ok;
 }
+
+StepStatus LocalIntegrator::check_limits(const VecX& x) const { return state_limits(*manifold_, x); }
 
 bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y) {
   if (!c.psi(*manifold_, y, x_stage_, work_, atlas_->settings().newton, &x_start_)) return false;

@@ -1,6 +1,6 @@
 // The mechanism in MuJoCo: a spanning tree of hinge (slide) joints, every
 // other joint an `equality connect`, masses and inertias from the model.
-#include <kinoatlas/closure.hpp>
+#include <kinoatlas/projection.hpp>
 #include <kinoatlas/error.hpp>
 
 #include "mujoco_engine.hpp"
@@ -217,10 +217,7 @@ class MujocoEngine final : public PhysicsEngine {
 
   double loop_residual() override {
     read_cut_joints();
-    compute_closure(model_, q_, nullptr, ClosureOrder::residual, closure_);
-    double sum = 0.0;
-    for (int i = 0; i < model_.ne(); i += 3) sum += closure_.phi.segment(i, 2).squaredNorm();
-    return std::sqrt(sum);
+    return loop_position_residual(model_, q_, closure_);
   }
 
  private:

@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <mutex>
 #include <numbers>
 
 namespace kinoatlas {
@@ -123,24 +124,14 @@ class MetricGoal : public ob::GoalRegion {
   VecX goal_;
 };
 
-// Within limits and outside the singularity margin (checked again: OMPL
-// also asks about states it did not propagate, e.g. the start).
-bool valid_state(const StateManifold& manifold, const Eigen::Ref<const VecX>& x) {
-  if (!x.allFinite()) return false;
-  const Model& m = manifold.model();
-  for (int i = 0; i < m.nq(); ++i) {
-    const Joint& j = m.joints[i];
-    if (std::abs(x[m.nq() + i]) > j.velocity_limit) return false;
-    if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper)) return false;
-  }
-  return manifold.within_margin(x);
-}
-
 PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Model& model = problem.model;
   ompl::msg::setLogLevel(std::getenv("KINOATLAS_OMPL_LOG") ? ompl::msg::LOG_DEBUG : ompl::msg::LOG_WARN);
-  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(problem.planner.seed + 1));
+  // OMPL seeds every generator from one process-wide seed, which can be set
+  // once, before the first generator exists (later calls only warn).
+  static std::once_flag seeded;
+  std::call_once(seeded, [&] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(problem.planner.seed + 1)); });
   const StateManifold manifold(model, problem.avoidance);
   const StateMetric metric(manifold);
   Atlas atlas(manifold, problem.atlas);
@@ -180,7 +171,10 @@ PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   si->setPropagationStepSize(problem.planner.action_time / 5.0);
   si->setMinMaxControlDuration(1, 5);
   setup.setStatePropagator(std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration));
-  setup.setStateValidityChecker([&](const ob::State* s) { return valid_state(manifold, space->as_vector(s)); });
+  // Limits and margin (checked again: OMPL also asks about states it did
+  // not propagate, e.g. the start).
+  setup.setStateValidityChecker(
+      [&](const ob::State* s) { return state_limits(manifold, space->as_vector(s)) == StepStatus::ok; });
   ob::ScopedState<> start_state(space), goal_state(space);
   space->as_vector(start_state.get()) = start;
   setup.setStartState(start_state);

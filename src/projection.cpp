@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace kinoatlas {
 
 namespace {
@@ -44,6 +46,14 @@ double position_residual(const Model& model, const VecX& q, ClosureData& data) {
   if (model.ne() == 0) return 0.0;
   compute_closure(model, q, nullptr, ClosureOrder::residual, data);
   return data.phi.norm();
+}
+
+double loop_position_residual(const Model& model, const VecX& q, ClosureData& data) {
+  if (model.ne() == 0) return 0.0;
+  compute_closure(model, q, nullptr, ClosureOrder::residual, data);
+  double sum = 0.0;
+  for (int i = 0; i < model.ne(); i += 3) sum += data.phi.segment(i, 2).squaredNorm();
+  return std::sqrt(sum);
 }
 
 double velocity_residual(const Model& model, const VecX& q, const VecX& v, ClosureData& data) {

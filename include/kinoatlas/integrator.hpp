@@ -54,6 +54,11 @@ enum class StepStatus {
 };
 const char* to_string(StepStatus status);
 
+// Whether x respects the velocity and position limits and the singularity
+// margin: ok, or the first violated one (the one feasibility test of every
+// integrator, the gap closing and the OMPL adapter).
+StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x);
+
 // A state on X and the chart it is expressed in.
 struct ManifoldState {
   VecX x;
