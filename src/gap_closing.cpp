@@ -224,6 +224,10 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
   const int rows = 2 * problem.model.nq();
   result.gap_before = metric.distance(state_of(manifold, t.samples[k]), state_of(manifold, t.samples[k + 1]));
   result.gap_after = result.gap_before;
+  if (settings.segments.empty()) {
+    result.message = "no action counts to try (settings.segments is empty)";
+    return result;
+  }
   const std::vector<Segment> before = segments_of(t, 0, k);
   const std::vector<Segment> after = segments_of(t, k + 1, last);
   const int largest = *std::max_element(settings.segments.begin(), settings.segments.end());

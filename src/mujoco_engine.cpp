@@ -7,6 +7,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -145,7 +147,7 @@ class MujocoEngine final : public PhysicsEngine {
   MujocoEngine(const Model& model, Tree tree) : model_(model), tree_(std::move(tree)), closure_(model) {
     // MuJoCo 2.2 loads models from files: write the MJCF to a temporary one.
     const std::string path = (std::filesystem::temp_directory_path() /
-                              fmt::format("kinoatlas_{}_{}.xml", model.name, static_cast<const void*>(this)))
+                              fmt::format("kinoatlas_{}_{}_{}.xml", model.name, getpid(), static_cast<const void*>(this)))
                                  .string();
     { std::ofstream(path) << xml_of(model_, tree_); }
     char error[1000] = "";
