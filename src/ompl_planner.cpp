@@ -127,7 +127,7 @@ class MetricGoal : public ob::GoalRegion {
 PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Model& model = problem.model;
-  ompl::msg::setLogLevel(std::getenv("KINOATLAS_OMPL_LOG") ? ompl::msg::LOG_DEBUG : ompl::msg::LOG_WARN);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   // OMPL seeds every generator from one process-wide seed, which can be set
   // once, before the first generator exists (later calls only warn).
   static std::once_flag seeded;
