@@ -26,6 +26,8 @@ int run_track(const TrackOptions& o, bool feedback) {
   if (!(o.mass_error > -1.0)) throw InputError("command line", 0, "--mass-error", "must be > -1");
   if (o.settings.sensor_noise < 0.0)
     throw InputError("command line", 0, "--sensor-noise", "must not be negative");
+  if (!(o.settings.kp >= 0.0) || !(o.settings.kd >= 0.0))
+    throw InputError("command line", 0, o.settings.kp >= 0.0 ? "--kd" : "--kp", "gains must not be negative");
   if (!(o.settings.step > 0.0) || o.settings.step > 0.01)
     throw InputError("command line", 0, "--step", "must be in (0, 0.01] seconds");
   const std::unique_ptr<PhysicsEngine> robot =

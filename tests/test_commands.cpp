@@ -146,6 +146,8 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   }
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine bullet", &err), 2);
   EXPECT_NE(err.find("unknown engine 'bullet'"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --kp -5", &err), 2);
+  EXPECT_NE(err.find("--kp"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --step 0", &err), 2);
   EXPECT_NE(err.find("--step"), std::string::npos) << err;
 }
