@@ -189,7 +189,7 @@ class MujocoEngine final : public PhysicsEngine {
       }
     q_ = q;
     v_ = v;
-    mj_forward(m_, d_);
+    current_ = false;
   }
 
   void step(const VecX& u, double h) override {
@@ -207,6 +207,7 @@ class MujocoEngine final : public PhysicsEngine {
       d_->xfrc_applied[6 * body_[joint.parent] + 5] -= torque;
     }
     for (int i = 0; i < n; ++i) mj_step(m_, d_);
+    current_ = false;
     for (int i = 0; i < m_->nv; ++i)
       if (!std::isfinite(d_->qvel[i])) throw NumericalError("MuJoCo: the state is not finite");
   }
@@ -225,8 +226,11 @@ class MujocoEngine final : public PhysicsEngine {
  private:
   // Tree joints straight from MuJoCo; each cut joint's angle and rate from
   // the orientations and angular velocities of its two links, continued
-  // from the last value (no 2 pi jumps).
+  // from the last value (no 2 pi jumps). Once per state: mj_forward brings
+  // the link poses and velocities up to date with qpos and qvel.
   void read_cut_joints() {
+    if (current_) return;
+    current_ = true;
     mj_forward(m_, d_);
     for (int j = 0; j < model_.nq(); ++j)
       if (qpos_[j] >= 0) {
@@ -254,6 +258,7 @@ class MujocoEngine final : public PhysicsEngine {
   std::map<int, int> qpos_, dof_;
   std::vector<int> body_;
   VecX q_, v_;
+  bool current_ = false;  // q_, v_ read from d_ since the last reset or step
 };
 
 }  // namespace

@@ -12,14 +12,6 @@
 
 namespace kinoatlas {
 
-namespace {
-
-double wrapped(const Model& model, int j, double d) {
-  return model.joints[j].type == JointType::revolute ? std::remainder(d, 2.0 * std::numbers::pi) : d;
-}
-
-}  // namespace
-
 TrackingResult track(const Model& model, const Trajectory& plan, PhysicsEngine& robot,
                      const TrackingSettings& settings) {
   if (plan.samples.size() < 2) throw InputError("trajectory", 0, "samples", "needs at least two samples");
@@ -57,14 +49,15 @@ TrackingResult track(const Model& model, const Trajectory& plan, PhysicsEngine& 
     v = start.v();
   }
   robot.reset(q, v);
+  robot.state(q, v);
   estimator.reset(q);
 
   VecX qa(na), va(na), u(na), q_ref, v_ref, ddq(nq);
   MatX phi_r(model.ne(), model.unactuated.size());
   double t = first.t, sum_sq = 0.0;
   report.min_abs_det = std::numeric_limits<double>::infinity();
+  // (q, v) always hold the robot's current state: read after reset and after every step.
   auto record = [&](const VecX& u_applied) {
-    robot.state(q, v);
     result.executed.samples.push_back({t, q, v, u_applied, std::nullopt});
   };
 
@@ -77,7 +70,6 @@ TrackingResult track(const Model& model, const Trajectory& plan, PhysicsEngine& 
     q_ref = s.q;
     v_ref = s.v;
     for (int k = 0; k < n; ++k) {
-      robot.state(q, v);
       if (settings.feedback) {
         for (int a = 0; a < na; ++a) {
           qa[a] = q[model.actuated[a]] + settings.sensor_noise * noise(rng);
@@ -95,7 +87,7 @@ TrackingResult track(const Model& model, const Trajectory& plan, PhysicsEngine& 
         VecX ddq_a(na);
         for (int a = 0; a < na; ++a) {
           const int j = model.actuated[a];
-          ddq_a[a] = ddq_ref[j] + settings.kp * wrapped(model, j, q_ref[j] - estimator.q()[j]) +
+          ddq_a[a] = ddq_ref[j] + settings.kp * wrapped(model.joints[j], q_ref[j] - estimator.q()[j]) +
                      settings.kd * (v_ref[j] - estimator.v()[j]);
         }
         // The unactuated accelerations follow from Phi_q ddq = -d/dt(Phi_q) v.
@@ -144,7 +136,7 @@ TrackingResult track(const Model& model, const Trajectory& plan, PhysicsEngine& 
       robot.state(q, v);
       double error = 0.0, full = 0.0;
       for (int j = 0; j < nq; ++j) {
-        const double e = std::abs(wrapped(model, j, q[j] - q_ref[j]));
+        const double e = std::abs(wrapped(model.joints[j], q[j] - q_ref[j]));
         full = std::max(full, e);
         if (model.joints[j].actuated) error = std::max(error, e);
         report.max_velocity_error = std::max(report.max_velocity_error, std::abs(v[j] - v_ref[j]));
