@@ -12,14 +12,6 @@
 
 namespace kinoatlas {
 
-namespace {
-
-double wrapped(double d, const Joint& joint) {
-  return joint.type == JointType::revolute ? std::remainder(d, 2.0 * std::numbers::pi) : d;
-}
-
-}  // namespace
-
 void require_trajectory_matches(const Problem& problem, const Trajectory& t, const std::string& source) {
   const Model& m = problem.model;
   if (t.model != m.name)
@@ -104,7 +96,7 @@ CheckReport check_trajectory(const Problem& problem, const Trajectory& t,
     }
     double eq = 0.0, ev = 0.0;
     for (int j = 0; j < nq; ++j) {
-      eq = std::max(eq, std::abs(wrapped(q[j] - b.q[j], model.joints[j])));
+      eq = std::max(eq, std::abs(wrapped(model.joints[j], q[j] - b.q[j])));
       ev = std::max(ev, std::abs(v[j] - b.v[j]));
     }
     if (eq > r.max_resimulation_q || ev > r.max_resimulation_v) r.worst_interval = i;

@@ -65,13 +65,12 @@ std::string render_strip_svg(const Problem& problem, const MotionFigures& motion
     const std::size_t k = static_cast<std::size_t>(
         std::upper_bound(motion.t.begin(), motion.t.end(), t + 1e-12) - motion.t.begin() - 1);
     const double x = (f % columns) * panel, y = (f / columns) * (panel_height + caption);
-    svg.raw(fmt::format("<svg x=\"{:g}\" y=\"{:g}\" width=\"{:g}\" height=\"{:g}\" viewBox=\"{}\">\n",
-                        x, y, panel, panel_height, box.view_box()));
+    svg.open_viewport({x, y}, panel, panel_height, box.view_box());
     detail::draw_background(svg, problem.model, motion, ws, box, motion.modes[k], k + 1);
     svg.open_group("transform=\"scale(1,-1)\"");
     detail::draw_pose(svg, motion.sketch, motion.poses[k], detail::scene_scale(box), "#1f3b73", 1.0);
     svg.close_group();
-    svg.raw("</svg>\n");
+    svg.close_viewport();
     svg.text({x + panel / 2, y + panel_height + 14}, fmt::format("t = {:.2f} s", motion.t[k]),
              "font-size=\"12\" text-anchor=\"middle\" fill=\"#222\"");
     svg.text({x + panel / 2, y + panel_height + 28},
@@ -108,15 +107,14 @@ std::string render_workspace_svg(const Model& model, const Workspace& ws) {
     svg.text({p * panel + panel / 2, 18},
              p == 0 ? "Forward singularities" : "Forward singularities by working mode",
              "font-size=\"13\" text-anchor=\"middle\" fill=\"#222\"");
-    svg.raw(fmt::format("<svg x=\"{:g}\" y=\"{:g}\" width=\"{:g}\" height=\"{:g}\" viewBox=\"{}\">\n",
-                        p * panel, header, panel, panel_height, box.view_box()));
+    svg.open_viewport({p * panel, header}, panel, panel_height, box.view_box());
     svg.open_group("transform=\"scale(1,-1)\"");
     detail::draw_region(svg, ws, "#d9d9d9");
     for (const SingularityLocus& locus : ws.loci)
       detail::draw_locus(svg, locus, p == 0 ? "#d62728" : detail::kPalette[locus.mode % 8],
                          1.6 * scale);
     svg.close_group();
-    svg.raw("</svg>\n");
+    svg.close_viewport();
   }
   for (const SingularityLocus& locus : ws.loci) {
     const double x = panel + 12 + 100.0 * locus.mode, y = header + panel_height + 14;

@@ -186,7 +186,8 @@ double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, i
   return r.norm();
 }
 
-VecX state_of(const StateManifold& manifold, const Sample& s) {
+// A sample's state as recorded (with its b).
+VecX recorded_state(const StateManifold& manifold, const Sample& s) {
   return manifold.compose(s.q, s.v, s.b.value_or(0.0));
 }
 
@@ -199,7 +200,7 @@ int usable_segments(const Problem& problem, const StateManifold& manifold, const
                     const std::vector<Segment>& outwards, int direction, bool adjust_durations) {
   for (std::size_t i = 0; i < outwards.size(); ++i) {
     const Segment& s = outwards[i];
-    Side alone(problem, manifold, {s}, direction, state_of(manifold, t.samples[direction > 0 ? s.first : s.last]),
+    Side alone(problem, manifold, {s}, direction, recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]),
                adjust_durations);
     VecX x_end;
     if (!alone.simulate(alone.initial(), x_end)) return static_cast<int>(i);
@@ -222,7 +223,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
   const StateManifold manifold(problem.model, problem.avoidance);
   const StateMetric metric(manifold);
   const int rows = 2 * problem.model.nq();
-  result.gap_before = metric.distance(state_of(manifold, t.samples[k]), state_of(manifold, t.samples[k + 1]));
+  result.gap_before = metric.distance(recorded_state(manifold, t.samples[k]), recorded_state(manifold, t.samples[k + 1]));
   result.gap_after = result.gap_before;
   if (settings.segments.empty()) {
     result.message = "no action counts to try (settings.segments is empty)";
@@ -249,10 +250,10 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
     // The forward side starts at sample `first`; the backward side at `end`,
     // its segments in the order it meets them (nearest to `end` first).
     Side forward(problem, manifold, {before.end() - m_before, before.end()}, +1,
-                 state_of(manifold, t.samples[first]), settings.adjust_durations);
+                 recorded_state(manifold, t.samples[first]), settings.adjust_durations);
     Side backward(problem, manifold, {std::make_reverse_iterator(after.begin() + m_after),
                                       std::make_reverse_iterator(after.begin())},
-                  -1, state_of(manifold, t.samples[end]), settings.adjust_durations);
+                  -1, recorded_state(manifold, t.samples[end]), settings.adjust_durations);
     const int nf = forward.size(), nb = backward.size();
     VecX p(nf + nb), lo(nf + nb), hi(nf + nb);
     p << forward.initial(), backward.initial();
@@ -301,8 +302,8 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
     samples[junction].u = samples[junction + 1].u;  // the zero-length interval carries the next action
     t.samples = std::move(samples);
     result.closed = true;
-    result.gap_after = metric.distance(state_of(manifold, t.samples[junction]),
-                                       state_of(manifold, t.samples[junction + 1]));
+    result.gap_after = metric.distance(recorded_state(manifold, t.samples[junction]),
+                                       recorded_state(manifold, t.samples[junction + 1]));
     t.extra["junction"] = {{"index", junction}, {"gap", result.gap_after}, {"gap_before", result.gap_before}};
     break;
   }

@@ -136,10 +136,8 @@ PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   const StateMetric metric(manifold);
   Atlas atlas(manifold, problem.atlas);
   DynamicsData dynamics(model);
-  const VecX start = manifold.compose(problem.start_q, problem.start_v,
-                                      manifold.has_b() ? manifold.b_of(problem.start_q, dynamics) : 0.0);
-  const VecX goal = manifold.compose(problem.goal_q, problem.goal_v,
-                                     manifold.has_b() ? manifold.b_of(problem.goal_q, dynamics) : 0.0);
+  const VecX start = manifold.state_of(problem.start_q, problem.start_v, dynamics);
+  const VecX goal = manifold.state_of(problem.goal_q, problem.goal_v, dynamics);
 
   auto space = std::make_shared<ManifoldStateSpace>(manifold, metric);
   ob::RealVectorBounds bounds(manifold.ambient_dim());

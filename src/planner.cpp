@@ -30,10 +30,8 @@ class AtlasRrt {
         work_(manifold_),
         rng_(problem.planner.seed),
         dynamics_(model_) {
-    start_ = manifold_.compose(problem.start_q, problem.start_v,
-                               manifold_.has_b() ? manifold_.b_of(problem.start_q, dynamics_) : 0.0);
-    goal_ = manifold_.compose(problem.goal_q, problem.goal_v,
-                              manifold_.has_b() ? manifold_.b_of(problem.goal_q, dynamics_) : 0.0);
+    start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
+    goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
   }
 
   PlanResult solve(const Progress& progress);

@@ -65,7 +65,6 @@ Trajectory simulate(const Model& model, const SimulationRequest& request) {
   const StateManifold manifold(model, request.avoidance);
   require_outside_margin(model, request.q0, request.avoidance, {"", 0, "q0", "v0"});
   DynamicsData dynamics(model);
-  const double b = manifold.has_b() ? manifold.b_of(request.q0, dynamics) : 0.0;
   Atlas atlas(manifold, request.atlas);
   IntegratorSettings settings;
   settings.method = request.method;
@@ -76,7 +75,7 @@ Trajectory simulate(const Model& model, const SimulationRequest& request) {
   auto record = [&](double t, const VecX& x) {
     trajectory.samples.push_back(make_sample(manifold, t, x, request.u));
   };
-  ManifoldState state{manifold.compose(request.q0, request.v0, b), -1};
+  ManifoldState state{manifold.state_of(request.q0, request.v0, dynamics), -1};
   record(0.0, state.x);
   double elapsed = 0.0;
   const StepStatus status = integrator.integrate(

@@ -11,6 +11,11 @@ Svg::Svg(double width, double height, const std::string& view_box, bool inline_i
                       id.empty() ? "" : "id=\"" + id + "\" ", width, height, view_box);
 }
 
+void Svg::open_viewport(Vec2 corner, double width, double height, const std::string& view_box) {
+  out_ += fmt::format("<svg x=\"{:g}\" y=\"{:g}\" width=\"{:g}\" height=\"{:g}\" viewBox=\"{}\">\n",
+                      corner.x(), corner.y(), width, height, view_box);
+}
+
 void Svg::line(Vec2 a, Vec2 b, const std::string& style) {
   out_ += fmt::format("<line x1=\"{:.4f}\" y1=\"{:.4f}\" x2=\"{:.4f}\" y2=\"{:.4f}\" {}/>\n", a.x(),
                       a.y(), b.x(), b.y(), style);

@@ -19,6 +19,9 @@ class Svg {
   void raw(const std::string& text) { out_ += text; }
   void open_group(const std::string& attributes) { out_ += "<g " + attributes + ">\n"; }
   void close_group() { out_ += "</g>\n"; }
+  // A nested drawing with its own coordinates, placed at `corner` with this size (a panel).
+  void open_viewport(Vec2 corner, double width, double height, const std::string& view_box);
+  void close_viewport() { out_ += "</svg>\n"; }
   void line(Vec2 a, Vec2 b, const std::string& style);
   void polyline(const std::vector<Vec2>& points, const std::string& style);
   void circle(Vec2 centre, double radius, const std::string& style);

@@ -46,10 +46,7 @@ int working_mode(const Model& model, const VecX& q) {
   int mode = 0;
   for (std::size_t i = 0; i < model.working_mode.size(); ++i) {
     const int k = model.working_mode[i];
-    const double value = model.joints[k].type == JointType::revolute
-                             ? std::remainder(q[k], 2.0 * std::numbers::pi)
-                             : q[k];
-    if (value >= 0.0) mode |= 1 << i;
+    if (wrapped(model.joints[k], q[k]) >= 0.0) mode |= 1 << i;
   }
   return mode;
 }

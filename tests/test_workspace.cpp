@@ -87,7 +87,9 @@ TEST(Workspace, LocusChangesWithTheWorkingMode) {
   const Workspace& ws = five_bar_workspace();
   for (int a = 0; a < 4; ++a)
     for (int b = 0; b < 4; ++b)
-      if (a != b) EXPECT_GT(share_apart(ws.loci[a], ws.loci[b], 0.05), 0.3) << a << " vs " << b;
+      if (a != b) {
+        EXPECT_GT(share_apart(ws.loci[a], ws.loci[b], 0.05), 0.3) << a << " vs " << b;
+      }
 }
 
 TEST(Workspace, ReachedRegionMatchesTheLinkLengths) {

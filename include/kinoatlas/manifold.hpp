@@ -57,6 +57,11 @@ class StateManifold {
   // The b of a configuration, 1 / det(Phi_r(q)) (throws NumericalError at a
   // singularity).
   double b_of(const VecX& q, DynamicsData& data) const;
+  // The state x of a (q, v) on the constraint manifold: with b = b_of(q)
+  // when avoidance is on.
+  VecX state_of(const VecX& q, const VecX& v, DynamicsData& data) const {
+    return compose(q, v, has_b() ? b_of(q, data) : 0.0);
+  }
 
   // F(x) (Eq. 4) into data.f; with its Jacobian F_x (Eq. 8) into data.f_x.
   void residual(const VecX& x, ManifoldData& data) const;

@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +60,12 @@ struct Joint {
   bool actuated = false;
   double effort_limit = 0.0;           // |u| bound when actuated
 };
+
+// A joint coordinate (or a difference of two) as an angle means it: wrapped
+// to [-pi, pi] for a revolute joint, unchanged for a prismatic one.
+inline double wrapped(const Joint& joint, double value) {
+  return joint.type == JointType::revolute ? std::remainder(value, 2.0 * std::numbers::pi) : value;
+}
 
 // One step along a kinematic path: cross `joint` from its parent to its child
 // (direction = +1) or from its child to its parent (direction = -1).
