@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <limits>
 #include <iostream>
 #include <memory>
 
@@ -118,7 +119,8 @@ Command add_workspace(CLI::App& app) {
   sub->add_option("model", o->model, "Mechanism file (YAML)")->required();
   sub->add_option("--out", o->out, "Output figure (.svg)")->required();
   sub->add_option("--samples", o->samples, "Random configurations (default 200000)");
-  sub->add_option("--seed", o->seed, "Random seed (default 1)");
+  sub->add_option("--seed", o->seed, "Random seed, >= 0 (default 1)")
+      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
   return {sub, [o] { return run_workspace(*o); }};
 }
 

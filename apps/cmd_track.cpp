@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <limits>
 #include <memory>
 
 namespace kinoatlas::cli {
@@ -71,7 +72,8 @@ Command add_execution(CLI::App& app, bool feedback) {
     sub->add_option("--kd", o->settings.kd, "Velocity gain, 1/s (default 40)");
     sub->add_option("--sensor-noise", o->settings.sensor_noise,
                     "Standard deviation of the measured joint positions (rad) and rates (rad/s)");
-    sub->add_option("--seed", o->settings.seed, "Seed of the sensor noise (default 1)");
+    sub->add_option("--seed", o->settings.seed, "Seed of the sensor noise, >= 0 (default 1)")
+        ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
   }
   return {sub, [o, feedback] { return run_track(*o, feedback); }};
 }

@@ -122,6 +122,8 @@ TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
   ASSERT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/pendulum_ws.svg --samples 2000", &err), 0) << err;
   EXPECT_NE(testing::read_text(dir + "/pendulum_ws.svg").find("<svg"), std::string::npos);
   EXPECT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.txt", &err), 2);
+  EXPECT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.svg --seed -1", &err), 2);
+  EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   const std::string no_ee = dir + "/no_ee.yaml";
   std::string text = testing::read_text(testing::source_path("models/pendulum.yaml"));
   text = text.substr(0, text.find("end_effector:"));
@@ -146,6 +148,8 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   }
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine bullet", &err), 2);
   EXPECT_NE(err.find("unknown engine 'bullet'"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --seed -4", &err), 2);
+  EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --kp -5", &err), 2);
   EXPECT_NE(err.find("--kp"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --step 0", &err), 2);
