@@ -50,6 +50,7 @@ add_library(kinoatlas
   src/problem_io.cpp
   src/motion_tree.cpp
   src/planner.cpp
+  src/steering.cpp
   src/gap_closing.cpp
   src/state_estimator.cpp
   src/engine.cpp

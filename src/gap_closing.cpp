@@ -166,9 +166,21 @@ double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, i
   for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance; ++it) {
     ++iterations;
     const MatX normal = jacobian.transpose() * jacobian;
+    VecX gradient = jacobian.transpose() * r;
     MatX system = normal;
     system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
-    const VecX trial = (p - system.ldlt().solve(jacobian.transpose() * r)).cwiseMax(lo).cwiseMin(hi);
+    // A parameter at a bound that descent would push further out stays
+    // there: left in the system, its clipped step would spoil the others'
+    // (most of a bang-bang plan's forces sit at their limits).
+    for (int i = 0; i < n; ++i) {
+      if ((p[i] <= lo[i] && gradient[i] > 0.0) || (p[i] >= hi[i] && gradient[i] < 0.0)) {
+        system.row(i).setZero();
+        system.col(i).setZero();
+        system(i, i) = 1.0;
+        gradient[i] = 0.0;
+      }
+    }
+    const VecX trial = (p - system.ldlt().solve(gradient)).cwiseMax(lo).cwiseMin(hi);
     if (residual(trial, r_trial) && r_trial.norm() < r.norm()) {
       const VecX step = trial - p;
       jacobian += (r_trial - r - jacobian * step) * step.transpose() / step.squaredNorm();
@@ -269,6 +281,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
       return true;
     };
     const double gap = least_squares(residual, lo, hi, rows, settings, p, result.iterations);
+    if (std::getenv("KA_DEBUG")) fmt::print(stderr, "attempt {} segments ({}+{}): gap {:.3g}, iterations {}\n", wanted, m_before, m_after, gap, result.iterations);
     result.gap_after = std::min(result.gap_after, gap);
     if (gap > settings.accept) continue;
 

@@ -1,10 +1,12 @@
 #include <kinoatlas/motion_tree.hpp>
 #include <kinoatlas/gap_closing.hpp>
 #include <kinoatlas/planner.hpp>
+#include <kinoatlas/steering.hpp>
 
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <optional>
 
@@ -29,7 +31,8 @@ class AtlasRrt {
         integrator_(atlas_, problem.planner.integration),
         work_(manifold_),
         rng_(problem.planner.seed),
-        dynamics_(model_) {
+        dynamics_(model_),
+        steering_(model_, metric_) {
     start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
     goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
   }
@@ -62,6 +65,7 @@ class AtlasRrt {
   ChartWorkspace work_;
   Rng rng_;
   DynamicsData dynamics_;
+  LinearisedSteering steering_;
   VecX start_, goal_;
 };
 
@@ -87,7 +91,12 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
   best.distance = metric_.distance(tree.state(from), target);
   bool found = false;
   for (int c = 0; c < problem_.planner.candidates(model_); ++c) {
-    const VecX u = random_action();
+    // Steered candidates aim over halving horizons (T, T/2, ...): the
+    // prediction is best over short ones, long ones reach further.
+    VecX u;
+    if (problem_.planner.steering == Steering::random ||
+        !steering_.action(tree.state(from), target, std::ldexp(time, -c), u))
+      u = random_action();
     ManifoldState state{VecX(tree.state(from)), tree.chart(from)};
     double elapsed = 0.0;
     // Every accepted step is feasible; keep the one closest to the target.

@@ -73,8 +73,8 @@ Problem load_problem(const std::string& path) {
   if (const YAML::Node node = root["planner"]) {
     const std::string f = "planner";
     in.require_map(node, f);
-    in.allow_only(node, {"bidirectional", "action_time", "actions_per_extension", "goal_bias",
-                         "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
+    in.allow_only(node, {"bidirectional", "action_time", "actions_per_extension",
+                         "steering", "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
                          "close_gap"},
                   f);
     PlannerSettings& s = p.planner;
@@ -85,6 +85,16 @@ Problem load_problem(const std::string& path) {
       s.actions_per_extension = in.integer(node["actions_per_extension"], sub_field(f, "actions_per_extension"));
       if (s.actions_per_extension < 1)
         in.fail(node["actions_per_extension"], sub_field(f, "actions_per_extension"), "must be at least 1");
+    }
+    if (node["steering"]) {
+      const std::string name = in.text(node["steering"], sub_field(f, "steering"));
+      if (name == "linearised")
+        s.steering = Steering::linearised;
+      else if (name == "random")
+        s.steering = Steering::random;
+      else
+        in.fail(node["steering"], sub_field(f, "steering"),
+                fmt::format("unknown steering '{}' (linearised or random)", name));
     }
     for (const char* key : {"goal_bias", "connect_bias"}) {
       if (!node[key]) continue;

@@ -15,6 +15,7 @@ set(KINOATLAS_TESTS
   test_workspace
   test_figures
   test_gap_closing
+  test_steering
   test_execution
 )
 foreach(name ${KINOATLAS_TESTS})

@@ -29,6 +29,9 @@ class StateMetric {
   // distance. For least-squares problems in the metric.
   void difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b, Eigen::Ref<VecX> out) const;
 
+  // Per-coordinate weights s_i then w_i (2 nq).
+  const VecX& weights() const { return weight_; }
+
   int embedding_dim() const { return embedding_dim_; }
   void embed(const VecX& x, VecX& out) const;
 

@@ -12,11 +12,18 @@
 
 namespace kinoatlas {
 
+// How an extension chooses its candidate actions.
+enum class Steering {
+  linearised,  // towards the target over halving horizons (steering.hpp)
+  random       // uniformly within the effort limits, as the reference
+};
+
 struct PlannerSettings {
   bool bidirectional = true;
   bool close_gap = true;          // refine the plan where the trees met (gap_closing.hpp)
   double action_time = 0.1;       // s, each action is held for up to this long
-  int actions_per_extension = 0;  // random candidates per extension; 0 means 2 n_a
+  int actions_per_extension = 0;  // candidate actions per extension; 0 means 2 n_a
+  Steering steering = Steering::linearised;
   double goal_bias = 0.05;        // probability of steering a tree to the other's root
   double connect_bias = 0.2;      // probability of steering to the other tree's newest node
   IntegratorSettings integration;

@@ -1,0 +1,77 @@
+// Linearised steering: it recovers the action behind a predicted state, and
+// within the effort limits it is the exact minimiser of the predicted
+// distance (compared with a brute-force grid over the box).
+#include "test_support.hpp"
+
+#include <kinoatlas/dynamics.hpp>
+#include <kinoatlas/metric.hpp>
+#include <kinoatlas/steering.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kinoatlas {
+namespace {
+
+struct FastState {
+  Model model = testing::shipped_model("five_bar");
+  StateManifold manifold{model, {true, 0.054}};
+  StateMetric metric{manifold};
+  VecX x = testing::on_manifold(manifold, testing::five_bar_goal_q(), testing::five_bar_goal_v());
+};
+
+// (q, v) after holding u for `time` at the constant acceleration f(q, v, u).
+VecX predicted(const FastState& s, const VecX& u, double time) {
+  DynamicsData data(s.model);
+  const int nq = s.model.nq();
+  const VecX q = s.manifold.q(s.x), v = s.manifold.v(s.x);
+  const VecX ddq = forward_dynamics(s.model, q, v, u, data);
+  VecX out(2 * nq);
+  out << q + time * v + 0.5 * time * time * ddq, v + time * ddq;
+  return out;
+}
+
+TEST(Steering, RecoversTheActionOfAReachableTarget) {
+  FastState s;
+  LinearisedSteering steering(s.model, s.metric);
+  std::mt19937 rng(3);
+  for (double time : {0.1, 0.03, -0.05}) {  // negative: a backward tree
+    for (int trial = 0; trial < 5; ++trial) {
+      const VecX wanted = testing::random_action(s.model, rng);
+      VecX u;
+      ASSERT_TRUE(steering.action(s.x, predicted(s, wanted, time), time, u));
+      EXPECT_LT((u - wanted).cwiseAbs().maxCoeff(), 1e-6) << "time " << time;
+    }
+  }
+}
+
+TEST(Steering, IsTheBoxConstrainedMinimiser) {
+  FastState s;
+  LinearisedSteering steering(s.model, s.metric);
+  const double limit = s.model.joints[s.model.actuated[0]].effort_limit;
+  ASSERT_EQ(limit, s.model.joints[s.model.actuated[1]].effort_limit);
+  std::mt19937 rng(5);
+  int saturated = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    // Targets from actions up to 3x the limits: most minimisers lie on the box.
+    VecX far = 3.0 * testing::random_action(s.model, rng);
+    const double time = trial % 2 == 0 ? 0.1 : -0.1;
+    const VecX target = predicted(s, far, time);
+    VecX u;
+    ASSERT_TRUE(steering.action(s.x, target, time, u));
+    ASSERT_LE(u.cwiseAbs().maxCoeff(), limit + 1e-12);
+    saturated += u.cwiseAbs().maxCoeff() > limit - 1e-9 ? 1 : 0;
+    const double best = s.metric.distance(predicted(s, u, time), target);
+    const int n = 60;
+    for (int i = 0; i <= n; ++i) {
+      for (int j = 0; j <= n; ++j) {
+        VecX grid(2);
+        grid << limit * (2.0 * i / n - 1.0), limit * (2.0 * j / n - 1.0);
+        EXPECT_LE(best, s.metric.distance(predicted(s, grid, time), target) + 1e-9);
+      }
+    }
+  }
+  EXPECT_GE(saturated, 3);
+}
+
+}  // namespace
+}  // namespace kinoatlas
