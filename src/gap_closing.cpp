@@ -39,6 +39,9 @@ std::vector<Segment> segments_of(const Trajectory& t, int begin, int end) {
   return segments;
 }
 
+// Weight of the limit excess against the gap in the residual.
+constexpr double kViolationWeight = 10.0;
+
 // One side of the junction: a chain of segments simulated from a fixed
 // state towards the junction, forward in time before it (direction +1) or
 // backward in time after it (-1). Parameters are scaled: forces by their
@@ -51,6 +54,7 @@ class Side {
         segments_(std::move(segments)), direction_(direction), x0_(x0),
         adjust_durations_(adjust_durations) {
     const Model& m = problem.model;
+    if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), dynamics_) > 0.0 ? 1.0 : -1.0;
     limit_.resize(m.na());
     for (int a = 0; a < m.na(); ++a) limit_[a] = m.joints[m.actuated[a]].effort_limit;
     for (Segment& s : segments_)
@@ -79,16 +83,17 @@ class Side {
     return segments_[j].duration * (adjust_durations_ ? p[j * per_segment() + problem_.model.na()] : 1.0);
   }
 
-  // The state at the junction end of the chain under p; false when a state
-  // is infeasible (a limit, the singularity margin) or the dynamics fail.
-  // With `record`, every state after x0 is appended with the time from x0
-  // (signed) and the action of its step.
-  bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end,
+  // The state at the junction end of the chain under p, and in `violation`
+  // by how much the motion leaves the limits (slightly tightened; zero when
+  // inside them); false when the dynamics fail. With `record`, every state
+  // after x0 is appended with the time from x0 (signed) and the action of
+  // its step.
+  bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end, double& violation,
                 std::vector<std::pair<double, VecX>>* record = nullptr,
                 std::vector<VecX>* actions = nullptr) {
     VecX q = manifold_.q(x0_), v = manifold_.v(x0_);
     x_end = x0_;
-    double t = 0.0;
+    double t = 0.0, squared_excess = 0.0;
     for (std::size_t j = 0; j < segments_.size(); ++j) {
       const VecX u = action(p, j);
       const double h = direction_ * duration(p, j) / segments_[j].steps;
@@ -99,11 +104,13 @@ class Side {
           return false;
         }
         t += h;
-        if (!feasible(q, v, x_end)) return false;
+        squared_excess += excess(q, v, x_end);
+        if (!x_end.allFinite()) return false;
         if (record) record->emplace_back(t, x_end);
         if (actions) actions->push_back(u);
       }
     }
+    violation = std::sqrt(squared_excess);
     return true;
   }
 
@@ -115,16 +122,33 @@ class Side {
 
   bool is_duration(int i) const { return adjust_durations_ && i % per_segment() == problem_.model.na(); }
 
-  // Limits and margin at (q, v); composes x (with b) when feasible.
-  bool feasible(const VecX& q, const VecX& v, VecX& x) {
+  // How far (q, v) lies beyond the limits tightened by kSafety, squared and
+  // in metric units (the margin relative to itself); composes x (with b).
+  // Refusing infeasible motions outright would leave the least squares blind
+  // where the best closing runs along a limit (a rate at its maximum, the
+  // margin), as bang-bang plans often do; the excess shows it the way back.
+  double excess(const VecX& q, const VecX& v, VecX& x) {
+    const Model& m = problem_.model;
+    const VecX& scale = manifold_.scale();
+    double sum = 0.0;
+    auto add = [&](double e) { sum += e > 0.0 ? e * e : 0.0; };
+    for (int i = 0; i < m.nq(); ++i) {
+      const Joint& joint = m.joints[i];
+      add(scale[m.nq() + i] * (std::abs(v[i]) - (1.0 - kSafety) * joint.velocity_limit));
+      if (joint.lower) add(scale[i] * (*joint.lower + kSafety - q[i]));
+      if (joint.upper) add(scale[i] * (q[i] - *joint.upper + kSafety));
+    }
     double b = 0.0;
     if (manifold_.has_b()) {
-      b = 1.0 / singularity_function(problem_.model, q, dynamics_);
-      if (!std::isfinite(b)) return false;
+      const double det = singularity_function(m, q, dynamics_);
+      add((1.0 + kSafety) - det_sign_ * det / problem_.avoidance.margin);
+      b = 1.0 / det;
     }
     x = manifold_.compose(q, v, b);
-    return state_limits(manifold_, x) == StepStatus::ok;
+    return sum;
   }
+
+  static constexpr double kSafety = 1e-4;
 
   const Problem& problem_;
   const StateManifold& manifold_;
@@ -135,6 +159,7 @@ class Side {
   VecX x0_;
   bool adjust_durations_;
   VecX limit_;
+  double det_sign_ = 1.0;  // the sheet of X the side stays on
 };
 
 // r(p) into r; false where r is not defined (an infeasible motion).
@@ -163,7 +188,12 @@ double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, i
   if (!finite_differences()) return r.norm();
   bool fresh = true;
   double damping = 1e-3;
+  // An attempt that has stalled (less than 10% progress in 20 steps) sits
+  // in a local minimum: more steps would not help, more actions might.
+  std::vector<double> history;
   for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance; ++it) {
+    history.push_back(r.norm());
+    if (it >= 20 && history[it] > 0.9 * history[it - 20]) break;
     ++iterations;
     const MatX normal = jacobian.transpose() * jacobian;
     VecX gradient = jacobian.transpose() * r;
@@ -215,7 +245,8 @@ int usable_segments(const Problem& problem, const StateManifold& manifold, const
     Side alone(problem, manifold, {s}, direction, recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]),
                adjust_durations);
     VecX x_end;
-    if (!alone.simulate(alone.initial(), x_end)) return static_cast<int>(i);
+    double violation = 0.0;
+    if (!alone.simulate(alone.initial(), x_end, violation) || violation > 0.0) return static_cast<int>(i);
   }
   return static_cast<int>(outwards.size());
 }
@@ -234,7 +265,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
   const int last = static_cast<int>(t.samples.size()) - 1;
   const StateManifold manifold(problem.model, problem.avoidance);
   const StateMetric metric(manifold);
-  const int rows = 2 * problem.model.nq();
+  const int rows = 2 * problem.model.nq() + 2;  // the gap, then each side's limit excess
   result.gap_before = metric.distance(recorded_state(manifold, t.samples[k]), recorded_state(manifold, t.samples[k + 1]));
   result.gap_after = result.gap_before;
   if (settings.segments.empty()) {
@@ -275,22 +306,34 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
       hi[i] = side.upper(i < nf ? i : i - nf);
     }
     VecX xf, xb;
+    double excess_f = 0.0, excess_b = 0.0;
     const Residual residual = [&](const VecX& params, VecX& r) {
-      if (!forward.simulate(params.head(nf), xf) || !backward.simulate(params.tail(nb), xb)) return false;
-      metric.difference(xf, xb, r);
+      if (!forward.simulate(params.head(nf), xf, excess_f) || !backward.simulate(params.tail(nb), xb, excess_b))
+        return false;
+      metric.difference(xf, xb, r.head(rows - 2));
+      r[rows - 2] = kViolationWeight * excess_f;
+      r[rows - 1] = kViolationWeight * excess_b;
       return true;
     };
-    const double gap = least_squares(residual, lo, hi, rows, settings, p, result.iterations);
-    if (std::getenv("KA_DEBUG")) fmt::print(stderr, "attempt {} segments ({}+{}): gap {:.3g}, iterations {}\n", wanted, m_before, m_after, gap, result.iterations);
+    least_squares(residual, lo, hi, rows, settings, p, result.iterations);
+
+    // The motions at the solution (as the last residual), kept only if
+    // they close the gap and every state is within the limits.
+    std::vector<std::pair<double, VecX>> fwd, bwd;
+    std::vector<VecX> fwd_u, bwd_u;
+    if (!forward.simulate(p.head(nf), xf, excess_f, &fwd, &fwd_u) ||
+        !backward.simulate(p.tail(nb), xb, excess_b, &bwd, &bwd_u))
+      continue;
+    const double gap = metric.distance(xf, xb);
     result.gap_after = std::min(result.gap_after, gap);
-    if (gap > settings.accept) continue;
+    auto within_limits = [&](const std::vector<std::pair<double, VecX>>& states) {
+      return std::all_of(states.begin(), states.end(),
+                         [&](const auto& s) { return state_limits(manifold, s.second) == StepStatus::ok; });
+    };
+    if (gap > settings.accept || !within_limits(fwd) || !within_limits(bwd)) continue;
 
     // Splice: samples up to `first`, the forward side, the backward side in
     // forward time, then the rest shifted by the change of duration.
-    std::vector<std::pair<double, VecX>> fwd, bwd;
-    std::vector<VecX> fwd_u, bwd_u;
-    forward.simulate(p.head(nf), xf, &fwd, &fwd_u);  // the same motions as the last residual
-    backward.simulate(p.tail(nb), xb, &bwd, &bwd_u);
     std::vector<Sample> samples(t.samples.begin(), t.samples.begin() + first + 1);
     const double t0 = t.samples[first].t;
     for (std::size_t i = 0; i < fwd.size(); ++i) {
@@ -303,7 +346,8 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
     // bwd runs from `end` back to the junction: reversed, state i is followed
     // by state i - 1 under the action of step i.
     for (int i = static_cast<int>(bwd.size()) - 1; i >= 0; --i) {
-      const double time = t_junction + backward_span + bwd[i].first;  // bwd times are negative
+      // bwd times are negative; span + time is exactly 0 at the junction.
+      const double time = t_junction + (backward_span + bwd[i].first);
       samples.push_back(make_sample(manifold, time, bwd[i].second, bwd_u[i]));
     }
     if (bwd.empty()) samples.push_back(t.samples[k + 1]);
