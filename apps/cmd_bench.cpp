@@ -5,9 +5,11 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 namespace kinoatlas::cli {
@@ -17,17 +19,30 @@ namespace {
 struct BenchOptions {
   std::string problem, seeds = "1-20", out, planners = "atlas-rrt";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  double time_limit = -1.0;
-  bool no_avoidance = false;
+  std::optional<double> time_limit, effort_limit, goal_tolerance, margin;
+  std::optional<int> max_nodes;
+  bool no_avoidance = false, growth = false;
 };
+
+// Whether an override was given; it must be a positive number.
+bool positive_override(const std::optional<double>& value, const char* option) {
+  if (!value) return false;
+  if (!(*value > 0) || !std::isfinite(*value)) throw InputError("command line", 0, option, "must be positive");
+  return true;
+}
 
 int run_bench(const BenchOptions& o) {
   Problem problem = load_problem(o.problem);
   const std::vector<std::uint64_t> seeds = parse_seeds(o.seeds, "--seeds");
   if (o.jobs < 1) throw InputError("command line", 0, "--jobs", "must be at least 1");
-  if (o.time_limit >= 0) {
-    if (!(o.time_limit > 0)) throw InputError("command line", 0, "--time-limit", "must be positive");
-    problem.planner.time_limit = o.time_limit;
+  if (positive_override(o.time_limit, "--time-limit")) problem.planner.time_limit = *o.time_limit;
+  if (positive_override(o.effort_limit, "--effort-limit"))
+    for (int a : problem.model.actuated) problem.model.joints[a].effort_limit = *o.effort_limit;
+  if (positive_override(o.goal_tolerance, "--goal-tolerance")) problem.goal_tolerance = *o.goal_tolerance;
+  if (positive_override(o.margin, "--margin")) problem.avoidance.margin = *o.margin;
+  if (o.max_nodes) {
+    if (*o.max_nodes < 2) throw InputError("command line", 0, "--max-nodes", "must be at least 2");
+    problem.planner.max_nodes = *o.max_nodes;
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   std::vector<std::pair<std::string, std::vector<BenchmarkRun>>> results;
@@ -55,6 +70,8 @@ int run_bench(const BenchOptions& o) {
         "{} ({}, singularity avoidance {}, {} job(s), time limit {} s)", o.problem, name,
         problem.avoidance.enabled ? "on" : "off", jobs, problem.planner.time_limit);
     std::cout << benchmark_table(runs, title) << '\n';
+    if (o.growth && kind == PlannerKind::atlas_rrt)
+      std::cout << "#### How the cost grows (" << name << ")\n\n" << growth_table(runs) << '\n';
     json[name] = benchmark_json(runs);
     results.emplace_back(name, runs);
   }
@@ -81,6 +98,12 @@ Command add_bench(CLI::App& app) {
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit per run in seconds");
   sub->add_option("--out", o->out, "Also write the runs as JSON");
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance, "Plan without singularity avoidance");
+  sub->add_option("--effort-limit", o->effort_limit, "Override every actuator's effort limit (a harder task)");
+  sub->add_option("--goal-tolerance", o->goal_tolerance, "Override the goal tolerance (metric units)");
+  sub->add_option("--margin", o->margin, "Override the singularity margin");
+  sub->add_option("--max-nodes", o->max_nodes, "Cap on the nodes of both trees together");
+  sub->add_flag("--growth", o->growth,
+                "Also print how the time per iteration and the heap grow with the trees");
   return {sub, [o] { return run_bench(*o); }};
 }
 

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <atomic>
 #include <mutex>
 #include <thread>
@@ -122,6 +124,32 @@ std::string planner_comparison_table(
     const Summary t = summarise(times), d = summarise(durations);
     out += fmt::format("| {} | {}/{} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f} |\n", name,
                        times.size(), runs.size(), checked, t.median, t.min, t.max, d.median, d.min, d.max);
+  }
+  return out;
+}
+
+std::string growth_table(const std::vector<BenchmarkRun>& runs) {
+  std::map<int, std::vector<std::array<double, 4>>> at;  // nodes -> per run
+  for (const BenchmarkRun& r : runs) {
+    GrowthPoint previous;
+    for (const GrowthPoint& g : r.stats.growth) {
+      const double iterations = std::max(1.0, static_cast<double>(g.iterations - previous.iterations));
+      at[g.nodes].push_back({g.time_s, 1e6 * (g.time_s - previous.time_s) / iterations,
+                             1e6 * (g.nearest_time_s - previous.nearest_time_s) / iterations,
+                             g.heap_bytes / g.nodes * 1e5 / 1048576.0});
+      previous = g;
+    }
+  }
+  std::string out =
+      "| nodes | runs | time (s) | us per iteration | of which nearest neighbour (us) | heap per 100k nodes (MB) |\n"
+      "|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& [nodes, values] : at) {
+    std::array<std::vector<double>, 4> columns;
+    for (const auto& v : values)
+      for (int c = 0; c < 4; ++c) columns[c].push_back(v[c]);
+    out += fmt::format("| {} | {} | {:.2f} | {:.0f} | {:.1f} | {:.0f} |\n", nodes, values.size(),
+                       summarise(columns[0]).median, summarise(columns[1]).median,
+                       summarise(columns[2]).median, summarise(columns[3]).median);
   }
   return out;
 }

@@ -8,11 +8,26 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <malloc.h>
 #include <optional>
 
 namespace kinoatlas {
 
 namespace {
+
+// Bytes the heap has handed out and not taken back (glibc).
+double heap_in_use() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<double>(info.uordblks + info.hblkhd);
+}
+
+// 1000, 2000, 5000, 10000, 20000, ...: where the cost of growth is recorded.
+int next_growth_mark(int mark) {
+  int decade = 1;
+  while (mark >= 10 * decade) decade *= 10;
+  const int digit = mark / decade;
+  return (digit == 1 ? 2 : digit == 2 ? 5 : 10) * decade;
+}
 
 double thread_cpu_seconds() {
   timespec ts{};
@@ -173,6 +188,15 @@ PlanResult AtlasRrt::solve(const Progress& progress) {
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
   const double cpu_start = thread_cpu_seconds();
+  const double heap_start = heap_in_use();
+  double nearest_time = 0.0;
+  auto timed_nearest = [&](const MotionTree& tree, const VecX& x) {
+    const auto t0 = Clock::now();
+    const int node = tree.nearest(x);
+    nearest_time += std::chrono::duration<double>(Clock::now() - t0).count();
+    return node;
+  };
+  int growth_mark = 1000;
   const PlannerSettings& settings = problem_.planner;
   PlanResult result;
   result.stats.seed = settings.seed;
@@ -184,6 +208,7 @@ PlanResult AtlasRrt::solve(const Progress& progress) {
   start_tree.add(start_, atlas_.add_chart(start_, work_), -1, no_action, 0.0);
   goal_tree.add(goal_, atlas_.add_chart(goal_, work_), -1, no_action, 0.0);
 
+  auto node_count = [&] { return start_tree.size() + (bidirectional ? goal_tree.size() : 0); };
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - wall_start).count(); };
   auto update_stats = [&] {
     PlannerStats& s = result.stats;
@@ -191,8 +216,10 @@ PlanResult AtlasRrt::solve(const Progress& progress) {
     s.cpu_time_s = thread_cpu_seconds() - cpu_start;
     s.start_tree_nodes = start_tree.size();
     s.goal_tree_nodes = bidirectional ? goal_tree.size() : 0;
-    s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
+    s.nodes = node_count();
     s.charts = atlas_.size();
+    s.nearest_time_s = nearest_time;
+    s.heap_bytes = heap_in_use() - heap_start;
   };
 
   double best_gap = metric_.distance(start_, goal_);
@@ -202,24 +229,30 @@ PlanResult AtlasRrt::solve(const Progress& progress) {
   Motion motion;
 
   while (!meeting) {
-    if (elapsed() >= settings.time_limit || start_tree.size() + goal_tree.size() >= settings.max_nodes ||
+    if (elapsed() >= settings.time_limit || node_count() >= settings.max_nodes ||
         atlas_.size() >= problem_.atlas.max_charts)
       break;
     for (int side = 0; side < (bidirectional ? 2 : 1) && !meeting; ++side) {
       MotionTree& tree = side == 0 ? start_tree : goal_tree;
       const MotionTree& other = side == 0 ? goal_tree : start_tree;
       const VecX target = draw_target(other, bidirectional);
-      const int near = tree.nearest(target);
+      const int near = timed_nearest(tree, target);
       if (!extend(tree, near, target, motion)) continue;
       const int added = tree.add(motion.x, motion.chart, near, motion.u, motion.duration);
       // Try to connect: the other tree's nearest node (the goal for one tree).
-      const int partner = bidirectional ? other.nearest(motion.x) : 0;
+      const int partner = bidirectional ? timed_nearest(other, motion.x) : 0;
       const double gap = metric_.distance(motion.x, other.state(partner));
       best_gap = std::min(best_gap, gap);
       if (gap < problem_.goal_tolerance)
         meeting = side == 0 ? std::make_pair(added, partner) : std::make_pair(partner, added);
     }
     ++result.stats.iterations;
+    if (node_count() >= growth_mark) {
+      update_stats();
+      const PlannerStats& st = result.stats;
+      result.stats.growth.push_back({st.nodes, st.iterations, st.planning_time_s, st.nearest_time_s, st.heap_bytes});
+      growth_mark = next_growth_mark(growth_mark);
+    }
     if (progress.report && elapsed() >= next_report) {
       update_stats();
       result.stats.best_gap = best_gap;
@@ -254,11 +287,16 @@ PlanResult AtlasRrt::solve(const Progress& progress) {
 }  // namespace
 
 nlohmann::json stats_to_json(const PlannerStats& s) {
+  nlohmann::json growth = nlohmann::json::array();
+  for (const GrowthPoint& g : s.growth)
+    growth.push_back({{"nodes", g.nodes}, {"iterations", g.iterations}, {"time_s", g.time_s},
+                      {"nearest_time_s", g.nearest_time_s}, {"heap_bytes", g.heap_bytes}});
   return {{"planning_time_s", s.planning_time_s}, {"cpu_time_s", s.cpu_time_s},
           {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
           {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
           {"iterations", s.iterations},           {"seed", s.seed},
-          {"best_gap", s.best_gap}};
+          {"best_gap", s.best_gap},               {"nearest_time_s", s.nearest_time_s},
+          {"heap_bytes", s.heap_bytes},           {"growth", growth}};
 }
 
 PlanResult plan(const Problem& problem, const Progress& progress) {

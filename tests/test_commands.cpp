@@ -77,6 +77,23 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
   EXPECT_EQ(doc["planners"]["ompl-kpiece"].size(), 3u);
 }
 
+TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
+  const std::string table = ::testing::TempDir() + "/bench_growth.md";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") +
+                                 " --seeds 1-2 --jobs 1 --goal-tolerance 1e-300 --max-nodes 2100 --growth > " + table,
+                             &err), 0) << err;
+  const std::string text = testing::read_text(table);
+  EXPECT_NE(text.find("solved 0/2"), std::string::npos) << text;
+  EXPECT_NE(text.find("#### How the cost grows"), std::string::npos) << text;
+  EXPECT_NE(text.find("| 1000 | 2 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| 2000 | 2 |"), std::string::npos) << text;
+  for (const char* bad : {"--effort-limit 0", "--goal-tolerance -1", "--margin nan", "--max-nodes 1"}) {
+    EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " " + bad, &err), 2) << bad;
+    EXPECT_NE(err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << err;
+  }
+}
+
 TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
   const std::string out = ::testing::TempDir() + "/swing_up_ompl.json";
   std::string err;

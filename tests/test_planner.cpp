@@ -117,6 +117,47 @@ TEST(Planner, GivesUpAtTheTimeLimit) {
   EXPECT_NE(result.message.find("no plan within the limits"), std::string::npos);
 }
 
+TEST(Planner, RecordsHowTheCostGrows) {
+  Problem p = problem("pendulum_swing_up");
+  // One tree towards random targets only: it will not come within 1e-12 of
+  // the goal (steered towards one point, even the swing-up's 2-d state space
+  // is closed in on to 1e-9), so it grows to the cap.
+  p.goal_tolerance = 1e-12;
+  p.planner.bidirectional = false;
+  p.planner.goal_bias = p.planner.connect_bias = 0.0;
+  p.planner.max_nodes = 5000;
+  const PlanResult result = plan(p);
+  EXPECT_EQ(result.status, PlanStatus::limit_reached);
+  const std::vector<GrowthPoint>& growth = result.stats.growth;
+  ASSERT_EQ(growth.size(), 3u);
+  const int marks[] = {1000, 2000, 5000};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(growth[i].nodes, marks[i]);
+    EXPECT_EQ(growth[i].nodes, marks[i]);  // one tree: one node per iteration at most
+    EXPECT_GT(growth[i].nearest_time_s, 0.0);
+    EXPECT_LT(growth[i].nearest_time_s, growth[i].time_s);
+    EXPECT_GT(growth[i].heap_bytes, 0.0);  // nodes and charts take memory
+    if (i > 0) {
+      EXPECT_GT(growth[i].iterations, growth[i - 1].iterations);
+      EXPECT_GT(growth[i].time_s, growth[i - 1].time_s);
+      EXPECT_GT(growth[i].heap_bytes, growth[i - 1].heap_bytes);
+    }
+  }
+  EXPECT_EQ(result.stats.nodes, 5000);
+  EXPECT_EQ(result.trajectory.extra["stats"]["growth"].size(), 3u);
+}
+
+TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {
+  Problem p = problem("four_bar_lift");
+  EXPECT_EQ(p.planner.steering, Steering::linearised);  // the default
+  p.planner.steering = Steering::random;
+  const PlanResult random = plan(p);
+  ASSERT_EQ(random.status, PlanStatus::solved) << random.message;
+  EXPECT_TRUE(check_trajectory(p, random.trajectory).passed());
+  // Not the same search as the default one.
+  EXPECT_NE(random.stats.nodes, planned("four_bar_lift").stats.nodes);
+}
+
 // --- the check catches tampering ---------------------------------------------
 
 struct Tampering : ::testing::Test {

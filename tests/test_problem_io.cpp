@@ -96,6 +96,13 @@ TEST(ProblemFiles, UnknownPlannerField) {
   expect_plan_rejects(v, "planner.sead", "unknown field");
 }
 
+TEST(ProblemFiles, SteeringIsNamed) {
+  const ProblemVariant random("random_steering", "  seed: 1", "  seed: 1\n  steering: random");
+  EXPECT_EQ(load_problem(random.path).planner.steering, Steering::random);
+  const ProblemVariant bad("bad_steering", "  seed: 1", "  seed: 1\n  steering: lqr");
+  expect_plan_rejects(bad, "planner.steering", "unknown steering 'lqr' (linearised or random)");
+}
+
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
   const std::string swing = ::testing::TempDir() + "/pendulum_swing.json";

@@ -40,6 +40,12 @@ std::string planner_comparison_table(
 // A Markdown table: one line per seed, then the summary (success rate,
 // median / min / max planning time, nodes, charts, duration).
 std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title);
+// How the cost grows with the trees: per node count reached (1000, 2000,
+// 5000, ...), medians over the runs that reached it of the time per
+// iteration since the previous count, the part of it in nearest-neighbour
+// queries, and the heap per 100k nodes (meaningful with one job).
+std::string growth_table(const std::vector<BenchmarkRun>& runs);
+
 nlohmann::json benchmark_json(const std::vector<BenchmarkRun>& runs);
 
 }  // namespace kinoatlas

@@ -16,8 +16,18 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace kinoatlas {
+
+// The search's cost when the trees had grown to `nodes` (both together).
+struct GrowthPoint {
+  int nodes = 0;
+  long iterations = 0;
+  double time_s = 0.0;          // wall, from the start of the search
+  double nearest_time_s = 0.0;  // of it, in nearest-neighbour queries
+  double heap_bytes = 0.0;      // heap in use beyond what it was at the start
+};
 
 struct PlannerStats {
   double planning_time_s = 0.0;  // wall
@@ -27,6 +37,13 @@ struct PlannerStats {
   long iterations = 0;
   std::uint64_t seed = 0;
   double best_gap = 0.0;  // closest the trees (or the tree and the goal) came, metric units
+  double nearest_time_s = 0.0;  // wall time in nearest-neighbour queries
+  // Heap in use at the end of the search beyond what it was at its start
+  // (the trees, the atlas and their indices; they only grow, so this is the
+  // peak). Process-wide: meaningful when one plan runs at a time.
+  double heap_bytes = 0.0;
+  // Recorded as the trees pass 1000, 2000, 5000, 10000, ... nodes.
+  std::vector<GrowthPoint> growth;
 };
 
 enum class PlanStatus { solved, limit_reached, no_solution_exists };
