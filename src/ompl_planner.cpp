@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <numbers>
 
@@ -213,25 +214,32 @@ PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   result.stats.start_tree_nodes = result.stats.nodes;
   result.trajectory = make_trajectory(model);
   if (solved) {
-    // Re-simulate every control of the path, recording each integrator step.
+    // Re-simulate every control of the path, recording each integrator
+    // step, as OMPL propagated it: one propagation step at a time, each
+    // from the chart covering its start. The motion is then continuous and
+    // its states are the path's (a control simulated in one piece takes
+    // other integrator steps: jumps of up to 1e-2 rad/s at the joins).
     const oc::PathControl& path = setup.getSolutionPath();
     LocalIntegrator integrator(atlas, problem.planner.integration);
     ChartWorkspace work(manifold);
+    const double step = si->getPropagationStepSize();
+    ManifoldState state{VecX(space->as_vector(path.getState(0))), -1};
     double t = 0.0;
     for (std::size_t i = 0; i < path.getControlCount(); ++i) {
       const double* c = path.getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values;
       const VecX u = Eigen::Map<const VecX>(c, model.na());
-      ManifoldState state{VecX(space->as_vector(path.getState(i))), -1};
-      state.chart = atlas.chart_at(state.x, work);
       if (i == 0) result.trajectory.samples.push_back(make_sample(manifold, t, state.x, u));
       result.trajectory.samples.back().u = u;
-      const double t0 = t;
-      double elapsed = 0.0;
-      integrator.integrate(state, u, path.getControlDuration(i), elapsed,
-                           [&](double time, const ManifoldState& s) {
-                             result.trajectory.samples.push_back(make_sample(manifold, t0 + time, s.x, u));
-                           });
-      t = t0 + path.getControlDuration(i);
+      const long pieces = std::lround(path.getControlDuration(i) / step);
+      for (long k = 0; k < pieces; ++k) {
+        state.chart = atlas.chart_at(state.x, work);
+        const double t0 = t;
+        double elapsed = 0.0;
+        integrator.integrate(state, u, step, elapsed, [&](double time, const ManifoldState& s) {
+          result.trajectory.samples.push_back(make_sample(manifold, t0 + time, s.x, u));
+        });
+        t = t0 + step;
+      }
     }
     result.trajectory.samples.back().u.setZero();
     const Sample& last = result.trajectory.samples.back();

@@ -7,10 +7,11 @@
 // shooting: simulate the actions before it forward from the state where
 // they start and the actions after it backward from the state where they
 // end, measure the weighted difference of the two ends in the planner
-// metric, and step the actions to shrink it. Forces
-// stay within their limits, every state stays feasible (the integrator
-// refuses limit and margin violations), and each segment is integrated with
-// a fixed number of steps so that its end state is a smooth function of the
+// metric, and step the actions to shrink it. Forces stay within their
+// limits; how far a motion goes beyond the velocity and position limits or
+// the singularity margin is part of the residual, and a result is kept only
+// if all its states are within them. Each segment is integrated with a
+// fixed number of steps so that its end state is a smooth function of the
 // actions. When it fails the trajectory is left as it was.
 
 #include <kinoatlas/problem.hpp>
