@@ -4,6 +4,7 @@
 #include <kinoatlas/model_io.hpp>
 #include <kinoatlas/integrator.hpp>
 #include <kinoatlas/simulation.hpp>
+#include <kinoatlas/steering.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -96,6 +97,25 @@ void BM_VectorField(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_VectorField);
+
+// One steered action: three forward dynamics, the least squares in the box.
+// The target is the start state, 0.1 s away at these rates: the forces
+// saturate (the usual case in planning).
+void BM_LinearisedSteering(benchmark::State& state) {
+  FiveBarManifold m;
+  const StateMetric metric(m.manifold);
+  LinearisedSteering steering(m.f.model, metric);
+  const VecX target = m.manifold.compose(
+      (VecX(5) << 1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651,
+       1.6232703534308268).finished(),
+      VecX::Zero(5), 0.0);
+  VecX u;
+  for (auto _ : state) {
+    steering.action(m.x, target, -0.1, u);
+    benchmark::DoNotOptimize(u.data());
+  }
+}
+BENCHMARK(BM_LinearisedSteering);
 
 void BM_ChartConstruction(benchmark::State& state) {
   FiveBarManifold m;

@@ -214,20 +214,22 @@ PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
   result.stats.start_tree_nodes = result.stats.nodes;
   result.trajectory = make_trajectory(model);
   if (solved) {
-    // Re-simulate every control of the path, recording each integrator
-    // step, as OMPL propagated it: one propagation step at a time, each
-    // from the chart covering its start. The motion is then continuous and
-    // its states are the path's (a control simulated in one piece takes
-    // other integrator steps: jumps of up to 1e-2 rad/s at the joins).
+    // Re-simulate every control of the path from its state, recording each
+    // integrator step, as OMPL propagated it: one propagation step at a
+    // time, each from the chart covering its start. A control simulated in
+    // one piece takes other steps and ended up to 1e-2 rad/s away from the
+    // next path state at the throw's speeds; this way the joins differ only
+    // where the atlas, grown since, offers another chart (about 1e-10), and
+    // restarting at each path state keeps that from accumulating.
     const oc::PathControl& path = setup.getSolutionPath();
     LocalIntegrator integrator(atlas, problem.planner.integration);
     ChartWorkspace work(manifold);
     const double step = si->getPropagationStepSize();
-    ManifoldState state{VecX(space->as_vector(path.getState(0))), -1};
     double t = 0.0;
     for (std::size_t i = 0; i < path.getControlCount(); ++i) {
       const double* c = path.getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values;
       const VecX u = Eigen::Map<const VecX>(c, model.na());
+      ManifoldState state{VecX(space->as_vector(path.getState(i))), -1};
       if (i == 0) result.trajectory.samples.push_back(make_sample(manifold, t, state.x, u));
       result.trajectory.samples.back().u = u;
       const long pieces = std::lround(path.getControlDuration(i) / step);

@@ -13,7 +13,7 @@ namespace {
 Problem lift() {
   Problem p = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
   p.planner.close_gap = false;
-  p.planner.seed = 4;  // a junction gap of 0.26, closed with 16 actions
+  p.planner.seed = 4;  // a junction gap of 0.25, closed with 4 actions
   return p;
 }
 
@@ -47,6 +47,27 @@ TEST(GapClosing, ClosesTheLiftsJunctionAndTheResultPassesCheck) {
   EXPECT_EQ(t.samples.front().q, raw_plan().samples.front().q);
   EXPECT_EQ(t.samples.back().q, raw_plan().samples.back().q);
   for (std::size_t i = 1; i < t.samples.size(); ++i) EXPECT_GE(t.samples[i].t, t.samples[i - 1].t);
+}
+
+// Rate limits just above the plan's own peaks: the closing motions must run
+// along them, and none of their states may go past them.
+TEST(GapClosing, StaysWithinLimitsTheMotionTouches) {
+  Problem problem = lift();
+  Trajectory t = raw_plan();
+  const int nq = problem.model.nq();
+  VecX peak = VecX::Zero(nq);
+  for (const Sample& s : t.samples) peak = peak.cwiseMax(s.v.cwiseAbs());
+  for (int i = 0; i < nq; ++i) problem.model.joints[i].velocity_limit = 1.0005 * peak[i];
+  // (The metric scales rates by their limits: the raw gap is larger now.)
+  const GapClosingResult r = close_gap(problem, t);
+  ASSERT_TRUE(r.closed) << r.message;
+  CheckTolerances tight;
+  tight.junction = 1e-6;
+  const CheckReport report = check_trajectory(problem, t, tight);
+  EXPECT_TRUE(report.passed()) << format_report(report, problem);
+  EXPECT_LE(report.max_velocity_ratio, 1.0);
+  for (const Sample& s : t.samples)
+    for (int i = 0; i < nq; ++i) ASSERT_LE(std::abs(s.v[i]), problem.model.joints[i].velocity_limit);
 }
 
 TEST(GapClosing, FailureKeepsTheRawPlan) {
