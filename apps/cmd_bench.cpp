@@ -17,7 +17,7 @@ namespace kinoatlas::cli {
 namespace {
 
 struct BenchOptions {
-  std::string problem, seeds = "1-20", out, planners = "atlas-rrt";
+  std::string problem, seeds = "1-20", out, planners = "atlas-rrt", save;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<double> time_limit, effort_limit, goal_tolerance, margin;
   std::optional<int> max_nodes;
@@ -59,6 +59,8 @@ int run_bench(const BenchOptions& o) {
     // OMPL's random seed is process-wide: its planners run one at a time.
     const int jobs = kind == PlannerKind::atlas_rrt ? o.jobs : 1;
     const auto runs = run_benchmark(problem, seeds, jobs, [&](const BenchmarkRun& r) {
+      if (!o.save.empty() && r.solved)
+        write_trajectory_json(r.trajectory, fmt::format("{}/{}_seed{}.json", o.save, name, r.seed));
       std::cerr << fmt::format("{} seed {:>3}: {} in {:.2f} s, {} nodes, {} charts{}\n", name, r.seed,
                                r.solved ? "solved" : "not solved", r.stats.planning_time_s,
                                r.stats.nodes, r.stats.charts,
@@ -97,6 +99,8 @@ Command add_bench(CLI::App& app) {
   sub->add_option("--jobs", o->jobs, "Runs in parallel (default: the number of cores)");
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit per run in seconds");
   sub->add_option("--out", o->out, "Also write the runs as JSON");
+  sub->add_option("--save", o->save, "Also write every plan to DIR/PLANNER_seedN.json (DIR must exist)")
+      ->check(CLI::ExistingDirectory);
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance, "Plan without singularity avoidance");
   sub->add_option("--effort-limit", o->effort_limit, "Override every actuator's effort limit (a harder task)");
   sub->add_option("--goal-tolerance", o->goal_tolerance, "Override the goal tolerance (metric units)");

@@ -2,11 +2,14 @@
 // goal state (a fast, generic state).
 #include <kinoatlas/dynamics.hpp>
 #include <kinoatlas/model_io.hpp>
+#include <kinoatlas/motion_tree.hpp>
 #include <kinoatlas/integrator.hpp>
 #include <kinoatlas/simulation.hpp>
 #include <kinoatlas/steering.hpp>
 
 #include <benchmark/benchmark.h>
+
+#include <random>
 
 namespace {
 
@@ -164,6 +167,33 @@ BENCHMARK(BM_Integrate100ms)
     ->Arg(static_cast<int>(IntegrationMethod::rk4))
     ->Arg(static_cast<int>(IntegrationMethod::trapezoid))
     ->Arg(static_cast<int>(IntegrationMethod::ambient_rk4));
+
+// Nearest-neighbour queries in a tree of N nodes, as the planner makes two
+// per iteration. The states fill a 4-dimensional set as the throw's do (X
+// has dimension 4): angles and rates are fixed linear maps of (s, t) and
+// (r, w), drawn uniformly; queries come from the same distribution.
+void BM_TreeNearest(benchmark::State& state) {
+  FiveBarManifold m;
+  const StateMetric metric(m.manifold);
+  const int n = static_cast<int>(state.range(0));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const MatX angle_map = MatX::Random(5, 2), rate_map = 10.0 * MatX::Random(5, 2);
+  auto random_state = [&] {
+    VecX x(11);
+    x << 3.0 * angle_map * Eigen::Vector2d(unit(rng), unit(rng)),
+        rate_map * Eigen::Vector2d(unit(rng), unit(rng)), 1.0;
+    return x;
+  };
+  MotionTree tree(metric, +1, 11, 2);
+  const VecX no_action = VecX::Zero(2);
+  for (int i = 0; i < n; ++i) tree.add(random_state(), 0, i - 1, no_action, 0.1);
+  std::vector<VecX> queries;
+  for (int i = 0; i < 1024; ++i) queries.push_back(random_state());
+  std::size_t k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(tree.nearest(queries[k++ % queries.size()]));
+}
+BENCHMARK(BM_TreeNearest)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -4,7 +4,7 @@
 set -euo pipefail
 build=${1:-build}
 mkdir -p out
-"$build/kinoatlas" plan problems/five_bar_throw.yaml --seed "${DEMO_SEED:-6}" --out out/five_bar_throw.json
+"$build/kinoatlas" plan problems/five_bar_throw.yaml --seed "${DEMO_SEED:-1}" --out out/five_bar_throw.json
 "$build/kinoatlas" check problems/five_bar_throw.yaml out/five_bar_throw.json
 "$build/kinoatlas" render problems/five_bar_throw.yaml out/five_bar_throw.json --out out/five_bar_throw.html
 "$build/kinoatlas" render problems/five_bar_throw.yaml out/five_bar_throw.json --out out/five_bar_throw_strip.svg \

@@ -41,6 +41,7 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
         const CheckReport check = check_trajectory(p, t);
         run.check_passed = check.passed();
         run.crosses_singularity = check.det_sign_changes;
+        run.trajectory = t;
       }
       const std::lock_guard lock(report);
       if (on_run) on_run(run);

@@ -125,8 +125,9 @@ class MetricGoal : public ob::GoalRegion {
   VecX goal_;
 };
 
-PlanResult plan_with_ompl(const Problem& problem, PlannerKind kind) {
+PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind) {
   const auto wall_start = std::chrono::steady_clock::now();
+  const Problem problem = planning_problem(full_problem);
   const Model& model = problem.model;
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   // OMPL seeds every generator from one process-wide seed, which can be set

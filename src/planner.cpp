@@ -299,7 +299,8 @@ nlohmann::json stats_to_json(const PlannerStats& s) {
           {"heap_bytes", s.heap_bytes},           {"growth", growth}};
 }
 
-PlanResult plan(const Problem& problem, const Progress& progress) {
+PlanResult plan(const Problem& full_problem, const Progress& progress) {
+  const Problem problem = planning_problem(full_problem);
   PlanResult result;
   if (problem.avoidance.enabled) {
     // b det(Phi_r) = 1 has two sheets, one per sign of det: no motion on X

@@ -74,7 +74,7 @@ Problem load_problem(const std::string& path) {
     const std::string f = "planner";
     in.require_map(node, f);
     in.allow_only(node, {"bidirectional", "action_time", "actions_per_extension",
-                         "steering", "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
+                         "steering", "effort_reserve", "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
                          "close_gap"},
                   f);
     PlannerSettings& s = p.planner;
@@ -95,6 +95,11 @@ Problem load_problem(const std::string& path) {
       else
         in.fail(node["steering"], sub_field(f, "steering"),
                 fmt::format("unknown steering '{}' (linearised or random)", name));
+    }
+    if (node["effort_reserve"]) {
+      s.effort_reserve = in.non_negative(node["effort_reserve"], sub_field(f, "effort_reserve"));
+      if (s.effort_reserve >= 1.0)
+        in.fail(node["effort_reserve"], sub_field(f, "effort_reserve"), "must be below 1 (a share of the limit)");
     }
     for (const char* key : {"goal_bias", "connect_bias"}) {
       if (!node[key]) continue;
@@ -147,6 +152,13 @@ Problem load_problem(const std::string& path) {
   check_state(p, p.start_q, p.start_v, "start", start.line, project);
   check_state(p, p.goal_q, p.goal_v, "goal", goal.line, project);
   return p;
+}
+
+Problem planning_problem(const Problem& problem) {
+  Problem planning = problem;
+  for (int a : planning.model.actuated)
+    planning.model.joints[a].effort_limit *= 1.0 - problem.planner.effort_reserve;
+  return planning;
 }
 
 }  // namespace kinoatlas

@@ -147,6 +147,20 @@ TEST(Planner, RecordsHowTheCostGrows) {
   EXPECT_EQ(result.trajectory.extra["stats"]["growth"].size(), 3u);
 }
 
+TEST(Planner, EffortReserveLeavesPartOfEveryLimitUnused) {
+  Problem p = problem("four_bar_lift");
+  p.planner.effort_reserve = 0.2;
+  const PlanResult result = plan(p);
+  ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
+  const CheckReport report = check_trajectory(p, result.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, p);
+  EXPECT_LE(report.max_effort_ratio, 0.8 + 1e-12);
+  EXPECT_GT(report.max_effort_ratio, 0.7);  // steered forces still go to the (reduced) limit
+  // The problem itself keeps its limits: only the search sees the reduced ones.
+  EXPECT_EQ(planning_problem(p).model.joints[p.model.actuated[0]].effort_limit,
+            0.8 * p.model.joints[p.model.actuated[0]].effort_limit);
+}
+
 TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {
   Problem p = problem("four_bar_lift");
   EXPECT_EQ(p.planner.steering, Steering::linearised);  // the default

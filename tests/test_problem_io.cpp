@@ -103,6 +103,13 @@ TEST(ProblemFiles, SteeringIsNamed) {
   expect_plan_rejects(bad, "planner.steering", "unknown steering 'lqr' (linearised or random)");
 }
 
+TEST(ProblemFiles, EffortReserveIsAShareBelowOne) {
+  const ProblemVariant ok("reserve", "  seed: 1", "  seed: 1\n  effort_reserve: 0.1");
+  EXPECT_DOUBLE_EQ(load_problem(ok.path).planner.effort_reserve, 0.1);
+  const ProblemVariant bad("reserve_all", "  seed: 1", "  seed: 1\n  effort_reserve: 1");
+  expect_plan_rejects(bad, "planner.effort_reserve", "must be below 1");
+}
+
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
   const std::string swing = ::testing::TempDir() + "/pendulum_swing.json";

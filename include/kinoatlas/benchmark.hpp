@@ -23,6 +23,7 @@ struct BenchmarkRun {
   double gap_before = 0.0;      // the raw gap
   bool gap_closed = false;
   double gap_closing_time_s = 0.0;  // part of stats.planning_time_s
+  Trajectory trajectory;            // the plan (empty samples when not solved)
 };
 
 // Plans `problem` once per seed on `jobs` threads (each run single-threaded

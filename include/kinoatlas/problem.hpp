@@ -24,6 +24,9 @@ struct PlannerSettings {
   double action_time = 0.1;       // s, each action is held for up to this long
   int actions_per_extension = 0;  // candidate actions per extension; 0 means 2 n_a
   Steering steering = Steering::linearised;
+  // Share of every effort limit the plan leaves unused, for feedback when it
+  // is executed on a robot that differs from the model (docs/EXECUTION.md).
+  double effort_reserve = 0.0;
   double goal_bias = 0.05;        // probability of steering a tree to the other's root
   double connect_bias = 0.2;      // probability of steering to the other tree's newest node
   IntegratorSettings integration;
@@ -51,5 +54,9 @@ struct Problem {
 // further away they are an error unless `project_states: true`. Throws
 // InputError naming the file, line and field.
 Problem load_problem(const std::string& path);
+
+// The problem the planners search: each actuator's effort limit reduced by
+// planner.effort_reserve. Their plans are checked against the full limits.
+Problem planning_problem(const Problem& problem);
 
 }  // namespace kinoatlas
