@@ -11,6 +11,8 @@
 #include <limits>
 #include <memory>
 
+#include <optional>
+
 namespace kinoatlas::cli {
 
 namespace {
@@ -19,6 +21,7 @@ struct PlanOptions {
   std::string problem, out = "plan.json", planner = "atlas-rrt";
   std::int64_t seed = -1;
   double time_limit = -1.0;
+  std::optional<double> effort_reserve;
   bool no_avoidance = false, single_tree = false, quiet = false, no_close_gap = false;
 };
 
@@ -33,6 +36,11 @@ int run_plan(const PlanOptions& o) {
   if (o.time_limit >= 0) {
     if (!(o.time_limit > 0)) throw InputError("command line", 0, "--time-limit", "must be positive");
     problem.planner.time_limit = o.time_limit;
+  }
+  if (o.effort_reserve) {
+    if (!(*o.effort_reserve >= 0.0 && *o.effort_reserve < 1.0))
+      throw InputError("command line", 0, "--effort-reserve", "must be at least 0 and below 1");
+    problem.planner.effort_reserve = *o.effort_reserve;
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
@@ -79,6 +87,9 @@ Command add_plan(CLI::App& app) {
       ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit in seconds (default: the problem's)");
   sub->add_option("--out", o->out, "Trajectory output (JSON, default plan.json)");
+  sub->add_option("--effort-reserve", o->effort_reserve,
+                  "Share of every effort limit to leave unused, for feedback when the plan is executed "
+                  "(default: the problem's planner.effort_reserve)");
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
   sub->add_option("--planner", o->planner,

@@ -154,7 +154,10 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   const std::string plan = dir + "/track_plan.json", out = dir + "/tracked.json";
   const std::string lift = problem_path("four_bar_lift");
   std::string err;
-  ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 3 --quiet --out " + plan, &err), 0) << err;
+  // Planned for execution: a fifth of every limit left for feedback (docs/EXECUTION.md).
+  ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 3 --quiet --effort-reserve 0.2 --out " + plan, &err), 0) << err;
+  EXPECT_EQ(testing::run_cli("plan " + lift + " --effort-reserve 1 --out " + plan + ".never", &err), 2);
+  EXPECT_NE(err.find("--effort-reserve"), std::string::npos) << err;
   for (const char* engine : {"kinoatlas", "mujoco"}) {
     ASSERT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine " + engine +
                                " --mass-error 0.1 --initial-error 0.01", &err), 0) << err;

@@ -60,6 +60,7 @@ struct LiftPlan {
   Trajectory plan;
   LiftPlan() {
     problem.planner.seed = 3;
+    problem.planner.effort_reserve = 0.2;  // planned for execution (docs/EXECUTION.md)
     const PlanResult r = kinoatlas::plan(problem);
     EXPECT_EQ(r.status, PlanStatus::solved);
     plan = r.trajectory;
