@@ -5,10 +5,11 @@
 // in time, over one atlas shared by both. Each iteration, for each tree:
 // draw a target (a random atlas sample, or with some probability the other
 // tree's root or newest node), find the tree's nearest node, simulate a few
-// random actions from it in local chart coordinates, keep the motion that
-// comes closest to the target (each action is held for up to action_time,
-// cut where it is closest), add it if feasible, and try to connect the new
-// node to the other tree. The plan is the start branch forward, then the
+// actions from it in local chart coordinates (steered towards the target,
+// steering.hpp, or random as in the paper), keep the motion that comes
+// closest to the target (each action is held for up to action_time, cut
+// where it is closest), add it if feasible, and try to connect the new node
+// to the other tree. The plan is the start branch forward, then the
 // goal branch in forward time, with the junction marked.
 
 #include <kinoatlas/problem.hpp>
