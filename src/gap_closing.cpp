@@ -162,7 +162,7 @@ class Side {
   double det_sign_ = 1.0;  // the sheet of X the side stays on
 };
 
-// r(p) into r; false where r is not defined (an infeasible motion).
+// r(p) into r; false where r is not defined (the dynamics failed).
 using Residual = std::function<bool(const VecX& p, VecX& r)>;
 
 // Damped Gauss-Newton (Levenberg-Marquardt) within the box [lo, hi]. The
