@@ -50,6 +50,8 @@ class AtlasRrt {
         steering_(model_, metric_) {
     start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
     goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
+    candidate_u_.resize(model_.na());
+    candidate_.x.resize(manifold_.ambient_dim());
   }
 
   PlanResult solve(const Progress& progress);
@@ -64,7 +66,7 @@ class AtlasRrt {
     double distance = 0.0;  // to the target
   };
 
-  VecX random_action();
+  void random_action(VecX& u);
   VecX draw_target(const MotionTree& other, bool bidirectional);
   bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best);
   void append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse);
@@ -82,15 +84,15 @@ class AtlasRrt {
   DynamicsData dynamics_;
   LinearisedSteering steering_;
   VecX start_, goal_;
+  VecX candidate_u_;            // the action of the candidate being simulated
+  ManifoldState candidate_;     // its state
 };
 
-VecX AtlasRrt::random_action() {
-  VecX u(model_.na());
+void AtlasRrt::random_action(VecX& u) {
   for (int i = 0; i < model_.na(); ++i) {
     const double limit = model_.joints[model_.actuated[i]].effort_limit;
     u[i] = std::uniform_real_distribution<double>(-limit, limit)(rng_);
   }
-  return u;
 }
 
 VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {
@@ -108,17 +110,22 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
   for (int c = 0; c < problem_.planner.candidates(model_); ++c) {
     // Steered candidates aim over halving horizons (T, T/2, ...): the
     // prediction is best over short ones, long ones reach further.
-    VecX u;
+    VecX& u = candidate_u_;
     if (problem_.planner.steering == Steering::random ||
         !steering_.action(tree.state(from), target, std::ldexp(time, -c), u))
-      u = random_action();
-    ManifoldState state{VecX(tree.state(from)), tree.chart(from)};
+      random_action(u);
+    candidate_.x = tree.state(from);  // sized once: no allocation per candidate
+    candidate_.chart = tree.chart(from);
     double elapsed = 0.0;
     // Every accepted step is feasible; keep the one closest to the target.
-    integrator_.integrate(state, u, time, elapsed, [&](double t, const ManifoldState& s) {
+    integrator_.integrate(candidate_, u, time, elapsed, [&](double t, const ManifoldState& s) {
       const double d = metric_.distance(s.x, target);
       if (d < best.distance) {
-        best = {s.x, s.chart, u, std::abs(t), d};
+        best.x = s.x;
+        best.chart = s.chart;
+        best.u = u;
+        best.duration = std::abs(t);
+        best.distance = d;
         found = true;
       }
     });
