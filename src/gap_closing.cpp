@@ -55,8 +55,7 @@ class Side {
         adjust_durations_(adjust_durations) {
     const Model& m = problem.model;
     if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), dynamics_) > 0.0 ? 1.0 : -1.0;
-    limit_.resize(m.na());
-    for (int a = 0; a < m.na(); ++a) limit_[a] = m.joints[m.actuated[a]].effort_limit;
+    limit_ = effort_limits(m);
     for (Segment& s : segments_)
       s.steps = std::max(2 * (s.last - s.first), static_cast<int>(std::ceil(s.duration / kStep)));
   }

@@ -158,10 +158,10 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind) {
 
   auto controls = std::make_shared<oc::RealVectorControlSpace>(space, model.na());
   ob::RealVectorBounds control_bounds(model.na());
+  const VecX limits = effort_limits(model);
   for (int a = 0; a < model.na(); ++a) {
-    const double limit = model.joints[model.actuated[a]].effort_limit;
-    control_bounds.setLow(a, -limit);
-    control_bounds.setHigh(a, limit);
+    control_bounds.setLow(a, -limits[a]);
+    control_bounds.setHigh(a, limits[a]);
   }
   controls->setBounds(control_bounds);
 

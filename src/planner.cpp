@@ -50,6 +50,7 @@ class AtlasRrt {
         steering_(model_, metric_) {
     start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
     goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
+    effort_limit_ = effort_limits(model_);
     candidate_u_.resize(model_.na());
     candidate_.x.resize(manifold_.ambient_dim());
   }
@@ -84,15 +85,14 @@ class AtlasRrt {
   DynamicsData dynamics_;
   LinearisedSteering steering_;
   VecX start_, goal_;
+  VecX effort_limit_;
   VecX candidate_u_;            // the action of the candidate being simulated
   ManifoldState candidate_;     // its state
 };
 
 void AtlasRrt::random_action(VecX& u) {
-  for (int i = 0; i < model_.na(); ++i) {
-    const double limit = model_.joints[model_.actuated[i]].effort_limit;
-    u[i] = std::uniform_real_distribution<double>(-limit, limit)(rng_);
-  }
+  for (int i = 0; i < model_.na(); ++i)
+    u[i] = std::uniform_real_distribution<double>(-effort_limit_[i], effort_limit_[i])(rng_);
 }
 
 VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {

@@ -11,8 +11,7 @@ LinearisedSteering::LinearisedSteering(const Model& model, const StateMetric& me
   const int nq = model.nq(), na = model.na();
   q_.resize(nq);
   v_.resize(nq);
-  limit_.resize(na);
-  for (int i = 0; i < na; ++i) limit_[i] = model.joints[model.actuated[i]].effort_limit;
+  limit_ = effort_limits(model);
   a0_.resize(nq);
   predicted_.resize(2 * nq);
   residual_.resize(2 * nq);

@@ -28,8 +28,7 @@ TrackingResult track(const Model& model, const Trajectory& plan, PhysicsEngine& 
   ActuatorStateEstimator estimator(model);
   std::mt19937_64 rng(settings.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
-  VecX limit(na);
-  for (int a = 0; a < na; ++a) limit[a] = model.joints[model.actuated[a]].effort_limit;
+  const VecX limit = effort_limits(model);
 
   // The robot starts at the plan's start, off by initial_error in every
   // actuated joint (the rest by forward kinematics, same assembly mode).

@@ -114,4 +114,11 @@ struct Model {
   int joint_index(const std::string& name) const;  // -1 when absent
 };
 
+// The effort limits of the actuated coordinates, in the order of u.
+inline VecX effort_limits(const Model& model) {
+  VecX limits(model.na());
+  for (int a = 0; a < model.na(); ++a) limits[a] = model.joints[model.actuated[a]].effort_limit;
+  return limits;
+}
+
 }  // namespace kinoatlas
