@@ -52,4 +52,10 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::strin
   return seeds;
 }
 
+bool positive_override(const std::optional<double>& value, const char* option) {
+  if (!value) return false;
+  if (!(*value > 0) || !std::isfinite(*value)) throw InputError("command line", 0, option, "must be positive");
+  return true;
+}
+
 }  // namespace kinoatlas::cli

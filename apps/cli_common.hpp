@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ VecX parse_list(const std::string& text, const std::string& option);
 
 // "1-20" or "3" or "1,4,7" -> seeds.
 std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::string& option);
+
+// Whether an optional number was given on the command line; when it was, it
+// must be positive and finite (InputError naming `option` otherwise).
+bool positive_override(const std::optional<double>& value, const char* option);
 
 // Each command registers its sub-command and options and returns it with
 // the function that runs it once parsed.

@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -23,13 +22,6 @@ struct BenchOptions {
   std::optional<int> max_nodes;
   bool no_avoidance = false, growth = false;
 };
-
-// Whether an override was given; it must be a positive number.
-bool positive_override(const std::optional<double>& value, const char* option) {
-  if (!value) return false;
-  if (!(*value > 0) || !std::isfinite(*value)) throw InputError("command line", 0, option, "must be positive");
-  return true;
-}
 
 int run_bench(const BenchOptions& o) {
   Problem problem = load_problem(o.problem);

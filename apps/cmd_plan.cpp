@@ -20,8 +20,7 @@ namespace {
 struct PlanOptions {
   std::string problem, out = "plan.json", planner = "atlas-rrt";
   std::int64_t seed = -1;
-  double time_limit = -1.0;
-  std::optional<double> effort_reserve;
+  std::optional<double> time_limit, effort_reserve;
   bool no_avoidance = false, single_tree = false, quiet = false, no_close_gap = false;
 };
 
@@ -33,10 +32,7 @@ std::string progress_line(const PlannerStats& s) {
 int run_plan(const PlanOptions& o) {
   Problem problem = load_problem(o.problem);
   if (o.seed >= 0) problem.planner.seed = static_cast<std::uint64_t>(o.seed);
-  if (o.time_limit >= 0) {
-    if (!(o.time_limit > 0)) throw InputError("command line", 0, "--time-limit", "must be positive");
-    problem.planner.time_limit = o.time_limit;
-  }
+  if (positive_override(o.time_limit, "--time-limit")) problem.planner.time_limit = *o.time_limit;
   if (o.effort_reserve) {
     if (!(*o.effort_reserve >= 0.0 && *o.effort_reserve < 1.0))
       throw InputError("command line", 0, "--effort-reserve", "must be at least 0 and below 1");

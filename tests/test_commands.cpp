@@ -44,10 +44,12 @@ TEST(PlanCommand, ExitsOneAtTheLimitWithStatistics) {
   EXPECT_GT(t.extra["stats"]["nodes"].get<int>(), 2);
 }
 
-TEST(PlanCommand, RejectsANegativeSeed) {
+TEST(PlanCommand, RejectsANegativeSeedOrTimeLimit) {
   std::string err;
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed -3", &err), 2);
   EXPECT_NE(err.find("--seed"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --time-limit -5", &err), 2);
+  EXPECT_NE(err.find("--time-limit: must be positive"), std::string::npos) << err;
 }
 
 TEST(CheckCommand, FailsOnATamperedPlan) {
