@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(kinoatlas VERSION 0.1.0 LANGUAGES CXX)
+project(kinoatlas VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -10,73 +10,90 @@ endif()
 
 option(KINOATLAS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KINOATLAS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(KINOATLAS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 
+# Required: the numerics, the file formats, the command line.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
-# MuJoCo, the independent simulator of `track --engine mujoco`; its CMake
-# config needs Qhull and OpenGL's development files to be present.
-find_package(mujoco REQUIRED)
-# OMPL, for its control planners side by side with ours (ompl_planner.hpp).
-find_package(ompl REQUIRED)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
+# Optional: OMPL's planners side by side with ours, MuJoCo as an independent
+# simulated robot. Each is on by default when found; a build without them
+# still plans, checks and renders (the CLI says which is not built in).
+find_package(ompl QUIET)
+find_package(mujoco QUIET)  # its CMake config needs Qhull and OpenGL's development files
+option(KINOATLAS_WITH_OMPL "OMPL's control planners (plan --planner ompl-*)" ${ompl_FOUND})
+option(KINOATLAS_WITH_MUJOCO "MuJoCo as a simulated robot (track --engine mujoco)" ${mujoco_FOUND})
+if(KINOATLAS_WITH_OMPL AND NOT ompl_FOUND)
+  message(FATAL_ERROR "KINOATLAS_WITH_OMPL is ON but OMPL was not found (Debian: libompl-dev)")
+endif()
+if(KINOATLAS_WITH_MUJOCO AND NOT mujoco_FOUND)
+  message(FATAL_ERROR "KINOATLAS_WITH_MUJOCO is ON but MuJoCo was not found (Debian: libmujoco-dev)")
+endif()
+message(STATUS "kinoatlas: OMPL ${KINOATLAS_WITH_OMPL}, MuJoCo ${KINOATLAS_WITH_MUJOCO}")
+
 add_compile_options(-Wall -Wextra)
+if(KINOATLAS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The page's template and script are embedded into the library, so that a
 # rendered page needs nothing but itself.
-file(READ src/page/page.html KINOATLAS_PAGE_HTML)
-file(READ src/page/page.js KINOATLAS_PAGE_JS)
-configure_file(src/page/page_assets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/page/page.html src/page/page.js)
+file(READ src/view/page/page.html KINOATLAS_PAGE_HTML)
+file(READ src/view/page/page.js KINOATLAS_PAGE_JS)
+configure_file(src/view/page/page_assets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/view/page/page.html src/view/page/page.js)
 
-add_library(kinoatlas
-  src/error.cpp
-  src/yaml_fields.cpp
-  src/model_io.cpp
-  src/kinematics.cpp
-  src/closure.cpp
-  src/dynamics.cpp
-  src/projection.cpp
-  src/manifold.cpp
-  src/chart.cpp
-  src/point_index.cpp
-  src/atlas.cpp
-  src/metric.cpp
-  src/problem_io.cpp
-  src/motion_tree.cpp
-  src/planner.cpp
-  src/steering.cpp
-  src/gap_closing.cpp
-  src/state_estimator.cpp
-  src/engine.cpp
-  src/mujoco_engine.cpp
-  src/tracking.cpp
-  src/ompl_planner.cpp
-  src/check.cpp
-  src/benchmark.cpp
-  src/integrator.cpp
-  src/simulation.cpp
-  src/trajectory_io.cpp
-  src/workspace.cpp
-  src/sketch.cpp
-  src/motion_figures.cpp
-  src/svg.cpp
-  src/scene.cpp
-  src/figures_svg.cpp
-  src/page.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp
-)
-target_include_directories(kinoatlas PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_include_directories(kinoatlas SYSTEM PUBLIC ${NANOFLANN_INCLUDE_DIR})
-target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
-target_link_libraries(kinoatlas PRIVATE mujoco::mujoco ${OMPL_LIBRARIES})
-target_include_directories(kinoatlas SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+# The library, stage by stage (docs/DESIGN.md: each group uses only those above it).
+set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
+    src/core/termination.cpp src/core/yaml_fields.cpp)
+set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
+    src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
+    src/model/reachable_region.cpp)
+set(KINOATLAS_MANIFOLD src/manifold/manifold.cpp src/manifold/metric.cpp src/manifold/chart.cpp
+    src/manifold/atlas.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
+set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.cpp)
+set(KINOATLAS_PLANNING src/planning/problem_io.cpp src/planning/problem_validation.cpp
+    src/planning/motion_tree.cpp src/planning/steering.cpp src/planning/search_monitor.cpp
+    src/planning/planner.cpp src/planning/plan_result.cpp src/planning/gap_closing.cpp
+    src/planning/check.cpp src/planning/benchmark.cpp)
+set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
+    src/execution/computed_torque.cpp src/execution/tracking.cpp)
+set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp)
+set(KINOATLAS_VIEW src/view/sketch.cpp src/view/motion_figures.cpp src/view/svg.cpp src/view/scene.cpp
+    src/view/figures_svg.cpp src/view/page.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
+if(KINOATLAS_WITH_OMPL)
+  list(APPEND KINOATLAS_PLANNING src/planning/ompl_planner.cpp)
+endif()
+if(KINOATLAS_WITH_MUJOCO)
+  list(APPEND KINOATLAS_EXECUTION src/execution/mujoco_robot.cpp)
+endif()
+
+add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
+            ${KINOATLAS_PLANNING} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_VIEW})
+add_library(kinoatlas::kinoatlas ALIAS kinoatlas)
+target_include_directories(kinoatlas
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(kinoatlas SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
+# Public headers need Eigen alone; the rest stays inside the library.
+target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen Threads::Threads
+                      PRIVATE yaml-cpp fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+if(KINOATLAS_WITH_OMPL)
+  target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_OMPL)
+  target_link_libraries(kinoatlas PRIVATE ${OMPL_LIBRARIES})
+  target_include_directories(kinoatlas SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+endif()
+if(KINOATLAS_WITH_MUJOCO)
+  target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_MUJOCO)
+  target_link_libraries(kinoatlas PRIVATE mujoco::mujoco)
+endif()
 
 add_executable(kinoatlas_cli
   apps/kinoatlas.cpp
@@ -87,13 +104,35 @@ add_executable(kinoatlas_cli
   apps/cmd_bench.cpp
   apps/cmd_render.cpp
   apps/cmd_track.cpp)
-target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11)
+target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_executable(plan_lift_example examples/plan_lift.cpp)
-target_link_libraries(plan_lift_example PRIVATE kinoatlas)
+target_link_libraries(plan_lift_example PRIVATE kinoatlas fmt::fmt)
+
+# cmake --install: headers, the library, the program and a package config,
+# so that a project does find_package(kinoatlas CONFIG) and links kinoatlas::kinoatlas.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS kinoatlas EXPORT kinoatlasTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS kinoatlas_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/kinoatlas DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(BUILD_SHARED_LIBS)
+  set(KINOATLAS_SHARED ON)
+else()
+  set(KINOATLAS_SHARED OFF)
+endif()
+set(KINOATLAS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kinoatlas)
+install(EXPORT kinoatlasTargets NAMESPACE kinoatlas:: DESTINATION ${KINOATLAS_CMAKE_DIR})
+configure_package_config_file(cmake/kinoatlasConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfig.cmake
+                              INSTALL_DESTINATION ${KINOATLAS_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfigVersion.cmake
+        DESTINATION ${KINOATLAS_CMAKE_DIR})
 
 if(KINOATLAS_BUILD_TESTS)
   enable_testing()

@@ -59,3 +59,17 @@ bool positive_override(const std::optional<double>& value, const char* option) {
 }
 
 }  // namespace kinoatlas::cli
+
+namespace kinoatlas::cli {
+
+PlannerKind planner_option(const std::string& name, const char* option) {
+  PlannerKind kind;
+  if (!parse_planner_kind(name, kind))
+    throw InputError("command line", 0, option,
+                     "unknown planner '" + name + "' (atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt)");
+  if (!planner_available(kind))
+    throw InputError("command line", 0, option, name + " is not built in (this kinoatlas was built without OMPL)");
+  return kind;
+}
+
+}  // namespace kinoatlas::cli

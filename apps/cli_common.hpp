@@ -1,8 +1,10 @@
 #pragma once
 // Shared pieces of the command-line program.
 
-#include <kinoatlas/error.hpp>
-#include <kinoatlas/model.hpp>
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/model/model.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +31,13 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::strin
 // Whether an optional number was given on the command line; when it was, it
 // must be positive and finite (InputError naming `option` otherwise).
 bool positive_override(const std::optional<double>& value, const char* option);
+
+// The trajectory of a trajectory file (see read_trajectory_file).
+inline Trajectory read_trajectory(const std::string& path) { return read_trajectory_file(path).trajectory; }
+
+// A planner kind named on the command line, built into this kinoatlas
+// (InputError naming `option` otherwise).
+PlannerKind planner_option(const std::string& name, const char* option);
 
 // Each command registers its sub-command and options and returns it with
 // the function that runs it once parsed.

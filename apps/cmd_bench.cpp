@@ -1,7 +1,7 @@
 // kinoatlas bench: the planner over many seeds, one table.
 #include "cli_common.hpp"
 
-#include <kinoatlas/benchmark.hpp>
+#include <kinoatlas/io/benchmark_file.hpp>
 
 #include <fmt/format.h>
 
@@ -38,21 +38,17 @@ int run_bench(const BenchOptions& o) {
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   std::vector<std::pair<std::string, std::vector<BenchmarkRun>>> results;
-  nlohmann::json json = nlohmann::json::object();
   std::string names = o.planners;
   for (std::size_t at = 0; at <= names.size();) {
     const std::size_t comma = std::min(names.find(',', at), names.size());
     const std::string name = names.substr(at, comma - at);
     at = comma + 1;
-    PlannerKind kind;
-    if (!parse_planner_kind(name, kind))
-      throw InputError("command line", 0, "--planners",
-                       "unknown planner '" + name + "' (atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt)");
+    const PlannerKind kind = planner_option(name, "--planners");
     // OMPL's random seed is process-wide: its planners run one at a time.
     const int jobs = kind == PlannerKind::atlas_rrt ? o.jobs : 1;
     const auto runs = run_benchmark(problem, seeds, jobs, [&](const BenchmarkRun& r) {
       if (!o.save.empty() && r.solved)
-        write_trajectory_json(r.trajectory, fmt::format("{}/{}_seed{}.json", o.save, name, r.seed));
+        write_plan(r.plan, fmt::format("{}/{}_seed{}.json", o.save, name, r.seed));
       std::cerr << fmt::format("{} seed {:>3}: {} in {:.2f} s, {} nodes, {} charts{}\n", name, r.seed,
                                r.solved ? "solved" : "not solved", r.stats.planning_time_s,
                                r.stats.nodes, r.stats.charts,
@@ -66,15 +62,10 @@ int run_bench(const BenchOptions& o) {
     std::cout << benchmark_table(runs, title) << '\n';
     if (o.growth && kind == PlannerKind::atlas_rrt)
       std::cout << "#### How the cost grows (" << name << ")\n\n" << growth_table(runs) << '\n';
-    json[name] = benchmark_json(runs);
     results.emplace_back(name, runs);
   }
   if (results.size() > 1) std::cout << "### Planners side by side\n\n" << planner_comparison_table(results);
-  if (!o.out.empty()) {
-    std::ofstream file(o.out);
-    if (!file) throw InputError(o.out, 0, "", "cannot open file for writing");
-    file << nlohmann::json{{"problem", o.problem}, {"planners", json}}.dump(1) << '\n';
-  }
+  if (!o.out.empty()) write_benchmark(o.problem, results, o.out);
   return kExitOk;
 }
 

@@ -1,7 +1,7 @@
 // kinoatlas check: verify a trajectory independently.
 #include "cli_common.hpp"
 
-#include <kinoatlas/check.hpp>
+#include <kinoatlas/planning/check.hpp>
 
 #include <iostream>
 #include <memory>
@@ -19,7 +19,7 @@ struct CheckOptions {
 int run_check(const CheckOptions& o) {
   Problem problem = load_problem(o.problem);
   if (o.no_avoidance) problem.avoidance.enabled = false;
-  const Trajectory trajectory = read_trajectory_json(o.trajectory);
+  const Trajectory trajectory = read_trajectory(o.trajectory);
   CheckTolerances tolerances;
   tolerances.junction = o.junction_tolerance;
   const CheckReport report = check_trajectory(problem, trajectory, tolerances);

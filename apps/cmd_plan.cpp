@@ -1,7 +1,7 @@
 // kinoatlas plan: plan a problem and write the trajectory.
 #include "cli_common.hpp"
 
-#include <kinoatlas/ompl_planner.hpp>
+#include <kinoatlas/planning/planner.hpp>
 
 #include <fmt/format.h>
 
@@ -41,18 +41,18 @@ int run_plan(const PlanOptions& o) {
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
   if (o.no_close_gap) problem.planner.close_gap = false;
-  PlannerKind kind;
-  if (!parse_planner_kind(o.planner, kind))
-    throw InputError("command line", 0, "--planner",
-                     "unknown planner '" + o.planner + "' (atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt)");
+  const PlannerKind kind = planner_option(o.planner, "--planner");
 
   const bool terminal = !o.quiet && isatty(STDERR_FILENO);
-  Progress progress;
+  PlanControl control;
   if (terminal)
-    progress.report = [](const PlannerStats& s) { std::cerr << '\r' << progress_line(s) << std::flush; };
-  const PlanResult result = plan_with(problem, kind, progress);
+    control.progress = [](const PlannerStats& s) {
+      std::cerr << '\r' << progress_line(s) << std::flush;
+      return true;
+    };
+  const PlanResult result = plan_with(problem, kind, control);
   if (terminal) std::cerr << '\r' << std::string(70, ' ') << '\r';
-  write_trajectory_json(result.trajectory, o.out);
+  write_plan(result, o.out);
 
   if (result.status != PlanStatus::solved) {
     std::cerr << fmt::format("kinoatlas plan: {} [{}]; statistics in {}\n", result.message,
@@ -60,14 +60,13 @@ int run_plan(const PlanOptions& o) {
     return kExitFailed;
   }
   const Trajectory& t = result.trajectory;
-  if (t.extra.contains("gap_closing") && !t.extra["gap_closing"]["closed"].get<bool>())
-    std::cerr << "kinoatlas plan: could not close the junction gap: "
-              << t.extra["gap_closing"]["message"].get<std::string>() << '\n';
+  if (result.gap_closing && !result.gap_closing->closed)
+    std::cerr << "kinoatlas plan: could not close the junction gap: " << result.gap_closing->message << '\n';
   std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s (seed {}): {:.2f} s motion, {} samples, "
                            "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
                            result.stats.planning_time_s, result.stats.seed, t.samples.back().t,
                            t.samples.size(), result.stats.nodes, result.stats.charts,
-                           t.extra["junction"].is_object() ? t.extra["junction"]["gap"].get<double>() : 0.0,
+                           t.junction ? t.junction->gap : 0.0,
                            o.out);
   return kExitOk;
 }

@@ -2,8 +2,9 @@
 // workspace: a model's workspace and forward-singularity loci.
 #include "cli_common.hpp"
 
-#include <kinoatlas/figures.hpp>
-#include <kinoatlas/model_io.hpp>
+#include <kinoatlas/core/output_file.hpp>
+#include <kinoatlas/view/figures.hpp>
+#include <kinoatlas/model/model_io.hpp>
 
 #include <fmt/format.h>
 
@@ -20,17 +21,17 @@ struct RenderOptions {
   std::string problem, trajectory, out;
   int frames = 8;
   std::vector<std::string> plots;  // KIND or KIND=FILE
-  int samples = WorkspaceSettings{}.configuration_samples;
+  int samples = ReachableRegionSettings{}.configuration_samples;
 };
 
 std::string extension_of(const std::string& path) {
   return std::filesystem::path(path).extension().string();
 }
 
-WorkspaceSettings workspace_settings(int samples) {
+ReachableRegionSettings workspace_settings(int samples) {
   if (samples < 1000)
     throw InputError("command line", 0, "--samples", "must be at least 1000");
-  WorkspaceSettings settings;
+  ReachableRegionSettings settings;
   settings.configuration_samples = samples;
   settings.singularity_samples = std::max(samples / 6, 1000);
   return settings;
@@ -46,18 +47,20 @@ int run_render(const RenderOptions& o) {
     throw InputError("command line", 0, "--out",
                      "'" + o.out + "': the extension chooses the output, .html (page) or .svg (strip)");
   const Problem problem = load_problem(o.problem);
-  const Trajectory trajectory = read_trajectory_json(o.trajectory);
+  const TrajectoryFile file = read_trajectory_file(o.trajectory);
+  const Trajectory& trajectory = file.trajectory;
   const MotionFigures motion = describe_motion(problem, trajectory);
   if (!problem.model.end_effector)
     throw InputError(problem.model.source, 0, "end_effector",
                      "render draws the end effector's workspace: name one in the model file");
-  const Workspace workspace = compute_workspace(problem.model, workspace_settings(o.samples));
+  const ReachableRegion workspace = compute_reachable_region(problem.model, workspace_settings(o.samples));
   if (ext == ".html") {
     const CheckReport check = check_trajectory(problem, trajectory);
-    write_text_file(o.out, render_page_html(problem, trajectory, motion, workspace, check));
+    write_file_atomically(o.out, render_page_html(problem, trajectory, file.stats ? &*file.stats : nullptr, motion,
+                                                  workspace, check));
     wrote("page", o.out);
   } else {
-    write_text_file(o.out, render_strip_svg(problem, motion, workspace, o.frames));
+    write_file_atomically(o.out, render_strip_svg(problem, motion, workspace, o.frames));
     wrote("strip", o.out);
   }
   const std::filesystem::path folder = std::filesystem::path(o.out).parent_path();
@@ -66,7 +69,7 @@ int run_render(const RenderOptions& o) {
     const std::string kind = plot.substr(0, eq);
     const std::string path = eq == std::string::npos ? (folder / (kind + ".svg")).string()
                                                      : plot.substr(eq + 1);
-    write_text_file(path, render_plot_svg(motion, kind, "--plot"));
+    write_file_atomically(path, render_plot_svg(motion, kind, "--plot"));
     wrote("plot", path);
   }
   return kExitOk;
@@ -74,7 +77,7 @@ int run_render(const RenderOptions& o) {
 
 struct WorkspaceOptions {
   std::string model, out;
-  int samples = WorkspaceSettings{}.configuration_samples;
+  int samples = ReachableRegionSettings{}.configuration_samples;
   std::uint64_t seed = 1;
 };
 
@@ -82,10 +85,10 @@ int run_workspace(const WorkspaceOptions& o) {
   if (extension_of(o.out) != ".svg")
     throw InputError("command line", 0, "--out", "'" + o.out + "': the workspace is written as .svg");
   const Model model = load_model(o.model);
-  WorkspaceSettings settings = workspace_settings(o.samples);
+  ReachableRegionSettings settings = workspace_settings(o.samples);
   settings.seed = o.seed;
-  const Workspace workspace = compute_workspace(model, settings);
-  write_text_file(o.out, render_workspace_svg(model, workspace));
+  const ReachableRegion workspace = compute_reachable_region(model, settings);
+  write_file_atomically(o.out, render_workspace_svg(model, workspace));
   std::size_t points = 0;
   for (const SingularityLocus& locus : workspace.loci) points += locus.points.size();
   wrote(fmt::format("workspace ({} singular points in {} working mode(s))", points,

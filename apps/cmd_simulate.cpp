@@ -1,9 +1,9 @@
 // kinoatlas simulate: the mechanism under constant actuator forces.
 #include "cli_common.hpp"
 
-#include <kinoatlas/manifold.hpp>
-#include <kinoatlas/model_io.hpp>
-#include <kinoatlas/simulation.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
+#include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
 
 #include <fmt/format.h>
 
@@ -44,13 +44,14 @@ int run_simulate(const SimulateOptions& o) {
   require_outside_margin(model, request.q0, request.avoidance, origin);
   request.duration = o.duration;
   request.step = o.step;
-  const Trajectory trajectory = simulate(model, request);
-  write_trajectory_json(trajectory, o.out);
+  const SimulationResult result = simulate(model, request);
+  const Trajectory& trajectory = result.trajectory;
+  write_simulation(result, o.out);
   if (!o.csv.empty()) write_trajectory_csv(trajectory, o.csv);
   const double t_end = trajectory.samples.back().t;
-  if (!trajectory.success) {
+  if (!result.completed) {
     std::cerr << fmt::format("kinoatlas simulate: stopped at t = {:.3f} s: {} (trajectory so far in {})\n",
-                             t_end, trajectory.extra.value("message", "failure"), o.out);
+                             t_end, result.message, o.out);
     return kExitFailed;
   }
   std::cerr << fmt::format("kinoatlas simulate: {} samples over {:.3f} s written to {}\n",

@@ -2,8 +2,7 @@
 // MuJoCo), with computed-torque feedback or open loop.
 #include "cli_common.hpp"
 
-#include <kinoatlas/problem.hpp>
-#include <kinoatlas/tracking.hpp>
+#include <kinoatlas/execution/tracking.hpp>
 
 #include <fmt/format.h>
 
@@ -23,7 +22,7 @@ struct TrackOptions {
 
 int run_track(const TrackOptions& o, bool feedback) {
   const Problem problem = load_problem(o.problem);
-  const Trajectory plan = read_trajectory_json(o.trajectory);
+  const Trajectory plan = read_trajectory(o.trajectory);
   if (!(o.mass_error > -1.0)) throw InputError("command line", 0, "--mass-error", "must be > -1");
   if (o.settings.sensor_noise < 0.0)
     throw InputError("command line", 0, "--sensor-noise", "must not be negative");
@@ -31,12 +30,22 @@ int run_track(const TrackOptions& o, bool feedback) {
     throw InputError("command line", 0, o.settings.kp >= 0.0 ? "--kd" : "--kp", "gains must not be negative");
   if (!(o.settings.step > 0.0) || o.settings.step > 0.01)
     throw InputError("command line", 0, "--step", "must be in (0, 0.01] seconds");
-  const std::unique_ptr<PhysicsEngine> robot =
-      make_engine(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
+  if (!engine_available(o.engine))
+    throw InputError("command line", 0, "--engine",
+                     o.engine == "mujoco" ? "mujoco is not built in (this kinoatlas was built without MuJoCo)"
+                                          : "unknown engine '" + o.engine + "' (kinoatlas or mujoco)");
+  const std::unique_ptr<SimulatedRobot> robot =
+      make_simulated_robot(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
   TrackingSettings settings = o.settings;
   settings.feedback = feedback;
-  const TrackingResult result = track(problem.model, plan, *robot, settings);
-  write_trajectory_json(result.executed, o.out);
+  TrackingResult result;
+  try {
+    result = track(problem.model, plan, *robot, settings);
+  } catch (const InputError& e) {
+    if (e.field() != "initial_error") throw;
+    throw InputError("command line", 0, "--initial-error", e.problem());
+  }
+  write_tracking(result, o.out);
   const TrackingReport& r = result.report;
   std::cout << fmt::format(
       "kinoatlas {} on {} ({} steps, mass error {:+.0f}%): max error {:.3g} rad (rms {:.3g}, final "

@@ -1,11 +1,11 @@
 // Google Benchmark programs for the kernels on the five-bar at its reference
 // goal state (a fast, generic state).
-#include <kinoatlas/dynamics.hpp>
-#include <kinoatlas/model_io.hpp>
-#include <kinoatlas/motion_tree.hpp>
-#include <kinoatlas/integrator.hpp>
-#include <kinoatlas/simulation.hpp>
-#include <kinoatlas/steering.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/planning/motion_tree.hpp>
+#include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
+#include <kinoatlas/planning/steering.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,9 @@
 // Uses the library directly: load the four-bar lift, plan it, check the plan
 // independently and print what happened.
-#include <kinoatlas/check.hpp>
-#include <kinoatlas/planner.hpp>
+#include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/planner.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
 
 #include <fmt/format.h>
 
@@ -10,7 +12,7 @@ int main(int argc, char** argv) {
   try {
     const Problem problem = load_problem(argc > 1 ? argv[1] : "problems/four_bar_lift.yaml");
     const PlanResult result = plan(problem);
-    if (result.status != PlanStatus::solved) {
+    if (!result.solved()) {
       fmt::print("not solved: {}\n", result.message);
       return 1;
     }
@@ -20,7 +22,7 @@ int main(int argc, char** argv) {
                t.samples.back().t, t.samples.size());
     const CheckReport report = check_trajectory(problem, t);
     fmt::print("{}", format_report(report, problem));
-    write_trajectory_json(t, "lift.json");
+    write_plan(result, "lift.json");
     return report.passed() ? 0 : 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());

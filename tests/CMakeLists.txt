@@ -12,7 +12,7 @@ set(KINOATLAS_TESTS
   test_planner
   test_problem_io
   test_commands
-  test_workspace
+  test_reachable_region
   test_figures
   test_gap_closing
   test_steering
@@ -20,7 +20,7 @@ set(KINOATLAS_TESTS
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)
-  target_link_libraries(${name} PRIVATE kinoatlas GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE kinoatlas GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     KINOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KINOATLAS_CLI="$<TARGET_FILE:kinoatlas_cli>")

@@ -1,7 +1,7 @@
 // Charts and the atlas: tangent bases, psi/phi round trips, sampling on X.
 #include "test_support.hpp"
 
-#include <kinoatlas/atlas.hpp>
+#include <kinoatlas/manifold/atlas.hpp>
 
 #include <gtest/gtest.h>
 

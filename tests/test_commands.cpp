@@ -1,7 +1,7 @@
 // plan, check and bench as a user runs them: exit codes and output files.
 #include "test_support.hpp"
 
-#include <kinoatlas/trajectory.hpp>
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +10,9 @@
 
 namespace kinoatlas {
 namespace {
+
+// A written file as the JSON a reader of the format sees.
+nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(testing::read_text(path)); }
 
 std::string problem_path(const std::string& name) {
   return testing::source_path("problems/" + name + ".yaml");
@@ -20,15 +23,15 @@ TEST(PlanCommand, SolvesAndWritesTheAnnotatedTrajectory) {
   std::string err;
   ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 3 --out " + out, &err), 0) << err;
   EXPECT_NE(err.find("solved in"), std::string::npos) << err;
-  const Trajectory t = read_trajectory_json(out);
-  EXPECT_TRUE(t.success);
-  EXPECT_TRUE(t.extra["singularity_avoidance"].get<bool>());
-  EXPECT_TRUE(t.extra["junction"].is_object());
-  EXPECT_EQ(t.extra["stats"]["seed"], 3);
+  const nlohmann::json t = read_json(out);
+  EXPECT_TRUE(t["success"].get<bool>());
+  EXPECT_TRUE(t["singularity_avoidance"].get<bool>());
+  EXPECT_TRUE(t["junction"].is_object());
+  EXPECT_EQ(t["stats"]["seed"], 3);
   for (const char* key : {"planning_time_s", "cpu_time_s", "nodes", "charts", "iterations"})
-    EXPECT_TRUE(t.extra["stats"].contains(key)) << key;
-  EXPECT_TRUE(t.extra.contains("goal_error"));
-  ASSERT_TRUE(t.samples.front().b.has_value());
+    EXPECT_TRUE(t["stats"].contains(key)) << key;
+  EXPECT_TRUE(t.contains("goal_error"));
+  ASSERT_TRUE(t["samples"][0].contains("b"));
 
   EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 0) << err;
 }
@@ -39,9 +42,9 @@ TEST(PlanCommand, ExitsOneAtTheLimitWithStatistics) {
   EXPECT_EQ(testing::run_cli("plan " + problem_path("five_bar_throw") + " --time-limit 0.3 --out " + out, &err), 1);
   EXPECT_NE(err.find("no plan within the limits"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one line when not a terminal: " << err;
-  const Trajectory t = read_trajectory_json(out);
-  EXPECT_FALSE(t.success);
-  EXPECT_GT(t.extra["stats"]["nodes"].get<int>(), 2);
+  const nlohmann::json t = read_json(out);
+  EXPECT_FALSE(t["success"].get<bool>());
+  EXPECT_GT(t["stats"]["nodes"].get<int>(), 2);
 }
 
 TEST(PlanCommand, RejectsANegativeSeedOrTimeLimit) {
@@ -102,8 +105,8 @@ TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
   for (const char* planner : {"ompl-kpiece", "ompl-sst", "ompl-rrt"}) {
     ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner " + planner +
                                " --time-limit 20 --out " + out, &err), 0) << planner << ": " << err;
-    const Trajectory t = read_trajectory_json(out);
-    EXPECT_EQ(t.extra["planner"], planner);
+    const nlohmann::json t = read_json(out);
+    EXPECT_EQ(t["planner"], planner);
     EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 0) << planner << ": " << err;
   }
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner prm --out " + out, &err), 2);
@@ -163,9 +166,9 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   for (const char* engine : {"kinoatlas", "mujoco"}) {
     ASSERT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine " + engine +
                                " --mass-error 0.1 --initial-error 0.01", &err), 0) << err;
-    const Trajectory t = read_trajectory_json(out);
-    EXPECT_EQ(t.extra["engine"], engine);
-    EXPECT_LE(t.extra["tracking"]["max_error"].get<double>(), 0.0101);
+    const nlohmann::json t = read_json(out);
+    EXPECT_EQ(t["engine"], engine);
+    EXPECT_LE(t["tracking"]["max_error"].get<double>(), 0.0101);
     ASSERT_EQ(testing::run_cli("replay " + lift + " " + plan + " --out " + out + " --engine " + engine, &err), 0) << err;
   }
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine bullet", &err), 2);

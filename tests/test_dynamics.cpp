@@ -2,8 +2,8 @@
 // balance and finite differences.
 #include "test_support.hpp"
 
-#include <kinoatlas/dynamics.hpp>
-#include <kinoatlas/simulation.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
 
 #include <gtest/gtest.h>
 

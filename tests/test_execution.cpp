@@ -1,11 +1,11 @@
 // From plan to motion: forward-kinematics state recovery, computed-torque
 // tracking and MuJoCo as an independent simulator (docs/EXECUTION.md).
-#include <kinoatlas/engine.hpp>
-#include <kinoatlas/error.hpp>
-#include <kinoatlas/planner.hpp>
-#include <kinoatlas/state_estimator.hpp>
-#include <kinoatlas/tracking.hpp>
-#include <kinoatlas/workspace.hpp>
+#include <kinoatlas/execution/simulated_robot.hpp>
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/planning/planner.hpp>
+#include <kinoatlas/execution/state_estimator.hpp>
+#include <kinoatlas/execution/tracking.hpp>
+#include <kinoatlas/model/reachable_region.hpp>
 
 #include "test_support.hpp"
 
@@ -73,7 +73,7 @@ const LiftPlan& lift() {
 
 TEST(Tracking, ExactModelReproducesThePlan) {
   const LiftPlan& l = lift();
-  const auto robot = make_engine("kinoatlas", l.problem.model);
+  const auto robot = make_simulated_robot("kinoatlas", l.problem.model);
   const TrackingResult r = track(l.problem.model, l.plan, *robot, {});
   ASSERT_TRUE(r.report.message.empty()) << r.report.message;
   EXPECT_LT(r.report.max_full_error, 1e-5);  // the plan's own integration accuracy
@@ -83,7 +83,7 @@ TEST(Tracking, ExactModelReproducesThePlan) {
 
 TEST(Tracking, TenPercentMassErrorStaysBoundedWhereOpenLoopDrifts) {
   const LiftPlan& l = lift();
-  const auto robot = make_engine("kinoatlas", with_scaled_masses(l.problem.model, 1.1));
+  const auto robot = make_simulated_robot("kinoatlas", with_scaled_masses(l.problem.model, 1.1));
   TrackingSettings settings;
   settings.initial_error = 0.01;
   const TrackingResult closed = track(l.problem.model, l.plan, *robot, settings);
@@ -97,7 +97,7 @@ TEST(Tracking, TenPercentMassErrorStaysBoundedWhereOpenLoopDrifts) {
 
 TEST(Tracking, SensorNoiseIsSeededAndBounded) {
   const LiftPlan& l = lift();
-  const auto robot = make_engine("kinoatlas", l.problem.model);
+  const auto robot = make_simulated_robot("kinoatlas", l.problem.model);
   TrackingSettings settings;
   settings.sensor_noise = 1e-4;
   const TrackingResult a = track(l.problem.model, l.plan, *robot, settings);
@@ -109,8 +109,8 @@ TEST(Tracking, SensorNoiseIsSeededAndBounded) {
 // Ours and MuJoCo's physics from the same state under the same forces.
 void compare_engines(const VecX& u, double duration) {
   const Problem p = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
-  const auto ours = make_engine("kinoatlas", p.model);
-  const auto mujoco = make_engine("mujoco", p.model);
+  const auto ours = make_simulated_robot("kinoatlas", p.model);
+  const auto mujoco = make_simulated_robot("mujoco", p.model);
   ours->reset(p.start_q, p.start_v);
   mujoco->reset(p.start_q, p.start_v);
   VecX qa, va, qb, vb;
@@ -132,7 +132,7 @@ TEST(Mujoco, AgreesWithOurDynamicsOnAnUnactuatedSwing) { compare_engines(VecX::Z
 TEST(Mujoco, AgreesWithOurDynamicsUnderConstantTorques) { compare_engines(Vec2(5.0, -3.0), 0.3); }
 
 TEST(Engine, UnknownEngineIsAnInputError) {
-  EXPECT_THROW(make_engine("bullet", testing::shipped_model("five_bar")), InputError);
+  EXPECT_THROW(make_simulated_robot("bullet", testing::shipped_model("five_bar")), InputError);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // The figures of a motion (figures.hpp): what they contain, not how they look
 // (the browser test, tests/browser_test.sh, looks at them).
-#include <kinoatlas/error.hpp>
-#include <kinoatlas/figures.hpp>
-#include <kinoatlas/simulation.hpp>
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/view/figures.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
 
 #include "test_support.hpp"
 
@@ -14,18 +14,18 @@ namespace {
 struct Fixture {
   Problem problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
   Trajectory trajectory;
-  Workspace workspace;
+  ReachableRegion workspace;
   Fixture() {
     SimulationRequest request;
     request.q0 = problem.start_q;
     request.v0 = problem.start_v;
     request.u = Vec2(3.0, -2.0);
     request.duration = 0.6;
-    trajectory = simulate(problem.model, request);
-    WorkspaceSettings settings;
+    trajectory = simulate(problem.model, request).trajectory;
+    ReachableRegionSettings settings;
     settings.configuration_samples = 20000;
     settings.singularity_samples = 3000;
-    workspace = compute_workspace(problem.model, settings);
+    workspace = compute_reachable_region(problem.model, settings);
   }
 };
 
@@ -96,7 +96,7 @@ TEST(Page, SelfContainedWithEveryMovingPartAndLocus) {
   const Fixture& f = fixture();
   const MotionFigures m = describe_motion(f.problem, f.trajectory);
   const CheckReport check = check_trajectory(f.problem, f.trajectory);
-  const std::string page = render_page_html(f.problem, f.trajectory, m, f.workspace, check);
+  const std::string page = render_page_html(f.problem, f.trajectory, nullptr, m, f.workspace, check);
   EXPECT_EQ(page.find("http"), std::string::npos);  // nothing to fetch
   EXPECT_EQ(page.find("<!--KINOATLAS:"), std::string::npos);  // every slot filled
   EXPECT_EQ(count(page, "<script"), 3u);  // error counter, data, script: none external

@@ -1,7 +1,7 @@
 // Closing the junction gap (gap_closing.hpp) on the four-bar lift.
-#include <kinoatlas/check.hpp>
-#include <kinoatlas/gap_closing.hpp>
-#include <kinoatlas/planner.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/gap_closing.hpp>
+#include <kinoatlas/planning/planner.hpp>
 
 #include "test_support.hpp"
 
@@ -29,14 +29,16 @@ const Trajectory& raw_plan() {
 TEST(GapClosing, ClosesTheLiftsJunctionAndTheResultPassesCheck) {
   const Problem problem = lift();
   Trajectory t = raw_plan();
-  const double raw_gap = t.extra["junction"]["gap"].get<double>();
+  ASSERT_TRUE(t.junction);
+  const double raw_gap = t.junction->gap;
   ASSERT_GT(raw_gap, 1e-2);
   const GapClosingResult r = close_gap(problem, t);
   ASSERT_TRUE(r.closed) << r.message;
   EXPECT_LE(r.gap_after, 1e-6);
   EXPECT_DOUBLE_EQ(r.gap_before, raw_gap);
-  EXPECT_LE(t.extra["junction"]["gap"].get<double>(), 1e-6);
-  EXPECT_DOUBLE_EQ(t.extra["junction"]["gap_before"].get<double>(), raw_gap);
+  EXPECT_LE(t.junction->gap, 1e-6);
+  ASSERT_TRUE(t.junction->gap_before);
+  EXPECT_DOUBLE_EQ(*t.junction->gap_before, raw_gap);
 
   CheckTolerances tight;
   tight.junction = 1e-6;
@@ -81,12 +83,14 @@ TEST(GapClosing, FailureKeepsTheRawPlan) {
   EXPECT_FALSE(r.message.empty());
   ASSERT_EQ(t.samples.size(), raw_plan().samples.size());
   for (std::size_t i = 0; i < t.samples.size(); ++i) EXPECT_EQ(t.samples[i].q, raw_plan().samples[i].q);
-  EXPECT_EQ(t.extra["junction"], raw_plan().extra["junction"]);
+  EXPECT_EQ(t.junction->index, raw_plan().junction->index);
+  EXPECT_EQ(t.junction->gap, raw_plan().junction->gap);
+  EXPECT_FALSE(t.junction->gap_before);
 }
 
 TEST(GapClosing, NothingToDoWithoutAJunction) {
   Trajectory t = raw_plan();
-  t.extra["junction"] = nullptr;
+  t.junction.reset();
   const std::size_t n = t.samples.size();
   EXPECT_FALSE(close_gap(lift(), t).attempted);
   EXPECT_EQ(t.samples.size(), n);
@@ -97,9 +101,9 @@ TEST(GapClosing, PlanClosesByDefault) {
   problem.planner.close_gap = true;
   const PlanResult r = plan(problem);
   ASSERT_EQ(r.status, PlanStatus::solved);
-  ASSERT_TRUE(r.trajectory.extra.contains("gap_closing"));
-  EXPECT_TRUE(r.trajectory.extra["gap_closing"]["closed"].get<bool>());
-  EXPECT_LE(r.trajectory.extra["junction"]["gap"].get<double>(), 1e-6);
+  ASSERT_TRUE(r.gap_closing);
+  EXPECT_TRUE(r.gap_closing->closed);
+  EXPECT_LE(r.trajectory.junction->gap, 1e-6);
 }
 
 }  // namespace

@@ -2,9 +2,9 @@
 // singularity margin as a hard stop, equivalence with the plain state space.
 #include "test_support.hpp"
 
-#include <kinoatlas/dynamics.hpp>
-#include <kinoatlas/integrator.hpp>
-#include <kinoatlas/trajectory.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/trajectory/trajectory.hpp>
 
 #include <gtest/gtest.h>
 
@@ -161,8 +161,9 @@ TEST(SimulateCommand, StopsAtTheMarginWithAClearMessage) {
       &err);
   EXPECT_EQ(code, 1);
   EXPECT_NE(err.find("singularity margin"), std::string::npos) << err;
-  const Trajectory t = read_trajectory_json(out);
-  EXPECT_FALSE(t.success);
+  const TrajectoryFile file = read_trajectory_file(out);
+  const Trajectory& t = file.trajectory;
+  EXPECT_FALSE(file.success);
   ASSERT_TRUE(t.samples.back().b.has_value());
   for (const Sample& s : t.samples) {
     EXPECT_LE(std::abs(*s.b) * 0.054, 1.0);

@@ -2,9 +2,9 @@
 // reference tables, closed forms and central finite differences.
 #include "test_support.hpp"
 
-#include <kinoatlas/closure.hpp>
-#include <kinoatlas/dynamics.hpp>
-#include <kinoatlas/kinematics.hpp>
+#include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/model/kinematics.hpp>
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // field g (Eq. 7), against finite differences.
 #include "test_support.hpp"
 
-#include <kinoatlas/manifold.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
 
 #include <gtest/gtest.h>
 

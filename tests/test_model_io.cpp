@@ -2,8 +2,8 @@
 // (the message names the file, line and field; the CLI exits with code 2).
 #include "test_support.hpp"
 
-#include <kinoatlas/error.hpp>
-#include <kinoatlas/model_io.hpp>
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/model/model_io.hpp>
 
 #include <gtest/gtest.h>
 

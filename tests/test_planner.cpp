@@ -2,10 +2,10 @@
 // independent check catching tampered plans.
 #include "test_support.hpp"
 
-#include <kinoatlas/check.hpp>
-#include <kinoatlas/kinematics.hpp>
-#include <kinoatlas/planner.hpp>
-#include <kinoatlas/simulation.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/model/kinematics.hpp>
+#include <kinoatlas/planning/planner.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
 
 #include <gtest/gtest.h>
 
@@ -31,15 +31,14 @@ TEST_P(SmallProblem, IsPlannedAndPassesTheCheck) {
   const PlanResult& result = planned(GetParam());
   ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
   const Trajectory& t = result.trajectory;
-  EXPECT_TRUE(t.success);
   const CheckReport report = check_trajectory(p, t);
   EXPECT_TRUE(report.passed()) << format_report(report, p);
   EXPECT_LT(report.max_resimulation_q, 1e-6);  // far inside the 1e-3 tolerance
   EXPECT_FALSE(report.det_sign_changes);
   EXPECT_GT(t.samples.back().t, 1.0);  // it had to swing
-  ASSERT_TRUE(t.extra["junction"].is_object());
-  EXPECT_LT(t.extra["junction"]["gap"].get<double>(), p.goal_tolerance);
-  EXPECT_EQ(t.extra["stats"]["seed"], p.planner.seed);
+  ASSERT_TRUE(t.junction);
+  EXPECT_LT(t.junction->gap, p.goal_tolerance);
+  EXPECT_EQ(result.stats.seed, p.planner.seed);
   for (std::size_t i = 1; i < t.samples.size(); ++i)
     EXPECT_LE(t.samples[i].t - t.samples[i - 1].t, 0.05 + 1e-12);
 }
@@ -51,12 +50,12 @@ TEST(Planner, SameSeedGivesTheSamePlan) {
   const Problem p = problem("four_bar_lift");
   const PlanResult again = plan(p);
   ASSERT_EQ(again.status, PlanStatus::solved);
-  nlohmann::json a = to_json(planned("four_bar_lift").trajectory), b = to_json(again.trajectory);
-  for (nlohmann::json* t : {&a, &b}) {  // timings differ
-    t->erase("stats");
-    (*t)["gap_closing"].erase("time_s");
-  }
-  EXPECT_EQ(a, b);
+  const PlanResult& first = planned("four_bar_lift");
+  EXPECT_EQ(testing::trajectory_values(first.trajectory), testing::trajectory_values(again.trajectory));
+  EXPECT_EQ(first.stats.nodes, again.stats.nodes);
+  EXPECT_EQ(first.stats.iterations, again.stats.iterations);
+  ASSERT_TRUE(first.gap_closing && again.gap_closing);
+  EXPECT_EQ(first.gap_closing->iterations, again.gap_closing->iterations);
 }
 
 TEST(Planner, DifferentSeedsGiveDifferentPlans) {
@@ -64,7 +63,7 @@ TEST(Planner, DifferentSeedsGiveDifferentPlans) {
   p.planner.seed = 2;
   const PlanResult other = plan(p);
   ASSERT_EQ(other.status, PlanStatus::solved);
-  EXPECT_NE(to_json(other.trajectory)["samples"], to_json(planned("four_bar_lift").trajectory)["samples"]);
+  EXPECT_NE(testing::trajectory_values(other.trajectory), testing::trajectory_values(planned("four_bar_lift").trajectory));
 }
 
 TEST(Planner, SingleTreeAlsoSolvesTheLift) {
@@ -72,7 +71,7 @@ TEST(Planner, SingleTreeAlsoSolvesTheLift) {
   p.planner.bidirectional = false;
   const PlanResult result = plan(p);
   ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
-  EXPECT_TRUE(result.trajectory.extra["junction"].is_null());
+  EXPECT_FALSE(result.trajectory.junction);
   EXPECT_TRUE(check_trajectory(p, result.trajectory).passed());
 }
 
@@ -103,7 +102,7 @@ TEST(Planner, ReportsOppositeSingularitySignsAtOnce) {
   EXPECT_EQ(result.status, PlanStatus::no_solution_exists);
   EXPECT_NE(result.message.find("opposite signs"), std::string::npos);
   EXPECT_EQ(result.stats.iterations, 0);
-  EXPECT_FALSE(result.trajectory.success);
+  EXPECT_TRUE(result.trajectory.samples.empty());
 }
 
 TEST(Planner, GivesUpAtTheTimeLimit) {
@@ -112,7 +111,7 @@ TEST(Planner, GivesUpAtTheTimeLimit) {
   p.planner.time_limit = 0.3;
   const PlanResult result = plan(p);
   EXPECT_EQ(result.status, PlanStatus::limit_reached);
-  EXPECT_FALSE(result.trajectory.success);
+  EXPECT_TRUE(result.trajectory.samples.empty());
   EXPECT_GT(result.stats.nodes, 2);
   EXPECT_NE(result.message.find("no plan within the limits"), std::string::npos);
 }
@@ -144,7 +143,6 @@ TEST(Planner, RecordsHowTheCostGrows) {
     }
   }
   EXPECT_EQ(result.stats.nodes, 5000);
-  EXPECT_EQ(result.trajectory.extra["stats"]["growth"].size(), 3u);
 }
 
 TEST(Planner, EffortReserveLeavesPartOfEveryLimitUnused) {
@@ -223,8 +221,9 @@ TEST(CheckSingularity, CrossingIsCaught) {
   request.duration = 0.7;
   request.avoidance.enabled = false;
   accept_state(p.model, request.q0, request.v0, {"test", 0, "q", "v"});
-  const Trajectory t = simulate(p.model, request);
-  ASSERT_TRUE(t.success);
+  const SimulationResult simulated = simulate(p.model, request);
+  ASSERT_TRUE(simulated.completed);
+  const Trajectory& t = simulated.trajectory;
   p.start_q = t.samples.front().q;
   p.start_v = t.samples.front().v;
   p.goal_q = t.samples.back().q;

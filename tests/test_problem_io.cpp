@@ -2,7 +2,7 @@
 // message naming the file, line and field.
 #include "test_support.hpp"
 
-#include <kinoatlas/problem.hpp>
+#include <kinoatlas/planning/problem.hpp>
 
 #include <gtest/gtest.h>
 
@@ -107,7 +107,7 @@ TEST(ProblemFiles, EffortReserveIsAShareBelowOne) {
   const ProblemVariant ok("reserve", "  seed: 1", "  seed: 1\n  effort_reserve: 0.1");
   EXPECT_DOUBLE_EQ(load_problem(ok.path).planner.effort_reserve, 0.1);
   const ProblemVariant bad("reserve_all", "  seed: 1", "  seed: 1\n  effort_reserve: 1");
-  expect_plan_rejects(bad, "planner.effort_reserve", "must be below 1");
+  expect_plan_rejects(bad, "planner.effort_reserve", "must be in [0, 0.99]");
 }
 
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {

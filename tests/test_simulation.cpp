@@ -1,9 +1,9 @@
 // The simulate command end to end: file format, sampling, constraint residuals.
 #include "test_support.hpp"
 
-#include <kinoatlas/closure.hpp>
-#include <kinoatlas/model_io.hpp>
-#include <kinoatlas/trajectory.hpp>
+#include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/trajectory/trajectory.hpp>
 
 #include <gtest/gtest.h>
 
@@ -20,8 +20,9 @@ TEST(SimulateCommand, WritesAVersionOneTrajectoryOnTheManifold) {
           "1.6232703534308268 --u 1,-1 --duration 1.5 --out " + out + " --csv " + csv,
       &err);
   ASSERT_EQ(code, 0) << err;
-  const Trajectory t = read_trajectory_json(out);
-  EXPECT_TRUE(t.success);
+  const TrajectoryFile file = read_trajectory_file(out);
+  const Trajectory& t = file.trajectory;
+  EXPECT_TRUE(file.success);
   EXPECT_EQ(t.model, "five_bar");
   EXPECT_EQ(t.coordinates, (std::vector<std::string>{"q1", "q2", "q3", "q4", "q5"}));
   EXPECT_EQ(t.actuated, (std::vector<std::string>{"q1", "q5"}));

@@ -3,9 +3,9 @@
 // distance (compared with a brute-force grid over the box).
 #include "test_support.hpp"
 
-#include <kinoatlas/dynamics.hpp>
-#include <kinoatlas/metric.hpp>
-#include <kinoatlas/steering.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/planning/steering.hpp>
 
 #include <gtest/gtest.h>
 

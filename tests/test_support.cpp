@@ -1,8 +1,8 @@
 #include "test_support.hpp"
 
-#include <kinoatlas/closure.hpp>
-#include <kinoatlas/model_io.hpp>
-#include <kinoatlas/projection.hpp>
+#include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
 
 #include <gtest/gtest.h>
 
@@ -121,4 +121,18 @@ VecX on_manifold(const StateManifold& manifold, VecX q, VecX v) {
   DynamicsData data(model);
   return manifold.compose(q, v, manifold.has_b() ? manifold.b_of(q, data) : 0.0);
 }
+}  // namespace kinoatlas::testing
+
+namespace kinoatlas::testing {
+
+std::vector<double> trajectory_values(const Trajectory& trajectory) {
+  std::vector<double> values;
+  for (const Sample& s : trajectory.samples) {
+    values.push_back(s.t);
+    for (const VecX* x : {&s.q, &s.v, &s.u}) values.insert(values.end(), x->data(), x->data() + x->size());
+    values.push_back(s.b.value_or(0.0));
+  }
+  return values;
+}
+
 }  // namespace kinoatlas::testing

@@ -2,7 +2,7 @@
 // Shared fixtures for the tests: shipped models, the reference states and
 // random states on the constraint manifold.
 
-#include <kinoatlas/model.hpp>
+#include <kinoatlas/kinoatlas.hpp>
 
 #include <random>
 #include <string>
@@ -38,9 +38,15 @@ int run_cli(const std::string& arguments, std::string* stderr_text = nullptr);
 
 }  // namespace kinoatlas::testing
 
-#include <kinoatlas/manifold.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
 
 namespace kinoatlas::testing {
 // The state x = (q, v[, b]) of a (nearly) consistent q, v, moved onto X.
 VecX on_manifold(const StateManifold& manifold, VecX q, VecX v);
+}  // namespace kinoatlas::testing
+
+namespace kinoatlas::testing {
+// Every number of a trajectory's samples (t, q, v, u, b) in order, for
+// comparing two trajectories exactly.
+std::vector<double> trajectory_values(const Trajectory& trajectory);
 }  // namespace kinoatlas::testing

@@ -1,0 +1,99 @@
+#pragma once
+// A local chart of the state-space manifold (paper, Section 3).
+//
+// Distances are measured in scaled state coordinates s = S x (S =
+// StateManifold::scale(), the planner metric's units), so that a chart's
+// radius means the same along angles, rates and b. A chart at x_c on X has a
+// tangent basis T, orthonormal in scaled coordinates (the null space of
+// F_x S^-1 at x_c); chart coordinates are y = phi(x) = T^T S (x - x_c), and
+// psi(y) is the point of X whose tangential component is y, found by Newton
+// on [F(x); T^T S (x - x_c) - y] = 0. Its validity region is a ball of
+// radius rho in y, cut by the half-planes it shares with its neighbours, and
+// limited to where the manifold stays within chart_error of the tangent space.
+
+#include <kinoatlas/manifold/manifold.hpp>
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <vector>
+
+namespace kinoatlas {
+
+struct NewtonSettings {
+  double tolerance = 1e-12;  // on the residual's norm
+  int max_iterations = 30;
+};
+
+// Scratch for psi and chart construction.
+struct ChartWorkspace {
+  explicit ChartWorkspace(const StateManifold& manifold);
+  ManifoldData manifold;
+  MatX system;
+  VecX rhs, step, y;
+  Eigen::PartialPivLU<MatX> lu;
+  long lu_serial = -1;  // the chart `lu` was factorised for (see Chart::psi)
+  int last_iterations = 0;  // Newton iterations of the last psi
+};
+
+// Basis of the tangent space at x, orthonormal in scaled coordinates (the
+// null space of F_x(x) S^-1), into `basis` (n_x x dim). Throws
+// NumericalError when F_x has lost rank.
+void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace& work,
+                   MatX& basis);
+
+// Largest principal angle between two tangent spaces (radians).
+double tangent_angle(const MatX& a, const MatX& b);
+
+// A half-plane { y : normal . y <= offset } in a chart's coordinates.
+struct HalfPlane {
+  VecX normal;
+  double offset = 0.0;
+  int neighbour = -1;  // the chart that induced it
+};
+
+class Chart {
+ public:
+  // `basis` must be tangent_basis at `center`, which must lie on X.
+  Chart(const StateManifold& manifold, VecX center, MatX basis, double radius);
+
+  const VecX& center() const { return center_; }
+  const MatX& basis() const { return basis_; }              // T, scaled coordinates
+  const MatX& to_ambient() const { return to_ambient_; }    // S^-1 T: dx = S^-1 T dy
+  const MatX& to_chart() const { return to_chart_; }        // T^T S: dy = T^T S dx
+  int dim() const { return static_cast<int>(basis_.cols()); }
+
+  // y = T^T S (x - x_c), into y.
+  void phi(const VecX& x, VecX& y) const;
+  // x = psi(y). Returns false (x unspecified) when Newton does not converge.
+  // Newton starts from the tangent point x_c + T y, or, given a nearby point
+  // `near` of X, from near + T (y - phi(near)): far from the centre of a
+  // curved chart that start is much closer. With `near`, Newton may also
+  // start with the factorised Jacobian of the previous psi in this chart
+  // (chord steps, refreshed as soon as they converge slowly): the stages of
+  // one integration step are close together.
+  bool psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWorkspace& work,
+           const NewtonSettings& newton = {}, const VecX* near = nullptr) const;
+  // The tangent-space point x_c + S^-1 T y.
+  VecX tangent_point(const VecX& y) const { return center_ + to_ambient_ * y; }
+
+  // Validity radius: the atlas's chart_radius until the manifold is found to
+  // leave the tangent space (chart_error) closer to the centre.
+  double radius() const { return radius_; }
+  void shrink_radius(double radius) { radius_ = std::min(radius_, radius); }
+
+  bool inside_polytope(const VecX& y) const;
+  const std::vector<HalfPlane>& half_planes() const { return half_planes_; }
+  const std::vector<int>& neighbours() const { return neighbours_; }
+  void add_half_plane(HalfPlane plane);
+
+ private:
+  VecX center_;
+  MatX basis_, to_ambient_, to_chart_;
+  double radius_;
+  long serial_;  // unique per chart object, to recognise a reusable factorisation
+  std::vector<HalfPlane> half_planes_;
+  std::vector<int> neighbours_;
+};
+
+}  // namespace kinoatlas

@@ -1,0 +1,115 @@
+#pragma once
+// Integration of dx/dt = g(x, u) on the state-space manifold.
+//
+// In chart coordinates the motion follows dy/dt = T^T g(psi(y), u); every
+// state is psi(y), so it lies on X to Newton's tolerance and never drifts.
+// When a state leaves its chart's validity region the integrator continues
+// in a neighbouring chart or a new one (the atlas grows). Steps may be
+// negative: the same code integrates backward in time.
+//
+// Methods: the implicit trapezoidal rule (solved by a chord Newton method
+// with a finite-difference Jacobian in chart coordinates), classical RK4 in
+// chart coordinates, projected RK4 (classical RK4 in the ambient space, then
+// the state is moved back onto X: q by minimum-norm Newton on Phi, v by
+// orthogonal projection, b = 1/det(Phi_r); the atlas still grows along the
+// motion, for sampling), and, for comparisons only, plain ambient RK4 with
+// no projection at all (it drifts off X).
+
+#include <kinoatlas/manifold/atlas.hpp>
+
+#include <functional>
+#include <string>
+
+namespace kinoatlas {
+
+enum class IntegrationMethod { trapezoid, rk4, projected_rk4, ambient_rk4 };
+
+const char* to_string(IntegrationMethod method);
+// "trapezoid" | "rk4" | "projected-rk4" | "ambient-rk4"; false when the name is unknown.
+bool parse_integration_method(const std::string& name, IntegrationMethod& method);
+
+struct IntegratorSettings {
+  IntegrationMethod method = IntegrationMethod::rk4;
+  double step = 0.01;                  // s, largest step (the sign comes from the duration)
+  // Steps are also limited so that no state coordinate, scaled as in the
+  // metric (StateManifold::scale()), moves more than this per step at the
+  // rate g(x, u) of the step's start: fast motions get short steps, slow
+  // ones the full `step`. 0 disables the limit.
+  double max_rotation = 0.2;
+  double implicit_tolerance = 1e-10;   // trapezoid: on the chart-coordinate update
+  int implicit_iterations = 12;
+};
+
+// Why a step was refused. Every refusal leaves the state at the last good one.
+enum class StepStatus {
+  ok,
+  newton_failed,        // psi did not converge
+  implicit_failed,      // the trapezoidal equations did not converge
+  singularity_margin,   // |b| would exceed 1 / margin
+  velocity_limit,
+  position_limit,
+  not_finite,
+  dynamics_failed,      // constrained dynamics singular
+  atlas_full,           // a new chart was needed and the atlas has max_charts
+  chart_failed          // no chart could be made at the new state (F_x lost rank)
+};
+const char* to_string(StepStatus status);
+
+// Whether x respects the velocity and position limits and the singularity
+// margin: ok, or the first violated one (the one feasibility test of every
+// integrator, the gap closing and the OMPL adapter).
+StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x);
+
+// A state on X and the chart it is expressed in.
+struct ManifoldState {
+  VecX x;
+  int chart = -1;
+};
+
+class LocalIntegrator {
+ public:
+  LocalIntegrator(Atlas& atlas, IntegratorSettings settings);
+
+  // One step of h seconds (h < 0: backward). On success `state` advances.
+  StepStatus step(ManifoldState& state, const VecX& u, double h);
+
+  // Integrates for `duration` seconds (negative: backward) in steps of at
+  // most settings.step (shorter where the state moves fast, see
+  // max_rotation), calling `on_step(t, state)` after every accepted step.
+  // The step sequence depends only on the states, so integrating for the
+  // time of any step reached reproduces the same states. Stops at the first
+  // refused step; returns its status and leaves in `elapsed` the time
+  // actually integrated (signed).
+  StepStatus integrate(ManifoldState& state, const VecX& u, double duration, double& elapsed,
+                       const std::function<void(double, const ManifoldState&)>& on_step = {});
+
+  const IntegratorSettings& settings() const { return settings_; }
+  Atlas& atlas() { return *atlas_; }
+
+ private:
+  // G(y) = T^T g(psi(y), u) in chart `c`; false when psi or the dynamics fail.
+  bool chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y);
+  StepStatus step_rk4(const Chart& c, const VecX& u, double h);
+  StepStatus step_trapezoid(const Chart& c, const VecX& u, double h);
+  StepStatus step_ambient(ManifoldState& state, const VecX& u, double h);
+  // RK4 in the ambient space into x_next_, then moved back onto X.
+  StepStatus step_projected(const VecX& x, const VecX& u, double h);
+  StepStatus check_limits(const VecX& x) const;
+  StepStatus chart_failure() const;
+  // The step to take from x; leaves g(x, u) in work_.manifold.dx.
+  double step_length(const VecX& x, const VecX& u);
+  // One step, given g(state.x, u) in work_.manifold.dx.
+  StepStatus advance(ManifoldState& state, const VecX& u, double h);
+
+  Atlas* atlas_;
+  const StateManifold* manifold_;
+  const Model* model_;
+  IntegratorSettings settings_;
+  ChartWorkspace work_;
+  // Scratch (sized once).
+  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, g0_, g1_, k_[4], residual_, update_;
+  MatX jacobian_;
+  Eigen::PartialPivLU<MatX> jacobian_lu_;
+};
+
+}  // namespace kinoatlas

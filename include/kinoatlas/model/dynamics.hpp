@@ -1,0 +1,75 @@
+#pragma once
+// Constrained Lagrangian dynamics of a closed-chain mechanism.
+//
+//   M(q) ddq + h(q, v) + Phi_q^T lambda = B u,     Phi_q ddq = -d/dt(Phi_q) v
+//
+// with h = (velocity products) - (gravity forces) + C v, C the diagonal of
+// joint dampings and B the selection of the actuated coordinates. Because
+// every link pose follows a spanning tree of the joints, the coordinates of
+// the joints the tree does not use do not enter M; the constraints make the
+// system well posed wherever Phi_q has full rank.
+
+#include <kinoatlas/model/closure.hpp>
+
+#include <Eigen/LU>
+
+namespace kinoatlas {
+
+struct DynamicsData {
+  explicit DynamicsData(const Model& model);
+
+  ClosureData closure;
+  PathKinematics body_walk;
+
+  MatX mass;   // M(q), nq x nq
+  VecX bias;   // h(q, v), nq
+  VecX ddq;    // result of forward_dynamics
+  VecX lambda; // constraint multipliers, ne
+  VecX u;      // result of inverse_dynamics, na
+
+  // Scratch.
+  MatX kkt;
+  VecX kkt_rhs, kkt_solution;
+  Eigen::PartialPivLU<MatX> kkt_lu;
+  MatX actuation_system;  // [B  -Phi_q^T] of inverse dynamics
+  Eigen::PartialPivLU<MatX> actuation_lu;
+  MatX phi_r;
+  Eigen::PartialPivLU<MatX> phi_r_lu;
+  MatX phi_r_inverse;
+  VecX det_gradient;  // result of singularity_gradient
+};
+
+// M(q) and h(q, v) into data.mass and data.bias; also leaves Phi, Phi_q and
+// d/dt(Phi_q) v (and Phi_qq with ClosureOrder::hessian) in data.closure.
+void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data,
+                           ClosureOrder closure_order = ClosureOrder::velocity);
+
+// ddq from the terms compute_mass_and_bias left in `data`, into data.ddq.
+const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data);
+
+// ddq = f(q, v, u) into data.ddq (and lambda). Throws NumericalError when
+// the constrained system is singular (Phi_q rank deficient) or not finite.
+const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u,
+                             DynamicsData& data);
+
+// The actuator forces u that make (q, v) accelerate by `ddq` (which must
+// satisfy Phi_q ddq = -d/dt(Phi_q) v). Valid where Phi_r is invertible;
+// throws NumericalError at a forward singularity.
+const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq,
+                             DynamicsData& data);
+
+double kinetic_energy(const Model& model, const VecX& q, const VecX& v, DynamicsData& data);
+// V = -sum m g . x_com (zero at the base origin).
+double potential_energy(const Model& model, const VecX& q, DynamicsData& data);
+
+// det(Phi_r(q)), the forward-singularity function (1 for a model without loops).
+double singularity_function(const Model& model, const VecX& q, DynamicsData& data);
+// The same from the Phi_q already in data.closure.
+double singularity_function_from_closure(const Model& model, DynamicsData& data);
+// det(Phi_r) and, in data.det_gradient, its gradient by Jacobi's formula
+// d det / dq_k = det * trace(Phi_r^-1 dPhi_r/dq_k). Needs det != 0.
+double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data);
+// The same from the closure terms already in data.closure (ClosureOrder::hessian).
+double singularity_gradient_from_closure(const Model& model, DynamicsData& data);
+
+}  // namespace kinoatlas

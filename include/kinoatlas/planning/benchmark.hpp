@@ -1,0 +1,48 @@
+#pragma once
+// Running the planner over many seeds and summarising it (kinoatlas bench).
+
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/plan_result.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace kinoatlas {
+
+struct BenchmarkRun {
+  std::uint64_t seed = 0;
+  bool solved = false;
+  bool check_passed = false;
+  bool crosses_singularity = false;  // det(Phi_r) changes sign along the plan
+  PlannerStats stats;
+  double duration = 0.0;       // s of motion
+  double junction_gap = 0.0;    // after gap closing, when it ran
+  double gap_before = 0.0;      // the raw gap
+  bool gap_closed = false;
+  double gap_closing_time_s = 0.0;  // part of stats.planning_time_s
+  PlanResult plan;                  // as the planner returned it
+};
+
+// Plans `problem` once per seed on `jobs` threads (each run single-threaded
+// with its own atlas), checks every plan, and calls `on_run` as runs finish.
+std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
+                                        const std::vector<std::uint64_t>& seeds, int jobs,
+                                        const std::function<void(const BenchmarkRun&)>& on_run = {},
+                                        PlannerKind planner = PlannerKind::atlas_rrt);
+
+// One line per planner: success, planning time and trajectory duration
+// (medians over solved runs, min and max), from runs of the same seeds.
+std::string planner_comparison_table(
+    const std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>& planners);
+
+// A Markdown table: one line per seed, then the summary (success rate,
+// median / min / max planning time, nodes, charts, duration).
+std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title);
+// How the cost grows with the trees: per node count reached (1000, 2000,
+// 5000, ...), medians over the runs that reached it of the time per
+// iteration since the previous count, the part of it in nearest-neighbour
+// queries, and the heap per 100k nodes (meaningful with one job).
+std::string growth_table(const std::vector<BenchmarkRun>& runs);
+
+}  // namespace kinoatlas

@@ -1,0 +1,61 @@
+#pragma once
+// Independent verification of a trajectory against a problem.
+//
+// Every sample interval is re-simulated from its first sample under its
+// recorded action with ProjectedRk4 at a fine step (a code path separate from
+// the planner's chart integrators), and every figure a plan promises is
+// measured: constraint residuals, actuator and velocity limits, start, goal
+// and junction errors, the singularity margin and the sign of det(Phi_r).
+
+#include <kinoatlas/planning/problem.hpp>
+#include <kinoatlas/trajectory/trajectory.hpp>
+
+#include <string>
+#include <vector>
+
+namespace kinoatlas {
+
+struct CheckTolerances {
+  double constraint = 1e-6;        // ||Phi(q)|| and ||Phi_q v|| at every sample
+  double resimulation_q = 1e-3;    // rad (or m) after re-simulating an interval
+  double resimulation_v = 1e-2;    // rad/s (or m/s)
+  double start = 1e-6;             // metric distance of the first sample to the start
+  double goal = -1.0;              // metric; < 0 means the problem's goal tolerance
+  double junction = -1.0;          // metric; < 0 means the problem's goal tolerance
+  double b_consistency = 1e-6;     // |b det(Phi_r) - 1| where b is recorded
+  double resimulation_step = 2e-4; // s
+};
+
+struct CheckReport {
+  CheckTolerances tolerances;  // as applied (goal and junction resolved)
+  int samples = 0;
+  double max_position_residual = 0.0, max_velocity_residual = 0.0;
+  double max_effort_ratio = 0.0;    // max |u_i| / limit_i
+  double max_velocity_ratio = 0.0;  // max |v_i| / limit_i
+  double start_error = 0.0, goal_error = 0.0;
+  double junction_gap = 0.0;
+  bool has_junction = false;
+  double min_abs_det_samples = 0.0, min_abs_det_resimulated = 0.0;
+  bool det_sign_changes = false;
+  double max_b_error = 0.0;
+  double max_resimulation_q = 0.0, max_resimulation_v = 0.0;
+  int worst_interval = -1;
+  std::vector<std::string> failures;  // one line per violated tolerance
+
+  bool passed() const { return failures.empty(); }
+};
+
+// Throws InputError when the trajectory does not belong to the problem's
+// model (name, coordinates, sizes) or has no samples.
+CheckReport check_trajectory(const Problem& problem, const Trajectory& trajectory,
+                             const CheckTolerances& tolerances = {});
+
+// Throws InputError naming `source` when the trajectory is not one of the
+// problem's model (name, coordinates, actuators) or has no samples.
+void require_trajectory_matches(const Problem& problem, const Trajectory& trajectory,
+                                const std::string& source);
+
+// A human-readable table of the report, one figure per line with its tolerance.
+std::string format_report(const CheckReport& report, const Problem& problem);
+
+}  // namespace kinoatlas

@@ -1,0 +1,48 @@
+#pragma once
+// A tree of states joined by constant-action motions. The start tree grows
+// forward in time; the goal tree grows backward, so an edge of it is the
+// forward motion from the child to its parent.
+
+#include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/core/point_index.hpp>
+
+#include <vector>
+
+namespace kinoatlas {
+
+class MotionTree {
+ public:
+  // direction: +1 grows forward in time, -1 backward.
+  MotionTree(const StateMetric& metric, int direction, int state_dim, int action_dim);
+  MotionTree(StateMetric&&, int, int, int) = delete;  // would dangle
+
+  int direction() const { return direction_; }
+  int size() const { return static_cast<int>(parent_.size()); }
+
+  // Adds a node reached from `parent` (-1 for the root) by holding `action`
+  // for `duration` seconds (in the tree's direction). Returns its index.
+  int add(const VecX& x, int chart, int parent, const VecX& action, double duration);
+
+  // The node nearest to `target` in the planner metric (exact, re-ranked
+  // from the k-d tree's Euclidean candidates).
+  int nearest(const VecX& target) const;
+
+  Eigen::Map<const VecX> state(int node) const;
+  Eigen::Map<const VecX> action(int node) const;  // of the edge into `node`
+  int parent(int node) const { return parent_[node]; }
+  int chart(int node) const { return chart_[node]; }
+  double duration(int node) const { return duration_[node]; }
+  // Root-to-node indices.
+  std::vector<int> branch(int node) const;
+
+ private:
+  const StateMetric* metric_;
+  int direction_, state_dim_, action_dim_;
+  std::vector<double> states_, actions_, duration_;
+  std::vector<int> parent_, chart_;
+  PointIndex index_;
+  mutable VecX embedded_, target_state_;
+  mutable std::vector<int> candidates_;
+};
+
+}  // namespace kinoatlas

@@ -1,0 +1,33 @@
+#pragma once
+// The bidirectional kinodynamic atlas-RRT of the paper (Section 3).
+//
+// One tree grows from the start forward in time, one from the goal backward
+// in time, over one atlas shared by both. Each iteration, for each tree:
+// draw a target (a random atlas sample, or with some probability the other
+// tree's root or newest node), find the tree's nearest node, simulate a few
+// actions from it in local chart coordinates (steered towards the target,
+// steering.hpp, or random as in the paper), keep the motion that comes
+// closest to the target (each action is held for up to action_time, cut
+// where it is closest), add it if feasible, and try to connect the new node
+// to the other tree. The plan is the start branch forward, then the
+// goal branch in forward time, with the junction marked; the gap closer
+// (gap_closing.hpp) then joins the two at the junction.
+
+#include <kinoatlas/planning/plan_result.hpp>
+#include <kinoatlas/planning/problem.hpp>
+
+namespace kinoatlas {
+
+// Plans the problem (seed, limits and settings from problem.planner) with
+// atlas-rrt. Deterministic: the same problem and seed give the same plan on
+// one build. Throws InputError when the problem is not valid
+// (validate_problem).
+PlanResult plan(const Problem& problem, const PlanControl& control = {});
+
+// Plans with any planner kind. InputError (field "planner") for a kind this
+// build does not have (planner_available). OMPL's random seed is
+// process-wide: the first OMPL plan of a process is reproducible for its
+// seed, later ones in the same process are not.
+PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control = {});
+
+}  // namespace kinoatlas

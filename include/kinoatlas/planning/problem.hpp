@@ -1,0 +1,66 @@
+#pragma once
+// A planning problem: a mechanism, start and goal states, the goal
+// tolerance, singularity avoidance and the planner's settings.
+// Read from YAML (problem_io.hpp, docs/PROBLEM_FORMAT.md) or built in code;
+// every field has a documented default and range except the model and the
+// two states, and validate_problem checks a problem however it was made.
+
+#include <kinoatlas/manifold/atlas.hpp>
+#include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace kinoatlas {
+
+// How an extension chooses its candidate actions.
+enum class Steering {
+  linearised,  // towards the target over halving horizons (steering.hpp)
+  random       // uniformly within the effort limits, as the reference
+};
+
+struct PlannerSettings {
+  bool bidirectional = true;
+  bool close_gap = true;          // refine the plan where the trees met (gap_closing.hpp)
+  double action_time = 0.1;       // s, each action is held for up to this long
+  int actions_per_extension = 0;  // candidate actions per extension, 1-64; 0 means 2 n_a
+  Steering steering = Steering::linearised;
+  // Share of every effort limit the plan leaves unused, for feedback when it
+  // is executed on a robot that differs from the model (docs/EXECUTION.md).
+  double effort_reserve = 0.0;
+  double goal_bias = 0.05;        // probability of steering a tree to the other's root
+  double connect_bias = 0.2;      // probability of steering to the other tree's newest node
+  IntegratorSettings integration;
+  int max_nodes = 2000000;        // both trees together
+  double time_limit = 600.0;      // s of wall time
+  std::uint64_t seed = 1;
+
+  int candidates(const Model& model) const {
+    return actions_per_extension > 0 ? actions_per_extension : 2 * model.na();
+  }
+};
+
+struct Problem {
+  std::string source;  // the problem file ("" when built in code)
+  Model model;
+  VecX start_q, start_v, goal_q, goal_v;  // on the manifold after loading
+  double goal_tolerance = 0.1;            // in the planner metric (metric.hpp)
+  SingularityAvoidance avoidance;
+  AtlasSettings atlas;
+  PlannerSettings planner;
+};
+
+// Checks every field against its documented range (docs/PROBLEM_FORMAT.md)
+// and the states against the model (sizes, finite, on the manifold within
+// kStateTolerance, within the velocity limits, outside the singularity
+// margin). Throws InputError naming problem.source and the field as in the
+// file ("planner.step", "start.q", ...). The loader calls it too, so a
+// problem built in code meets the same checks as one read from a file.
+void validate_problem(const Problem& problem);
+
+// The problem the planners search: each actuator's effort limit reduced by
+// planner.effort_reserve. Their plans are checked against the full limits.
+Problem planning_problem(const Problem& problem);
+
+}  // namespace kinoatlas

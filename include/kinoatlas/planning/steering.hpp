@@ -1,0 +1,52 @@
+#pragma once
+// Linearised steering: an action chosen towards a target instead of at random.
+//
+// At a state (q, v) the accelerations are affine in the actuator forces,
+// ddq = a0 + A u (A from one forward dynamics per actuator). Holding u for
+// a time T under that constant acceleration predicts
+//
+//   q(T) = q + v T + A' (a0 + A u) T^2 / 2,   v(T) = v + (a0 + A u) T,
+//
+// and the action returned minimises the planner metric's distance from the
+// prediction to the target within the effort limits: a box-constrained
+// least-squares problem in n_a unknowns, solved exactly by an active-set
+// method (it is convex). T may be negative (a backward tree). The
+// prediction is first order, so the planner still simulates the true motion
+// and keeps the candidate only if it comes closest.
+
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/manifold/metric.hpp>
+
+#include <Eigen/Cholesky>
+
+namespace kinoatlas {
+
+class LinearisedSteering {
+ public:
+  LinearisedSteering(const Model& model, const StateMetric& metric);
+  LinearisedSteering(Model&&, const StateMetric&) = delete;  // would dangle
+  LinearisedSteering(const Model&, StateMetric&&) = delete;
+
+  // The action for holding time `time` from state x (its (q, v) part) towards
+  // the target (its (q, v) part); false when the dynamics at x are singular.
+  bool action(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> target, double time, VecX& u);
+
+ private:
+  void minimise_in_box(VecX& u);
+
+  const Model* model_;
+  const StateMetric* metric_;
+  DynamicsData data_;
+  VecX q_, v_, limit_;
+  VecX a0_, predicted_, residual_;
+  MatX effect_;     // d ddq / d u, nq x na
+  MatX jacobian_;   // d (weighted predicted difference) / d u, 2 nq x na
+  MatX hessian_;
+  VecX gradient_;
+  MatX system_;
+  VecX rhs_, direction_;
+  Eigen::VectorXi held_;
+  Eigen::LDLT<MatX> ldlt_;
+};
+
+}  // namespace kinoatlas

@@ -1,0 +1,65 @@
+#pragma once
+// Figures of a plan: the interactive page, snapshot strips, time plots and
+// the workspace with its singularity loci (docs/RENDER.md).
+//
+// Everything is computed here, in C++, from the model; the page's script
+// only moves what is drawn.
+
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/plan_result.hpp>
+#include <kinoatlas/view/sketch.hpp>
+#include <kinoatlas/model/reachable_region.hpp>
+
+#include <string>
+#include <vector>
+
+namespace kinoatlas {
+
+// One quantity against time. `limits` are drawn as dashed lines; where
+// `band` > 0 the strip |value| < band is shaded (the singularity margin).
+struct TimeSeries {
+  std::string name;
+  std::vector<double> values;  // one per sample
+};
+struct TimePlot {
+  std::string kind;  // torques, singularity, velocities, energy
+  std::string title, unit;
+  std::vector<TimeSeries> series;
+  std::vector<double> limits;
+  double band = 0.0;
+  bool steps = false;  // values hold from one sample to the next (actions)
+};
+// The plot kinds, in page order.
+inline const std::vector<std::string> kPlotKinds = {"torques", "singularity", "velocities",
+                                                    "energy"};
+
+// What a motion looks like, sample by sample.
+struct MotionFigures {
+  MechanismSketch sketch;
+  std::vector<double> t;
+  std::vector<std::vector<Vec2>> poses;  // the sketch's points per sample
+  std::vector<int> modes;                // working mode per sample
+  std::vector<TimePlot> plots;           // in kPlotKinds order
+  std::vector<Vec2> start_pose, goal_pose;
+  Vec2 goal_velocity{0.0, 0.0};          // of the end effector (zero without one)
+};
+
+// Throws InputError when the trajectory does not belong to the problem's model.
+MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory);
+
+// A self-contained page (no network access): animation, loci, plots, and
+// the plan's statistics when given.
+std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                             const MotionFigures& motion, const ReachableRegion& workspace,
+                             const CheckReport& check);
+// `frames` snapshots in a row, each with the current working mode's loci.
+std::string render_strip_svg(const Problem& problem, const MotionFigures& motion,
+                             const ReachableRegion& workspace, int frames);
+// One plot (kind from kPlotKinds); InputError naming `field` for another kind.
+std::string render_plot_svg(const MotionFigures& motion, const std::string& kind,
+                            const std::string& field);
+// Two panels: every forward singularity, then the loci coloured by working mode.
+std::string render_workspace_svg(const Model& model, const ReachableRegion& workspace);
+
+
+}  // namespace kinoatlas

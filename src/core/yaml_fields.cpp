@@ -1,0 +1,124 @@
+#include "core/yaml_fields.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace kinoatlas::detail {
+
+namespace {
+int line_of(const YAML::Node& node) {
+  return node.IsDefined() ? node.Mark().line + 1 : 0;  // yaml-cpp counts from 0
+}
+}  // namespace
+
+void YamlFields::fail(const YAML::Node& node, const std::string& field,
+                      const std::string& problem) const {
+  throw InputError(file_, line_of(node), field, problem);
+}
+
+YAML::Node YamlFields::require(const YAML::Node& node, const std::string& key,
+                               const std::string& field) const {
+  require_map(node, field);
+  YAML::Node value = node[key];
+  if (!value) fail(node, sub_field(field, key), "missing required field");
+  return value;
+}
+
+void YamlFields::require_map(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsMap()) fail(node, field.empty() ? "(top level)" : field, "expected a mapping");
+}
+
+void YamlFields::require_sequence(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsSequence()) fail(node, field, "expected a list");
+}
+
+void YamlFields::allow_only(const YAML::Node& map, const std::vector<std::string>& known,
+                            const std::string& field) const {
+  for (const auto& entry : map) {
+    const std::string key = entry.first.as<std::string>();
+    bool ok = false;
+    for (const auto& k : known) ok = ok || k == key;
+    if (!ok) fail(entry.first, sub_field(field, key), "unknown field");
+  }
+}
+
+double YamlFields::number(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsScalar()) fail(node, field, "expected a number");
+  double value = 0.0;
+  if (!YAML::convert<double>::decode(node, value))
+    fail(node, field, fmt::format("expected a number, got '{}'", node.Scalar()));
+  if (!std::isfinite(value)) fail(node, field, "must be a finite number");
+  return value;
+}
+
+double YamlFields::positive(const YAML::Node& node, const std::string& field) const {
+  const double value = number(node, field);
+  if (value <= 0.0) fail(node, field, fmt::format("must be positive (got {})", value));
+  return value;
+}
+
+double YamlFields::non_negative(const YAML::Node& node, const std::string& field) const {
+  const double value = number(node, field);
+  if (value < 0.0) fail(node, field, fmt::format("must not be negative (got {})", value));
+  return value;
+}
+
+std::string YamlFields::text(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsScalar()) fail(node, field, "expected a name");
+  return node.Scalar();
+}
+
+bool YamlFields::boolean(const YAML::Node& node, const std::string& field) const {
+  bool value = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value))
+    fail(node, field, "expected true or false");
+  return value;
+}
+
+int YamlFields::integer(const YAML::Node& node, const std::string& field) const {
+  long long value = 0;
+  if (!node.IsScalar() || !YAML::convert<long long>::decode(node, value))
+    fail(node, field, "expected a whole number");
+  if (value < -2147483647LL || value > 2147483647LL) fail(node, field, "number out of range");
+  return static_cast<int>(value);
+}
+
+Vec2 YamlFields::vec2(const YAML::Node& node, const std::string& field) const {
+  const VecX v = vector(node, field, 2);
+  return Vec2(v[0], v[1]);
+}
+
+VecX YamlFields::vector(const YAML::Node& node, const std::string& field,
+                        int expected_size) const {
+  if (!node.IsSequence()) fail(node, field, "expected a list of numbers");
+  if (expected_size >= 0 && static_cast<int>(node.size()) != expected_size)
+    fail(node, field,
+         fmt::format("expected {} numbers, got {}", expected_size, node.size()));
+  VecX v(node.size());
+  for (std::size_t i = 0; i < node.size(); ++i)
+    v[static_cast<Eigen::Index>(i)] = number(node[i], index_field(field, i));
+  return v;
+}
+
+YAML::Node parse_yaml_text(const std::string& text, const std::string& name) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsMap()) throw InputError(name, 1, "(top level)", "expected a mapping of fields");
+    return root;
+  } catch (const YAML::Exception& e) {
+    throw InputError(name, e.mark.line + 1, "(syntax)", e.msg);
+  }
+}
+
+YAML::Node parse_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_yaml_text(buffer.str(), path);
+}
+
+}  // namespace kinoatlas::detail

@@ -1,0 +1,272 @@
+// The mechanism in MuJoCo: a spanning tree of hinge (slide) joints, every
+// other joint an `equality connect`, masses and inertias from the model.
+#include <kinoatlas/model/constraint_projection.hpp>
+#include <kinoatlas/core/error.hpp>
+
+#include "mujoco_robot.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <map>
+#include <numeric>
+
+namespace kinoatlas::detail {
+
+namespace {
+
+// MuJoCo's connect constraints are soft; these make them stiff: a time
+// constant of two internal steps (MuJoCo's own stability bound) and an
+// impedance close to 1. Each step() runs internal steps of at most
+// kMaxTimestep.
+constexpr double kMaxTimestep = 2.5e-4;
+constexpr const char* kSolref = "0.0005 1";
+constexpr const char* kSolimp = "0.9999 0.9999 0.0001 0.5 2";
+
+// The joints of a spanning tree (actuated first, so that every actuator is
+// a MuJoCo joint) and the cut joints that close the loops.
+struct Tree {
+  std::vector<bool> in_tree;
+  std::vector<int> cut;
+};
+
+Tree spanning_tree(const Model& model) {
+  std::vector<int> root(model.links.size());
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](int l) {
+    while (root[l] != l) l = root[l] = root[root[l]];
+    return l;
+  };
+  std::vector<int> order = model.actuated;
+  for (int u : model.unactuated) order.push_back(u);
+  Tree tree{std::vector<bool>(model.nq(), false), {}};
+  for (int j : order) {
+    const int a = find(model.joints[j].parent), b = find(model.joints[j].child);
+    if (a == b) {
+      tree.cut.push_back(j);
+    } else {
+      root[a] = b;
+      tree.in_tree[j] = true;
+    }
+  }
+  for (int j : tree.cut) {
+    const Joint& joint = model.joints[j];
+    if (joint.actuated || joint.type != JointType::revolute)
+      throw InputError(model.source, 0, "joints",
+                       fmt::format("the MuJoCo engine closes loops at passive revolute joints; "
+                                   "joint '{}' would have to be cut", joint.name));
+  }
+  return tree;
+}
+
+std::string body_name(const Model& model, int link) { return link == 0 ? "world" : model.links[link].name; }
+
+// Mass, centre of mass and inertia about it of everything fixed on `link`.
+void link_inertial(const Model& model, int link, double& mass, Vec2& com, double& inertia) {
+  mass = 0.0;
+  com.setZero();
+  for (const Body& b : model.bodies)
+    if (b.link == link) {
+      mass += b.mass;
+      com += b.mass * b.com;
+    }
+  if (mass > 0) com /= mass;
+  inertia = 0.0;
+  for (const Body& b : model.bodies)
+    if (b.link == link) inertia += b.inertia + b.mass * (b.com - com).squaredNorm();
+  if (mass <= 0) {  // MuJoCo needs a positive mass on every moving body
+    mass = 1e-9;
+    inertia = 1e-12;
+  }
+  inertia = std::max(inertia, 1e-12);
+}
+
+void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml,
+                int depth) {
+  const std::string pad(2 * depth, ' ');
+  if (from_joint >= 0) {
+    const Joint& j = model.joints[from_joint];
+    const bool forward = j.child == link;  // walked from parent to child
+    // Our frames at q = 0: the child's origin is at parent_point - child_point
+    // in the parent's frame, with the same orientation (docs/EXECUTION.md).
+    const Vec2 pos = forward ? Vec2(j.parent_point - j.child_point) : Vec2(j.child_point - j.parent_point);
+    const Vec2 anchor = forward ? j.child_point : j.parent_point;
+    const double sign = forward ? 1.0 : -1.0;
+    double mass, inertia;
+    Vec2 com;
+    link_inertial(model, link, mass, com, inertia);
+    xml += fmt::format("{}<body name=\"{}\" pos=\"{:.17g} {:.17g} 0\">\n", pad, model.links[link].name, pos.x(), pos.y());
+    if (j.type == JointType::revolute)
+      xml += fmt::format("{}  <joint name=\"{}\" type=\"hinge\" pos=\"{:.17g} {:.17g} 0\" axis=\"0 0 {:g}\" damping=\"{:.17g}\"/>\n",
+                         pad, j.name, anchor.x(), anchor.y(), sign * j.axis_sign, j.damping);
+    else
+      xml += fmt::format("{}  <joint name=\"{}\" type=\"slide\" pos=\"{:.17g} {:.17g} 0\" axis=\"{:.17g} {:.17g} 0\" damping=\"{:.17g}\"/>\n",
+                         pad, j.name, anchor.x(), anchor.y(), sign * j.direction.x(), sign * j.direction.y(), j.damping);
+    xml += fmt::format("{}  <inertial pos=\"{:.17g} {:.17g} 0\" mass=\"{:.17g}\" diaginertia=\"{:.17g} {:.17g} {:.17g}\"/>\n",
+                       pad, com.x(), com.y(), mass, inertia, inertia, inertia);
+  }
+  for (int k = 0; k < model.nq(); ++k) {
+    if (!tree.in_tree[k] || k == from_joint) continue;
+    const Joint& j = model.joints[k];
+    if (j.parent == link) write_body(model, tree, j.child, k, xml, depth + 1);
+    if (j.child == link) write_body(model, tree, j.parent, k, xml, depth + 1);
+  }
+  if (from_joint >= 0) xml += pad + "</body>\n";
+}
+
+std::string xml_of(const Model& model, const Tree& tree) {
+  std::string xml = fmt::format("<mujoco model=\"{}\">\n", model.name);
+  xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
+  xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{:.17g} {:.17g} 0\">\n"
+                     "    <flag contact=\"disable\"/>\n  </option>\n",
+                     kMaxTimestep, model.gravity.x(), model.gravity.y());
+  xml += "  <worldbody>\n";
+  write_body(model, tree, 0, -1, xml, 1);
+  xml += "  </worldbody>\n  <equality>\n";
+  for (int j : tree.cut) {
+    const Joint& joint = model.joints[j];
+    xml += fmt::format("    <connect name=\"{}\" body1=\"{}\" body2=\"{}\" anchor=\"{:.17g} {:.17g} 0\" "
+                       "solref=\"{}\" solimp=\"{}\"/>\n",
+                       joint.name, body_name(model, joint.parent), body_name(model, joint.child),
+                       joint.parent_point.x(), joint.parent_point.y(), kSolref, kSolimp);
+  }
+  xml += "  </equality>\n</mujoco>\n";
+  return xml;
+}
+
+class MujocoRobot final : public SimulatedRobot {
+ public:
+  MujocoRobot(const Model& model, Tree tree) : model_(model), tree_(std::move(tree)), closure_(model) {
+    // MuJoCo 2.2 loads models from files: write the MJCF to a temporary one.
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              fmt::format("kinoatlas_{}_{}_{}.xml", model.name, getpid(), static_cast<const void*>(this)))
+                                 .string();
+    { std::ofstream(path) << xml_of(model_, tree_); }
+    char error[1000] = "";
+    m_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+    std::filesystem::remove(path);
+    if (!m_) throw NumericalError(std::string("MuJoCo could not load the model: ") + error);
+    d_ = mj_makeData(m_);
+    // The compiler placed each connect's second anchor where body2 is at
+    // qpos = 0, where our loops are open: put it at the joint's point.
+    for (std::size_t e = 0; e < tree_.cut.size(); ++e) {
+      const Vec2 p = model_.joints[tree_.cut[e]].child_point;
+      mjtNum* data = m_->eq_data + e * mjNEQDATA;
+      data[3] = p.x();
+      data[4] = p.y();
+      data[5] = 0.0;
+    }
+    for (int j = 0; j < model_.nq(); ++j) {
+      qpos_[j] = tree_.in_tree[j] ? m_->jnt_qposadr[mj_name2id(m_, mjOBJ_JOINT, model_.joints[j].name.c_str())] : -1;
+      dof_[j] = tree_.in_tree[j] ? m_->jnt_dofadr[mj_name2id(m_, mjOBJ_JOINT, model_.joints[j].name.c_str())] : -1;
+    }
+    for (std::size_t l = 0; l < model_.links.size(); ++l)
+      body_.push_back(l == 0 ? 0 : mj_name2id(m_, mjOBJ_BODY, model_.links[l].name.c_str()));
+    q_ = VecX::Zero(model_.nq());
+    v_ = VecX::Zero(model_.nq());
+  }
+  ~MujocoRobot() override {
+    mj_deleteData(d_);
+    mj_deleteModel(m_);
+  }
+
+  std::string name() const override { return "mujoco"; }
+
+  void reset(const VecX& q, const VecX& v) override {
+    mj_resetData(m_, d_);
+    for (int j = 0; j < model_.nq(); ++j)
+      if (qpos_[j] >= 0) {
+        d_->qpos[qpos_[j]] = q[j];
+        d_->qvel[dof_[j]] = v[j];
+      }
+    q_ = q;
+    v_ = v;
+    current_ = false;
+  }
+
+  void step(const VecX& u, double h) override {
+    const int n = std::max(1, static_cast<int>(std::ceil(h / kMaxTimestep - 1e-9)));
+    m_->opt.timestep = h / n;
+    mju_zero(d_->qfrc_applied, m_->nv);
+    mju_zero(d_->xfrc_applied, 6 * m_->nbody);
+    for (int a = 0; a < model_.na(); ++a) d_->qfrc_applied[dof_[model_.actuated[a]]] = u[a];
+    // Damping of the cut joints, as equal and opposite torques on their links.
+    read_cut_joints();
+    for (int j : tree_.cut) {
+      const Joint& joint = model_.joints[j];
+      const double torque = -joint.damping * v_[j] * joint.axis_sign;  // about +z, on the child
+      d_->xfrc_applied[6 * body_[joint.child] + 5] += torque;
+      d_->xfrc_applied[6 * body_[joint.parent] + 5] -= torque;
+    }
+    for (int i = 0; i < n; ++i) mj_step(m_, d_);
+    current_ = false;
+    for (int i = 0; i < m_->nv; ++i)
+      if (!std::isfinite(d_->qvel[i])) throw NumericalError("MuJoCo: the state is not finite");
+  }
+
+  void state(VecX& q, VecX& v) override {
+    read_cut_joints();
+    q = q_;
+    v = v_;
+  }
+
+  double loop_residual() override {
+    read_cut_joints();
+    return loop_position_residual(model_, q_, closure_);
+  }
+
+ private:
+  // Tree joints straight from MuJoCo; each cut joint's angle and rate from
+  // the orientations and angular velocities of its two links, continued
+  // from the last value (no 2 pi jumps). Once per state: mj_forward brings
+  // the link poses and velocities up to date with qpos and qvel.
+  void read_cut_joints() {
+    if (current_) return;
+    current_ = true;
+    mj_forward(m_, d_);
+    for (int j = 0; j < model_.nq(); ++j)
+      if (qpos_[j] >= 0) {
+        q_[j] = d_->qpos[qpos_[j]];
+        v_[j] = d_->qvel[dof_[j]];
+      }
+    for (int j : tree_.cut) {
+      const Joint& joint = model_.joints[j];
+      const double relative = angle(body_[joint.child]) - angle(body_[joint.parent]);
+      const double value = joint.axis_sign * relative;
+      q_[j] += std::remainder(value - q_[j], 2.0 * std::numbers::pi);
+      v_[j] = joint.axis_sign * (omega(body_[joint.child]) - omega(body_[joint.parent]));
+    }
+  }
+  double angle(int body) const {
+    return body == 0 ? 0.0 : std::atan2(d_->xmat[9 * body + 3], d_->xmat[9 * body]);
+  }
+  double omega(int body) const { return body == 0 ? 0.0 : d_->cvel[6 * body + 2]; }
+
+  Model model_;
+  Tree tree_;
+  ClosureData closure_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  std::map<int, int> qpos_, dof_;
+  std::vector<int> body_;
+  VecX q_, v_;
+  bool current_ = false;  // q_, v_ read from d_ since the last reset or step
+};
+
+}  // namespace
+
+std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model) {
+  return std::make_unique<MujocoRobot>(model, spanning_tree(model));
+}
+
+std::string mujoco_xml(const Model& model) { return xml_of(model, spanning_tree(model)); }
+
+}  // namespace kinoatlas::detail

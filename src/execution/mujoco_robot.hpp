@@ -1,0 +1,16 @@
+#pragma once
+// MuJoCo as a SimulatedRobot (internal; through make_simulated_robot("mujoco")).
+
+#include <kinoatlas/execution/simulated_robot.hpp>
+
+namespace kinoatlas::detail {
+
+// Throws InputError (naming the model file) for a mechanism MuJoCo's
+// equality constraints cannot close: an actuated or prismatic joint that
+// must be cut to make the spanning tree.
+std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model);
+
+// The MJCF text of the model (for users who want to look at it).
+std::string mujoco_xml(const Model& model);
+
+}  // namespace kinoatlas::detail

@@ -1,0 +1,71 @@
+#include <kinoatlas/execution/simulated_robot.hpp>
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
+
+#ifdef KINOATLAS_WITH_MUJOCO
+#include "mujoco_robot.hpp"
+#endif
+
+namespace kinoatlas {
+
+namespace {
+
+// kinoatlas's own dynamics: RK4 on (q, v), projected back onto the manifold.
+class ProjectedRk4Robot final : public SimulatedRobot {
+ public:
+  explicit ProjectedRk4Robot(const Model& model) : model_(model), rk4_(model_), closure_(model_) {}
+  std::string name() const override { return "kinoatlas"; }
+  void reset(const VecX& q, const VecX& v) override {
+    q_ = q;
+    v_ = v;
+  }
+  void step(const VecX& u, double h) override { rk4_.step(model_, q_, v_, u, h); }
+  void state(VecX& q, VecX& v) override {
+    q = q_;
+    v = v_;
+  }
+  double loop_residual() override { return loop_position_residual(model_, q_, closure_); }
+
+ private:
+  Model model_;
+  ProjectedRk4 rk4_;
+  ClosureData closure_;
+  VecX q_, v_;
+};
+
+}  // namespace
+
+bool engine_available(const std::string& name) {
+#ifdef KINOATLAS_WITH_MUJOCO
+  return name == "kinoatlas" || name == "mujoco";
+#else
+  return name == "kinoatlas";
+#endif
+}
+
+std::unique_ptr<SimulatedRobot> make_simulated_robot(const std::string& name, const Model& model) {
+  if (name == "kinoatlas") return std::make_unique<ProjectedRk4Robot>(model);
+#ifdef KINOATLAS_WITH_MUJOCO
+  if (name == "mujoco") return detail::make_mujoco_robot(model);
+#else
+  if (name == "mujoco")
+    throw InputError("", 0, "engine", "mujoco is not built in (this kinoatlas was built without MuJoCo)");
+#endif
+  throw InputError("", 0, "engine", "unknown engine '" + name + "' (kinoatlas or mujoco)");
+}
+
+Model with_scaled_masses(const Model& model, double factor) {
+  Model scaled = model;
+  for (Link& link : scaled.links) {
+    link.mass *= factor;
+    link.inertia *= factor;
+  }
+  for (Body& body : scaled.bodies) {
+    body.mass *= factor;
+    body.inertia *= factor;
+  }
+  return scaled;
+}
+
+}  // namespace kinoatlas

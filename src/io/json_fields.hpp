@@ -1,0 +1,46 @@
+#pragma once
+// Typed access to JSON fields with errors that name the file and field, as
+// YamlFields does for YAML. Internal to the library's file readers.
+
+#include <kinoatlas/planning/plan_result.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace kinoatlas::detail {
+
+class JsonFields {
+ public:
+  explicit JsonFields(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& problem) const;
+
+  // The entry `key` of object `obj`, of the named kind; fails when it is
+  // missing or of another kind (numbers must also be finite).
+  double number(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  int integer(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  std::uint64_t unsigned_integer(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  bool boolean(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  std::string text(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  std::vector<std::string> names(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  const nlohmann::json& array(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  VecX vector(const nlohmann::json& obj, const std::string& key, const std::string& field, std::size_t size) const;
+
+ private:
+  const nlohmann::json& entry(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
+  std::string file_;
+};
+
+// A plan's statistics, the "stats" object of trajectory and benchmark files.
+nlohmann::json stats_json(const PlannerStats& stats);
+
+// The whole file as text; InputError naming it when it cannot be read (or
+// is not a regular file).
+std::string read_text_file(const std::string& path);
+// Parses JSON; a syntax error (or a number beyond double) becomes InputError.
+nlohmann::json parse_json_text(const std::string& text, const std::string& name);
+
+}  // namespace kinoatlas::detail

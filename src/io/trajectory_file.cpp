@@ -1,0 +1,240 @@
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/core/output_file.hpp>
+#include <kinoatlas/io/trajectory_file.hpp>
+
+#include "json_fields.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace kinoatlas {
+
+namespace {
+
+using nlohmann::json;
+
+json to_list(const VecX& x) { return std::vector<double>(x.data(), x.data() + x.size()); }
+
+// The motion: format, names, samples and the junction (when `with_junction`,
+// null without one, as plans write it).
+json motion_json(const Trajectory& t, bool success, bool with_junction) {
+  json doc;
+  doc["format"] = kTrajectoryFormat;
+  doc["success"] = success;
+  doc["model"] = t.model;
+  doc["coordinates"] = t.coordinates;
+  doc["actuated"] = t.actuated;
+  json samples = json::array();
+  for (const Sample& s : t.samples) {
+    json js = {{"t", s.t}, {"q", to_list(s.q)}, {"v", to_list(s.v)}, {"u", to_list(s.u)}};
+    if (s.b) js["b"] = *s.b;
+    samples.push_back(std::move(js));
+  }
+  doc["samples"] = std::move(samples);
+  if (with_junction) {
+    doc["junction"] = nullptr;
+    if (const auto& j = t.junction) {
+      doc["junction"] = {{"index", j->index}, {"gap", j->gap}};
+      if (j->gap_before) doc["junction"]["gap_before"] = *j->gap_before;
+    }
+  }
+  return doc;
+}
+
+}  // namespace
+
+json detail::stats_json(const PlannerStats& s) {
+  json growth = json::array();
+  for (const GrowthPoint& g : s.growth)
+    growth.push_back({{"nodes", g.nodes}, {"iterations", g.iterations}, {"time_s", g.time_s},
+                      {"nearest_time_s", g.nearest_time_s}, {"heap_bytes", g.heap_bytes}});
+  return {{"planning_time_s", s.planning_time_s}, {"cpu_time_s", s.cpu_time_s},
+          {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
+          {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
+          {"iterations", s.iterations},           {"seed", s.seed},
+          {"best_gap", s.best_gap},               {"nearest_time_s", s.nearest_time_s},
+          {"heap_bytes", s.heap_bytes},           {"growth", growth}};
+}
+
+namespace {
+
+json gap_closing_json(const GapClosingResult& r) {
+  json j = {{"closed", r.closed},         {"gap_before", r.gap_before}, {"gap_after", r.gap_after},
+            {"segments", r.segments},     {"iterations", r.iterations}, {"time_s", r.time_s}};
+  if (!r.message.empty()) j["message"] = r.message;
+  return j;
+}
+
+json tracking_report_json(const TrackingReport& r) {
+  return {{"steps", r.steps},
+          {"saturated_steps", r.saturated_steps},
+          {"saturated_fraction", r.steps > 0 ? static_cast<double>(r.saturated_steps) / r.steps : 0.0},
+          {"max_error", r.max_error},
+          {"rms_error", r.rms_error},
+          {"final_error", r.final_error},
+          {"max_full_error", r.max_full_error},
+          {"max_velocity_error", r.max_velocity_error},
+          {"max_effort_ratio", r.max_effort_ratio},
+          {"max_loop_residual", r.max_loop_residual},
+          {"min_abs_det", r.min_abs_det},
+          {"estimator_failed", r.estimator_failed},
+          {"engine_failed", r.engine_failed}};
+}
+
+// Text that is not valid UTF-8 (a name from a file) is replaced, not thrown on.
+std::string text_of(const json& doc) { return doc.dump(1, ' ', false, json::error_handler_t::replace) + '\n'; }
+
+}  // namespace
+
+std::string plan_json(const PlanResult& r) {
+  json doc = motion_json(r.trajectory, r.solved(), true);
+  if (r.goal_error) doc["goal_error"] = *r.goal_error;
+  if (!r.message.empty()) doc["message"] = r.message;
+  if (r.gap_closing) doc["gap_closing"] = gap_closing_json(*r.gap_closing);
+  doc["planner"] = to_string(r.planner);
+  doc["singularity_avoidance"] = r.singularity_avoidance;
+  doc["stats"] = detail::stats_json(r.stats);
+  return text_of(doc);
+}
+
+std::string simulation_json(const SimulationResult& r) {
+  json doc = motion_json(r.trajectory, r.completed, false);
+  if (!r.message.empty()) doc["message"] = r.message;
+  doc["singularity_avoidance"] = r.singularity_avoidance;
+  doc["integrator"] = to_string(r.method);
+  doc["charts"] = r.charts;
+  return text_of(doc);
+}
+
+std::string tracking_json(const TrackingResult& r) {
+  json doc = motion_json(r.executed, r.completed(), false);
+  doc["engine"] = r.engine;
+  doc["tracking"] = tracking_report_json(r.report);
+  if (!r.report.message.empty()) doc["message"] = r.report.message;
+  return text_of(doc);
+}
+
+void write_plan(const PlanResult& r, const std::string& path) { write_file_atomically(path, plan_json(r)); }
+void write_simulation(const SimulationResult& r, const std::string& path) {
+  write_file_atomically(path, simulation_json(r));
+}
+void write_tracking(const TrackingResult& r, const std::string& path) {
+  write_file_atomically(path, tracking_json(r));
+}
+
+void write_trajectory_csv(const Trajectory& trajectory, const std::string& path) {
+  std::ostringstream out;
+  const bool has_b = !trajectory.samples.empty() && trajectory.samples.front().b.has_value();
+  out << "t";
+  for (const auto& c : trajectory.coordinates) out << "," << c;
+  for (const auto& c : trajectory.coordinates) out << ",d" << c;
+  for (const auto& c : trajectory.actuated) out << ",u_" << c;
+  if (has_b) out << ",b";
+  out << '\n';
+  for (const Sample& s : trajectory.samples) {
+    out << fmt::format("{:.17g}", s.t);
+    for (double x : s.q) out << fmt::format(",{:.17g}", x);
+    for (double x : s.v) out << fmt::format(",{:.17g}", x);
+    for (double x : s.u) out << fmt::format(",{:.17g}", x);
+    if (has_b) out << fmt::format(",{:.17g}", s.b.value_or(0.0));
+    out << '\n';
+  }
+  write_file_atomically(path, out.str());
+}
+
+namespace {
+
+// Reads a parsed document in stages; every field's type is checked.
+class TrajectoryReader {
+ public:
+  TrajectoryReader(const json& doc, const std::string& source) : doc_(doc), in_(source) {}
+
+  TrajectoryFile read() {
+    if (!doc_.is_object() || !doc_.contains("format") || doc_["format"] != kTrajectoryFormat)
+      in_.fail("format", fmt::format("not a {} file", kTrajectoryFormat));
+    TrajectoryFile file;
+    Trajectory& t = file.trajectory;
+    file.success = in_.boolean(doc_, "success", "success");
+    t.model = in_.text(doc_, "model", "model");
+    t.coordinates = in_.names(doc_, "coordinates", "coordinates");
+    t.actuated = in_.names(doc_, "actuated", "actuated");
+    read_samples(t);
+    read_junction(t);
+    if (doc_.contains("message") && !doc_["message"].is_null()) file.message = in_.text(doc_, "message", "message");
+    if (doc_.contains("stats") && doc_["stats"].is_object()) file.stats = read_stats(doc_["stats"]);
+    return file;
+  }
+
+ private:
+  void read_samples(Trajectory& t) const;
+  void read_junction(Trajectory& t) const;
+  PlannerStats read_stats(const json& s) const;
+
+  const json& doc_;
+  detail::JsonFields in_;
+};
+
+void TrajectoryReader::read_samples(Trajectory& t) const {
+  const json& samples = in_.array(doc_, "samples", "samples");
+  const std::size_t nq = t.coordinates.size(), na = t.actuated.size();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const json& js = samples[i];
+    const std::string field = fmt::format("samples[{}]", i);
+    if (!js.is_object()) in_.fail(field, "expected an object with t, q, v, u");
+    Sample s;
+    s.t = in_.number(js, "t", field + ".t");
+    s.q = in_.vector(js, "q", field + ".q", nq);
+    s.v = in_.vector(js, "v", field + ".v", nq);
+    s.u = in_.vector(js, "u", field + ".u", na);
+    if (js.contains("b")) s.b = in_.number(js, "b", field + ".b");
+    if (!t.samples.empty() && s.t < t.samples.back().t) in_.fail(field + ".t", "times must not decrease");
+    t.samples.push_back(std::move(s));
+  }
+}
+
+void TrajectoryReader::read_junction(Trajectory& t) const {
+  if (!doc_.contains("junction") || doc_["junction"].is_null()) return;
+  const json& j = doc_["junction"];
+  if (!j.is_object()) in_.fail("junction", "expected an object with index and gap, or null");
+  Junction junction;
+  junction.index = in_.integer(j, "index", "junction.index");
+  junction.gap = in_.number(j, "gap", "junction.gap");
+  if (j.contains("gap_before")) junction.gap_before = in_.number(j, "gap_before", "junction.gap_before");
+  if (junction.index < 0 || junction.index + 1 >= static_cast<int>(t.samples.size()))
+    in_.fail("junction.index", "outside the samples");
+  t.junction = junction;
+}
+
+PlannerStats TrajectoryReader::read_stats(const json& s) const {
+  PlannerStats stats;
+  auto number = [&](const char* key, double fallback) {
+    return s.contains(key) ? in_.number(s, key, std::string("stats.") + key) : fallback;
+  };
+  auto integer = [&](const char* key) {
+    return s.contains(key) ? in_.integer(s, key, std::string("stats.") + key) : 0;
+  };
+  stats.planning_time_s = number("planning_time_s", 0.0);
+  stats.cpu_time_s = number("cpu_time_s", 0.0);
+  stats.nodes = integer("nodes");
+  stats.start_tree_nodes = integer("start_tree_nodes");
+  stats.goal_tree_nodes = integer("goal_tree_nodes");
+  stats.charts = integer("charts");
+  stats.iterations = integer("iterations");
+  if (s.contains("seed")) stats.seed = in_.unsigned_integer(s, "seed", "stats.seed");
+  stats.best_gap = number("best_gap", 0.0);
+  return stats;
+}
+
+}  // namespace
+
+TrajectoryFile parse_trajectory_file(const std::string& text, const std::string& name) {
+  return TrajectoryReader(detail::parse_json_text(text, name), name).read();
+}
+
+TrajectoryFile read_trajectory_file(const std::string& path) {
+  return parse_trajectory_file(detail::read_text_file(path), path);
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,117 @@
+#include <kinoatlas/manifold/chart.hpp>
+#include <kinoatlas/core/error.hpp>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <limits>
+
+namespace kinoatlas {
+
+ChartWorkspace::ChartWorkspace(const StateManifold& manifold)
+    : manifold(manifold),
+      system(MatX::Zero(manifold.ambient_dim(), manifold.ambient_dim())),
+      rhs(VecX::Zero(manifold.ambient_dim())),
+      step(VecX::Zero(manifold.ambient_dim())),
+      y(VecX::Zero(manifold.dim())),
+      lu(manifold.ambient_dim()) {}
+
+void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace& work,
+                   MatX& basis) {
+  manifold.jacobian(x, work.manifold);
+  const int nx = manifold.ambient_dim(), nf = manifold.equations();
+  // The last nx - nf columns of Q in (F_x S^-1)^T = Q R span the null space.
+  const MatX scaled_jacobian = work.manifold.f_x * manifold.scale().cwiseInverse().asDiagonal();
+  const Eigen::ColPivHouseholderQR<MatX> qr(scaled_jacobian.transpose());
+  if (qr.rank() < nf)
+    throw NumericalError(fmt::format("F_x has rank {} < {}: no tangent space here", qr.rank(), nf));
+  const MatX q = qr.householderQ();
+  basis = q.rightCols(nx - nf);
+}
+
+double tangent_angle(const MatX& a, const MatX& b) {
+  const Eigen::JacobiSVD<MatX> svd(a.transpose() * b);
+  const double smallest = svd.singularValues().minCoeff();  // cosine of the largest angle
+  return std::acos(std::clamp(smallest, -1.0, 1.0));
+}
+
+namespace {
+long next_serial() {
+  static std::atomic<long> counter{0};
+  return counter++;
+}
+}  // namespace
+
+Chart::Chart(const StateManifold& manifold, VecX center, MatX basis, double radius)
+    : center_(std::move(center)),
+      basis_(std::move(basis)),
+      to_ambient_(manifold.scale().cwiseInverse().asDiagonal() * basis_),
+      to_chart_(basis_.transpose() * manifold.scale().asDiagonal()),
+      radius_(radius),
+      serial_(next_serial()) {}
+
+void Chart::phi(const VecX& x, VecX& y) const { y.noalias() = to_chart_ * (x - center_); }
+
+bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWorkspace& work,
+                const NewtonSettings& newton, const VecX* near) const {
+  const int nf = manifold.equations(), k = dim();
+  if (near) {
+    work.y.noalias() = y - to_chart_ * (*near - center_);
+    x = *near;
+    x.noalias() += to_ambient_ * work.y;
+  } else {
+    x = center_;
+    x.noalias() += to_ambient_ * y;
+  }
+  // Chord Newton: the factorised Jacobian [F_x; T^T S] is kept while the
+  // residual keeps falling fast, and refreshed when it does not.
+  double previous = std::numeric_limits<double>::infinity();
+  bool fresh_jacobian = false;
+  const bool reuse = near && work.lu_serial == serial_;
+  for (int it = 0; it < newton.max_iterations; ++it) {
+    manifold.residual(x, work.manifold);
+    work.rhs.head(nf) = work.manifold.f;
+    work.rhs.tail(k).noalias() = to_chart_ * (x - center_);
+    work.rhs.tail(k) -= y;
+    if (!work.rhs.allFinite()) return false;
+    // Converged, or stalled at the rounding level just above the tolerance.
+    const double residual = work.rhs.norm();
+    if (residual <= newton.tolerance ||
+        (residual <= 100 * newton.tolerance && residual > 0.5 * previous)) {
+      work.last_iterations = it;
+      return true;
+    }
+    if ((it == 0 && !reuse) || (!fresh_jacobian && residual > 0.25 * previous)) {
+      manifold.jacobian(x, work.manifold);
+      work.system.topRows(nf) = work.manifold.f_x;
+      work.system.bottomRows(k) = to_chart_;
+      work.lu.compute(work.system);
+      work.lu_serial = serial_;
+      fresh_jacobian = true;
+    } else {
+      fresh_jacobian = false;
+    }
+    previous = residual;
+    work.step.noalias() = work.lu.solve(work.rhs);
+    x -= work.step;
+  }
+  work.last_iterations = newton.max_iterations;
+  return false;
+}
+
+bool Chart::inside_polytope(const VecX& y) const {
+  for (const HalfPlane& h : half_planes_)
+    if (h.normal.dot(y) > h.offset) return false;
+  return true;
+}
+
+void Chart::add_half_plane(HalfPlane plane) {
+  neighbours_.push_back(plane.neighbour);
+  half_planes_.push_back(std::move(plane));
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,302 @@
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace kinoatlas {
+
+const char* to_string(IntegrationMethod method) {
+  switch (method) {
+    case IntegrationMethod::trapezoid: return "trapezoid";
+    case IntegrationMethod::rk4: return "rk4";
+    case IntegrationMethod::projected_rk4: return "projected-rk4";
+    case IntegrationMethod::ambient_rk4: return "ambient-rk4";
+  }
+  return "?";
+}
+
+bool parse_integration_method(const std::string& name, IntegrationMethod& method) {
+  for (IntegrationMethod m :
+       {IntegrationMethod::trapezoid, IntegrationMethod::rk4, IntegrationMethod::projected_rk4,
+        IntegrationMethod::ambient_rk4}) {
+    if (name == to_string(m)) {
+      method = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* to_string(StepStatus status) {
+  switch (status) {
+    case StepStatus::ok: return "ok";
+    case StepStatus::newton_failed: return "chart map psi did not converge";
+    case StepStatus::implicit_failed: return "implicit trapezoidal step did not converge";
+    case StepStatus::singularity_margin: return "motion would cross the singularity margin";
+    case StepStatus::velocity_limit: return "joint velocity limit reached";
+    case StepStatus::position_limit: return "joint position limit reached";
+    case StepStatus::not_finite: return "state is not finite";
+    case StepStatus::dynamics_failed: return "constrained dynamics are singular";
+    case StepStatus::atlas_full: return "a new chart was needed and the atlas is full (atlas.max_charts)";
+    case StepStatus::chart_failed: return "no chart could be made at the new state (F_x lost rank)";
+  }
+  return "?";
+}
+
+LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings)
+    : atlas_(&atlas),
+      manifold_(&atlas.manifold()),
+      model_(&atlas.manifold().model()),
+      settings_(settings),
+      work_(atlas.manifold()) {
+  const int k = manifold_->dim(), nx = manifold_->ambient_dim();
+  for (VecX* v : {&y0_, &y1_, &y_stage_, &g0_, &g1_, &residual_, &update_}) *v = VecX::Zero(k);
+  for (VecX& v : k_) v = VecX::Zero(nx);  // ambient RK4 needs nx; chart RK4 uses the head
+  x_stage_ = VecX::Zero(nx);
+  x_next_ = VecX::Zero(nx);
+  x_start_ = VecX::Zero(nx);
+  jacobian_ = MatX::Zero(k, k);
+  jacobian_lu_ = Eigen::PartialPivLU<MatX>(k);
+}
+
+StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x) {
+  if (!x.allFinite()) return StepStatus::not_finite;
+  const Model& model = manifold.model();
+  const int nq = model.nq();
+  for (int i = 0; i < nq; ++i) {
+    const Joint& j = model.joints[i];
+    if (std::abs(x[nq + i]) > j.velocity_limit) return StepStatus::velocity_limit;
+    if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper))
+      return StepStatus::position_limit;
+  }
+  if (!manifold.within_margin(x)) return StepStatus::singularity_margin;
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::check_limits(const VecX& x) const { return state_limits(*manifold_, x); }
+
+bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y) {
+  if (!c.psi(*manifold_, y, x_stage_, work_, atlas_->settings().newton, &x_start_)) return false;
+  manifold_->vector_field(x_stage_, u, work_.manifold);
+  g_y.noalias() = c.to_chart() * work_.manifold.dx;
+  return g_y.allFinite();
+}
+
+StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
+  const int k = manifold_->dim();
+  auto stage = [&](int s) { return k_[s].head(k); };
+  // First stage at the current state itself (no Newton needed).
+  stage(0).noalias() = c.to_chart() * work_.manifold.dx;
+  static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  for (int s = 1; s < 4; ++s) {
+    y_stage_ = y0_;
+    y_stage_.noalias() += weight[s - 1] * h * stage(s - 1);
+    if (!chart_field(c, y_stage_, u, g1_)) return StepStatus::newton_failed;
+    stage(s) = g1_;
+  }
+  y1_ = y0_;
+  y1_.noalias() += (h / 6.0) * (stage(0) + 2.0 * stage(1) + 2.0 * stage(2) + stage(3));
+  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_start_))
+    return StepStatus::newton_failed;
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double h) {
+  const int k = manifold_->dim();
+  g0_.noalias() = c.to_chart() * work_.manifold.dx;
+  // Predictor: explicit Euler.
+  y1_ = y0_;
+  y1_.noalias() += h * g0_;
+  if (!chart_field(c, y1_, u, g1_)) return StepStatus::newton_failed;
+  // Newton on r(y1) = y1 - y0 - h/2 (G(y0) + G(y1)). The Jacobian
+  // I - h/2 dG/dy comes from forward differences and is kept for a few
+  // iterations (chord method), refreshed when convergence is slow.
+  const double delta = 1e-7;
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < settings_.implicit_iterations; ++it) {
+    if (it == 0 || it % 4 == 0) {
+      for (int i = 0; i < k; ++i) {
+        y_stage_ = y1_;
+        y_stage_[i] += delta;
+        if (!chart_field(c, y_stage_, u, update_)) return StepStatus::newton_failed;
+        jacobian_.col(i) = -(0.5 * h / delta) * (update_ - g1_);
+        jacobian_(i, i) += 1.0;
+      }
+      jacobian_lu_.compute(jacobian_);
+    }
+    residual_ = y1_ - y0_;
+    residual_.noalias() -= (0.5 * h) * (g0_ + g1_);
+    update_.noalias() = jacobian_lu_.solve(residual_);
+    y1_ -= update_;
+    if (!chart_field(c, y1_, u, g1_)) return StepStatus::newton_failed;
+    const double size = update_.norm();
+    if (size <= settings_.implicit_tolerance * (1.0 + y1_.norm())) {
+      x_next_ = x_stage_;  // psi(y1), from the last field evaluation
+      return StepStatus::ok;
+    }
+    if (!(size < previous)) return StepStatus::implicit_failed;  // diverging
+    previous = size;
+  }
+  return StepStatus::implicit_failed;
+}
+
+StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, double h) {
+  static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  k_[0] = work_.manifold.dx;
+  for (int s = 1; s < 4; ++s) {
+    x_stage_ = state.x;
+    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
+    manifold_->vector_field(x_stage_, u, work_.manifold);
+    k_[s] = work_.manifold.dx;
+  }
+  x_next_ = state.x;
+  x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+  const StepStatus limits = check_limits(x_next_);
+  if (limits != StepStatus::ok) return limits;
+  state.x = x_next_;
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::step_projected(const VecX& x, const VecX& u, double h) {
+  static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  k_[0] = work_.manifold.dx;
+  for (int s = 1; s < 4; ++s) {
+    x_stage_ = x;
+    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
+    manifold_->vector_field(x_stage_, u, work_.manifold);
+    k_[s] = work_.manifold.dx;
+  }
+  x_next_ = x;
+  x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+  const int nq = model_->nq();
+  VecX q = x_next_.head(nq), v = x_next_.segment(nq, nq);
+  project_position(*model_, q, work_.manifold.dynamics.closure);  // throws when it cannot
+  project_velocity(*model_, q, v, work_.manifold.dynamics.closure);
+  x_next_.head(nq) = q;
+  x_next_.segment(nq, nq) = v;
+  if (manifold_->has_b()) {
+    const double b = manifold_->b_of(q, work_.manifold.dynamics);
+    // b det = 1 has one sheet per sign of det: a step that lands on the other
+    // one jumped over the singularity.
+    if (!(b * manifold_->b(x) > 0.0)) return StepStatus::singularity_margin;
+    x_next_[manifold_->ambient_dim() - 1] = b;
+  }
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::step(ManifoldState& state, const VecX& u, double h) {
+  try {
+    manifold_->vector_field(state.x, u, work_.manifold);
+  } catch (const NumericalError&) {
+    return StepStatus::dynamics_failed;
+  }
+  return advance(state, u, h);
+}
+
+// Why a chart could not be made: the atlas is full, or F_x lost rank.
+StepStatus LocalIntegrator::chart_failure() const {
+  return atlas_->size() >= atlas_->settings().max_charts ? StepStatus::atlas_full : StepStatus::chart_failed;
+}
+
+StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double h) {
+  if (settings_.method == IntegrationMethod::ambient_rk4) {
+    try {
+      return step_ambient(state, u, h);
+    } catch (const NumericalError&) {
+      return StepStatus::dynamics_failed;
+    }
+  }
+  if (state.chart < 0) {
+    try {
+      state.chart = atlas_->add_chart(state.x, work_);
+    } catch (const NumericalError&) {
+      return chart_failure();
+    }
+  }
+  try {
+    const Chart& c = atlas_->chart(state.chart);
+    x_start_ = state.x;
+    c.phi(state.x, y0_);
+    const double b_rate = manifold_->has_b() ? work_.manifold.dx[manifold_->ambient_dim() - 1] : 0.0;
+    const StepStatus status = settings_.method == IntegrationMethod::rk4         ? step_rk4(c, u, h)
+                              : settings_.method == IntegrationMethod::trapezoid ? step_trapezoid(c, u, h)
+                                                                                 : step_projected(state.x, u, h);
+    // A step that would cross det(Phi_r) = 0 has no solution on X, so psi
+    // fails; when b is heading past its bound that is the margin speaking.
+    if (status == StepStatus::newton_failed &&
+        !manifold_->b_within_margin(manifold_->b(state.x) + h * b_rate))
+      return StepStatus::singularity_margin;
+    if (status != StepStatus::ok) return status;
+    const StepStatus limits = check_limits(x_next_);
+    if (limits != StepStatus::ok) return limits;
+  } catch (const NumericalError&) {
+    return StepStatus::dynamics_failed;  // at a stage of the step
+  }
+  // The chart to continue in, before anything is committed: a refused step
+  // leaves the state as it was.
+  int chart = state.chart;
+  if (!atlas_->covers(chart, x_next_, y1_)) {
+    try {
+      chart = atlas_->switch_chart(chart, x_next_, work_);
+    } catch (const NumericalError&) {
+      return chart_failure();
+    }
+  }
+  state.x = x_next_;
+  state.chart = chart;
+  return StepStatus::ok;
+}
+
+double LocalIntegrator::step_length(const VecX& x, const VecX& u) {
+  double h = settings_.step;
+  manifold_->vector_field(x, u, work_.manifold);  // also the step's first stage
+  if (settings_.max_rotation > 0.0) {
+    // The fastest-moving scaled coordinate (angles, rates, b) sets the step.
+    double speed = manifold_->scale().cwiseProduct(work_.manifold.dx).cwiseAbs().maxCoeff();
+    if (!manifold_->has_b() && model_->ne() > 0) {
+      // Without b in the state the motion near a singularity changes faster
+      // than its rates show. Bound the step by the rate b = 1/det(Phi_r)
+      // would have, as with avoidance, but saturated inside the margin so
+      // that a crossing of det = 0 takes finitely many steps.
+      const double margin = manifold_->avoidance().margin;
+      const double det = singularity_gradient(*model_, work_.manifold.q, work_.manifold.dynamics);
+      const double det_rate = work_.manifold.dynamics.det_gradient.dot(work_.manifold.v);
+      const double b_scale = std::numbers::pi * margin;  // as StateManifold::scale() for b
+      speed = std::max(speed, b_scale * std::abs(det_rate) / std::max(det * det, margin * margin));
+    }
+    if (speed * h > settings_.max_rotation) h = settings_.max_rotation / speed;
+  }
+  return h;
+}
+
+StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, double duration,
+                                      double& elapsed,
+                                      const std::function<void(double, const ManifoldState&)>& on_step) {
+  elapsed = 0.0;
+  const double direction = duration < 0 ? -1.0 : 1.0;
+  const double total = std::abs(duration);
+  // Times are summed exactly as a later call summing the same steps would,
+  // and a remainder below this is rounding, not a step.
+  constexpr double kTimeEpsilon = 1e-9;
+  double done = 0.0;
+  while (total - done > kTimeEpsilon) {
+    double h = 0.0;
+    try {
+      h = step_length(state.x, u);
+    } catch (const NumericalError&) {
+      return StepStatus::dynamics_failed;
+    }
+    if (done + h > total - kTimeEpsilon) h = total - done;
+    const StepStatus status = advance(state, u, direction * h);
+    if (status != StepStatus::ok) return status;
+    done += h;
+    elapsed = direction * done;
+    if (on_step) on_step(elapsed, state);
+  }
+  return StepStatus::ok;
+}
+
+}  // namespace kinoatlas

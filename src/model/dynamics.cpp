@@ -1,0 +1,170 @@
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/core/error.hpp>
+
+namespace kinoatlas {
+
+DynamicsData::DynamicsData(const Model& model)
+    : closure(model),
+      body_walk(model),
+      mass(MatX::Zero(model.nq(), model.nq())),
+      bias(VecX::Zero(model.nq())),
+      ddq(VecX::Zero(model.nq())),
+      lambda(VecX::Zero(model.ne())),
+      u(VecX::Zero(model.na())),
+      kkt(MatX::Zero(model.nq() + model.ne(), model.nq() + model.ne())),
+      kkt_rhs(VecX::Zero(model.nq() + model.ne())),
+      kkt_solution(VecX::Zero(model.nq() + model.ne())),
+      kkt_lu(model.nq() + model.ne()),
+      actuation_system(MatX::Zero(model.nq(), model.na() + model.ne())),
+      actuation_lu(model.nq()),
+      phi_r(MatX::Zero(model.ne(), model.ne())),
+      phi_r_lu(model.ne()),
+      phi_r_inverse(MatX::Zero(model.ne(), model.ne())),
+      det_gradient(VecX::Zero(model.nq())) {}
+
+void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data,
+                           ClosureOrder closure_order) {
+  data.mass.setZero();
+  data.bias.setZero();
+  PathKinematics& walk = data.body_walk;
+  for (const Body& body : model.bodies) {
+    walk_path(model, model.link_paths[body.link], body.com, q, &v, walk);
+    const Vec3 body_mass(body.mass, body.mass, body.inertia);
+    // M += J^T diag(m, m, I) J; h += J^T diag(m, m, I) Jdot v - J^T (m g, 0).
+    Vec3 force = body_mass.cwiseProduct(walk.jacobian_rate_times_v);
+    force.head<2>() -= body.mass * model.gravity;
+    data.mass.noalias() += walk.jacobian.transpose() * body_mass.asDiagonal() * walk.jacobian;
+    data.bias.noalias() += walk.jacobian.transpose() * force;
+  }
+  for (int i = 0; i < model.nq(); ++i) data.bias[i] += model.joints[i].damping * v[i];
+  if (model.ne() > 0) compute_closure(model, q, &v, closure_order, data.closure);
+}
+
+namespace {
+
+void require_finite(const VecX& x, const char* what) {
+  if (!x.allFinite()) throw NumericalError(std::string(what) + ": result is not finite");
+}
+
+}  // namespace
+
+const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u,
+                             DynamicsData& data) {
+  compute_mass_and_bias(model, q, v, data);
+  return solve_forward_dynamics(model, u, data);
+}
+
+const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data) {
+  const int nq = model.nq(), ne = model.ne();
+  data.kkt.topLeftCorner(nq, nq) = data.mass;
+  data.kkt_rhs.head(nq) = -data.bias;
+  for (int i = 0; i < model.na(); ++i) data.kkt_rhs[model.actuated[i]] += u[i];
+  if (ne > 0) {
+    data.kkt.topRightCorner(nq, ne) = data.closure.phi_q.transpose();
+    data.kkt.bottomLeftCorner(ne, nq) = data.closure.phi_q;
+    data.kkt.bottomRightCorner(ne, ne).setZero();
+    data.kkt_rhs.tail(ne) = -data.closure.phi_q_rate_v;
+  }
+  data.kkt_lu.compute(data.kkt);
+  data.kkt_solution = data.kkt_lu.solve(data.kkt_rhs);
+  data.ddq = data.kkt_solution.head(nq);
+  data.lambda = data.kkt_solution.tail(ne);
+  require_finite(data.kkt_solution, "forward dynamics");
+  return data.ddq;
+}
+
+const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq,
+                             DynamicsData& data) {
+  compute_mass_and_bias(model, q, v, data);
+  const int nq = model.nq(), ne = model.ne(), na = model.na();
+  // [B  -Phi_q^T] [u; lambda] = M ddq + h: square when the model is not
+  // redundantly actuated, and invertible exactly when Phi_r is.
+  data.kkt_rhs.head(nq).noalias() = data.mass * ddq;
+  data.kkt_rhs.head(nq) += data.bias;
+  MatX& system = data.actuation_system;
+  system.setZero();
+  for (int i = 0; i < na; ++i) system(model.actuated[i], i) = 1.0;
+  if (ne > 0) {
+    system.rightCols(ne) = -data.closure.phi_q.transpose();
+    unactuated_columns(model, data.closure.phi_q, data.phi_r);
+    data.phi_r_lu.compute(data.phi_r);
+    if (std::abs(data.phi_r_lu.determinant()) < 1e-12)
+      throw NumericalError("inverse dynamics: configuration is at a forward singularity");
+  }
+  data.actuation_lu.compute(system);
+  data.kkt_solution.head(nq) = data.actuation_lu.solve(data.kkt_rhs.head(nq));
+  data.u = data.kkt_solution.head(na);
+  data.lambda = data.kkt_solution.segment(na, ne);
+  require_finite(data.kkt_solution.head(nq), "inverse dynamics");
+  return data.u;
+}
+
+double kinetic_energy(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
+  double energy = 0.0;
+  for (const Body& body : model.bodies) {
+    walk_path(model, model.link_paths[body.link], body.com, q, &v, data.body_walk);
+    energy += 0.5 * (body.mass * data.body_walk.point_rate.squaredNorm() +
+                     body.inertia * data.body_walk.angular_rate * data.body_walk.angular_rate);
+  }
+  return energy;
+}
+
+double potential_energy(const Model& model, const VecX& q, DynamicsData& data) {
+  double energy = 0.0;
+  for (const Body& body : model.bodies)
+    energy -= body.mass * model.gravity.dot(link_point_position(model, body.link, body.com, q,
+                                                                data.body_walk));
+  return energy;
+}
+
+double singularity_function(const Model& model, const VecX& q, DynamicsData& data) {
+  if (model.ne() == 0) return 1.0;
+  compute_closure(model, q, nullptr, ClosureOrder::jacobian, data.closure);
+  return singularity_function_from_closure(model, data);
+}
+
+double singularity_function_from_closure(const Model& model, DynamicsData& data) {
+  if (model.ne() == 0) return 1.0;
+  unactuated_columns(model, data.closure.phi_q, data.phi_r);
+  // One loop (the common case) gives a 3 x 3 Phi_r: its determinant in
+  // closed form is several times cheaper than a dynamic-size LU.
+  if (data.phi_r.rows() == 3) return Eigen::Matrix3d(data.phi_r).determinant();
+  data.phi_r_lu.compute(data.phi_r);
+  return data.phi_r_lu.determinant();
+}
+
+double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data) {
+  if (model.ne() > 0) compute_closure(model, q, nullptr, ClosureOrder::hessian, data.closure);
+  return singularity_gradient_from_closure(model, data);
+}
+
+double singularity_gradient_from_closure(const Model& model, DynamicsData& data) {
+  data.det_gradient.setZero();
+  if (model.ne() == 0) return 1.0;
+  unactuated_columns(model, data.closure.phi_q, data.phi_r);
+  double det = 0.0;
+  if (data.phi_r.rows() == 3) {  // closed forms for one loop, as above
+    const Eigen::Matrix3d phi_r = data.phi_r;
+    det = phi_r.determinant();
+    data.phi_r_inverse = phi_r.inverse();
+  } else {
+    data.phi_r_lu.compute(data.phi_r);
+    det = data.phi_r_lu.determinant();
+    data.phi_r_inverse = data.phi_r_lu.inverse();
+  }
+  const int nq = model.nq();
+  const int nr = static_cast<int>(model.unactuated.size());
+  // trace(Phi_r^-1 dPhi_r/dq_k) = sum_{a,b} inv(a,b) * d phi_r(b,a)/dq_k
+  for (int k = 0; k < nq; ++k) {
+    double trace = 0.0;
+    for (int a = 0; a < nr; ++a) {
+      const int col = model.unactuated[a];  // column a of Phi_r is coordinate col
+      for (int b = 0; b < model.ne(); ++b)
+        trace += data.phi_r_inverse(a, b) * data.closure.phi_qq(b, col * nq + k);
+    }
+    data.det_gradient[k] = det * trace;
+  }
+  return det;
+}
+
+}  // namespace kinoatlas

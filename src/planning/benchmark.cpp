@@ -1,0 +1,156 @@
+#include <kinoatlas/planning/benchmark.hpp>
+#include <kinoatlas/planning/planner.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+namespace kinoatlas {
+
+std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
+                                        const std::vector<std::uint64_t>& seeds, int jobs,
+                                        const std::function<void(const BenchmarkRun&)>& on_run,
+                                        PlannerKind planner) {
+  std::vector<BenchmarkRun> runs(seeds.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex report;
+  auto worker = [&] {
+    for (std::size_t i = next++; i < seeds.size(); i = next++) {
+      Problem p = problem;
+      p.planner.seed = seeds[i];
+      BenchmarkRun& run = runs[i];
+      run.plan = plan_with(p, planner);
+      run.seed = seeds[i];
+      run.solved = run.plan.solved();
+      run.stats = run.plan.stats;
+      if (run.solved) {
+        const Trajectory& t = run.plan.trajectory;
+        run.duration = t.duration();
+        if (t.junction) run.junction_gap = run.gap_before = t.junction->gap;
+        if (const auto& g = run.plan.gap_closing) {
+          run.gap_closed = g->closed;
+          run.gap_before = g->gap_before;
+          run.gap_closing_time_s = g->time_s;
+        }
+        const CheckReport check = check_trajectory(p, t);
+        run.check_passed = check.passed();
+        run.crosses_singularity = check.det_sign_changes;
+      }
+      const std::lock_guard lock(report);
+      if (on_run) on_run(run);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  return runs;
+}
+
+namespace {
+
+struct Summary {
+  double median = 0, min = 0, max = 0;
+};
+
+Summary summarise(std::vector<double> values) {
+  if (values.empty()) return {};
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  const double median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  return {median, values.front(), values.back()};
+}
+
+}  // namespace
+
+std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title) {
+  std::string out = fmt::format("### {}\n\n", title);
+  out += "| seed | solved | check | time (s) | cpu (s) | nodes | charts | duration (s) | raw gap | gap | closing (s) | crosses singularity |\n";
+  out += "|---:|:---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|\n";
+  std::vector<double> times, nodes, charts, durations, all_times, closing;
+  int solved = 0, checked = 0, crossing = 0, closed = 0;
+  for (const BenchmarkRun& r : runs) {
+    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} | {} | {} |\n", r.seed,
+                       r.solved ? "yes" : "no", r.solved ? (r.check_passed ? "pass" : "FAIL") : "-",
+                       r.stats.planning_time_s, r.stats.cpu_time_s, r.stats.nodes, r.stats.charts,
+                       r.solved ? fmt::format("{:.2f}", r.duration) : "-",
+                       r.solved ? fmt::format("{:.4f}", r.gap_before) : "-",
+                       r.solved ? fmt::format("{:.1e}", r.junction_gap) : "-",
+                       r.solved ? fmt::format("{:.2f}", r.gap_closing_time_s) : "-",
+                       r.solved ? (r.crosses_singularity ? "yes" : "no") : "-");
+    all_times.push_back(r.stats.planning_time_s);
+    if (!r.solved) continue;
+    ++solved;
+    checked += r.check_passed;
+    crossing += r.crosses_singularity;
+    closed += r.gap_closed;
+    closing.push_back(r.gap_closing_time_s);
+    times.push_back(r.stats.planning_time_s);
+    nodes.push_back(r.stats.nodes);
+    charts.push_back(r.stats.charts);
+    durations.push_back(r.duration);
+  }
+  const Summary t = summarise(times), n = summarise(nodes), c = summarise(charts), d = summarise(durations);
+  out += fmt::format(
+      "\nsolved {}/{} (check passed {}, crossing the singularity {}); over solved runs: planning time "
+      "median {:.2f} s (min {:.2f}, max {:.2f}), nodes median {:.0f}, charts median {:.0f}, "
+      "duration median {:.2f} s (min {:.2f}, max {:.2f}); median planning time over all runs "
+      "{:.2f} s; junction gap closed in {}/{} (closing time median {:.2f} s, max {:.2f} s)\n",
+      solved, runs.size(), checked, crossing, t.median, t.min, t.max, n.median, c.median, d.median,
+      d.min, d.max, summarise(all_times).median, closed, solved, summarise(closing).median,
+      summarise(closing).max);
+  return out;
+}
+
+std::string planner_comparison_table(
+    const std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>& planners) {
+  std::string out =
+      "| planner | solved | check passed | planning time median (s) | min | max | duration median (s) | min | max |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& [name, runs] : planners) {
+    std::vector<double> times, durations;
+    int checked = 0;
+    for (const BenchmarkRun& r : runs) {
+      if (!r.solved) continue;
+      times.push_back(r.stats.planning_time_s);
+      durations.push_back(r.duration);
+      checked += r.check_passed;
+    }
+    const Summary t = summarise(times), d = summarise(durations);
+    out += fmt::format("| {} | {}/{} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f} |\n", name,
+                       times.size(), runs.size(), checked, t.median, t.min, t.max, d.median, d.min, d.max);
+  }
+  return out;
+}
+
+std::string growth_table(const std::vector<BenchmarkRun>& runs) {
+  std::map<int, std::vector<std::array<double, 4>>> at;  // nodes -> per run
+  for (const BenchmarkRun& r : runs) {
+    GrowthPoint previous;
+    for (const GrowthPoint& g : r.stats.growth) {
+      const double iterations = std::max(1.0, static_cast<double>(g.iterations - previous.iterations));
+      at[g.nodes].push_back({g.time_s, 1e6 * (g.time_s - previous.time_s) / iterations,
+                             1e6 * (g.nearest_time_s - previous.nearest_time_s) / iterations,
+                             g.heap_bytes / g.nodes * 1e5 / 1048576.0});
+      previous = g;
+    }
+  }
+  std::string out =
+      "| nodes | runs | time (s) | us per iteration | of which nearest neighbour (us) | heap per 100k nodes (MB) |\n"
+      "|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& [nodes, values] : at) {
+    std::array<std::vector<double>, 4> columns;
+    for (const auto& v : values)
+      for (int c = 0; c < 4; ++c) columns[c].push_back(v[c]);
+    out += fmt::format("| {} | {} | {:.2f} | {:.0f} | {:.1f} | {:.0f} |\n", nodes, values.size(),
+                       summarise(columns[0]).median, summarise(columns[1]).median,
+                       summarise(columns[2]).median, summarise(columns[3]).median);
+  }
+  return out;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,200 @@
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
+#include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace kinoatlas {
+
+void require_trajectory_matches(const Problem& problem, const Trajectory& t, const std::string& source) {
+  const Model& m = problem.model;
+  if (t.model != m.name)
+    throw InputError(source, 0, "model", fmt::format("trajectory is for '{}', problem for '{}'", t.model, m.name));
+  if (t.coordinates != m.coordinate_names())
+    throw InputError(source, 0, "coordinates", "do not match the model's joints");
+  if (t.actuated != m.actuated_names())
+    throw InputError(source, 0, "actuated", "do not match the model's actuated joints");
+  if (t.samples.empty()) throw InputError(source, 0, "samples", "the trajectory has no samples");
+}
+
+namespace {
+
+// The stages of a check, each filling its part of the report.
+class TrajectoryCheck {
+ public:
+  TrajectoryCheck(const Problem& problem, const Trajectory& t, CheckReport& r)
+      : problem_(problem), model_(problem.model), t_(t), r_(r), manifold_(model_, problem.avoidance),
+        metric_(manifold_), data_(model_), closure_(model_), rk4_(model_) {}
+
+  void junction();
+  void samples();
+  void intervals();
+  void verdict();
+
+ private:
+  void note_det(double det) {
+    if ((det > 0) != (first_det_ > 0)) r_.det_sign_changes = true;
+  }
+  bool resimulate(int i);
+
+  const Problem& problem_;
+  const Model& model_;
+  const Trajectory& t_;
+  CheckReport& r_;
+  StateManifold manifold_;
+  StateMetric metric_;
+  DynamicsData data_;
+  ClosureData closure_;
+  ProjectedRk4 rk4_;
+  int junction_ = -1;
+  double first_det_ = 0.0;
+};
+
+void TrajectoryCheck::junction() {
+  if (!t_.junction) return;
+  junction_ = t_.junction->index;
+  if (junction_ < 0 || junction_ + 1 >= r_.samples)
+    throw InputError("trajectory", 0, "junction.index", "outside the samples");
+  r_.has_junction = true;
+  const Sample& a = t_.samples[junction_];
+  const Sample& b = t_.samples[junction_ + 1];
+  r_.junction_gap = metric_.distance(a.q, a.v, b.q, b.v);
+}
+
+// Every sample: constraints, limits, singularity function, b; start and goal.
+void TrajectoryCheck::samples() {
+  r_.min_abs_det_samples = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < r_.samples; ++i) {
+    const Sample& s = t_.samples[i];
+    r_.max_position_residual = std::max(r_.max_position_residual, position_residual(model_, s.q, closure_));
+    r_.max_velocity_residual = std::max(r_.max_velocity_residual, velocity_residual(model_, s.q, s.v, closure_));
+    for (int j = 0; j < model_.nq(); ++j)
+      r_.max_velocity_ratio = std::max(r_.max_velocity_ratio, std::abs(s.v[j]) / model_.joints[j].velocity_limit);
+    if (i + 1 < r_.samples)  // the last sample's action is never applied
+      for (int a = 0; a < model_.na(); ++a)
+        r_.max_effort_ratio = std::max(r_.max_effort_ratio,
+                                       std::abs(s.u[a]) / model_.joints[model_.actuated[a]].effort_limit);
+    const double det = singularity_function(model_, s.q, data_);
+    if (i == 0) first_det_ = det;
+    note_det(det);
+    r_.min_abs_det_samples = std::min(r_.min_abs_det_samples, std::abs(det));
+    if (s.b) r_.max_b_error = std::max(r_.max_b_error, std::abs(*s.b * det - 1.0));
+  }
+  const Sample& first = t_.samples.front();
+  const Sample& last = t_.samples.back();
+  r_.start_error = metric_.distance(first.q, first.v, problem_.start_q, problem_.start_v);
+  r_.goal_error = metric_.distance(last.q, last.v, problem_.goal_q, problem_.goal_v);
+}
+
+// Interval i re-simulated independently and compared with the next sample;
+// false when the re-simulation failed (recorded as a failure).
+bool TrajectoryCheck::resimulate(int i) {
+  const Sample& a = t_.samples[i];
+  const Sample& b = t_.samples[i + 1];
+  const double dt = b.t - a.t;
+  if (dt <= 0.0) return true;
+  VecX q = a.q, v = a.v;
+  const int steps = std::max(1, static_cast<int>(std::ceil(dt / r_.tolerances.resimulation_step)));
+  try {
+    for (int k = 0; k < steps; ++k) {
+      rk4_.step(model_, q, v, a.u, dt / steps);
+      const double det = singularity_function(model_, q, data_);
+      note_det(det);
+      r_.min_abs_det_resimulated = std::min(r_.min_abs_det_resimulated, std::abs(det));
+    }
+  } catch (const NumericalError& e) {
+    r_.failures.push_back(fmt::format("interval {}: re-simulation failed: {}", i, e.what()));
+    return false;
+  }
+  double eq = 0.0, ev = 0.0;
+  for (int j = 0; j < model_.nq(); ++j) {
+    eq = std::max(eq, std::abs(wrapped(model_.joints[j], q[j] - b.q[j])));
+    ev = std::max(ev, std::abs(v[j] - b.v[j]));
+  }
+  if (eq > r_.max_resimulation_q || ev > r_.max_resimulation_v) r_.worst_interval = i;
+  r_.max_resimulation_q = std::max(r_.max_resimulation_q, eq);
+  r_.max_resimulation_v = std::max(r_.max_resimulation_v, ev);
+  return true;
+}
+
+void TrajectoryCheck::intervals() {
+  r_.min_abs_det_resimulated = r_.min_abs_det_samples;
+  for (int i = 0; i + 1 < r_.samples; ++i)
+    if (i != junction_) resimulate(i);
+}
+
+void TrajectoryCheck::verdict() {
+  const CheckTolerances& tol = r_.tolerances;
+  auto require = [&](bool ok, const std::string& what) {
+    if (!ok) r_.failures.push_back(what);
+  };
+  require(r_.max_position_residual <= tol.constraint, "loop-closure residual over tolerance");
+  require(r_.max_velocity_residual <= tol.constraint, "velocity-constraint residual over tolerance");
+  require(r_.max_effort_ratio <= 1.0 + 1e-9, "an actuator force exceeds its limit");
+  require(r_.max_velocity_ratio <= 1.0 + 1e-9, "a joint velocity exceeds its limit");
+  require(r_.start_error <= tol.start, "first sample is not the start state");
+  require(r_.goal_error <= tol.goal, "last sample is not within the goal tolerance");
+  require(!r_.has_junction || r_.junction_gap <= tol.junction, "junction gap over tolerance");
+  require(r_.max_resimulation_q <= tol.resimulation_q, "re-simulated positions disagree with the samples");
+  require(r_.max_resimulation_v <= tol.resimulation_v, "re-simulated velocities disagree with the samples");
+  require(r_.max_b_error <= tol.b_consistency, "recorded b is not 1 / det(Phi_r)");
+  if (problem_.avoidance.enabled) {
+    require(!r_.det_sign_changes, "det(Phi_r) changes sign: the motion crosses a forward singularity");
+    require(r_.min_abs_det_samples >= problem_.avoidance.margin * (1.0 - 1e-9),
+            "a sample is inside the singularity margin");
+  }
+}
+
+}  // namespace
+
+CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const CheckTolerances& tolerances) {
+  require_trajectory_matches(problem, t, "trajectory");
+  CheckReport r;
+  r.tolerances = tolerances;
+  if (r.tolerances.goal < 0) r.tolerances.goal = problem.goal_tolerance;
+  if (r.tolerances.junction < 0) r.tolerances.junction = problem.goal_tolerance;
+  r.samples = static_cast<int>(t.samples.size());
+  TrajectoryCheck check(problem, t, r);
+  check.junction();
+  check.samples();
+  check.intervals();
+  check.verdict();
+  return r;
+}
+
+std::string format_report(const CheckReport& r, const Problem& problem) {
+  const CheckTolerances& tol = r.tolerances;
+  std::string out;
+  auto line = [&](const std::string& what, const std::string& value, const std::string& bound) {
+    out += fmt::format("  {:<40} {:>14}   {}\n", what, value, bound);
+  };
+  line("samples", std::to_string(r.samples), "");
+  line("max loop-closure residual ||Phi||", fmt::format("{:.3e}", r.max_position_residual), fmt::format("<= {:.1e}", tol.constraint));
+  line("max velocity residual ||Phi_q v||", fmt::format("{:.3e}", r.max_velocity_residual), fmt::format("<= {:.1e}", tol.constraint));
+  line("max |u| / limit", fmt::format("{:.4f}", r.max_effort_ratio), "<= 1");
+  line("max |dq/dt| / limit", fmt::format("{:.4f}", r.max_velocity_ratio), "<= 1");
+  line("start error (metric)", fmt::format("{:.3e}", r.start_error), fmt::format("<= {:.1e}", tol.start));
+  line("goal error (metric)", fmt::format("{:.4f}", r.goal_error), fmt::format("<= {:.4f}", tol.goal));
+  if (r.has_junction)
+    line("junction gap (metric)", fmt::format("{:.4f}", r.junction_gap), fmt::format("<= {:.4g}", tol.junction));
+  line("min |det(Phi_r)| at samples", fmt::format("{:.4f}", r.min_abs_det_samples),
+       problem.avoidance.enabled ? fmt::format(">= {:.4f} (margin)", problem.avoidance.margin) : "(avoidance off)");
+  line("min |det(Phi_r)| re-simulated", fmt::format("{:.4f}", r.min_abs_det_resimulated), "(reported)");
+  line("det(Phi_r) changes sign", r.det_sign_changes ? "yes" : "no",
+       problem.avoidance.enabled ? "must be no" : "(avoidance off)");
+  line("max |b det(Phi_r) - 1|", fmt::format("{:.3e}", r.max_b_error), fmt::format("<= {:.1e}", tol.b_consistency));
+  line("max re-simulation error, positions", fmt::format("{:.3e}", r.max_resimulation_q), fmt::format("<= {:.1e}", tol.resimulation_q));
+  line("max re-simulation error, rates", fmt::format("{:.3e}", r.max_resimulation_v), fmt::format("<= {:.1e}", tol.resimulation_v));
+  for (const std::string& f : r.failures) out += "FAIL: " + f + "\n";
+  out += r.passed() ? "check passed\n" : "check FAILED\n";
+  return out;
+}
+
+}  // namespace kinoatlas

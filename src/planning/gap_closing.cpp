@@ -1,0 +1,443 @@
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/planning/gap_closing.hpp>
+#include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace kinoatlas {
+
+namespace {
+
+// A run of samples [first, last] under one action.
+struct Segment {
+  int first = 0, last = 0;
+  VecX u;
+  double duration = 0.0;
+  int steps = 0;  // fixed step count of the re-simulation
+};
+
+// The actions of samples [begin, end): a new segment wherever u changes.
+std::vector<Segment> segments_of(const Trajectory& t, int begin, int end) {
+  std::vector<Segment> segments;
+  for (int i = begin; i < end; ++i) {
+    if (segments.empty() || !(t.samples[i].u == segments.back().u))
+      segments.push_back({i, i, t.samples[i].u, 0.0, 0});
+    Segment& s = segments.back();
+    s.last = i + 1;
+    s.duration = t.samples[i + 1].t - t.samples[s.first].t;
+  }
+  return segments;
+}
+
+// Weight of the limit excess against the gap in the residual.
+constexpr double kViolationWeight = 10.0;
+
+// One side of the junction: a chain of segments simulated from a fixed
+// state towards the junction, forward in time before it (direction +1) or
+// backward in time after it (-1). Parameters are scaled: forces by their
+// limits, durations by their original values (bounded to 0.5x-1.5x).
+class Side {
+ public:
+  Side(const Problem& problem, const StateManifold& manifold, std::vector<Segment> segments,
+       int direction, const VecX& x0, bool adjust_durations)
+      : problem_(problem), manifold_(manifold), rk4_(problem.model), dynamics_(problem.model),
+        segments_(std::move(segments)), direction_(direction), x0_(x0),
+        adjust_durations_(adjust_durations) {
+    const Model& m = problem.model;
+    if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), dynamics_) > 0.0 ? 1.0 : -1.0;
+    limit_ = effort_limits(m);
+    for (Segment& s : segments_)
+      s.steps = std::max(2 * (s.last - s.first), static_cast<int>(std::ceil(s.duration / kStep)));
+  }
+
+  int per_segment() const { return problem_.model.na() + (adjust_durations_ ? 1 : 0); }
+  int size() const { return static_cast<int>(segments_.size()) * per_segment(); }
+  const std::vector<Segment>& segments() const { return segments_; }
+
+  VecX initial() const {
+    VecX p(size());
+    for (std::size_t j = 0; j < segments_.size(); ++j) {
+      p.segment(j * per_segment(), problem_.model.na()) = segments_[j].u.cwiseQuotient(limit_);
+      if (adjust_durations_) p[j * per_segment() + problem_.model.na()] = 1.0;
+    }
+    return p;
+  }
+  double lower(int i) const { return is_duration(i) ? 0.5 : -1.0; }
+  double upper(int i) const { return is_duration(i) ? 1.5 : 1.0; }
+
+  VecX action(const Eigen::Ref<const VecX>& p, std::size_t j) const {
+    return p.segment(j * per_segment(), problem_.model.na()).cwiseProduct(limit_);
+  }
+  double duration(const Eigen::Ref<const VecX>& p, std::size_t j) const {
+    return segments_[j].duration * (adjust_durations_ ? p[j * per_segment() + problem_.model.na()] : 1.0);
+  }
+
+  // The state at the junction end of the chain under p, and in `violation`
+  // by how much the motion leaves the limits (slightly tightened; zero when
+  // inside them); false when the dynamics fail. With `record`, every state
+  // after x0 is appended with the time from x0 (signed) and the action of
+  // its step.
+  bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end, double& violation,
+                std::vector<std::pair<double, VecX>>* record = nullptr,
+                std::vector<VecX>* actions = nullptr) {
+    VecX q = manifold_.q(x0_), v = manifold_.v(x0_);
+    x_end = x0_;
+    double t = 0.0, squared_excess = 0.0;
+    for (std::size_t j = 0; j < segments_.size(); ++j) {
+      const VecX u = action(p, j);
+      const double h = direction_ * duration(p, j) / segments_[j].steps;
+      for (int s = 0; s < segments_[j].steps; ++s) {
+        try {
+          rk4_.step(problem_.model, q, v, u, h);
+        } catch (const NumericalError&) {
+          return false;
+        }
+        t += h;
+        squared_excess += excess(q, v, x_end);
+        if (!x_end.allFinite()) return false;
+        if (record) record->emplace_back(t, x_end);
+        if (actions) actions->push_back(u);
+      }
+    }
+    violation = std::sqrt(squared_excess);
+    return true;
+  }
+
+ private:
+  // Projected RK4 with fixed steps: the end state is a smooth function of
+  // the actions, as finite differences need (the atlas integrator's chart
+  // switches would add jumps of the integration error's size).
+  static constexpr double kStep = 0.004;
+
+  bool is_duration(int i) const { return adjust_durations_ && i % per_segment() == problem_.model.na(); }
+
+  // How far (q, v) lies beyond the limits tightened by kSafety, squared and
+  // in metric units (the margin relative to itself); composes x (with b).
+  // Refusing infeasible motions outright would leave the least squares blind
+  // where the best closing runs along a limit (a rate at its maximum, the
+  // margin), as bang-bang plans often do; the excess shows it the way back.
+  double excess(const VecX& q, const VecX& v, VecX& x) {
+    const Model& m = problem_.model;
+    const VecX& scale = manifold_.scale();
+    double sum = 0.0;
+    auto add = [&](double e) { sum += e > 0.0 ? e * e : 0.0; };
+    for (int i = 0; i < m.nq(); ++i) {
+      const Joint& joint = m.joints[i];
+      add(scale[m.nq() + i] * (std::abs(v[i]) - (1.0 - kSafety) * joint.velocity_limit));
+      if (joint.lower) add(scale[i] * (*joint.lower + kSafety - q[i]));
+      if (joint.upper) add(scale[i] * (q[i] - *joint.upper + kSafety));
+    }
+    double b = 0.0;
+    if (manifold_.has_b()) {
+      const double det = singularity_function(m, q, dynamics_);
+      add((1.0 + kSafety) - det_sign_ * det / problem_.avoidance.margin);
+      b = 1.0 / det;
+    }
+    x = manifold_.compose(q, v, b);
+    return sum;
+  }
+
+  static constexpr double kSafety = 1e-4;
+
+  const Problem& problem_;
+  const StateManifold& manifold_;
+  ProjectedRk4 rk4_;
+  DynamicsData dynamics_;
+  std::vector<Segment> segments_;
+  int direction_;
+  VecX x0_;
+  bool adjust_durations_;
+  VecX limit_;
+  double det_sign_ = 1.0;  // the sheet of X the side stays on
+};
+
+// r(p) into r; false where r is not defined (the dynamics failed).
+using Residual = std::function<bool(const VecX& p, VecX& r)>;
+
+// Tuning of the least squares (chosen on the throw and the lift, session 3).
+constexpr double kDifferenceStep = 1e-6;  // forward differences, in scaled parameters
+constexpr double kInitialDamping = 1e-3;
+constexpr double kDampingDecrease = 3.0;  // after a successful step
+constexpr double kDampingIncrease = 4.0;  // after a failed step with a fresh Jacobian
+constexpr double kMinDamping = 1e-9, kMaxDamping = 1e8;
+// An attempt that has stalled (less than 10% progress in 20 steps) sits in
+// a local minimum: more steps would not help, more actions might.
+constexpr int kStallWindow = 20;
+constexpr double kStallRatio = 0.9;
+
+// Damped Gauss-Newton (Levenberg-Marquardt) within the box [lo, hi]. The
+// Jacobian is taken by forward differences once and then kept up to date by
+// Broyden's rank-one updates; it is taken afresh only when a step fails.
+// p is updated in place; returns |r(p)| (infinity when r(p) is undefined).
+double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
+                     const GapClosingSettings& settings, const Termination& termination, VecX& p,
+                     int& iterations) {
+  const int n = static_cast<int>(p.size());
+  VecX r(rows), r_trial(rows);
+  MatX jacobian(rows, n);
+  if (!residual(p, r)) return std::numeric_limits<double>::infinity();
+  auto finite_differences = [&] {
+    for (int i = 0; i < n; ++i) {
+      VecX p_i = p;
+      const double h = p[i] + kDifferenceStep <= hi[i] ? kDifferenceStep : -kDifferenceStep;  // stay in the box
+      p_i[i] += h;
+      if (!residual(p_i, r_trial)) return false;
+      jacobian.col(i) = (r_trial - r) / h;
+    }
+    return true;
+  };
+  if (!finite_differences()) return r.norm();
+  bool fresh = true;
+  double damping = kInitialDamping;
+  std::vector<double> history;
+  for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance && !termination(); ++it) {
+    history.push_back(r.norm());
+    if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) break;
+    ++iterations;
+    const MatX normal = jacobian.transpose() * jacobian;
+    VecX gradient = jacobian.transpose() * r;
+    MatX system = normal;
+    system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
+    // A parameter at a bound that descent would push further out stays
+    // there: left in the system, its clipped step would spoil the others'
+    // (most of a bang-bang plan's forces sit at their limits).
+    for (int i = 0; i < n; ++i) {
+      if ((p[i] <= lo[i] && gradient[i] > 0.0) || (p[i] >= hi[i] && gradient[i] < 0.0)) {
+        system.row(i).setZero();
+        system.col(i).setZero();
+        system(i, i) = 1.0;
+        gradient[i] = 0.0;
+      }
+    }
+    const VecX trial = (p - system.ldlt().solve(gradient)).cwiseMax(lo).cwiseMin(hi);
+    if (residual(trial, r_trial) && r_trial.norm() < r.norm()) {
+      const VecX step = trial - p;
+      jacobian += (r_trial - r - jacobian * step) * step.transpose() / step.squaredNorm();
+      p = trial;
+      r = r_trial;
+      damping = std::max(damping / kDampingDecrease, kMinDamping);
+      fresh = false;
+    } else if (!fresh) {
+      if (!finite_differences()) break;
+      fresh = true;
+    } else if ((damping *= kDampingIncrease) > kMaxDamping) {
+      break;
+    }
+  }
+  return r.norm();
+}
+
+// A sample's state as recorded (with its b).
+VecX recorded_state(const StateManifold& manifold, const Sample& s) {
+  return manifold.compose(s.q, s.v, s.b.value_or(0.0));
+}
+
+// How many segments, counted from the junction outwards, re-simulate
+// feasibly on their own with their planned actions. The fine fixed steps
+// can find a limit crossed between two of the planner's samples (a rate
+// peaking at 25.03 rad/s between samples at 24.98): such a segment and
+// those beyond it cannot be part of the adjusted chain.
+int usable_segments(const Problem& problem, const StateManifold& manifold, const Trajectory& t,
+                    const std::vector<Segment>& outwards, int direction, bool adjust_durations) {
+  for (std::size_t i = 0; i < outwards.size(); ++i) {
+    const Segment& s = outwards[i];
+    Side alone(problem, manifold, {s}, direction, recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]),
+               adjust_durations);
+    VecX x_end;
+    double violation = 0.0;
+    if (!alone.simulate(alone.initial(), x_end, violation) || violation > 0.0) return static_cast<int>(i);
+  }
+  return static_cast<int>(outwards.size());
+}
+
+// The motions of both sides at a solution: (signed time from the side's
+// fixed end, state) per step, and the action of each step.
+struct SideMotion {
+  std::vector<std::pair<double, VecX>> states;
+  std::vector<VecX> actions;
+};
+
+// The trajectory with samples (first, end) replaced by the two sides'
+// motions: samples up to `first`, the forward side, the backward side in
+// forward time, then the rest shifted by the change of duration. Returns
+// the new junction index.
+int splice(const StateManifold& manifold, Trajectory& t, int first, int end, const SideMotion& fwd,
+           const SideMotion& bwd) {
+  const int k = t.junction->index, last = static_cast<int>(t.samples.size()) - 1;
+  std::vector<Sample> samples(t.samples.begin(), t.samples.begin() + first + 1);
+  const double t0 = t.samples[first].t;
+  for (std::size_t i = 0; i < fwd.states.size(); ++i) {
+    samples.back().u = fwd.actions[i];
+    samples.push_back(make_sample(manifold, t0 + fwd.states[i].first, fwd.states[i].second, fwd.actions[i]));
+  }
+  const int junction = static_cast<int>(samples.size()) - 1;
+  const double t_junction = samples.back().t;
+  const double backward_span = bwd.states.empty() ? 0.0 : -bwd.states.back().first;
+  // bwd runs from `end` back to the junction: reversed, state i is followed
+  // by state i - 1 under the action of step i.
+  for (int i = static_cast<int>(bwd.states.size()) - 1; i >= 0; --i) {
+    // bwd times are negative; span + time is exactly 0 at the junction.
+    const double time = t_junction + (backward_span + bwd.states[i].first);
+    samples.push_back(make_sample(manifold, time, bwd.states[i].second, bwd.actions[i]));
+  }
+  if (bwd.states.empty()) samples.push_back(t.samples[k + 1]);
+  const double shift = t_junction + backward_span - t.samples[end].t;
+  for (int i = end; i <= last; ++i) {
+    samples.push_back(t.samples[i]);
+    samples.back().t += shift;
+  }
+  samples[junction].u = samples[junction + 1].u;  // the zero-length interval carries the next action
+  t.samples = std::move(samples);
+  return junction;
+}
+
+// Closing one trajectory's gap: its segments on both sides of the junction,
+// and attempts with a given number of adjusted actions.
+class GapCloser {
+ public:
+  GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings)
+      : problem_(problem), settings_(settings), manifold_(problem.model, problem.avoidance), metric_(manifold_),
+        k_(t.junction->index) {
+    const int last = static_cast<int>(t.samples.size()) - 1;
+    before_ = segments_of(t, 0, k_);
+    after_ = segments_of(t, k_ + 1, last);
+    const int largest = *std::max_element(settings.segments.begin(), settings.segments.end());
+    const std::vector<Segment> before_outwards(before_.rbegin(), before_.rbegin() + std::min<int>(largest, before_.size()));
+    const std::vector<Segment> after_outwards(after_.begin(), after_.begin() + std::min<int>(largest, after_.size()));
+    usable_before_ = usable_segments(problem, manifold_, t, before_outwards, +1, settings.adjust_durations);
+    usable_after_ = usable_segments(problem, manifold_, t, after_outwards, -1, settings.adjust_durations);
+  }
+
+  double gap(const Trajectory& t, int junction) const {
+    return metric_.distance(recorded_state(manifold_, t.samples[junction]),
+                            recorded_state(manifold_, t.samples[junction + 1]));
+  }
+
+  // How many actions before and after the junction to adjust for `wanted`
+  // in all: half on each side where there are usable ones; the other side
+  // takes what one side cannot.
+  std::pair<int, int> split(int wanted) const {
+    int m_after = std::min(wanted / 2, usable_after_);
+    const int m_before = std::min(wanted - m_after, usable_before_);
+    m_after = std::min(wanted - m_before, usable_after_);
+    return {m_before, m_after};
+  }
+
+  // One attempt with m_before + m_after adjusted actions; splices the
+  // result into t and returns true when it closes the gap within the limits.
+  bool attempt(int m_before, int m_after, Trajectory& t, GapClosingResult& result,
+               const Termination& termination) const;
+
+ private:
+  const Problem& problem_;
+  const GapClosingSettings& settings_;
+  StateManifold manifold_;
+  StateMetric metric_;
+  int k_;
+  std::vector<Segment> before_, after_;
+  int usable_before_ = 0, usable_after_ = 0;
+};
+
+bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResult& result,
+                        const Termination& termination) const {
+  const int rows = 2 * problem_.model.nq() + 2;  // the gap, then each side's limit excess
+  const int first = m_before == 0 ? k_ : before_[before_.size() - m_before].first;
+  const int end = m_after == 0 ? k_ + 1 : after_[m_after - 1].last;
+  // The forward side starts at sample `first`; the backward side at `end`,
+  // its segments in the order it meets them (nearest to `end` first).
+  Side forward(problem_, manifold_, {before_.end() - m_before, before_.end()}, +1,
+               recorded_state(manifold_, t.samples[first]), settings_.adjust_durations);
+  Side backward(problem_, manifold_, {std::make_reverse_iterator(after_.begin() + m_after),
+                                      std::make_reverse_iterator(after_.begin())},
+                -1, recorded_state(manifold_, t.samples[end]), settings_.adjust_durations);
+  const int nf = forward.size(), nb = backward.size();
+  VecX p(nf + nb), lo(nf + nb), hi(nf + nb);
+  p << forward.initial(), backward.initial();
+  for (int i = 0; i < nf + nb; ++i) {
+    const Side& side = i < nf ? forward : backward;
+    lo[i] = side.lower(i < nf ? i : i - nf);
+    hi[i] = side.upper(i < nf ? i : i - nf);
+  }
+  VecX xf, xb;
+  double excess_f = 0.0, excess_b = 0.0;
+  const Residual residual = [&](const VecX& params, VecX& r) {
+    if (!forward.simulate(params.head(nf), xf, excess_f) || !backward.simulate(params.tail(nb), xb, excess_b))
+      return false;
+    metric_.difference(xf, xb, r.head(rows - 2));
+    r[rows - 2] = kViolationWeight * excess_f;
+    r[rows - 1] = kViolationWeight * excess_b;
+    return true;
+  };
+  least_squares(residual, lo, hi, rows, settings_, termination, p, result.iterations);
+
+  // The motions at the solution (as the last residual), kept only if they
+  // close the gap and every state is within the limits.
+  SideMotion fwd, bwd;
+  if (!forward.simulate(p.head(nf), xf, excess_f, &fwd.states, &fwd.actions) ||
+      !backward.simulate(p.tail(nb), xb, excess_b, &bwd.states, &bwd.actions))
+    return false;
+  result.gap_after = std::min(result.gap_after, metric_.distance(xf, xb));
+  auto within_limits = [&](const SideMotion& side) {
+    return std::all_of(side.states.begin(), side.states.end(),
+                       [&](const auto& s) { return state_limits(manifold_, s.second) == StepStatus::ok; });
+  };
+  if (metric_.distance(xf, xb) > settings_.accept || !within_limits(fwd) || !within_limits(bwd)) return false;
+  const int junction = splice(manifold_, t, first, end, fwd, bwd);
+  result.gap_after = gap(t, junction);
+  t.junction = Junction{junction, result.gap_after, result.gap_before};
+  return true;
+}
+
+}  // namespace
+
+GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings,
+                           const Termination& termination) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  GapClosingResult result;
+  if (!t.junction) {
+    result.message = "no junction";
+    return result;
+  }
+  result.attempted = true;
+  if (settings.segments.empty()) {
+    result.message = "no action counts to try (settings.segments is empty)";
+    return result;
+  }
+  const GapCloser closer(problem, t, settings);
+  result.gap_before = result.gap_after = closer.gap(t, t.junction->index);
+  for (int wanted : settings.segments) {
+    if (result.gap_before <= settings.accept) {  // nothing to close
+      result.closed = true;
+      break;
+    }
+    if (termination()) {
+      result.stopped = true;
+      break;
+    }
+    const auto [m_before, m_after] = closer.split(wanted);
+    if (m_before + m_after <= result.segments) continue;  // nothing more to adjust
+    result.segments = m_before + m_after;
+    if (closer.attempt(m_before, m_after, t, result, termination)) {
+      result.closed = true;
+      break;
+    }
+  }
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  if (!result.closed)
+    result.message = fmt::format("the gap stayed at {:.3g} (> {:.0e}){}; the raw plan is kept", result.gap_after,
+                                 settings.accept, result.stopped ? " when the time limit was reached" : "");
+  return result;
+}
+
+}  // namespace kinoatlas

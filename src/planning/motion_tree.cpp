@@ -1,0 +1,60 @@
+#include <kinoatlas/planning/motion_tree.hpp>
+
+#include <algorithm>
+
+namespace kinoatlas {
+
+namespace {
+// Euclidean candidates re-ranked by the exact metric: the chord embedding
+// of angles agrees with wrapped differences to second order, so the true
+// nearest node is among the first few.
+constexpr int kCandidates = 8;
+}  // namespace
+
+MotionTree::MotionTree(const StateMetric& metric, int direction, int state_dim, int action_dim)
+    : metric_(&metric),
+      direction_(direction),
+      state_dim_(state_dim),
+      action_dim_(action_dim),
+      index_(metric.embedding_dim()) {}
+
+int MotionTree::add(const VecX& x, int chart, int parent, const VecX& action, double duration) {
+  const int node = size();
+  states_.insert(states_.end(), x.data(), x.data() + state_dim_);
+  actions_.insert(actions_.end(), action.data(), action.data() + action_dim_);
+  duration_.push_back(duration);
+  parent_.push_back(parent);
+  chart_.push_back(chart);
+  metric_->embed(x, embedded_);
+  index_.add(embedded_);
+  return node;
+}
+
+int MotionTree::nearest(const VecX& target) const {
+  metric_->embed(target, embedded_);
+  index_.nearest(embedded_.data(), kCandidates, candidates_);
+  int best = -1;
+  double best_distance = 0.0;
+  for (int c : candidates_) {
+    const double d = metric_->distance(state(c), target);
+    if (best < 0 || d < best_distance) best = c, best_distance = d;
+  }
+  return best;
+}
+
+Eigen::Map<const VecX> MotionTree::state(int node) const {
+  return Eigen::Map<const VecX>(states_.data() + node * state_dim_, state_dim_);
+}
+
+Eigen::Map<const VecX> MotionTree::action(int node) const {
+  return Eigen::Map<const VecX>(actions_.data() + node * action_dim_, action_dim_);
+}
+
+std::vector<int> MotionTree::branch(int node) const {
+  std::vector<int> path;
+  for (int n = node; n >= 0; n = parent_[n]) path.push_back(n);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,73 @@
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/planning/planner.hpp>
+
+#ifdef KINOATLAS_WITH_OMPL
+#include "ompl_planner.hpp"
+#endif
+
+namespace kinoatlas {
+
+const char* to_string(PlannerKind kind) {
+  switch (kind) {
+    case PlannerKind::atlas_rrt: return "atlas-rrt";
+    case PlannerKind::ompl_kpiece: return "ompl-kpiece";
+    case PlannerKind::ompl_sst: return "ompl-sst";
+    case PlannerKind::ompl_rrt: return "ompl-rrt";
+  }
+  return "?";
+}
+
+bool parse_planner_kind(const std::string& name, PlannerKind& kind) {
+  for (PlannerKind k : {PlannerKind::atlas_rrt, PlannerKind::ompl_kpiece, PlannerKind::ompl_sst,
+                        PlannerKind::ompl_rrt})
+    if (name == to_string(k)) {
+      kind = k;
+      return true;
+    }
+  return false;
+}
+
+bool planner_available(PlannerKind kind) {
+#ifdef KINOATLAS_WITH_OMPL
+  (void)kind;
+  return true;
+#else
+  return kind == PlannerKind::atlas_rrt;
+#endif
+}
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::solved: return "solved";
+    case PlanStatus::limit_reached: return "limit reached";
+    case PlanStatus::no_solution_exists: return "no solution exists";
+    case PlanStatus::cancelled: return "cancelled";
+  }
+  return "?";
+}
+
+PlanResult unsolved_result(const Model& model, PlanStatus status, std::string message, PlannerKind planner,
+                           bool singularity_avoidance, std::uint64_t seed) {
+  PlanResult result;
+  result.status = status;
+  result.message = std::move(message);
+  result.planner = planner;
+  result.singularity_avoidance = singularity_avoidance;
+  result.trajectory = make_trajectory(model);
+  result.stats.seed = seed;
+  return result;
+}
+
+PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
+  if (!planner_available(kind))
+    throw InputError("", 0, "planner",
+                     std::string(to_string(kind)) + " is not built in (this kinoatlas was built without OMPL)");
+  if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
+#ifdef KINOATLAS_WITH_OMPL
+  return detail::plan_with_ompl(problem, kind, control);
+#else
+  return {};
+#endif
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,274 @@
+#include <kinoatlas/core/termination.hpp>
+#include <kinoatlas/manifold/atlas.hpp>
+#include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/planning/motion_tree.hpp>
+#include <kinoatlas/planning/gap_closing.hpp>
+#include <kinoatlas/planning/planner.hpp>
+#include <kinoatlas/planning/steering.hpp>
+
+#include "search_monitor.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <malloc.h>
+#include <optional>
+#include <utility>
+
+namespace kinoatlas {
+
+namespace {
+
+class AtlasRrt {
+ public:
+  explicit AtlasRrt(const Problem& problem)
+      : problem_(problem),
+        model_(problem.model),
+        manifold_(model_, problem.avoidance),
+        metric_(manifold_),
+        atlas_(manifold_, problem.atlas),
+        integrator_(atlas_, problem.planner.integration),
+        work_(manifold_),
+        rng_(problem.planner.seed),
+        dynamics_(model_),
+        steering_(model_, metric_) {
+    start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
+    goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
+    effort_limit_ = effort_limits(model_);
+    candidate_u_.resize(model_.na());
+    candidate_.x.resize(manifold_.ambient_dim());
+  }
+
+  PlanResult solve(const PlanControl& control);
+
+ private:
+  // The best motion found by one extension.
+  struct Motion {
+    VecX x;
+    int chart = -1;
+    VecX u;
+    double duration = 0.0;
+    double distance = 0.0;  // to the target
+  };
+
+  // One iteration's step for one tree: draw a target, extend the nearest
+  // node towards it, add the motion, try to connect to the other tree.
+  // Returns the meeting (start node, goal node) when the trees met.
+  std::optional<std::pair<int, int>> grow(MotionTree& tree, const MotionTree& other, detail::SearchMonitor& monitor);
+  void random_action(VecX& u);
+  VecX draw_target(const MotionTree& other, bool bidirectional);
+  bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best);
+  void append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse);
+  Trajectory extract(const MotionTree& start_tree, int start_node,
+                     const MotionTree* goal_tree, int goal_node);
+
+  const Problem& problem_;
+  const Model& model_;
+  StateManifold manifold_;
+  StateMetric metric_;
+  Atlas atlas_;
+  LocalIntegrator integrator_;
+  ChartWorkspace work_;
+  Rng rng_;
+  DynamicsData dynamics_;
+  LinearisedSteering steering_;
+  VecX start_, goal_;
+  VecX effort_limit_;
+  VecX candidate_u_;            // the action of the candidate being simulated
+  ManifoldState candidate_;     // its state
+  Motion motion_;               // the best motion of the current extension
+};
+
+void AtlasRrt::random_action(VecX& u) {
+  for (int i = 0; i < model_.na(); ++i)
+    u[i] = std::uniform_real_distribution<double>(-effort_limit_[i], effort_limit_[i])(rng_);
+}
+
+VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {
+  const PlannerSettings& s = problem_.planner;
+  const double r = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+  if (r < s.goal_bias) return VecX(other.state(0));
+  if (bidirectional && r < s.goal_bias + s.connect_bias) return VecX(other.state(other.size() - 1));
+  return atlas_.sample_target(rng_);
+}
+
+bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
+  const double time = tree.direction() * problem_.planner.action_time;
+  best.distance = metric_.distance(tree.state(from), target);
+  bool found = false;
+  for (int c = 0; c < problem_.planner.candidates(model_); ++c) {
+    // Steered candidates aim over halving horizons (T, T/2, ...): the
+    // prediction is best over short ones, long ones reach further.
+    VecX& u = candidate_u_;
+    if (problem_.planner.steering == Steering::random ||
+        !steering_.action(tree.state(from), target, std::ldexp(time, -c), u))
+      random_action(u);
+    candidate_.x = tree.state(from);  // sized once: no allocation per candidate
+    candidate_.chart = tree.chart(from);
+    double elapsed = 0.0;
+    // Every accepted step is feasible; keep the one closest to the target.
+    integrator_.integrate(candidate_, u, time, elapsed, [&](double t, const ManifoldState& s) {
+      const double d = metric_.distance(s.x, target);
+      if (d < best.distance) {
+        best.x = s.x;
+        best.chart = s.chart;
+        best.u = u;
+        best.duration = std::abs(t);
+        best.distance = d;
+        found = true;
+      }
+    });
+  }
+  return found;
+}
+
+// Samples of the motion into `child`: from its parent for a forward tree;
+// for a backward tree the motion runs from the child to the parent in
+// forward time, so it is re-simulated backward and reversed.
+void AtlasRrt::append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse) {
+  const int parent = tree.parent(child);
+  const VecX u = tree.action(child);
+  const double duration = tree.duration(child);
+  const int from = reverse ? child : parent;
+  const int to = reverse ? parent : child;
+  // Re-simulate the edge from the parent: the same steps as when it was grown.
+  std::vector<std::pair<double, VecX>> steps;  // (time from the parent, state)
+  ManifoldState state{VecX(tree.state(parent)), tree.chart(parent)};
+  double elapsed = 0.0;
+  LocalIntegrator integrator(atlas_, problem_.planner.integration);
+  integrator.integrate(state, u, tree.direction() * duration, elapsed,
+                       [&](double time, const ManifoldState& s) { steps.emplace_back(std::abs(time), s.x); });
+  // The stored end node stands in for the last re-simulated state (they agree
+  // to the integrator's reproducibility), so edges join exactly.
+  if (!steps.empty()) steps.pop_back();
+  // Times of the intermediate states measured from the edge's first sample.
+  std::vector<std::pair<double, VecX>> inner;
+  for (const auto& [time, x] : steps) inner.emplace_back(reverse ? duration - time : time, x);
+  if (reverse) std::reverse(inner.begin(), inner.end());
+
+  auto push = [&](double time, const VecX& x) { t.samples.push_back(make_sample(manifold_, time, x, u)); };
+  if (t.samples.empty()) push(0.0, VecX(tree.state(from)));
+  t.samples.back().u = u;
+  const double t0 = t.samples.back().t;
+  for (const auto& [time, x] : inner) push(t0 + time, x);
+  push(t0 + duration, VecX(tree.state(to)));
+}
+
+Trajectory AtlasRrt::extract(const MotionTree& start_tree, int start_node,
+                             const MotionTree* goal_tree, int goal_node) {
+  Trajectory t = make_trajectory(model_);
+  const std::vector<int> forward = start_tree.branch(start_node);
+  for (std::size_t i = 1; i < forward.size(); ++i) append_edge(t, start_tree, forward[i], false);
+  if (t.samples.empty())  // the start itself met the goal tree
+    t.samples.push_back(make_sample(manifold_, 0.0, start_, VecX::Zero(model_.na())));
+  if (!goal_tree) return t;
+  const int junction = static_cast<int>(t.samples.size()) - 1;
+  std::vector<int> backward = goal_tree->branch(goal_node);
+  std::reverse(backward.begin(), backward.end());  // junction node ... goal root
+  // The junction sample k+1: the goal tree's node, at the same time.
+  const VecX x = VecX(goal_tree->state(goal_node));
+  t.samples.push_back(make_sample(manifold_, t.samples.back().t, x, VecX::Zero(model_.na())));
+  for (std::size_t i = 0; i + 1 < backward.size(); ++i) append_edge(t, *goal_tree, backward[i], true);
+  // The zero-length junction interval carries the next action.
+  t.samples[junction].u = t.samples[junction + 1].u;
+  t.junction = Junction{junction, metric_.distance(VecX(start_tree.state(start_node)), x), std::nullopt};
+  return t;
+}
+
+std::optional<std::pair<int, int>> AtlasRrt::grow(MotionTree& tree, const MotionTree& other,
+                                                   detail::SearchMonitor& monitor) {
+  const bool bidirectional = problem_.planner.bidirectional;
+  const VecX target = draw_target(other, bidirectional);
+  const int near = monitor.timed_nearest(tree, target);
+  if (!extend(tree, near, target, motion_)) return std::nullopt;
+  const int added = tree.add(motion_.x, motion_.chart, near, motion_.u, motion_.duration);
+  // Try to connect: the other tree's nearest node (the goal for one tree).
+  const int partner = bidirectional ? monitor.timed_nearest(other, motion_.x) : 0;
+  const double gap = metric_.distance(motion_.x, other.state(partner));
+  monitor.best_gap = std::min(monitor.best_gap, gap);
+  if (gap >= problem_.goal_tolerance) return std::nullopt;
+  return tree.direction() > 0 ? std::make_pair(added, partner) : std::make_pair(partner, added);
+}
+
+PlanResult AtlasRrt::solve(const PlanControl& control) {
+  const PlannerSettings& settings = problem_.planner;
+  const bool bidirectional = settings.bidirectional;
+  MotionTree start_tree(metric_, +1, manifold_.ambient_dim(), model_.na());
+  MotionTree goal_tree(metric_, -1, manifold_.ambient_dim(), model_.na());
+  const VecX no_action = VecX::Zero(model_.na());
+  start_tree.add(start_, atlas_.add_chart(start_, work_), -1, no_action, 0.0);
+  goal_tree.add(goal_, atlas_.add_chart(goal_, work_), -1, no_action, 0.0);
+  detail::SearchMonitor monitor(control, settings.seed, [&](PlannerStats& s) {
+    s.start_tree_nodes = start_tree.size();
+    s.goal_tree_nodes = bidirectional ? goal_tree.size() : 0;
+    s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
+    s.charts = atlas_.size();
+  });
+  const Termination termination(settings.time_limit, control.stop);
+  monitor.best_gap = metric_.distance(start_, goal_);
+
+  // The paper's loop: grow both trees in turn until they meet.
+  std::optional<std::pair<int, int>> meeting;
+  if (monitor.best_gap < problem_.goal_tolerance) meeting = {0, 0};
+  while (!meeting && !termination() && !monitor.cancelled() &&
+         monitor.nodes() < settings.max_nodes && atlas_.size() < problem_.atlas.max_charts) {
+    meeting = grow(start_tree, goal_tree, monitor);
+    if (!meeting && bidirectional) meeting = grow(goal_tree, start_tree, monitor);
+    monitor.end_iteration();
+  }
+
+  if (!meeting) {
+    const bool cancelled = monitor.cancelled() || termination.cancelled();
+    PlanResult result = unsolved_result(
+        model_, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
+        cancelled ? "stopped from outside before a plan was found"
+                  : fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
+                                monitor.best_gap, problem_.goal_tolerance),
+        PlannerKind::atlas_rrt, problem_.avoidance.enabled, settings.seed);
+    result.stats = monitor.finish();
+    return result;
+  }
+  PlanResult result;
+  result.status = PlanStatus::solved;
+  result.singularity_avoidance = problem_.avoidance.enabled;
+  result.trajectory = bidirectional ? extract(start_tree, meeting->first, &goal_tree, meeting->second)
+                                    : extract(start_tree, meeting->first, nullptr, 0);
+  const Sample& last = result.trajectory.samples.back();
+  result.goal_error = metric_.distance(last.q, last.v, problem_.goal_q, problem_.goal_v);
+  result.stats = monitor.finish();  // after the extraction, which adds charts
+  return result;
+}
+
+}  // namespace
+
+PlanResult plan(const Problem& full_problem, const PlanControl& control) {
+  validate_problem(full_problem);
+  const Problem problem = planning_problem(full_problem);
+  if (problem.avoidance.enabled) {
+    // b det(Phi_r) = 1 has two sheets, one per sign of det: no motion on X
+    // joins states on different sheets.
+    DynamicsData data(problem.model);
+    const double start_det = singularity_function(problem.model, problem.start_q, data);
+    const double goal_det = singularity_function(problem.model, problem.goal_q, data);
+    if ((start_det > 0) != (goal_det > 0))
+      return unsolved_result(problem.model, PlanStatus::no_solution_exists,
+                             fmt::format("start and goal have opposite signs of det(Phi_r) ({:+.4f} and "
+                                         "{:+.4f}): no singularity-free trajectory joins them",
+                                         start_det, goal_det),
+                             PlannerKind::atlas_rrt, true, problem.planner.seed);
+  }
+  PlanResult result = AtlasRrt(problem).solve(control);
+  if (result.solved() && problem.planner.close_gap && result.trajectory.junction) {
+    // The plan is not done before its gap is closed: the time counts, and
+    // the time limit holds for both together.
+    const Termination termination(problem.planner.time_limit - result.stats.planning_time_s, control.stop);
+    result.gap_closing = close_gap(problem, result.trajectory, GapClosingSettings{}, termination);
+    result.stats.planning_time_s += result.gap_closing->time_s;
+    result.stats.cpu_time_s += result.gap_closing->time_s;
+  }
+  return result;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,190 @@
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
+
+#include "core/yaml_fields.hpp"
+#include "problem_validation.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+namespace kinoatlas {
+
+namespace {
+
+using detail::sub_field;
+
+// Reads a problem document in named stages, like ModelReader: the fields'
+// types here, their ranges in validate_problem (with the lines recorded).
+class ProblemReader {
+ public:
+  ProblemReader(YAML::Node root, std::string source, std::filesystem::path base)
+      : root_(std::move(root)), in_(source), base_(std::move(base)) {
+    p_.source = std::move(source);
+  }
+
+  Problem read() {
+    in_.require_map(root_, "");
+    in_.allow_only(root_, {"model", "start", "goal", "goal_tolerance", "project_states",
+                           "singularity_avoidance", "planner", "atlas"}, "");
+    read_model();
+    read_avoidance();
+    read_planner();
+    read_atlas();
+    read_states();
+    detail::validate_problem(p_, lines_);
+    return std::move(p_);
+  }
+
+ private:
+  // The entry `key` of `map` (undefined when absent); records its line as `field`.
+  YAML::Node get(const YAML::Node& map, const std::string& key, const std::string& field) {
+    YAML::Node node = map[key];
+    if (node) lines_[field] = node.Mark().line + 1;
+    return node;
+  }
+  // The section `key` (undefined when absent), checked to hold only `known` keys.
+  YAML::Node section(const std::string& key, const std::vector<std::string>& known) {
+    YAML::Node node = get(root_, key, key);
+    if (node) {
+      in_.require_map(node, key);
+      in_.allow_only(node, known, key);
+    }
+    return node;
+  }
+
+  void read_model();
+  void read_avoidance();
+  void read_planner();
+  void read_planner_choices(const YAML::Node& node);
+  void read_atlas();
+  void read_states();
+  void read_state(const std::string& key, VecX& q, VecX& v, bool project);
+
+  YAML::Node root_;
+  detail::YamlFields in_;
+  std::filesystem::path base_;
+  detail::FieldLines lines_;
+  Problem p_;
+};
+
+void ProblemReader::read_model() {
+  const YAML::Node node = in_.require(root_, "model", "");
+  const std::filesystem::path path = base_ / in_.text(node, "model");
+  if (!std::filesystem::is_regular_file(path))
+    in_.fail(node, "model", fmt::format("model file '{}' not found", path.string()));
+  p_.model = load_model(path.lexically_normal().string());
+  if (const YAML::Node t = get(root_, "goal_tolerance", "goal_tolerance"))
+    p_.goal_tolerance = in_.positive(t, "goal_tolerance");
+}
+
+void ProblemReader::read_avoidance() {
+  const std::string f = "singularity_avoidance";
+  const YAML::Node node = section(f, {"enabled", "margin"});
+  if (!node) return;
+  if (auto n = get(node, "enabled", sub_field(f, "enabled"))) p_.avoidance.enabled = in_.boolean(n, sub_field(f, "enabled"));
+  if (auto n = get(node, "margin", sub_field(f, "margin"))) p_.avoidance.margin = in_.positive(n, sub_field(f, "margin"));
+}
+
+void ProblemReader::read_planner() {
+  const std::string f = "planner";
+  const YAML::Node node =
+      section(f, {"bidirectional", "action_time", "actions_per_extension", "steering", "effort_reserve",
+                  "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
+                  "close_gap"});
+  if (!node) return;
+  PlannerSettings& s = p_.planner;
+  auto field = [&](const char* key) { return get(node, key, sub_field(f, key)); };
+  if (auto n = field("bidirectional")) s.bidirectional = in_.boolean(n, sub_field(f, "bidirectional"));
+  if (auto n = field("close_gap")) s.close_gap = in_.boolean(n, sub_field(f, "close_gap"));
+  if (auto n = field("action_time")) s.action_time = in_.positive(n, sub_field(f, "action_time"));
+  if (auto n = field("actions_per_extension"))
+    s.actions_per_extension = in_.integer(n, sub_field(f, "actions_per_extension"));
+  if (auto n = field("effort_reserve")) s.effort_reserve = in_.non_negative(n, sub_field(f, "effort_reserve"));
+  if (auto n = field("goal_bias")) s.goal_bias = in_.non_negative(n, sub_field(f, "goal_bias"));
+  if (auto n = field("connect_bias")) s.connect_bias = in_.non_negative(n, sub_field(f, "connect_bias"));
+  if (auto n = field("step")) s.integration.step = in_.positive(n, sub_field(f, "step"));
+  if (auto n = field("max_nodes")) s.max_nodes = in_.integer(n, sub_field(f, "max_nodes"));
+  if (auto n = field("time_limit")) s.time_limit = in_.positive(n, sub_field(f, "time_limit"));
+  if (auto n = field("seed")) {
+    const int seed = in_.integer(n, sub_field(f, "seed"));
+    if (seed < 0) in_.fail(n, sub_field(f, "seed"), "must not be negative");
+    s.seed = static_cast<std::uint64_t>(seed);
+  }
+  read_planner_choices(node);
+}
+
+// The fields that name one of a few choices.
+void ProblemReader::read_planner_choices(const YAML::Node& node) {
+  PlannerSettings& s = p_.planner;
+  if (auto n = get(node, "steering", "planner.steering")) {
+    const std::string name = in_.text(n, "planner.steering");
+    if (name == "linearised")
+      s.steering = Steering::linearised;
+    else if (name == "random")
+      s.steering = Steering::random;
+    else
+      in_.fail(n, "planner.steering", fmt::format("unknown steering '{}' (linearised or random)", name));
+  }
+  if (auto n = get(node, "integrator", "planner.integrator")) {
+    const std::string name = in_.text(n, "planner.integrator");
+    if (!parse_integration_method(name, s.integration.method) ||
+        s.integration.method == IntegrationMethod::ambient_rk4)
+      in_.fail(n, "planner.integrator",
+               fmt::format("unknown integrator '{}' (rk4, trapezoid or projected-rk4)", name));
+  }
+}
+
+void ProblemReader::read_atlas() {
+  const std::string f = "atlas";
+  const YAML::Node node = section(f, {"chart_radius", "sampling_radius", "chart_error", "chart_angle", "max_charts"});
+  if (!node) return;
+  AtlasSettings& a = p_.atlas;
+  auto field = [&](const char* key) { return get(node, key, sub_field(f, key)); };
+  if (auto n = field("chart_radius")) a.chart_radius = in_.positive(n, sub_field(f, "chart_radius"));
+  if (auto n = field("sampling_radius")) a.sampling_radius = in_.positive(n, sub_field(f, "sampling_radius"));
+  if (auto n = field("chart_error")) a.chart_error = in_.positive(n, sub_field(f, "chart_error"));
+  if (auto n = field("chart_angle")) a.chart_angle = in_.positive(n, sub_field(f, "chart_angle"));
+  if (auto n = field("max_charts")) a.max_charts = in_.integer(n, sub_field(f, "max_charts"));
+}
+
+void ProblemReader::read_states() {
+  const YAML::Node flag = get(root_, "project_states", "project_states");
+  const bool project = flag && in_.boolean(flag, "project_states");
+  read_state("start", p_.start_q, p_.start_v, project);
+  read_state("goal", p_.goal_q, p_.goal_v, project);
+}
+
+// Reads a state and moves it onto the manifold (accept_state: silently
+// within kStateTolerance, further only with project_states).
+void ProblemReader::read_state(const std::string& key, VecX& q, VecX& v, bool project) {
+  const YAML::Node node = in_.require(root_, key, "");
+  in_.require_map(node, key);
+  in_.allow_only(node, {"q", "v"}, key);
+  const int line = node.Mark().line + 1;
+  lines_[key + ".q"] = lines_[key + ".v"] = line;
+  const int nq = p_.model.nq();
+  q = in_.vector(in_.require(node, "q", key), key + ".q", nq);
+  v = node["v"] ? in_.vector(node["v"], key + ".v", nq) : VecX::Zero(nq);
+  accept_state(p_.model, q, v, {p_.source, line, key + ".q", key + ".v"}, project);
+}
+
+}  // namespace
+
+Problem load_problem(const std::string& path) {
+  return ProblemReader(detail::parse_yaml_file(path), path, std::filesystem::path(path).parent_path()).read();
+}
+
+Problem parse_problem(const std::string& yaml_text, const std::string& name, const std::string& base_directory) {
+  return ProblemReader(detail::parse_yaml_text(yaml_text, name), name, base_directory).read();
+}
+
+Problem planning_problem(const Problem& problem) {
+  Problem planning = problem;
+  for (int a : planning.model.actuated)
+    planning.model.joints[a].effort_limit *= 1.0 - problem.planner.effort_reserve;
+  return planning;
+}
+
+}  // namespace kinoatlas

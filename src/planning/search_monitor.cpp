@@ -1,0 +1,68 @@
+#include "search_monitor.hpp"
+
+#include <ctime>
+#include <malloc.h>
+
+namespace kinoatlas::detail {
+
+namespace {
+
+// Bytes the heap has handed out and not taken back (glibc).
+double heap_in_use() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<double>(info.uordblks + info.hblkhd);
+}
+
+// 1000, 2000, 5000, 10000, 20000, ...: where the cost of growth is recorded.
+int next_growth_mark(int mark) {
+  int decade = 1;
+  while (mark >= 10 * decade) decade *= 10;
+  const int digit = mark / decade;
+  return (digit == 1 ? 2 : digit == 2 ? 5 : 10) * decade;
+}
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+SearchMonitor::SearchMonitor(const PlanControl& control, std::uint64_t seed,
+                             std::function<void(PlannerStats&)> count)
+    : control_(control), count_(std::move(count)), wall_start_(Clock::now()),
+      cpu_start_(thread_cpu_seconds()), heap_start_(heap_in_use()), next_report_(control.progress_interval) {
+  stats_.seed = seed;
+}
+
+void SearchMonitor::update() {
+  count_(stats_);
+  stats_.planning_time_s = elapsed();
+  stats_.cpu_time_s = thread_cpu_seconds() - cpu_start_;
+  stats_.nearest_time_s = nearest_time_;
+  stats_.heap_bytes = heap_in_use() - heap_start_;
+  stats_.best_gap = best_gap;
+}
+
+void SearchMonitor::end_iteration() {
+  ++stats_.iterations;
+  if (nodes() >= growth_mark_) {
+    update();
+    stats_.growth.push_back({stats_.nodes, stats_.iterations, stats_.planning_time_s, stats_.nearest_time_s,
+                             stats_.heap_bytes});
+    growth_mark_ = next_growth_mark(growth_mark_);
+  }
+  if (control_.progress && elapsed() >= next_report_) {
+    update();
+    if (!control_.progress(stats_)) cancelled_ = true;
+    next_report_ = elapsed() + control_.progress_interval;
+  }
+}
+
+PlannerStats SearchMonitor::finish() {
+  update();
+  return stats_;
+}
+
+}  // namespace kinoatlas::detail

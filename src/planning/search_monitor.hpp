@@ -1,0 +1,54 @@
+#pragma once
+// What a search reports about itself, kept out of the search's loop: wall
+// and CPU time, heap growth, the time spent in nearest-neighbour queries,
+// growth marks at 1000, 2000, 5000, ... nodes, and the progress callback
+// (which may ask the search to stop).
+
+#include <kinoatlas/planning/motion_tree.hpp>
+#include <kinoatlas/planning/plan_result.hpp>
+
+#include <chrono>
+#include <functional>
+
+namespace kinoatlas::detail {
+
+class SearchMonitor {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // `count` fills the search's sizes (nodes per tree, charts) into stats.
+  SearchMonitor(const PlanControl& control, std::uint64_t seed, std::function<void(PlannerStats&)> count);
+
+  int timed_nearest(const MotionTree& tree, const VecX& x) {
+    const auto t0 = Clock::now();
+    const int node = tree.nearest(x);
+    nearest_time_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    return node;
+  }
+  int nodes() {
+    count_(stats_);
+    return stats_.nodes;
+  }
+  // Counts the iteration; records a growth mark and reports progress when due.
+  void end_iteration();
+  // The progress callback asked to stop.
+  bool cancelled() const { return cancelled_; }
+  // The statistics at the end of the search.
+  PlannerStats finish();
+
+  double best_gap = 0.0;  // closest approach so far, metric
+
+ private:
+  void update();
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - wall_start_).count(); }
+
+  const PlanControl& control_;
+  std::function<void(PlannerStats&)> count_;
+  PlannerStats stats_;
+  Clock::time_point wall_start_;
+  double cpu_start_, heap_start_, nearest_time_ = 0.0;
+  int growth_mark_ = 1000;
+  double next_report_;
+  bool cancelled_ = false;
+};
+
+}  // namespace kinoatlas::detail

@@ -1,0 +1,38 @@
+#include <kinoatlas/manifold/atlas.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
+
+namespace kinoatlas {
+
+SimulationResult simulate(const Model& model, const SimulationRequest& request) {
+  const StateManifold manifold(model, request.avoidance);
+  require_outside_margin(model, request.q0, request.avoidance, {"", 0, "q0", "v0"});
+  DynamicsData dynamics(model);
+  Atlas atlas(manifold, request.atlas);
+  IntegratorSettings settings;
+  settings.method = request.method;
+  settings.step = request.step;
+  LocalIntegrator integrator(atlas, settings);
+
+  SimulationResult result;
+  result.trajectory = make_trajectory(model);
+  auto record = [&](double t, const VecX& x) {
+    result.trajectory.samples.push_back(make_sample(manifold, t, x, request.u));
+  };
+  ManifoldState state{manifold.state_of(request.q0, request.v0, dynamics), -1};
+  record(0.0, state.x);
+  double elapsed = 0.0;
+  const StepStatus status = integrator.integrate(
+      state, request.u, request.duration, elapsed,
+      [&](double t, const ManifoldState& s) { record(t, s.x); });
+  if (status != StepStatus::ok) {
+    result.completed = false;
+    result.message = to_string(status);
+  }
+  result.singularity_avoidance = manifold.has_b();
+  result.method = request.method;
+  result.charts = atlas.size();
+  return result;
+}
+
+}  // namespace kinoatlas

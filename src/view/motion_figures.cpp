@@ -1,0 +1,87 @@
+// describe_motion: the per-sample figures every drawing of a motion uses.
+#include <kinoatlas/view/figures.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace kinoatlas {
+
+namespace {
+
+// The distinct values of `values` (limits shared by several joints drawn once).
+std::vector<double> distinct(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  return values;
+}
+
+std::vector<double> symmetric_limits(const std::vector<double>& bounds) {
+  std::vector<double> limits;
+  for (double b : distinct(bounds)) {
+    limits.push_back(-b);
+    limits.push_back(b);
+  }
+  return limits;
+}
+
+}  // namespace
+
+MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory) {
+  require_trajectory_matches(problem, trajectory, "trajectory");
+  const Model& model = problem.model;
+  const std::size_t n = trajectory.samples.size();
+  MotionFigures m;
+  m.sketch = sketch_mechanism(model);
+  PathKinematics walk(model);
+  DynamicsData data(model);
+
+  TimePlot torques{"torques", "Actuator forces", "N m or N", {}, {}, 0.0, true};
+  std::vector<double> effort_bounds;
+  for (int a = 0; a < model.na(); ++a) {
+    const Joint& joint = model.joints[model.actuated[a]];
+    torques.series.push_back({"u " + joint.name, {}});
+    effort_bounds.push_back(joint.effort_limit);
+  }
+  torques.limits = symmetric_limits(effort_bounds);
+
+  TimePlot singularity{"singularity", "Forward-singularity function det(Phi_r)", "", {{"det(Phi_r)", {}}},
+                       {}, problem.avoidance.enabled ? problem.avoidance.margin : 0.0, false};
+
+  TimePlot velocities{"velocities", "Joint velocities", "rad/s or m/s", {}, {}, 0.0, false};
+  std::vector<double> velocity_bounds;
+  for (const Joint& joint : model.joints) {
+    velocities.series.push_back({"v " + joint.name, {}});
+    velocity_bounds.push_back(joint.velocity_limit);
+  }
+  velocities.limits = symmetric_limits(velocity_bounds);
+
+  TimePlot energy{"energy", "Energy", "J", {{"total", {}}, {"kinetic", {}}, {"potential", {}}},
+                  {}, 0.0, false};
+
+  m.t.reserve(n);
+  m.poses.resize(n);
+  m.modes.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Sample& s = trajectory.samples[k];
+    m.t.push_back(s.t);
+    sketch_positions(model, m.sketch, s.q, m.poses[k], walk);
+    m.modes.push_back(working_mode(model, s.q));
+    for (int a = 0; a < model.na(); ++a) torques.series[a].values.push_back(s.u[a]);
+    singularity.series[0].values.push_back(singularity_function(model, s.q, data));
+    for (int j = 0; j < model.nq(); ++j) velocities.series[j].values.push_back(s.v[j]);
+    const double kinetic = kinetic_energy(model, s.q, s.v, data);
+    const double potential = potential_energy(model, s.q, data);
+    energy.series[0].values.push_back(kinetic + potential);
+    energy.series[1].values.push_back(kinetic);
+    energy.series[2].values.push_back(potential);
+  }
+  m.plots = {torques, singularity, velocities, energy};
+
+  sketch_positions(model, m.sketch, problem.start_q, m.start_pose, walk);
+  sketch_positions(model, m.sketch, problem.goal_q, m.goal_pose, walk);
+  if (model.end_effector)
+    m.goal_velocity = end_effector_velocity(model, problem.goal_q, problem.goal_v, walk);
+  return m;
+}
+
+}  // namespace kinoatlas

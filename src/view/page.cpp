@@ -1,0 +1,128 @@
+// render_page_html: the self-contained page of a plan.
+#include <kinoatlas/view/figures.hpp>
+
+#include "scene.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+namespace kinoatlas {
+
+namespace detail {
+extern const char* const kPageTemplate;  // src/page/page.html, embedded by CMake
+extern const char* const kPageScript;    // src/page/page.js
+}  // namespace detail
+
+namespace {
+
+using detail::Svg;
+
+double rounded(double x) { return std::round(x * 1e4) / 1e4; }
+
+void replace_all(std::string& text, const std::string& key, const std::string& value) {
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + value.size()))
+    text.replace(at, key.size(), value);
+}
+
+nlohmann::json page_data(const Problem& problem, const MotionFigures& motion,
+                         const detail::PlotLayout& layout) {
+  nlohmann::json poses = nlohmann::json::array();
+  for (const auto& pose : motion.poses) {
+    nlohmann::json flat = nlohmann::json::array();
+    for (const Vec2& p : pose) {
+      flat.push_back(rounded(p.x()));
+      flat.push_back(rounded(p.y()));
+    }
+    poses.push_back(std::move(flat));
+  }
+  nlohmann::json labels = nlohmann::json::array();
+  for (int m = 0; m < working_mode_count(problem.model); ++m)
+    labels.push_back(working_mode_label(problem.model, m));
+  nlohmann::json links = nlohmann::json::array();
+  for (const auto& link : motion.sketch.links) links.push_back(link);
+  links[0] = nlohmann::json::array();  // the base does not move
+  return {{"frames", {{"t", motion.t}, {"poses", poses}, {"modes", motion.modes}}},
+          {"sketch", {{"links", links}, {"joints", motion.sketch.joints}, {"loads", motion.sketch.loads}}},
+          {"mode_labels", labels},
+          {"plots", kPlotKinds},
+          {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(layout.t1)}}}};
+}
+
+std::string row(const std::string& name, const std::string& value) {
+  return "<tr><td>" + detail::xml_escape(name) + "</td><td>" + value + "</td></tr>\n";
+}
+
+std::string stats_table(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                        const MotionFigures& motion, const CheckReport& check) {
+  std::string rows;
+  rows += row("duration", fmt::format("{:.3f} s ({} samples)", motion.t.back() - motion.t.front(),
+                                      motion.t.size()));
+  if (stats) {
+    rows += row("planning time", fmt::format("{:.2f} s", stats->planning_time_s));
+    rows += row("nodes", std::to_string(stats->nodes));
+    rows += row("charts", std::to_string(stats->charts));
+    rows += row("seed", std::to_string(stats->seed));
+  }
+  if (trajectory.junction)
+    rows += row("junction gap", fmt::format("{:.3g} (metric)", trajectory.junction->gap));
+  rows += row("goal error", fmt::format("{:.3g} (tolerance {:.3g})", check.goal_error,
+                                        check.tolerances.goal));
+  rows += row("min |det(Phi_r)|", fmt::format("{:.4f}{}", check.min_abs_det_resimulated,
+                                              problem.avoidance.enabled
+                                                  ? fmt::format(" (margin {:g})", problem.avoidance.margin)
+                                                  : std::string(" (no avoidance)")));
+  rows += row("det(Phi_r) changes sign", check.det_sign_changes ? "yes" : "no");
+  std::string verdict = check.passed() ? "<span class=\"pass\">passes</span>"
+                                       : "<span class=\"fail\">fails</span>";
+  for (const std::string& failure : check.failures) verdict += "<br>" + detail::xml_escape(failure);
+  rows += row("kinoatlas check", verdict);
+  return "<table id=\"stats\">\n" + rows + "</table>";
+}
+
+}  // namespace
+
+std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                             const MotionFigures& motion, const ReachableRegion& ws,
+                             const CheckReport& check) {
+  const Model& model = problem.model;
+  const detail::Box box = detail::scene_box(motion, ws);
+  const double height = 600.0, width = height * box.width() / box.height();
+  Svg scene(width, height, box.view_box(), true, "scene");
+  detail::draw_background(scene, model, motion, ws, box, -1, motion.poses.size());
+  scene.open_group("transform=\"scale(1,-1)\"");
+  detail::draw_pose(scene, motion.sketch, motion.poses.front(), detail::scene_scale(box), "#1f3b73",
+                    1.0, "pose-");
+  scene.close_group();
+
+  std::string plots;
+  detail::PlotLayout layout;
+  for (const TimePlot& plot : motion.plots) {
+    layout = detail::plot_layout(motion, plot);
+    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height),
+            true);
+    detail::draw_plot(svg, motion, plot, layout, "cursor-" + plot.kind);
+    plots += svg.finish();
+  }
+
+  const std::string problem_name = std::filesystem::path(problem.source).stem().string();
+  std::string page = detail::kPageTemplate;
+  replace_all(page, "<!--KINOATLAS:TITLE-->",
+              detail::xml_escape("kinoatlas: " + (problem_name.empty() ? model.name : problem_name)));
+  replace_all(page, "<!--KINOATLAS:SUBTITLE-->",
+              detail::xml_escape(fmt::format(
+                  "model {}; start green, goal orange (arrow: end-effector velocity over {:g} s), "
+                  "end-effector trace blue, reachable region grey",
+                  model.name, detail::kArrowSeconds)));
+  replace_all(page, "<!--KINOATLAS:SCENE-->", scene.finish());
+  replace_all(page, "<!--KINOATLAS:PLOTS-->", plots);
+  replace_all(page, "<!--KINOATLAS:STATS-->", stats_table(problem, trajectory, stats, motion, check));
+  std::string json = page_data(problem, motion, layout).dump();
+  replace_all(json, "</", "<\\/");  // never close the script element from inside the data
+  replace_all(page, "<!--KINOATLAS:DATA-->", json);
+  replace_all(page, "<!--KINOATLAS:SCRIPT-->", detail::kPageScript);
+  return page;
+}
+
+}  // namespace kinoatlas

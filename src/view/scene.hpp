@@ -1,0 +1,64 @@
+#pragma once
+// Drawing pieces shared by the SVG figures and the page (internal).
+//
+// Scenes are drawn in world metres inside a group flipped to y up; plots in
+// pixels.
+
+#include <kinoatlas/view/figures.hpp>
+
+#include "svg.hpp"
+
+#include <array>
+
+namespace kinoatlas::detail {
+
+inline constexpr std::array<const char*, 8> kPalette = {
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+
+struct Box {
+  Vec2 lo{0.0, 0.0}, hi{1.0, 1.0};
+  double width() const { return hi.x() - lo.x(); }
+  double height() const { return hi.y() - lo.y(); }
+  // viewBox of the flipped world group.
+  std::string view_box() const;
+};
+
+// The region every drawing of the scene fits in: workspace, poses, goal arrow.
+Box scene_box(const MotionFigures& motion, const ReachableRegion& workspace);
+Box workspace_box(const ReachableRegion& workspace);
+
+inline constexpr double kArrowSeconds = 0.1;  // the goal velocity arrow shows 0.1 s of motion
+
+void draw_region(Svg& svg, const ReachableRegion& workspace, const std::string& fill);
+void draw_locus(Svg& svg, const SingularityLocus& locus, const std::string& colour, double size);
+// With `id_prefix` non-empty every element gets an id the page's script moves.
+void draw_pose(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec2>& pose,
+               double scale, const std::string& colour, double opacity,
+               const std::string& id_prefix = "");
+void draw_arrow(Svg& svg, Vec2 from, Vec2 to, double scale, const std::string& colour);
+// A gravity arrow and "g" in the box's upper-left corner.
+void draw_gravity(Svg& svg, const Model& model, const Box& box, double scale);
+
+// Line widths and marks scale with the scene.
+double scene_scale(const Box& box);
+// ReachableRegion, loci, the end-effector trace (samples [0, trace_end)), start and
+// goal poses and the goal velocity, in a y-up group. `mode` >= 0 draws that
+// working mode's locus; -1 draws every mode's locus as a hidden group with
+// id locus-<mode> for the page to show.
+void draw_background(Svg& svg, const Model& model, const MotionFigures& motion,
+                     const ReachableRegion& workspace, const Box& box, int mode, std::size_t trace_end);
+
+// Pixel layout of a time plot.
+struct PlotLayout {
+  double width = 560, height = 146, left = 62, right = 12, top = 22, bottom = 26;
+  double t0 = 0.0, t1 = 1.0, y0 = 0.0, y1 = 1.0;
+  double x(double t) const { return left + (t - t0) / (t1 - t0) * (width - left - right); }
+  double y(double v) const { return height - bottom - (v - y0) / (y1 - y0) * (height - top - bottom); }
+};
+
+PlotLayout plot_layout(const MotionFigures& motion, const TimePlot& plot);
+// The plot; with `cursor_id` a vertical cursor line the page moves.
+void draw_plot(Svg& svg, const MotionFigures& motion, const TimePlot& plot,
+               const PlotLayout& layout, const std::string& cursor_id = "");
+
+}  // namespace kinoatlas::detail
