@@ -66,6 +66,7 @@ TEST(CheckCommand, FailsOnATamperedPlan) {
   EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 1);
 }
 
+#ifdef KINOATLAS_TEST_OMPL
 TEST(BenchCommand, PrintsOneTableOverSeeds) {
   const std::string json = ::testing::TempDir() + "/bench.json";
   const std::string table = ::testing::TempDir() + "/bench.md";
@@ -81,6 +82,7 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
   EXPECT_EQ(doc["planners"]["atlas-rrt"].size(), 3u);
   EXPECT_EQ(doc["planners"]["ompl-kpiece"].size(), 3u);
 }
+#endif
 
 TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
   const std::string table = ::testing::TempDir() + "/bench_growth.md";
@@ -99,6 +101,13 @@ TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
   }
 }
 
+#ifndef KINOATLAS_TEST_OMPL
+TEST(PlanCommand, SaysWhenOmplIsNotBuiltIn) {
+  std::string err;
+  EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner ompl-kpiece", &err), 2);
+  EXPECT_NE(err.find("--planner: ompl-kpiece is not built in"), std::string::npos) << err;
+}
+#else
 TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
   const std::string out = ::testing::TempDir() + "/swing_up_ompl.json";
   std::string err;
@@ -112,6 +121,7 @@ TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner prm --out " + out, &err), 2);
   EXPECT_NE(err.find("unknown planner 'prm'"), std::string::npos) << err;
 }
+#endif
 
 TEST(BenchCommand, RejectsBadSeeds) {
   std::string err;
@@ -163,7 +173,14 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 3 --quiet --effort-reserve 0.2 --out " + plan, &err), 0) << err;
   EXPECT_EQ(testing::run_cli("plan " + lift + " --effort-reserve 1 --out " + plan + ".never", &err), 2);
   EXPECT_NE(err.find("--effort-reserve"), std::string::npos) << err;
-  for (const char* engine : {"kinoatlas", "mujoco"}) {
+#ifdef KINOATLAS_TEST_MUJOCO
+  const std::vector<std::string> engines = {"kinoatlas", "mujoco"};
+#else
+  const std::vector<std::string> engines = {"kinoatlas"};
+  EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine mujoco", &err), 2);
+  EXPECT_NE(err.find("--engine: mujoco is not built in"), std::string::npos) << err;
+#endif
+  for (const std::string& engine : engines) {
     ASSERT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine " + engine +
                                " --mass-error 0.1 --initial-error 0.01", &err), 0) << err;
     const nlohmann::json t = read_json(out);

@@ -106,6 +106,7 @@ TEST(Tracking, SensorNoiseIsSeededAndBounded) {
   EXPECT_LT(a.report.max_error, 1e-3);
 }
 
+#ifdef KINOATLAS_TEST_MUJOCO
 // Ours and MuJoCo's physics from the same state under the same forces.
 void compare_engines(const VecX& u, double duration) {
   const Problem p = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
@@ -130,6 +131,12 @@ void compare_engines(const VecX& u, double duration) {
 TEST(Mujoco, AgreesWithOurDynamicsOnAnUnactuatedSwing) { compare_engines(VecX::Zero(2), 0.3); }
 
 TEST(Mujoco, AgreesWithOurDynamicsUnderConstantTorques) { compare_engines(Vec2(5.0, -3.0), 0.3); }
+#else
+TEST(Mujoco, IsAnInputErrorWhenNotBuiltIn) {
+  EXPECT_FALSE(engine_available("mujoco"));
+  EXPECT_THROW(make_simulated_robot("mujoco", testing::shipped_model("five_bar")), InputError);
+}
+#endif
 
 TEST(Engine, UnknownEngineIsAnInputError) {
   EXPECT_THROW(make_simulated_robot("bullet", testing::shipped_model("five_bar")), InputError);

@@ -170,5 +170,28 @@ TEST(SimulateCommand, StopsAtTheMarginWithAClearMessage) {
   }
 }
 
+// A step that needs a new chart in a full atlas is refused as such, and
+// leaves the state where it was (the chart switch comes before the commit).
+TEST(Integrator, ARefusedChartSwitchLeavesTheStateAtTheLastGoodOne) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  AtlasSettings settings;
+  settings.max_charts = 1;
+  Atlas atlas(manifold, settings);
+  LocalIntegrator integrator(atlas, {IntegrationMethod::rk4, 0.01});
+  ManifoldState state{testing::on_manifold(manifold, testing::five_bar_start_q(), VecX::Zero(5))};
+  const VecX u = Vec2(5.0, 0.0);
+  StepStatus status = StepStatus::ok;
+  ManifoldState before = state;
+  for (int k = 0; k < 1000 && status == StepStatus::ok; ++k) {
+    before = state;
+    status = integrator.step(state, u, 0.01);
+  }
+  EXPECT_EQ(status, StepStatus::atlas_full) << to_string(status);
+  EXPECT_EQ(atlas.size(), 1);
+  EXPECT_EQ(state.x, before.x);
+  EXPECT_EQ(state.chart, before.chart);
+}
+
 }  // namespace
 }  // namespace kinoatlas

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Installs the built library into a scratch prefix, builds tests/consumer
+# against it with find_package(kinoatlas) and runs it on the pendulum.
+set -euo pipefail
+build=$1 source=$2
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+cmake --install "$build" --prefix "$scratch/prefix" > /dev/null
+cmake -S "$source/tests/consumer" -B "$scratch/build" -DCMAKE_PREFIX_PATH="$scratch/prefix" \
+      -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$scratch/build" > /dev/null
+test -f "$scratch/prefix/include/kinoatlas/kinoatlas.hpp"
+test -f "$scratch/prefix/lib/cmake/kinoatlas/kinoatlasConfig.cmake" || test -f "$scratch/prefix/lib"*/cmake/kinoatlas/kinoatlasConfig.cmake
+"$scratch/build/consumer" "$source/problems/pendulum_swing_up.yaml"

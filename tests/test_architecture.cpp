@@ -1,0 +1,267 @@
+// The upper half's contracts: the metric and the nearest-neighbour indices
+// against brute force, the trajectory file's round trip, cancellation,
+// validation of problems built in code, and objects that cannot dangle.
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stop_token>
+#include <type_traits>
+
+namespace kinoatlas {
+namespace {
+
+Problem shipped_problem(const std::string& name) {
+  return load_problem(testing::source_path("problems/" + name + ".yaml"));
+}
+
+// The metric, written out from its definition (metric.hpp) with no shared code.
+double metric_by_hand(const Model& model, const VecX& qa, const VecX& va, const VecX& qb, const VecX& vb) {
+  double sum = 0.0;
+  for (int i = 0; i < model.nq(); ++i) {
+    const Joint& j = model.joints[i];
+    double dq = qa[i] - qb[i];
+    if (j.type == JointType::revolute) dq = std::remainder(dq, 2.0 * std::numbers::pi);
+    const double w = 2.0 * std::numbers::pi / (2.0 * j.velocity_limit);
+    sum += dq * dq + std::pow(w * (va[i] - vb[i]), 2);
+  }
+  return std::sqrt(sum);
+}
+
+TEST(Metric, IsTheReferencesWeightedWrappedDistance) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  const StateMetric metric(manifold);
+  std::mt19937 rng(7);
+  for (int k = 0; k < 50; ++k) {
+    const VecX qa = testing::random_configuration(model, testing::seed_configuration(model), rng, 2.0);
+    const VecX qb = testing::random_configuration(model, testing::seed_configuration(model), rng, 2.0);
+    const VecX va = testing::random_tangent_velocity(model, qa, rng, 10.0);
+    const VecX vb = testing::random_tangent_velocity(model, qb, rng, 10.0);
+    const double expected = metric_by_hand(model, qa, va, qb, vb);
+    EXPECT_NEAR(metric.distance(qa, va, qb, vb), expected, 1e-12 * (1.0 + expected));
+    VecX diff(2 * model.nq());
+    metric.difference(manifold.compose(qa, va, 1.0), manifold.compose(qb, vb, 1.0), diff);
+    EXPECT_NEAR(diff.norm(), expected, 1e-12 * (1.0 + expected));
+  }
+  // A full turn of an angle is no distance at all.
+  VecX q = testing::five_bar_start_q(), v = VecX::Zero(5), q_turned = q;
+  q_turned[0] += 2.0 * std::numbers::pi;
+  EXPECT_NEAR(metric.distance(q, v, q_turned, v), 0.0, 1e-12);
+}
+
+TEST(PointIndex, NearestAndWithinAgreeWithBruteForce) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  const int dim = 4, n = 3000;
+  PointIndex index(dim);
+  std::vector<VecX> points;
+  for (int i = 0; i < n; ++i) {
+    points.push_back(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
+    EXPECT_EQ(index.add(points.back()), i);
+  }
+  std::vector<int> found;
+  for (int k = 0; k < 100; ++k) {
+    const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); });
+    std::vector<std::pair<double, int>> by_distance;
+    for (int i = 0; i < n; ++i) by_distance.emplace_back((points[i] - query).norm(), i);
+    std::sort(by_distance.begin(), by_distance.end());
+    index.nearest(query.data(), 5, found);
+    ASSERT_EQ(found.size(), 5u);
+    for (int j = 0; j < 5; ++j) EXPECT_EQ(found[j], by_distance[j].second);
+    const double radius = 0.8;
+    index.within(query.data(), radius, found);
+    std::sort(found.begin(), found.end());
+    std::vector<int> inside;
+    for (const auto& [d, i] : by_distance)
+      if (d <= radius) inside.push_back(i);
+    std::sort(inside.begin(), inside.end());
+    EXPECT_EQ(found, inside);
+  }
+}
+
+TEST(MotionTree, NearestIsTheMetricsNearestNode) {
+  const Problem p = shipped_problem("five_bar_throw");
+  const StateManifold manifold(p.model, p.avoidance);
+  const StateMetric metric(manifold);
+  MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
+  std::mt19937 rng(11);
+  std::vector<VecX> states;
+  const VecX no_action = VecX::Zero(p.model.na());
+  for (int i = 0; i < 1500; ++i) {
+    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 1.5);
+    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 8.0);
+    states.push_back(manifold.compose(q, v, 1.0));
+    tree.add(states.back(), -1, i == 0 ? -1 : 0, no_action, 0.0);
+  }
+  int misses = 0;
+  for (int k = 0; k < 200; ++k) {
+    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 1.5);
+    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 8.0);
+    const VecX target = manifold.compose(q, v, 1.0);
+    int best = 0;
+    for (int i = 1; i < static_cast<int>(states.size()); ++i)
+      if (metric.distance(states[i], target) < metric.distance(states[best], target)) best = i;
+    const int found = tree.nearest(target);
+    // The k-d tree ranks by the chord embedding, then re-ranks a few
+    // candidates exactly: it may miss only by what the embedding distorts.
+    if (found != best) {
+      ++misses;
+      EXPECT_LT(metric.distance(states[found], target), 1.05 * metric.distance(states[best], target));
+    }
+  }
+  EXPECT_LE(misses, 4) << "nearest differs from brute force in " << misses << " of 200 queries";
+}
+
+TEST(TrajectoryFile, PlanRoundTripKeepsEveryNumberAndTheJunction) {
+  Problem p = shipped_problem("four_bar_lift");
+  p.planner.close_gap = false;
+  const PlanResult planned = plan(p);
+  ASSERT_TRUE(planned.solved());
+  const std::string path = ::testing::TempDir() + "/round_trip.json";
+  write_plan(planned, path);
+  const TrajectoryFile file = read_trajectory_file(path);
+  EXPECT_TRUE(file.success);
+  EXPECT_EQ(testing::trajectory_values(file.trajectory), testing::trajectory_values(planned.trajectory));
+  EXPECT_EQ(file.trajectory.coordinates, planned.trajectory.coordinates);
+  ASSERT_TRUE(file.trajectory.junction && planned.trajectory.junction);
+  EXPECT_EQ(file.trajectory.junction->index, planned.trajectory.junction->index);
+  EXPECT_EQ(file.trajectory.junction->gap, planned.trajectory.junction->gap);
+  ASSERT_TRUE(file.stats);
+  EXPECT_EQ(file.stats->nodes, planned.stats.nodes);
+  EXPECT_EQ(file.stats->seed, planned.stats.seed);
+  // The keys readers of kinoatlas.trajectory.v1 know.
+  const nlohmann::json doc = nlohmann::json::parse(testing::read_text(path));
+  for (const char* key : {"format", "success", "model", "coordinates", "actuated", "samples", "junction",
+                          "goal_error", "singularity_avoidance", "stats", "planner"})
+    EXPECT_TRUE(doc.contains(key)) << key;
+}
+
+TEST(TrajectoryFile, FieldsOfTheWrongKindAreInputErrorsNamingThem) {
+  const std::string good = plan_json(plan(shipped_problem("pendulum_swing_up")));
+  auto rejects = [&](const std::function<void(nlohmann::json&)>& mutate, const std::string& field) {
+    nlohmann::json doc = nlohmann::json::parse(good);
+    mutate(doc);
+    try {
+      parse_trajectory_file(doc.dump(), "bad.json");
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+      EXPECT_EQ(e.file(), "bad.json");
+    }
+  };
+  rejects([](nlohmann::json& d) { d["junction"]["index"] = "3"; }, "junction.index");
+  rejects([](nlohmann::json& d) { d["junction"].erase("gap"); }, "junction.gap");
+  rejects([](nlohmann::json& d) { d["junction"]["index"] = 100000; }, "junction.index");
+  rejects([](nlohmann::json& d) { d["stats"]["nodes"] = "many"; }, "stats.nodes");
+  rejects([](nlohmann::json& d) { d["samples"][1]["q"] = 7; }, "samples[1].q");
+  rejects([](nlohmann::json& d) { d["format"] = 1; }, "format");
+  EXPECT_THROW(parse_trajectory_file("{\"format\": \"kinoatlas.trajectory.v1\", \"t\": 1e400}", "x.json"),
+               InputError);
+}
+
+TEST(PlanControl, AProgressCallbackOrAStopTokenCancelsThePlan) {
+  Problem p = shipped_problem("five_bar_throw");
+  p.goal_tolerance = 1e-9;  // never reached
+  PlanControl control;
+  control.progress_interval = 0.05;
+  int reports = 0;
+  control.progress = [&](const PlannerStats&) { return ++reports < 3; };
+  const PlanResult by_callback = plan(p, control);
+  EXPECT_EQ(by_callback.status, PlanStatus::cancelled);
+  EXPECT_EQ(reports, 3);
+
+  std::stop_source source;
+  source.request_stop();
+  PlanControl stopped;
+  stopped.stop = source.get_token();
+  const PlanResult by_token = plan(p, stopped);
+  EXPECT_EQ(by_token.status, PlanStatus::cancelled);
+  EXPECT_LE(by_token.stats.iterations, 1);
+}
+
+TEST(Problems, BuiltInCodeAreValidatedLikeFiles) {
+  const Problem good = shipped_problem("four_bar_lift");
+  EXPECT_NO_THROW(validate_problem(good));
+  auto rejects = [&](const std::function<void(Problem&)>& mutate, const std::string& field) {
+    Problem p = good;
+    mutate(p);
+    try {
+      validate_problem(p);
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+    EXPECT_THROW(plan(p), InputError) << field;
+  };
+  rejects([](Problem& p) { p.planner.integration.step = 1e-9; }, "planner.step");
+  rejects([](Problem& p) { p.planner.action_time = 1e308; }, "planner.action_time");
+  rejects([](Problem& p) { p.planner.actions_per_extension = 1000000000; }, "planner.actions_per_extension");
+  rejects([](Problem& p) { p.goal_tolerance = std::nan(""); }, "goal_tolerance");
+  rejects([](Problem& p) { p.avoidance.margin = 1e-16; }, "singularity_avoidance.margin");
+  rejects([](Problem& p) { p.start_q[1] += 0.1; }, "start.q");
+  rejects([](Problem& p) { p.goal_v = VecX::Constant(p.goal_v.size(), 1e3); }, "goal.v");
+}
+
+TEST(Problems, ParsedFromTextAsFromAFile) {
+  const std::string path = testing::source_path("problems/four_bar_lift.yaml");
+  const Problem from_file = load_problem(path);
+  const Problem from_text = parse_problem(testing::read_text(path), "lift.yaml", testing::source_path("problems"));
+  EXPECT_EQ(from_text.source, "lift.yaml");
+  EXPECT_EQ(from_text.start_q, from_file.start_q);
+  EXPECT_EQ(from_text.goal_v, from_file.goal_v);
+  EXPECT_EQ(from_text.planner.seed, from_file.planner.seed);
+  std::string text = testing::read_text(path);
+  const std::size_t at = text.find("planner:\n");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 9, "  step: 1e-9\n");  // below its documented range
+  const int line = static_cast<int>(std::count(text.begin(), text.begin() + at, '\n')) + 2;
+  try {
+    parse_problem(text, "text.yaml", testing::source_path("problems"));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "text.yaml");
+    EXPECT_EQ(e.line(), line);
+    EXPECT_EQ(e.field(), "planner.step");
+  }
+}
+
+// Objects that keep a pointer to what they were built from cannot be built
+// from a temporary.
+static_assert(!std::is_constructible_v<StateManifold, Model&&, SingularityAvoidance>);
+static_assert(!std::is_constructible_v<StateMetric, StateManifold&&>);
+static_assert(!std::is_constructible_v<Atlas, StateManifold&&, AtlasSettings>);
+static_assert(!std::is_constructible_v<LocalIntegrator, Atlas&&, IntegratorSettings>);
+static_assert(!std::is_constructible_v<MotionTree, StateMetric&&, int, int, int>);
+static_assert(!std::is_constructible_v<ActuatorStateEstimator, Model&&>);
+static_assert(!std::is_constructible_v<ComputedTorque, Model&&, double, double>);
+static_assert(std::is_constructible_v<StateManifold, const Model&, SingularityAvoidance>);
+
+#ifdef KINOATLAS_TEST_OMPL
+TEST(OmplAdapter, KpieceThroughTheLibraryPlansWhatCheckAccepts) {
+  Problem p = shipped_problem("pendulum_swing_up");
+  p.planner.time_limit = 20.0;
+  const PlanResult result = plan_with(p, PlannerKind::ompl_kpiece);
+  ASSERT_TRUE(result.solved()) << result.message;
+  EXPECT_EQ(result.planner, PlannerKind::ompl_kpiece);
+  EXPECT_FALSE(result.trajectory.junction);  // one tree
+  ASSERT_TRUE(result.goal_error);
+  EXPECT_LE(*result.goal_error, p.goal_tolerance);
+  EXPECT_GT(result.stats.nodes, 1);
+  const CheckReport report = check_trajectory(p, result.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, p);
+}
+#else
+TEST(OmplAdapter, IsAnInputErrorWhenNotBuiltIn) {
+  EXPECT_FALSE(planner_available(PlannerKind::ompl_kpiece));
+  EXPECT_THROW(plan_with(shipped_problem("pendulum_swing_up"), PlannerKind::ompl_kpiece), InputError);
+}
+#endif
+
+}  // namespace
+}  // namespace kinoatlas
