@@ -9,7 +9,7 @@ DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-de
                   libmujoco-dev libqhull-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 
-.PHONY: deps configure build demo test bench clean
+.PHONY: deps configure build demo test test-minimal bench clean
 
 deps:
 	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
@@ -26,8 +26,16 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The library without its optional parts (OMPL, MuJoCo): it still plans,
+# checks and renders, and its tests pass.
+test-minimal: deps
+	cmake -S . -B $(BUILD)-minimal -DCMAKE_BUILD_TYPE=Release -DKINOATLAS_WITH_OMPL=OFF \
+	      -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_BUILD_BENCH=OFF
+	cmake --build $(BUILD)-minimal -j $(JOBS)
+	cd $(BUILD)-minimal && ctest --output-on-failure -j $(JOBS)
+
 bench: build
 	$(BUILD)/bench/bench_kernels
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(BUILD)-minimal

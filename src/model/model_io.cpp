@@ -138,6 +138,38 @@ class ModelReader {
     return index;
   }
 
+  // The joint's kind and its axis (revolute) or slide direction (prismatic).
+  void read_joint_type(const YAML::Node& node, const std::string& field, Joint& joint) {
+    const std::string type =
+        in_.text(in_.require(node, "type", field), sub_field(field, "type"));
+    if (type == "revolute") {
+      joint.type = JointType::revolute;
+      if (node["direction"])
+        in_.fail(node["direction"], sub_field(field, "direction"),
+                 "a revolute joint has an axis, not a direction");
+      const std::string axis =
+          node["axis"] ? in_.text(node["axis"], sub_field(field, "axis")) : "+z";
+      if (axis == "+z" || axis == "z") {
+        joint.axis_sign = 1.0;
+      } else if (axis == "-z") {
+        joint.axis_sign = -1.0;
+      } else {
+        in_.fail(node["axis"], sub_field(field, "axis"),
+                 fmt::format("a planar joint's axis is +z or -z, not '{}'", axis));
+      }
+    } else if (type == "prismatic") {
+      joint.type = JointType::prismatic;
+      const YAML::Node dir = in_.require(node, "direction", field);
+      joint.direction = in_.vec2(dir, sub_field(field, "direction"));
+      if (joint.direction.norm() < 1e-12)
+        in_.fail(dir, sub_field(field, "direction"), "must not be the zero vector");
+      joint.direction.normalize();
+    } else {
+      in_.fail(node["type"], sub_field(field, "type"),
+               fmt::format("unknown joint type '{}' (revolute or prismatic)", type));
+    }
+  }
+
   void read_joints() {
     const YAML::Node joints = in_.require(root_, "joints", "");
     in_.require_sequence(joints, "joints");
@@ -155,34 +187,7 @@ class ModelReader {
       if (model_.joint_index(joint.name) >= 0)
         in_.fail(node["name"], sub_field(field, "name"),
                  fmt::format("duplicate joint name '{}'", joint.name));
-      const std::string type =
-          in_.text(in_.require(node, "type", field), sub_field(field, "type"));
-      if (type == "revolute") {
-        joint.type = JointType::revolute;
-        if (node["direction"])
-          in_.fail(node["direction"], sub_field(field, "direction"),
-                   "a revolute joint has an axis, not a direction");
-        const std::string axis =
-            node["axis"] ? in_.text(node["axis"], sub_field(field, "axis")) : "+z";
-        if (axis == "+z" || axis == "z") {
-          joint.axis_sign = 1.0;
-        } else if (axis == "-z") {
-          joint.axis_sign = -1.0;
-        } else {
-          in_.fail(node["axis"], sub_field(field, "axis"),
-                   fmt::format("a planar joint's axis is +z or -z, not '{}'", axis));
-        }
-      } else if (type == "prismatic") {
-        joint.type = JointType::prismatic;
-        const YAML::Node dir = in_.require(node, "direction", field);
-        joint.direction = in_.vec2(dir, sub_field(field, "direction"));
-        if (joint.direction.norm() < 1e-12)
-          in_.fail(dir, sub_field(field, "direction"), "must not be the zero vector");
-        joint.direction.normalize();
-      } else {
-        in_.fail(node["type"], sub_field(field, "type"),
-                 fmt::format("unknown joint type '{}' (revolute or prismatic)", type));
-      }
+      read_joint_type(node, field, joint);
       joint.parent = link_ref(in_.require(node, "parent", field), sub_field(field, "parent"));
       joint.child = link_ref(in_.require(node, "child", field), sub_field(field, "child"));
       if (joint.parent == joint.child)
