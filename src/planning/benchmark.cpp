@@ -7,47 +7,69 @@
 #include <array>
 #include <map>
 #include <atomic>
+#include <exception>
 #include <mutex>
 #include <thread>
 
 namespace kinoatlas {
 
+namespace {
+
+// One seed planned and its plan checked.
+BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind planner) {
+  Problem p = problem;
+  p.planner.seed = seed;
+  BenchmarkRun run;
+  run.plan = plan_with(p, planner);
+  run.seed = seed;
+  run.solved = run.plan.solved();
+  run.stats = run.plan.stats;
+  if (!run.solved) return run;
+  const Trajectory& t = run.plan.trajectory;
+  run.duration = t.duration();
+  if (t.junction) run.junction_gap = run.gap_before = t.junction->gap;
+  if (const auto& g = run.plan.gap_closing) {
+    run.gap_closed = g->closed;
+    run.gap_before = g->gap_before;
+    run.gap_closing_time_s = g->time_s;
+  }
+  const CheckReport check = check_trajectory(p, t);
+  run.check_passed = check.passed();
+  run.crosses_singularity = check.det_sign_changes;
+  return run;
+}
+
+}  // namespace
+
 std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
                                         const std::vector<std::uint64_t>& seeds, int jobs,
                                         const std::function<void(const BenchmarkRun&)>& on_run,
                                         PlannerKind planner) {
+  validate_problem(problem);  // here, not first in every worker thread
   std::vector<BenchmarkRun> runs(seeds.size());
   std::atomic<std::size_t> next{0};
   std::mutex report;
+  // The first exception of any run (or of on_run), rethrown once every
+  // thread has finished: an exception must not leave a thread.
+  std::exception_ptr failure;
+  std::atomic<bool> failed{false};
   auto worker = [&] {
-    for (std::size_t i = next++; i < seeds.size(); i = next++) {
-      Problem p = problem;
-      p.planner.seed = seeds[i];
-      BenchmarkRun& run = runs[i];
-      run.plan = plan_with(p, planner);
-      run.seed = seeds[i];
-      run.solved = run.plan.solved();
-      run.stats = run.plan.stats;
-      if (run.solved) {
-        const Trajectory& t = run.plan.trajectory;
-        run.duration = t.duration();
-        if (t.junction) run.junction_gap = run.gap_before = t.junction->gap;
-        if (const auto& g = run.plan.gap_closing) {
-          run.gap_closed = g->closed;
-          run.gap_before = g->gap_before;
-          run.gap_closing_time_s = g->time_s;
-        }
-        const CheckReport check = check_trajectory(p, t);
-        run.check_passed = check.passed();
-        run.crosses_singularity = check.det_sign_changes;
+    try {
+      for (std::size_t i = next++; i < seeds.size() && !failed; i = next++) {
+        runs[i] = measure_run(problem, seeds[i], planner);
+        const std::lock_guard lock(report);
+        if (on_run) on_run(runs[i]);
       }
+    } catch (...) {
       const std::lock_guard lock(report);
-      if (on_run) on_run(run);
+      if (!failure) failure = std::current_exception();
+      failed = true;
     }
   };
   std::vector<std::thread> threads;
   for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
   return runs;
 }
 

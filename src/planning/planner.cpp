@@ -10,10 +10,7 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
 #include <cmath>
-#include <ctime>
-#include <malloc.h>
 #include <optional>
 #include <utility>
 

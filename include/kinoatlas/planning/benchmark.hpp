@@ -26,6 +26,9 @@ struct BenchmarkRun {
 
 // Plans `problem` once per seed on `jobs` threads (each run single-threaded
 // with its own atlas), checks every plan, and calls `on_run` as runs finish.
+// Throws InputError when the problem is not valid (validate_problem); an
+// exception of a run or of on_run stops the others from starting new runs
+// and is rethrown here once all threads have finished.
 std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
                                         const std::vector<std::uint64_t>& seeds, int jobs,
                                         const std::function<void(const BenchmarkRun&)>& on_run = {},
