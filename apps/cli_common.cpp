@@ -62,13 +62,23 @@ bool positive_override(const std::optional<double>& value, const char* option) {
 
 namespace kinoatlas::cli {
 
+void rethrow_as_option(const InputError& error, const std::vector<std::pair<std::string, std::string>>& options) {
+  if (error.file().empty())
+    for (const auto& [field, option] : options)
+      if (error.field() == field) throw InputError("command line", 0, option, error.problem());
+  throw error;
+}
+
 PlannerKind planner_option(const std::string& name, const char* option) {
   PlannerKind kind;
   if (!parse_planner_kind(name, kind))
     throw InputError("command line", 0, option,
                      "unknown planner '" + name + "' (atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt)");
-  if (!planner_available(kind))
-    throw InputError("command line", 0, option, name + " is not built in (this kinoatlas was built without OMPL)");
+  try {
+    require_planner_available(kind);
+  } catch (const InputError& e) {
+    rethrow_as_option(e, {{"planner", option}});
+  }
   return kind;
 }
 

@@ -12,6 +12,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace kinoatlas::cli {
@@ -34,6 +35,12 @@ bool positive_override(const std::optional<double>& value, const char* option);
 
 // The trajectory of a trajectory file (see read_trajectory_file).
 inline Trajectory read_trajectory(const std::string& path) { return read_trajectory_file(path).trajectory; }
+
+// The library's InputError about one of its settings (no file, a field
+// listed in `options` as field -> option) again, naming the command-line
+// option instead; any other error unchanged.
+[[noreturn]] void rethrow_as_option(const InputError& error,
+                                    const std::vector<std::pair<std::string, std::string>>& options);
 
 // A planner kind named on the command line, built into this kinoatlas
 // (InputError naming `option` otherwise).

@@ -30,20 +30,15 @@ int run_track(const TrackOptions& o, bool feedback) {
     throw InputError("command line", 0, o.settings.kp >= 0.0 ? "--kd" : "--kp", "gains must not be negative");
   if (!(o.settings.step > 0.0) || o.settings.step > 0.01)
     throw InputError("command line", 0, "--step", "must be in (0, 0.01] seconds");
-  if (!engine_available(o.engine))
-    throw InputError("command line", 0, "--engine",
-                     o.engine == "mujoco" ? "mujoco is not built in (this kinoatlas was built without MuJoCo)"
-                                          : "unknown engine '" + o.engine + "' (kinoatlas or mujoco)");
-  const std::unique_ptr<SimulatedRobot> robot =
-      make_simulated_robot(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
   TrackingSettings settings = o.settings;
   settings.feedback = feedback;
+  std::unique_ptr<SimulatedRobot> robot;
   TrackingResult result;
   try {
+    robot = make_simulated_robot(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
     result = track(problem.model, plan, *robot, settings);
   } catch (const InputError& e) {
-    if (e.field() != "initial_error") throw;
-    throw InputError("command line", 0, "--initial-error", e.problem());
+    rethrow_as_option(e, {{"engine", "--engine"}, {"initial_error", "--initial-error"}, {"step", "--step"}});
   }
   write_tracking(result, o.out);
   const TrackingReport& r = result.report;

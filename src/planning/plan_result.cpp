@@ -36,6 +36,12 @@ bool planner_available(PlannerKind kind) {
 #endif
 }
 
+void require_planner_available(PlannerKind kind) {
+  if (!planner_available(kind))
+    throw InputError("", 0, "planner",
+                     std::string(to_string(kind)) + " is not built in (this kinoatlas was built without OMPL)");
+}
+
 const char* to_string(PlanStatus status) {
   switch (status) {
     case PlanStatus::solved: return "solved";
@@ -59,9 +65,7 @@ PlanResult unsolved_result(const Model& model, PlanStatus status, std::string me
 }
 
 PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
-  if (!planner_available(kind))
-    throw InputError("", 0, "planner",
-                     std::string(to_string(kind)) + " is not built in (this kinoatlas was built without OMPL)");
+  require_planner_available(kind);
   if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
 #ifdef KINOATLAS_WITH_OMPL
   return detail::plan_with_ompl(problem, kind, control);

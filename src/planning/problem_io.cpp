@@ -75,8 +75,6 @@ void ProblemReader::read_model() {
   if (!std::filesystem::is_regular_file(path))
     in_.fail(node, "model", fmt::format("model file '{}' not found", path.string()));
   p_.model = load_model(path.lexically_normal().string());
-  if (const YAML::Node t = get(root_, "goal_tolerance", "goal_tolerance"))
-    p_.goal_tolerance = in_.positive(t, "goal_tolerance");
 }
 
 void ProblemReader::read_avoidance() {
@@ -149,7 +147,10 @@ void ProblemReader::read_atlas() {
   if (auto n = field("max_charts")) a.max_charts = in_.integer(n, sub_field(f, "max_charts"));
 }
 
+// The two states and the tolerance around the goal.
 void ProblemReader::read_states() {
+  if (const YAML::Node t = get(root_, "goal_tolerance", "goal_tolerance"))
+    p_.goal_tolerance = in_.positive(t, "goal_tolerance");
   const YAML::Node flag = get(root_, "project_states", "project_states");
   const bool project = flag && in_.boolean(flag, "project_states");
   read_state("start", p_.start_q, p_.start_v, project);

@@ -20,8 +20,10 @@ enum class PlannerKind { atlas_rrt, ompl_kpiece, ompl_sst, ompl_rrt };
 
 const char* to_string(PlannerKind kind);  // "atlas-rrt", "ompl-kpiece", "ompl-sst", "ompl-rrt"
 bool parse_planner_kind(const std::string& name, PlannerKind& kind);
-// Whether this build of the library has the planner (OMPL's are optional).
+// Whether this build of the library has the planner (OMPL's are optional);
+// the require_ form throws InputError (field "planner") when it has not.
 bool planner_available(PlannerKind kind);
+void require_planner_available(PlannerKind kind);
 
 // The search's cost when the trees had grown to `nodes` (both together).
 struct GrowthPoint {
