@@ -1,7 +1,5 @@
 #include <kinoatlas/core/termination.hpp>
 
-#include <algorithm>
-
 namespace kinoatlas {
 
 namespace {
@@ -17,16 +15,5 @@ Termination::Clock::time_point deadline_after(double seconds) {
 
 Termination::Termination(double seconds, std::stop_token stop)
     : deadline_(deadline_after(seconds)), stop_(std::move(stop)) {}
-
-double Termination::remaining_s() const {
-  if (deadline_ == Clock::time_point::max()) return std::numeric_limits<double>::infinity();
-  return std::chrono::duration<double>(deadline_ - Clock::now()).count();
-}
-
-Termination Termination::within(double seconds) const {
-  Termination part = *this;
-  part.deadline_ = std::min(deadline_, deadline_after(seconds));
-  return part;
-}
 
 }  // namespace kinoatlas

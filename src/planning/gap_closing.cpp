@@ -416,11 +416,9 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
   }
   const GapCloser closer(problem, t, settings);
   result.gap_before = result.gap_after = closer.gap(t, t.junction->index);
+  result.closed = result.gap_before <= settings.accept;  // then there is nothing to close
   for (int wanted : settings.segments) {
-    if (result.gap_before <= settings.accept) {  // nothing to close
-      result.closed = true;
-      break;
-    }
+    if (result.closed) break;
     if (termination()) {
       result.stopped = true;
       break;
@@ -428,10 +426,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
     const auto [m_before, m_after] = closer.split(wanted);
     if (m_before + m_after <= result.segments) continue;  // nothing more to adjust
     result.segments = m_before + m_after;
-    if (closer.attempt(m_before, m_after, t, result, termination)) {
-      result.closed = true;
-      break;
-    }
+    result.closed = closer.attempt(m_before, m_after, t, result, termination);
   }
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   if (!result.closed)

@@ -282,20 +282,22 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const P
   PlanResult result;
   if (solved) {
     result.status = PlanStatus::solved;
+    result.planner = kind;
+    result.singularity_avoidance = problem.avoidance.enabled;
+    result.stats.seed = problem.planner.seed;
     result.trajectory = resimulate_path(o, problem);
     const Sample& last = result.trajectory.samples.back();
     result.goal_error = o.metric.distance(last.q, last.v, problem.goal_q, problem.goal_v);
   } else {
-    result = unsolved_result(problem.model, termination.cancelled() ? PlanStatus::cancelled : PlanStatus::limit_reached,
-                             fmt::format("no plan within the limits ({} could not reach the goal tolerance)",
-                                         to_string(kind)),
-                             kind, problem.avoidance.enabled, problem.planner.seed);
+    const bool cancelled = termination.cancelled();
+    result = unsolved_result(
+        problem.model, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
+        cancelled ? kCancelledMessage
+                  : fmt::format("no plan within the limits ({} could not reach the goal tolerance)", to_string(kind)),
+        kind, problem.avoidance.enabled, problem.planner.seed);
   }
-  result.planner = kind;
-  result.singularity_avoidance = problem.avoidance.enabled;
   ob::PlannerData data(o.setup->getSpaceInformation());
   o.setup->getPlannerData(data);
-  result.stats.seed = problem.planner.seed;
   result.stats.nodes = result.stats.start_tree_nodes = static_cast<int>(data.numVertices());
   result.stats.charts = o.atlas.size();
   result.stats.planning_time_s =

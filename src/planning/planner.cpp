@@ -220,7 +220,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
     const bool cancelled = monitor.cancelled() || termination.cancelled();
     PlanResult result = unsolved_result(
         model_, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
-        cancelled ? "stopped from outside before a plan was found"
+        cancelled ? kCancelledMessage
                   : fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
                                 monitor.best_gap, problem_.goal_tolerance),
         PlannerKind::atlas_rrt, problem_.avoidance.enabled, settings.seed);

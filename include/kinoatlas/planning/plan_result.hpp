@@ -72,6 +72,9 @@ struct PlanResult {
   bool solved() const { return status == PlanStatus::solved; }
 };
 
+// The message of a plan stopped from outside (PlanStatus::cancelled).
+inline constexpr const char* kCancelledMessage = "stopped from outside before a plan was found";
+
 // A result without a plan (the one place failures are built): the model's
 // empty trajectory, the status and the message.
 PlanResult unsolved_result(const Model& model, PlanStatus status, std::string message,
