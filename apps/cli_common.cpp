@@ -62,11 +62,19 @@ bool positive_override(const std::optional<double>& value, const char* option) {
 
 namespace kinoatlas::cli {
 
-void rethrow_as_option(const InputError& error, const std::vector<std::pair<std::string, std::string>>& options) {
-  if (error.file().empty())
+void rethrow_as_option(const InputError& error, const OptionFields& options, const std::string& file) {
+  if (error.file() == file)
     for (const auto& [field, option] : options)
       if (error.field() == field) throw InputError("command line", 0, option, error.problem());
   throw error;
+}
+
+void validate_overrides(const Problem& problem, const OptionFields& overrides) {
+  try {
+    validate_problem(problem);
+  } catch (const InputError& e) {
+    rethrow_as_option(e, overrides, problem.source);
+  }
 }
 
 PlannerKind planner_option(const std::string& name, const char* option) {

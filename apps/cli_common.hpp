@@ -36,11 +36,17 @@ bool positive_override(const std::optional<double>& value, const char* option);
 // The trajectory of a trajectory file (see read_trajectory_file).
 inline Trajectory read_trajectory(const std::string& path) { return read_trajectory_file(path).trajectory; }
 
-// The library's InputError about one of its settings (no file, a field
-// listed in `options` as field -> option) again, naming the command-line
-// option instead; any other error unchanged.
-[[noreturn]] void rethrow_as_option(const InputError& error,
-                                    const std::vector<std::pair<std::string, std::string>>& options);
+using OptionFields = std::vector<std::pair<std::string, std::string>>;  // field -> option
+
+// The library's InputError about one of its settings (from `file`, "" for
+// settings not read from a file; a field listed in `options`) again, naming
+// the command-line option instead; any other error unchanged.
+[[noreturn]] void rethrow_as_option(const InputError& error, const OptionFields& options,
+                                    const std::string& file = "");
+
+// validate_problem after the command line's overrides: a value out of its
+// range names the option that set it (`overrides`: the options given).
+void validate_overrides(const Problem& problem, const OptionFields& overrides);
 
 // A planner kind named on the command line, built into this kinoatlas
 // (InputError naming `option` otherwise).

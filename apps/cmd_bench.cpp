@@ -27,16 +27,29 @@ int run_bench(const BenchOptions& o) {
   Problem problem = load_problem(o.problem);
   const std::vector<std::uint64_t> seeds = parse_seeds(o.seeds, "--seeds");
   if (o.jobs < 1) throw InputError("command line", 0, "--jobs", "must be at least 1");
-  if (positive_override(o.time_limit, "--time-limit")) problem.planner.time_limit = *o.time_limit;
+  OptionFields overrides;
+  if (positive_override(o.time_limit, "--time-limit")) {
+    problem.planner.time_limit = *o.time_limit;
+    overrides.emplace_back("planner.time_limit", "--time-limit");
+  }
   if (positive_override(o.effort_limit, "--effort-limit"))
     for (int a : problem.model.actuated) problem.model.joints[a].effort_limit = *o.effort_limit;
-  if (positive_override(o.goal_tolerance, "--goal-tolerance")) problem.goal_tolerance = *o.goal_tolerance;
-  if (positive_override(o.margin, "--margin")) problem.avoidance.margin = *o.margin;
+  if (positive_override(o.goal_tolerance, "--goal-tolerance")) {
+    problem.goal_tolerance = *o.goal_tolerance;
+    overrides.emplace_back("goal_tolerance", "--goal-tolerance");
+  }
+  if (positive_override(o.margin, "--margin")) {
+    problem.avoidance.margin = *o.margin;
+    // The margin also decides whether the states are outside it.
+    overrides.insert(overrides.end(), {{"singularity_avoidance.margin", "--margin"}, {"start.q", "--margin"},
+                                       {"goal.q", "--margin"}});
+  }
   if (o.max_nodes) {
-    if (*o.max_nodes < 2) throw InputError("command line", 0, "--max-nodes", "must be at least 2");
     problem.planner.max_nodes = *o.max_nodes;
+    overrides.emplace_back("planner.max_nodes", "--max-nodes");
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
+  validate_overrides(problem, overrides);
   std::vector<std::pair<std::string, std::vector<BenchmarkRun>>> results;
   std::string names = o.planners;
   for (std::size_t at = 0; at <= names.size();) {

@@ -31,16 +31,20 @@ std::string progress_line(const PlannerStats& s) {
 
 int run_plan(const PlanOptions& o) {
   Problem problem = load_problem(o.problem);
+  OptionFields overrides;
   if (o.seed >= 0) problem.planner.seed = static_cast<std::uint64_t>(o.seed);
-  if (positive_override(o.time_limit, "--time-limit")) problem.planner.time_limit = *o.time_limit;
+  if (positive_override(o.time_limit, "--time-limit")) {
+    problem.planner.time_limit = *o.time_limit;
+    overrides.emplace_back("planner.time_limit", "--time-limit");
+  }
   if (o.effort_reserve) {
-    if (!(*o.effort_reserve >= 0.0 && *o.effort_reserve < 1.0))
-      throw InputError("command line", 0, "--effort-reserve", "must be at least 0 and below 1");
     problem.planner.effort_reserve = *o.effort_reserve;
+    overrides.emplace_back("planner.effort_reserve", "--effort-reserve");
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
   if (o.no_close_gap) problem.planner.close_gap = false;
+  validate_overrides(problem, overrides);
   const PlannerKind kind = planner_option(o.planner, "--planner");
 
   const bool terminal = !o.quiet && isatty(STDERR_FILENO);

@@ -99,10 +99,10 @@ TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
     EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " " + bad, &err), 2) << bad;
     EXPECT_NE(err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << err;
   }
-  // Beyond the field's documented range: refused before any worker thread starts.
+  // Beyond the field's documented range: refused, naming the option, before any worker thread starts.
   EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-2 --jobs 2 --goal-tolerance 5000",
                              &err), 2);
-  EXPECT_NE(err.find("goal_tolerance: must be in (0, 1000]"), std::string::npos) << err;
+  EXPECT_NE(err.find("--goal-tolerance: must be in (0, 1000]"), std::string::npos) << err;
 }
 
 #ifndef KINOATLAS_TEST_OMPL
