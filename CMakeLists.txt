@@ -52,7 +52,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/view/page/pag
 
 # The library, stage by stage (docs/DESIGN.md: each group uses only those above it).
 set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
-    src/core/termination.cpp src/core/yaml_fields.cpp)
+    src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
     src/model/reachable_region.cpp)

@@ -2,10 +2,27 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 
 namespace kinoatlas::cli {
+
+namespace {
+
+// The whole text as a number of type T, or nothing (std::from_chars: no
+// locale, no clamping of values out of T's range).
+template <typename T>
+std::optional<T> parse_whole(const std::string& text) {
+  T value{};
+  const char* end = text.data() + text.size();
+  const auto [stop, error] = std::from_chars(text.data(), end, value);
+  if (text.empty() || error != std::errc() || stop != end) return std::nullopt;
+  return value;
+}
+
+}  // namespace
 
 VecX parse_list(const std::string& text, const std::string& option) {
   std::vector<double> values;
@@ -13,25 +30,52 @@ VecX parse_list(const std::string& text, const std::string& option) {
   while (start <= text.size()) {
     const std::size_t end = std::min(text.find(',', start), text.size());
     const std::string item = text.substr(start, end - start);
-    char* stop = nullptr;
-    const double value = std::strtod(item.c_str(), &stop);
-    if (item.empty() || stop != item.c_str() + item.size())
-      throw InputError("command line", 0, option, fmt::format("'{}' is not a number", item));
-    if (!std::isfinite(value))
+    const std::optional<double> value = parse_whole<double>(item);
+    if (!value || !std::isfinite(*value))
       throw InputError("command line", 0, option, fmt::format("'{}' is not a finite number", item));
-    values.push_back(value);
+    values.push_back(*value);
     start = end + 1;
   }
   return Eigen::Map<VecX>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
 
+namespace {
+
+CLI::Validator real_check(double lo, double hi, bool open_lo) {
+  const std::string range = fmt::format("{}{}, {}]", open_lo ? "(" : "[", lo, hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const std::optional<double> x = parse_whole<double>(text);
+        if (!x || !std::isfinite(*x)) return fmt::format("'{}' is not a finite number", text);
+        if (*x < lo || *x > hi || (open_lo && *x == lo)) return fmt::format("{} is outside {}", text, range);
+        return "";
+      },
+      "NUMBER in " + range);
+}
+
+}  // namespace
+
+CLI::Validator number_in(double lo, double hi) { return real_check(lo, hi, false); }
+CLI::Validator positive_up_to(double hi) { return real_check(0.0, hi, true); }
+
+CLI::Validator whole_number_in(long long lo, long long hi) {
+  const std::string range = fmt::format("[{}, {}]", lo, hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const std::optional<long long> x = parse_whole<long long>(text);
+        if (!x || *x < lo || *x > hi) return fmt::format("'{}' is not a whole number in {}", text, range);
+        return "";
+      },
+      "INTEGER in " + range);
+}
+
 std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::string& option) {
   auto number = [&](const std::string& item) {
-    char* stop = nullptr;
-    const long long value = std::strtoll(item.c_str(), &stop, 10);
-    if (item.empty() || stop != item.c_str() + item.size() || value < 0)
-      throw InputError("command line", 0, option, fmt::format("'{}' is not a seed (a whole number >= 0)", item));
-    return static_cast<std::uint64_t>(value);
+    const std::optional<long long> value = parse_whole<long long>(item);
+    if (!value || *value < 0)
+      throw InputError("command line", 0, option,
+                       fmt::format("'{}' is not a seed (a whole number in [0, {}])", item, kMaxSeed));
+    return static_cast<std::uint64_t>(*value);
   };
   std::vector<std::uint64_t> seeds;
   std::size_t start = 0;
@@ -43,19 +87,15 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::strin
       seeds.push_back(number(item));
     } else {
       const std::uint64_t first = number(item.substr(0, dash)), last = number(item.substr(dash + 1));
-      if (last < first || last - first > 100000)
+      if (last < first || last - first >= kMaxSeeds)
         throw InputError("command line", 0, option, fmt::format("'{}' is not a range like 1-20", item));
       for (std::uint64_t s = first; s <= last; ++s) seeds.push_back(s);
     }
+    if (seeds.size() > kMaxSeeds)
+      throw InputError("command line", 0, option, fmt::format("more than {} seeds", kMaxSeeds));
     start = end + 1;
   }
   return seeds;
-}
-
-bool positive_override(const std::optional<double>& value, const char* option) {
-  if (!value) return false;
-  if (!(*value > 0) || !std::isfinite(*value)) throw InputError("command line", 0, option, "must be positive");
-  return true;
 }
 
 }  // namespace kinoatlas::cli

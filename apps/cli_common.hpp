@@ -2,6 +2,7 @@
 // Shared pieces of the command-line program.
 
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/core/output_file.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 #include <kinoatlas/model/model.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
@@ -26,12 +27,21 @@ inline constexpr int kExitInternal = 3;
 // "1.5,-2,0" -> vector; InputError naming `option` on anything else.
 VecX parse_list(const std::string& text, const std::string& option);
 
-// "1-20" or "3" or "1,4,7" -> seeds.
+// CLI11 checks of a number option: the text must be a number as a whole,
+// finite, in [lo, hi] (or (0, hi] for positive_up_to; a whole number for
+// whole_number_in, never clamped). CLI11 reports a failure with the option's
+// name, as one line (main).
+CLI::Validator number_in(double lo, double hi);
+CLI::Validator positive_up_to(double hi);
+CLI::Validator whole_number_in(long long lo, long long hi);
+inline constexpr long long kMaxSeed = 9223372036854775807LL;  // 2^63 - 1
+
+// "1-20" or "3" or "1,4,7" -> seeds (at most kMaxSeeds of them).
+inline constexpr std::uint64_t kMaxSeeds = 100000;
 std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::string& option);
 
-// Whether an optional number was given on the command line; when it was, it
-// must be positive and finite (InputError naming `option` otherwise).
-bool positive_override(const std::optional<double>& value, const char* option);
+// A problem's files, which no output may replace: the problem and its model.
+inline std::vector<std::string> problem_inputs(const Problem& p) { return {p.source, p.model.source}; }
 
 // The trajectory of a trajectory file (see read_trajectory_file).
 inline Trajectory read_trajectory(const std::string& path) { return read_trajectory_file(path).trajectory; }

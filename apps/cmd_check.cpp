@@ -5,6 +5,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 
 namespace kinoatlas::cli {
 
@@ -12,7 +13,7 @@ namespace {
 
 struct CheckOptions {
   std::string problem, trajectory;
-  double junction_tolerance = -1.0;
+  std::optional<double> junction_tolerance;
   bool no_avoidance = false;
 };
 
@@ -21,7 +22,7 @@ int run_check(const CheckOptions& o) {
   if (o.no_avoidance) problem.avoidance.enabled = false;
   const Trajectory trajectory = read_trajectory(o.trajectory);
   CheckTolerances tolerances;
-  tolerances.junction = o.junction_tolerance;
+  if (o.junction_tolerance) tolerances.junction = *o.junction_tolerance;
   const CheckReport report = check_trajectory(problem, trajectory, tolerances);
   std::cout << "kinoatlas check " << o.trajectory << " against " << o.problem << ":\n"
             << format_report(report, problem);
@@ -37,7 +38,8 @@ Command add_check(CLI::App& app) {
   sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
   sub->add_option("trajectory", o->trajectory, "Trajectory file (JSON)")->required();
   sub->add_option("--junction-tolerance", o->junction_tolerance,
-                  "Largest accepted gap where the trees met (default: the goal tolerance)");
+                  "Largest accepted gap where the trees met, [0, 1000] (default: the goal tolerance)")
+      ->check(number_in(0.0, 1e3));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Do not require the singularity margin (for plans made without avoidance)");
   return {sub, [o] { return run_check(*o); }};

@@ -19,7 +19,7 @@ namespace {
 
 struct PlanOptions {
   std::string problem, out = "plan.json", planner = "atlas-rrt";
-  std::int64_t seed = -1;
+  std::optional<std::uint64_t> seed;
   std::optional<double> time_limit, effort_reserve;
   bool no_avoidance = false, single_tree = false, quiet = false, no_close_gap = false;
 };
@@ -31,9 +31,10 @@ std::string progress_line(const PlannerStats& s) {
 
 int run_plan(const PlanOptions& o) {
   Problem problem = load_problem(o.problem);
+  require_writable_outputs({{"--out", o.out}}, problem_inputs(problem));
   OptionFields overrides;
-  if (o.seed >= 0) problem.planner.seed = static_cast<std::uint64_t>(o.seed);
-  if (positive_override(o.time_limit, "--time-limit")) {
+  if (o.seed) problem.planner.seed = *o.seed;
+  if (o.time_limit) {
     problem.planner.time_limit = *o.time_limit;
     overrides.emplace_back("planner.time_limit", "--time-limit");
   }
@@ -82,13 +83,17 @@ Command add_plan(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "plan", "Plan a dynamic motion from the problem's start to its goal (bidirectional atlas-RRT).");
   sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
-  sub->add_option("--seed", o->seed, "Random seed, >= 0 (default: the problem's planner.seed)")
-      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
-  sub->add_option("--time-limit", o->time_limit, "Wall-time limit in seconds (default: the problem's)");
+  sub->add_option("--seed", o->seed, "Random seed, 0 to 2^63 - 1 (default: the problem's planner.seed)")
+      ->check(whole_number_in(0, kMaxSeed));
+  sub->add_option("--time-limit", o->time_limit,
+                  "Wall-time limit in seconds, (0, 1e6], for the search and the gap closing together "
+                  "(default: the problem's)")
+      ->check(positive_up_to(1e6));
   sub->add_option("--out", o->out, "Trajectory output (JSON, default plan.json)");
   sub->add_option("--effort-reserve", o->effort_reserve,
                   "Share of every effort limit to leave unused, for feedback when the plan is executed "
-                  "(default: the problem's planner.effort_reserve)");
+                  "(default: the problem's planner.effort_reserve), [0, 0.99]")
+      ->check(number_in(0.0, 0.99));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
   sub->add_option("--planner", o->planner,

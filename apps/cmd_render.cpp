@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <iostream>
@@ -29,8 +30,6 @@ std::string extension_of(const std::string& path) {
 }
 
 ReachableRegionSettings workspace_settings(int samples) {
-  if (samples < 1000)
-    throw InputError("command line", 0, "--samples", "must be at least 1000");
   ReachableRegionSettings settings;
   settings.configuration_samples = samples;
   settings.singularity_samples = std::max(samples / 6, 1000);
@@ -41,12 +40,28 @@ void wrote(const std::string& what, const std::string& path) {
   std::cout << what << ": " << path << '\n';
 }
 
+// --plot KIND or KIND=FILE: the kind and the file it is written to.
+std::pair<std::string, std::string> plot_output(const std::string& plot, const std::string& out) {
+  const std::size_t eq = plot.find('=');
+  const std::string kind = plot.substr(0, eq);
+  if (std::find(kPlotKinds.begin(), kPlotKinds.end(), kind) == kPlotKinds.end())
+    throw InputError("command line", 0, "--plot",
+                     fmt::format("unknown plot '{}' ({})", kind, fmt::join(kPlotKinds, ", ")));
+  const std::filesystem::path folder = std::filesystem::path(out).parent_path();
+  return {kind, eq == std::string::npos ? (folder / (kind + ".svg")).string() : plot.substr(eq + 1)};
+}
+
 int run_render(const RenderOptions& o) {
   const std::string ext = extension_of(o.out);
   if (ext != ".html" && ext != ".svg")
     throw InputError("command line", 0, "--out",
                      "'" + o.out + "': the extension chooses the output, .html (page) or .svg (strip)");
+  std::vector<OutputPath> paths{{"--out", o.out}};
+  for (const std::string& plot : o.plots) paths.push_back({"--plot", plot_output(plot, o.out).second});
   const Problem problem = load_problem(o.problem);
+  std::vector<std::string> inputs = problem_inputs(problem);
+  inputs.push_back(o.trajectory);
+  require_writable_outputs(paths, inputs);
   const TrajectoryFile file = read_trajectory_file(o.trajectory);
   const Trajectory& trajectory = file.trajectory;
   const MotionFigures motion = describe_motion(problem, trajectory);
@@ -54,24 +69,21 @@ int run_render(const RenderOptions& o) {
     throw InputError(problem.model.source, 0, "end_effector",
                      "render draws the end effector's workspace: name one in the model file");
   const ReachableRegion workspace = compute_reachable_region(problem.model, workspace_settings(o.samples));
+  std::vector<OutputText> outputs;
   if (ext == ".html") {
     const CheckReport check = check_trajectory(problem, trajectory);
-    write_file_atomically(o.out, render_page_html(problem, trajectory, file.stats ? &*file.stats : nullptr, motion,
-                                                  workspace, check));
-    wrote("page", o.out);
+    outputs.push_back({o.out, render_page_html(problem, trajectory, file.stats ? &*file.stats : nullptr, motion,
+                                               workspace, check)});
   } else {
-    write_file_atomically(o.out, render_strip_svg(problem, motion, workspace, o.frames));
-    wrote("strip", o.out);
+    outputs.push_back({o.out, render_strip_svg(problem, motion, workspace, o.frames)});
   }
-  const std::filesystem::path folder = std::filesystem::path(o.out).parent_path();
   for (const std::string& plot : o.plots) {
-    const std::size_t eq = plot.find('=');
-    const std::string kind = plot.substr(0, eq);
-    const std::string path = eq == std::string::npos ? (folder / (kind + ".svg")).string()
-                                                     : plot.substr(eq + 1);
-    write_file_atomically(path, render_plot_svg(motion, kind, "--plot"));
-    wrote("plot", path);
+    const auto [kind, path] = plot_output(plot, o.out);
+    outputs.push_back({path, render_plot_svg(motion, kind, "--plot")});
   }
+  write_files_atomically(outputs);
+  wrote(ext == ".html" ? "page" : "strip", o.out);
+  for (std::size_t i = 1; i < outputs.size(); ++i) wrote("plot", outputs[i].path);
   return kExitOk;
 }
 
@@ -85,6 +97,7 @@ int run_workspace(const WorkspaceOptions& o) {
   if (extension_of(o.out) != ".svg")
     throw InputError("command line", 0, "--out", "'" + o.out + "': the workspace is written as .svg");
   const Model model = load_model(o.model);
+  require_writable_outputs({{"--out", o.out}}, {model.source});
   ReachableRegionSettings settings = workspace_settings(o.samples);
   settings.seed = o.seed;
   const ReachableRegion workspace = compute_reachable_region(model, settings);
@@ -106,12 +119,14 @@ Command add_render(CLI::App& app) {
   sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
   sub->add_option("trajectory", o->trajectory, "Trajectory file (JSON)")->required();
   sub->add_option("--out", o->out, "Output: .html for the page, .svg for the strip")->required();
-  sub->add_option("--frames", o->frames, "Snapshots in the strip (default 8)");
+  sub->add_option("--frames", o->frames, "Snapshots in the strip, 1 to 100 (default 8)")
+      ->check(whole_number_in(1, 100));
   sub->add_option("--plot", o->plots,
                   "Also write a plot: torques, singularity, velocities or energy, as KIND "
                   "(KIND.svg next to --out) or KIND=FILE; repeatable");
   sub->add_option("--samples", o->samples,
-                  "Random configurations for the workspace and loci (default 200000)");
+                  "Random configurations for the workspace and loci, 1000 to 2000000 (default 200000)")
+      ->check(whole_number_in(1000, 2000000));
   return {sub, [o] { return run_render(*o); }};
 }
 
@@ -121,9 +136,9 @@ Command add_workspace(CLI::App& app) {
       "workspace", "Draw a model's end-effector workspace and forward-singularity loci (.svg).");
   sub->add_option("model", o->model, "Mechanism file (YAML)")->required();
   sub->add_option("--out", o->out, "Output figure (.svg)")->required();
-  sub->add_option("--samples", o->samples, "Random configurations (default 200000)");
-  sub->add_option("--seed", o->seed, "Random seed, >= 0 (default 1)")
-      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+  sub->add_option("--samples", o->samples, "Random configurations, 1000 to 2000000 (default 200000)")
+      ->check(whole_number_in(1000, 2000000));
+  sub->add_option("--seed", o->seed, "Random seed, 0 to 2^63 - 1 (default 1)")->check(whole_number_in(0, kMaxSeed));
   return {sub, [o] { return run_workspace(*o); }};
 }
 

@@ -22,6 +22,9 @@ struct SimulateOptions {
 
 int run_simulate(const SimulateOptions& o) {
   const Model model = load_model(o.model);
+  std::vector<OutputPath> paths{{"--out", o.out}};
+  if (!o.csv.empty()) paths.push_back({"--csv", o.csv});
+  require_writable_outputs(paths, {model.source});
   SimulationRequest request;
   request.q0 = parse_list(o.q, "--q");
   request.v0 = o.v.empty() ? VecX::Zero(model.nq()) : parse_list(o.v, "--v");
@@ -30,24 +33,25 @@ int run_simulate(const SimulateOptions& o) {
     throw InputError("command line", 0, "--u",
                      fmt::format("expected {} actuator values (for {}), got {}", model.na(),
                                  fmt::join(model.actuated_names(), ", "), request.u.size()));
-  if (!(o.duration > 0.0) || !std::isfinite(o.duration))
-    throw InputError("command line", 0, "--duration", "must be a positive number of seconds");
-  if (!(o.step > 0.0) || o.step > 0.05)
-    throw InputError("command line", 0, "--step", "must be in (0, 0.05] seconds");
   if (!parse_integration_method(o.integrator, request.method))
     throw InputError("command line", 0, "--integrator",
                      fmt::format("unknown method '{}' (rk4, trapezoid, projected-rk4 or ambient-rk4)", o.integrator));
-  if (!(o.margin > 0.0)) throw InputError("command line", 0, "--margin", "must be positive");
   const StateOrigin origin{"command line", 0, "--q", "--v"};
   accept_state(model, request.q0, request.v0, origin, o.force_projection);
   request.avoidance = {!o.no_avoidance, o.margin};
   require_outside_margin(model, request.q0, request.avoidance, origin);
   request.duration = o.duration;
   request.step = o.step;
-  const SimulationResult result = simulate(model, request);
+  SimulationResult result;
+  try {
+    result = simulate(model, request);
+  } catch (const InputError& e) {
+    rethrow_as_option(e, {{"duration", "--duration"}, {"step", "--step"}, {"u", "--u"}});
+  }
   const Trajectory& trajectory = result.trajectory;
-  write_simulation(result, o.out);
-  if (!o.csv.empty()) write_trajectory_csv(trajectory, o.csv);
+  std::vector<OutputText> outputs{{o.out, simulation_json(result)}};
+  if (!o.csv.empty()) outputs.push_back({o.csv, trajectory_csv(trajectory)});
+  write_files_atomically(outputs);
   const double t_end = trajectory.samples.back().t;
   if (!result.completed) {
     std::cerr << fmt::format("kinoatlas simulate: stopped at t = {:.3f} s: {} (trajectory so far in {})\n",
@@ -71,8 +75,10 @@ Command add_simulate(CLI::App& app) {
   sub->add_option("--u", o->u,
                   "Constant actuator forces/torques, comma-separated, in the order of the "
                   "actuated joints (default 0)");
-  sub->add_option("--duration", o->duration, "Simulated time in seconds")->required();
-  sub->add_option("--step", o->step, "Integration step in seconds, <= 0.05 (default 0.01)");
+  sub->add_option("--duration", o->duration, "Simulated time in seconds, (0, 1e4]")
+      ->required();
+  sub->add_option("--step", o->step, "Integration step in seconds, [1e-5, 0.05] (default 0.01)");
+
   sub->add_option("--out", o->out, "Trajectory output (JSON, kinoatlas.trajectory.v1)")->required();
   sub->add_option("--csv", o->csv, "Also write the trajectory as CSV");
   sub->add_option("--integrator", o->integrator,
@@ -80,7 +86,8 @@ Command add_simulate(CLI::App& app) {
                   "ambient-rk4 (no projection: drifts, for comparison)");
   sub->add_option("--margin", o->margin,
                   "Singularity margin: keep |det(Phi_r)| >= margin (default 0.054, the reference "
-                  "five-bar value: |sin q3| >= 1/15)");
+                  "five-bar value: |sin q3| >= 1/15), [1e-6, 1000]")
+      ->check(number_in(1e-6, 1e3));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Simulate on (q, v) without the b det(Phi_r) = 1 equation");
   sub->add_flag("--project", o->force_projection,

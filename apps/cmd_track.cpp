@@ -22,14 +22,10 @@ struct TrackOptions {
 
 int run_track(const TrackOptions& o, bool feedback) {
   const Problem problem = load_problem(o.problem);
+  std::vector<std::string> inputs = problem_inputs(problem);
+  inputs.push_back(o.trajectory);
+  require_writable_outputs({{"--out", o.out}}, inputs);
   const Trajectory plan = read_trajectory(o.trajectory);
-  if (!(o.mass_error > -1.0)) throw InputError("command line", 0, "--mass-error", "must be > -1");
-  if (o.settings.sensor_noise < 0.0)
-    throw InputError("command line", 0, "--sensor-noise", "must not be negative");
-  if (!(o.settings.kp >= 0.0) || !(o.settings.kd >= 0.0))
-    throw InputError("command line", 0, o.settings.kp >= 0.0 ? "--kd" : "--kp", "gains must not be negative");
-  if (!(o.settings.step > 0.0) || o.settings.step > 0.01)
-    throw InputError("command line", 0, "--step", "must be in (0, 0.01] seconds");
   TrackingSettings settings = o.settings;
   settings.feedback = feedback;
   std::unique_ptr<SimulatedRobot> robot;
@@ -38,7 +34,8 @@ int run_track(const TrackOptions& o, bool feedback) {
     robot = make_simulated_robot(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
     result = track(problem.model, plan, *robot, settings);
   } catch (const InputError& e) {
-    rethrow_as_option(e, {{"engine", "--engine"}, {"initial_error", "--initial-error"}, {"step", "--step"}});
+    rethrow_as_option(e, {{"engine", "--engine"}, {"initial_error", "--initial-error"}, {"step", "--step"},
+                          {"kp", "--kp"}, {"kd", "--kd"}, {"sensor_noise", "--sensor-noise"}});
   }
   write_tracking(result, o.out);
   const TrackingReport& r = result.report;
@@ -67,17 +64,24 @@ Command add_execution(CLI::App& app, bool feedback) {
   sub->add_option("--out", o->out, "Executed trajectory (JSON)")->required();
   sub->add_option("--engine", o->engine, "Simulated robot: kinoatlas (default) or mujoco");
   sub->add_option("--mass-error", o->mass_error,
-                  "Scale every mass and inertia of the simulated robot by 1 + this (e.g. 0.1)");
-  sub->add_option("--step", o->settings.step, "Simulation (and control) step in seconds (default 0.001)");
+                  "Scale every mass and inertia of the simulated robot by 1 + this (e.g. 0.1), [-0.9, 10]")
+      ->check(number_in(-0.9, 10.0));
+  sub->add_option("--step", o->settings.step,
+                  "Simulation (and control) step in seconds, [1e-5, 0.01] (default 0.001)");
+
   sub->add_option("--initial-error", o->settings.initial_error,
-                  "Offset of every actuated joint at the start, rad or m (default 0)");
+                  "Offset of every actuated joint at the start, rad or m, [-1, 1] (default 0)");
+
   if (feedback) {
-    sub->add_option("--kp", o->settings.kp, "Position gain, 1/s^2 (default 400)");
-    sub->add_option("--kd", o->settings.kd, "Velocity gain, 1/s (default 40)");
+    sub->add_option("--kp", o->settings.kp, "Position gain, 1/s^2, [0, 1e6] (default 400)");
+
+    sub->add_option("--kd", o->settings.kd, "Velocity gain, 1/s, [0, 1e4] (default 40)");
+
     sub->add_option("--sensor-noise", o->settings.sensor_noise,
-                    "Standard deviation of the measured joint positions (rad) and rates (rad/s)");
-    sub->add_option("--seed", o->settings.seed, "Seed of the sensor noise, >= 0 (default 1)")
-        ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+                    "Standard deviation of the measured joint positions (rad) and rates (rad/s), [0, 1]");
+
+    sub->add_option("--seed", o->settings.seed, "Seed of the sensor noise, 0 to 2^63 - 1 (default 1)")
+        ->check(whole_number_in(0, kMaxSeed));
   }
   return {sub, [o, feedback] { return run_track(*o, feedback); }};
 }

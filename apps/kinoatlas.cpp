@@ -4,7 +4,9 @@
 
 #include "cli_common.hpp"
 
+#include <algorithm>
 #include <iostream>
+#include <string>
 
 int main(int argc, char** argv) {
   using namespace kinoatlas::cli;
@@ -18,7 +20,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // CLI11's message in the one-line form of every other input error.
+    std::string message = e.what();
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    std::cerr << "kinoatlas: error: command line: " << message << " (--help lists the options)\n";
+    return kExitBadInput;
   }
   try {
     for (const Command& command : commands)

@@ -52,7 +52,7 @@ TEST(PlanCommand, RejectsANegativeSeedOrTimeLimit) {
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed -3", &err), 2);
   EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --time-limit -5", &err), 2);
-  EXPECT_NE(err.find("--time-limit: must be positive"), std::string::npos) << err;
+  EXPECT_NE(err.find("--time-limit: -5 is outside (0, 1000000]"), std::string::npos) << err;
 }
 
 TEST(CheckCommand, FailsOnATamperedPlan) {
@@ -102,7 +102,7 @@ TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
   // Beyond the field's documented range: refused, naming the option, before any worker thread starts.
   EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-2 --jobs 2 --goal-tolerance 5000",
                              &err), 2);
-  EXPECT_NE(err.find("--goal-tolerance: must be in (0, 1000]"), std::string::npos) << err;
+  EXPECT_NE(err.find("--goal-tolerance: 5000 is outside (0, 1000]"), std::string::npos) << err;
 }
 
 #ifndef KINOATLAS_TEST_OMPL

@@ -88,7 +88,7 @@ TEST(ProblemFiles, GoalVelocityOverItsLimit) {
 
 TEST(ProblemFiles, NonPositiveTolerance) {
   const ProblemVariant v("zero_tolerance", "goal_tolerance: 0.28284271247461906", "goal_tolerance: 0");
-  expect_plan_rejects(v, "goal_tolerance", "must be positive");
+  expect_plan_rejects(v, "goal_tolerance", "must be at least 1e-06 (got 0)");
 }
 
 TEST(ProblemFiles, UnknownPlannerField) {

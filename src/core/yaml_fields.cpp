@@ -1,8 +1,9 @@
 #include "core/yaml_fields.hpp"
+#include "core/input_text.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <map>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -51,12 +52,13 @@ double YamlFields::number(const YAML::Node& node, const std::string& field) cons
   if (!YAML::convert<double>::decode(node, value))
     fail(node, field, fmt::format("expected a number, got '{}'", node.Scalar()));
   if (!std::isfinite(value)) fail(node, field, "must be a finite number");
+  if (std::abs(value) > kMaxNumber) fail(node, field, fmt::format("must be within +-{:g} (got {})", kMaxNumber, value));
   return value;
 }
 
 double YamlFields::positive(const YAML::Node& node, const std::string& field) const {
   const double value = number(node, field);
-  if (value <= 0.0) fail(node, field, fmt::format("must be positive (got {})", value));
+  if (value < kMinPositive) fail(node, field, fmt::format("must be at least {:g} (got {})", kMinPositive, value));
   return value;
 }
 
@@ -103,22 +105,56 @@ VecX YamlFields::vector(const YAML::Node& node, const std::string& field,
   return v;
 }
 
+namespace {
+
+// Every key of every mapping is a scalar and appears once; aliases may not
+// expand the document far beyond its text (a "billion laughs" file).
+class KeyCheck {
+ public:
+  KeyCheck(const std::string& name, std::size_t budget) : name_(name), budget_(budget) {}
+
+  void visit(const YAML::Node& node) {
+    if (++visited_ > budget_)
+      throw InputError(name_, line_of(node), "(aliases)", "aliases expand the document far beyond its text");
+    if (node.IsSequence()) {
+      for (const YAML::Node& item : node) visit(item);
+    } else if (node.IsMap()) {
+      std::map<std::string, int> lines;  // key -> line where it was first given
+      for (const auto& entry : node) {
+        if (!entry.first.IsScalar())
+          throw InputError(name_, line_of(entry.first), "(syntax)", "a key must be a name, not a list or mapping");
+        const auto [first, fresh] = lines.emplace(entry.first.Scalar(), line_of(entry.first));
+        if (!fresh)
+          throw InputError(name_, line_of(entry.first), first->first,
+                           fmt::format("duplicate key (first given at line {})", first->second));
+        visit(entry.second);
+      }
+    }
+  }
+
+ private:
+  const std::string& name_;
+  std::size_t budget_, visited_ = 0;
+};
+
+}  // namespace
+
 YAML::Node parse_yaml_text(const std::string& text, const std::string& name) {
+  require_utf8(text, name);
+  std::vector<YAML::Node> documents;
   try {
-    YAML::Node root = YAML::Load(text);
-    if (!root.IsMap()) throw InputError(name, 1, "(top level)", "expected a mapping of fields");
-    return root;
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw InputError(name, e.mark.line + 1, "(syntax)", e.msg);
   }
+  if (documents.empty() || !documents.front().IsMap())
+    throw InputError(name, 1, "(top level)", "expected a mapping of fields");
+  if (documents.size() > 1)
+    throw InputError(name, line_of(documents[1]), "(syntax)", "a second YAML document ('---'): a file holds one");
+  KeyCheck(name, 16 * text.size() + 1024).visit(documents.front());
+  return documents.front();
 }
 
-YAML::Node parse_yaml_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "", "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_yaml_text(buffer.str(), path);
-}
+YAML::Node parse_yaml_file(const std::string& path) { return parse_yaml_text(read_input_file(path), path); }
 
 }  // namespace kinoatlas::detail

@@ -13,6 +13,13 @@
 
 namespace kinoatlas::detail {
 
+// Every number of a model or problem file is within +-kMaxNumber, and every
+// positive one (a limit, a time, a tolerance) at least kMinPositive: so that
+// no product or ratio of them overflows. Fields with narrower ranges check
+// them on top (docs/MODEL_FORMAT.md, docs/PROBLEM_FORMAT.md).
+inline constexpr double kMaxNumber = 1e6;
+inline constexpr double kMinPositive = 1e-6;
+
 class YamlFields {
  public:
   explicit YamlFields(std::string file) : file_(std::move(file)) {}

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 namespace kinoatlas {
 
@@ -37,9 +38,7 @@ class TrackingRun {
   TrackingRun(const Model& model, SimulatedRobot& robot, const TrackingSettings& settings, TrackingResult& result)
       : model_(model), robot_(robot), settings_(settings), result_(result), report_(result.report),
         controller_(model, settings.kp, settings.kd), reference_(model), estimator_(model), dynamics_(model),
-        rng_(settings.seed), limit_(effort_limits(model)), qa_(model.na()), va_(model.na()) {
-    report_.min_abs_det = std::numeric_limits<double>::infinity();
-  }
+        rng_(settings.seed), limit_(effort_limits(model)), qa_(model.na()), va_(model.na()) {}
 
   void start(const Sample& first) {
     t_ = first.t;
@@ -47,6 +46,7 @@ class TrackingRun {
     robot_.reset(q_, v_);
     robot_.state(q_, v_);
     estimator_.reset(q_);
+    report_.min_abs_det = std::abs(singularity_function(model_, q_, dynamics_));  // even with no step
   }
   // Sample interval [s, next) in steps of at most settings.step; false once
   // the run has failed.
@@ -149,12 +149,27 @@ bool TrackingRun::interval(const Sample& s, double dt) {
 
 }  // namespace
 
+namespace {
+
+void require_in_range(const TrackingSettings& s, const Trajectory& plan) {
+  for (const auto& [value, lo, hi, field] :
+       {std::tuple{s.kp, 0.0, 1e6, "kp"}, {s.kd, 0.0, 1e4, "kd"}, {s.step, 1e-5, 0.01, "step"},
+        {s.initial_error, -1.0, 1.0, "initial_error"}, {s.sensor_noise, 0.0, 1.0, "sensor_noise"}})
+    if (!(value >= lo && value <= hi)) throw InputError("", 0, field, fmt::format("must be in [{:g}, {:g}]", lo, hi));
+  const double steps = (plan.samples.back().t - plan.samples.front().t) / s.step;
+  if (steps > kMaxTrackingSteps)
+    throw InputError("", 0, "step", fmt::format("the plan takes {:.3g} steps of {:g} s, more than {:.0e}", steps,
+                                                s.step, kMaxTrackingSteps));
+}
+
+}  // namespace
+
 TrackingResult track(const Model& model, const Trajectory& plan, SimulatedRobot& robot,
                      const TrackingSettings& settings) {
   if (plan.samples.size() < 2) throw InputError("trajectory", 0, "samples", "needs at least two samples");
   if (plan.coordinates != model.coordinate_names())
     throw InputError("trajectory", 0, "coordinates", "do not match the model's joints");
-  if (!(settings.step > 0.0)) throw InputError("", 0, "step", "must be positive");
+  require_in_range(settings, plan);
   TrackingResult result;
   result.executed = make_trajectory(model);
   result.engine = robot.name();

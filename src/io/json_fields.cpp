@@ -1,14 +1,13 @@
 #include <kinoatlas/core/error.hpp>
 
 #include "json_fields.hpp"
+#include "core/input_text.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <sstream>
+#include <set>
 
 namespace kinoatlas::detail {
 
@@ -88,19 +87,20 @@ VecX JsonFields::vector(const json& obj, const std::string& key, const std::stri
   return x;
 }
 
-std::string read_text_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, 0, "", "cannot open file (not a regular file)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 json parse_json_text(const std::string& text, const std::string& name) {
+  require_utf8(text, name);
+  // nlohmann keeps the last of duplicate keys silently; the callback sees
+  // every key and refuses a second one in the same object.
+  std::vector<std::set<std::string>> keys;
+  const json::parser_callback_t refuse_duplicates = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end) keys.pop_back();
+    if (event == json::parse_event_t::key && !keys.back().insert(parsed.get<std::string>()).second)
+      throw InputError(name, 0, parsed.get<std::string>(), "duplicate key");
+    return true;
+  };
   try {
-    return json::parse(text);
+    return json::parse(text, refuse_duplicates);
   } catch (const json::exception& e) {
     throw InputError(name, 0, "(syntax)", e.what());
   }

@@ -37,10 +37,8 @@ class JsonFields {
 // A plan's statistics, the "stats" object of trajectory and benchmark files.
 nlohmann::json stats_json(const PlannerStats& stats);
 
-// The whole file as text; InputError naming it when it cannot be read (or
-// is not a regular file).
-std::string read_text_file(const std::string& path);
-// Parses JSON; a syntax error (or a number beyond double) becomes InputError.
+// Parses JSON; a syntax error, a number beyond double, text that is not
+// UTF-8 or a duplicate key becomes InputError.
 nlohmann::json parse_json_text(const std::string& text, const std::string& name);
 
 }  // namespace kinoatlas::detail

@@ -3,10 +3,13 @@
 #include <kinoatlas/io/trajectory_file.hpp>
 
 #include "json_fields.hpp"
+#include "core/input_text.hpp"
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace kinoatlas {
 
@@ -123,7 +126,7 @@ void write_tracking(const TrackingResult& r, const std::string& path) {
   write_file_atomically(path, tracking_json(r));
 }
 
-void write_trajectory_csv(const Trajectory& trajectory, const std::string& path) {
+std::string trajectory_csv(const Trajectory& trajectory) {
   std::ostringstream out;
   const bool has_b = !trajectory.samples.empty() && trajectory.samples.front().b.has_value();
   out << "t";
@@ -140,7 +143,11 @@ void write_trajectory_csv(const Trajectory& trajectory, const std::string& path)
     if (has_b) out << fmt::format(",{:.17g}", s.b.value_or(0.0));
     out << '\n';
   }
-  write_file_atomically(path, out.str());
+  return out.str();
+}
+
+void write_trajectory_csv(const Trajectory& trajectory, const std::string& path) {
+  write_file_atomically(path, trajectory_csv(trajectory));
 }
 
 namespace {
@@ -188,6 +195,13 @@ void TrajectoryReader::read_samples(Trajectory& t) const {
     s.v = in_.vector(js, "v", field + ".v", nq);
     s.u = in_.vector(js, "u", field + ".u", na);
     if (js.contains("b")) s.b = in_.number(js, "b", field + ".b");
+    if (s.t < 0.0 || s.t > kMaxTrajectoryTime)
+      in_.fail(field + ".t", fmt::format("must be in [0, {:g}] s", kMaxTrajectoryTime));
+    for (const auto& [values, key] : {std::pair{&s.q, ".q"}, std::pair{&s.v, ".v"}, std::pair{&s.u, ".u"}})
+      if (!(values->array().abs() <= kMaxTrajectoryValue).all())
+        in_.fail(field + key, fmt::format("values must be within +-{:g}", kMaxTrajectoryValue));
+    if (s.b && std::abs(*s.b) > kMaxTrajectoryValue)
+      in_.fail(field + ".b", fmt::format("must be within +-{:g}", kMaxTrajectoryValue));
     if (!t.samples.empty() && s.t < t.samples.back().t) in_.fail(field + ".t", "times must not decrease");
     t.samples.push_back(std::move(s));
   }
@@ -233,7 +247,7 @@ TrajectoryFile parse_trajectory_file(const std::string& text, const std::string&
 }
 
 TrajectoryFile read_trajectory_file(const std::string& path) {
-  return parse_trajectory_file(detail::read_text_file(path), path);
+  return parse_trajectory_file(detail::read_input_file(path), path);
 }
 
 }  // namespace kinoatlas

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 namespace kinoatlas {
 
@@ -43,6 +44,9 @@ class TrajectoryCheck {
     if ((det > 0) != (first_det_ > 0)) r_.det_sign_changes = true;
   }
   bool resimulate(int i);
+  long resimulation_steps(double dt) const {
+    return std::max(1L, static_cast<long>(std::ceil(dt / r_.tolerances.resimulation_step)));
+  }
 
   const Problem& problem_;
   const Model& model_;
@@ -99,11 +103,16 @@ bool TrajectoryCheck::resimulate(int i) {
   const Sample& a = t_.samples[i];
   const Sample& b = t_.samples[i + 1];
   const double dt = b.t - a.t;
-  if (dt <= 0.0) return true;
+  if (dt < 0.0) {
+    r_.failures.push_back(fmt::format("interval {}: time runs backwards", i));
+    return false;
+  }
+  // An interval without time is re-simulated by no step: its two samples
+  // must then be the same state, or the motion jumps.
   VecX q = a.q, v = a.v;
-  const int steps = std::max(1, static_cast<int>(std::ceil(dt / r_.tolerances.resimulation_step)));
+  const long steps = dt > 0.0 ? resimulation_steps(dt) : 0;
   try {
-    for (int k = 0; k < steps; ++k) {
+    for (long k = 0; k < steps; ++k) {
       rk4_.step(model_, q, v, a.u, dt / steps);
       const double det = singularity_function(model_, q, data_);
       note_det(det);
@@ -125,6 +134,16 @@ bool TrajectoryCheck::resimulate(int i) {
 }
 
 void TrajectoryCheck::intervals() {
+  double steps = 0.0;  // the whole re-simulation's, bounded before it starts
+  for (int i = 0; i + 1 < r_.samples; ++i)
+    if (i != junction_ && t_.samples[i + 1].t > t_.samples[i].t)
+      steps += static_cast<double>(resimulation_steps(t_.samples[i + 1].t - t_.samples[i].t));
+  if (steps > kMaxCheckSteps)
+    throw InputError("trajectory", 0, "samples",
+                     fmt::format("re-simulating {:.4g} s of motion takes {:.3g} steps of {:g} s, more than the "
+                                 "{:.0e} a check may take",
+                                 t_.samples.back().t - t_.samples.front().t, steps,
+                                 r_.tolerances.resimulation_step, kMaxCheckSteps));
   r_.min_abs_det_resimulated = r_.min_abs_det_samples;
   for (int i = 0; i + 1 < r_.samples; ++i)
     if (i != junction_) resimulate(i);
@@ -156,6 +175,15 @@ void TrajectoryCheck::verdict() {
 
 CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const CheckTolerances& tolerances) {
   require_trajectory_matches(problem, t, "trajectory");
+  const CheckTolerances& tol = tolerances;
+  for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"}, {tol.resimulation_q, "resimulation_q"},
+                                     {tol.resimulation_v, "resimulation_v"}, {tol.start, "start"},
+                                     {tol.b_consistency, "b_consistency"}})
+    if (!(value >= 0.0 && value <= 1e3)) throw InputError("", 0, field, "a tolerance must be in [0, 1000]");
+  for (const auto& [value, field] : {std::pair{tol.goal, "goal"}, {tol.junction, "junction"}})
+    if (!(value <= 1e3)) throw InputError("", 0, field, "a tolerance must be at most 1000 (< 0: the goal tolerance)");
+  if (!(tol.resimulation_step >= 1e-6 && tol.resimulation_step <= 0.01))
+    throw InputError("", 0, "resimulation_step", "must be in [1e-6, 0.01] s");
   CheckReport r;
   r.tolerances = tolerances;
   if (r.tolerances.goal < 0) r.tolerances.goal = problem.goal_tolerance;

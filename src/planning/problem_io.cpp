@@ -72,8 +72,9 @@ class ProblemReader {
 void ProblemReader::read_model() {
   const YAML::Node node = in_.require(root_, "model", "");
   const std::filesystem::path path = base_ / in_.text(node, "model");
-  if (!std::filesystem::is_regular_file(path))
-    in_.fail(node, "model", fmt::format("model file '{}' not found", path.string()));
+  std::error_code ec;  // a name the system refuses (too long) is reported, not thrown
+  if (!std::filesystem::is_regular_file(path, ec))
+    in_.fail(node, "model", fmt::format("model file '{}' not found{}", path.string(), ec ? " (" + ec.message() + ")" : ""));
   p_.model = load_model(path.lexically_normal().string());
 }
 

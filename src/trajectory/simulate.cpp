@@ -1,10 +1,26 @@
 #include <kinoatlas/manifold/atlas.hpp>
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/trajectory/simulate.hpp>
+#include <kinoatlas/core/error.hpp>
+
+#include <fmt/format.h>
 
 namespace kinoatlas {
 
+namespace {
+
+void require_in_range(const SimulationRequest& r) {
+  if (!(r.duration > 0.0 && r.duration <= 1e4)) throw InputError("", 0, "duration", "must be in (0, 1e4] s");
+  if (!(r.step >= 1e-5 && r.step <= 0.05)) throw InputError("", 0, "step", "must be in [1e-5, 0.05] s");
+  if (r.duration / r.step > kMaxSimulationSteps)
+    throw InputError("", 0, "duration", fmt::format("{} s at a step of {} s is more than {:.0e} steps", r.duration, r.step, kMaxSimulationSteps));
+  if (!(r.u.array().abs() <= 1e6).all()) throw InputError("", 0, "u", "must be finite, within [-1e6, 1e6]");
+}
+
+}  // namespace
+
 SimulationResult simulate(const Model& model, const SimulationRequest& request) {
+  require_in_range(request);
   const StateManifold manifold(model, request.avoidance);
   require_outside_margin(model, request.q0, request.avoidance, {"", 0, "q0", "v0"});
   DynamicsData dynamics(model);

@@ -49,7 +49,7 @@ void draw_background(Svg& svg, const Model& model, const MotionFigures& motion,
 
 std::string render_strip_svg(const Problem& problem, const MotionFigures& motion,
                              const ReachableRegion& ws, int frames) {
-  if (frames < 1) throw InputError("command line", 0, "--frames", "must be at least 1");
+  if (frames < 1 || frames > 100) throw InputError("", 0, "frames", "must be 1 to 100");
   const Box box = detail::scene_box(motion, ws);
   const double panel = 260.0, caption = 34.0;
   const double panel_height = panel * box.height() / box.width();

@@ -17,13 +17,16 @@
 
 namespace kinoatlas {
 
+// An execution takes at most this many steps (duration / step).
+inline constexpr double kMaxTrackingSteps = 1e7;
+
 struct TrackingSettings {
   bool feedback = true;        // false: replay the plan's actions open loop
-  double kp = 400.0;           // 1/s^2, on the actuated coordinates
-  double kd = 40.0;            // 1/s (kp = 400, kd = 40: critically damped at 20 rad/s)
-  double step = 1e-3;          // s, control and simulation step (at most; intervals are split evenly)
-  double initial_error = 0.0;  // rad (or m) added to every actuated coordinate at the start
-  double sensor_noise = 0.0;   // standard deviation on the measured positions (rad) and rates (rad/s)
+  double kp = 400.0;           // 1/s^2, on the actuated coordinates, [0, 1e6]
+  double kd = 40.0;            // 1/s (kp = 400, kd = 40: critically damped at 20 rad/s), [0, 1e4]
+  double step = 1e-3;          // s, control and simulation step (at most; intervals are split evenly), [1e-5, 0.01]
+  double initial_error = 0.0;  // rad (or m) added to every actuated coordinate at the start, [-1, 1]
+  double sensor_noise = 0.0;   // standard deviation on the measured positions (rad) and rates (rad/s), [0, 1]
   std::uint64_t seed = 1;      // of the sensor noise
 };
 

@@ -16,6 +16,12 @@ namespace kinoatlas {
 
 inline constexpr const char* kTrajectoryFormat = "kinoatlas.trajectory.v1";
 
+// What a trajectory file may hold: times in [0, kMaxTrajectoryTime] s, every
+// position, rate, action and b within +-kMaxTrajectoryValue, so that every
+// figure drawn or checked from it is finite.
+inline constexpr double kMaxTrajectoryTime = 1e6;
+inline constexpr double kMaxTrajectoryValue = 1e6;
+
 // A trajectory file as read back: the motion, whether its producer reached
 // its end, why not, and a plan's statistics.
 struct TrajectoryFile {
@@ -34,6 +40,7 @@ void write_plan(const PlanResult& result, const std::string& path);
 void write_simulation(const SimulationResult& result, const std::string& path);
 void write_tracking(const TrackingResult& result, const std::string& path);
 // Columns t, q..., v..., u..., and b when present.
+std::string trajectory_csv(const Trajectory& trajectory);
 void write_trajectory_csv(const Trajectory& trajectory, const std::string& path);
 
 // Throws InputError naming the file (and the field) when it cannot be read

@@ -15,6 +15,10 @@
 
 namespace kinoatlas {
 
+// The re-simulation of one check takes at most this many steps (2000 s of
+// motion at the default step); a longer trajectory is refused (InputError).
+inline constexpr double kMaxCheckSteps = 1e7;
+
 struct CheckTolerances {
   double constraint = 1e-6;        // ||Phi(q)|| and ||Phi_q v|| at every sample
   double resimulation_q = 1e-3;    // rad (or m) after re-simulating an interval
@@ -46,7 +50,9 @@ struct CheckReport {
 };
 
 // Throws InputError when the trajectory does not belong to the problem's
-// model (name, coordinates, sizes) or has no samples.
+// model (name, coordinates, sizes), has no samples or is too long to
+// re-simulate (kMaxCheckSteps). An interval without time passes only when
+// its samples are the same state; the junction's, within its tolerance.
 CheckReport check_trajectory(const Problem& problem, const Trajectory& trajectory,
                              const CheckTolerances& tolerances = {});
 

@@ -9,10 +9,13 @@
 
 namespace kinoatlas {
 
+// A simulation records one sample per step: duration / step is bounded.
+inline constexpr double kMaxSimulationSteps = 1e6;
+
 struct SimulationRequest {
   VecX q0, v0, u;           // (q0, v0) must lie on the manifold (see accept_state)
-  double duration = 1.0;    // s
-  double step = 0.01;       // s, at most 0.05 (one sample per step)
+  double duration = 1.0;    // s, (0, 1e4]
+  double step = 0.01;       // s, [1e-5, 0.05] (one sample per step)
   IntegrationMethod method = IntegrationMethod::rk4;
   SingularityAvoidance avoidance;
   AtlasSettings atlas;
@@ -28,7 +31,7 @@ struct SimulationResult {
 };
 
 // Throws InputError (field "q0") when the start is inside the singularity
-// margin.
+// margin, "duration" or "step" (or "u": [-1e6, 1e6]) out of their ranges.
 SimulationResult simulate(const Model& model, const SimulationRequest& request);
 
 }  // namespace kinoatlas

@@ -1,0 +1,23 @@
+#pragma once
+// The one way input files are read: the YAML and JSON readers both start
+// here, so that every file-level failure (missing, a directory, a name the
+// system refuses, too large, not UTF-8) is an InputError naming the file.
+// Internal to the library.
+
+#include <cstddef>
+#include <string>
+
+namespace kinoatlas::detail {
+
+// Input files larger than this are refused: the largest plan files are a few
+// megabytes, and a reader must not be made to allocate without bound.
+inline constexpr std::size_t kMaxInputBytes = std::size_t{256} << 20;
+
+// The whole file as text.
+std::string read_input_file(const std::string& path);
+
+// Throws InputError naming `name` and the line of the first byte that is
+// not part of valid UTF-8.
+void require_utf8(const std::string& text, const std::string& name);
+
+}  // namespace kinoatlas::detail

@@ -1,0 +1,420 @@
+#!/usr/bin/env python3
+"""Mutation fuzzer of kinoatlas's inputs, run by ctest (test `input_fuzz`).
+
+Mutates the shipped models and problems, a planned trajectory and the
+command lines of every command, runs the program on each mutant in a scratch
+directory and asserts the input contract of docs/CLI.md:
+
+- the exit code is 0, 1 or 2 (3 is an internal error, a signal a crash);
+- on exit 2 stderr is one line `kinoatlas: error: ...` naming the mutated
+  file (or `command line` for an option);
+- the run ends within its bound (the time limits given plus a slack);
+- no output (stdout, written files) holds a non-finite number;
+- a run that exits 2 leaves no file behind, and no run changes an input.
+
+The same seed gives the same cases. Standard library only.
+Usage: mutate_inputs.py --cli KINOATLAS --source DIR [--cases N] [--seed S]
+       [--jobs J] [--bound SECONDS] [--keep DIR]
+"""
+
+import argparse
+import concurrent.futures
+import hashlib
+import json
+import os
+import random
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+# Values a hostile user puts where a number belongs (YAML spellings, JSON
+# turns the ones it cannot parse into syntax errors).
+HOSTILE_NUMBERS = ["0", "-1", "-0", "1e308", "-1e308", "1e400", "nan", ".nan", "inf", "-.inf",
+                   "1e-300", "1e-16", "4.9e-324", "18446744073709551616", "2147483648",
+                   "9223372036854775808", "1000000000", "0x10", "abc", '""', "[]", "{}", "~",
+                   "true", "[1, 2]", "{a: 1}"]
+HOSTILE_OPTIONS = ["0", "-1", "-5", "1e308", "1e-300", "1e-9", "nan", "inf", "-inf", "abc", "",
+                   "18446744073709551616", "9223372036854775808", "1000000000", "1e6", "3,4",
+                   "1-", "-", "\xff"]
+NON_FINITE = re.compile(rb"(?<![A-Za-z0-9_])[-+]?(nan|inf|infinity)(?![A-Za-z0-9_])", re.IGNORECASE)
+NUMBER = re.compile(rb"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?![\w.])")
+
+MODELS = {"pendulum": "pendulum_swing_up", "four_bar": "four_bar_lift", "five_bar": "five_bar_throw"}
+PLAN_LIMIT = "0.5"
+
+
+@dataclass
+class Case:
+    name: str
+    argv: list
+    files: dict                      # relative path -> bytes, written into the case directory
+    mutated: list                    # the files (or "command line") an error may name
+    outputs: list = field(default_factory=list)
+    detail: str = ""
+
+
+# ---- text mutations (YAML and JSON alike) -----------------------------------
+
+def lines_of(text):
+    return text.split(b"\n")
+
+
+def mutate_text(text, rng):
+    """One mutation of a text file; returns (new text, description)."""
+    lines = lines_of(text)
+    content = [i for i, l in enumerate(lines) if l.strip() and not l.strip().startswith(b"#")]
+    kind = rng.choice(["delete", "duplicate", "number", "number", "number", "structure", "key_seq",
+                       "utf8", "noise", "truncate", "document", "alias", "swap", "indent", "rename",
+                       "huge_list", "deep"])
+    i = rng.choice(content) if content else 0
+    if kind == "delete":
+        del lines[i]
+    elif kind == "duplicate":
+        lines.insert(i + 1, lines[i])
+    elif kind == "number":
+        matches = list(NUMBER.finditer(text))
+        if matches:
+            m = rng.choice(matches)
+            value = rng.choice(HOSTILE_NUMBERS).encode()
+            return text[:m.start()] + value + text[m.end():], f"number {m.group().decode()} -> {value.decode()}"
+        kind = "noise"
+    elif kind == "structure":
+        line = lines[i]
+        if b":" in line:
+            key = line.split(b":", 1)[0]
+            lines[i] = key + b": " + rng.choice([b"[1, 2]", b"{a: 1}", b"[]", b"{}", b"~", b'"text"', b"[[1]]"])
+    elif kind == "key_seq":
+        line = lines[i]
+        if b":" in line:
+            indent = line[:len(line) - len(line.lstrip())]
+            lines[i] = indent + b"[1, 2]:" + line.split(b":", 1)[1]
+    elif kind == "utf8":
+        pos = rng.randrange(len(text) + 1)
+        return text[:pos] + b"\xff\xfe\xc3(" + text[pos:], f"invalid UTF-8 at {pos}"
+    if kind == "noise":
+        pos = rng.randrange(len(text) + 1)
+        noise = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 64)))
+        return text[:pos] + noise + text[pos:], f"binary noise at {pos}"
+    if kind == "truncate":
+        pos = rng.randrange(len(text) + 1)
+        return text[:pos], f"truncated at {pos}"
+    if kind == "document":
+        return text + b"\n---\n" + text, "second document"
+    if kind == "alias":
+        line = lines[i]
+        if b":" in line and len(content) > 1:
+            key, value = line.split(b":", 1)
+            if value.strip():
+                lines[i] = key + b": &x " + value.strip()
+                j = rng.choice(content)
+                if j != i and b":" in lines[j]:
+                    lines[j] = lines[j].split(b":", 1)[0] + b": *x"
+    elif kind == "swap" and len(content) > 1:
+        j = rng.choice(content)
+        lines[i], lines[j] = lines[j], lines[i]
+    elif kind == "indent":
+        lines[i] = rng.choice([b"  ", b"\t", b" "]) + lines[i]
+    elif kind == "rename":
+        line = lines[i]
+        if b":" in line:
+            key, rest = line.split(b":", 1)
+            lines[i] = key + b"x:" + rest
+    elif kind == "huge_list":
+        line = lines[i]
+        if b":" in line:
+            lines[i] = line.split(b":", 1)[0] + b": [" + b", ".join([b"1"] * 200000) + b"]"
+    elif kind == "deep":
+        line = lines[i]
+        if b":" in line:
+            depth = rng.choice([100, 10000, 100000])
+            lines[i] = line.split(b":", 1)[0] + b": " + b"[" * depth + b"1" + b"]" * depth
+    return b"\n".join(lines), f"{kind} at line {i + 1}"
+
+
+# ---- structured JSON mutations (trajectory files) ---------------------------
+
+def json_paths(node, path=()):
+    yield path
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from json_paths(v, path + (k,))
+    elif isinstance(node, list):
+        for k, v in enumerate(node[:3] + node[-2:] if len(node) > 5 else node):
+            yield from json_paths(v, path + ((k if k < 3 or len(node) <= 5 else len(node) - 5 + k),))
+
+
+def mutate_json(doc, rng):
+    """One mutation of a parsed trajectory; returns (new text, description)."""
+    doc = json.loads(json.dumps(doc))
+    paths = [p for p in json_paths(doc) if p]
+    path = rng.choice(paths)
+    parent = doc
+    for k in path[:-1]:
+        parent = parent[k]
+    key = path[-1]
+    kind = rng.choice(["delete", "value", "value", "value", "raw", "samples", "junction", "time"])
+    raw = None
+    if kind == "delete":
+        del parent[key]
+    elif kind == "value":
+        parent[key] = rng.choice([0, -1, 1e308, -1e308, 2 ** 64, 2 ** 31, "text", "</td><script>x()</script>",
+                                  None, [], {}, [1e308] * 3, True, "\ud800", 1e-300])
+    elif kind == "raw":
+        raw = rng.choice(["1e400", "NaN", "-Infinity", "1e-400", "18446744073709551616"])
+        parent[key] = "@@RAW@@"
+    elif kind == "samples" and "samples" in doc and doc["samples"]:
+        samples = doc["samples"]
+        op = rng.choice(["empty", "one", "reverse", "repeat", "zero_time", "far"])
+        if op == "empty":
+            doc["samples"] = []
+        elif op == "one":
+            doc["samples"] = samples[:1]
+        elif op == "reverse":
+            samples.reverse()
+        elif op == "repeat":
+            doc["samples"] = samples + samples
+        elif op == "zero_time":
+            for s in samples:
+                s["t"] = 0.0
+        elif op == "far":
+            samples[-1]["t"] = rng.choice([4e5, 1e9, 1e300])
+        kind = "samples " + op
+    elif kind == "junction":
+        doc["junction"] = rng.choice([{"index": "3"}, {"index": 0}, {"index": -1, "gap": 0},
+                                      {"index": 10 ** 12, "gap": 0}, {"gap": 0.1}, [], "x"])
+    elif kind == "time":
+        doc["samples"][0]["t"] = rng.choice([-1.0, 1e308, -1e308])
+    text = json.dumps(doc, indent=1).encode()
+    if raw is not None:
+        text = text.replace(b'"@@RAW@@"', raw.encode())
+    return text, f"{kind} at {'/'.join(map(str, path))}"
+
+
+# ---- the cases ---------------------------------------------------------------
+
+class Corpus:
+    """The shipped inputs and a planned trajectory for each problem."""
+
+    def __init__(self, cli, source, scratch):
+        self.cli = cli
+        self.files = {}
+        for sub in ("models", "problems"):
+            for name in sorted(os.listdir(os.path.join(source, sub))):
+                with open(os.path.join(source, sub, name), "rb") as f:
+                    self.files[f"{sub}/{name}"] = f.read()
+        self.plans = {}
+        for model, problem in MODELS.items():
+            out = os.path.join(scratch, f"{problem}.json")
+            seed = "2" if model == "four_bar" else "1"
+            subprocess.run([cli, "plan", os.path.join(source, "problems", problem + ".yaml"),
+                            "--seed", seed, "--out", out, "--quiet"], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+            with open(out, "rb") as f:
+                self.plans[model] = f.read()
+            self.files[f"plans/{problem}.json"] = self.plans[model]
+
+    def start_q(self, model):
+        return ",".join(repr(x) for x in json.loads(self.plans[model])["samples"][0]["q"])
+
+
+def commands(corpus, model):
+    """Every command run on the files of one model's task: (argv, outputs)."""
+    problem = f"problems/{MODELS[model]}.yaml"
+    plan = f"plans/{MODELS[model]}.json"
+    return [
+        (["plan", problem, "--time-limit", PLAN_LIMIT, "--out", "out/plan.json", "--quiet"], ["out/plan.json"]),
+        (["check", problem, plan], []),
+        (["render", problem, plan, "--out", "out/page.html", "--plot", "torques"], ["out/page.html", "out/page_torques.svg"]),
+        (["render", problem, plan, "--out", "out/strip.svg", "--frames", "3"], ["out/strip.svg"]),
+        (["simulate", f"models/{model}.yaml", "--q", corpus.start_q(model), "--duration", "0.2",
+          "--out", "out/sim.json", "--csv", "out/sim.csv"], ["out/sim.json", "out/sim.csv"]),
+        (["workspace", f"models/{model}.yaml", "--samples", "2000", "--out", "out/ws.svg"], ["out/ws.svg"]),
+        (["track", problem, plan, "--out", "out/track.json"], ["out/track.json"]),
+        (["replay", problem, plan, "--out", "out/replay.json"], ["out/replay.json"]),
+        (["bench", problem, "--seeds", "1-2", "--time-limit", "0.3", "--jobs", "1", "--out", "out/bench.json"],
+         ["out/bench.json"]),
+    ]
+
+
+def uses(argv, path):
+    return path in argv or (path.startswith("models/") and any(a.startswith("problems/") for a in argv))
+
+
+def file_case(corpus, rng, n):
+    model = rng.choice(list(MODELS))
+    kind = rng.choice(["models", "problems", "plans"])
+    path = {"models": f"models/{model}.yaml", "problems": f"problems/{MODELS[model]}.yaml",
+            "plans": f"plans/{MODELS[model]}.json"}[kind]
+    original = corpus.files[path]
+    if kind == "plans" and rng.random() < 0.7:
+        text, detail = mutate_json(json.loads(original), rng)
+    else:
+        text, detail = mutate_text(original, rng)
+    candidates = [c for c in commands(corpus, model) if uses(c[0], path)]
+    argv, outputs = rng.choice(candidates)
+    files = dict(corpus.files)
+    files[path] = text
+    # A model's error may also surface in the problem that uses it (a start
+    # state that no longer closes the loops).
+    named = [path] + ([a for a in argv if a.startswith("problems/")] if kind == "models" else [])
+    return Case(f"case{n}", argv, files, named, outputs, f"{path}: {detail}")
+
+
+def option_case(corpus, rng, n):
+    model = rng.choice(list(MODELS))
+    argv, outputs = rng.choice(commands(corpus, model))
+    argv = list(argv)
+    options = [i for i, a in enumerate(argv) if a.startswith("--") and i + 1 < len(argv)
+               and not argv[i + 1].startswith("--")]
+    kind = rng.choice(["value", "value", "value", "out_is_input", "out_nodir", "drop", "unknown", "extra"])
+    named = ["command line"]
+    if kind == "value" and options:
+        i = rng.choice(options)
+        if argv[i] in ("--out", "--csv", "--plot"):
+            argv[i + 1] = rng.choice(["", ".", "out", "/dev/full", "out/x.json/y"])
+            named.append(argv[i + 1])
+        else:
+            argv[i + 1] = rng.choice(HOSTILE_OPTIONS)
+        detail = f"{argv[i]} {argv[i + 1]!r}"
+    elif kind == "out_is_input" and "--out" in argv:
+        i = argv.index("--out")
+        argv[i + 1] = rng.choice([a for a in argv if a.startswith(("models/", "problems/", "plans/"))])
+        detail = f"--out {argv[i + 1]}"
+    elif kind == "out_nodir" and "--out" in argv:
+        i = argv.index("--out")
+        argv[i + 1] = "nodir/" + os.path.basename(argv[i + 1])
+        named.append(argv[i + 1])
+        detail = "--out into a missing directory"
+    elif kind == "drop":
+        i = rng.randrange(1, len(argv))
+        detail = f"dropped {argv[i]!r}"
+        del argv[i]
+    elif kind == "unknown":
+        argv.insert(rng.randrange(1, len(argv) + 1), "--bogus")
+        detail = "unknown option"
+    else:
+        extra = rng.choice([["--seed", rng.choice(HOSTILE_OPTIONS)], ["--time-limit", rng.choice(HOSTILE_OPTIONS)],
+                            ["--step", rng.choice(HOSTILE_OPTIONS)], ["--samples", rng.choice(HOSTILE_OPTIONS)],
+                            ["--frames", rng.choice(HOSTILE_OPTIONS)], ["--jobs", rng.choice(HOSTILE_OPTIONS)],
+                            ["--junction-tolerance", rng.choice(HOSTILE_OPTIONS)],
+                            ["--sensor-noise", rng.choice(HOSTILE_OPTIONS)],
+                            ["--mass-error", rng.choice(HOSTILE_OPTIONS)]])
+        argv += extra
+        detail = " ".join(map(repr, extra))
+    return Case(f"case{n}", argv, dict(corpus.files), named, outputs, detail)
+
+
+# ---- running and judging -----------------------------------------------------
+
+def digest(root):
+    out = {}
+    for base, _, names in os.walk(root):
+        for name in names:
+            p = os.path.join(base, name)
+            with open(p, "rb") as f:
+                out[os.path.relpath(p, root)] = hashlib.sha256(f.read()).hexdigest()
+    return out
+
+
+def run_case(cli, case, scratch, bound, keep):
+    root = os.path.join(scratch, case.name)
+    os.makedirs(os.path.join(root, "out"))
+    for rel, data in case.files.items():
+        os.makedirs(os.path.dirname(os.path.join(root, rel)), exist_ok=True)
+        with open(os.path.join(root, rel), "wb") as f:
+            f.write(data)
+    inputs_before = {k: v for k, v in digest(root).items() if not k.startswith("out/")}
+    began = time.monotonic()
+    try:
+        proc = subprocess.run([cli] + case.argv, cwd=root, capture_output=True, timeout=bound)
+        rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
+    except subprocess.TimeoutExpired:
+        rc, stdout, stderr = "timeout", b"", b""
+    elapsed = time.monotonic() - began
+    problems = judge(case, rc, stdout, stderr, root, inputs_before)
+    if problems and keep:
+        shutil.copytree(root, os.path.join(keep, case.name), dirs_exist_ok=True)
+    shutil.rmtree(root, ignore_errors=True)
+    return rc, elapsed, problems, stderr
+
+
+def judge(case, rc, stdout, stderr, root, inputs_before):
+    problems = []
+    if rc not in (0, 1, 2):
+        problems.append(f"exit {rc}")
+    if rc == 2:
+        lines = stderr.decode(errors="replace").rstrip("\n").split("\n")
+        if len(lines) != 1 or not lines[0].startswith("kinoatlas: error: "):
+            problems.append(f"exit 2 without a one-line error: {stderr[:300]!r}")
+        elif not any(lines[0].startswith(f"kinoatlas: error: {name}") for name in case.mutated):
+            problems.append(f"error does not name {' or '.join(case.mutated)}: {lines[0][:300]}")
+    if NON_FINITE.search(stdout):
+        problems.append(f"non-finite number on stdout: {stdout[:200]!r}")
+    left = []
+    for base, _, names in os.walk(os.path.join(root, "out")):
+        for name in names:
+            p = os.path.join(base, name)
+            left.append(os.path.relpath(p, root))
+            with open(p, "rb") as f:
+                if NON_FINITE.search(f.read()):
+                    problems.append(f"non-finite number in {os.path.relpath(p, root)}")
+    if rc in (2, 3) and left:
+        problems.append(f"exit {rc} left {left}")
+    after = {k: v for k, v in digest(root).items() if not k.startswith("out/")}
+    changed = [k for k in inputs_before if after.get(k) != inputs_before[k]]
+    if changed:
+        problems.append(f"inputs changed: {changed}")
+    stray = sorted(set(after) - set(inputs_before))
+    if rc in (2, 3) and stray:
+        problems.append(f"exit {rc} left {stray}")
+    return problems
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--cli", required=True)
+    parser.add_argument("--source", required=True)
+    parser.add_argument("--cases", type=int, default=300)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--bound", type=float, default=30.0, help="seconds a case may take")
+    parser.add_argument("--keep", help="copy the directories of failing cases here")
+    args = parser.parse_args()
+
+    scratch = tempfile.mkdtemp(prefix="kinoatlas-fuzz-")
+    try:
+        corpus = Corpus(os.path.abspath(args.cli), args.source, scratch)
+        rng = random.Random(args.seed)
+        cases = [option_case(corpus, rng, n) if rng.random() < 0.25 else file_case(corpus, rng, n)
+                 for n in range(args.cases)]
+        counts, failures, slowest = {}, [], (0.0, "")
+        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            futures = {pool.submit(run_case, corpus.cli, c, scratch, args.bound, args.keep): c for c in cases}
+            for future in concurrent.futures.as_completed(futures):
+                case = futures[future]
+                rc, elapsed, problems, stderr = future.result()
+                counts[rc] = counts.get(rc, 0) + 1
+                slowest = max(slowest, (elapsed, case.name))
+                if problems:
+                    failures.append((case, problems, stderr))
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+    summary = ", ".join(f"exit {k}: {counts[k]}" for k in sorted(counts, key=str))
+    print(f"{args.cases} cases (seed {args.seed}): {summary}; slowest {slowest[0]:.1f} s ({slowest[1]})")
+    for case, problems, stderr in sorted(failures, key=lambda f: int(f[0].name[4:])):
+        print(f"FAIL {case.name}: kinoatlas {' '.join(case.argv)[:200]}\n  mutation: {case.detail[:200]}")
+        for p in problems:
+            print(f"  {p[:400]}")
+        if stderr:
+            print(f"  stderr: {stderr.decode(errors='replace').strip()[:300]}")
+    print(f"{len(failures)} of {args.cases} cases broke the contract")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
