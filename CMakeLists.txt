@@ -11,6 +11,8 @@ endif()
 option(KINOATLAS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KINOATLAS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(KINOATLAS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(KINOATLAS_FUZZ "Build libFuzzer targets of the input readers (clang only)" OFF)
+set(KINOATLAS_FUZZ_CASES 250 CACHE STRING "Cases of the mutation fuzzer test (input_fuzz)")
 
 # Required: the numerics, the file formats, the command line.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -41,6 +43,12 @@ add_compile_options(-Wall -Wextra)
 if(KINOATLAS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(KINOATLAS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "KINOATLAS_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for the fuzzers' guidance
 endif()
 
 # The page's template and script are embedded into the library, so that a

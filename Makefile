@@ -9,7 +9,10 @@ DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-de
                   libmujoco-dev libqhull-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 
-.PHONY: deps configure build demo test test-minimal bench clean
+# The sanitizer build's compiler and runtimes.
+SANITIZE_PACKAGES = clang libclang-rt-14-dev
+
+.PHONY: deps configure build demo test test-minimal test-sanitize bench clean
 
 deps:
 	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
@@ -34,8 +37,21 @@ test-minimal: deps
 	cmake --build $(BUILD)-minimal -j $(JOBS)
 	cd $(BUILD)-minimal && ctest --output-on-failure -j $(JOBS)
 
+# The minimal configuration built with clang under AddressSanitizer and
+# UBSan, with libFuzzer targets of the readers: the whole suite (but the
+# installed-package test, whose outside project is not instrumented) and a
+# short run of each fuzzer.
+test-sanitize: deps
+	@./scripts/install-deps.sh $(SANITIZE_PACKAGES)
+	cmake -S . -B $(BUILD)-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	      -DKINOATLAS_SANITIZE=ON -DKINOATLAS_FUZZ=ON -DKINOATLAS_WITH_OMPL=OFF -DKINOATLAS_WITH_MUJOCO=OFF \
+	      -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_FUZZ_CASES=150
+	cmake --build $(BUILD)-sanitize -j $(JOBS)
+	cd $(BUILD)-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -E consumer_project
+
 bench: build
 	$(BUILD)/bench/bench_kernels
 
 clean:
-	rm -rf $(BUILD) $(BUILD)-minimal
+	rm -rf $(BUILD) $(BUILD)-minimal $(BUILD)-sanitize

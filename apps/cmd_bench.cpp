@@ -110,7 +110,7 @@ Command add_bench(CLI::App& app) {
                   "Comma-separated planners to compare on the same seeds (default atlas-rrt): "
                   "atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt");
   sub->add_option("--jobs", o->jobs, "Runs in parallel, 1 to 64 (default: the number of cores)")
-      ->check(whole_number_in(1, 64));
+      ->check(whole_number_in(1, kMaxBenchmarkJobs));
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit per run in seconds, (0, 1e6]")
       ->check(positive_up_to(1e6));
   sub->add_option("--out", o->out, "Also write the runs as JSON");

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <new>
 #include <string>
 
 int main(int argc, char** argv) {
@@ -32,6 +33,10 @@ int main(int argc, char** argv) {
       if (command.app->parsed()) return command.run();
   } catch (const kinoatlas::InputError& e) {
     std::cerr << "kinoatlas: error: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    // The size asked for, not a bug: say which options set it.
+    std::cerr << "kinoatlas: error: out of memory (fewer --jobs, a smaller planner.max_nodes or --samples)\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "kinoatlas: internal error: " << e.what() << '\n';

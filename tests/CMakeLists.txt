@@ -18,6 +18,7 @@ set(KINOATLAS_TESTS
   test_steering
   test_execution
   test_architecture
+  test_hostile_input
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)
@@ -44,3 +45,34 @@ set_tests_properties(browser_test PROPERTIES TIMEOUT 300)
 add_test(NAME consumer_project
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(consumer_project PROPERTIES TIMEOUT 300)
+
+# Hostile input: the mutation fuzzer of every command's files and options
+# (standard-library Python), and libFuzzer on the readers when built with clang.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME input_fuzz
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/mutate_inputs.py
+                 --cli $<TARGET_FILE:kinoatlas_cli> --source ${PROJECT_SOURCE_DIR}
+                 --cases ${KINOATLAS_FUZZ_CASES} --seed 1)
+set_tests_properties(input_fuzz PROPERTIES TIMEOUT 900)
+
+if(KINOATLAS_FUZZ)
+  set(fuzz_seeds_model ${PROJECT_SOURCE_DIR}/models/pendulum.yaml ${PROJECT_SOURCE_DIR}/models/four_bar.yaml
+      ${PROJECT_SOURCE_DIR}/models/five_bar.yaml)
+  set(fuzz_seeds_problem ${PROJECT_SOURCE_DIR}/problems/pendulum_swing_up.yaml
+      ${PROJECT_SOURCE_DIR}/problems/four_bar_lift.yaml)
+  set(fuzz_seeds_trajectory ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/pendulum_motion.json)
+  set(index 1)
+  foreach(reader model problem trajectory)
+    add_executable(fuzz_${reader} fuzz/fuzz_readers.cpp)
+    target_compile_definitions(fuzz_${reader} PRIVATE KINOATLAS_FUZZ_TARGET=${index}
+                               KINOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${reader} PRIVATE kinoatlas)
+    add_test(NAME libfuzzer_${reader}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_libfuzzer.sh $<TARGET_FILE:fuzz_${reader}> 20
+                     ${fuzz_seeds_${reader}})
+    set_tests_properties(libfuzzer_${reader} PROPERTIES TIMEOUT 120)
+    math(EXPR index "${index} + 1")
+  endforeach()
+endif()

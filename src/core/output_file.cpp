@@ -85,7 +85,8 @@ std::string write_temporary(const std::string& path, const fs::path& target, con
 
 void require_writable_outputs(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs) {
   for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const auto& [option, path] = outputs[i];
+    const std::string& option = outputs[i].option;
+    const std::string& path = outputs[i].path;
     auto refuse = [&](const std::string& why) { throw InputError("command line", 0, option, why); };
     if (path.empty()) refuse("the output file name is empty");
     const fs::path target = target_of(path);
@@ -117,13 +118,13 @@ void write_files_atomically(const std::vector<OutputText>& files) {
       if (fs::is_directory(target, ec)) throw InputError(path, 0, "", "is a directory, not a file");
       if (!is_device(target)) pending.push_back({write_temporary(path, target, text), target});
     }
+    // Every regular output is written; devices now, then the renames.
+    for (const auto& [path, text] : files)
+      if (is_device(target_of(path))) write_directly(path, text);
   } catch (...) {
     for (const Pending& p : pending) std::remove(p.temporary.c_str());
     throw;
   }
-  // Every regular output is written; devices now, then the renames.
-  for (const auto& [path, text] : files)
-    if (is_device(target_of(path))) write_directly(path, text);
   for (std::size_t i = 0; i < pending.size(); ++i)
     if (std::rename(pending[i].temporary.c_str(), pending[i].target.c_str()) != 0) {
       const int error = errno;

@@ -3,6 +3,7 @@
 #include <kinoatlas/model/reachable_region.hpp>
 
 #include <Eigen/Cholesky>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <numbers>
@@ -128,7 +129,9 @@ ReachableRegion compute_reachable_region(const Model& model, const ReachableRegi
     if (within_limits(model, q)) reached.push_back(end_effector_position(model, q, walk));
   }
   if (reached.empty())
-    throw NumericalError("workspace: no random configuration could be assembled");
+    throw InputError(model.source, 0, "loops",
+                     fmt::format("none of {} random configurations closes the loops within the joint limits",
+                                 settings.configuration_samples));
 
   ReachableRegion ws;
   Vec2 lo = reached.front(), hi = reached.front();

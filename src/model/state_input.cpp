@@ -27,8 +27,8 @@ void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origi
   if (v.size() != model.nq())
     fail(origin.v_field, fmt::format("expected {} velocities (one per joint of '{}'), got {}",
                                      model.nq(), model.name, v.size()));
-  if (!q.allFinite()) fail(origin.q_field, "positions must be finite numbers");
-  if (!v.allFinite()) fail(origin.v_field, "velocities must be finite numbers");
+  if (!(q.array().abs() <= 1e6).all()) fail(origin.q_field, "positions must be finite, within +-1e6");
+  if (!(v.array().abs() <= 1e6).all()) fail(origin.v_field, "velocities must be finite, within +-1e6");
   require_within_velocity_limits(model, v, origin);
   ClosureData data(model);
   const double position_error = position_residual(model, q, data);
@@ -36,6 +36,8 @@ void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origi
     fail(origin.q_field, fmt::format("the loops do not close at this state (residual {:.3g} > "
                                      "{:.0e})",
                                      position_error, kStateTolerance));
+  // A degenerate model (coinciding joints) or state loses the rank of Phi_q:
+  // the state's fault, reported as such.
   try {
     project_position(model, q, data);
   } catch (const NumericalError& e) {
@@ -45,7 +47,11 @@ void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origi
   if (velocity_error > kStateTolerance * std::max(1.0, v.norm()) && !force_projection)
     fail(origin.v_field, fmt::format("velocities violate the loop constraints (|Phi_q v| = {:.3g})",
                                      velocity_error));
-  project_velocity(model, q, v, data);
+  try {
+    project_velocity(model, q, v, data);
+  } catch (const NumericalError& e) {
+    fail(origin.v_field, e.what());
+  }
 }
 
 }  // namespace kinoatlas

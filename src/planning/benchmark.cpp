@@ -9,6 +9,7 @@
 #include <atomic>
 #include <exception>
 #include <mutex>
+#include <system_error>
 #include <thread>
 
 namespace kinoatlas {
@@ -66,8 +67,16 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
       failed = true;
     }
   };
+  // Runs do not depend on the thread that makes them: when the system
+  // refuses a thread (a memory or process limit), fewer do the work, and
+  // with none this one does.
+  const std::size_t wanted = std::min<std::size_t>(std::clamp(jobs, 1, kMaxBenchmarkJobs), seeds.size());
   std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  try {
+    while (threads.size() < wanted) threads.emplace_back(worker);
+  } catch (const std::system_error&) {
+  }
+  if (threads.empty()) worker();
   for (std::thread& t : threads) t.join();
   if (failure) std::rethrow_exception(failure);
   return runs;

@@ -119,7 +119,9 @@ std::string render_page_html(const Problem& problem, const Trajectory& trajector
   replace_all(page, "<!--KINOATLAS:PLOTS-->", plots);
   replace_all(page, "<!--KINOATLAS:STATS-->", stats_table(problem, trajectory, stats, motion, check));
   std::string json = page_data(problem, motion, layout).dump();
-  replace_all(json, "</", "<\\/");  // never close the script element from inside the data
+  // No '<' at all in the data (only strings can hold one): nothing from a
+  // file can close the script element or open a comment inside it.
+  replace_all(json, "<", "\\u003c");
   replace_all(page, "<!--KINOATLAS:DATA-->", json);
   replace_all(page, "<!--KINOATLAS:SCRIPT-->", detail::kPageScript);
   return page;

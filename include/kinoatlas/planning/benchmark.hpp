@@ -24,8 +24,12 @@ struct BenchmarkRun {
   PlanResult plan;                  // as the planner returned it
 };
 
-// Plans `problem` once per seed on `jobs` threads (each run single-threaded
-// with its own atlas), checks every plan, and calls `on_run` as runs finish.
+inline constexpr int kMaxBenchmarkJobs = 64;
+
+// Plans `problem` once per seed on `jobs` threads (clamped to [1, 64] and to
+// the number of seeds; fewer when the system refuses a thread), each run
+// single-threaded with its own atlas, checks every plan, and calls `on_run`
+// as runs finish.
 // Throws InputError when the problem is not valid (validate_problem); an
 // exception of a run or of on_run stops the others from starting new runs
 // and is rethrown here once all threads have finished.
