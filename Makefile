@@ -48,7 +48,7 @@ test-sanitize: deps
 	      -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_FUZZ_CASES=150
 	cmake --build $(BUILD)-sanitize -j $(JOBS)
 	cd $(BUILD)-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -E consumer_project
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:abort_on_error=1 ctest --output-on-failure -j $(JOBS) -E consumer_project
 
 bench: build
 	$(BUILD)/bench/bench_kernels

@@ -100,7 +100,8 @@ TEST(HostileInput, LibraryExceptionsBecomeInputErrors) {
            {"\"t\": 0.0", "\"t\": 1e400", "(syntax)"},
            {"\"format\": \"kinoatlas.trajectory.v1\"", "\"format\": 1", "format"},
            {"\"planning_time_s\": ", "\"planning_time_s\": \"soon\", \"x\": ", "stats.planning_time_s"}}) {
-    const std::string error = input_error([&] { parse_trajectory_file(with(plan, from, to), "t.json"); });
+    const std::string text = with(plan, from, to);
+    const std::string error = input_error([&] { parse_trajectory_file(text, "t.json"); });
     EXPECT_NE(error.find("t.json: " + field), std::string::npos) << error;
   }
   json doc = plan_json_doc();
@@ -141,7 +142,8 @@ TEST(HostileInput, UnboundedWorkIsRefused) {
            {"  step: 0.01", "  step: 1e-9", "planner.step"},
            {"  action_time: 0.1", "  action_time: 1e308", "planner.action_time"},
            {"  actions_per_extension: 4", "  actions_per_extension: 1000000000", "planner.actions_per_extension"}}) {
-    const std::string error = input_error([&] { parse_problem(with(base, from, to), "p.yaml", "."); });
+    const std::string text = with(base, from, to);
+    const std::string error = input_error([&] { parse_problem(text, "p.yaml", "."); });
     EXPECT_NE(error.find(field), std::string::npos) << error;
   }
   const Model pendulum = testing::shipped_model("pendulum");

@@ -125,6 +125,7 @@ TEST(Planner, RecordsHowTheCostGrows) {
   p.planner.bidirectional = false;
   p.planner.goal_bias = p.planner.connect_bias = 0.0;
   p.planner.max_nodes = 5000;
+  p.planner.time_limit = 1e4;  // the node cap ends it, however slow the build (sanitizers)
   const PlanResult result = plan(p);
   EXPECT_EQ(result.status, PlanStatus::limit_reached);
   const std::vector<GrowthPoint>& growth = result.stats.growth;
@@ -135,11 +136,13 @@ TEST(Planner, RecordsHowTheCostGrows) {
     EXPECT_EQ(growth[i].nodes, marks[i]);  // one tree: one node per iteration at most
     EXPECT_GT(growth[i].nearest_time_s, 0.0);
     EXPECT_LT(growth[i].nearest_time_s, growth[i].time_s);
+#ifndef KINOATLAS_TEST_SANITIZED  // AddressSanitizer's allocator is not malloc's: no heap figures
     EXPECT_GT(growth[i].heap_bytes, 0.0);  // nodes and charts take memory
+    if (i > 0) EXPECT_GT(growth[i].heap_bytes, growth[i - 1].heap_bytes);
+#endif
     if (i > 0) {
       EXPECT_GT(growth[i].iterations, growth[i - 1].iterations);
       EXPECT_GT(growth[i].time_s, growth[i - 1].time_s);
-      EXPECT_GT(growth[i].heap_bytes, growth[i - 1].heap_bytes);
     }
   }
   EXPECT_EQ(result.stats.nodes, 5000);

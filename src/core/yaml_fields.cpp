@@ -1,8 +1,11 @@
 #include "core/yaml_fields.hpp"
 #include "core/input_text.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <utility>
 
 #include <fmt/format.h>
@@ -137,22 +140,50 @@ class KeyCheck {
   std::size_t budget_, visited_ = 0;
 };
 
+// Sees where documents start, and nothing else.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// A file holds one document. yaml-cpp 0.7's LoadAll never ends on some
+// malformed text (",h$:# ": every further document starts where the first
+// did), so the documents are counted here, two at most.
+void require_one_document(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts documents;
+  if (!parser.HandleNextDocument(documents) || !parser.HandleNextDocument(documents)) return;
+  const YAML::Mark& first = documents.starts.front();
+  const YAML::Mark& second = documents.starts.back();
+  if (documents.starts.size() < 2 || second.pos == first.pos)
+    throw InputError(name, 1, "(syntax)", "unreadable text: no end of the document can be found");
+  throw InputError(name, second.line + 1, "(syntax)", "a second YAML document ('---'): a file holds one");
+}
+
 }  // namespace
 
 YAML::Node parse_yaml_text(const std::string& text, const std::string& name) {
   require_utf8(text, name);
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    root = YAML::Load(text);
+    require_one_document(text, name);
   } catch (const YAML::Exception& e) {
     throw InputError(name, e.mark.line + 1, "(syntax)", e.msg);
   }
-  if (documents.empty() || !documents.front().IsMap())
-    throw InputError(name, 1, "(top level)", "expected a mapping of fields");
-  if (documents.size() > 1)
-    throw InputError(name, line_of(documents[1]), "(syntax)", "a second YAML document ('---'): a file holds one");
-  KeyCheck(name, 16 * text.size() + 1024).visit(documents.front());
-  return documents.front();
+  if (!root.IsMap()) throw InputError(name, 1, "(top level)", "expected a mapping of fields");
+  KeyCheck(name, 16 * text.size() + 1024).visit(root);
+  return root;
 }
 
 YAML::Node parse_yaml_file(const std::string& path) { return parse_yaml_text(read_input_file(path), path); }

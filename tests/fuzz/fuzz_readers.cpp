@@ -6,6 +6,7 @@
 //
 // KINOATLAS_FUZZ_TARGET selects the reader: 1 model, 2 problem, 3 trajectory.
 
+#include <kinoatlas/core/error.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/planning/check.hpp>

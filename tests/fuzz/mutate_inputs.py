@@ -5,7 +5,8 @@ Mutates the shipped models and problems, a planned trajectory and the
 command lines of every command, runs the program on each mutant in a scratch
 directory and asserts the input contract of docs/CLI.md:
 
-- the exit code is 0, 1 or 2 (3 is an internal error, a signal a crash);
+- the exit code is 0, 1 or 2 (3 is an internal error, a signal a crash),
+  and no sanitizer reports (the sanitizer build);
 - on exit 2 stderr is one line `kinoatlas: error: ...` naming the mutated
   file (or `command line` for an option);
 - the run ends within its bound (the time limits given plus a slack);
@@ -29,7 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 # Values a hostile user puts where a number belongs (YAML spellings, JSON
 # turns the ones it cannot parse into syntax errors).
@@ -45,6 +46,8 @@ NUMBER = re.compile(rb"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?![\w.])")
 
 MODELS = {"pendulum": "pendulum_swing_up", "four_bar": "four_bar_lift", "five_bar": "five_bar_throw"}
 PLAN_LIMIT = "0.5"
+# shared/reference/five_bar_throw.md
+FIVE_BAR_START = "1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,1.6232703534308268"
 
 
 @dataclass
@@ -53,7 +56,6 @@ class Case:
     argv: list
     files: dict                      # relative path -> bytes, written into the case directory
     mutated: list                    # the files (or "command line") an error may name
-    outputs: list = field(default_factory=list)
     detail: str = ""
 
 
@@ -206,13 +208,20 @@ class Corpus:
             for name in sorted(os.listdir(os.path.join(source, sub))):
                 with open(os.path.join(source, sub, name), "rb") as f:
                     self.files[f"{sub}/{name}"] = f.read()
+        # A plan of the pendulum and of the four-bar (junction, statistics)
+        # and a short motion of the five-bar, which a slow build (the
+        # sanitizers) makes quickly too.
         self.plans = {}
         for model, problem in MODELS.items():
             out = os.path.join(scratch, f"{problem}.json")
-            seed = "2" if model == "four_bar" else "1"
-            subprocess.run([cli, "plan", os.path.join(source, "problems", problem + ".yaml"),
-                            "--seed", seed, "--out", out, "--quiet"], check=True,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+            if model == "five_bar":
+                command = ["simulate", os.path.join(source, "models", "five_bar.yaml"), "--q", FIVE_BAR_START,
+                           "--u", "4,-3", "--duration", "1", "--out", out]
+            else:
+                command = ["plan", os.path.join(source, "problems", problem + ".yaml"), "--quiet", "--out", out,
+                           "--seed", "2" if model == "four_bar" else "1"]
+            subprocess.run([cli] + command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           timeout=600)
             with open(out, "rb") as f:
                 self.plans[model] = f.read()
             self.files[f"plans/{problem}.json"] = self.plans[model]
@@ -222,21 +231,20 @@ class Corpus:
 
 
 def commands(corpus, model):
-    """Every command run on the files of one model's task: (argv, outputs)."""
+    """Every command run on the files of one model's task; outputs go to out/."""
     problem = f"problems/{MODELS[model]}.yaml"
     plan = f"plans/{MODELS[model]}.json"
     return [
-        (["plan", problem, "--time-limit", PLAN_LIMIT, "--out", "out/plan.json", "--quiet"], ["out/plan.json"]),
-        (["check", problem, plan], []),
-        (["render", problem, plan, "--out", "out/page.html", "--plot", "torques"], ["out/page.html", "out/page_torques.svg"]),
-        (["render", problem, plan, "--out", "out/strip.svg", "--frames", "3"], ["out/strip.svg"]),
-        (["simulate", f"models/{model}.yaml", "--q", corpus.start_q(model), "--duration", "0.2",
-          "--out", "out/sim.json", "--csv", "out/sim.csv"], ["out/sim.json", "out/sim.csv"]),
-        (["workspace", f"models/{model}.yaml", "--samples", "2000", "--out", "out/ws.svg"], ["out/ws.svg"]),
-        (["track", problem, plan, "--out", "out/track.json"], ["out/track.json"]),
-        (["replay", problem, plan, "--out", "out/replay.json"], ["out/replay.json"]),
-        (["bench", problem, "--seeds", "1-2", "--time-limit", "0.3", "--jobs", "1", "--out", "out/bench.json"],
-         ["out/bench.json"]),
+        ["plan", problem, "--time-limit", PLAN_LIMIT, "--out", "out/plan.json", "--quiet"],
+        ["check", problem, plan],
+        ["render", problem, plan, "--out", "out/page.html", "--plot", "torques", "--samples", "2000"],
+        ["render", problem, plan, "--out", "out/strip.svg", "--frames", "3", "--samples", "2000"],
+        ["simulate", f"models/{model}.yaml", "--q", corpus.start_q(model), "--duration", "0.2",
+         "--out", "out/sim.json", "--csv", "out/sim.csv"],
+        ["workspace", f"models/{model}.yaml", "--samples", "2000", "--out", "out/ws.svg"],
+        ["track", problem, plan, "--out", "out/track.json"],
+        ["replay", problem, plan, "--out", "out/replay.json"],
+        ["bench", problem, "--seeds", "1-2", "--time-limit", "0.3", "--jobs", "1", "--out", "out/bench.json"],
     ]
 
 
@@ -254,20 +262,18 @@ def file_case(corpus, rng, n):
         text, detail = mutate_json(json.loads(original), rng)
     else:
         text, detail = mutate_text(original, rng)
-    candidates = [c for c in commands(corpus, model) if uses(c[0], path)]
-    argv, outputs = rng.choice(candidates)
+    argv = rng.choice([c for c in commands(corpus, model) if uses(c, path)])
     files = dict(corpus.files)
     files[path] = text
     # A model's error may also surface in the problem that uses it (a start
     # state that no longer closes the loops).
     named = [path] + ([a for a in argv if a.startswith("problems/")] if kind == "models" else [])
-    return Case(f"case{n}", argv, files, named, outputs, f"{path}: {detail}")
+    return Case(f"case{n}", argv, files, named, f"{path}: {detail}")
 
 
 def option_case(corpus, rng, n):
     model = rng.choice(list(MODELS))
-    argv, outputs = rng.choice(commands(corpus, model))
-    argv = list(argv)
+    argv = list(rng.choice(commands(corpus, model)))
     options = [i for i, a in enumerate(argv) if a.startswith("--") and i + 1 < len(argv)
                and not argv[i + 1].startswith("--")]
     kind = rng.choice(["value", "value", "value", "out_is_input", "out_nodir", "drop", "unknown", "extra"])
@@ -305,7 +311,7 @@ def option_case(corpus, rng, n):
                             ["--mass-error", rng.choice(HOSTILE_OPTIONS)]])
         argv += extra
         detail = " ".join(map(repr, extra))
-    return Case(f"case{n}", argv, dict(corpus.files), named, outputs, detail)
+    return Case(f"case{n}", argv, dict(corpus.files), named, detail)
 
 
 # ---- running and judging -----------------------------------------------------
@@ -346,6 +352,8 @@ def judge(case, rc, stdout, stderr, root, inputs_before):
     problems = []
     if rc not in (0, 1, 2):
         problems.append(f"exit {rc}")
+    if b"Sanitizer" in stderr or b"runtime error:" in stderr:  # the sanitizer build's findings
+        problems.append("sanitizer report: " + stderr.decode(errors="replace")[:600])
     if rc == 2:
         lines = stderr.decode(errors="replace").rstrip("\n").split("\n")
         if len(lines) != 1 or not lines[0].startswith("kinoatlas: error: "):
