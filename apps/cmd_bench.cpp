@@ -42,12 +42,11 @@ int run_bench(const BenchOptions& o) {
   Problem problem = load_problem(o.problem);
   const std::vector<std::uint64_t> seeds = parse_seeds(o.seeds, "--seeds");
   const std::vector<std::string> planners = planner_list(o.planners);
-  std::vector<OutputPath> outputs{{"--out", o.out}};
-  if (o.out.empty()) outputs.clear();
-  if (!o.save.empty())
+  if (!o.out.empty()) require_writable_outputs({{"--out", o.out}}, problem_inputs(problem));
+  if (!o.save.empty())  // distinct by their names; each checked against the inputs alone
     for (const std::string& name : planners)
-      for (std::uint64_t seed : seeds) outputs.push_back({"--save", saved_plan_path(o.save, name, seed)});
-  require_writable_outputs(outputs, problem_inputs(problem));
+      for (std::uint64_t seed : seeds)
+        require_writable_outputs({{"--save", saved_plan_path(o.save, name, seed)}}, problem_inputs(problem));
   OptionFields overrides;
   if (o.time_limit) {
     problem.planner.time_limit = *o.time_limit;
