@@ -156,19 +156,20 @@ void require_in_range(const TrackingSettings& s, const Trajectory& plan) {
        {std::tuple{s.kp, 0.0, 1e6, "kp"}, {s.kd, 0.0, 1e4, "kd"}, {s.step, 1e-5, 0.01, "step"},
         {s.initial_error, -1.0, 1.0, "initial_error"}, {s.sensor_noise, 0.0, 1.0, "sensor_noise"}})
     if (!(value >= lo && value <= hi)) throw InputError("", 0, field, fmt::format("must be in [{:g}, {:g}]", lo, hi));
-  const double steps = (plan.samples.back().t - plan.samples.front().t) / s.step;
+  const double steps = plan.duration() / s.step;
   if (steps > kMaxTrackingSteps)
-    throw InputError("", 0, "step", fmt::format("the plan takes {:.3g} steps of {:g} s, more than {:.0e}", steps,
-                                                s.step, kMaxTrackingSteps));
+    throw InputError(source_name(plan), 0, "samples",
+                     fmt::format("the plan lasts {:.4g} s: {:.3g} steps of {:g} s, more than the {:.0e} an execution "
+                                 "may take", plan.duration(), steps, s.step, kMaxTrackingSteps));
 }
 
 }  // namespace
 
 TrackingResult track(const Model& model, const Trajectory& plan, SimulatedRobot& robot,
                      const TrackingSettings& settings) {
-  if (plan.samples.size() < 2) throw InputError("trajectory", 0, "samples", "needs at least two samples");
+  if (plan.samples.size() < 2) throw InputError(source_name(plan), 0, "samples", "needs at least two samples");
   if (plan.coordinates != model.coordinate_names())
-    throw InputError("trajectory", 0, "coordinates", "do not match the model's joints");
+    throw InputError(source_name(plan), 0, "coordinates", "do not match the model's joints");
   require_in_range(settings, plan);
   TrackingResult result;
   result.executed = make_trajectory(model);

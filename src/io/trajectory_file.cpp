@@ -155,13 +155,14 @@ namespace {
 // Reads a parsed document in stages; every field's type is checked.
 class TrajectoryReader {
  public:
-  TrajectoryReader(const json& doc, const std::string& source) : doc_(doc), in_(source) {}
+  TrajectoryReader(const json& doc, const std::string& source) : doc_(doc), source_(source), in_(source) {}
 
   TrajectoryFile read() {
     if (!doc_.is_object() || !doc_.contains("format") || doc_["format"] != kTrajectoryFormat)
       in_.fail("format", fmt::format("not a {} file", kTrajectoryFormat));
     TrajectoryFile file;
     Trajectory& t = file.trajectory;
+    t.source = source_;
     file.success = in_.boolean(doc_, "success", "success");
     t.model = in_.text(doc_, "model", "model");
     t.coordinates = in_.names(doc_, "coordinates", "coordinates");
@@ -179,6 +180,7 @@ class TrajectoryReader {
   PlannerStats read_stats(const json& s) const;
 
   const json& doc_;
+  std::string source_;
   detail::JsonFields in_;
 };
 

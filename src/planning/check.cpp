@@ -65,7 +65,7 @@ void TrajectoryCheck::junction() {
   if (!t_.junction) return;
   junction_ = t_.junction->index;
   if (junction_ < 0 || junction_ + 1 >= r_.samples)
-    throw InputError("trajectory", 0, "junction.index", "outside the samples");
+    throw InputError(source_name(t_), 0, "junction.index", "outside the samples");
   r_.has_junction = true;
   const Sample& a = t_.samples[junction_];
   const Sample& b = t_.samples[junction_ + 1];
@@ -139,7 +139,7 @@ void TrajectoryCheck::intervals() {
     if (i != junction_ && t_.samples[i + 1].t > t_.samples[i].t)
       steps += static_cast<double>(resimulation_steps(t_.samples[i + 1].t - t_.samples[i].t));
   if (steps > kMaxCheckSteps)
-    throw InputError("trajectory", 0, "samples",
+    throw InputError(source_name(t_), 0, "samples",
                      fmt::format("re-simulating {:.4g} s of motion takes {:.3g} steps of {:g} s, more than the "
                                  "{:.0e} a check may take",
                                  t_.samples.back().t - t_.samples.front().t, steps,
@@ -174,7 +174,7 @@ void TrajectoryCheck::verdict() {
 }  // namespace
 
 CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const CheckTolerances& tolerances) {
-  require_trajectory_matches(problem, t, "trajectory");
+  require_trajectory_matches(problem, t, source_name(t));
   const CheckTolerances& tol = tolerances;
   for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"}, {tol.resimulation_q, "resimulation_q"},
                                      {tol.resimulation_v, "resimulation_v"}, {tol.start, "start"},

@@ -27,7 +27,7 @@ std::vector<double> symmetric_limits(const std::vector<double>& bounds) {
 }  // namespace
 
 MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory) {
-  require_trajectory_matches(problem, trajectory, "trajectory");
+  require_trajectory_matches(problem, trajectory, source_name(trajectory));
   const Model& model = problem.model;
   const std::size_t n = trajectory.samples.size();
   MotionFigures m;

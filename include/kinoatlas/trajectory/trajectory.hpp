@@ -30,6 +30,7 @@ struct Junction {
 };
 
 struct Trajectory {
+  std::string source;  // file it was read from ("" when made in code)
   std::string model;
   std::vector<std::string> coordinates;
   std::vector<std::string> actuated;
@@ -39,6 +40,9 @@ struct Trajectory {
   // Time from the first sample to the last, s (0 without samples).
   double duration() const { return samples.empty() ? 0.0 : samples.back().t - samples.front().t; }
 };
+
+// The name errors about a trajectory give: its file, or "trajectory".
+inline std::string source_name(const Trajectory& t) { return t.source.empty() ? "trajectory" : t.source; }
 
 // An empty trajectory that names the model's coordinates.
 Trajectory make_trajectory(const Model& model);
