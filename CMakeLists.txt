@@ -13,6 +13,7 @@ option(KINOATLAS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(KINOATLAS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 option(KINOATLAS_FUZZ "Build libFuzzer targets of the input readers (clang only)" OFF)
 set(KINOATLAS_FUZZ_CASES 400 CACHE STRING "Cases of the mutation fuzzer test (input_fuzz)")
+set(KINOATLAS_FUZZ_BOUND 30 CACHE STRING "Seconds one case of input_fuzz may take (a hang past it fails)")
 
 # Required: the numerics, the file formats, the command line.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

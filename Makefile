@@ -45,7 +45,7 @@ test-sanitize: deps
 	@./scripts/install-deps.sh $(SANITIZE_PACKAGES)
 	cmake -S . -B $(BUILD)-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
 	      -DKINOATLAS_SANITIZE=ON -DKINOATLAS_FUZZ=ON -DKINOATLAS_WITH_OMPL=OFF -DKINOATLAS_WITH_MUJOCO=OFF \
-	      -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_FUZZ_CASES=150
+	      -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_FUZZ_CASES=150 -DKINOATLAS_FUZZ_BOUND=90
 	cmake --build $(BUILD)-sanitize -j $(JOBS)
 	cd $(BUILD)-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:abort_on_error=1 ctest --output-on-failure -j $(JOBS) -E consumer_project

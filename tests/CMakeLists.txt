@@ -55,7 +55,7 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME input_fuzz
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/mutate_inputs.py
                  --cli $<TARGET_FILE:kinoatlas_cli> --source ${PROJECT_SOURCE_DIR}
-                 --cases ${KINOATLAS_FUZZ_CASES} --seed 1)
+                 --cases ${KINOATLAS_FUZZ_CASES} --bound ${KINOATLAS_FUZZ_BOUND} --seed 1)
 set_tests_properties(input_fuzz PROPERTIES TIMEOUT 900)
 
 if(KINOATLAS_FUZZ)
