@@ -125,6 +125,8 @@ TEST(HostileInput, DuplicateKeysAndSecondDocuments) {
   EXPECT_NE(error.find("mass: duplicate key (first given at line"), std::string::npos) << error;
   EXPECT_NE(input_error([&] { parse_model(model + "\n---\nname: other\n", "m.yaml"); }).find("a second YAML document"),
             std::string::npos);
+  // yaml-cpp's LoadAll never returns on this (libFuzzer found it).
+  EXPECT_NE(input_error([&] { parse_model(",h$:# ", "m.yaml"); }).find("m.yaml:1: (syntax)"), std::string::npos);
   const std::string plan = testing::read_text(pendulum_plan());
   EXPECT_NE(input_error([&] { parse_trajectory_file(with(plan, "\"success\"", "\"model\": \"x\", \"success\""), "t.json"); })
                 .find("t.json: model: duplicate key"), std::string::npos);
