@@ -73,9 +73,9 @@ if(KINOATLAS_FUZZ)
     target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(fuzz_${reader} PRIVATE kinoatlas)
     add_test(NAME libfuzzer_${reader}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_libfuzzer.sh $<TARGET_FILE:fuzz_${reader}> 20
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_libfuzzer.sh $<TARGET_FILE:fuzz_${reader}> 10000
                      ${fuzz_seeds_${reader}})
-    set_tests_properties(libfuzzer_${reader} PROPERTIES TIMEOUT 120)
+    set_tests_properties(libfuzzer_${reader} PROPERTIES TIMEOUT 300)
     math(EXPR index "${index} + 1")
   endforeach()
 endif()
