@@ -136,9 +136,9 @@ bool TrajectoryCheck::resimulate(int i) {
 void TrajectoryCheck::intervals() {
   double steps = 0.0;  // the whole re-simulation's, bounded before it starts
   for (int i = 0; i + 1 < r_.samples; ++i)
-    if (i != junction_ && t_.samples[i + 1].t > t_.samples[i].t)
-      steps += static_cast<double>(resimulation_steps(t_.samples[i + 1].t - t_.samples[i].t));
-  if (steps > kMaxCheckSteps)
+    if (i != junction_ && t_.samples[i + 1].t > t_.samples[i].t)  // in double: no cast before the bound
+      steps += std::max(1.0, std::ceil((t_.samples[i + 1].t - t_.samples[i].t) / r_.tolerances.resimulation_step));
+  if (!(steps <= kMaxCheckSteps))
     throw InputError(source_name(t_), 0, "samples",
                      fmt::format("re-simulating {:.4g} s of motion takes {:.3g} steps of {:g} s, more than the "
                                  "{:.0e} a check may take",
