@@ -44,8 +44,10 @@ class TrajectoryCheck {
     if ((det > 0) != (first_det_ > 0)) r_.det_sign_changes = true;
   }
   bool resimulate(int i);
-  long resimulation_steps(double dt) const {
-    return std::max(1L, static_cast<long>(std::ceil(dt / r_.tolerances.resimulation_step)));
+  // Steps of the re-simulation of an interval of dt > 0, in double so that
+  // a huge interval is counted before anything is cast.
+  double resimulation_steps(double dt) const {
+    return std::max(1.0, std::ceil(dt / r_.tolerances.resimulation_step));
   }
 
   const Problem& problem_;
@@ -110,7 +112,7 @@ bool TrajectoryCheck::resimulate(int i) {
   // An interval without time is re-simulated by no step: its two samples
   // must then be the same state, or the motion jumps.
   VecX q = a.q, v = a.v;
-  const long steps = dt > 0.0 ? resimulation_steps(dt) : 0;
+  const long steps = dt > 0.0 ? static_cast<long>(resimulation_steps(dt)) : 0;  // bounded in intervals()
   try {
     for (long k = 0; k < steps; ++k) {
       rk4_.step(model_, q, v, a.u, dt / steps);
@@ -136,8 +138,8 @@ bool TrajectoryCheck::resimulate(int i) {
 void TrajectoryCheck::intervals() {
   double steps = 0.0;  // the whole re-simulation's, bounded before it starts
   for (int i = 0; i + 1 < r_.samples; ++i)
-    if (i != junction_ && t_.samples[i + 1].t > t_.samples[i].t)  // in double: no cast before the bound
-      steps += std::max(1.0, std::ceil((t_.samples[i + 1].t - t_.samples[i].t) / r_.tolerances.resimulation_step));
+    if (i != junction_ && t_.samples[i + 1].t > t_.samples[i].t)
+      steps += resimulation_steps(t_.samples[i + 1].t - t_.samples[i].t);
   if (!(steps <= kMaxCheckSteps))
     throw InputError(source_name(t_), 0, "samples",
                      fmt::format("re-simulating {:.4g} s of motion takes {:.3g} steps of {:g} s, more than the "
