@@ -22,6 +22,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fcl 0.7 REQUIRED)  # collision geometry (Debian: libfcl-dev)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
@@ -64,7 +65,8 @@ set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_in
     src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
-    src/model/reachable_region.cpp)
+    src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp)
+set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_checker.cpp)
 set(KINOATLAS_MANIFOLD src/manifold/manifold.cpp src/manifold/metric.cpp src/manifold/chart.cpp
     src/manifold/atlas.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
 set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.cpp)
@@ -84,7 +86,7 @@ if(KINOATLAS_WITH_MUJOCO)
   list(APPEND KINOATLAS_EXECUTION src/execution/mujoco_robot.cpp)
 endif()
 
-add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
+add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_COLLISION} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
             ${KINOATLAS_PLANNING} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_VIEW})
 add_library(kinoatlas::kinoatlas ALIAS kinoatlas)
 target_include_directories(kinoatlas
@@ -93,7 +95,7 @@ target_include_directories(kinoatlas
 target_include_directories(kinoatlas SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 # Public headers need Eigen alone; the rest stays inside the library.
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen Threads::Threads
-                      PRIVATE yaml-cpp fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+                      PRIVATE yaml-cpp fmt::fmt fcl $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 if(KINOATLAS_WITH_OMPL)
   target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_OMPL)
   target_link_libraries(kinoatlas PRIVATE ${OMPL_LIBRARIES})

@@ -5,7 +5,7 @@ JOBS  ?= $(shell nproc)
 
 DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
-                  libbenchmark-dev chromium python3-pil \
+                  libbenchmark-dev chromium python3-pil libfcl-dev \
                   libmujoco-dev libqhull-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 

@@ -1,5 +1,6 @@
 # The five-bar of the paper's weight-throw task (shared reference:
-# five_bar_throw.md). Vertical plane, y up. Joint angles are relative and
+# five_bar_throw.md). Vertical plane, y up. Collision geometry: a capsule
+# of radius 0.02 m along every link, a ball of 0.2 m for the weight. Joint angles are relative and
 # clockwise-positive, hence every axis is -z. Each link frame has its origin
 # at the link's first joint and its x axis along the link, so that the
 # absolute direction of link k is (cos phi_k, -sin phi_k) with phi2 = q1,
@@ -16,21 +17,30 @@ links:
     com: [0.57, 0.0]
     inertia: 0.05415     # m L^2 / 12
     points: {J1: [0.0, 0.0], A: [1.14, 0.0]}
+    shapes:
+      - {shape: capsule, from: J1, to: A, radius: 0.02}
   - name: link3          # distal link A, elbow A -> Q (L3 = 0.9 m)
     mass: 0.5
     com: [0.45, 0.0]
     inertia: 0.03375
     points: {A: [0.0, 0.0], Q: [0.9, 0.0]}
+    shapes:
+      - {shape: capsule, from: A, to: Q, radius: 0.02}
+      - {shape: sphere, center: Q, radius: 0.2}   # the weight (reference: r = 0.2 m)
   - name: link4          # distal link B, Q -> elbow B (L4 = 0.9 m)
     mass: 0.5
     com: [0.45, 0.0]
     inertia: 0.03375
     points: {Q: [0.0, 0.0], B: [0.9, 0.0]}
+    shapes:
+      - {shape: capsule, from: Q, to: B, radius: 0.02}
   - name: link5          # proximal link B, elbow B -> J5 (L5 = 1.14 m)
     mass: 0.5
     com: [0.57, 0.0]
     inertia: 0.05415
     points: {B: [0.0, 0.0], J5: [1.14, 0.0]}
+    shapes:
+      - {shape: capsule, from: B, to: J5, radius: 0.02}
 
 joints:
   - {name: q1, type: revolute, axis: -z, parent: base,  parent_point: J1, child: link2, child_point: J1,

@@ -1,6 +1,8 @@
 # The four-bar of the lift task (shared reference: four_bar_lift.md).
 # In this task's frame y points down, so gravity is +y; angles are
 # counter-clockwise in that frame (axes +z), e(th) = (cos th, sin th).
+# Collision geometry: capsules of radius 0.02 m along the links, a ball of
+# 0.2 m for the load.
 name: four_bar
 gravity: [0.0, 9.80665]
 
@@ -13,16 +15,23 @@ links:
     com: [0.5, 0.0]
     inertia: 0.0833333333333333
     points: {J1: [0.0, 0.0], J2: [1.0, 0.0]}
+    shapes:
+      - {shape: capsule, from: J1, to: J2, radius: 0.02}
   - name: link3          # coupler, J2 -> J3 (L2 = 1.1 m)
     mass: 1.0
     com: [0.55, 0.0]
     inertia: 0.1008333333333333
     points: {J2: [0.0, 0.0], J3: [1.1, 0.0], load: [0.55, -0.3]}
+    shapes:
+      - {shape: capsule, from: J2, to: J3, radius: 0.02}
+      - {shape: sphere, center: load, radius: 0.2}   # inertia 0.016 = 2/5 m r^2
   - name: link4          # follower, J3 -> J4 (L3 = 1.0 m)
     mass: 1.0
     com: [0.5, 0.0]
     inertia: 0.0833333333333333
     points: {J3: [0.0, 0.0], J4: [1.0, 0.0]}
+    shapes:
+      - {shape: capsule, from: J3, to: J4, radius: 0.02}
 
 joints:
   - {name: q1, type: revolute, axis: +z, parent: base,  parent_point: J1, child: link2, child_point: J1,

@@ -2,6 +2,7 @@
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -42,15 +43,17 @@ const char* to_string(StepStatus status) {
     case StepStatus::dynamics_failed: return "constrained dynamics are singular";
     case StepStatus::atlas_full: return "a new chart was needed and the atlas is full (atlas.max_charts)";
     case StepStatus::chart_failed: return "no chart could be made at the new state (F_x lost rank)";
+    case StepStatus::collision: return "a checked pair would come closer than the clearance";
   }
   return "?";
 }
 
-LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings)
+LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings, CollisionChecker* collisions)
     : atlas_(&atlas),
       manifold_(&atlas.manifold()),
       model_(&atlas.manifold().model()),
       settings_(settings),
+      collisions_(collisions && collisions->active() ? collisions : nullptr),
       work_(atlas.manifold()) {
   const int k = manifold_->dim(), nx = manifold_->ambient_dim();
   for (VecX* v : {&y0_, &y1_, &y_stage_, &g0_, &g1_, &residual_, &update_}) *v = VecX::Zero(k);
@@ -58,6 +61,8 @@ LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings)
   x_stage_ = VecX::Zero(nx);
   x_next_ = VecX::Zero(nx);
   x_start_ = VecX::Zero(nx);
+  probe_x_ = VecX::Zero(0);
+  probe_q_ = probe_v_ = VecX::Zero(model_->nq());
   jacobian_ = MatX::Zero(k, k);
   jacobian_lu_ = Eigen::PartialPivLU<MatX>(k);
 }
@@ -77,6 +82,34 @@ StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x)
 }
 
 StepStatus LocalIntegrator::check_limits(const VecX& x) const { return state_limits(*manifold_, x); }
+
+void LocalIntegrator::probe(const VecX& x, double& distance, double& speed) {
+  if (probe_x_.size() != x.size() || probe_x_ != x) {
+    const int nq = model_->nq();
+    probe_q_ = x.head(nq);
+    probe_v_ = x.segment(nq, nq);
+    probe_distance_ = collisions_->distance(probe_q_).distance;
+    probe_speed_ = collisions_->approach_speed(probe_q_, probe_v_);
+    probe_x_ = x;
+  }
+  distance = probe_distance_;
+  speed = probe_speed_;
+}
+
+double LocalIntegrator::sweep_step(const VecX& x) {
+  if (!collisions_) return std::numeric_limits<double>::infinity();
+  double d = 0.0, s = 0.0;
+  probe(x, d, s);
+  return s > 0.0 ? kSweepShare * (d - collisions_->clearance()) / s : std::numeric_limits<double>::infinity();
+}
+
+bool LocalIntegrator::sweep_clear(const VecX& x0, const VecX& x1, double h) {
+  if (!collisions_) return true;
+  double d0 = 0.0, s0 = 0.0, d1 = 0.0, s1 = 0.0;
+  probe(x0, d0, s0);
+  probe(x1, d1, s1);
+  return sweep_keeps_clearance(d0, s0, d1, s1, h, collisions_->clearance());
+}
 
 bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y) {
   if (!c.psi(*manifold_, y, x_stage_, work_, atlas_->settings().newton, &x_start_)) return false;
@@ -156,6 +189,7 @@ StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, do
   x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
   const StepStatus limits = check_limits(x_next_);
   if (limits != StepStatus::ok) return limits;
+  if (!sweep_clear(state.x, x_next_, h)) return StepStatus::collision;
   state.x = x_next_;
   return StepStatus::ok;
 }
@@ -232,6 +266,7 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
     if (status != StepStatus::ok) return status;
     const StepStatus limits = check_limits(x_next_);
     if (limits != StepStatus::ok) return limits;
+    if (!sweep_clear(state.x, x_next_, h)) return StepStatus::collision;
   } catch (const NumericalError&) {
     return StepStatus::dynamics_failed;  // at a stage of the step
   }
@@ -289,6 +324,9 @@ StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, doubl
     } catch (const NumericalError&) {
       return StepStatus::dynamics_failed;
     }
+    const double sweep = sweep_step(state.x);
+    if (sweep < kMinSweepStep) return StepStatus::collision;
+    h = std::min(h, sweep);
     if (done + h > total - kTimeEpsilon) h = total - done;
     const StepStatus status = advance(state, u, direction * h);
     if (status != StepStatus::ok) return status;

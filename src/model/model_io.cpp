@@ -1,6 +1,7 @@
 #include <kinoatlas/model/model_io.hpp>
 
 #include "core/yaml_fields.hpp"
+#include "model/shape_io.hpp"
 
 #include <fmt/format.h>
 
@@ -72,11 +73,12 @@ class ModelReader {
     points_.emplace_back();
     if (const YAML::Node node = root_["base"]) {
       in_.require_map(node, "base");
-      in_.allow_only(node, {"name", "points"}, "base");
+      in_.allow_only(node, {"name", "points", "shapes"}, "base");
       if (node["name"]) base.name = in_.text(node["name"], "base.name");
       read_points(node, 0, "base");
     }
     model_.links.push_back(base);
+    if (root_["base"]) read_shapes(root_["base"], 0, "base");
   }
 
   void read_points(const YAML::Node& link_node, int link, const std::string& field) {
@@ -97,7 +99,7 @@ class ModelReader {
       const YAML::Node node = links[i];
       const std::string field = index_field("links", i);
       in_.require_map(node, field);
-      in_.allow_only(node, {"name", "mass", "com", "inertia", "points"}, field);
+      in_.allow_only(node, {"name", "mass", "com", "inertia", "points", "shapes"}, field);
       Link link;
       link.name = in_.text(in_.require(node, "name", field), sub_field(field, "name"));
       if (model_.link_index(link.name) >= 0)
@@ -112,6 +114,7 @@ class ModelReader {
       model_.links.back().com =
           point(in_.require(node, "com", field), static_cast<int>(model_.links.size()) - 1,
                 sub_field(field, "com"));
+      read_shapes(node, static_cast<int>(model_.links.size()) - 1, field);
       const Link& l = model_.links.back();
       model_.bodies.push_back({l.name, static_cast<int>(model_.links.size()) - 1, l.mass, l.com,
                                l.inertia});
@@ -129,6 +132,23 @@ class ModelReader {
       return found->second;
     }
     return in_.vec2(node, field);
+  }
+
+  // The link's collision geometry (docs/COLLISIONS.md), points in its frame.
+  void read_shapes(const YAML::Node& link_node, int link, const std::string& field) {
+    const YAML::Node shapes = link_node["shapes"];
+    if (!shapes) return;
+    const std::string list = sub_field(field, "shapes");
+    in_.require_sequence(shapes, list);
+    const detail::PointReader at = [&](const YAML::Node& node, const std::string& f) {
+      if (node.IsScalar()) {
+        const Vec2 p = point(node, link, f);
+        return Vec3(p.x(), p.y(), 0.0);
+      }
+      return detail::read_vec3(in_, node, f);
+    };
+    for (std::size_t i = 0; i < shapes.size(); ++i)
+      model_.links[link].shapes.push_back(detail::read_shape(in_, shapes[i], index_field(list, i), at));
   }
 
   int link_ref(const YAML::Node& node, const std::string& field) const {

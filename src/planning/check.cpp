@@ -1,4 +1,5 @@
 #include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/manifold/metric.hpp>
@@ -32,7 +33,11 @@ class TrajectoryCheck {
  public:
   TrajectoryCheck(const Problem& problem, const Trajectory& t, CheckReport& r)
       : problem_(problem), model_(problem.model), t_(t), r_(r), manifold_(model_, problem.avoidance),
-        metric_(manifold_), data_(model_), closure_(model_), rk4_(model_) {}
+        metric_(manifold_), data_(model_), closure_(model_), rk4_(model_),
+        collisions_(model_, problem.obstacles, problem.collisions) {
+    r_.checks_collisions = collisions_.active();
+    r_.clearance = collisions_.clearance();
+  }
 
   void junction();
   void samples();
@@ -44,6 +49,9 @@ class TrajectoryCheck {
     if ((det > 0) != (first_det_ > 0)) r_.det_sign_changes = true;
   }
   bool resimulate(int i);
+  // The least distance at q, into `least` (and the closest pair's name into
+  // the report when it is the least re-simulated one).
+  void note_clearance(const VecX& q, double& least, bool name_pair);
   // Steps of the re-simulation of an interval of dt > 0, in double so that
   // a huge interval is counted before anything is cast.
   double resimulation_steps(double dt) const {
@@ -59,6 +67,7 @@ class TrajectoryCheck {
   DynamicsData data_;
   ClosureData closure_;
   ProjectedRk4 rk4_;
+  CollisionChecker collisions_;
   int junction_ = -1;
   double first_det_ = 0.0;
 };
@@ -74,7 +83,16 @@ void TrajectoryCheck::junction() {
   r_.junction_gap = metric_.distance(a.q, a.v, b.q, b.v);
 }
 
-// Every sample: constraints, limits, singularity function, b; start and goal.
+void TrajectoryCheck::note_clearance(const VecX& q, double& least, bool name_pair) {
+  if (!collisions_.active()) return;
+  const Clearance c = collisions_.distance(q);
+  if (c.distance < least) {
+    least = c.distance;
+    if (name_pair) r_.closest_pair = collisions_.pair_label(c.pair);
+  }
+}
+
+// Every sample: constraints, limits, singularity function, b, clearance; start and goal.
 void TrajectoryCheck::samples() {
   r_.min_abs_det_samples = std::numeric_limits<double>::infinity();
   for (int i = 0; i < r_.samples; ++i) {
@@ -92,6 +110,7 @@ void TrajectoryCheck::samples() {
     note_det(det);
     r_.min_abs_det_samples = std::min(r_.min_abs_det_samples, std::abs(det));
     if (s.b) r_.max_b_error = std::max(r_.max_b_error, std::abs(*s.b * det - 1.0));
+    note_clearance(s.q, r_.min_clearance_samples, true);
   }
   const Sample& first = t_.samples.front();
   const Sample& last = t_.samples.back();
@@ -119,6 +138,7 @@ bool TrajectoryCheck::resimulate(int i) {
       const double det = singularity_function(model_, q, data_);
       note_det(det);
       r_.min_abs_det_resimulated = std::min(r_.min_abs_det_resimulated, std::abs(det));
+      note_clearance(q, r_.min_clearance_resimulated, true);
     }
   } catch (const NumericalError& e) {
     r_.failures.push_back(fmt::format("interval {}: re-simulation failed: {}", i, e.what()));
@@ -147,6 +167,7 @@ void TrajectoryCheck::intervals() {
                                  t_.samples.back().t - t_.samples.front().t, steps,
                                  r_.tolerances.resimulation_step, kMaxCheckSteps));
   r_.min_abs_det_resimulated = r_.min_abs_det_samples;
+  r_.min_clearance_resimulated = r_.min_clearance_samples;
   for (int i = 0; i + 1 < r_.samples; ++i)
     if (i != junction_) resimulate(i);
 }
@@ -171,6 +192,11 @@ void TrajectoryCheck::verdict() {
     require(r_.min_abs_det_samples >= problem_.avoidance.margin * (1.0 - 1e-9),
             "a sample is inside the singularity margin");
   }
+  if (r_.checks_collisions) {
+    require(r_.min_clearance_samples >= r_.clearance, "a sample is closer to a collision than the clearance");
+    require(r_.min_clearance_resimulated >= r_.clearance - tol.clearance,
+            fmt::format("the re-simulated motion comes closer than the clearance ({})", r_.closest_pair));
+  }
 }
 
 }  // namespace
@@ -180,7 +206,7 @@ CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const 
   const CheckTolerances& tol = tolerances;
   for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"}, {tol.resimulation_q, "resimulation_q"},
                                      {tol.resimulation_v, "resimulation_v"}, {tol.start, "start"},
-                                     {tol.b_consistency, "b_consistency"}})
+                                     {tol.b_consistency, "b_consistency"}, {tol.clearance, "clearance"}})
     if (!(value >= 0.0 && value <= 1e3)) throw InputError("", 0, field, "a tolerance must be in [0, 1000]");
   for (const auto& [value, field] : {std::pair{tol.goal, "goal"}, {tol.junction, "junction"}})
     if (!(value <= 1e3)) throw InputError("", 0, field, "a tolerance must be at most 1000 (< 0: the goal tolerance)");
@@ -222,6 +248,14 @@ std::string format_report(const CheckReport& r, const Problem& problem) {
   line("max |b det(Phi_r) - 1|", fmt::format("{:.3e}", r.max_b_error), fmt::format("<= {:.1e}", tol.b_consistency));
   line("max re-simulation error, positions", fmt::format("{:.3e}", r.max_resimulation_q), fmt::format("<= {:.1e}", tol.resimulation_q));
   line("max re-simulation error, rates", fmt::format("{:.3e}", r.max_resimulation_v), fmt::format("<= {:.1e}", tol.resimulation_v));
+  if (r.checks_collisions) {
+    line("min clearance at samples (m)", fmt::format("{:.4f}", r.min_clearance_samples), fmt::format(">= {:g}", r.clearance));
+    line("min clearance re-simulated (m)", fmt::format("{:.4f}", r.min_clearance_resimulated),
+         fmt::format(">= {:g} - {:.0e}", r.clearance, tol.clearance));
+    if (!r.closest_pair.empty()) line("  closest pair", "", r.closest_pair);
+  } else {
+    line("collisions", "not checked", "(no pairs)");
+  }
   for (const std::string& f : r.failures) out += "FAIL: " + f + "\n";
   out += r.passed() ? "check passed\n" : "check FAILED\n";
   return out;

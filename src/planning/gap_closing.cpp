@@ -1,3 +1,4 @@
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/planning/gap_closing.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
@@ -49,9 +50,9 @@ constexpr double kViolationWeight = 10.0;
 // limits, durations by their original values (bounded to 0.5x-1.5x).
 class Side {
  public:
-  Side(const Problem& problem, const StateManifold& manifold, std::vector<Segment> segments,
-       int direction, const VecX& x0, bool adjust_durations)
-      : problem_(problem), manifold_(manifold), rk4_(problem.model), dynamics_(problem.model),
+  Side(const Problem& problem, const StateManifold& manifold, CollisionChecker& collisions,
+       std::vector<Segment> segments, int direction, const VecX& x0, bool adjust_durations)
+      : problem_(problem), manifold_(manifold), collisions_(collisions), rk4_(problem.model), dynamics_(problem.model),
         segments_(std::move(segments)), direction_(direction), x0_(x0),
         adjust_durations_(adjust_durations) {
     const Model& m = problem.model;
@@ -84,16 +85,19 @@ class Side {
   }
 
   // The state at the junction end of the chain under p, and in `violation`
-  // by how much the motion leaves the limits (slightly tightened; zero when
-  // inside them); false when the dynamics fail. With `record`, every state
-  // after x0 is appended with the time from x0 (signed) and the action of
-  // its step.
+  // by how much the motion leaves the limits and the clearance (slightly
+  // tightened; zero when inside them); false when the dynamics fail. With
+  // `record`, every state after x0 is appended with the time from x0
+  // (signed) and the action of its step. Afterwards clear() tells whether
+  // every step kept the clearance (sweep_keeps_clearance).
   bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end, double& violation,
                 std::vector<std::pair<double, VecX>>* record = nullptr,
                 std::vector<VecX>* actions = nullptr) {
     VecX q = manifold_.q(x0_), v = manifold_.v(x0_);
     x_end = x0_;
     double t = 0.0, squared_excess = 0.0;
+    clear_ = true;
+    if (collisions_.active()) probe(q, v);
     for (std::size_t j = 0; j < segments_.size(); ++j) {
       const VecX u = action(p, j);
       const double h = direction_ * duration(p, j) / segments_[j].steps;
@@ -104,7 +108,7 @@ class Side {
           return false;
         }
         t += h;
-        squared_excess += excess(q, v, x_end);
+        squared_excess += excess(q, v, x_end) + sweep_excess(q, v, h);
         if (!x_end.allFinite()) return false;
         if (record) record->emplace_back(t, x_end);
         if (actions) actions->push_back(u);
@@ -148,10 +152,37 @@ class Side {
     return sum;
   }
 
+  // Distance and approach speed at (q, v) into distance_, speed_.
+  void probe(const VecX& q, const VecX& v) {
+    distance_ = collisions_.distance(q).distance;
+    speed_ = collisions_.approach_speed(q, v);
+  }
+
+  // By how much the step of h that ended at (q, v) sweeps into the clearance
+  // (tightened by kSafety metres), squared and scaled as a slide of 1 m's
+  // range; records whether the step kept the real clearance.
+  double sweep_excess(const VecX& q, const VecX& v, double h) {
+    if (!collisions_.active()) return 0.0;
+    const double d0 = distance_, s0 = speed_;
+    probe(q, v);
+    const double c = collisions_.clearance();
+    clear_ = clear_ && sweep_keeps_clearance(d0, s0, distance_, speed_, h, c);
+    const double swept = std::min(distance_, 0.5 * (d0 + distance_ - std::max(s0, speed_) * std::abs(h)));
+    const double e = 2.0 * std::numbers::pi * (c + kSafety - swept);
+    return e > 0.0 ? e * e : 0.0;
+  }
+
+ public:
+  bool clear() const { return clear_; }
+
+ private:
   static constexpr double kSafety = 1e-4;
 
   const Problem& problem_;
   const StateManifold& manifold_;
+  CollisionChecker& collisions_;
+  double distance_ = 0.0, speed_ = 0.0;
+  bool clear_ = true;
   ProjectedRk4 rk4_;
   DynamicsData dynamics_;
   std::vector<Segment> segments_;
@@ -246,13 +277,14 @@ VecX recorded_state(const StateManifold& manifold, const Sample& s) {
 // How many segments, counted from the junction outwards, re-simulate
 // feasibly on their own with their planned actions. The fine fixed steps
 // can find a limit crossed between two of the planner's samples (a rate
-// peaking at 25.03 rad/s between samples at 24.98): such a segment and
+// peaking at 25.03 rad/s between samples at 24.98), and their longer steps
+// sweep more near an obstacle: such a segment and
 // those beyond it cannot be part of the adjusted chain.
-int usable_segments(const Problem& problem, const StateManifold& manifold, const Trajectory& t,
-                    const std::vector<Segment>& outwards, int direction, bool adjust_durations) {
+int usable_segments(const Problem& problem, const StateManifold& manifold, CollisionChecker& collisions,
+                    const Trajectory& t, const std::vector<Segment>& outwards, int direction, bool adjust_durations) {
   for (std::size_t i = 0; i < outwards.size(); ++i) {
     const Segment& s = outwards[i];
-    Side alone(problem, manifold, {s}, direction, recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]),
+    Side alone(problem, manifold, collisions, {s}, direction, recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]),
                adjust_durations);
     VecX x_end;
     double violation = 0.0;
@@ -308,15 +340,15 @@ class GapCloser {
  public:
   GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings)
       : problem_(problem), settings_(settings), manifold_(problem.model, problem.avoidance), metric_(manifold_),
-        k_(t.junction->index) {
+        collisions_(problem.model, problem.obstacles, problem.collisions), k_(t.junction->index) {
     const int last = static_cast<int>(t.samples.size()) - 1;
     before_ = segments_of(t, 0, k_);
     after_ = segments_of(t, k_ + 1, last);
     const int largest = *std::max_element(settings.segments.begin(), settings.segments.end());
     const std::vector<Segment> before_outwards(before_.rbegin(), before_.rbegin() + std::min<int>(largest, before_.size()));
     const std::vector<Segment> after_outwards(after_.begin(), after_.begin() + std::min<int>(largest, after_.size()));
-    usable_before_ = usable_segments(problem, manifold_, t, before_outwards, +1, settings.adjust_durations);
-    usable_after_ = usable_segments(problem, manifold_, t, after_outwards, -1, settings.adjust_durations);
+    usable_before_ = usable_segments(problem, manifold_, collisions_, t, before_outwards, +1, settings.adjust_durations);
+    usable_after_ = usable_segments(problem, manifold_, collisions_, t, after_outwards, -1, settings.adjust_durations);
   }
 
   double gap(const Trajectory& t, int junction) const {
@@ -344,6 +376,7 @@ class GapCloser {
   const GapClosingSettings& settings_;
   StateManifold manifold_;
   StateMetric metric_;
+  mutable CollisionChecker collisions_;  // scratch of the attempts
   int k_;
   std::vector<Segment> before_, after_;
   int usable_before_ = 0, usable_after_ = 0;
@@ -356,9 +389,9 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   const int end = m_after == 0 ? k_ + 1 : after_[m_after - 1].last;
   // The forward side starts at sample `first`; the backward side at `end`,
   // its segments in the order it meets them (nearest to `end` first).
-  Side forward(problem_, manifold_, {before_.end() - m_before, before_.end()}, +1,
+  Side forward(problem_, manifold_, collisions_, {before_.end() - m_before, before_.end()}, +1,
                recorded_state(manifold_, t.samples[first]), settings_.adjust_durations);
-  Side backward(problem_, manifold_, {std::make_reverse_iterator(after_.begin() + m_after),
+  Side backward(problem_, manifold_, collisions_, {std::make_reverse_iterator(after_.begin() + m_after),
                                       std::make_reverse_iterator(after_.begin())},
                 -1, recorded_state(manifold_, t.samples[end]), settings_.adjust_durations);
   const int nf = forward.size(), nb = backward.size();
@@ -392,7 +425,9 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     return std::all_of(side.states.begin(), side.states.end(),
                        [&](const auto& s) { return state_limits(manifold_, s.second) == StepStatus::ok; });
   };
-  if (metric_.distance(xf, xb) > settings_.accept || !within_limits(fwd) || !within_limits(bwd)) return false;
+  if (metric_.distance(xf, xb) > settings_.accept || !within_limits(fwd) || !within_limits(bwd) ||
+      !forward.clear() || !backward.clear())
+    return false;
   const int junction = splice(manifold_, t, first, end, fwd, bwd);
   result.gap_after = gap(t, junction);
   t.junction = Junction{junction, result.gap_after, result.gap_before};

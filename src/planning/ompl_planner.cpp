@@ -81,8 +81,8 @@ class ActuatedProjection : public ob::ProjectionEvaluator {
 class ManifoldPropagator : public oc::StatePropagator {
  public:
   ManifoldPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space,
-                     Atlas& atlas, const IntegratorSettings& settings)
-      : oc::StatePropagator(si), space_(space), atlas_(atlas), integrator_(atlas, settings),
+                     Atlas& atlas, const IntegratorSettings& settings, CollisionChecker& collisions)
+      : oc::StatePropagator(si), space_(space), atlas_(atlas), integrator_(atlas, settings, &collisions),
         na_(atlas.manifold().model().na()) {}
 
   void propagate(const ob::State* from, const oc::Control* control, double duration,
@@ -186,7 +186,7 @@ ob::PlannerPtr make_planner(PlannerKind kind, const oc::SpaceInformationPtr& si)
 struct OmplProblem {
   OmplProblem(const Problem& problem, PlannerKind kind)
       : manifold(problem.model, problem.avoidance), metric(manifold), atlas(manifold, problem.atlas),
-        dynamics(problem.model), start(manifold.state_of(problem.start_q, problem.start_v, dynamics)),
+        dynamics(problem.model), collisions(problem.model, problem.obstacles, problem.collisions), start(manifold.state_of(problem.start_q, problem.start_v, dynamics)),
         goal_state(manifold.state_of(problem.goal_q, problem.goal_v, dynamics)),
         space(std::make_shared<ManifoldStateSpace>(manifold, metric)) {
     const Model& model = problem.model;
@@ -197,11 +197,14 @@ struct OmplProblem {
     // Actions held for 1 to 5 propagation steps of a fifth of the action time.
     si->setPropagationStepSize(problem.planner.action_time / 5.0);
     si->setMinMaxControlDuration(1, 5);
-    setup->setStatePropagator(std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration));
-    // Limits and margin (checked again: OMPL also asks about states it did
-    // not propagate, e.g. the start).
-    setup->setStateValidityChecker(
-        [this](const ob::State* s) { return state_limits(manifold, space->as_vector(s)) == StepStatus::ok; });
+    setup->setStatePropagator(std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration, collisions));
+    // Limits, margin and clearance (checked again: OMPL also asks about
+    // states it did not propagate, e.g. the start).
+    setup->setStateValidityChecker([this](const ob::State* s) {
+      const auto x = space->as_vector(s);
+      return state_limits(manifold, x) == StepStatus::ok &&
+             collisions.distance(x.head(manifold.model().nq())).distance >= collisions.clearance();
+    });
     ob::ScopedState<> start_state(space);
     space->as_vector(start_state.get()) = start;
     setup->setStartState(start_state);
@@ -215,6 +218,7 @@ struct OmplProblem {
   StateMetric metric;
   Atlas atlas;
   DynamicsData dynamics;
+  CollisionChecker collisions;  // one thread: OMPL's control planners run in the caller's
   VecX start, goal_state;
   std::shared_ptr<ManifoldStateSpace> space;
   std::unique_ptr<oc::SimpleSetup> setup;
@@ -233,7 +237,7 @@ Trajectory resimulate_path(OmplProblem& o, const Problem& problem) {
   const Model& model = problem.model;
   Trajectory trajectory = make_trajectory(model);
   const oc::PathControl& path = o.setup->getSolutionPath();
-  LocalIntegrator integrator(o.atlas, problem.planner.integration);
+  LocalIntegrator integrator(o.atlas, problem.planner.integration, &o.collisions);
   ChartWorkspace work(o.manifold);
   const double step = o.setup->getSpaceInformation()->getPropagationStepSize();
   double t = 0.0;

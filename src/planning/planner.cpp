@@ -26,7 +26,8 @@ class AtlasRrt {
         manifold_(model_, problem.avoidance),
         metric_(manifold_),
         atlas_(manifold_, problem.atlas),
-        integrator_(atlas_, problem.planner.integration),
+        collisions_(model_, problem.obstacles, problem.collisions),
+        integrator_(atlas_, problem.planner.integration, &collisions_),
         work_(manifold_),
         rng_(problem.planner.seed),
         dynamics_(model_),
@@ -66,6 +67,7 @@ class AtlasRrt {
   StateManifold manifold_;
   StateMetric metric_;
   Atlas atlas_;
+  CollisionChecker collisions_;
   LocalIntegrator integrator_;
   ChartWorkspace work_;
   Rng rng_;
@@ -134,7 +136,7 @@ void AtlasRrt::append_edge(Trajectory& t, const MotionTree& tree, int child, boo
   std::vector<std::pair<double, VecX>> steps;  // (time from the parent, state)
   ManifoldState state{VecX(tree.state(parent)), tree.chart(parent)};
   double elapsed = 0.0;
-  LocalIntegrator integrator(atlas_, problem_.planner.integration);
+  LocalIntegrator integrator(atlas_, problem_.planner.integration, &collisions_);
   integrator.integrate(state, u, tree.direction() * duration, elapsed,
                        [&](double time, const ManifoldState& s) { steps.emplace_back(std::abs(time), s.x); });
   // The stored end node stands in for the last re-simulated state (they agree

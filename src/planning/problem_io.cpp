@@ -3,6 +3,7 @@
 #include <kinoatlas/planning/problem_io.hpp>
 
 #include "core/yaml_fields.hpp"
+#include "model/shape_io.hpp"
 #include "problem_validation.hpp"
 
 #include <fmt/format.h>
@@ -27,11 +28,13 @@ class ProblemReader {
   Problem read() {
     in_.require_map(root_, "");
     in_.allow_only(root_, {"model", "start", "goal", "goal_tolerance", "project_states",
-                           "singularity_avoidance", "planner", "atlas"}, "");
+                           "singularity_avoidance", "planner", "atlas", "obstacles", "collisions"}, "");
     read_model();
     read_avoidance();
     read_planner();
     read_atlas();
+    read_obstacles();
+    read_collisions();
     read_states();
     detail::validate_problem(p_, lines_);
     return std::move(p_);
@@ -59,6 +62,9 @@ class ProblemReader {
   void read_planner();
   void read_planner_choices(const YAML::Node& node);
   void read_atlas();
+  void read_obstacles();
+  void read_collisions();
+  std::vector<NamePair> read_pairs(const YAML::Node& node, const std::string& field);
   void read_states();
   void read_state(const std::string& key, VecX& q, VecX& v, bool project);
 
@@ -146,6 +152,47 @@ void ProblemReader::read_atlas() {
   if (auto n = field("chart_error")) a.chart_error = in_.positive(n, sub_field(f, "chart_error"));
   if (auto n = field("chart_angle")) a.chart_angle = in_.positive(n, sub_field(f, "chart_angle"));
   if (auto n = field("max_charts")) a.max_charts = in_.integer(n, sub_field(f, "max_charts"));
+}
+
+void ProblemReader::read_obstacles() {
+  const YAML::Node list = get(root_, "obstacles", "obstacles");
+  if (!list) return;
+  in_.require_sequence(list, "obstacles");
+  const detail::PointReader at = [&](const YAML::Node& n, const std::string& f) { return detail::read_vec3(in_, n, f); };
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string f = detail::index_field("obstacles", i);
+    in_.require_map(list[i], f);
+    Obstacle o;
+    o.name = in_.text(in_.require(list[i], "name", f), sub_field(f, "name"));
+    lines_[sub_field(f, "name")] = list[i]["name"].Mark().line + 1;
+    o.shape = detail::read_shape(in_, list[i], f, at, {"name"});
+    p_.obstacles.push_back(std::move(o));
+  }
+}
+
+void ProblemReader::read_collisions() {
+  const std::string f = "collisions";
+  const YAML::Node node = section(f, {"clearance", "check", "ignore"});
+  if (!node) return;
+  CollisionSettings& c = p_.collisions;
+  if (auto n = get(node, "clearance", sub_field(f, "clearance"))) c.clearance = in_.non_negative(n, sub_field(f, "clearance"));
+  if (auto n = get(node, "check", sub_field(f, "check"))) {
+    if (!(n.IsScalar() && n.Scalar() == "all")) c.check = read_pairs(n, sub_field(f, "check"));
+  }
+  if (auto n = get(node, "ignore", sub_field(f, "ignore"))) c.ignore = read_pairs(n, sub_field(f, "ignore"));
+}
+
+// A list of [NAME, NAME] pairs; each pair's line recorded for validate_problem.
+std::vector<NamePair> ProblemReader::read_pairs(const YAML::Node& node, const std::string& field) {
+  if (!node.IsSequence()) in_.fail(node, field, "expected 'all' or a list of [NAME, NAME] pairs");
+  std::vector<NamePair> pairs;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string f = detail::index_field(field, i);
+    if (!node[i].IsSequence() || node[i].size() != 2) in_.fail(node[i], f, "expected a pair [NAME, NAME]");
+    lines_[f] = node[i].Mark().line + 1;
+    pairs.push_back({in_.text(node[i][0], detail::index_field(f, 0)), in_.text(node[i][1], detail::index_field(f, 1))});
+  }
+  return pairs;
 }
 
 // The two states and the tolerance around the goal.

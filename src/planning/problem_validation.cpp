@@ -1,3 +1,4 @@
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 
@@ -30,6 +31,8 @@ class Checks {
     if (value < lo || value > hi) fail(field, fmt::format("must be an integer in [{}, {}] (got {})", lo, hi, value));
   }
   void state(const VecX& q, const VecX& v, const std::string& which) const;
+  void work_cell() const;
+  void clear_of_obstacles(CollisionChecker& checker, const VecX& q, const std::string& which) const;
 
  private:
   const Problem& problem_;
@@ -57,6 +60,37 @@ void Checks::state(const VecX& q, const VecX& v, const std::string& which) const
   require_outside_margin(m, q, problem_.avoidance, origin);
 }
 
+// Obstacles with names of their own and solid shapes; pairs that can be checked.
+void Checks::work_cell() const {
+  const Problem& p = problem_;
+  in_range(p.collisions.clearance, 0.0, kMaxClearance, "collisions.clearance");
+  for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
+    const std::string f = fmt::format("obstacles[{}]", i);
+    const std::string& name = p.obstacles[i].name;
+    if (name.empty()) fail(f + ".name", "must not be empty");
+    if (p.model.link_index(name) >= 0) fail(f + ".name", fmt::format("'{}' is the name of a link", name));
+    for (std::size_t j = 0; j < i; ++j)
+      if (p.obstacles[j].name == name) fail(f + ".name", fmt::format("duplicate obstacle name '{}'", name));
+    if (const std::string why = shape_problem(p.obstacles[i].shape); !why.empty()) fail(f, why);
+  }
+  auto pairs = [&](const std::vector<NamePair>& list, const std::string& field, bool checked) {
+    for (std::size_t i = 0; i < list.size(); ++i)
+      if (const std::string why = pair_problem(p.model, p.obstacles, list[i], checked); !why.empty())
+        fail(fmt::format("{}[{}]", field, i), why);
+  };
+  if (p.collisions.check) pairs(*p.collisions.check, "collisions.check", true);
+  pairs(p.collisions.ignore, "collisions.ignore", false);
+}
+
+// A start or goal closer to an obstacle than the clearance can only be left
+// through a collision: said at once, with the pair.
+void Checks::clear_of_obstacles(CollisionChecker& checker, const VecX& q, const std::string& which) const {
+  const Clearance c = checker.distance(q);
+  if (c.distance < checker.clearance())
+    fail(which + ".q", fmt::format("in collision: {} are {:.4g} m apart, less than the clearance {:g} m",
+                                   checker.pair_label(c.pair), c.distance, checker.clearance()));
+}
+
 }  // namespace
 
 void validate_problem(const Problem& p, const FieldLines& lines) {
@@ -81,8 +115,12 @@ void validate_problem(const Problem& p, const FieldLines& lines) {
   c.in_range(a.chart_error, 0.0, 10.0, "atlas.chart_error", true);
   c.in_range(a.chart_angle, 0.0, std::numbers::pi / 2, "atlas.chart_angle", true);
   c.int_range(a.max_charts, 2, 100000000, "atlas.max_charts");
+  c.work_cell();
   c.state(p.start_q, p.start_v, "start");
   c.state(p.goal_q, p.goal_v, "goal");
+  CollisionChecker checker(p.model, p.obstacles, p.collisions);
+  c.clear_of_obstacles(checker, p.start_q, "start");
+  c.clear_of_obstacles(checker, p.goal_q, "goal");
 }
 
 }  // namespace kinoatlas::detail

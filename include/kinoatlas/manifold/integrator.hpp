@@ -15,6 +15,7 @@
 // motion, for sampling), and, for comparisons only, plain ambient RK4 with
 // no projection at all (it drifts off X).
 
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/manifold/atlas.hpp>
 
 #include <functional>
@@ -51,7 +52,8 @@ enum class StepStatus {
   not_finite,
   dynamics_failed,      // constrained dynamics singular
   atlas_full,           // a new chart was needed and the atlas has max_charts
-  chart_failed          // no chart could be made at the new state (F_x lost rank)
+  chart_failed,         // no chart could be made at the new state (F_x lost rank)
+  collision             // a checked pair would come closer than the clearance
 };
 const char* to_string(StepStatus status);
 
@@ -66,9 +68,20 @@ struct ManifoldState {
   int chart = -1;
 };
 
+// With a CollisionChecker every state keeps the clearance, and so does the
+// motion between two states (docs/COLLISIONS.md): a step is at most
+// kSweepShare (d - clearance) / s long, d the distance and s the approach
+// speed at its start, and is refused unless sweep_keeps_clearance holds over
+// it. A motion whose allowed step falls below kMinSweepStep stops there
+// (StepStatus::collision): it is sliding into the clearance.
+inline constexpr double kSweepShare = 0.5;
+inline constexpr double kMinSweepStep = 1e-5;  // s
+
 class LocalIntegrator {
  public:
-  LocalIntegrator(Atlas& atlas, IntegratorSettings settings);
+  // `collisions` (optional, not owned) must outlive the integrator; it is
+  // used from the integrator's thread only.
+  LocalIntegrator(Atlas& atlas, IntegratorSettings settings, CollisionChecker* collisions = nullptr);
 
   // One step of h seconds (h < 0: backward). On success `state` advances.
   StepStatus step(ManifoldState& state, const VecX& u, double h);
@@ -95,6 +108,13 @@ class LocalIntegrator {
   // RK4 in the ambient space into x_next_, then moved back onto X.
   StepStatus step_projected(const VecX& x, const VecX& u, double h);
   StepStatus check_limits(const VecX& x) const;
+  // Distance and approach speed at x (remembered for the last x asked about:
+  // a step's end is the next one's start).
+  void probe(const VecX& x, double& distance, double& speed);
+  // The longest step from x the clearance allows (infinity without checks).
+  double sweep_step(const VecX& x);
+  // Whether the step of h from x0 to x1 keeps the clearance.
+  bool sweep_clear(const VecX& x0, const VecX& x1, double h);
   StepStatus chart_failure() const;
   // The step to take from x; leaves g(x, u) in work_.manifold.dx.
   double step_length(const VecX& x, const VecX& u);
@@ -105,6 +125,9 @@ class LocalIntegrator {
   const StateManifold* manifold_;
   const Model* model_;
   IntegratorSettings settings_;
+  CollisionChecker* collisions_;
+  VecX probe_x_, probe_q_, probe_v_;
+  double probe_distance_ = 0.0, probe_speed_ = 0.0;
   ChartWorkspace work_;
   // Scratch (sized once).
   VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, g0_, g1_, k_[4], residual_, update_;

@@ -8,6 +8,7 @@
 // partition q = (a, r) is kept as two index lists (actuated, unactuated).
 
 #include <kinoatlas/core/types.hpp>
+#include <kinoatlas/model/shape.hpp>
 
 #include <cmath>
 #include <numbers>
@@ -24,6 +25,7 @@ struct Link {
   double mass = 0.0;     // kg
   Vec2 com{0.0, 0.0};    // centre of mass in the link frame, m
   double inertia = 0.0;  // about the centre of mass, kg m^2
+  std::vector<Shape> shapes;  // collision geometry in the link frame (may be empty)
 };
 
 // A rigid mass element fixed on a link: every link's own mass and every load.

@@ -5,11 +5,13 @@
 // recorded action with ProjectedRk4 at a fine step (a code path separate from
 // the planner's chart integrators), and every figure a plan promises is
 // measured: constraint residuals, actuator and velocity limits, start, goal
-// and junction errors, the singularity margin and the sign of det(Phi_r).
+// and junction errors, the singularity margin, the sign of det(Phi_r) and
+// the least distance of the problem's checked pairs (collisions).
 
 #include <kinoatlas/planning/problem.hpp>
 #include <kinoatlas/trajectory/trajectory.hpp>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,9 @@ struct CheckTolerances {
   double junction = -1.0;          // metric; < 0 means the problem's goal tolerance
   double b_consistency = 1e-6;     // |b det(Phi_r) - 1| where b is recorded
   double resimulation_step = 2e-4; // s
+  // m the re-simulated motion may come below the problem's clearance (the
+  // samples themselves must keep it exactly).
+  double clearance = 1e-4;
 };
 
 struct CheckReport {
@@ -44,6 +49,11 @@ struct CheckReport {
   double max_b_error = 0.0;
   double max_resimulation_q = 0.0, max_resimulation_v = 0.0;
   int worst_interval = -1;
+  bool checks_collisions = false;  // the problem has pairs to check
+  double clearance = 0.0;          // the problem's
+  double min_clearance_samples = std::numeric_limits<double>::infinity();
+  double min_clearance_resimulated = std::numeric_limits<double>::infinity();
+  std::string closest_pair;        // of the least distance re-simulated
   std::vector<std::string> failures;  // one line per violated tolerance
 
   bool passed() const { return failures.empty(); }

@@ -1,10 +1,12 @@
 #pragma once
-// A planning problem: a mechanism, start and goal states, the goal
-// tolerance, singularity avoidance and the planner's settings.
+// A planning problem: a mechanism, its work cell (obstacles, checked pairs,
+// clearance), start and goal states, the goal tolerance, singularity
+// avoidance and the planner's settings.
 // Read from YAML (problem_io.hpp, docs/PROBLEM_FORMAT.md) or built in code;
 // every field has a documented default and range except the model and the
 // two states, and validate_problem checks a problem however it was made.
 
+#include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/manifold/atlas.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/manifold.hpp>
@@ -46,6 +48,8 @@ struct Problem {
   Model model;
   VecX start_q, start_v, goal_q, goal_v;  // on the manifold after loading
   double goal_tolerance = 0.1;            // in the planner metric (metric.hpp)
+  std::vector<Obstacle> obstacles;        // docs/COLLISIONS.md
+  CollisionSettings collisions;
   SingularityAvoidance avoidance;
   AtlasSettings atlas;
   PlannerSettings planner;
@@ -54,7 +58,7 @@ struct Problem {
 // Checks every field against its documented range (docs/PROBLEM_FORMAT.md)
 // and the states against the model (sizes, finite, on the manifold within
 // kStateTolerance, within the velocity limits, outside the singularity
-// margin). Throws InputError naming problem.source and the field as in the
+// margin, every checked pair at least the clearance apart). Throws InputError naming problem.source and the field as in the
 // file ("planner.step", "start.q", ...). The loader calls it too, so a
 // problem built in code meets the same checks as one read from a file.
 void validate_problem(const Problem& problem);

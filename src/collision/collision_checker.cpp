@@ -1,0 +1,148 @@
+#include <kinoatlas/collision/collision_checker.hpp>
+#include <kinoatlas/model/kinematics.hpp>
+
+#include <fcl/fcl.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdint>
+
+namespace kinoatlas {
+
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const Shape& s) {
+  switch (s.kind) {
+    case ShapeKind::capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
+    case ShapeKind::box: return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+    case ShapeKind::sphere: return std::make_shared<fcl::Sphered>(s.radius);
+    case ShapeKind::cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+  }
+  return nullptr;
+}
+
+// One shape as FCL sees it: which entity it belongs to and where it sits
+// in that entity's frame.
+struct ShapeObject {
+  int entity = 0;
+  Eigen::Isometry3d local;
+  std::unique_ptr<fcl::CollisionObjectd> object;
+};
+
+}  // namespace
+
+struct CollisionChecker::Impl {
+  Impl(const Model& m, const std::vector<Obstacle>& o, const CollisionSettings& settings)
+      : model(m), obstacles(o), clearance(settings.clearance), pairs(checked_pairs(m, o, settings)), walk(m) {
+    const int links = static_cast<int>(m.links.size());
+    const int entities = links + static_cast<int>(o.size());
+    checked.assign(entities * entities, false);
+    for (const EntityPair& p : pairs) checked[p.a * entities + p.b] = checked[p.b * entities + p.a] = true;
+    std::vector<bool> in_pair(entities, false);
+    for (const EntityPair& p : pairs) in_pair[p.a] = in_pair[p.b] = true;
+    reach.assign(entities, 0.0);
+    speed.assign(entities, 0.0);
+    for (int e = 0; e < entities; ++e) {
+      if (!in_pair[e]) continue;
+      const std::vector<Shape> single = e < links ? std::vector<Shape>{} : std::vector<Shape>{o[e - links].shape};
+      for (const Shape& s : e < links ? m.links[e].shapes : single) {
+        ShapeObject so{e, s.pose, std::make_unique<fcl::CollisionObjectd>(fcl_geometry(s))};
+        so.object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(e)));
+        so.object->setTransform(s.pose);  // the base and obstacles stay where they are
+        so.object->computeAABB();
+        reach[e] = std::max(reach[e], s.reach());
+        shapes.push_back(std::move(so));
+      }
+      if (e > 0 && e < links) moving.push_back(e);
+    }
+    for (ShapeObject& s : shapes) manager.registerObject(s.object.get());
+    manager.setup();
+  }
+
+  // Link frames at q into the shapes' transforms; the tree refitted.
+  void place(const VecX& q) {
+    for (ShapeObject& s : shapes) {
+      if (s.entity == 0 || s.entity >= static_cast<int>(model.links.size())) continue;
+      walk_path(model, model.link_paths[s.entity], Vec2::Zero(), q, nullptr, walk);
+      Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+      frame.translation() << walk.point.x(), walk.point.y(), 0.0;
+      frame.linear() = Eigen::AngleAxisd(walk.angle, Vec3::UnitZ()).toRotationMatrix();
+      s.object->setTransform(frame * s.local);
+      s.object->computeAABB();
+    }
+    manager.update();
+  }
+
+  static int entity_of(const fcl::CollisionObjectd* o) {
+    return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData()));
+  }
+
+  // Broadphase callback: measures a candidate pair when it is checked.
+  static bool closest_pair(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
+    Impl& impl = *static_cast<Impl*>(data);
+    const int a = entity_of(o1), b = entity_of(o2);
+    if (!impl.checked[a * impl.entity_count() + b]) return false;
+    fcl::DistanceResultd result;
+    const double d = std::max(0.0, fcl::distance(o1, o2, impl.request, result));  // FCL: -1 on overlap
+    if (d < impl.best.distance) {
+      impl.best.distance = d;
+      impl.best.pair = a < b ? EntityPair{a, b} : EntityPair{b, a};
+      dist = d;
+    }
+    return d <= 0.0;  // nothing is closer than an overlap
+  }
+
+  int entity_count() const { return static_cast<int>(model.links.size() + obstacles.size()); }
+
+  const Model& model;
+  const std::vector<Obstacle>& obstacles;
+  double clearance;
+  std::vector<EntityPair> pairs;
+  std::vector<bool> checked;  // entities x entities
+  std::vector<double> reach, speed;  // per entity
+  std::vector<int> moving;           // links in a pair, other than the base
+  std::vector<ShapeObject> shapes;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  PathKinematics walk;
+  // Exact GJK (libccd's is off by about 1e-4 m on a capsule and a box).
+  fcl::DistanceRequestd request{false, false, 1e-8, 1e-6, 1e-6, fcl::GST_INDEP};
+  Clearance best;
+};
+
+CollisionChecker::CollisionChecker(const Model& model, const std::vector<Obstacle>& obstacles,
+                                   const CollisionSettings& settings)
+    : impl_(std::make_unique<Impl>(model, obstacles, settings)) {}
+CollisionChecker::~CollisionChecker() = default;
+CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
+CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
+
+bool CollisionChecker::active() const { return !impl_->pairs.empty(); }
+double CollisionChecker::clearance() const { return impl_->clearance; }
+const std::vector<EntityPair>& CollisionChecker::pairs() const { return impl_->pairs; }
+
+Clearance CollisionChecker::distance(const VecX& q) {
+  Impl& impl = *impl_;
+  impl.best = Clearance{};
+  if (!active()) return impl.best;
+  impl.place(q);
+  impl.manager.distance(&impl, Impl::closest_pair);
+  return impl.best;
+}
+
+double CollisionChecker::approach_speed(const VecX& q, const VecX& v) {
+  Impl& impl = *impl_;
+  for (int link : impl.moving) {
+    walk_path(impl.model, impl.model.link_paths[link], Vec2::Zero(), q, &v, impl.walk);
+    impl.speed[link] = impl.walk.point_rate.norm() + std::abs(impl.walk.angular_rate) * impl.reach[link];
+  }
+  double fastest = 0.0;
+  for (const EntityPair& p : impl.pairs) fastest = std::max(fastest, impl.speed[p.a] + impl.speed[p.b]);
+  return fastest;
+}
+
+std::string CollisionChecker::pair_label(const EntityPair& pair) const {
+  return fmt::format("{} and {}", entity_label(impl_->model, impl_->obstacles, pair.a),
+                     entity_label(impl_->model, impl_->obstacles, pair.b));
+}
+
+}  // namespace kinoatlas
