@@ -19,6 +19,7 @@ set(KINOATLAS_TESTS
   test_execution
   test_architecture
   test_hostile_input
+  test_collisions
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

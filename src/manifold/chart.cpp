@@ -24,6 +24,10 @@ void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace&
                    MatX& basis) {
   manifold.jacobian(x, work.manifold);
   const int nx = manifold.ambient_dim(), nf = manifold.equations();
+  if (nf == 0) {  // an open chain without b: X is the whole state space (Eigen's QR of no rows crashes)
+    basis = MatX::Identity(nx, nx);
+    return;
+  }
   // The last nx - nf columns of Q in (F_x S^-1)^T = Q R span the null space.
   const MatX scaled_jacobian = work.manifold.f_x * manifold.scale().cwiseInverse().asDiagonal();
   const Eigen::ColPivHouseholderQR<MatX> qr(scaled_jacobian.transpose());
