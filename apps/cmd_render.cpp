@@ -122,7 +122,7 @@ Command add_render(CLI::App& app) {
   sub->add_option("--frames", o->frames, "Snapshots in the strip, 1 to 100 (default 8)")
       ->check(whole_number_in(1, 100));
   sub->add_option("--plot", o->plots,
-                  "Also write a plot: torques, singularity, velocities or energy, as KIND "
+                  "Also write a plot: torques, singularity, velocities, energy or clearance, as KIND "
                   "(KIND.svg next to --out) or KIND=FILE; repeatable");
   sub->add_option("--samples", o->samples,
                   "Random configurations for the workspace and loci, 1000 to 2000000 (default 200000)")

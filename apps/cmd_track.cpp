@@ -31,7 +31,8 @@ int run_track(const TrackOptions& o, bool feedback) {
   std::unique_ptr<SimulatedRobot> robot;
   TrackingResult result;
   try {
-    robot = make_simulated_robot(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error));
+    robot = make_simulated_robot(o.engine, with_scaled_masses(problem.model, 1.0 + o.mass_error), problem.obstacles,
+                                 problem.collisions);
     result = track(problem.model, plan, *robot, settings);
   } catch (const InputError& e) {
     rethrow_as_option(e, {{"engine", "--engine"}, {"initial_error", "--initial-error"}, {"step", "--step"},

@@ -1,5 +1,6 @@
 // Google Benchmark programs for the kernels on the five-bar at its reference
 // goal state (a fast, generic state).
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/planning/motion_tree.hpp>
@@ -146,6 +147,29 @@ void BM_Psi(benchmark::State& state) {
   state.counters["newton_iterations"] = work.last_iterations;
 }
 BENCHMARK(BM_Psi);
+
+// One collision query of the five-bar (four capsules and the weight's ball)
+// against three obstacles, and the approach-speed bound each step also needs.
+struct FiveBarCell {
+  const FiveBar& f = five_bar();
+  std::vector<Obstacle> obstacles{{"crate", box(Vec3(-1.2, -1.0, 0), Vec3(0.2, 0.2, 1.0), 0.0)},
+                                  {"post", cylinder(Vec3(2.0, -1.5, 0), Vec3::UnitZ(), 0.05, 1.0)},
+                                  {"ball", sphere(Vec3(-0.5, 2.2, 0), 0.1)}};
+  CollisionChecker checker{f.model, obstacles, {}};
+};
+
+void BM_CollisionDistance(benchmark::State& state) {
+  FiveBarCell cell;
+  for (auto _ : state) benchmark::DoNotOptimize(cell.checker.distance(cell.f.q).distance);
+}
+BENCHMARK(BM_CollisionDistance);
+
+void BM_ApproachSpeed(benchmark::State& state) {
+  FiveBarCell cell;
+  for (auto _ : state) benchmark::DoNotOptimize(cell.checker.approach_speed(cell.f.q, cell.f.v));
+}
+BENCHMARK(BM_ApproachSpeed);
+
 
 // One 0.1 s action with the default step (0.01 s), as the planner does it.
 void BM_Integrate100ms(benchmark::State& state) {

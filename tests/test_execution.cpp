@@ -5,6 +5,7 @@
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/execution/state_estimator.hpp>
 #include <kinoatlas/execution/tracking.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/model/reachable_region.hpp>
 
 #include "test_support.hpp"
@@ -140,6 +141,43 @@ TEST(Mujoco, IsAnInputErrorWhenNotBuiltIn) {
 
 TEST(Engine, UnknownEngineIsAnInputError) {
   EXPECT_THROW(make_simulated_robot("bullet", testing::shipped_model("five_bar")), InputError);
+}
+
+}  // namespace
+}  // namespace kinoatlas
+
+namespace kinoatlas {
+namespace {
+
+// A pendulum's free fall that passes through a post: every engine reports
+// the contact (as a failed execution), and without the post none.
+TEST(Tracking, ContactWithAnObstacleFailsTheExecution) {
+  Model model = testing::shipped_model("pendulum");
+  model.links[model.link_index("rod")].shapes = {sphere(Vec3(0, -1, 0), 0.05)};
+  SimulationRequest request;
+  request.q0 = VecX::Constant(1, 1.5);
+  request.v0 = VecX::Zero(1);
+  request.u = VecX::Zero(1);
+  request.duration = 1.2;
+  const Trajectory fall = simulate(model, request).trajectory;
+  // The bob swings through the bottom (0, -1) at about 0.55 s.
+  const std::vector<Obstacle> post{{"post", cylinder(Vec3(-0.5, -std::sqrt(0.75), 0), Vec3::UnitZ(), 0.02, 1.0)}};
+  std::vector<std::string> engines{"kinoatlas"};
+#ifdef KINOATLAS_TEST_MUJOCO
+  engines.push_back("mujoco");
+#endif
+  for (const std::string& engine : engines) {
+    const auto robot = make_simulated_robot(engine, model, post);
+    const TrackingResult hit = track(model, fall, *robot, {});
+    EXPECT_TRUE(hit.report.contact) << engine;
+    EXPECT_NE(hit.report.message.find("link 'rod' and obstacle 'post' touch"), std::string::npos) << hit.report.message;
+    // The bob reaches the post (x = -0.5 - 0.07 for the two radii) after the bottom.
+    EXPECT_GT(hit.executed.duration(), 0.6) << engine;
+    EXPECT_LT(hit.executed.duration(), 1.2) << engine;
+    const auto free = make_simulated_robot(engine, model);
+    const TrackingResult clear = track(model, fall, *free, {});
+    EXPECT_TRUE(clear.completed()) << engine << ": " << clear.report.message;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The figures of a motion (figures.hpp): what they contain, not how they look
 // (the browser test, tests/browser_test.sh, looks at them).
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/view/figures.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
@@ -7,6 +8,9 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
 
 namespace kinoatlas {
 namespace {
@@ -68,8 +72,8 @@ TEST(MotionFigures, PlotsFollowTheSamples) {
   const std::size_t n = f.trajectory.samples.size();
   ASSERT_EQ(m.t.size(), n);
   ASSERT_EQ(m.poses.size(), n);
-  ASSERT_EQ(m.plots.size(), kPlotKinds.size());
-  for (std::size_t i = 0; i < kPlotKinds.size(); ++i) EXPECT_EQ(m.plots[i].kind, kPlotKinds[i]);
+  ASSERT_EQ(m.plots.size(), kPlotKinds.size() - 1);  // no clearance: the throw checks no pairs
+  for (std::size_t i = 0; i < m.plots.size(); ++i) EXPECT_EQ(m.plots[i].kind, kPlotKinds[i]);
   const TimePlot& torques = m.plots[0];
   ASSERT_EQ(torques.series.size(), 2u);
   EXPECT_EQ(torques.limits, (std::vector<double>{-15.0, 15.0}));
@@ -103,7 +107,8 @@ TEST(Page, SelfContainedWithEveryMovingPartAndLocus) {
   for (int l = 1; l <= 4; ++l) EXPECT_NE(page.find("id=\"pose-link-" + std::to_string(l) + "\""), std::string::npos);
   for (int j = 0; j < 5; ++j) EXPECT_NE(page.find("id=\"pose-joint-" + std::to_string(j) + "\""), std::string::npos);
   for (int mode = 0; mode < 4; ++mode) EXPECT_NE(page.find("id=\"locus-" + std::to_string(mode) + "\""), std::string::npos);
-  for (const std::string& kind : kPlotKinds) EXPECT_NE(page.find("id=\"cursor-" + kind + "\""), std::string::npos);
+  for (const TimePlot& plot : m.plots) EXPECT_NE(page.find("id=\"cursor-" + plot.kind + "\""), std::string::npos);
+  EXPECT_EQ(page.find("id=\"cursor-clearance\""), std::string::npos);
   EXPECT_NE(page.find("kinoatlas check"), std::string::npos);
 }
 
@@ -131,6 +136,40 @@ TEST(WorkspaceFigure, TwoPanelsAndALegendEntryPerMode) {
   const std::string svg = render_workspace_svg(f.problem.model, f.workspace);
   EXPECT_EQ(count(svg, "<svg x="), 2u);
   for (const char* label : {"q2- q4-", "q2+ q4-", "q2- q4+", "q2+ q4+"}) EXPECT_NE(svg.find(label), std::string::npos);
+}
+
+}  // namespace
+}  // namespace kinoatlas
+
+namespace kinoatlas {
+namespace {
+
+TEST(Figures, ObstaclesLinkShapesAndTheClearancePlot) {
+  const Fixture& f = fixture();
+  Problem p = f.problem;
+  p.obstacles = {{"crate", box(Vec3(-1.2, -1.0, 0.0), Vec3(0.2, 0.2, 1.0), 0.0)}};
+  const MotionFigures m = describe_motion(p, f.trajectory);
+  ASSERT_EQ(m.plots.back().kind, "clearance");
+  EXPECT_EQ(m.plots.back().limits, std::vector<double>{0.005});
+  const std::size_t k = f.trajectory.samples.size() / 2;
+  const VecX& q = f.trajectory.samples[k].q;
+  CollisionChecker checker(p.model, p.obstacles, p.collisions);
+  EXPECT_DOUBLE_EQ(m.plots.back().series[0].values[k], checker.distance(q).distance);
+  // Link frames: link3's origin is elbow A, its angle phi3 = -(q1 + q2) (axes -z).
+  PathKinematics walk(p.model);
+  const Vec2 a = link_point_position(p.model, 2, Vec2::Zero(), q, walk);
+  EXPECT_LT((m.link_frames[k][2].head<2>() - a).norm(), 1e-12);
+  EXPECT_NEAR(std::remainder(m.link_frames[k][2].z() + q[0] + q[1], 2 * std::numbers::pi), 0.0, 1e-12);
+  const CheckReport check = check_trajectory(p, f.trajectory);
+  EXPECT_TRUE(check.checks_collisions);
+  const std::string page = render_page_html(p, f.trajectory, nullptr, m, f.workspace, check);
+  for (int l = 1; l <= 4; ++l) EXPECT_NE(page.find("id=\"pose-shapes-" + std::to_string(l) + "\""), std::string::npos);
+  EXPECT_NE(page.find("<title>crate</title>"), std::string::npos);
+  EXPECT_NE(page.find("id=\"cursor-clearance\""), std::string::npos);
+  EXPECT_NE(render_plot_svg(m, "clearance", "--plot").find("Least distance"), std::string::npos);
+  EXPECT_NE(render_strip_svg(p, m, f.workspace, 2).find("<title>crate</title>"), std::string::npos);
+  // Without pairs there is no clearance to plot.
+  EXPECT_THROW(render_plot_svg(describe_motion(f.problem, f.trajectory), "clearance", "--plot"), InputError);
 }
 
 }  // namespace

@@ -67,53 +67,53 @@ TEST(ModelFiles, ShippedModelsLoad) {
 
 TEST(ModelFiles, MissingField) {
   const std::string path = five_bar_variant("missing_mass", "    mass: 0.5\n    com: [0.45", "    com: [0.45");
-  expect_rejected(path, 19, "links[1].mass", "missing required field");
+  expect_rejected(path, 22, "links[1].mass", "missing required field");
 }
 
 TEST(ModelFiles, WrongType) {
   const std::string path = five_bar_variant("wrong_type", "velocity_limit: 25, actuated: true",
                                             "velocity_limit: fast, actuated: true");
-  expect_rejected(path, 37, "joints[0].velocity_limit", "expected a number");
+  expect_rejected(path, 47, "joints[0].velocity_limit", "expected a number");
 }
 
 TEST(ModelFiles, NegativeMass) {
   const std::string path = five_bar_variant("negative_mass", "    mass: 0.5\n    com: [0.57",
                                             "    mass: -0.5\n    com: [0.57");
-  expect_rejected(path, 15, "links[0].mass", "must not be negative");
+  expect_rejected(path, 16, "links[0].mass", "must not be negative");
 }
 
 TEST(ModelFiles, WrongVectorLength) {
   const std::string path =
       five_bar_variant("wrong_length", "com: [0.45, 0.0]", "com: [0.45, 0.0, 1.0]");
-  expect_rejected(path, 21, "links[1].com", "expected 2 numbers, got 3");
+  expect_rejected(path, 24, "links[1].com", "expected 2 numbers, got 3");
 }
 
 TEST(ModelFiles, NotANumber) {
   const std::string path =
       five_bar_variant("nan_inertia", "inertia: 0.03375", "inertia: .nan");
-  expect_rejected(path, 22, "links[1].inertia", "must be a finite number");
+  expect_rejected(path, 25, "links[1].inertia", "must be a finite number");
 }
 
 TEST(ModelFiles, UnknownLink) {
   const std::string path =
       five_bar_variant("unknown_link", "parent: link2, parent_point: A", "parent: link9, parent_point: A");
-  expect_rejected(path, 38, "joints[1].parent", "unknown link 'link9'");
+  expect_rejected(path, 48, "joints[1].parent", "unknown link 'link9'");
 }
 
 TEST(ModelFiles, LoopThatIsNotACycle) {
   const std::string path =
       five_bar_variant("bad_loop", "[q1, q2, q3, q4, q5]", "[q1, q3, q2, q4, q5]");
-  expect_rejected(path, 49, "loops[0][1]", "does not touch link");
+  expect_rejected(path, 59, "loops[0][1]", "does not touch link");
 }
 
 TEST(ModelFiles, UnknownWorkingModeJoint) {
   const std::string path = five_bar_variant("bad_mode", "working_mode: [q2, q4]", "working_mode: [q2, q7]");
-  expect_rejected(path, 57, "working_mode[1]", "unknown joint 'q7'");
+  expect_rejected(path, 67, "working_mode[1]", "unknown joint 'q7'");
 }
 
 TEST(ModelFiles, UnknownField) {
   const std::string path = five_bar_variant("unknown_field", "gravity:", "gravty:");
-  expect_rejected(path, 8, "gravty", "unknown field");
+  expect_rejected(path, 9, "gravty", "unknown field");
 }
 
 TEST(ModelFiles, MissingFile) {

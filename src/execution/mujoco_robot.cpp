@@ -1,5 +1,6 @@
 // The mechanism in MuJoCo: a spanning tree of hinge (slide) joints, every
 // other joint an `equality connect`, masses and inertias from the model.
+#include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/core/error.hpp>
 
@@ -67,6 +68,37 @@ Tree spanning_tree(const Model& model) {
   return tree;
 }
 
+// The shapes of a scene entity (a link's, or an obstacle's one).
+std::vector<Shape> entity_shapes(const Model& model, const std::vector<Obstacle>& obstacles, int entity) {
+  const int links = static_cast<int>(model.links.size());
+  return entity < links ? model.links[entity].shapes : std::vector<Shape>{obstacles[entity - links].shape};
+}
+
+std::string geom_name(int entity, std::size_t shape) { return fmt::format("geom_{}_{}", entity, shape); }
+
+// One shape as a geom in its body's frame; no contype or conaffinity: only
+// the explicit pairs of the <contact> section touch.
+std::string geom_xml(const Shape& s, const std::string& name, const std::string& pad) {
+  const Eigen::Quaterniond r(s.pose.linear());
+  const Vec3 c = s.center();
+  std::string size;
+  switch (s.kind) {
+    case ShapeKind::capsule: size = fmt::format("{:.17g} {:.17g}", s.radius, 0.5 * s.length); break;
+    case ShapeKind::box: size = fmt::format("{:.17g} {:.17g} {:.17g}", 0.5 * s.size.x(), 0.5 * s.size.y(), 0.5 * s.size.z()); break;
+    case ShapeKind::sphere: size = fmt::format("{:.17g}", s.radius); break;
+    case ShapeKind::cylinder: size = fmt::format("{:.17g} {:.17g}", s.radius, 0.5 * s.length); break;
+  }
+  return fmt::format("{}<geom name=\"{}\" type=\"{}\" size=\"{}\" pos=\"{:.17g} {:.17g} {:.17g}\" "
+                     "quat=\"{:.17g} {:.17g} {:.17g} {:.17g}\" contype=\"0\" conaffinity=\"0\"/>\n",
+                     pad, name, to_string(s.kind), size, c.x(), c.y(), c.z(), r.w(), r.x(), r.y(), r.z());
+}
+
+std::string geoms_xml(const std::vector<Shape>& shapes, int entity, const std::string& pad) {
+  std::string xml;
+  for (std::size_t i = 0; i < shapes.size(); ++i) xml += geom_xml(shapes[i], geom_name(entity, i), pad);
+  return xml;
+}
+
 std::string body_name(const Model& model, int link) { return link == 0 ? "world" : model.links[link].name; }
 
 // Mass, centre of mass and inertia about it of everything fixed on `link`.
@@ -112,6 +144,7 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
                          pad, j.name, anchor.x(), anchor.y(), sign * j.direction.x(), sign * j.direction.y(), j.damping);
     xml += fmt::format("{}  <inertial pos=\"{:.17g} {:.17g} 0\" mass=\"{:.17g}\" diaginertia=\"{:.17g} {:.17g} {:.17g}\"/>\n",
                        pad, com.x(), com.y(), mass, inertia, inertia, inertia);
+    xml += geoms_xml(model.links[link].shapes, link, pad + "  ");
   }
   for (int k = 0; k < model.nq(); ++k) {
     if (!tree.in_tree[k] || k == from_joint) continue;
@@ -122,15 +155,26 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
   if (from_joint >= 0) xml += pad + "</body>\n";
 }
 
-std::string xml_of(const Model& model, const Tree& tree) {
+std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obstacle>& obstacles,
+                   const std::vector<EntityPair>& pairs) {
   std::string xml = fmt::format("<mujoco model=\"{}\">\n", model.name);
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
   xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{:.17g} {:.17g} 0\">\n"
-                     "    <flag contact=\"disable\"/>\n  </option>\n",
+                     "  </option>\n",
                      kMaxTimestep, model.gravity.x(), model.gravity.y());
   xml += "  <worldbody>\n";
+  xml += geoms_xml(model.links[0].shapes, 0, "    ");
+  const int links = static_cast<int>(model.links.size());
+  for (std::size_t o = 0; o < obstacles.size(); ++o) xml += geoms_xml({obstacles[o].shape}, links + static_cast<int>(o), "    ");
   write_body(model, tree, 0, -1, xml, 1);
-  xml += "  </worldbody>\n  <equality>\n";
+  xml += "  </worldbody>\n  <contact>\n";
+  for (const EntityPair& p : pairs) {
+    const std::size_t na = entity_shapes(model, obstacles, p.a).size(), nb = entity_shapes(model, obstacles, p.b).size();
+    for (std::size_t i = 0; i < na; ++i)
+      for (std::size_t k = 0; k < nb; ++k)
+        xml += fmt::format("    <pair geom1=\"{}\" geom2=\"{}\"/>\n", geom_name(p.a, i), geom_name(p.b, k));
+  }
+  xml += "  </contact>\n  <equality>\n";
   for (int j : tree.cut) {
     const Joint& joint = model.joints[j];
     xml += fmt::format("    <connect name=\"{}\" body1=\"{}\" body2=\"{}\" anchor=\"{:.17g} {:.17g} 0\" "
@@ -144,12 +188,14 @@ std::string xml_of(const Model& model, const Tree& tree) {
 
 class MujocoRobot final : public SimulatedRobot {
  public:
-  MujocoRobot(const Model& model, Tree tree) : model_(model), tree_(std::move(tree)), closure_(model) {
+  MujocoRobot(const Model& model, Tree tree, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions)
+      : model_(model), tree_(std::move(tree)), obstacles_(obstacles), closure_(model) {
+    const std::vector<EntityPair> pairs = checked_pairs(model_, obstacles_, collisions);
     // MuJoCo 2.2 loads models from files: write the MJCF to a temporary one.
     const std::string path = (std::filesystem::temp_directory_path() /
                               fmt::format("kinoatlas_{}_{}_{}.xml", model.name, getpid(), static_cast<const void*>(this)))
                                  .string();
-    { std::ofstream(path) << xml_of(model_, tree_); }
+    { std::ofstream(path) << xml_of(model_, tree_, obstacles_, pairs); }
     char error[1000] = "";
     m_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
     std::filesystem::remove(path);
@@ -172,6 +218,10 @@ class MujocoRobot final : public SimulatedRobot {
       body_.push_back(l == 0 ? 0 : mj_name2id(m_, mjOBJ_BODY, model_.links[l].name.c_str()));
     q_ = VecX::Zero(model_.nq());
     v_ = VecX::Zero(model_.nq());
+    const int entities = static_cast<int>(model_.links.size() + obstacles_.size());
+    for (int e = 0; e < entities; ++e)
+      for (std::size_t i = 0; i < entity_shapes(model_, obstacles_, e).size(); ++i)
+        geom_entity_[mj_name2id(m_, mjOBJ_GEOM, geom_name(e, i).c_str())] = e;
   }
   ~MujocoRobot() override {
     mj_deleteData(d_);
@@ -223,6 +273,17 @@ class MujocoRobot final : public SimulatedRobot {
     return loop_position_residual(model_, q_, closure_);
   }
 
+  std::string contact() override {
+    read_cut_joints();  // mj_forward: the contacts of the current state
+    for (int i = 0; i < d_->ncon; ++i) {
+      const mjContact& c = d_->contact[i];
+      if (c.dist <= 0.0)
+        return fmt::format("{} and {}", entity_label(model_, obstacles_, geom_entity_.at(c.geom1)),
+                           entity_label(model_, obstacles_, geom_entity_.at(c.geom2)));
+    }
+    return "";
+  }
+
  private:
   // Tree joints straight from MuJoCo; each cut joint's angle and rate from
   // the orientations and angular velocities of its two links, continued
@@ -252,7 +313,9 @@ class MujocoRobot final : public SimulatedRobot {
 
   Model model_;
   Tree tree_;
+  std::vector<Obstacle> obstacles_;
   ClosureData closure_;
+  std::map<int, int> geom_entity_;  // MuJoCo geom id -> scene entity
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
   std::map<int, int> qpos_, dof_;
@@ -263,10 +326,13 @@ class MujocoRobot final : public SimulatedRobot {
 
 }  // namespace
 
-std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model) {
-  return std::make_unique<MujocoRobot>(model, spanning_tree(model));
+std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std::vector<Obstacle>& obstacles,
+                                                  const CollisionSettings& collisions) {
+  return std::make_unique<MujocoRobot>(model, spanning_tree(model), obstacles, collisions);
 }
 
-std::string mujoco_xml(const Model& model) { return xml_of(model, spanning_tree(model)); }
+std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions) {
+  return xml_of(model, spanning_tree(model), obstacles, checked_pairs(model, obstacles, collisions));
+}
 
 }  // namespace kinoatlas::detail

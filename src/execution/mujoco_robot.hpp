@@ -8,9 +8,13 @@ namespace kinoatlas::detail {
 // Throws InputError (naming the model file) for a mechanism MuJoCo's
 // equality constraints cannot close: an actuated or prismatic joint that
 // must be cut to make the spanning tree.
-std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model);
+// Link shapes and obstacles become geoms; only the work cell's checked
+// pairs can touch (explicit contact pairs, every geom's contype 0).
+std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std::vector<Obstacle>& obstacles = {},
+                                                  const CollisionSettings& collisions = {});
 
 // The MJCF text of the model (for users who want to look at it).
-std::string mujoco_xml(const Model& model);
+std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles = {},
+                       const CollisionSettings& collisions = {});
 
 }  // namespace kinoatlas::detail

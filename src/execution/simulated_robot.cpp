@@ -1,4 +1,5 @@
 #include <kinoatlas/execution/simulated_robot.hpp>
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
@@ -14,7 +15,8 @@ namespace {
 // kinoatlas's own dynamics: RK4 on (q, v), projected back onto the manifold.
 class ProjectedRk4Robot final : public SimulatedRobot {
  public:
-  explicit ProjectedRk4Robot(const Model& model) : model_(model), rk4_(model_), closure_(model_) {}
+  ProjectedRk4Robot(const Model& model, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions)
+      : model_(model), obstacles_(obstacles), rk4_(model_), closure_(model_), collisions_(model_, obstacles_, collisions) {}
   std::string name() const override { return "kinoatlas"; }
   void reset(const VecX& q, const VecX& v) override {
     q_ = q;
@@ -26,11 +28,17 @@ class ProjectedRk4Robot final : public SimulatedRobot {
     v = v_;
   }
   double loop_residual() override { return loop_position_residual(model_, q_, closure_); }
+  std::string contact() override {
+    const Clearance c = collisions_.distance(q_);
+    return c.distance <= 0.0 ? collisions_.pair_label(c.pair) : "";
+  }
 
  private:
   Model model_;
+  std::vector<Obstacle> obstacles_;
   ProjectedRk4 rk4_;
   ClosureData closure_;
+  CollisionChecker collisions_;
   VecX q_, v_;
 };
 
@@ -44,10 +52,12 @@ bool engine_available(const std::string& name) {
 #endif
 }
 
-std::unique_ptr<SimulatedRobot> make_simulated_robot(const std::string& name, const Model& model) {
-  if (name == "kinoatlas") return std::make_unique<ProjectedRk4Robot>(model);
+std::unique_ptr<SimulatedRobot> make_simulated_robot(const std::string& name, const Model& model,
+                                                     const std::vector<Obstacle>& obstacles,
+                                                     const CollisionSettings& collisions) {
+  if (name == "kinoatlas") return std::make_unique<ProjectedRk4Robot>(model, obstacles, collisions);
 #ifdef KINOATLAS_WITH_MUJOCO
-  if (name == "mujoco") return detail::make_mujoco_robot(model);
+  if (name == "mujoco") return detail::make_mujoco_robot(model, obstacles, collisions);
 #else
   if (name == "mujoco")
     throw InputError("", 0, "engine", "mujoco is not built in (this kinoatlas was built without MuJoCo)");

@@ -143,6 +143,8 @@ bool TrackingRun::interval(const Sample& s, double dt) {
     ++report_.steps;
     robot_.state(q_, v_);
     measure();
+    if (const std::string pair = robot_.contact(); !pair.empty())
+      return fail(report_.contact, fmt::format("contact at t = {:.3f} s: {} touch", t_, pair));
   }
   return true;
 }

@@ -3,6 +3,8 @@
 
 #include "scene.hpp"
 
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <fstream>
 
@@ -21,6 +23,7 @@ void draw_background(Svg& svg, const Model& model, const MotionFigures& motion,
   svg.open_group("transform=\"scale(1,-1)\"");
   draw_gravity(svg, model, box, scale);
   draw_region(svg, ws, "#e3e3e3");
+  draw_obstacles(svg, motion.obstacles);
   for (const SingularityLocus& locus : ws.loci) {
     if (mode >= 0 && locus.mode != mode) continue;
     if (mode < 0)
@@ -68,6 +71,7 @@ std::string render_strip_svg(const Problem& problem, const MotionFigures& motion
     svg.open_viewport({x, y}, panel, panel_height, box.view_box());
     detail::draw_background(svg, problem.model, motion, ws, box, motion.modes[k], k + 1);
     svg.open_group("transform=\"scale(1,-1)\"");
+    detail::draw_link_shapes(svg, problem.model, motion.link_frames[k]);
     detail::draw_pose(svg, motion.sketch, motion.poses[k], detail::scene_scale(box), "#1f3b73", 1.0);
     svg.close_group();
     svg.close_viewport();
@@ -91,8 +95,9 @@ std::string render_plot_svg(const MotionFigures& motion, const std::string& kind
     detail::draw_plot(svg, motion, plot, layout);
     return svg.finish();
   }
-  throw InputError("command line", 0, field,
-                   fmt::format("unknown plot '{}' (torques, singularity, velocities, energy)", kind));
+  if (kind == "clearance")
+    throw InputError("command line", 0, field, "the problem checks no collision pairs: there is no clearance to plot");
+  throw InputError("command line", 0, field, fmt::format("unknown plot '{}' ({})", kind, fmt::join(kPlotKinds, ", ")));
 }
 
 std::string render_workspace_svg(const Model& model, const ReachableRegion& ws) {

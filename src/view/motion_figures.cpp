@@ -1,5 +1,6 @@
 // describe_motion: the per-sample figures every drawing of a motion uses.
 #include <kinoatlas/view/figures.hpp>
+#include <kinoatlas/collision/collision_checker.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -58,13 +59,24 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   TimePlot energy{"energy", "Energy", "J", {{"total", {}}, {"kinetic", {}}, {"potential", {}}},
                   {}, 0.0, false};
 
+  CollisionChecker collisions(model, problem.obstacles, problem.collisions);
+  TimePlot clearance{"clearance", "Least distance of the checked pairs", "m", {{"distance", {}}},
+                     {collisions.clearance()}, 0.0, false};
+  m.obstacles = problem.obstacles;
+
   m.t.reserve(n);
+  m.link_frames.resize(n);
   m.poses.resize(n);
   m.modes.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Sample& s = trajectory.samples[k];
     m.t.push_back(s.t);
     sketch_positions(model, m.sketch, s.q, m.poses[k], walk);
+    for (std::size_t l = 0; l < model.links.size(); ++l) {
+      if (l > 0) walk_path(model, model.link_paths[l], Vec2::Zero(), s.q, nullptr, walk);
+      m.link_frames[k].push_back(l == 0 ? Vec3::Zero() : Vec3(walk.point.x(), walk.point.y(), walk.angle));
+    }
+    if (collisions.active()) clearance.series[0].values.push_back(collisions.distance(s.q).distance);
     m.modes.push_back(working_mode(model, s.q));
     for (int a = 0; a < model.na(); ++a) torques.series[a].values.push_back(s.u[a]);
     singularity.series[0].values.push_back(singularity_function(model, s.q, data));
@@ -76,6 +88,7 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
     energy.series[2].values.push_back(potential);
   }
   m.plots = {torques, singularity, velocities, energy};
+  if (collisions.active()) m.plots.push_back(clearance);
 
   sketch_positions(model, m.sketch, problem.start_q, m.start_pose, walk);
   sketch_positions(model, m.sketch, problem.goal_q, m.goal_pose, walk);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <numbers>
 #include <filesystem>
 
 namespace kinoatlas {
@@ -43,10 +44,25 @@ nlohmann::json page_data(const Problem& problem, const MotionFigures& motion,
   nlohmann::json links = nlohmann::json::array();
   for (const auto& link : motion.sketch.links) links.push_back(link);
   links[0] = nlohmann::json::array();  // the base does not move
-  return {{"frames", {{"t", motion.t}, {"poses", poses}, {"modes", motion.modes}}},
-          {"sketch", {{"links", links}, {"joints", motion.sketch.joints}, {"loads", motion.sketch.loads}}},
+  nlohmann::json kinds = nlohmann::json::array();
+  for (const TimePlot& plot : motion.plots) kinds.push_back(plot.kind);
+  // Frames of the links with shapes, (x, y, angle in degrees) per sample.
+  nlohmann::json shaped = nlohmann::json::array(), frames = nlohmann::json::array();
+  for (std::size_t l = 1; l < problem.model.links.size(); ++l)
+    if (!problem.model.links[l].shapes.empty()) shaped.push_back(l);
+  for (const auto& sample : motion.link_frames) {
+    nlohmann::json flat = nlohmann::json::array();
+    for (const auto& l : shaped) {
+      const Vec3& f = sample[l.get<std::size_t>()];
+      for (double value : {f.x(), f.y(), f.z() * 180.0 / std::numbers::pi}) flat.push_back(rounded(value));
+    }
+    frames.push_back(std::move(flat));
+  }
+  return {{"frames", {{"t", motion.t}, {"poses", poses}, {"modes", motion.modes}, {"shapes", frames}}},
+          {"sketch", {{"links", links}, {"joints", motion.sketch.joints}, {"loads", motion.sketch.loads},
+                      {"shaped", shaped}}},
           {"mode_labels", labels},
-          {"plots", kPlotKinds},
+          {"plots", kinds},
           {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(layout.t1)}}}};
 }
 
@@ -92,6 +108,7 @@ std::string render_page_html(const Problem& problem, const Trajectory& trajector
   Svg scene(width, height, box.view_box(), true, "scene");
   detail::draw_background(scene, model, motion, ws, box, -1, motion.poses.size());
   scene.open_group("transform=\"scale(1,-1)\"");
+  detail::draw_link_shapes(scene, model, motion.link_frames.front(), "pose-shapes-");
   detail::draw_pose(scene, motion.sketch, motion.poses.front(), detail::scene_scale(box), "#1f3b73",
                     1.0, "pose-");
   scene.close_group();

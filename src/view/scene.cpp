@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace kinoatlas::detail {
 
@@ -102,6 +103,58 @@ void draw_pose(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec2>&
                         id("load", k), p.x(), p.y(), 3.2 * scale));
   }
   svg.close_group();
+}
+
+std::string shape_outline(const Shape& s, const std::string& style) {
+  const Vec3 c = s.center(), axis = s.axis();
+  const double angle = std::atan2(s.pose.linear()(1, 0), s.pose.linear()(0, 0)) * 180.0 / std::numbers::pi;
+  auto circle = [&](double r) {
+    return fmt::format("<circle cx=\"{:.4f}\" cy=\"{:.4f}\" r=\"{:.4f}\" {}/>\n", c.x(), c.y(), r, style);
+  };
+  auto rect = [&](double w, double h, double degrees) {
+    return fmt::format("<rect x=\"{:.4f}\" y=\"{:.4f}\" width=\"{:.4f}\" height=\"{:.4f}\" "
+                       "transform=\"rotate({:.3f} {:.4f} {:.4f})\" {}/>\n",
+                       c.x() - 0.5 * w, c.y() - 0.5 * h, w, h, degrees, c.x(), c.y(), style);
+  };
+  const double in_plane = std::hypot(axis.x(), axis.y());
+  const double axis_degrees = std::atan2(axis.y(), axis.x()) * 180.0 / std::numbers::pi;
+  switch (s.kind) {
+    case ShapeKind::sphere: return circle(std::sqrt(std::max(0.0, s.radius * s.radius - c.z() * c.z())));
+    case ShapeKind::box: return rect(s.size.x(), s.size.y(), angle);
+    case ShapeKind::capsule: {  // a stadium: the segment with round caps of the radius
+      const Vec3 a = c - 0.5 * s.length * axis, b = c + 0.5 * s.length * axis;
+      return fmt::format("<line x1=\"{:.4f}\" y1=\"{:.4f}\" x2=\"{:.4f}\" y2=\"{:.4f}\" stroke-width=\"{:.4f}\" "
+                         "stroke-linecap=\"round\" {}/>\n",
+                         a.x(), a.y(), b.x(), b.y(), 2.0 * s.radius, style);
+    }
+    case ShapeKind::cylinder:  // a post (axis along z) or its side view
+      return in_plane < 1e-6 ? circle(s.radius) : rect(s.length * in_plane + 2.0 * s.radius * std::abs(axis.z()),
+                                                       2.0 * s.radius, axis_degrees);
+  }
+  return "";
+}
+
+void draw_obstacles(Svg& svg, const std::vector<Obstacle>& obstacles) {
+  for (const Obstacle& o : obstacles) {
+    svg.raw(fmt::format("<g><title>{}</title>\n", xml_escape(o.name)));
+    svg.raw(shape_outline(o.shape, o.shape.kind == ShapeKind::capsule ? "stroke=\"#6b6b6b\" fill=\"none\""
+                                                                      : "fill=\"#6b6b6b\" fill-opacity=\"0.8\""));
+    svg.raw("</g>\n");
+  }
+}
+
+void draw_link_shapes(Svg& svg, const Model& model, const std::vector<Vec3>& frames, const std::string& id_prefix) {
+  for (std::size_t l = 1; l < model.links.size(); ++l) {
+    if (model.links[l].shapes.empty()) continue;
+    const Vec3& f = frames[l];
+    svg.open_group(fmt::format("{}transform=\"translate({:.4f} {:.4f}) rotate({:.3f})\" opacity=\"0.35\"",
+                               id_prefix.empty() ? "" : fmt::format("id=\"{}{}\" ", id_prefix, l), f.x(), f.y(),
+                               f.z() * 180.0 / std::numbers::pi));
+    for (const Shape& s : model.links[l].shapes)
+      svg.raw(shape_outline(s, s.kind == ShapeKind::capsule ? "stroke=\"#7f9ccf\" fill=\"none\""
+                                                            : "fill=\"#7f9ccf\""));
+    svg.close_group();
+  }
 }
 
 void draw_arrow(Svg& svg, Vec2 from, Vec2 to, double scale, const std::string& colour) {

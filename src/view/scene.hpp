@@ -35,6 +35,14 @@ void draw_locus(Svg& svg, const SingularityLocus& locus, const std::string& colo
 void draw_pose(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec2>& pose,
                double scale, const std::string& colour, double opacity,
                const std::string& id_prefix = "");
+// A shape's cut by the plane z = 0, in its owner's frame (docs/COLLISIONS.md).
+std::string shape_outline(const Shape& shape, const std::string& style);
+// The obstacles, hatched grey, in world coordinates.
+void draw_obstacles(Svg& svg, const std::vector<Obstacle>& obstacles);
+// Every link's shapes placed by `frames` (x, y, angle per link); with
+// `id_prefix` each link's group gets an id the page's script moves.
+void draw_link_shapes(Svg& svg, const Model& model, const std::vector<Vec3>& frames,
+                      const std::string& id_prefix = "");
 void draw_arrow(Svg& svg, Vec2 from, Vec2 to, double scale, const std::string& colour);
 // A gravity arrow and "g" in the box's upper-left corner.
 void draw_gravity(Svg& svg, const Model& model, const Box& box, double scale);

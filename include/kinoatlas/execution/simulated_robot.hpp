@@ -4,6 +4,7 @@
 // (docs/EXECUTION.md). Both speak kinoatlas coordinates (q, v) and take the
 // actuator forces u in the order of model.actuated.
 
+#include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/model/model.hpp>
 
 #include <memory>
@@ -23,12 +24,19 @@ class SimulatedRobot {
   // ||(x, y) rows of Phi(q)|| at the current state, m: how far the loops
   // have opened (MuJoCo's equality constraints are soft).
   virtual double loop_residual() = 0;
+  // The first checked pair in contact at the current state ("link 'link3'
+  // and obstacle 'crate'"), or "" when none touches.
+  virtual std::string contact() = 0;
 };
 
 // "kinoatlas" or "mujoco"; InputError (field "engine") for another name, an
 // engine this build does not have (engine_available), or a model the
-// engine cannot represent. Keeps a copy of the model.
-std::unique_ptr<SimulatedRobot> make_simulated_robot(const std::string& name, const Model& model);
+// engine cannot represent. Keeps a copy of the model and of the work cell,
+// whose checked pairs it reports contacts of (MuJoCo: as contact pairs of
+// geoms, which also push back).
+std::unique_ptr<SimulatedRobot> make_simulated_robot(const std::string& name, const Model& model,
+                                                     const std::vector<Obstacle>& obstacles = {},
+                                                     const CollisionSettings& collisions = {});
 bool engine_available(const std::string& name);
 
 // The same mechanism with every mass and inertia (links and loads) scaled by

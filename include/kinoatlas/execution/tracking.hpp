@@ -43,6 +43,7 @@ struct TrackingReport {
   double min_abs_det = 0.0;          // of the simulated robot's det(Phi_r)
   bool estimator_failed = false;     // forward kinematics failed (near a singularity)
   bool engine_failed = false;
+  bool contact = false;              // a checked pair touched (the robot hit something)
   std::string message;
 };
 

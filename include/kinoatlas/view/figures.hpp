@@ -29,17 +29,20 @@ struct TimePlot {
   double band = 0.0;
   bool steps = false;  // values hold from one sample to the next (actions)
 };
-// The plot kinds, in page order.
-inline const std::vector<std::string> kPlotKinds = {"torques", "singularity", "velocities",
-                                                    "energy"};
+// The plot kinds, in page order; "clearance" only for problems that check
+// collision pairs.
+inline const std::vector<std::string> kPlotKinds = {"torques", "singularity", "velocities", "energy",
+                                                    "clearance"};
 
 // What a motion looks like, sample by sample.
 struct MotionFigures {
   MechanismSketch sketch;
   std::vector<double> t;
   std::vector<std::vector<Vec2>> poses;  // the sketch's points per sample
+  std::vector<std::vector<Vec3>> link_frames;  // per sample, per link: (x, y, angle) of its frame
+  std::vector<Obstacle> obstacles;             // the problem's, drawn in the scene
   std::vector<int> modes;                // working mode per sample
-  std::vector<TimePlot> plots;           // in kPlotKinds order
+  std::vector<TimePlot> plots;           // in kPlotKinds order (those that apply)
   std::vector<Vec2> start_pose, goal_pose;
   Vec2 goal_velocity{0.0, 0.0};          // of the end effector (zero without one)
 };

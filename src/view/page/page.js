@@ -1,5 +1,5 @@
-// Moves what the C++ side drew: the mechanism, the working mode's loci and
-// the plot cursors follow the time, which plays, pauses and scrubs.
+// Moves what the C++ side drew: the mechanism, its link shapes, the working
+// mode's loci and the plot cursors follow the time, which plays, pauses and scrubs.
 (function () {
   'use strict';
   const data = JSON.parse(document.getElementById('data').textContent);
@@ -16,6 +16,7 @@
   const links = data.sketch.links.map((points, l) => ({ points, el: byId('pose-link-' + l) }));
   const joints = data.sketch.joints.map((point, j) => ({ point, el: byId('pose-joint-' + j) }));
   const loads = data.sketch.loads.map((point, k) => ({ point, el: byId('pose-load-' + k) }));
+  const shaped = data.sketch.shaped.map((link) => byId('pose-shapes-' + link));
   const cursors = data.plots.map((kind) => byId('cursor-' + kind));
   const loci = data.mode_labels.map((label, m) => byId('locus-' + m));
 
@@ -45,6 +46,10 @@
       const points = link.points.length > 2 ? link.points.concat([link.points[0]]) : link.points;
       link.el.setAttribute('points', points.map((i) => xy(pose, i).join(',')).join(' '));
     }
+    const frame = frames.shapes[k];
+    shaped.forEach((el, i) => {
+      if (el) el.setAttribute('transform', 'translate(' + frame[3 * i] + ' ' + frame[3 * i + 1] + ') rotate(' + frame[3 * i + 2] + ')');
+    });
     for (const mark of joints.concat(loads)) {
       const [x, y] = xy(pose, mark.point);
       mark.el.setAttribute('cx', x);
