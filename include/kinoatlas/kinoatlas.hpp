@@ -9,6 +9,9 @@
 #include <kinoatlas/core/types.hpp>
 
 #include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/model/shape.hpp>
+#include <kinoatlas/collision/collision_checker.hpp>
+#include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/kinematics.hpp>
