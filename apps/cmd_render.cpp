@@ -88,7 +88,7 @@ int run_render(const RenderOptions& o) {
 }
 
 struct WorkspaceOptions {
-  std::string model, out;
+  std::string model, out, obstacles;
   int samples = ReachableRegionSettings{}.configuration_samples;
   std::uint64_t seed = 1;
 };
@@ -97,11 +97,22 @@ int run_workspace(const WorkspaceOptions& o) {
   if (extension_of(o.out) != ".svg")
     throw InputError("command line", 0, "--out", "'" + o.out + "': the workspace is written as .svg");
   const Model model = load_model(o.model);
-  require_writable_outputs({{"--out", o.out}}, {model.source});
+  std::vector<std::string> inputs{model.source};
+  std::vector<Obstacle> obstacles;
+  if (!o.obstacles.empty()) {
+    const Problem cell = load_problem(o.obstacles);
+    if (cell.model.name != model.name)
+      throw InputError("command line", 0, "--obstacles",
+                       fmt::format("'{}' is a problem for model '{}', not '{}'", o.obstacles, cell.model.name, model.name));
+    obstacles = cell.obstacles;
+    inputs = problem_inputs(cell);
+    inputs.push_back(model.source);
+  }
+  require_writable_outputs({{"--out", o.out}}, inputs);
   ReachableRegionSettings settings = workspace_settings(o.samples);
   settings.seed = o.seed;
   const ReachableRegion workspace = compute_reachable_region(model, settings);
-  write_file_atomically(o.out, render_workspace_svg(model, workspace));
+  write_file_atomically(o.out, render_workspace_svg(model, workspace, obstacles));
   std::size_t points = 0;
   for (const SingularityLocus& locus : workspace.loci) points += locus.points.size();
   wrote(fmt::format("workspace ({} singular points in {} working mode(s))", points,
@@ -136,6 +147,7 @@ Command add_workspace(CLI::App& app) {
       "workspace", "Draw a model's end-effector workspace and forward-singularity loci (.svg).");
   sub->add_option("model", o->model, "Mechanism file (YAML)")->required();
   sub->add_option("--out", o->out, "Output figure (.svg)")->required();
+  sub->add_option("--obstacles", o->obstacles, "Also draw the obstacles of this problem file (of the same model)");
   sub->add_option("--samples", o->samples, "Random configurations, 1000 to 2000000 (default 200000)")
       ->check(whole_number_in(1000, 2000000));
   sub->add_option("--seed", o->seed, "Random seed, 0 to 2^63 - 1 (default 1)")->check(whole_number_in(0, kMaxSeed));

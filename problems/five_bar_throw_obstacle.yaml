@@ -1,9 +1,10 @@
 # The paper's weight throw (problems/five_bar_throw.yaml) with a crate in
 # the way: a 0.2 m x 0.2 m box low on the left, where most throws swing the
-# weight through. Of the 20 obstacle-free plans of seeds 1-20 (`kinoatlas
-# bench problems/five_bar_throw.yaml --seeds 1-20 --save DIR`), COUNT would
-# hit it (`kinoatlas check` of each against this problem); docs/BENCHMARKS.md
-# has the table of plans around it.
+# weight through. Of the obstacle-free plans of seeds 1-20 (`kinoatlas
+# bench problems/five_bar_throw.yaml --seeds 1-20 --time-limit 120 --save
+# DIR`: 19 solved, seed 9 not), 15 hit it (`kinoatlas check` of each against
+# this problem: least distance 0); docs/BENCHMARKS.md has the table of the
+# plans around it.
 model: ../models/five_bar.yaml
 
 start:

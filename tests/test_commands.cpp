@@ -168,6 +168,18 @@ TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
   EXPECT_NE(err.find("end_effector"), std::string::npos) << err;
 }
 
+TEST(WorkspaceCommand, DrawsTheObstaclesOfAProblem) {
+  const std::string dir = ::testing::TempDir();
+  const std::string five_bar = testing::source_path("models/five_bar.yaml");
+  std::string err;
+  ASSERT_EQ(testing::run_cli("workspace " + five_bar + " --out " + dir + "/cell.svg --samples 2000 --obstacles " +
+                             problem_path("five_bar_throw_obstacle"), &err), 0) << err;
+  EXPECT_NE(testing::read_text(dir + "/cell.svg").find("<title>crate</title>"), std::string::npos);
+  EXPECT_EQ(testing::run_cli("workspace " + five_bar + " --out " + dir + "/cell.svg --samples 2000 --obstacles " +
+                             problem_path("four_bar_lift"), &err), 2);
+  EXPECT_NE(err.find("--obstacles"), std::string::npos) << err;
+}
+
 TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   const std::string dir = ::testing::TempDir();
   const std::string plan = dir + "/track_plan.json", out = dir + "/tracked.json";

@@ -100,7 +100,7 @@ std::string render_plot_svg(const MotionFigures& motion, const std::string& kind
   throw InputError("command line", 0, field, fmt::format("unknown plot '{}' ({})", kind, fmt::join(kPlotKinds, ", ")));
 }
 
-std::string render_workspace_svg(const Model& model, const ReachableRegion& ws) {
+std::string render_workspace_svg(const Model& model, const ReachableRegion& ws, const std::vector<Obstacle>& obstacles) {
   const Box box = detail::workspace_box(ws);
   const double panel = 420.0, header = 28.0, legend = 24.0;
   const double panel_height = panel * box.height() / box.width();
@@ -115,6 +115,7 @@ std::string render_workspace_svg(const Model& model, const ReachableRegion& ws) 
     svg.open_viewport({p * panel, header}, panel, panel_height, box.view_box());
     svg.open_group("transform=\"scale(1,-1)\"");
     detail::draw_region(svg, ws, "#d9d9d9");
+    detail::draw_obstacles(svg, obstacles);
     for (const SingularityLocus& locus : ws.loci)
       detail::draw_locus(svg, locus, p == 0 ? "#d62728" : detail::kPalette[locus.mode % 8],
                          1.6 * scale);

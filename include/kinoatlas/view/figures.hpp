@@ -62,7 +62,9 @@ std::string render_strip_svg(const Problem& problem, const MotionFigures& motion
 std::string render_plot_svg(const MotionFigures& motion, const std::string& kind,
                             const std::string& field);
 // Two panels: every forward singularity, then the loci coloured by working mode.
-std::string render_workspace_svg(const Model& model, const ReachableRegion& workspace);
+// With `obstacles`, they are drawn too (a work cell's obstacles over the workspace).
+std::string render_workspace_svg(const Model& model, const ReachableRegion& workspace,
+                                 const std::vector<Obstacle>& obstacles = {});
 
 
 }  // namespace kinoatlas
