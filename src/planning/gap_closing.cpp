@@ -117,6 +117,7 @@ class Side {
     violation = std::sqrt(squared_excess);
     return true;
   }
+  bool clear() const { return clear_; }
 
  private:
   // Projected RK4 with fixed steps: the end state is a smooth function of
@@ -172,10 +173,6 @@ class Side {
     return e > 0.0 ? e * e : 0.0;
   }
 
- public:
-  bool clear() const { return clear_; }
-
- private:
   static constexpr double kSafety = 1e-4;
 
   const Problem& problem_;
