@@ -193,5 +193,58 @@ TEST(Integrator, ARefusedChartSwitchLeavesTheStateAtTheLastGoodOne) {
   EXPECT_EQ(state.chart, before.chart);
 }
 
+
+// Error control: one 10 ms step at throw speeds against a fine projected
+// RK4. max_rotation alone lets steps through whose acceleration turns
+// sharply within them; the embedded estimate halves those.
+// The rate error of one 10 ms step from x0 under u against a fine projected RK4.
+double step_rate_error(const StateManifold& manifold, const VecX& x0, const VecX& u, double local_error) {
+  const Model& model = manifold.model();
+  VecX q = manifold.q(x0), v = manifold.v(x0);
+  ProjectedRk4 reference(model);
+  for (int i = 0; i < 500; ++i) reference.step(model, q, v, u, 0.01 / 500);
+  Atlas atlas(manifold, {});
+  IntegratorSettings settings;
+  settings.local_error = local_error;
+  LocalIntegrator integrator(atlas, settings);
+  ManifoldState state{x0};
+  double elapsed = 0.0;
+  if (integrator.integrate(state, u, 0.01, elapsed) != StepStatus::ok) return -1.0;
+  return (manifold.v(state.x) - v).cwiseAbs().maxCoeff();
+}
+
+TEST(Integrator, ErrorControlKeepsFastStepsWithinTheCheckTolerance) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  const double tolerance = CheckTolerances{}.resimulation_v;
+  // The step of a planned obstacle throw (seed 14) whose rates `check` found
+  // 1.8e-2 rad/s off: one 10 ms step at 11 rad/s with the acceleration
+  // turning within it, which max_rotation let through.
+  VecX q(5), v(5), u(2);
+  q << 1.7505166965094079, -0.04317534998662509, 2.887504754525528, -0.07251663372142057, 1.7608558398526957;
+  v << 3.7319565931179564, -8.994425913301303, 5.539698821822042, -0.9507756361986898, 0.673546134559995;
+  u << -10.759773756770507, -14.999999999984999;
+  const VecX x = testing::on_manifold(manifold, q, v);
+  EXPECT_GT(step_rate_error(manifold, x, u, 0.0), tolerance);
+  const double controlled = step_rate_error(manifold, x, u, IntegratorSettings{}.local_error);
+  EXPECT_GE(controlled, 0.0);
+  EXPECT_LE(controlled, tolerance / 4);
+  // And over random fast states and actions near the throw's start.
+  std::mt19937 rng(7);
+  int cases = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const VecX q0 = testing::random_configuration(model, testing::five_bar_start_q(), rng, 1.0);
+    const VecX x0 = testing::on_manifold(manifold, q0, testing::random_tangent_velocity(model, q0, rng, 12.0));
+    if (!manifold.within_margin(x0)) continue;
+    const double error = step_rate_error(manifold, x0, testing::random_action(model, rng), IntegratorSettings{}.local_error);
+    if (error < 0.0) continue;  // a limit or the margin within the step
+    ++cases;
+    worst = std::max(worst, error);
+  }
+  EXPECT_GE(cases, 100);
+  EXPECT_LE(worst, tolerance / 4);
+}
+
 }  // namespace
 }  // namespace kinoatlas

@@ -138,7 +138,9 @@ TEST(Planner, RecordsHowTheCostGrows) {
     EXPECT_LT(growth[i].nearest_time_s, growth[i].time_s);
 #ifndef KINOATLAS_TEST_SANITIZED  // AddressSanitizer's allocator is not malloc's: no heap figures
     EXPECT_GT(growth[i].heap_bytes, 0.0);  // nodes and charts take memory
-    if (i > 0) EXPECT_GT(growth[i].heap_bytes, growth[i - 1].heap_bytes);
+    if (i > 0) {
+      EXPECT_GT(growth[i].heap_bytes, growth[i - 1].heap_bytes);
+    }
 #endif
     if (i > 0) {
       EXPECT_GT(growth[i].iterations, growth[i - 1].iterations);

@@ -44,6 +44,7 @@ const char* to_string(StepStatus status) {
     case StepStatus::atlas_full: return "a new chart was needed and the atlas is full (atlas.max_charts)";
     case StepStatus::chart_failed: return "no chart could be made at the new state (F_x lost rank)";
     case StepStatus::collision: return "a checked pair would come closer than the clearance";
+    case StepStatus::inaccurate: return "the step's error estimate stayed above the integrator's local_error";
   }
   return "?";
 }
@@ -54,13 +55,16 @@ LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings, Coll
       model_(&atlas.manifold().model()),
       settings_(settings),
       collisions_(collisions && collisions->active() ? collisions : nullptr),
-      work_(atlas.manifold()) {
+      work_(atlas.manifold()),
+      end_field_(atlas.manifold()) {
   const int k = manifold_->dim(), nx = manifold_->ambient_dim();
   for (VecX* v : {&y0_, &y1_, &y_stage_, &g0_, &g1_, &residual_, &update_}) *v = VecX::Zero(k);
   for (VecX& v : k_) v = VecX::Zero(nx);  // ambient RK4 needs nx; chart RK4 uses the head
   x_stage_ = VecX::Zero(nx);
   x_next_ = VecX::Zero(nx);
   x_start_ = VecX::Zero(nx);
+  end_x_ = stage4_ = VecX::Zero(nx);
+  end_u_ = VecX::Zero(model_->na());
   probe_x_ = VecX::Zero(0);
   probe_q_ = probe_v_ = VecX::Zero(model_->nq());
   jacobian_ = MatX::Zero(k, k);
@@ -130,6 +134,7 @@ StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
     if (!chart_field(c, y_stage_, u, g1_)) return StepStatus::newton_failed;
     stage(s) = g1_;
   }
+  stage4_ = work_.manifold.dx;
   y1_ = y0_;
   y1_.noalias() += (h / 6.0) * (stage(0) + 2.0 * stage(1) + 2.0 * stage(2) + stage(3));
   if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_start_))
@@ -203,6 +208,7 @@ StepStatus LocalIntegrator::step_projected(const VecX& x, const VecX& u, double 
     manifold_->vector_field(x_stage_, u, work_.manifold);
     k_[s] = work_.manifold.dx;
   }
+  stage4_ = k_[3];
   x_next_ = x;
   x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
   const int nq = model_->nq();
@@ -266,6 +272,7 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
     if (status != StepStatus::ok) return status;
     const StepStatus limits = check_limits(x_next_);
     if (limits != StepStatus::ok) return limits;
+    if (settings_.method != IntegrationMethod::trapezoid && !accurate(u, h)) return StepStatus::inaccurate;
     if (!sweep_clear(state.x, x_next_, h)) return StepStatus::collision;
   } catch (const NumericalError&) {
     return StepStatus::dynamics_failed;  // at a stage of the step
@@ -285,9 +292,24 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
   return StepStatus::ok;
 }
 
+bool LocalIntegrator::accurate(const VecX& u, double h) {
+  if (!(settings_.local_error > 0.0)) return true;
+  end_valid_ = false;
+  manifold_->vector_field(x_next_, u, end_field_);
+  end_x_ = x_next_;
+  end_u_ = u;
+  end_valid_ = true;
+  const double error =
+      (std::abs(h) / 6.0) * manifold_->scale().cwiseProduct(end_field_.dx - stage4_).cwiseAbs().maxCoeff();
+  return error <= settings_.local_error;
+}
+
 double LocalIntegrator::step_length(const VecX& x, const VecX& u) {
   double h = settings_.step;
-  manifold_->vector_field(x, u, work_.manifold);  // also the step's first stage
+  if (end_valid_ && x == end_x_ && u == end_u_)
+    work_.manifold = end_field_;  // computed by the error control at the last step's end
+  else
+    manifold_->vector_field(x, u, work_.manifold);  // also the step's first stage
   if (settings_.max_rotation > 0.0) {
     // The fastest-moving scaled coordinate (angles, rates, b) sets the step.
     double speed = manifold_->scale().cwiseProduct(work_.manifold.dx).cwiseAbs().maxCoeff();
@@ -328,7 +350,12 @@ StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, doubl
     if (sweep < kMinSweepStep) return StepStatus::collision;
     h = std::min(h, sweep);
     if (done + h > total - kTimeEpsilon) h = total - done;
-    const StepStatus status = advance(state, u, direction * h);
+    StepStatus status = advance(state, u, direction * h);
+    // Halving keeps the step sequence a function of the states alone.
+    while (status == StepStatus::inaccurate && h > 2.0 * kMinErrorStep) {
+      h *= 0.5;
+      status = step(state, u, direction * h);  // anew: the stages overwrote the first one
+    }
     if (status != StepStatus::ok) return status;
     done += h;
     elapsed = direction * done;

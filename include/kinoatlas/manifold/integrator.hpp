@@ -37,6 +37,14 @@ struct IntegratorSettings {
   // rate g(x, u) of the step's start: fast motions get short steps, slow
   // ones the full `step`. 0 disables the limit.
   double max_rotation = 0.2;
+  // Local error control of rk4 and projected-rk4: the field at a step's end
+  // (the next step's first stage, so almost free) gives a third-order
+  // solution embedded in the same stages, y3 = y4 + h (g(x1) - k4) / 6; a
+  // step whose |y3 - y4|, scaled as in the metric (max over coordinates),
+  // exceeds this is halved and taken again. It catches what max_rotation
+  // cannot see: an acceleration that turns sharply within one step.
+  // 0 disables the control.
+  double local_error = 3e-4;
   double implicit_tolerance = 1e-10;   // trapezoid: on the chart-coordinate update
   int implicit_iterations = 12;
 };
@@ -53,7 +61,8 @@ enum class StepStatus {
   dynamics_failed,      // constrained dynamics singular
   atlas_full,           // a new chart was needed and the atlas has max_charts
   chart_failed,         // no chart could be made at the new state (F_x lost rank)
-  collision             // a checked pair would come closer than the clearance
+  collision,            // a checked pair would come closer than the clearance
+  inaccurate            // the error estimate stayed above local_error down to kMinErrorStep
 };
 const char* to_string(StepStatus status);
 
@@ -76,6 +85,8 @@ struct ManifoldState {
 // (StepStatus::collision): it is sliding into the clearance.
 inline constexpr double kSweepShare = 0.5;
 inline constexpr double kMinSweepStep = 1e-5;  // s
+// Error control halves a step at most down to this.
+inline constexpr double kMinErrorStep = 1e-6;  // s
 
 class LocalIntegrator {
  public:
@@ -120,6 +131,10 @@ class LocalIntegrator {
   double step_length(const VecX& x, const VecX& u);
   // One step, given g(state.x, u) in work_.manifold.dx.
   StepStatus advance(ManifoldState& state, const VecX& u, double h);
+  // Whether the step of h to x_next_ (fourth stage's ambient field in
+  // stage4_) keeps its error estimate within settings_.local_error; leaves
+  // g(x_next_, u) in end_field_ for the next step.
+  bool accurate(const VecX& u, double h);
 
   Atlas* atlas_;
   const StateManifold* manifold_;
@@ -129,6 +144,11 @@ class LocalIntegrator {
   VecX probe_x_, probe_q_, probe_v_;
   double probe_distance_ = 0.0, probe_speed_ = 0.0;
   ChartWorkspace work_;
+  // g(end_x_, end_u_), computed by the error control at the last step's
+  // end: the next step's first stage when that step is accepted.
+  ManifoldData end_field_;
+  VecX end_x_, end_u_, stage4_;
+  bool end_valid_ = false;
   // Scratch (sized once).
   VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, g0_, g1_, k_[4], residual_, update_;
   MatX jacobian_;
