@@ -44,8 +44,7 @@ struct CollisionChecker::Impl {
     speed.assign(entities, 0.0);
     for (int e = 0; e < entities; ++e) {
       if (!in_pair[e]) continue;
-      const std::vector<Shape> single = e < links ? std::vector<Shape>{} : std::vector<Shape>{o[e - links].shape};
-      for (const Shape& s : e < links ? m.links[e].shapes : single) {
+      for (const Shape& s : entity_shapes(m, o, e)) {
         ShapeObject so{e, s.pose, std::make_unique<fcl::CollisionObjectd>(fcl_geometry(s))};
         so.object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(e)));
         so.object->setTransform(s.pose);  // the base and obstacles stay where they are

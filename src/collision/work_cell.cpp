@@ -20,6 +20,12 @@ std::string entity_label(const Model& model, const std::vector<Obstacle>& obstac
   return fmt::format("obstacle '{}'", obstacles[entity - links].name);
 }
 
+std::span<const Shape> entity_shapes(const Model& model, const std::vector<Obstacle>& obstacles, int entity) {
+  const int links = static_cast<int>(model.links.size());
+  if (entity < links) return model.links[entity].shapes;
+  return {&obstacles[entity - links].shape, 1};
+}
+
 namespace {
 
 // The joint between two links, or -1.

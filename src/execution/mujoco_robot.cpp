@@ -69,11 +69,6 @@ Tree spanning_tree(const Model& model) {
 }
 
 // The shapes of a scene entity (a link's, or an obstacle's one).
-std::vector<Shape> entity_shapes(const Model& model, const std::vector<Obstacle>& obstacles, int entity) {
-  const int links = static_cast<int>(model.links.size());
-  return entity < links ? model.links[entity].shapes : std::vector<Shape>{obstacles[entity - links].shape};
-}
-
 std::string geom_name(int entity, std::size_t shape) { return fmt::format("geom_{}_{}", entity, shape); }
 
 // One shape as a geom in its body's frame; no contype or conaffinity: only

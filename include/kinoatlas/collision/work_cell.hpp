@@ -7,6 +7,7 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,5 +51,7 @@ std::vector<EntityPair> checked_pairs(const Model& model, const std::vector<Obst
 int entity_index(const Model& model, const std::vector<Obstacle>& obstacles, const std::string& name);
 // "link 'link3'" or "obstacle 'shelf'".
 std::string entity_label(const Model& model, const std::vector<Obstacle>& obstacles, int entity);
+// A link's shapes or an obstacle's one shape (views into the arguments).
+std::span<const Shape> entity_shapes(const Model& model, const std::vector<Obstacle>& obstacles, int entity);
 
 }  // namespace kinoatlas
