@@ -39,7 +39,26 @@ endif()
 if(KINOATLAS_WITH_MUJOCO AND NOT mujoco_FOUND)
   message(FATAL_ERROR "KINOATLAS_WITH_MUJOCO is ON but MuJoCo was not found (Debian: libmujoco-dev)")
 endif()
-message(STATUS "kinoatlas: OMPL ${KINOATLAS_WITH_OMPL}, MuJoCo ${KINOATLAS_WITH_MUJOCO}")
+# Optional: the Python module (pybind11, NumPy for its tests). Build it
+# against Debian's interpreter: -DPython3_EXECUTABLE=/usr/bin/python3 (the
+# Makefile does), not a pyenv shim without Debian's modules. Not with the
+# sanitizers (the interpreter would need their runtime preloaded).
+if(NOT KINOATLAS_SANITIZE)
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(pybind11_FOUND AND Python3_Development.Module_FOUND)
+  set(kinoatlas_python_found ON)
+else()
+  set(kinoatlas_python_found OFF)
+endif()
+option(KINOATLAS_WITH_PYTHON "The kinoatlas Python module (pybind11)" ${kinoatlas_python_found})
+if(KINOATLAS_WITH_PYTHON AND NOT kinoatlas_python_found)
+  message(FATAL_ERROR "KINOATLAS_WITH_PYTHON is ON but pybind11 or Python's headers were not found "
+                      "(Debian: pybind11-dev python3-dev)")
+endif()
+message(STATUS "kinoatlas: OMPL ${KINOATLAS_WITH_OMPL}, MuJoCo ${KINOATLAS_WITH_MUJOCO}, Python ${KINOATLAS_WITH_PYTHON}")
 
 add_compile_options(-Wall -Wextra)
 if(KINOATLAS_SANITIZE)
@@ -78,7 +97,7 @@ set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_es
     src/execution/computed_torque.cpp src/execution/tracking.cpp)
 set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp)
 set(KINOATLAS_VIEW src/view/sketch.cpp src/view/motion_figures.cpp src/view/svg.cpp src/view/scene.cpp
-    src/view/figures_svg.cpp src/view/page.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
+    src/view/figures_svg.cpp src/view/page.cpp src/view/render.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
 if(KINOATLAS_WITH_OMPL)
   list(APPEND KINOATLAS_PLANNING src/planning/ompl_planner.cpp)
 endif()
@@ -89,6 +108,9 @@ endif()
 add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_COLLISION} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
             ${KINOATLAS_PLANNING} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_VIEW})
 add_library(kinoatlas::kinoatlas ALIAS kinoatlas)
+if(KINOATLAS_WITH_PYTHON)
+  set_target_properties(kinoatlas PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the module
+endif()
 target_include_directories(kinoatlas
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -119,6 +141,10 @@ target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(KINOATLAS_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 add_executable(plan_lift_example examples/plan_lift.cpp)
 target_link_libraries(plan_lift_example PRIVATE kinoatlas fmt::fmt)

@@ -3,9 +3,14 @@
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 
+# Debian's interpreter, which has Debian's python3-numpy and python3-pytest
+# (a pyenv shim first on PATH has not).
+PYTHON ?= /usr/bin/python3
+
 DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
                   libbenchmark-dev chromium python3-pil libfcl-dev \
+                  pybind11-dev python3-dev python3-numpy python3-pytest \
                   libmujoco-dev libqhull-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 
@@ -18,7 +23,7 @@ deps:
 	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
 
 configure: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON)
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -33,7 +38,8 @@ test: build
 # checks and renders, and its tests pass.
 test-minimal: deps
 	cmake -S . -B $(BUILD)-minimal -DCMAKE_BUILD_TYPE=Release -DKINOATLAS_WITH_OMPL=OFF \
-	      -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_BUILD_BENCH=OFF
+	      -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_BUILD_BENCH=OFF \
+	      -DKINOATLAS_WITH_PYTHON=OFF
 	cmake --build $(BUILD)-minimal -j $(JOBS)
 	cd $(BUILD)-minimal && ctest --output-on-failure -j $(JOBS)
 

@@ -32,7 +32,7 @@ std::string extension_of(const std::string& path) {
 ReachableRegionSettings workspace_settings(int samples) {
   ReachableRegionSettings settings;
   settings.configuration_samples = samples;
-  settings.singularity_samples = std::max(samples / 6, 1000);
+  settings.singularity_samples = std::max(samples / 6, 1000);  // as render_figure
   return settings;
 }
 
@@ -64,19 +64,14 @@ int run_render(const RenderOptions& o) {
   require_writable_outputs(paths, inputs);
   const TrajectoryFile file = read_trajectory_file(o.trajectory);
   const Trajectory& trajectory = file.trajectory;
-  const MotionFigures motion = describe_motion(problem, trajectory);
-  if (!problem.model.end_effector)
-    throw InputError(problem.model.source, 0, "end_effector",
-                     "render draws the end effector's workspace: name one in the model file");
-  const ReachableRegion workspace = compute_reachable_region(problem.model, workspace_settings(o.samples));
   std::vector<OutputText> outputs;
-  if (ext == ".html") {
-    const CheckReport check = check_trajectory(problem, trajectory);
-    outputs.push_back({o.out, render_page_html(problem, trajectory, file.stats ? &*file.stats : nullptr, motion,
-                                               workspace, check)});
-  } else {
-    outputs.push_back({o.out, render_strip_svg(problem, motion, workspace, o.frames)});
+  try {
+    outputs.push_back({o.out, render_figure(problem, trajectory, file.stats ? &*file.stats : nullptr, ext,
+                                            {o.frames, o.samples})});
+  } catch (const InputError& e) {
+    rethrow_as_option(e, {{"frames", "--frames"}, {"samples", "--samples"}});
   }
+  const MotionFigures motion = o.plots.empty() ? MotionFigures{} : describe_motion(problem, trajectory);
   for (const std::string& plot : o.plots) {
     const auto [kind, path] = plot_output(plot, o.out);
     outputs.push_back({path, render_plot_svg(motion, kind, "--plot")});

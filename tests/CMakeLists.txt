@@ -50,6 +50,19 @@ add_test(NAME consumer_project
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(consumer_project PROPERTIES TIMEOUT 300)
 
+# The Python module with pytest (make deps installs python3-pytest and python3-numpy).
+if(KINOATLAS_WITH_PYTHON)
+  add_test(NAME python_tests
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_tests PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;KINOATLAS_CLI=$<TARGET_FILE:kinoatlas_cli>")
+  add_test(NAME python_example
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/plan_throw.py --seed 3 --out-dir ${CMAKE_CURRENT_BINARY_DIR}/python_example
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_example PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()
+
 # Hostile input: the mutation fuzzer of every command's files and options
 # (standard-library Python), and libFuzzer on the readers when built with clang.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

@@ -50,6 +50,18 @@ struct MotionFigures {
 // Throws InputError when the trajectory does not belong to the problem's model.
 MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory);
 
+// What `kinoatlas render` draws, by the output's extension: ".html" the
+// page (with the check report and `stats` when given), ".svg" the strip of
+// `frames` snapshots (1-100). The workspace and loci come from `samples`
+// random configurations (1000-2000000). InputError for another extension,
+// a model without an end effector or settings out of range.
+struct RenderSettings {
+  int frames = 8;
+  int samples = 200000;
+};
+std::string render_figure(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                          const std::string& extension, const RenderSettings& settings = {});
+
 // A self-contained page (no network access): animation, loci, plots, and
 // the plan's statistics when given.
 std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,

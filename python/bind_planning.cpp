@@ -1,0 +1,185 @@
+// Problems, plan (GIL released, Ctrl-C stops it) and check.
+#include "arrays.hpp"
+#include "bindings.hpp"
+
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/planner.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+
+namespace py = pybind11;
+
+namespace kinoatlas::python {
+
+namespace {
+
+// A read-write attribute for one setting deep inside the Problem; the
+// ranges are checked where the problem is used (validate_problem).
+template <typename T>
+void setting(py::class_<Problem>& c, const char* name, T& (*field)(Problem&), const char* doc) {
+  c.def_property(
+      name, [field](Problem& p) { return field(p); }, [field](Problem& p, T value) { field(p) = value; }, doc);
+}
+
+void bind_problem(py::module_& m) {
+  py::class_<Problem> c(m, "Problem", "A planning task: model, work cell, start and goal, settings.");
+  c.def_readonly("source", &Problem::source)
+      .def_readonly("model", &Problem::model)
+      .def_property_readonly("start_q", [](const Problem& p) { return p.start_q; })
+      .def_property_readonly("start_v", [](const Problem& p) { return p.start_v; })
+      .def_property_readonly("goal_q", [](const Problem& p) { return p.goal_q; })
+      .def_property_readonly("goal_v", [](const Problem& p) { return p.goal_v; })
+      .def_property_readonly("obstacles", [](const Problem& p) {
+        std::vector<std::string> names;
+        for (const Obstacle& o : p.obstacles) names.push_back(o.name);
+        return names;
+      });
+  setting<std::uint64_t>(c, "seed", [](Problem& p) -> std::uint64_t& { return p.planner.seed; }, "planner.seed");
+  setting<double>(c, "time_limit", [](Problem& p) -> double& { return p.planner.time_limit; }, "planner.time_limit, s");
+  setting<int>(c, "max_nodes", [](Problem& p) -> int& { return p.planner.max_nodes; }, "planner.max_nodes");
+  setting<double>(c, "action_time", [](Problem& p) -> double& { return p.planner.action_time; }, "planner.action_time, s");
+  setting<double>(c, "effort_reserve", [](Problem& p) -> double& { return p.planner.effort_reserve; },
+                  "planner.effort_reserve, share of every effort limit left unused");
+  setting<double>(c, "goal_bias", [](Problem& p) -> double& { return p.planner.goal_bias; }, "planner.goal_bias");
+  setting<double>(c, "connect_bias", [](Problem& p) -> double& { return p.planner.connect_bias; }, "planner.connect_bias");
+  setting<bool>(c, "bidirectional", [](Problem& p) -> bool& { return p.planner.bidirectional; }, "planner.bidirectional");
+  setting<bool>(c, "close_gap", [](Problem& p) -> bool& { return p.planner.close_gap; }, "planner.close_gap");
+  setting<double>(c, "step", [](Problem& p) -> double& { return p.planner.integration.step; }, "planner.step, s");
+  setting<double>(c, "goal_tolerance", [](Problem& p) -> double& { return p.goal_tolerance; }, "goal.tolerance (metric)");
+  setting<bool>(c, "singularity_avoidance", [](Problem& p) -> bool& { return p.avoidance.enabled; },
+                "singularity_avoidance.enabled");
+  setting<double>(c, "margin", [](Problem& p) -> double& { return p.avoidance.margin; },
+                  "singularity_avoidance.margin: |det(Phi_r)| kept above it");
+  setting<double>(c, "clearance", [](Problem& p) -> double& { return p.collisions.clearance; }, "collisions.clearance, m");
+  c.def("validate", &validate_problem, "Checks every setting's range (InputError naming the field).");
+  m.def("load_problem", &load_problem, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+        "Reads a problem file (YAML, docs/PROBLEM_FORMAT.md) and its model.");
+  m.def("parse_problem", &parse_problem, py::arg("text"), py::arg("name") = "<string>",
+        py::arg("base_directory") = ".", "A problem from YAML text; its model path is relative to base_directory.");
+}
+
+py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
+  if (!g) return py::none();
+  py::dict d;
+  d["attempted"] = g->attempted;
+  d["closed"] = g->closed;
+  d["stopped"] = g->stopped;
+  d["gap_before"] = g->gap_before;
+  d["gap_after"] = g->gap_after;
+  d["segments"] = g->segments;
+  d["iterations"] = g->iterations;
+  d["time_s"] = g->time_s;
+  d["message"] = g->message;
+  return d;
+}
+
+PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed,
+                            std::optional<double> time_limit, int threads, const std::string& planner) {
+  Problem p = problem;
+  if (seed) p.planner.seed = *seed;
+  if (time_limit) p.planner.time_limit = *time_limit;
+  if (threads != 1) throw InputError("", 0, "threads", "must be 1: a plan runs on one core in this version");
+  PlannerKind kind;
+  if (!parse_planner_kind(planner, kind))
+    throw InputError("", 0, "planner", "'" + planner + "': atlas-rrt, ompl-kpiece, ompl-sst or ompl-rrt");
+  bool interrupted = false;
+  PlanControl control;
+  control.progress_interval = 0.1;
+  control.progress = [&interrupted](const PlannerStats&) {
+    if (interrupted) return false;
+    py::gil_scoped_acquire gil;
+    interrupted = PyErr_CheckSignals() != 0;  // Ctrl-C: KeyboardInterrupt once plan returns
+    return !interrupted;
+  };
+  PlanResult result;
+  {
+    py::gil_scoped_release release;
+    result = plan_with(p, kind, control);
+  }
+  if (interrupted) throw py::error_already_set();
+  return result;
+}
+
+void bind_plan(py::module_& m) {
+  py::class_<PlanResult>(m, "PlanResult", "What plan returns: status, message, trajectory, stats.")
+      .def_property_readonly("status", [](const PlanResult& r) { return std::string(to_string(r.status)); })
+      .def_property_readonly("solved", &PlanResult::solved)
+      .def_readonly("message", &PlanResult::message)
+      .def_property_readonly("planner", [](const PlanResult& r) { return std::string(to_string(r.planner)); })
+      .def_readonly("trajectory", &PlanResult::trajectory)
+      .def_property_readonly("stats", [](const PlanResult& r) { return stats_dict(r.stats); })
+      .def_readonly("goal_error", &PlanResult::goal_error)
+      .def_property_readonly("gap_closing", [](const PlanResult& r) { return gap_closing_dict(r.gap_closing); })
+      .def("save", [](const PlanResult& r, const std::string& path) { write_plan(r, path); }, py::arg("path"),
+           "Writes the plan file (kinoatlas.trajectory.v1), atomically.");
+  m.def("plan", &plan_from_python, py::arg("problem"), py::kw_only(), py::arg("seed") = py::none(),
+        py::arg("time_limit") = py::none(), py::arg("threads") = 1, py::arg("planner") = "atlas-rrt",
+        "Plans from the problem's start to its goal. seed and time_limit override the problem's; "
+        "threads must be 1 in this version. The GIL is released; Ctrl-C stops the search.");
+}
+
+void bind_check(py::module_& m) {
+  py::class_<CheckTolerances>(m, "CheckTolerances", "What check allows (docs/CHECK.md).")
+      .def(py::init<>())
+      .def_readwrite("constraint", &CheckTolerances::constraint)
+      .def_readwrite("resimulation_q", &CheckTolerances::resimulation_q)
+      .def_readwrite("resimulation_v", &CheckTolerances::resimulation_v)
+      .def_readwrite("start", &CheckTolerances::start)
+      .def_readwrite("goal", &CheckTolerances::goal)
+      .def_readwrite("junction", &CheckTolerances::junction)
+      .def_readwrite("b_consistency", &CheckTolerances::b_consistency)
+      .def_readwrite("resimulation_step", &CheckTolerances::resimulation_step)
+      .def_readwrite("clearance", &CheckTolerances::clearance);
+  py::class_<CheckReport>(m, "CheckReport", py::dynamic_attr(),
+                          "Every figure check measures, with .tolerances as applied; .text is the table.")
+      .def_property_readonly("passed", &CheckReport::passed)
+      .def_readonly("failures", &CheckReport::failures)
+      .def_readonly("tolerances", &CheckReport::tolerances)
+      .def_readonly("samples", &CheckReport::samples)
+      .def_readonly("max_position_residual", &CheckReport::max_position_residual)
+      .def_readonly("max_velocity_residual", &CheckReport::max_velocity_residual)
+      .def_readonly("max_effort_ratio", &CheckReport::max_effort_ratio)
+      .def_readonly("max_velocity_ratio", &CheckReport::max_velocity_ratio)
+      .def_readonly("start_error", &CheckReport::start_error)
+      .def_readonly("goal_error", &CheckReport::goal_error)
+      .def_readonly("has_junction", &CheckReport::has_junction)
+      .def_readonly("junction_gap", &CheckReport::junction_gap)
+      .def_readonly("min_abs_det_samples", &CheckReport::min_abs_det_samples)
+      .def_readonly("min_abs_det_resimulated", &CheckReport::min_abs_det_resimulated)
+      .def_readonly("det_sign_changes", &CheckReport::det_sign_changes)
+      .def_readonly("max_b_error", &CheckReport::max_b_error)
+      .def_readonly("max_resimulation_q", &CheckReport::max_resimulation_q)
+      .def_readonly("max_resimulation_v", &CheckReport::max_resimulation_v)
+      .def_readonly("checks_collisions", &CheckReport::checks_collisions)
+      .def_readonly("clearance", &CheckReport::clearance)
+      .def_readonly("min_clearance_samples", &CheckReport::min_clearance_samples)
+      .def_readonly("min_clearance_resimulated", &CheckReport::min_clearance_resimulated)
+      .def_readonly("closest_pair", &CheckReport::closest_pair);
+  m.def("check", [](const Problem& problem, const Trajectory& trajectory, const CheckTolerances& tolerances) {
+        CheckReport report;
+        {
+          py::gil_scoped_release release;
+          report = check_trajectory(problem, trajectory, tolerances);
+        }
+        py::object r = py::cast(report);
+        r.attr("text") = format_report(report, problem);
+        return r;
+      }, py::arg("problem"), py::arg("trajectory"), py::arg("tolerances") = CheckTolerances{},
+      "Verifies a trajectory against the problem by an independent fine re-simulation.");
+}
+
+}  // namespace
+
+void bind_planning(py::module_& m) {
+  bind_problem(m);
+  bind_plan(m);
+  bind_check(m);
+}
+
+}  // namespace kinoatlas::python

@@ -1,0 +1,29 @@
+// render_figure: the page or the strip, composed as the command line does.
+#include <kinoatlas/core/error.hpp>
+#include <kinoatlas/view/figures.hpp>
+
+#include <algorithm>
+
+namespace kinoatlas {
+
+std::string render_figure(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                          const std::string& extension, const RenderSettings& settings) {
+  if (extension != ".html" && extension != ".svg")
+    throw InputError("", 0, "extension", "'" + extension + "': .html (page) or .svg (strip)");
+  if (!(settings.frames >= 1 && settings.frames <= 100))
+    throw InputError("", 0, "frames", "must be 1 to 100");
+  if (!(settings.samples >= 1000 && settings.samples <= 2000000))
+    throw InputError("", 0, "samples", "must be 1000 to 2000000");
+  if (!problem.model.end_effector)
+    throw InputError(problem.model.source, 0, "end_effector",
+                     "render draws the end effector's workspace: name one in the model file");
+  const MotionFigures motion = describe_motion(problem, trajectory);
+  ReachableRegionSettings region;
+  region.configuration_samples = settings.samples;
+  region.singularity_samples = std::max(settings.samples / 6, 1000);
+  const ReachableRegion workspace = compute_reachable_region(problem.model, region);
+  if (extension == ".svg") return render_strip_svg(problem, motion, workspace, settings.frames);
+  return render_page_html(problem, trajectory, stats, motion, workspace, check_trajectory(problem, trajectory));
+}
+
+}  // namespace kinoatlas

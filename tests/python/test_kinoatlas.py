@@ -1,0 +1,189 @@
+"""The Python module against the reference tasks, the command line and itself.
+
+Run by ctest (python_tests) with PYTHONPATH at the build's python folder,
+KINOATLAS_CLI the program and the source tree as the working directory.
+"""
+import math
+import os
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import kinoatlas as ka
+
+LIFT = "problems/four_bar_lift.yaml"
+THROW = "problems/five_bar_throw.yaml"
+
+
+@pytest.fixture(scope="module")
+def lift():
+    return ka.load_problem(LIFT)
+
+
+@pytest.fixture(scope="module")
+def lift_plan(lift):
+    return ka.plan(lift, seed=2)
+
+
+def total_energy(model, q, v):
+    return ka.kinetic_energy(model, q, v) + ka.potential_energy(model, q)
+
+
+def test_five_bar_reference_derived_checks():
+    # shared/reference/five_bar_throw.md, "Derived checks"
+    throw = ka.load_problem(THROW)
+    m, zero = throw.model, np.zeros(5)
+    assert np.linalg.norm(ka.closure(m, throw.start_q)) < 1e-8
+    assert ka.singularity_function(m, throw.start_q) == pytest.approx(-0.567515, abs=1e-6)
+    assert ka.singularity_function(m, throw.goal_q) == pytest.approx(-0.556599, abs=1e-6)
+    assert total_energy(m, throw.start_q, zero) == pytest.approx(-40.136398, abs=1e-5)
+    assert total_energy(m, throw.goal_q, throw.goal_v) == pytest.approx(112.399515, abs=1e-5)
+    u = ka.inverse_dynamics(m, throw.start_q, zero, zero)
+    np.testing.assert_allclose(u, [-4.573409, -2.694671], atol=1e-5)
+    # ... and the robot stays at rest under them.
+    assert np.linalg.norm(ka.forward_dynamics(m, throw.start_q, zero, u)) < 1e-9
+
+
+def test_four_bar_reference_derived_checks(lift):
+    # shared/reference/four_bar_lift.md, "Derived checks"
+    m, zero = lift.model, np.zeros(4)
+    assert ka.singularity_function(m, lift.start_q) == pytest.approx(1.049333, abs=1e-6)
+    assert ka.singularity_function(m, lift.goal_q) == pytest.approx(0.66, abs=1e-6)
+    assert total_energy(m, lift.start_q, zero) == pytest.approx(-31.006839, abs=1e-5)
+    assert total_energy(m, lift.goal_q, zero) == pytest.approx(20.593965, abs=1e-5)
+
+
+def test_lift_plan_passes_check(lift, lift_plan):
+    assert lift_plan.solved and lift_plan.status == "solved" and lift_plan.message == ""
+    report = ka.check(lift, lift_plan.trajectory)
+    assert report.passed, report.text
+    assert report.failures == []
+    assert report.max_resimulation_v <= report.tolerances.resimulation_v
+    assert report.min_abs_det_samples >= lift.margin
+    assert not report.det_sign_changes
+    assert "check passed" in report.text
+    stats = lift_plan.stats
+    assert stats["seed"] == 2 and stats["nodes"] == stats["start_tree_nodes"] + stats["goal_tree_nodes"]
+
+
+def test_trajectory_arrays_have_numpy_shapes_and_dtypes(lift_plan):
+    t = lift_plan.trajectory
+    n = len(t)
+    assert n > 10
+    for name, shape in [("t", (n,)), ("q", (n, 4)), ("v", (n, 4)), ("u", (n, 1)), ("b", (n,))]:
+        array = getattr(t, name)
+        assert isinstance(array, np.ndarray) and array.dtype == np.float64 and array.shape == shape, name
+        assert array.flags["C_CONTIGUOUS"]
+    assert np.all(np.diff(t.t) >= 0) and t.t[0] == 0.0
+    assert t.duration == pytest.approx(t.t[-1])
+    # b = 1 / det(Phi_r) along the plan.
+    dets = np.array([ka.singularity_function(ka.load_problem(LIFT).model, q) for q in t.q[::25]])
+    np.testing.assert_allclose(t.b[::25] * dets, 1.0, atol=1e-9)
+
+
+def test_plan_equals_the_command_lines(lift, tmp_path):
+    out = tmp_path / "cli.json"
+    subprocess.run([os.environ["KINOATLAS_CLI"], "plan", LIFT, "--seed", "4", "--out", str(out), "--quiet"],
+                   check=True, capture_output=True)
+    cli = ka.read_trajectory(str(out))
+    mine = ka.plan(lift, seed=4)
+    assert cli.success and cli.stats["seed"] == 4
+    for name in ["t", "q", "v", "u", "b"]:
+        np.testing.assert_array_equal(getattr(cli.trajectory, name), getattr(mine.trajectory, name))
+    assert cli.stats["nodes"] == mine.stats["nodes"]
+
+
+def test_save_and_read_round_trip(lift_plan, tmp_path):
+    path = tmp_path / "plan.json"
+    lift_plan.save(str(path))
+    again = ka.read_trajectory(str(path))
+    np.testing.assert_array_equal(again.trajectory.q, lift_plan.trajectory.q)
+    assert again.stats["nodes"] == lift_plan.stats["nodes"]
+    assert again.trajectory.junction == lift_plan.trajectory.junction
+
+
+def test_bad_input_raises_input_error_with_file_line_and_field(tmp_path):
+    text = open(LIFT).read().replace("tolerance: ", "tolerance: -", 1)
+    assert "tolerance: -" in text
+    with pytest.raises(ka.InputError) as error:
+        ka.parse_problem(text, "bad.yaml", base_directory="problems")
+    assert error.value.file == "bad.yaml" and error.value.line > 0 and "tolerance" in error.value.field
+    assert isinstance(error.value, ValueError)
+    with pytest.raises(ka.InputError) as error:
+        ka.load_problem(str(tmp_path / "missing.yaml"))
+    model = ka.load_problem(LIFT).model
+    with pytest.raises(ka.InputError) as error:
+        ka.forward_dynamics(model, np.zeros(3), np.zeros(4), np.zeros(1))
+    assert error.value.field == "q"
+    with pytest.raises(ka.InputError):
+        ka.forward_dynamics(model, np.full(4, np.nan), np.zeros(4), np.zeros(1))
+    with pytest.raises(ka.InputError) as error:
+        ka.plan(ka.load_problem(LIFT), time_limit=-1.0)
+    assert "time_limit" in error.value.field
+    with pytest.raises(ka.InputError):
+        ka.plan(ka.load_problem(LIFT), threads=2)
+
+
+def test_singular_dynamics_raise_numerical_error(lift):
+    # q3 = 0 folds coupler and follower: det(Phi_r) = 1.1 sin(q3) = 0.
+    with pytest.raises(ka.NumericalError):
+        ka.inverse_dynamics(lift.model, np.zeros(4), np.zeros(4), np.zeros(4))
+
+
+def test_settings_are_attributes(lift):
+    p = ka.load_problem(LIFT)
+    p.seed, p.time_limit, p.effort_reserve = 9, 5.0, 0.1
+    assert (p.seed, p.time_limit, p.effort_reserve) == (9, 5.0, 0.1)
+    assert p.margin == pytest.approx(lift.margin) and p.singularity_avoidance
+    assert lift.seed != 9  # a copy, not the fixture
+
+
+def test_ctrl_c_stops_a_plan():
+    throw = ka.load_problem(THROW)
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ka.plan(throw, seed=9, time_limit=60)  # seed 9 is a long search
+    assert time.monotonic() - start < 5.0
+
+
+def test_simulate_stays_on_the_manifold(lift):
+    result = ka.simulate(lift.model, lift.start_q, lift.start_v, np.zeros(1), duration=0.5, step=0.01)
+    assert result.completed and result.message == ""
+    t = result.trajectory
+    assert len(t) == 51 and t.t[-1] == pytest.approx(0.5)
+    assert max(np.linalg.norm(ka.closure(lift.model, q)) for q in t.q) < 1e-9
+    # Released from rest with u = 0 it starts to fall: its potential energy drops.
+    assert ka.potential_energy(lift.model, t.q[-1]) < ka.potential_energy(lift.model, t.q[0])
+
+
+def test_track_and_replay(lift, lift_plan):
+    tracked = ka.track(lift, lift_plan.trajectory)  # on the exact model
+    assert tracked.completed and tracked.engine == "kinoatlas"
+    assert tracked.report.max_error < 1e-6
+    assert len(tracked.executed) > len(lift_plan.trajectory)
+    engines = ["kinoatlas"] + (["mujoco"] if ka.engine_available("mujoco") else [])
+    for engine in engines:
+        replayed = ka.replay(lift, lift_plan.trajectory, engine=engine)
+        assert replayed.engine and replayed.report.steps > 0
+    with pytest.raises(ka.InputError):
+        ka.track(lift, lift_plan.trajectory, engine="no-such-engine")
+
+
+def test_render_writes_a_page_and_a_strip(lift, lift_plan, tmp_path):
+    page, strip = tmp_path / "lift.html", tmp_path / "lift.svg"
+    ka.render(lift, lift_plan.trajectory, str(page), samples=2000)
+    ka.render(lift, lift_plan.trajectory, str(strip), frames=4, samples=2000)
+    assert "<html" in page.read_text() and '<span class="pass">passes' in page.read_text()
+    # The strip is the command line's, byte for byte.
+    lift_plan.save(str(tmp_path / "plan.json"))
+    subprocess.run([os.environ["KINOATLAS_CLI"], "render", LIFT, str(tmp_path / "plan.json"), "--out",
+                    str(tmp_path / "cli.svg"), "--frames", "4", "--samples", "2000"], check=True, capture_output=True)
+    assert strip.read_text() == (tmp_path / "cli.svg").read_text()
+    with pytest.raises(ka.InputError):
+        ka.render(lift, lift_plan.trajectory, str(tmp_path / "lift.png"))
