@@ -171,12 +171,15 @@ void BM_ApproachSpeed(benchmark::State& state) {
 BENCHMARK(BM_ApproachSpeed);
 
 
-// One 0.1 s action with the default step (0.01 s), as the planner does it.
+// One 0.1 s action with the default step (0.01 s), as the planner does it;
+// the second argument 0 turns the local error control off (its peer).
 void BM_Integrate100ms(benchmark::State& state) {
   FiveBarManifold m;
   const auto method = static_cast<IntegrationMethod>(state.range(0));
   Atlas atlas(m.manifold, {});
-  LocalIntegrator integrator(atlas, {method, 0.01});
+  IntegratorSettings settings{method, 0.01};
+  if (state.range(1) == 0) settings.local_error = 0.0;
+  LocalIntegrator integrator(atlas, settings);
   ManifoldState start{m.x, -1};
   integrator.step(start, VecX::Zero(2), 0.0);  // creates the first chart
   double elapsed = 0.0;
@@ -184,13 +187,14 @@ void BM_Integrate100ms(benchmark::State& state) {
     ManifoldState s = start;
     benchmark::DoNotOptimize(integrator.integrate(s, m.f.u, 0.1, elapsed));
   }
-  state.SetLabel(to_string(method));
+  state.SetLabel(std::string(to_string(method)) + (state.range(1) ? "" : ", no error control"));
   state.counters["charts"] = atlas.size();
 }
 BENCHMARK(BM_Integrate100ms)
-    ->Arg(static_cast<int>(IntegrationMethod::rk4))
-    ->Arg(static_cast<int>(IntegrationMethod::trapezoid))
-    ->Arg(static_cast<int>(IntegrationMethod::ambient_rk4));
+    ->Args({static_cast<int>(IntegrationMethod::rk4), 1})
+    ->Args({static_cast<int>(IntegrationMethod::rk4), 0})
+    ->Args({static_cast<int>(IntegrationMethod::trapezoid), 1})
+    ->Args({static_cast<int>(IntegrationMethod::ambient_rk4), 1});
 
 // Nearest-neighbour queries in a tree of N nodes, as the planner makes two
 // per iteration. The states fill a 4-dimensional set as the throw's do (X
