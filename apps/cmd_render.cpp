@@ -29,13 +29,6 @@ std::string extension_of(const std::string& path) {
   return std::filesystem::path(path).extension().string();
 }
 
-ReachableRegionSettings workspace_settings(int samples) {
-  ReachableRegionSettings settings;
-  settings.configuration_samples = samples;
-  settings.singularity_samples = std::max(samples / 6, 1000);  // as render_figure
-  return settings;
-}
-
 void wrote(const std::string& what, const std::string& path) {
   std::cout << what << ": " << path << '\n';
 }
@@ -104,7 +97,7 @@ int run_workspace(const WorkspaceOptions& o) {
     inputs.push_back(model.source);
   }
   require_writable_outputs({{"--out", o.out}}, inputs);
-  ReachableRegionSettings settings = workspace_settings(o.samples);
+  ReachableRegionSettings settings = region_settings_for(o.samples);
   settings.seed = o.seed;
   const ReachableRegion workspace = compute_reachable_region(model, settings);
   write_file_atomically(o.out, render_workspace_svg(model, workspace, obstacles));

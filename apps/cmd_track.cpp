@@ -66,7 +66,7 @@ Command add_execution(CLI::App& app, bool feedback) {
   sub->add_option("--engine", o->engine, "Simulated robot: kinoatlas (default) or mujoco");
   sub->add_option("--mass-error", o->mass_error,
                   "Scale every mass and inertia of the simulated robot by 1 + this (e.g. 0.1), [-0.9, 10]")
-      ->check(number_in(-0.9, 10.0));
+      ->check(number_in(kMinMassError, kMaxMassError));
   sub->add_option("--step", o->settings.step,
                   "Simulation (and control) step in seconds, [1e-5, 0.01] (default 0.001)");
 

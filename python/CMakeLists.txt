@@ -4,7 +4,7 @@ include(GNUInstallDirs)
 # site-packages (KINOATLAS_PYTHON_INSTALL_DIR).
 pybind11_add_module(kinoatlas_python MODULE
   module.cpp bind_model.cpp bind_trajectory.cpp bind_planning.cpp bind_execution.cpp)
-target_link_libraries(kinoatlas_python PRIVATE kinoatlas)
+target_link_libraries(kinoatlas_python PRIVATE kinoatlas fmt::fmt)
 set_target_properties(kinoatlas_python PROPERTIES
   OUTPUT_NAME kinoatlas
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)

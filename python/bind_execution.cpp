@@ -9,6 +9,7 @@
 #include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/view/figures.hpp>
 
+#include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -39,7 +40,8 @@ SimulationResult simulate_from_python(const Model& model, const VecX& q0, const 
 TrackingResult execute(const Problem& problem, const Trajectory& plan, bool feedback, const std::string& engine,
                        double mass_error, TrackingSettings settings) {
   settings.feedback = feedback;
-  if (!(mass_error >= -0.9 && mass_error <= 10.0)) throw InputError("", 0, "mass_error", "must be in [-0.9, 10]");
+  if (!(mass_error >= kMinMassError && mass_error <= kMaxMassError))
+    throw InputError("", 0, "mass_error", fmt::format("must be in [{}, {}]", kMinMassError, kMaxMassError));
   py::gil_scoped_release release;
   std::unique_ptr<SimulatedRobot> robot = make_simulated_robot(
       engine, with_scaled_masses(problem.model, 1.0 + mass_error), problem.obstacles, problem.collisions);

@@ -23,18 +23,6 @@ void require_size(const VecX& x, int n, const char* field) {
   if (!x.allFinite()) throw InputError("", 0, field, "must be finite");
 }
 
-std::vector<std::string> coordinate_names(const Model& model) {
-  std::vector<std::string> names;
-  for (const Joint& j : model.joints) names.push_back(j.name);
-  return names;
-}
-
-std::vector<std::string> actuated_names(const Model& model) {
-  std::vector<std::string> names;
-  for (int i : model.actuated) names.push_back(model.joints[i].name);
-  return names;
-}
-
 }  // namespace
 
 void bind_model(py::module_& m) {
@@ -44,8 +32,8 @@ void bind_model(py::module_& m) {
       .def_property_readonly("nq", &Model::nq, "Joint coordinates")
       .def_property_readonly("na", &Model::na, "Actuated coordinates (the size of u)")
       .def_property_readonly("ne", &Model::ne, "Loop-closure equations")
-      .def_property_readonly("coordinates", &coordinate_names)
-      .def_property_readonly("actuated", &actuated_names)
+      .def_property_readonly("coordinates", &Model::coordinate_names)
+      .def_property_readonly("actuated", &Model::actuated_names)
       .def("__repr__", [](const Model& model) {
         return "<kinoatlas.Model '" + model.name + "': " + std::to_string(model.nq()) + " coordinates, " +
                std::to_string(model.na()) + " actuated>";

@@ -193,11 +193,9 @@ TEST(Integrator, ARefusedChartSwitchLeavesTheStateAtTheLastGoodOne) {
   EXPECT_EQ(state.chart, before.chart);
 }
 
-
-// Error control: one 10 ms step at throw speeds against a fine projected
-// RK4. max_rotation alone lets steps through whose acceleration turns
-// sharply within them; the embedded estimate halves those.
-// The rate error of one 10 ms step from x0 under u against a fine projected RK4.
+// Error control. The rate error of one 10 ms step from x0 under u against a
+// fine projected RK4: max_rotation alone lets steps through whose
+// acceleration turns sharply within them; the embedded estimate halves those.
 double step_rate_error(const StateManifold& manifold, const VecX& x0, const VecX& u, double local_error) {
   const Model& model = manifold.model();
   VecX q = manifold.q(x0), v = manifold.v(x0);

@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -12,6 +13,13 @@
 #include <utility>
 
 namespace kinoatlas {
+
+ReachableRegionSettings region_settings_for(int configuration_samples) {
+  ReachableRegionSettings settings;
+  settings.configuration_samples = configuration_samples;
+  settings.singularity_samples = std::max(configuration_samples / 6, 1000);
+  return settings;
+}
 
 namespace {
 

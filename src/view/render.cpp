@@ -2,8 +2,6 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/view/figures.hpp>
 
-#include <algorithm>
-
 namespace kinoatlas {
 
 std::string render_figure(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
@@ -18,10 +16,7 @@ std::string render_figure(const Problem& problem, const Trajectory& trajectory, 
     throw InputError(problem.model.source, 0, "end_effector",
                      "render draws the end effector's workspace: name one in the model file");
   const MotionFigures motion = describe_motion(problem, trajectory);
-  ReachableRegionSettings region;
-  region.configuration_samples = settings.samples;
-  region.singularity_samples = std::max(settings.samples / 6, 1000);
-  const ReachableRegion workspace = compute_reachable_region(problem.model, region);
+  const ReachableRegion workspace = compute_reachable_region(problem.model, region_settings_for(settings.samples));
   if (extension == ".svg") return render_strip_svg(problem, motion, workspace, settings.frames);
   return render_page_html(problem, trajectory, stats, motion, workspace, check_trajectory(problem, trajectory));
 }

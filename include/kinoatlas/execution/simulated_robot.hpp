@@ -42,5 +42,7 @@ bool engine_available(const std::string& name);
 // The same mechanism with every mass and inertia (links and loads) scaled by
 // `factor`: a robot whose model is wrong by (factor - 1).
 Model with_scaled_masses(const Model& model, double factor);
+// The range of a simulated robot's mass error (masses scaled by 1 + it).
+inline constexpr double kMinMassError = -0.9, kMaxMassError = 10.0;
 
 }  // namespace kinoatlas

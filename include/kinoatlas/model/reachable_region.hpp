@@ -42,6 +42,10 @@ struct ReachableRegionSettings {
   std::uint64_t seed = 1;
 };
 
+// `configuration_samples` and the singularity samples scaled to them (one
+// sixth, at least 1000): what render and workspace draw.
+ReachableRegionSettings region_settings_for(int configuration_samples);
+
 struct SingularityLocus {
   int mode = 0;
   std::string label;
