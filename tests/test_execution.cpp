@@ -62,8 +62,12 @@ struct LiftPlan {
   LiftPlan() {
     problem.planner.seed = 3;
     problem.planner.effort_reserve = 0.2;  // planned for execution (docs/EXECUTION.md)
+    // The same plan in every build: no wall-clock limit to cut the gap
+    // closing short where the sanitizers make it slow.
+    problem.planner.time_limit = 1e5;
     const PlanResult r = kinoatlas::plan(problem);
     EXPECT_EQ(r.status, PlanStatus::solved);
+    EXPECT_TRUE(r.gap_closing && r.gap_closing->closed);  // tracked across a closed junction
     plan = r.trajectory;
   }
 };
