@@ -6,6 +6,8 @@
 #include <kinoatlas/execution/simulated_robot.hpp>
 #include <kinoatlas/execution/tracking.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/model/state_input.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/view/figures.hpp>
 
@@ -23,16 +25,20 @@ namespace {
 
 SimulationResult simulate_from_python(const Model& model, const VecX& q0, const VecX& v0, const VecX& u,
                                       double duration, double step, const std::string& method,
-                                      bool singularity_avoidance, double margin) {
+                                      bool singularity_avoidance, double margin, bool force_projection) {
   SimulationRequest request;
   request.q0 = q0;
   request.v0 = v0;
   request.u = u;
+  // As `kinoatlas simulate` does: a state off the manifold is refused (or projected).
+  const StateOrigin origin{"", 0, "q0", "v0"};
+  accept_state(model, request.q0, request.v0, origin, force_projection);
   request.duration = duration;
   request.step = step;
   if (!parse_integration_method(method, request.method))
     throw InputError("", 0, "method", "'" + method + "': rk4, trapezoid, projected-rk4 or ambient-rk4");
   request.avoidance = {singularity_avoidance, margin};
+  require_outside_margin(model, request.q0, request.avoidance, origin);
   py::gil_scoped_release release;
   return simulate(model, request);
 }
@@ -86,6 +92,8 @@ void bind_execution(py::module_& m) {
   m.def("simulate", &simulate_from_python, py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("u"),
         py::kw_only(), py::arg("duration") = 1.0, py::arg("step") = 0.01, py::arg("method") = "rk4",
         py::arg("singularity_avoidance") = avoidance.enabled, py::arg("margin") = avoidance.margin,
+        py::arg("force_projection") = false,
+        "(q0, v0) must lie on the manifold (InputError otherwise, unless force_projection). "
         "Forward dynamics under a constant action on the state manifold, one sample per step.");
   const TrackingSettings tracking;
   for (const bool feedback : {true, false}) {

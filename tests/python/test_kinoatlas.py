@@ -160,6 +160,10 @@ def test_simulate_stays_on_the_manifold(lift):
     assert max(np.linalg.norm(ka.closure(lift.model, q)) for q in t.q) < 1e-9
     # Released from rest with u = 0 it starts to fall: its potential energy drops.
     assert ka.potential_energy(lift.model, t.q[-1]) < ka.potential_energy(lift.model, t.q[0])
+    # A state off the loop closure is refused, as by `kinoatlas simulate`.
+    with pytest.raises(ka.InputError) as error:
+        ka.simulate(lift.model, lift.start_q + 0.3, lift.start_v, np.zeros(1))
+    assert error.value.field == "q0"
 
 
 def test_track_and_replay(lift, lift_plan):
