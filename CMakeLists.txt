@@ -23,6 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fcl 0.7 REQUIRED)  # collision geometry (Debian: libfcl-dev)
+find_package(SQLite3 REQUIRED)  # benchmark databases in OMPL's schema (Debian: libsqlite3-dev)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
@@ -81,7 +82,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/view/page/pag
 
 # The library, stage by stage (docs/DESIGN.md: each group uses only those above it).
 set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
-    src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp)
+    src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp src/core/version.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
     src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp)
@@ -92,10 +93,11 @@ set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.c
 set(KINOATLAS_PLANNING src/planning/problem_io.cpp src/planning/problem_validation.cpp
     src/planning/motion_tree.cpp src/planning/steering.cpp src/planning/search_monitor.cpp
     src/planning/planner.cpp src/planning/plan_result.cpp src/planning/gap_closing.cpp
-    src/planning/check.cpp src/planning/benchmark.cpp)
+    src/planning/check.cpp src/planning/benchmark.cpp src/planning/benchmark_grid.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
     src/execution/computed_torque.cpp src/execution/tracking.cpp)
-set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp)
+set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp
+    src/io/ompl_properties.cpp src/io/ompl_benchmark_log.cpp src/io/benchmark_database.cpp)
 set(KINOATLAS_VIEW src/view/sketch.cpp src/view/motion_figures.cpp src/view/svg.cpp src/view/scene.cpp
     src/view/figures_svg.cpp src/view/page.cpp src/view/render.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
 if(KINOATLAS_WITH_OMPL)
@@ -117,7 +119,8 @@ target_include_directories(kinoatlas
 target_include_directories(kinoatlas SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 # Public headers need Eigen alone; the rest stays inside the library.
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen Threads::Threads
-                      PRIVATE yaml-cpp fmt::fmt fcl $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+                      PRIVATE yaml-cpp fmt::fmt fcl SQLite::SQLite3 $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS KINOATLAS_VERSION="${PROJECT_VERSION}")
 if(KINOATLAS_WITH_OMPL)
   target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_OMPL)
   target_link_libraries(kinoatlas PRIVATE ${OMPL_LIBRARIES})

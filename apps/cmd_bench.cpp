@@ -1,11 +1,16 @@
-// kinoatlas bench: the planner over many seeds, one table.
+// kinoatlas bench: planners over problems and seeds, one table; its shards
+// and `bench merge` (docs/CLUSTER.md).
 #include "cli_common.hpp"
 
+#include <kinoatlas/io/benchmark_database.hpp>
 #include <kinoatlas/io/benchmark_file.hpp>
+#include <kinoatlas/io/ompl_benchmark_log.hpp>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
-#include <fstream>
+#include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -16,11 +21,17 @@ namespace kinoatlas::cli {
 namespace {
 
 struct BenchOptions {
-  std::string problem, seeds = "1-20", out, planners = "atlas-rrt", save;
+  std::vector<std::string> problems;
+  std::string seeds = "1-20", out, planners = "atlas-rrt", save, shard = "1/1", ompl_log, db;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<double> time_limit, effort_limit, goal_tolerance, margin;
   std::optional<int> max_nodes;
   bool no_avoidance = false, growth = false;
+};
+
+struct MergeOptions {
+  std::vector<std::string> dirs;
+  std::string out, db, ompl_log, json;
 };
 
 // --planners a,b,c as names, in order.
@@ -34,19 +45,20 @@ std::vector<std::string> planner_list(const std::string& names) {
   return list;
 }
 
-std::string saved_plan_path(const std::string& dir, const std::string& planner, std::uint64_t seed) {
-  return fmt::format("{}/{}_seed{}.json", dir, planner, seed);
+std::string problem_name(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+std::string saved_plan_path(const std::string& dir, const std::string& problem, const std::string& planner,
+                            std::uint64_t seed) {
+  return fmt::format("{}/{}_{}_seed{}.json", dir, problem_name(problem), planner, seed);
 }
 
-int run_bench(const BenchOptions& o) {
-  Problem problem = load_problem(o.problem);
-  const std::vector<std::uint64_t> seeds = parse_seeds(o.seeds, "--seeds");
-  const std::vector<std::string> planners = planner_list(o.planners);
-  if (!o.out.empty()) require_writable_outputs({{"--out", o.out}}, problem_inputs(problem));
-  if (!o.save.empty())  // distinct by their names; each checked against the inputs alone
-    for (const std::string& name : planners)
-      for (std::uint64_t seed : seeds)
-        require_writable_outputs({{"--save", saved_plan_path(o.save, name, seed)}}, problem_inputs(problem));
+// The record beside the plans: DIR/bench.json, or DIR/bench_shard-K-of-N.json.
+std::string saved_record_path(const std::string& dir, BenchmarkShard shard) {
+  return shard.count == 1 ? dir + "/bench.json" : fmt::format("{}/bench_shard-{}-of-{}.json", dir, shard.index, shard.count);
+}
+
+// The options that change the problem, applied and validated (naming the option).
+void apply_overrides(Problem& problem, const BenchOptions& o) {
   OptionFields overrides;
   if (o.time_limit) {
     problem.planner.time_limit = *o.time_limit;
@@ -70,40 +82,152 @@ int run_bench(const BenchOptions& o) {
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   validate_overrides(problem, overrides);
-  std::vector<std::pair<std::string, std::vector<BenchmarkRun>>> results;
-  for (const std::string& name : planners) {
-    const PlannerKind kind = planner_option(name, "--planners");
-    // OMPL's random seed is process-wide: its planners run one at a time.
-    const int jobs = kind == PlannerKind::atlas_rrt ? o.jobs : 1;
-    const auto runs = run_benchmark(problem, seeds, jobs, [&](const BenchmarkRun& r) {
-      if (!o.save.empty() && r.solved)
-        write_plan(r.plan, saved_plan_path(o.save, name, r.seed));
-      std::cerr << fmt::format("{} seed {:>3}: {} in {:.2f} s, {} nodes, {} charts{}\n", name, r.seed,
-                               r.solved ? "solved" : "not solved", r.stats.planning_time_s,
-                               r.stats.nodes, r.stats.charts,
-                               r.solved ? fmt::format(", {:.2f} s motion, check {}", r.duration,
-                                                      r.check_passed ? "passed" : "FAILED")
-                                        : "");
-    }, kind);
-    const std::string title = fmt::format(
-        "{} ({}, singularity avoidance {}, {} job(s), time limit {} s)", o.problem, name,
-        problem.avoidance.enabled ? "on" : "off", jobs, problem.planner.time_limit);
-    std::cout << benchmark_table(runs, title) << '\n';
-    if (o.growth && kind == PlannerKind::atlas_rrt)
-      std::cout << "#### How the cost grows (" << name << ")\n\n" << growth_table(runs) << '\n';
-    results.emplace_back(name, runs);
+}
+
+// Runs done, solved, elapsed and left, on one line of the terminal;
+// nothing when stderr is not one (a log, a cluster's output file).
+class Progress {
+ public:
+  explicit Progress(std::size_t total) : total_(total), terminal_(isatty(STDERR_FILENO) == 1) {}
+
+  void run_done(const std::string& planner, const BenchmarkRun& r) {
+    ++done_;
+    solved_ += r.solved;
+    if (!terminal_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double left = elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_);
+    std::cerr << fmt::format("\r\033[K{} seed {}: {} in {:.2f} s{}\n", planner, r.seed,
+                             r.solved ? "solved" : "not solved", r.stats.planning_time_s,
+                             r.solved ? fmt::format(", {:.2f} s motion, check {}", r.duration,
+                                                    r.check_passed ? "passed" : "FAILED")
+                                      : "")
+              << fmt::format("[{}/{} runs, {} solved, {:.0f} s elapsed, about {:.0f} s left]", done_, total_,
+                             solved_, elapsed, left)
+              << std::flush;
+    if (done_ == total_) std::cerr << '\n';
   }
-  if (results.size() > 1) std::cout << "### Planners side by side\n\n" << planner_comparison_table(results);
-  if (!o.out.empty()) write_benchmark(o.problem, results, o.out);
+
+ private:
+  std::size_t total_, done_ = 0, solved_ = 0;
+  bool terminal_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// The files a record goes to: the JSON (named by `json_option`), the
+// database, OMPL's logs.
+std::vector<OutputPath> record_outputs(const char* json_option, const std::string& json, const std::string& db,
+                                       const std::string& log, const BenchmarkRecord& shape) {
+  std::vector<OutputPath> outputs;
+  if (!json.empty()) outputs.push_back({json_option, json});
+  if (!db.empty()) outputs.push_back({"--db", db});
+  if (!log.empty())
+    for (const std::string& path : ompl_log_paths(shape, log)) outputs.push_back({"--ompl-log", path});
+  return outputs;
+}
+
+void write_record_files(const BenchmarkRecord& record, const std::string& json, const std::string& db,
+                        const std::string& log) {
+  if (!json.empty()) write_benchmark(record, json);
+  if (!db.empty()) write_benchmark_database(record, db);
+  if (!log.empty()) write_ompl_benchmark_logs(record, log);
+}
+
+// A record with the grid's experiments and no runs: what the outputs' names depend on.
+BenchmarkRecord record_shape(const BenchmarkGrid& grid) {
+  BenchmarkRecord shape;
+  for (const std::string& problem : grid.problems) shape.experiments.emplace_back().problem = problem;
+  return shape;
+}
+
+void require_distinct_names(const std::vector<std::string>& problems) {
+  for (std::size_t i = 0; i < problems.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (problem_name(problems[i]) == problem_name(problems[j]))
+        throw InputError("command line", 0, "problem",
+                         fmt::format("{} and {} have the same name; plans, logs and database rows are named "
+                                     "by it", problems[j], problems[i]));
+}
+
+int run_bench(const BenchOptions& o) {
+  if (o.problems.empty()) throw InputError("command line", 0, "problem", "bench needs a problem file (or: bench merge DIR...)");
+  const BenchmarkGrid grid{o.problems, planner_list(o.planners), parse_seeds(o.seeds, "--seeds")};
+  const BenchmarkShard shard = parse_shard(o.shard, "--shard");
+  require_distinct_names(grid.problems);
+  for (const std::string& name : grid.planners) planner_option(name, "--planners");
+  std::vector<Problem> problems;
+  std::vector<std::string> inputs;
+  for (const std::string& path : grid.problems) {
+    problems.push_back(load_problem(path));
+    apply_overrides(problems.back(), o);
+    for (const std::string& input : problem_inputs(problems.back())) inputs.push_back(input);
+  }
+  std::vector<OutputPath> outputs = record_outputs("--out", o.out, o.db, o.ompl_log, record_shape(grid));
+  if (!o.save.empty()) outputs.push_back({"--save", saved_record_path(o.save, shard)});
+  require_writable_outputs(outputs, inputs);
+  if (!o.save.empty())  // distinct by their names; each checked against the inputs alone
+    for (const std::string& problem : grid.problems)
+      for (const std::string& name : grid.planners)
+        for (std::uint64_t seed : grid.seeds)
+          require_writable_outputs({{"--save", saved_plan_path(o.save, problem, name, seed)}}, inputs);
+
+  Progress progress(shard_run_count(grid, shard));
+  auto on_run = [&](const std::string& problem, const std::string& planner, const BenchmarkRun& r) {
+    if (!o.save.empty() && r.solved) write_plan(r.plan, saved_plan_path(o.save, problem, planner, r.seed));
+    progress.run_done(planner, r);
+  };
+  const BenchmarkRecord record = run_benchmark_grid(grid, problems, shard, o.jobs, on_run);
+  std::cout << record_tables(record, o.growth);
+  write_record_files(record, o.out, o.db, o.ompl_log);
+  if (!o.save.empty()) write_benchmark(record, saved_record_path(o.save, shard));
   return kExitOk;
+}
+
+int run_merge(const MergeOptions& o) {
+  std::vector<BenchmarkRecord> shards;
+  std::vector<std::string> sources;
+  for (const std::string& dir : o.dirs) {
+    std::vector<std::string> found;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_regular_file() && name.starts_with("bench") && name.ends_with(".json"))
+        found.push_back(entry.path().string());
+    }
+    if (found.empty()) throw InputError(dir, 0, "merge", "no bench*.json record (bench --save DIR writes one)");
+    std::sort(found.begin(), found.end());  // the order of a directory's entries is the system's
+    for (const std::string& path : found) {
+      shards.push_back(read_benchmark_file(path));
+      sources.push_back(path);
+    }
+  }
+  const BenchmarkRecord merged = merge_shards(shards, sources);
+  std::vector<OutputPath> outputs = record_outputs("--json", o.json, o.db, o.ompl_log, merged);
+  if (!o.out.empty()) outputs.push_back({"--out", o.out});
+  require_writable_outputs(outputs, sources);
+  const std::string tables = record_tables(merged);
+  if (o.out.empty()) std::cout << tables;
+  else write_file_atomically(o.out, tables);
+  write_record_files(merged, o.json, o.db, o.ompl_log);
+  return kExitOk;
+}
+
+void add_merge(CLI::App& bench, MergeOptions& o) {
+  CLI::App* merge = bench.add_subcommand("merge", "Merge the records of bench --shard runs into one table and database.");
+  merge->add_option("dirs", o.dirs, "Directories of bench --save DIR (each with its bench*.json)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  merge->add_option("--out", o.out, "Write the Markdown tables here (default: print them)");
+  merge->add_option("--db", o.db, "Also write the SQLite database in OMPL's schema (Planner Arena)");
+  merge->add_option("--ompl-log", o.ompl_log, "Also write OMPL's benchmark log (one per problem)");
+  merge->add_option("--json", o.json, "Also write the merged record (kinoatlas.bench.v1)");
 }
 
 }  // namespace
 
 Command add_bench(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
-  CLI::App* sub = app.add_subcommand("bench", "Run the planner over many seeds and print one table.");
-  sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
+  auto m = std::make_shared<MergeOptions>();
+  CLI::App* sub = app.add_subcommand("bench", "Run planners over problems and seeds and print one table.");
+  sub->add_option("problem", o->problems, "Problem files (YAML)");
   sub->add_option("--seeds", o->seeds, "Seeds: a range 1-20, a list 1,4,7, or both (default 1-20)");
   sub->add_option("--planners", o->planners,
                   "Comma-separated planners to compare on the same seeds (default atlas-rrt): "
@@ -112,8 +236,13 @@ Command add_bench(CLI::App& app) {
       ->check(whole_number_in(1, kMaxBenchmarkJobs));
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit per run in seconds, (0, 1e6]")
       ->check(positive_up_to(1e6));
-  sub->add_option("--out", o->out, "Also write the runs as JSON");
-  sub->add_option("--save", o->save, "Also write every plan to DIR/PLANNER_seedN.json (DIR must exist)")
+  sub->add_option("--shard", o->shard, "Run the K-th of N disjoint shares of the runs, K/N (default 1/1)");
+  sub->add_option("--out", o->out, "Also write the record as JSON (kinoatlas.bench.v1)");
+  sub->add_option("--db", o->db, "Also write an SQLite database in OMPL's schema (Planner Arena)");
+  sub->add_option("--ompl-log", o->ompl_log, "Also write OMPL's benchmark log (one per problem)");
+  sub->add_option("--save", o->save,
+                  "Also write every plan to DIR/PROBLEM_PLANNER_seedN.json and the record to DIR/bench*.json "
+                  "(DIR must exist)")
       ->check(CLI::ExistingDirectory);
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance, "Plan without singularity avoidance");
   sub->add_option("--effort-limit", o->effort_limit,
@@ -127,7 +256,9 @@ Command add_bench(CLI::App& app) {
       ->check(whole_number_in(2, 100000000));
   sub->add_flag("--growth", o->growth,
                 "Also print how the time per iteration and the heap grow with the trees");
-  return {sub, [o] { return run_bench(*o); }};
+  add_merge(*sub, *m);
+  CLI::App* merge = sub->get_subcommand("merge");
+  return {sub, [o, m, merge] { return merge->parsed() ? run_merge(*m) : run_bench(*o); }};
 }
 
 }  // namespace kinoatlas::cli

@@ -20,6 +20,7 @@ set(KINOATLAS_TESTS
   test_architecture
   test_hostile_input
   test_collisions
+  test_benchmark_records
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)
@@ -39,6 +40,7 @@ foreach(name ${KINOATLAS_TESTS})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 endforeach()
 add_dependencies(test_model_io kinoatlas_cli)
+target_link_libraries(test_benchmark_records PRIVATE SQLite::SQLite3)  # opens the databases
 
 # The figures in headless Chromium (make deps installs chromium and python3-pil).
 add_test(NAME browser_test
@@ -71,6 +73,11 @@ add_test(NAME input_fuzz
                  --cli $<TARGET_FILE:kinoatlas_cli> --source ${PROJECT_SOURCE_DIR}
                  --cases ${KINOATLAS_FUZZ_CASES} --bound ${KINOATLAS_FUZZ_BOUND} --seed 1)
 set_tests_properties(input_fuzz PROPERTIES TIMEOUT 900)
+
+# Two shards of a bench grid with GNU parallel, merged, against one process.
+add_test(NAME bench_shards
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shard_test.sh $<TARGET_FILE:kinoatlas_cli> ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+set_tests_properties(bench_shards PROPERTIES TIMEOUT 600)
 
 if(KINOATLAS_FUZZ)
   set(fuzz_seeds_model ${PROJECT_SOURCE_DIR}/models/pendulum.yaml ${PROJECT_SOURCE_DIR}/models/four_bar.yaml

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 namespace kinoatlas {
@@ -79,10 +80,47 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
   EXPECT_NE(text.find("| ompl-kpiece | 3/3 | 3 |"), std::string::npos) << text;
   nlohmann::json doc;
   std::ifstream(json) >> doc;
-  EXPECT_EQ(doc["planners"]["atlas-rrt"].size(), 3u);
-  EXPECT_EQ(doc["planners"]["ompl-kpiece"].size(), 3u);
+  EXPECT_EQ(doc["format"], "kinoatlas.bench.v1");
+  EXPECT_EQ(doc["experiments"][0]["planners"][0]["planner"], "atlas-rrt");
+  EXPECT_EQ(doc["experiments"][0]["planners"][0]["runs"].size(), 3u);
+  EXPECT_EQ(doc["experiments"][0]["planners"][1]["planner"], "ompl-kpiece");
+  EXPECT_EQ(doc["experiments"][0]["planners"][1]["runs"].size(), 3u);
 }
 #endif
+
+TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
+  const std::string dir = ::testing::TempDir() + "/bench_files";
+  std::filesystem::remove_all(dir);
+  for (const char* d : {"", "/s1", "/s2"}) std::filesystem::create_directories(dir + d);
+  const std::string bench = "bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 1 --max-nodes 3000";
+  std::string err;
+  ASSERT_EQ(testing::run_cli(bench + " --db " + dir + "/runs.db --ompl-log " + dir + "/runs.log > " + dir + "/t.md", &err),
+            0) << err;
+  EXPECT_TRUE(testing::read_text(dir + "/runs.log").starts_with("kinoatlas version "));
+  EXPECT_TRUE(testing::read_text(dir + "/runs.db").starts_with(std::string("SQLite format 3\0", 16)));
+  for (const char* shard : {"1/2", "2/2"})
+    ASSERT_EQ(testing::run_cli(bench + " --shard " + shard + " --save " + dir + "/s" + shard[0] + " > " + dir + "/t.md", &err),
+              0) << err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/s1/bench_shard-1-of-2.json"));
+  ASSERT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --out " + dir + "/merged.md", &err), 0) << err;
+  EXPECT_NE(testing::read_text(dir + "/merged.md").find("| 3 |"), std::string::npos);
+  // A shard missing, a shard given twice, a directory without a record, a bad shard.
+  EXPECT_EQ(testing::run_cli("bench merge " + dir + "/s1 --out " + dir + "/m.md", &err), 2);
+  EXPECT_NE(err.find("shard 2/2 is missing"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s1 " + dir + "/s2", &err), 2);
+  EXPECT_NE(err.find("is also"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("bench merge " + dir, &err), 2);
+  EXPECT_NE(err.find("no bench*.json record"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli(bench + " --shard 3/2", &err), 2);
+  EXPECT_NE(err.find("--shard: '3/2' is not a shard"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("bench --seeds 1-2", &err), 2);
+  EXPECT_NE(err.find("needs a problem file"), std::string::npos) << err;
+  // Outputs are never an input: the merge's database over a shard's record.
+  EXPECT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --db " + dir + "/s1/bench_shard-1-of-2.json", &err), 2);
+  EXPECT_NE(err.find("--db"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli(bench + " " + problem_path("pendulum_swing_up") + " --out " + dir + "/x.json", &err), 2);
+  EXPECT_NE(err.find("have the same name"), std::string::npos) << err;
+}
 
 TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
   const std::string table = ::testing::TempDir() + "/bench_growth.md";

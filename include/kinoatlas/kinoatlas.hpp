@@ -7,6 +7,7 @@
 #include <kinoatlas/core/point_index.hpp>
 #include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/core/types.hpp>
+#include <kinoatlas/core/version.hpp>
 
 #include <kinoatlas/model/closure.hpp>
 #include <kinoatlas/model/shape.hpp>
@@ -31,6 +32,7 @@
 #include <kinoatlas/trajectory/trajectory.hpp>
 
 #include <kinoatlas/planning/benchmark.hpp>
+#include <kinoatlas/planning/benchmark_grid.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/gap_closing.hpp>
 #include <kinoatlas/planning/motion_tree.hpp>
@@ -45,7 +47,9 @@
 #include <kinoatlas/execution/state_estimator.hpp>
 #include <kinoatlas/execution/tracking.hpp>
 
+#include <kinoatlas/io/benchmark_database.hpp>
 #include <kinoatlas/io/benchmark_file.hpp>
+#include <kinoatlas/io/ompl_benchmark_log.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 
 #include <kinoatlas/view/figures.hpp>

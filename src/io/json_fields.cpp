@@ -87,6 +87,49 @@ VecX JsonFields::vector(const json& obj, const std::string& key, const std::stri
   return x;
 }
 
+json stats_json(const PlannerStats& s) {
+  json growth = json::array();
+  for (const GrowthPoint& g : s.growth)
+    growth.push_back({{"nodes", g.nodes}, {"iterations", g.iterations}, {"time_s", g.time_s},
+                      {"nearest_time_s", g.nearest_time_s}, {"heap_bytes", g.heap_bytes}});
+  return {{"planning_time_s", s.planning_time_s}, {"cpu_time_s", s.cpu_time_s},
+          {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
+          {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
+          {"iterations", s.iterations},           {"seed", s.seed},
+          {"best_gap", s.best_gap},               {"nearest_time_s", s.nearest_time_s},
+          {"heap_bytes", s.heap_bytes},           {"growth", growth}};
+}
+
+PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::string& field) {
+  PlannerStats stats;
+  auto number = [&](const json& obj, const char* key, const std::string& at) {
+    return obj.contains(key) ? in.number(obj, key, at + "." + key) : 0.0;
+  };
+  auto integer = [&](const json& obj, const char* key, const std::string& at) {
+    return obj.contains(key) ? in.integer(obj, key, at + "." + key) : 0;
+  };
+  stats.planning_time_s = number(s, "planning_time_s", field);
+  stats.cpu_time_s = number(s, "cpu_time_s", field);
+  stats.nodes = integer(s, "nodes", field);
+  stats.start_tree_nodes = integer(s, "start_tree_nodes", field);
+  stats.goal_tree_nodes = integer(s, "goal_tree_nodes", field);
+  stats.charts = integer(s, "charts", field);
+  stats.iterations = integer(s, "iterations", field);
+  if (s.contains("seed")) stats.seed = in.unsigned_integer(s, "seed", field + ".seed");
+  stats.best_gap = number(s, "best_gap", field);
+  stats.nearest_time_s = number(s, "nearest_time_s", field);
+  stats.heap_bytes = number(s, "heap_bytes", field);
+  if (!s.contains("growth")) return stats;
+  const json& growth = in.array(s, "growth", field + ".growth");
+  for (std::size_t i = 0; i < growth.size(); ++i) {
+    const std::string at = fmt::format("{}.growth[{}]", field, i);
+    stats.growth.push_back({integer(growth[i], "nodes", at), integer(growth[i], "iterations", at),
+                            number(growth[i], "time_s", at), number(growth[i], "nearest_time_s", at),
+                            number(growth[i], "heap_bytes", at)});
+  }
+  return stats;
+}
+
 json parse_json_text(const std::string& text, const std::string& name) {
   require_utf8(text, name);
   // nlohmann keeps the last of duplicate keys silently; the callback sees

@@ -34,8 +34,10 @@ class JsonFields {
   std::string file_;
 };
 
-// A plan's statistics, the "stats" object of trajectory and benchmark files.
+// A plan's statistics, the "stats" object of trajectory and benchmark files,
+// and back (`field` names the object in errors; missing entries are zero).
 nlohmann::json stats_json(const PlannerStats& stats);
+PlannerStats read_stats_json(const JsonFields& in, const nlohmann::json& stats, const std::string& field);
 
 // Parses JSON; a syntax error, a number beyond double, text that is not
 // UTF-8 or a duplicate key becomes InputError.

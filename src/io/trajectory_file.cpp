@@ -45,23 +45,6 @@ json motion_json(const Trajectory& t, bool success, bool with_junction) {
   return doc;
 }
 
-}  // namespace
-
-json detail::stats_json(const PlannerStats& s) {
-  json growth = json::array();
-  for (const GrowthPoint& g : s.growth)
-    growth.push_back({{"nodes", g.nodes}, {"iterations", g.iterations}, {"time_s", g.time_s},
-                      {"nearest_time_s", g.nearest_time_s}, {"heap_bytes", g.heap_bytes}});
-  return {{"planning_time_s", s.planning_time_s}, {"cpu_time_s", s.cpu_time_s},
-          {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
-          {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
-          {"iterations", s.iterations},           {"seed", s.seed},
-          {"best_gap", s.best_gap},               {"nearest_time_s", s.nearest_time_s},
-          {"heap_bytes", s.heap_bytes},           {"growth", growth}};
-}
-
-namespace {
-
 json gap_closing_json(const GapClosingResult& r) {
   json j = {{"closed", r.closed},         {"gap_before", r.gap_before}, {"gap_after", r.gap_after},
             {"segments", r.segments},     {"iterations", r.iterations}, {"time_s", r.time_s}};
@@ -170,14 +153,13 @@ class TrajectoryReader {
     read_samples(t);
     read_junction(t);
     if (doc_.contains("message") && !doc_["message"].is_null()) file.message = in_.text(doc_, "message", "message");
-    if (doc_.contains("stats") && doc_["stats"].is_object()) file.stats = read_stats(doc_["stats"]);
+    if (doc_.contains("stats") && doc_["stats"].is_object()) file.stats = detail::read_stats_json(in_, doc_["stats"], "stats");
     return file;
   }
 
  private:
   void read_samples(Trajectory& t) const;
   void read_junction(Trajectory& t) const;
-  PlannerStats read_stats(const json& s) const;
 
   const json& doc_;
   std::string source_;
@@ -222,25 +204,6 @@ void TrajectoryReader::read_junction(Trajectory& t) const {
   t.junction = junction;
 }
 
-PlannerStats TrajectoryReader::read_stats(const json& s) const {
-  PlannerStats stats;
-  auto number = [&](const char* key, double fallback) {
-    return s.contains(key) ? in_.number(s, key, std::string("stats.") + key) : fallback;
-  };
-  auto integer = [&](const char* key) {
-    return s.contains(key) ? in_.integer(s, key, std::string("stats.") + key) : 0;
-  };
-  stats.planning_time_s = number("planning_time_s", 0.0);
-  stats.cpu_time_s = number("cpu_time_s", 0.0);
-  stats.nodes = integer("nodes");
-  stats.start_tree_nodes = integer("start_tree_nodes");
-  stats.goal_tree_nodes = integer("goal_tree_nodes");
-  stats.charts = integer("charts");
-  stats.iterations = integer("iterations");
-  if (s.contains("seed")) stats.seed = in_.unsigned_integer(s, "seed", "stats.seed");
-  stats.best_gap = number("best_gap", 0.0);
-  return stats;
-}
 
 }  // namespace
 

@@ -23,7 +23,9 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
   BenchmarkRun run;
   run.plan = plan_with(p, planner);
   run.seed = seed;
+  run.status = run.plan.status;
   run.solved = run.plan.solved();
+  run.goal_error = run.plan.goal_error;
   run.stats = run.plan.stats;
   if (!run.solved) return run;
   const Trajectory& t = run.plan.trajectory;
@@ -137,8 +139,7 @@ std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::st
   return out;
 }
 
-std::string planner_comparison_table(
-    const std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>& planners) {
+std::string planner_comparison_table(const PlannerRuns& planners) {
   std::string out =
       "| planner | solved | check passed | planning time median (s) | min | max | duration median (s) | min | max |\n"
       "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";

@@ -150,7 +150,7 @@ def json_paths(node, path=()):
 
 
 def mutate_json(doc, rng):
-    """One mutation of a parsed trajectory; returns (new text, description)."""
+    """One mutation of a parsed trajectory or bench record; returns (new text, description)."""
     doc = json.loads(json.dumps(doc))
     paths = [p for p in json_paths(doc) if p]
     path = rng.choice(paths)
@@ -158,7 +158,8 @@ def mutate_json(doc, rng):
     for k in path[:-1]:
         parent = parent[k]
     key = path[-1]
-    kind = rng.choice(["delete", "value", "value", "value", "raw", "samples", "junction", "time"])
+    special = ["samples", "junction", "time"] if "samples" in doc else ["shard", "runs", "seeds"]
+    kind = rng.choice(["delete", "value", "value", "value", "raw"] + special)
     raw = None
     if kind == "delete":
         del parent[key]
@@ -190,6 +191,17 @@ def mutate_json(doc, rng):
                                       {"index": 10 ** 12, "gap": 0}, {"gap": 0.1}, [], "x"])
     elif kind == "time":
         doc["samples"][0]["t"] = rng.choice([-1.0, 1e308, -1e308])
+    elif kind == "shard":
+        doc["shard"] = rng.choice([{"index": 0, "count": 1}, {"index": 2, "count": 1}, {"index": 1, "count": 10 ** 6},
+                                   {"index": 1, "count": 2}, "x"])
+    elif kind == "runs":
+        runs = doc["experiments"][0]["planners"][0]["runs"]
+        op = rng.choice(["drop", "repeat", "reverse"])
+        doc["experiments"][0]["planners"][0]["runs"] = {"drop": runs[1:], "repeat": runs + runs,
+                                                        "reverse": runs[::-1]}[op]
+        kind = "runs " + op
+    elif kind == "seeds":
+        doc["grid"]["seeds"] = rng.choice([[], [-1, 2], [1, 2 ** 64], [1, 1], list(range(10 ** 4))])
     text = json.dumps(doc, indent=1).encode()
     if raw is not None:
         text = text.replace(b'"@@RAW@@"', raw.encode())
@@ -225,6 +237,14 @@ class Corpus:
             with open(out, "rb") as f:
                 self.plans[model] = f.read()
             self.files[f"plans/{problem}.json"] = self.plans[model]
+            # A bench record, what bench merge reads.
+            records = os.path.join(scratch, "records_" + problem)
+            os.makedirs(records, exist_ok=True)
+            subprocess.run([cli, "bench", os.path.join(source, "problems", problem + ".yaml"), "--seeds", "1-2",
+                            "--time-limit", "0.3", "--jobs", "1", "--save", records], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=600)
+            with open(os.path.join(records, "bench.json"), "rb") as f:
+                self.files[f"records/{problem}/bench.json"] = f.read()
 
     def start_q(self, model):
         return ",".join(repr(x) for x in json.loads(self.plans[model])["samples"][0]["q"])
@@ -245,20 +265,24 @@ def commands(corpus, model):
         ["track", problem, plan, "--out", "out/track.json"],
         ["replay", problem, plan, "--out", "out/replay.json"],
         ["bench", problem, "--seeds", "1-2", "--time-limit", "0.3", "--jobs", "1", "--out", "out/bench.json"],
+        ["bench", problem, "--seeds", "1-3", "--time-limit", "0.3", "--jobs", "1", "--shard", "2/2",
+         "--db", "out/bench.db", "--ompl-log", "out/bench.log"],
+        ["bench", "merge", f"records/{MODELS[model]}", "--out", "out/merged.md", "--db", "out/merged.db"],
     ]
 
 
 def uses(argv, path):
-    return path in argv or (path.startswith("models/") and any(a.startswith("problems/") for a in argv))
+    return (path in argv or any(path.startswith(a + "/") for a in argv)
+            or (path.startswith("models/") and any(a.startswith("problems/") for a in argv)))
 
 
 def file_case(corpus, rng, n):
     model = rng.choice(list(MODELS))
-    kind = rng.choice(["models", "problems", "plans"])
+    kind = rng.choice(["models", "problems", "plans", "records"])
     path = {"models": f"models/{model}.yaml", "problems": f"problems/{MODELS[model]}.yaml",
-            "plans": f"plans/{MODELS[model]}.json"}[kind]
+            "plans": f"plans/{MODELS[model]}.json", "records": f"records/{MODELS[model]}/bench.json"}[kind]
     original = corpus.files[path]
-    if kind == "plans" and rng.random() < 0.7:
+    if kind in ("plans", "records") and rng.random() < 0.7:
         text, detail = mutate_json(json.loads(original), rng)
     else:
         text, detail = mutate_text(original, rng)
@@ -288,7 +312,8 @@ def option_case(corpus, rng, n):
         detail = f"{argv[i]} {argv[i + 1]!r}"
     elif kind == "out_is_input" and "--out" in argv:
         i = argv.index("--out")
-        argv[i + 1] = rng.choice([a for a in argv if a.startswith(("models/", "problems/", "plans/"))])
+        argv[i + 1] = rng.choice([a for a in argv if a.startswith(("models/", "problems/", "plans/"))] +
+                                 [a + "/bench.json" for a in argv if a.startswith("records/")])
         detail = f"--out {argv[i + 1]}"
     elif kind == "out_nodir" and "--out" in argv:
         i = argv.index("--out")
@@ -311,6 +336,10 @@ def option_case(corpus, rng, n):
                             ["--mass-error", rng.choice(HOSTILE_OPTIONS)]])
         argv += extra
         detail = " ".join(map(repr, extra))
+    if argv[0] == "bench" and kind in ("drop", "unknown"):
+        # bench takes any number of problem files: an option's value left
+        # without its option is read as one, and the error names it.
+        named += [a for a in argv[1:] if not a.startswith("--")]
     return Case(f"case{n}", argv, dict(corpus.files), named, detail)
 
 

@@ -5,6 +5,7 @@
 #include <kinoatlas/planning/plan_result.hpp>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@ namespace kinoatlas {
 
 struct BenchmarkRun {
   std::uint64_t seed = 0;
+  PlanStatus status = PlanStatus::limit_reached;
   bool solved = false;
   bool check_passed = false;
   bool crosses_singularity = false;  // det(Phi_r) changes sign along the plan
@@ -21,8 +23,12 @@ struct BenchmarkRun {
   double gap_before = 0.0;      // the raw gap
   bool gap_closed = false;
   double gap_closing_time_s = 0.0;  // part of stats.planning_time_s
-  PlanResult plan;                  // as the planner returned it
+  std::optional<double> goal_error; // metric, the plan's end to the goal (solved)
+  PlanResult plan;                  // as the planner returned it (empty when read from a file)
 };
+
+// Runs per planner name, in the order they were asked for.
+using PlannerRuns = std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>;
 
 inline constexpr int kMaxBenchmarkJobs = 64;
 
@@ -40,8 +46,7 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
 
 // One line per planner: success, planning time and trajectory duration
 // (medians over solved runs, min and max), from runs of the same seeds.
-std::string planner_comparison_table(
-    const std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>& planners);
+std::string planner_comparison_table(const PlannerRuns& planners);
 
 // A Markdown table: one line per seed, then the summary (success rate,
 // median / min / max planning time, nodes, charts, duration).
