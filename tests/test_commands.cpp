@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -120,6 +121,22 @@ TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
   EXPECT_NE(err.find("--db"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli(bench + " " + problem_path("pendulum_swing_up") + " --out " + dir + "/x.json", &err), 2);
   EXPECT_NE(err.find("have the same name"), std::string::npos) << err;
+}
+
+TEST(BenchCommand, ShowsProgressOnATerminalOnly) {
+  const std::string dir = ::testing::TempDir();
+  const std::string bench = std::string(KINOATLAS_CLI) + " bench " + problem_path("pendulum_swing_up") +
+                            " --seeds 1-3 --jobs 1 --max-nodes 3000";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 1 --max-nodes 3000 > " +
+                             dir + "/quiet.md", &err), 0);
+  EXPECT_EQ(err, "");  // into a file: the tables, nothing else
+  // util-linux's script(1) gives the program a terminal.
+  ASSERT_EQ(std::system(("script -qec '" + bench + " > /dev/null' " + dir + "/terminal.txt > /dev/null").c_str()), 0);
+  const std::string shown = testing::read_text(dir + "/terminal.txt");
+  EXPECT_NE(shown.find("atlas-rrt seed 2: solved in"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("[3/3 runs, 3 solved, "), std::string::npos) << shown;
+  EXPECT_NE(shown.find("s left]"), std::string::npos) << shown;
 }
 
 TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
