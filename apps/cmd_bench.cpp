@@ -187,11 +187,13 @@ int run_merge(const MergeOptions& o) {
   std::vector<std::string> sources;
   for (const std::string& dir : o.dirs) {
     std::vector<std::string> found;
-    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-      const std::string name = entry.path().filename().string();
-      if (entry.is_regular_file() && name.starts_with("bench") && name.ends_with(".json"))
-        found.push_back(entry.path().string());
+    std::error_code error;
+    for (std::filesystem::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
+      const std::string name = it->path().filename().string();
+      if (it->is_regular_file(error) && name.starts_with("bench") && name.ends_with(".json"))
+        found.push_back(it->path().string());
     }
+    if (error) throw InputError(dir, 0, "merge", "cannot read the directory (" + error.message() + ")");
     if (found.empty()) throw InputError(dir, 0, "merge", "no bench*.json record (bench --save DIR writes one)");
     std::sort(found.begin(), found.end());  // the order of a directory's entries is the system's
     for (const std::string& path : found) {

@@ -215,8 +215,11 @@ double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, i
   VecX r(rows), r_trial(rows);
   MatX jacobian(rows, n);
   if (!residual(p, r)) return std::numeric_limits<double>::infinity();
+  // One column costs a simulation of the segments: the time limit is
+  // checked per column, so that it is overrun by one simulation at most.
   auto finite_differences = [&] {
     for (int i = 0; i < n; ++i) {
+      if (termination()) return false;
       VecX p_i = p;
       const double h = p[i] + kDifferenceStep <= hi[i] ? kDifferenceStep : -kDifferenceStep;  // stay in the box
       p_i[i] += h;
@@ -461,6 +464,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
     result.closed = closer.attempt(m_before, m_after, t, result, termination);
   }
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  result.stopped = result.stopped || (!result.closed && termination());  // also within an attempt
   if (!result.closed)
     result.message = fmt::format("the gap stayed at {:.3g} (> {:.0e}){}; the raw plan is kept", result.gap_after,
                                  settings.accept, result.stopped ? " when the time limit was reached" : "");
