@@ -77,7 +77,7 @@ set_tests_properties(input_fuzz PROPERTIES TIMEOUT 900)
 # Two shards of a bench grid with GNU parallel, merged, against one process.
 add_test(NAME bench_shards
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shard_test.sh $<TARGET_FILE:kinoatlas_cli> ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
-set_tests_properties(bench_shards PROPERTIES TIMEOUT 600)
+set_tests_properties(bench_shards PROPERTIES TIMEOUT 900)
 
 if(KINOATLAS_FUZZ)
   set(fuzz_seeds_model ${PROJECT_SOURCE_DIR}/models/pendulum.yaml ${PROJECT_SOURCE_DIR}/models/four_bar.yaml

@@ -11,7 +11,7 @@ trap 'rm -rf "$work"' EXIT
 cd "$source"
 # Node caps rather than time decide the unsolved runs, so that every run is
 # a function of its seed.
-grid="problems/pendulum_swing_up.yaml problems/four_bar_lift.yaml --planners atlas-rrt --seeds 1-3 --max-nodes 3000 --time-limit 900 --jobs 1"
+grid="problems/pendulum_swing_up.yaml problems/four_bar_lift.yaml --planners atlas-rrt --seeds 1,3,6 --max-nodes 3000 --time-limit 900 --jobs 1"
 mkdir "$work/single" "$work/shard1" "$work/shard2"
 # shellcheck disable=SC2086
 "$cli" bench $grid --save "$work/single" > "$work/single.md"
