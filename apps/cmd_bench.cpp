@@ -125,11 +125,17 @@ std::vector<OutputPath> record_outputs(const char* json_option, const std::strin
   return outputs;
 }
 
-void write_record_files(const BenchmarkRecord& record, const std::string& json, const std::string& db,
-                        const std::string& log) {
-  if (!json.empty()) write_benchmark(record, json);
-  if (!db.empty()) write_benchmark_database(record, db);
-  if (!log.empty()) write_ompl_benchmark_logs(record, log);
+// Their texts, to be written together: all of them or none.
+std::vector<OutputText> record_files(const BenchmarkRecord& record, const std::string& json, const std::string& db,
+                                     const std::string& log) {
+  std::vector<OutputText> files;
+  if (!json.empty()) files.push_back({json, benchmark_json(record)});
+  if (!db.empty()) files.push_back({db, benchmark_database(record)});
+  if (!log.empty()) {
+    const std::vector<std::string> paths = ompl_log_paths(record, log);
+    for (std::size_t e = 0; e < paths.size(); ++e) files.push_back({paths[e], ompl_benchmark_log(record, e)});
+  }
+  return files;
 }
 
 // A record with the grid's experiments and no runs: what the outputs' names depend on.
@@ -177,8 +183,9 @@ int run_bench(const BenchOptions& o) {
   };
   const BenchmarkRecord record = run_benchmark_grid(grid, problems, shard, o.jobs, on_run);
   std::cout << record_tables(record, o.growth);
-  write_record_files(record, o.out, o.db, o.ompl_log);
-  if (!o.save.empty()) write_benchmark(record, saved_record_path(o.save, shard));
+  std::vector<OutputText> files = record_files(record, o.out, o.db, o.ompl_log);
+  if (!o.save.empty()) files.push_back({saved_record_path(o.save, shard), benchmark_json(record)});
+  write_files_atomically(files);
   return kExitOk;
 }
 
@@ -206,9 +213,10 @@ int run_merge(const MergeOptions& o) {
   if (!o.out.empty()) outputs.push_back({"--out", o.out});
   require_writable_outputs(outputs, sources);
   const std::string tables = record_tables(merged);
+  std::vector<OutputText> files = record_files(merged, o.json, o.db, o.ompl_log);
   if (o.out.empty()) std::cout << tables;
-  else write_file_atomically(o.out, tables);
-  write_record_files(merged, o.json, o.db, o.ompl_log);
+  else files.push_back({o.out, tables});
+  write_files_atomically(files);
   return kExitOk;
 }
 
