@@ -131,10 +131,8 @@ std::vector<OutputText> record_files(const BenchmarkRecord& record, const std::s
   std::vector<OutputText> files;
   if (!json.empty()) files.push_back({json, benchmark_json(record)});
   if (!db.empty()) files.push_back({db, benchmark_database(record)});
-  if (!log.empty()) {
-    const std::vector<std::string> paths = ompl_log_paths(record, log);
-    for (std::size_t e = 0; e < paths.size(); ++e) files.push_back({paths[e], ompl_benchmark_log(record, e)});
-  }
+  if (!log.empty())
+    for (OutputText& file : ompl_benchmark_log_files(record, log)) files.push_back(std::move(file));
   return files;
 }
 

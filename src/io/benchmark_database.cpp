@@ -1,5 +1,4 @@
 #include <kinoatlas/core/error.hpp>
-#include <kinoatlas/core/output_file.hpp>
 #include <kinoatlas/core/version.hpp>
 #include <kinoatlas/io/benchmark_database.hpp>
 
@@ -202,10 +201,6 @@ std::string benchmark_database(const BenchmarkRecord& record) {
   execute(raw, kViews);
   execute(raw, "COMMIT");
   return serialise(raw);
-}
-
-void write_benchmark_database(const BenchmarkRecord& record, const std::string& path) {
-  write_file_atomically(path, benchmark_database(record));
 }
 
 }  // namespace kinoatlas

@@ -1,4 +1,3 @@
-#include <kinoatlas/core/output_file.hpp>
 #include <kinoatlas/core/version.hpp>
 #include <kinoatlas/io/ompl_benchmark_log.hpp>
 
@@ -82,11 +81,11 @@ std::vector<std::string> ompl_log_paths(const BenchmarkRecord& record, const std
   return paths;
 }
 
-void write_ompl_benchmark_logs(const BenchmarkRecord& record, const std::string& path) {
+std::vector<OutputText> ompl_benchmark_log_files(const BenchmarkRecord& record, const std::string& path) {
   const std::vector<std::string> paths = ompl_log_paths(record, path);
   std::vector<OutputText> files;
   for (std::size_t e = 0; e < paths.size(); ++e) files.push_back({paths[e], ompl_benchmark_log(record, e)});
-  write_files_atomically(files);
+  return files;
 }
 
 }  // namespace kinoatlas

@@ -11,9 +11,7 @@
 
 namespace kinoatlas {
 
-// The database as the bytes of its file.
+// The database as the bytes of its file (write it with core/output_file).
 std::string benchmark_database(const BenchmarkRecord& record);
-// Written atomically (a new file; an existing one is replaced whole).
-void write_benchmark_database(const BenchmarkRecord& record, const std::string& path);
 
 }  // namespace kinoatlas

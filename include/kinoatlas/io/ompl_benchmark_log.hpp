@@ -4,6 +4,7 @@
 // ompl_benchmark_statistics.py reads into a database (docs/CLUSTER.md,
 // "OMPL's formats"): one experiment per log, one block per planner.
 
+#include <kinoatlas/core/output_file.hpp>
 #include <kinoatlas/planning/benchmark_grid.hpp>
 
 #include <string>
@@ -18,7 +19,8 @@ std::string ompl_benchmark_log(const BenchmarkRecord& record, std::size_t experi
 // one per problem, the problem's name before the extension
 // (out.log -> out_five_bar_throw.log).
 std::vector<std::string> ompl_log_paths(const BenchmarkRecord& record, const std::string& path);
-// All of them, or none (core/output_file).
-void write_ompl_benchmark_logs(const BenchmarkRecord& record, const std::string& path);
+// Every log with its path, to be written with write_files_atomically
+// (core/output_file) beside a command's other outputs.
+std::vector<OutputText> ompl_benchmark_log_files(const BenchmarkRecord& record, const std::string& path);
 
 }  // namespace kinoatlas
