@@ -121,7 +121,7 @@ PlannerKind planner_option(const std::string& name, const char* option) {
   PlannerKind kind;
   if (!parse_planner_kind(name, kind))
     throw InputError("command line", 0, option,
-                     "unknown planner '" + name + "' (atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt)");
+                     "unknown planner '" + name + "' (" + planner_kind_names() + ")");
   try {
     require_planner_available(kind);
   } catch (const InputError& e) {

@@ -238,8 +238,8 @@ Command add_bench(CLI::App& app) {
   sub->add_option("problem", o->problems, "Problem files (YAML)");
   sub->add_option("--seeds", o->seeds, "Seeds: a range 1-20, a list 1,4,7, or both (default 1-20)");
   sub->add_option("--planners", o->planners,
-                  "Comma-separated planners to compare on the same seeds (default atlas-rrt): "
-                  "atlas-rrt, ompl-kpiece, ompl-sst, ompl-rrt");
+                  "Comma-separated planners to compare on the same seeds (default atlas-rrt): " +
+                      planner_kind_names());
   sub->add_option("--jobs", o->jobs, "Runs in parallel, 1 to 64 (default: the number of cores)")
       ->check(whole_number_in(1, kMaxBenchmarkJobs));
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit per run in seconds, (0, 1e6]")

@@ -97,8 +97,9 @@ Command add_plan(CLI::App& app) {
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
   sub->add_option("--planner", o->planner,
-                  "atlas-rrt (default), or OMPL's ompl-kpiece, ompl-sst, ompl-rrt on the same "
-                  "manifold, integrator and goal");
+                  "atlas-rrt (default), or OMPL's control planners: ompl-kpiece, ompl-sst, ompl-rrt on "
+                  "the same manifold, integrator and goal; ompl-kpiece-ambient, ompl-sst-ambient, "
+                  "ompl-rrt-ambient with fixed-step projected RK4 in (q, v) instead");
   sub->add_flag("--single-tree", o->single_tree, "Grow only the start tree, towards the goal");
   sub->add_flag("--no-close-gap", o->no_close_gap,
                 "Keep the raw plan: do not refine the actions before the junction to close its gap");

@@ -87,7 +87,7 @@ PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t>
   if (threads != 1) throw InputError("", 0, "threads", "must be 1: a plan runs on one core in this version");
   PlannerKind kind;
   if (!parse_planner_kind(planner, kind))
-    throw InputError("", 0, "planner", "'" + planner + "': atlas-rrt, ompl-kpiece, ompl-sst or ompl-rrt");
+    throw InputError("", 0, "planner", "'" + planner + "' (" + planner_kind_names() + ")");
   bool interrupted = false;
   PlanControl control;
   control.progress_interval = 0.1;

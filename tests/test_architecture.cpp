@@ -2,6 +2,7 @@
 // against brute force, the trajectory file's round trip, cancellation,
 // validation of problems built in code, and objects that cannot dangle.
 #include "test_support.hpp"
+#include "../src/planning/ambient_propagation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -274,7 +275,105 @@ static_assert(!std::is_constructible_v<ActuatorStateEstimator, Model&&>);
 static_assert(!std::is_constructible_v<ComputedTorque, Model&&, double, double>);
 static_assert(std::is_constructible_v<StateManifold, const Model&, SingularityAvoidance>);
 
+TEST(PlannerKinds, EveryNameParsesBackToItsKind) {
+  const std::string names = planner_kind_names();
+  int count = 0;
+  for (std::size_t at = 0; at < names.size();) {
+    const std::size_t end = std::min(names.find(", ", at), names.size());
+    PlannerKind kind;
+    ASSERT_TRUE(parse_planner_kind(names.substr(at, end - at), kind)) << names;
+    EXPECT_EQ(to_string(kind), names.substr(at, end - at));
+    EXPECT_EQ(ambient_propagation(kind), names.substr(at, end - at).ends_with("-ambient"));
+    ++count;
+    at = end + 2;
+  }
+  EXPECT_EQ(count, 7);
+  PlannerKind kind;
+  EXPECT_FALSE(parse_planner_kind("ompl-kpiece-", kind));
+}
+
+// The baseline's propagator is fixed-step projected RK4: its states are
+// ProjectedRk4's, step for step.
+TEST(AmbientPropagation, IsProjectedRk4InEqualSteps) {
+  const Problem p = shipped_problem("five_bar_throw");
+  const StateManifold manifold(p.model, p.avoidance);
+  DynamicsData dynamics(p.model);
+  const VecX x0 = manifold.state_of(p.start_q, p.start_v, dynamics);
+  detail::AmbientPropagation propagation(manifold, nullptr, manifold.b(x0) < 0 ? -1.0 : 1.0);
+  const VecX u = VecX::Constant(p.model.na(), 3.0);
+  VecX x = x0;
+  std::vector<double> times;
+  std::vector<VecX> states;
+  ASSERT_TRUE(propagation.propagate(x, u, 0.0101, [&](double t, const VecX& s) {
+    times.push_back(t);
+    states.push_back(s);
+  }));
+  ASSERT_EQ(times.size(), 5u);  // ceil(0.0101 / 2.5e-3) equal steps
+  ProjectedRk4 rk4(p.model);
+  VecX q = p.start_q, v = p.start_v;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_NEAR(times[k], 0.0101 * static_cast<double>(k + 1) / 5.0, 1e-15);
+    rk4.step(p.model, q, v, u, 0.0101 / 5.0);
+    EXPECT_LT((states[k] - manifold.state_of(q, v, dynamics)).norm(), 1e-13) << k;
+  }
+  EXPECT_EQ(x, states.back());
+}
+
+// With the margin just inside the start's |det(Phi_r)|, a push that lowers
+// it is refused at the first step that would enter the margin, and the
+// state stays at the last one outside it.
+TEST(AmbientPropagation, RefusesTheFirstStepIntoTheMargin) {
+  const Problem p = shipped_problem("five_bar_throw");
+  DynamicsData dynamics(p.model);
+  const double det0 = 1.0 / StateManifold(p.model, p.avoidance).b_of(p.start_q, dynamics);
+  const StateManifold manifold(p.model, {true, 0.999 * std::abs(det0)});
+  const VecX x0 = manifold.state_of(p.start_q, p.start_v, dynamics);
+  int refused = 0;
+  for (double sign : {1.0, -1.0}) {
+    detail::AmbientPropagation propagation(manifold, nullptr, det0 < 0 ? -1.0 : 1.0);
+    const VecX u = sign * effort_limits(p.model);
+    VecX x = x0;
+    int steps = 0;
+    if (propagation.propagate(x, u, 0.2, [&](double, const VecX&) { ++steps; })) continue;
+    ++refused;
+    EXPECT_TRUE(propagation.valid(x));
+    EXPECT_LE(std::abs(manifold.b(x)) * manifold.avoidance().margin, 1.0);
+    ProjectedRk4 rk4(p.model);  // the refused step, by hand
+    VecX q = manifold.q(x), v = manifold.v(x);
+    rk4.step(p.model, q, v, u, detail::kAmbientStep);
+    EXPECT_GT(std::abs(manifold.b_of(q, dynamics)) * manifold.avoidance().margin, 1.0) << steps;
+  }
+  EXPECT_GE(refused, 1);
+}
+
 #ifdef KINOATLAS_TEST_OMPL
+// The baseline plans what check accepts, and its samples are its
+// propagator's: each is one projected RK4 step from the one before.
+TEST(OmplAdapter, AmbientKpiecePlansWhatCheckAcceptsInFixedSteps) {
+  Problem p = shipped_problem("pendulum_swing_up");
+  p.planner.time_limit = 20.0;
+  const PlanResult result = plan_with(p, PlannerKind::ompl_kpiece_ambient);
+  ASSERT_TRUE(result.solved()) << result.message;
+  EXPECT_EQ(result.planner, PlannerKind::ompl_kpiece_ambient);
+  EXPECT_EQ(result.stats.charts, 0);
+  ASSERT_TRUE(result.goal_error);
+  EXPECT_LE(*result.goal_error, p.goal_tolerance);
+  const CheckReport report = check_trajectory(p, result.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, p);
+  ProjectedRk4 rk4(p.model);
+  const auto& samples = result.trajectory.samples;
+  ASSERT_GT(samples.size(), 10u);
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k) {
+    const double h = samples[k + 1].t - samples[k].t;
+    EXPECT_NEAR(h, detail::kAmbientStep, 1e-12) << k;
+    VecX q = samples[k].q, v = samples[k].v;
+    rk4.step(p.model, q, v, samples[k].u, h);
+    worst = std::max({worst, (q - samples[k + 1].q).norm(), (v - samples[k + 1].v).norm()});
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 TEST(OmplAdapter, KpieceThroughTheLibraryPlansWhatCheckAccepts) {
   Problem p = shipped_problem("pendulum_swing_up");
   p.planner.time_limit = 20.0;

@@ -5,6 +5,7 @@
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/metric.hpp>
 
+#include "ambient_propagation.hpp"
 #include "ompl_planner.hpp"
 
 #include <ompl/base/goals/GoalRegion.h>
@@ -111,6 +112,30 @@ class ManifoldPropagator : public oc::StatePropagator {
   int na_;
 };
 
+// The propagator of the -ambient kinds: fixed-step projected RK4 on (q, v),
+// no atlas (ambient_propagation.hpp).
+class AmbientPropagator : public oc::StatePropagator {
+ public:
+  AmbientPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space,
+                    AmbientPropagation& propagation, int na)
+      : oc::StatePropagator(si), space_(space), propagation_(propagation), u_(na) {}
+
+  void propagate(const ob::State* from, const oc::Control* control, double duration,
+                 ob::State* result) const override {
+    u_ = Eigen::Map<const VecX>(control->as<oc::RealVectorControlSpace::ControlType>()->values, u_.size());
+    x_ = space_.as_vector(from);
+    const bool ok = propagation_.propagate(x_, u_, duration);
+    auto out = space_.as_vector(result);
+    out = x_;
+    if (!ok) out[0] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  const ManifoldStateSpace& space_;
+  AmbientPropagation& propagation_;
+  mutable VecX u_, x_;
+};
+
 // The metric ball around the goal. It remembers when a state satisfied it:
 // SST reports its plan only once stopped, so this ends its search.
 class MetricGoal : public ob::GoalRegion {
@@ -178,6 +203,8 @@ ob::PlannerPtr make_planner(PlannerKind kind, const oc::SpaceInformationPtr& si)
       sst->setPruningRadius(0.01);
       return sst;
     }
+    case PlannerKind::ompl_kpiece_ambient: return make_planner(PlannerKind::ompl_kpiece, si);
+    case PlannerKind::ompl_sst_ambient: return make_planner(PlannerKind::ompl_sst, si);
     default: return std::make_shared<oc::RRT>(si);
   }
 }
@@ -188,23 +215,33 @@ struct OmplProblem {
       : manifold(problem.model, problem.avoidance), metric(manifold), atlas(manifold, problem.atlas),
         dynamics(problem.model), collisions(problem.model, problem.obstacles, problem.collisions), start(manifold.state_of(problem.start_q, problem.start_v, dynamics)),
         goal_state(manifold.state_of(problem.goal_q, problem.goal_v, dynamics)),
-        space(std::make_shared<ManifoldStateSpace>(manifold, metric)) {
+        space(std::make_shared<ManifoldStateSpace>(manifold, metric)),
+        ambient(manifold, &collisions, manifold.b(start) < 0.0 ? -1.0 : 1.0) {
     const Model& model = problem.model;
     space->setBounds(sampling_bounds(manifold, start, problem.avoidance.margin));
     space->registerDefaultProjection(std::make_shared<ActuatedProjection>(space, model));
     setup = std::make_unique<oc::SimpleSetup>(control_space(space, model));
     const oc::SpaceInformationPtr si = setup->getSpaceInformation();
-    // Actions held for 1 to 5 propagation steps of a fifth of the action time.
-    si->setPropagationStepSize(problem.planner.action_time / 5.0);
-    si->setMinMaxControlDuration(1, 5);
-    setup->setStatePropagator(std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration, collisions));
-    // Limits, margin and clearance (checked again: OMPL also asks about
-    // states it did not propagate, e.g. the start).
-    setup->setStateValidityChecker([this](const ob::State* s) {
-      const auto x = space->as_vector(s);
-      return state_limits(manifold, x) == StepStatus::ok &&
-             collisions.distance(x.head(manifold.model().nq())).distance >= collisions.clearance();
-    });
+    // Actions held for 1 to 5 propagation steps of a fifth of the action
+    // time. The ambient kinds' propagation step is one RK4 step, so that OMPL
+    // checks validity and the goal after each, as a hand-written set-up
+    // would, and actions last up to 5 action times (0.5 s on the throw: of
+    // the holds tried, 0.1 s to 0.5 s, the fastest; docs/BENCHMARKS.md).
+    if (ambient_propagation(kind)) {
+      si->setPropagationStepSize(kAmbientStep);
+      si->setMinMaxControlDuration(1, std::max(1U, static_cast<unsigned>(std::lround(5.0 * problem.planner.action_time / kAmbientStep))));
+    } else {
+      si->setPropagationStepSize(problem.planner.action_time / 5.0);
+      si->setMinMaxControlDuration(1, 5);
+    }
+    if (ambient_propagation(kind))
+      setup->setStatePropagator(std::make_shared<AmbientPropagator>(si, *space, ambient, model.na()));
+    else
+      setup->setStatePropagator(
+          std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration, collisions));
+    // Limits, margin, side of the singularity and clearance (checked again:
+    // OMPL also asks about states it did not propagate, e.g. the start).
+    setup->setStateValidityChecker([this](const ob::State* s) { return ambient.valid(space->as_vector(s)); });
     ob::ScopedState<> start_state(space);
     space->as_vector(start_state.get()) = start;
     setup->setStartState(start_state);
@@ -221,6 +258,7 @@ struct OmplProblem {
   CollisionChecker collisions;  // one thread: OMPL's control planners run in the caller's
   VecX start, goal_state;
   std::shared_ptr<ManifoldStateSpace> space;
+  AmbientPropagation ambient;  // the -ambient kinds' propagator; its validity test for all kinds
   std::unique_ptr<oc::SimpleSetup> setup;
   std::shared_ptr<MetricGoal> goal;
 };
@@ -232,8 +270,8 @@ struct OmplProblem {
 // rad/s away from the next path state at the throw's speeds; this way the
 // joins differ only where the atlas, grown since, offers another chart
 // (about 1e-10), and restarting at each path state keeps that from
-// accumulating.
-Trajectory resimulate_path(OmplProblem& o, const Problem& problem) {
+// accumulating. The ambient kinds repeat their fixed steps exactly.
+Trajectory resimulate_path(OmplProblem& o, const Problem& problem, bool ambient) {
   const Model& model = problem.model;
   Trajectory trajectory = make_trajectory(model);
   const oc::PathControl& path = o.setup->getSolutionPath();
@@ -249,12 +287,18 @@ Trajectory resimulate_path(OmplProblem& o, const Problem& problem) {
     trajectory.samples.back().u = u;
     const long pieces = std::lround(path.getControlDuration(i) / step);
     for (long k = 0; k < pieces; ++k) {
-      state.chart = o.atlas.chart_at(state.x, work);
       const double t0 = t;
+      const auto record = [&](double time, const VecX& x) {
+        trajectory.samples.push_back(make_sample(o.manifold, t0 + time, x, u));
+      };
       double elapsed = 0.0;
-      integrator.integrate(state, u, step, elapsed, [&](double time, const ManifoldState& s) {
-        trajectory.samples.push_back(make_sample(o.manifold, t0 + time, s.x, u));
-      });
+      if (ambient) {
+        o.ambient.propagate(state.x, u, step, record);
+      } else {
+        state.chart = o.atlas.chart_at(state.x, work);
+        integrator.integrate(state, u, step, elapsed,
+                             [&](double time, const ManifoldState& s) { record(time, s.x); });
+      }
       t = t0 + step;
     }
   }
@@ -289,7 +333,7 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const P
     result.planner = kind;
     result.singularity_avoidance = problem.avoidance.enabled;
     result.stats.seed = problem.planner.seed;
-    result.trajectory = resimulate_path(o, problem);
+    result.trajectory = resimulate_path(o, problem, ambient_propagation(kind));
     const Sample& last = result.trajectory.samples.back();
     result.goal_error = o.metric.distance(last.q, last.v, problem.goal_q, problem.goal_v);
   } else {

@@ -13,18 +13,38 @@ const char* to_string(PlannerKind kind) {
     case PlannerKind::ompl_kpiece: return "ompl-kpiece";
     case PlannerKind::ompl_sst: return "ompl-sst";
     case PlannerKind::ompl_rrt: return "ompl-rrt";
+    case PlannerKind::ompl_kpiece_ambient: return "ompl-kpiece-ambient";
+    case PlannerKind::ompl_sst_ambient: return "ompl-sst-ambient";
+    case PlannerKind::ompl_rrt_ambient: return "ompl-rrt-ambient";
   }
   return "?";
 }
 
+namespace {
+constexpr PlannerKind kPlannerKinds[] = {PlannerKind::atlas_rrt,           PlannerKind::ompl_kpiece,
+                                         PlannerKind::ompl_sst,            PlannerKind::ompl_rrt,
+                                         PlannerKind::ompl_kpiece_ambient, PlannerKind::ompl_sst_ambient,
+                                         PlannerKind::ompl_rrt_ambient};
+}  // namespace
+
 bool parse_planner_kind(const std::string& name, PlannerKind& kind) {
-  for (PlannerKind k : {PlannerKind::atlas_rrt, PlannerKind::ompl_kpiece, PlannerKind::ompl_sst,
-                        PlannerKind::ompl_rrt})
+  for (PlannerKind k : kPlannerKinds)
     if (name == to_string(k)) {
       kind = k;
       return true;
     }
   return false;
+}
+
+std::string planner_kind_names() {
+  std::string names;
+  for (PlannerKind k : kPlannerKinds) names += (names.empty() ? "" : ", ") + std::string(to_string(k));
+  return names;
+}
+
+bool ambient_propagation(PlannerKind kind) {
+  return kind == PlannerKind::ompl_kpiece_ambient || kind == PlannerKind::ompl_sst_ambient ||
+         kind == PlannerKind::ompl_rrt_ambient;
 }
 
 bool planner_available(PlannerKind kind) {

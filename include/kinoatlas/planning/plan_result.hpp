@@ -14,12 +14,28 @@
 
 namespace kinoatlas {
 
-// atlas-rrt is the paper's planner (planner.hpp); the others are OMPL's
-// control planners on the same manifold, integrator, limits and goal.
-enum class PlannerKind { atlas_rrt, ompl_kpiece, ompl_sst, ompl_rrt };
+// atlas-rrt is the paper's planner (planner.hpp); ompl-kpiece, ompl-sst and
+// ompl-rrt are OMPL's control planners on the same manifold, integrator,
+// limits and goal; the -ambient kinds are the same planners with the
+// propagator a user would write without an atlas (fixed-step RK4 on (q, v)
+// projected back onto the loop closure, the margin an invalid state): the
+// baseline of docs/BENCHMARKS.md.
+enum class PlannerKind {
+  atlas_rrt,
+  ompl_kpiece,
+  ompl_sst,
+  ompl_rrt,
+  ompl_kpiece_ambient,
+  ompl_sst_ambient,
+  ompl_rrt_ambient
+};
 
-const char* to_string(PlannerKind kind);  // "atlas-rrt", "ompl-kpiece", "ompl-sst", "ompl-rrt"
+const char* to_string(PlannerKind kind);  // "atlas-rrt", "ompl-kpiece", ..., "ompl-rrt-ambient"
 bool parse_planner_kind(const std::string& name, PlannerKind& kind);
+// Every kind's name, comma-separated, for messages and help texts.
+std::string planner_kind_names();
+// Whether the kind propagates in ambient coordinates (the -ambient kinds).
+bool ambient_propagation(PlannerKind kind);
 // Whether this build of the library has the planner (OMPL's are optional);
 // the require_ form throws InputError (field "planner") when it has not.
 bool planner_available(PlannerKind kind);
