@@ -65,8 +65,10 @@ int run_plan(const PlanOptions& o) {
     return kExitFailed;
   }
   const Trajectory& t = result.trajectory;
-  if (result.gap_closing && !result.gap_closing->closed)
-    std::cerr << "kinoatlas plan: could not close the junction gap: " << result.gap_closing->message << '\n';
+  if (result.gap_closing && result.gap_closing->rejected_meetings > 0)
+    std::cerr << fmt::format("kinoatlas plan: the gaps of {} earlier meetings of the trees could not be closed "
+                             "({:.2f} s); the search went on\n",
+                             result.gap_closing->rejected_meetings, result.gap_closing->rejected_time_s);
   std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s (seed {}): {:.2f} s motion, {} samples, "
                            "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
                            result.stats.planning_time_s, result.stats.seed, t.samples.back().t,

@@ -75,6 +75,8 @@ py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
   d["segments"] = g->segments;
   d["iterations"] = g->iterations;
   d["time_s"] = g->time_s;
+  d["rejected_meetings"] = g->rejected_meetings;
+  d["rejected_time_s"] = g->rejected_time_s;
   d["message"] = g->message;
   return d;
 }

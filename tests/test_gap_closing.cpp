@@ -106,5 +106,42 @@ TEST(GapClosing, PlanClosesByDefault) {
   EXPECT_LE(r.trajectory.junction->gap, 1e-6);
 }
 
+// A meeting whose gap stays open is no plan: with no Gauss-Newton steps
+// allowed, no meeting closes, and the search goes on to the time limit.
+TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
+  Problem problem = lift();
+  problem.planner.close_gap = true;
+  problem.planner.gap_closing.max_iterations = 0;
+  problem.planner.time_limit = 2.0;
+  const PlanResult r = plan(problem);
+  EXPECT_EQ(r.status, PlanStatus::limit_reached);
+  EXPECT_NE(r.message.find("no closed plan within the limits"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.find("(1 meetings"), std::string::npos) << r.message;  // it went on after the first
+  EXPECT_TRUE(r.trajectory.samples.empty());
+}
+
+// With closing limited to the two actions at the junction, some meetings
+// cannot be closed (a few of the seeds 1-10 meet such one first); the
+// search goes on until one can, and the plan it returns is closed.
+TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
+  Problem problem = lift();
+  problem.planner.close_gap = true;
+  problem.planner.gap_closing.segments = {2};
+  problem.planner.time_limit = 60.0;
+  bool went_on = false;
+  for (std::uint64_t seed = 1; seed <= 10 && !went_on; ++seed) {
+    problem.planner.seed = seed;
+    const PlanResult r = plan(problem);
+    ASSERT_EQ(r.status, PlanStatus::solved) << r.message;
+    ASSERT_TRUE(r.gap_closing && r.gap_closing->closed) << seed;
+    EXPECT_LE(r.trajectory.junction->gap, 1e-6);
+    const CheckReport report = check_trajectory(problem, r.trajectory);
+    EXPECT_TRUE(report.passed()) << format_report(report, problem);
+    went_on = r.gap_closing->rejected_meetings >= 1;
+    if (went_on) EXPECT_GT(r.gap_closing->rejected_time_s, 0.0);
+  }
+  EXPECT_TRUE(went_on) << "no seed of 1-10 met an unclosable gap first";
+}
+
 }  // namespace
 }  // namespace kinoatlas

@@ -34,7 +34,7 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
   if (const auto& g = run.plan.gap_closing) {
     run.gap_closed = g->closed;
     run.gap_before = g->gap_before;
-    run.gap_closing_time_s = g->time_s;
+    run.gap_closing_time_s = g->time_s + g->rejected_time_s;  // every attempt's
   }
   const CheckReport check = check_trajectory(p, t);
   run.check_passed = check.passed();

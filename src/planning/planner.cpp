@@ -208,13 +208,31 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
   const Termination termination(settings.time_limit, control.stop);
   monitor.best_gap = metric_.distance(start_, goal_);
 
-  // The paper's loop: grow both trees in turn until they meet.
+  // The paper's loop: grow both trees in turn until they meet, and (with
+  // gap closing on) until a meeting's gap is closed: a meeting that cannot
+  // be closed is no plan, and the search goes on for another.
   std::optional<std::pair<int, int>> meeting;
-  if (monitor.best_gap < problem_.goal_tolerance) meeting = {0, 0};
+  Trajectory trajectory;
+  std::optional<GapClosingResult> closing;
+  int rejected = 0;
+  double rejected_time = 0.0, rejected_gap = 0.0;
+  const auto accept = [&](std::pair<int, int> m) {
+    trajectory = bidirectional ? extract(start_tree, m.first, &goal_tree, m.second)
+                               : extract(start_tree, m.first, nullptr, 0);
+    if (!settings.close_gap || !trajectory.junction) return true;
+    closing = close_gap(problem_, trajectory, settings.gap_closing, termination);
+    if (closing->closed) return true;
+    ++rejected;
+    rejected_time += closing->time_s;
+    rejected_gap = closing->gap_before;
+    return false;
+  };
+  if (monitor.best_gap < problem_.goal_tolerance && accept({0, 0})) meeting = {0, 0};
   while (!meeting && !termination() && !monitor.cancelled() &&
          monitor.nodes() < settings.max_nodes && atlas_.size() < problem_.atlas.max_charts) {
     meeting = grow(start_tree, goal_tree, monitor);
     if (!meeting && bidirectional) meeting = grow(goal_tree, start_tree, monitor);
+    if (meeting && !accept(*meeting)) meeting.reset();
     monitor.end_iteration();
   }
 
@@ -222,9 +240,12 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
     const bool cancelled = monitor.cancelled() || termination.cancelled();
     PlanResult result = unsolved_result(
         model_, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
-        cancelled ? kCancelledMessage
-                  : fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
-                                monitor.best_gap, problem_.goal_tolerance),
+        cancelled   ? kCancelledMessage
+        : rejected  ? fmt::format("no closed plan within the limits ({} meetings of the trees, none of their "
+                                  "gaps closed; the last was {:.4f}; {:.1f} s spent closing)",
+                                  rejected, rejected_gap, rejected_time)
+                    : fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
+                                  monitor.best_gap, problem_.goal_tolerance),
         PlannerKind::atlas_rrt, problem_.avoidance.enabled, settings.seed);
     result.stats = monitor.finish();
     return result;
@@ -232,8 +253,12 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
   PlanResult result;
   result.status = PlanStatus::solved;
   result.singularity_avoidance = problem_.avoidance.enabled;
-  result.trajectory = bidirectional ? extract(start_tree, meeting->first, &goal_tree, meeting->second)
-                                    : extract(start_tree, meeting->first, nullptr, 0);
+  result.trajectory = std::move(trajectory);
+  if (closing) {
+    closing->rejected_meetings = rejected;
+    closing->rejected_time_s = rejected_time;
+    result.gap_closing = closing;
+  }
   const Sample& last = result.trajectory.samples.back();
   result.goal_error = metric_.distance(last.q, last.v, problem_.goal_q, problem_.goal_v);
   result.stats = monitor.finish();  // after the extraction, which adds charts
@@ -258,16 +283,9 @@ PlanResult plan(const Problem& full_problem, const PlanControl& control) {
                                          start_det, goal_det),
                              PlannerKind::atlas_rrt, true, problem.planner.seed);
   }
-  PlanResult result = AtlasRrt(problem).solve(control);
-  if (result.solved() && problem.planner.close_gap && result.trajectory.junction) {
-    // The plan is not done before its gap is closed: the time counts, and
-    // the time limit holds for both together.
-    const Termination termination(problem.planner.time_limit - result.stats.planning_time_s, control.stop);
-    result.gap_closing = close_gap(problem, result.trajectory, GapClosingSettings{}, termination);
-    result.stats.planning_time_s += result.gap_closing->time_s;
-    result.stats.cpu_time_s += result.gap_closing->time_s;
-  }
-  return result;
+  // Gap closing is part of the search (AtlasRrt::solve): its time counts,
+  // and the time limit holds for both together.
+  return AtlasRrt(problem).solve(control);
 }
 
 }  // namespace kinoatlas

@@ -108,6 +108,12 @@ void validate_problem(const Problem& p, const FieldLines& lines) {
     c.fail("planner.integrator", "ambient-rk4 drifts off the manifold: rk4, trapezoid or projected-rk4");
   c.in_range(s.integration.step, 1e-5, 0.05, "planner.step");
   c.int_range(s.max_nodes, 2, 100000000, "planner.max_nodes");
+  const GapClosingSettings& g = s.gap_closing;  // set in code only
+  if (g.segments.empty()) c.fail("planner.gap_closing.segments", "must list at least one count");
+  for (int n : g.segments) c.int_range(n, 1, 1000, "planner.gap_closing.segments");
+  c.int_range(g.max_iterations, 0, 10000, "planner.gap_closing.max_iterations");
+  c.in_range(g.tolerance, 0.0, 1.0, "planner.gap_closing.tolerance");
+  c.in_range(g.accept, 0.0, 1.0, "planner.gap_closing.accept", true);
   c.in_range(s.time_limit, 0.0, 1e6, "planner.time_limit", true);
   const AtlasSettings& a = p.atlas;
   c.in_range(a.chart_radius, 0.0, 1e3, "atlas.chart_radius", true);

@@ -23,15 +23,7 @@
 
 namespace kinoatlas {
 
-struct GapClosingSettings {
-  // How many actions around the junction are adjusted (half before it, half
-  // after): tried in turn until one count closes the gap.
-  std::vector<int> segments = {4, 16, 48};
-  int max_iterations = 80;         // Gauss-Newton steps per attempt
-  double tolerance = 1e-9;         // metric: the iteration stops below it
-  double accept = 1e-6;            // metric: a gap at most this is closed
-  bool adjust_durations = true;    // also move each action's duration (within 0.5x-1.5x)
-};
+// GapClosingSettings: in problem.hpp (PlannerSettings::gap_closing).
 
 struct GapClosingResult {
   bool attempted = false;  // false without a junction
@@ -41,6 +33,10 @@ struct GapClosingResult {
   int segments = 0;        // actions adjusted in the successful (or last) attempt
   int iterations = 0;      // Gauss-Newton steps, all attempts
   double time_s = 0.0;
+  // Set by the planner: earlier meetings of the trees whose gaps this could
+  // not close (the search went on for another), and the time spent on them.
+  int rejected_meetings = 0;
+  double rejected_time_s = 0.0;
   std::string message;
 };
 

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace kinoatlas {
 
@@ -22,9 +23,22 @@ enum class Steering {
   random       // uniformly within the effort limits, as the reference
 };
 
+// How the planner closes the junction of a bidirectional plan
+// (gap_closing.hpp).
+struct GapClosingSettings {
+  // How many actions around the junction are adjusted (half before it, half
+  // after): tried in turn until one count closes the gap.
+  std::vector<int> segments = {4, 16};
+  int max_iterations = 80;         // Gauss-Newton steps per attempt
+  double tolerance = 1e-9;         // metric: the iteration stops below it
+  double accept = 1e-6;            // metric: a gap at most this is closed
+  bool adjust_durations = true;    // also move each action's duration (within 0.5x-1.5x)
+};
+
 struct PlannerSettings {
   bool bidirectional = true;
   bool close_gap = true;          // refine the plan where the trees met (gap_closing.hpp)
+  GapClosingSettings gap_closing;
   double action_time = 0.1;       // s, each action is held for up to this long
   int actions_per_extension = 0;  // candidate actions per extension, 1-64; 0 means 2 n_a
   Steering steering = Steering::linearised;
