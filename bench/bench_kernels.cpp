@@ -196,6 +196,53 @@ BENCHMARK(BM_Integrate100ms)
     ->Args({static_cast<int>(IntegrationMethod::trapezoid), 1})
     ->Args({static_cast<int>(IntegrationMethod::ambient_rk4), 1});
 
+// One integration step of h = range(0) x 0.1 ms from the goal state, as the
+// planner takes them (chart-coordinate RK4 with its error control; its
+// argument 1 = 0 turns the control off), against the same step of projected
+// RK4 in ambient coordinates (the ompl-*-ambient baseline's,
+// BM_ProjectedRk4StepOf). The step is not shortened (max_rotation 0), so
+// both advance the same time; counters: psi's Newton iterations and
+// Jacobian factorisations per step.
+void BM_ChartRk4Step(benchmark::State& state) {
+  FiveBarManifold m;
+  Atlas atlas(m.manifold, {});
+  IntegratorSettings settings{IntegrationMethod::rk4, 1.0};
+  settings.max_rotation = 0.0;
+  if (state.range(1) == 0) settings.local_error = 0.0;
+  LocalIntegrator integrator(atlas, settings);
+  ManifoldState start{m.x, -1};
+  integrator.step(start, VecX::Zero(2), 0.0);  // creates the first chart
+  const double h = 1e-4 * static_cast<double>(state.range(0));
+  ManifoldState s = start;
+  const ChartWorkspace& work = integrator.workspace();
+  const long calls = work.psi_calls, iterations = work.newton_iterations, factorisations = work.factorisations;
+  for (auto _ : state) {
+    s.x = start.x;
+    s.chart = start.chart;
+    benchmark::DoNotOptimize(integrator.step(s, m.f.u, h));
+  }
+  const double steps = static_cast<double>(state.iterations());
+  state.counters["psi_calls"] = static_cast<double>(work.psi_calls - calls) / steps;
+  state.counters["newton_iterations"] = static_cast<double>(work.newton_iterations - iterations) / steps;
+  state.counters["factorisations"] = static_cast<double>(work.factorisations - factorisations) / steps;
+  state.SetLabel(state.range(1) ? "error control" : "no error control");
+}
+BENCHMARK(BM_ChartRk4Step)->Args({25, 1})->Args({25, 0})->Args({100, 1})->Args({100, 0});
+
+void BM_ProjectedRk4StepOf(benchmark::State& state) {
+  const FiveBar& f = five_bar();
+  ProjectedRk4 rk4(f.model);
+  const double h = 1e-4 * static_cast<double>(state.range(0));
+  VecX q = f.q, v = f.v;
+  for (auto _ : state) {
+    q = f.q;
+    v = f.v;
+    rk4.step(f.model, q, v, f.u, h);
+    benchmark::DoNotOptimize(q.data());
+  }
+}
+BENCHMARK(BM_ProjectedRk4StepOf)->Arg(25)->Arg(100);
+
 // Nearest-neighbour queries in a tree of N nodes, as the planner makes two
 // per iteration. The states fill a 4-dimensional set as the throw's do (X
 // has dimension 4): angles and rates are fixed linear maps of (s, t) and

@@ -76,6 +76,7 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
   double previous = std::numeric_limits<double>::infinity();
   bool fresh_jacobian = false;
   const bool reuse = near && work.lu_serial == serial_;
+  ++work.psi_calls;
   for (int it = 0; it < newton.max_iterations; ++it) {
     manifold.residual(x, work.manifold);
     work.rhs.head(nf) = work.manifold.f;
@@ -87,6 +88,7 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
     if (residual <= newton.tolerance ||
         (residual <= 100 * newton.tolerance && residual > 0.5 * previous)) {
       work.last_iterations = it;
+      work.newton_iterations += it;
       return true;
     }
     if ((it == 0 && !reuse) || (!fresh_jacobian && residual > 0.25 * previous)) {
@@ -94,6 +96,7 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
       work.system.topRows(nf) = work.manifold.f_x;
       work.system.bottomRows(k) = to_chart_;
       work.lu.compute(work.system);
+      ++work.factorisations;
       work.lu_serial = serial_;
       fresh_jacobian = true;
     } else {
@@ -104,6 +107,7 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
     x -= work.step;
   }
   work.last_iterations = newton.max_iterations;
+  work.newton_iterations += newton.max_iterations;
   return false;
 }
 

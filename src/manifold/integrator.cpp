@@ -115,8 +115,8 @@ bool LocalIntegrator::sweep_clear(const VecX& x0, const VecX& x1, double h) {
   return sweep_keeps_clearance(d0, s0, d1, s1, h, collisions_->clearance());
 }
 
-bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y) {
-  if (!c.psi(*manifold_, y, x_stage_, work_, atlas_->settings().newton, &x_start_)) return false;
+bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y, const VecX& near) {
+  if (!c.psi(*manifold_, y, x_stage_, work_, atlas_->settings().newton, &near)) return false;
   manifold_->vector_field(x_stage_, u, work_.manifold);
   g_y.noalias() = c.to_chart() * work_.manifold.dx;
   return g_y.allFinite();
@@ -131,13 +131,15 @@ StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
   for (int s = 1; s < 4; ++s) {
     y_stage_ = y0_;
     y_stage_.noalias() += weight[s - 1] * h * stage(s - 1);
-    if (!chart_field(c, y_stage_, u, g1_)) return StepStatus::newton_failed;
+    // Newton starts from the previous stage's point (stages 2 and 3 are
+    // close together): about half the iterations of starting from x0.
+    if (!chart_field(c, y_stage_, u, g1_, s == 1 ? x_start_ : x_stage_)) return StepStatus::newton_failed;
     stage(s) = g1_;
   }
   stage4_ = work_.manifold.dx;
   y1_ = y0_;
   y1_.noalias() += (h / 6.0) * (stage(0) + 2.0 * stage(1) + 2.0 * stage(2) + stage(3));
-  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_start_))
+  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_stage_))
     return StepStatus::newton_failed;
   return StepStatus::ok;
 }
@@ -148,7 +150,7 @@ StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double
   // Predictor: explicit Euler.
   y1_ = y0_;
   y1_.noalias() += h * g0_;
-  if (!chart_field(c, y1_, u, g1_)) return StepStatus::newton_failed;
+  if (!chart_field(c, y1_, u, g1_, x_start_)) return StepStatus::newton_failed;
   // Newton on r(y1) = y1 - y0 - h/2 (G(y0) + G(y1)). The Jacobian
   // I - h/2 dG/dy comes from forward differences and is kept for a few
   // iterations (chord method), refreshed when convergence is slow.
@@ -159,7 +161,7 @@ StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double
       for (int i = 0; i < k; ++i) {
         y_stage_ = y1_;
         y_stage_[i] += delta;
-        if (!chart_field(c, y_stage_, u, update_)) return StepStatus::newton_failed;
+        if (!chart_field(c, y_stage_, u, update_, x_start_)) return StepStatus::newton_failed;
         jacobian_.col(i) = -(0.5 * h / delta) * (update_ - g1_);
         jacobian_(i, i) += 1.0;
       }
@@ -169,7 +171,7 @@ StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double
     residual_.noalias() -= (0.5 * h) * (g0_ + g1_);
     update_.noalias() = jacobian_lu_.solve(residual_);
     y1_ -= update_;
-    if (!chart_field(c, y1_, u, g1_)) return StepStatus::newton_failed;
+    if (!chart_field(c, y1_, u, g1_, x_start_)) return StepStatus::newton_failed;
     const double size = update_.norm();
     if (size <= settings_.implicit_tolerance * (1.0 + y1_.norm())) {
       x_next_ = x_stage_;  // psi(y1), from the last field evaluation

@@ -34,6 +34,9 @@ struct ChartWorkspace {
   Eigen::PartialPivLU<MatX> lu;
   long lu_serial = -1;  // the chart `lu` was factorised for (see Chart::psi)
   int last_iterations = 0;  // Newton iterations of the last psi
+  // Since construction, for profiles: psi calls, their Newton iterations
+  // and Jacobian factorisations.
+  long psi_calls = 0, newton_iterations = 0, factorisations = 0;
 };
 
 // Basis of the tangent space at x, orthonormal in scaled coordinates (the

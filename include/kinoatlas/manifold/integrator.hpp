@@ -109,10 +109,12 @@ class LocalIntegrator {
 
   const IntegratorSettings& settings() const { return settings_; }
   Atlas& atlas() { return *atlas_; }
+  const ChartWorkspace& workspace() const { return work_; }  // its psi counters, for profiles
 
  private:
-  // G(y) = T^T g(psi(y), u) in chart `c`; false when psi or the dynamics fail.
-  bool chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y);
+  // G(y) = T^T g(psi(y), u) in chart `c`, psi's Newton starting near
+  // `near` (psi(y) lands in x_stage_); false when psi or the dynamics fail.
+  bool chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y, const VecX& near);
   StepStatus step_rk4(const Chart& c, const VecX& u, double h);
   StepStatus step_trapezoid(const Chart& c, const VecX& u, double h);
   StepStatus step_ambient(ManifoldState& state, const VecX& u, double h);
