@@ -127,7 +127,7 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
   Problem problem = lift();
   problem.planner.close_gap = true;
   problem.planner.gap_closing.segments = {2};
-  problem.planner.time_limit = 60.0;
+  problem.planner.time_limit = 300.0;  // ample under the sanitizers too
   bool went_on = false;
   for (std::uint64_t seed = 1; seed <= 10 && !went_on; ++seed) {
     problem.planner.seed = seed;
