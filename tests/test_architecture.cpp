@@ -347,19 +347,31 @@ TEST(AmbientPropagation, RefusesTheFirstStepIntoTheMargin) {
 }
 
 #ifdef KINOATLAS_TEST_OMPL
-// The baseline plans what check accepts, and its samples are its
-// propagator's: each is one projected RK4 step from the one before.
-TEST(OmplAdapter, AmbientKpiecePlansWhatCheckAcceptsInFixedSteps) {
-  Problem p = shipped_problem("pendulum_swing_up");
-  p.planner.time_limit = 20.0;
-  const PlanResult result = plan_with(p, PlannerKind::ompl_kpiece_ambient);
-  ASSERT_TRUE(result.solved()) << result.message;
-  EXPECT_EQ(result.planner, PlannerKind::ompl_kpiece_ambient);
-  EXPECT_EQ(result.stats.charts, 0);
-  ASSERT_TRUE(result.goal_error);
-  EXPECT_LE(*result.goal_error, p.goal_tolerance);
+// An OMPL kind's plan of the pendulum swing-up, with what every kind must
+// give: solved, by that kind, within the goal tolerance, accepted by check.
+PlanResult checked_pendulum_plan(PlannerKind kind, const Problem& p) {
+  PlanResult result = plan_with(p, kind);
+  EXPECT_TRUE(result.solved()) << result.message;
+  EXPECT_EQ(result.planner, kind);
+  EXPECT_TRUE(result.goal_error && *result.goal_error <= p.goal_tolerance);
+  EXPECT_GT(result.stats.nodes, 1);
   const CheckReport report = check_trajectory(p, result.trajectory);
   EXPECT_TRUE(report.passed()) << format_report(report, p);
+  return result;
+}
+
+Problem pendulum_for_ompl() {
+  Problem p = shipped_problem("pendulum_swing_up");
+  p.planner.time_limit = 20.0;
+  return p;
+}
+
+// The baseline's samples are its propagator's: each is one projected RK4
+// step from the one before.
+TEST(OmplAdapter, AmbientKpiecePlansWhatCheckAcceptsInFixedSteps) {
+  const Problem p = pendulum_for_ompl();
+  const PlanResult result = checked_pendulum_plan(PlannerKind::ompl_kpiece_ambient, p);
+  EXPECT_EQ(result.stats.charts, 0);
   ProjectedRk4 rk4(p.model);
   const auto& samples = result.trajectory.samples;
   ASSERT_GT(samples.size(), 10u);
@@ -375,17 +387,8 @@ TEST(OmplAdapter, AmbientKpiecePlansWhatCheckAcceptsInFixedSteps) {
 }
 
 TEST(OmplAdapter, KpieceThroughTheLibraryPlansWhatCheckAccepts) {
-  Problem p = shipped_problem("pendulum_swing_up");
-  p.planner.time_limit = 20.0;
-  const PlanResult result = plan_with(p, PlannerKind::ompl_kpiece);
-  ASSERT_TRUE(result.solved()) << result.message;
-  EXPECT_EQ(result.planner, PlannerKind::ompl_kpiece);
+  const PlanResult result = checked_pendulum_plan(PlannerKind::ompl_kpiece, pendulum_for_ompl());
   EXPECT_FALSE(result.trajectory.junction);  // one tree
-  ASSERT_TRUE(result.goal_error);
-  EXPECT_LE(*result.goal_error, p.goal_tolerance);
-  EXPECT_GT(result.stats.nodes, 1);
-  const CheckReport report = check_trajectory(p, result.trajectory);
-  EXPECT_TRUE(report.passed()) << format_report(report, p);
 }
 #else
 TEST(OmplAdapter, IsAnInputErrorWhenNotBuiltIn) {
