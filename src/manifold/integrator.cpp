@@ -131,8 +131,9 @@ StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
   for (int s = 1; s < 4; ++s) {
     y_stage_ = y0_;
     y_stage_.noalias() += weight[s - 1] * h * stage(s - 1);
-    // Newton starts from the previous stage's point (stages 2 and 3 are
-    // close together): about half the iterations of starting from x0.
+    // Newton starts from the previous stage's point, nearer than x0 (stages
+    // 2 and 3 are close together): 12 iterations per 2.5 ms step of the
+    // throw instead of 14 (docs/BENCHMARKS.md, session 9).
     if (!chart_field(c, y_stage_, u, g1_, s == 1 ? x_start_ : x_stage_)) return StepStatus::newton_failed;
     stage(s) = g1_;
   }
