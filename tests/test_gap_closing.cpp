@@ -107,12 +107,14 @@ TEST(GapClosing, PlanClosesByDefault) {
 }
 
 // A meeting whose gap stays open is no plan: with no Gauss-Newton steps
-// allowed, no meeting closes, and the search goes on to the time limit.
+// allowed, no meeting closes, and the search goes on to its node cap (not
+// a time limit: the result must not depend on the build's speed).
 TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
   Problem problem = lift();
   problem.planner.close_gap = true;
   problem.planner.gap_closing.max_iterations = 0;
-  problem.planner.time_limit = 2.0;
+  problem.planner.max_nodes = 200;
+  problem.planner.time_limit = 600.0;
   const PlanResult r = plan(problem);
   EXPECT_EQ(r.status, PlanStatus::limit_reached);
   EXPECT_NE(r.message.find("no closed plan within the limits"), std::string::npos) << r.message;
@@ -121,7 +123,7 @@ TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
 }
 
 // With closing limited to the two actions at the junction, some meetings
-// cannot be closed (a few of the seeds 1-10 meet such one first); the
+// cannot be closed (half of the seeds 1-10 meet such one first); the
 // search goes on until one can, and the plan it returns is closed.
 TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
   Problem problem = lift();
@@ -129,7 +131,9 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
   problem.planner.gap_closing.segments = {2};
   problem.planner.time_limit = 300.0;  // ample under the sanitizers too
   bool went_on = false;
-  for (std::uint64_t seed = 1; seed <= 10 && !went_on; ++seed) {
+  // Quick seeds first (seed 4: one meeting rejected, 0.4 s; seed 2: 21, 3.5 s).
+  for (std::uint64_t seed : {4, 9, 3, 1, 5, 7}) {
+    if (went_on) break;
     problem.planner.seed = seed;
     const PlanResult r = plan(problem);
     ASSERT_EQ(r.status, PlanStatus::solved) << r.message;
@@ -138,9 +142,11 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
     const CheckReport report = check_trajectory(problem, r.trajectory);
     EXPECT_TRUE(report.passed()) << format_report(report, problem);
     went_on = r.gap_closing->rejected_meetings >= 1;
-    if (went_on) EXPECT_GT(r.gap_closing->rejected_time_s, 0.0);
+    if (went_on) {
+      EXPECT_GT(r.gap_closing->rejected_time_s, 0.0);
+    }
   }
-  EXPECT_TRUE(went_on) << "no seed of 1-10 met an unclosable gap first";
+  EXPECT_TRUE(went_on) << "no seed met an unclosable gap first";
 }
 
 }  // namespace
