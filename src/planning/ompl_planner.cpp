@@ -230,15 +230,13 @@ struct OmplProblem {
     if (ambient_propagation(kind)) {
       si->setPropagationStepSize(kAmbientStep);
       si->setMinMaxControlDuration(1, std::max(1U, static_cast<unsigned>(std::lround(5.0 * problem.planner.action_time / kAmbientStep))));
+      setup->setStatePropagator(std::make_shared<AmbientPropagator>(si, *space, ambient, model.na()));
     } else {
       si->setPropagationStepSize(problem.planner.action_time / 5.0);
       si->setMinMaxControlDuration(1, 5);
-    }
-    if (ambient_propagation(kind))
-      setup->setStatePropagator(std::make_shared<AmbientPropagator>(si, *space, ambient, model.na()));
-    else
       setup->setStatePropagator(
           std::make_shared<ManifoldPropagator>(si, *space, atlas, problem.planner.integration, collisions));
+    }
     // Limits, margin, side of the singularity and clearance (checked again:
     // OMPL also asks about states it did not propagate, e.g. the start).
     setup->setStateValidityChecker([this](const ob::State* s) { return ambient.valid(space->as_vector(s)); });
