@@ -12,8 +12,13 @@
 namespace kinoatlas {
 namespace {
 
+// The searches are deterministic; the problem's time limit is lifted so that
+// their outcome does not depend on the build's speed (the sanitizer build is
+// about 50 times slower than the release build).
 Problem problem(const std::string& name) {
-  return load_problem(testing::source_path("problems/" + name + ".yaml"));
+  Problem p = load_problem(testing::source_path("problems/" + name + ".yaml"));
+  p.planner.time_limit = 1e4;
+  return p;
 }
 
 // One plan per problem, shared by the tests that only read it.
@@ -125,7 +130,6 @@ TEST(Planner, RecordsHowTheCostGrows) {
   p.planner.bidirectional = false;
   p.planner.goal_bias = p.planner.connect_bias = 0.0;
   p.planner.max_nodes = 5000;
-  p.planner.time_limit = 1e4;  // the node cap ends it, however slow the build (sanitizers)
   const PlanResult result = plan(p);
   EXPECT_EQ(result.status, PlanStatus::limit_reached);
   const std::vector<GrowthPoint>& growth = result.stats.growth;
