@@ -21,6 +21,7 @@ set(KINOATLAS_TESTS
   test_hostile_input
   test_collisions
   test_benchmark_records
+  test_three_rrr
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

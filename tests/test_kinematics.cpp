@@ -185,7 +185,7 @@ TEST_P(ClosedChainModel, SingularityGradientMatchesFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel, ::testing::Values("five_bar", "four_bar"));
+INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel, ::testing::Values("five_bar", "four_bar", "three_rrr"));
 
 }  // namespace
 }  // namespace kinoatlas

@@ -54,6 +54,8 @@ VecX four_bar_goal_q() {
 VecX seed_configuration(const Model& model) {
   if (model.name == "five_bar") return five_bar_start_q();
   if (model.name == "four_bar") return four_bar_start_q();
+  if (model.name == "three_rrr")
+    return load_problem(source_path("problems/three_rrr_move.yaml")).start_q;
   return VecX::Constant(model.nq(), 0.3);
 }
 
