@@ -88,6 +88,28 @@ TEST(GapClosing, FailureKeepsTheRawPlan) {
   EXPECT_FALSE(t.junction->gap_before);
 }
 
+// Trees that meet at the goal tree's root leave no action after the
+// junction: only the ones before it move, and the goal sample follows the
+// junction at once (the 3-RRR's seed 5 had the goal twice, once out of time
+// order).
+TEST(GapClosing, MeetingAtTheGoalTreesRootMovesTheActionsBeforeIt) {
+  Problem problem = lift();
+  Trajectory t = raw_plan();
+  const int k = t.junction->index;
+  t.samples.resize(k + 2);  // up to the goal tree's node at the junction, made the goal
+  problem.goal_q = t.samples.back().q;
+  problem.goal_v = t.samples.back().v;
+  const GapClosingResult r = close_gap(problem, t);
+  ASSERT_TRUE(r.closed) << r.message;
+  for (std::size_t i = 1; i < t.samples.size(); ++i) ASSERT_GE(t.samples[i].t, t.samples[i - 1].t) << i;
+  EXPECT_EQ(t.junction->index + 2, static_cast<int>(t.samples.size()));
+  EXPECT_EQ(t.samples.back().q, problem.goal_q);
+  CheckTolerances tight;
+  tight.junction = 1e-6;
+  const CheckReport report = check_trajectory(problem, t, tight);
+  EXPECT_TRUE(report.passed()) << format_report(report, problem);
+}
+
 TEST(GapClosing, NothingToDoWithoutAJunction) {
   Trajectory t = raw_plan();
   t.junction.reset();

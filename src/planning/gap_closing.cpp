@@ -306,7 +306,7 @@ struct SideMotion {
 // the new junction index.
 int splice(const StateManifold& manifold, Trajectory& t, int first, int end, const SideMotion& fwd,
            const SideMotion& bwd) {
-  const int k = t.junction->index, last = static_cast<int>(t.samples.size()) - 1;
+  const int last = static_cast<int>(t.samples.size()) - 1;
   std::vector<Sample> samples(t.samples.begin(), t.samples.begin() + first + 1);
   const double t0 = t.samples[first].t;
   for (std::size_t i = 0; i < fwd.states.size(); ++i) {
@@ -323,7 +323,8 @@ int splice(const StateManifold& manifold, Trajectory& t, int first, int end, con
     const double time = t_junction + (backward_span + bwd.states[i].first);
     samples.push_back(make_sample(manifold, time, bwd.states[i].second, bwd.actions[i]));
   }
-  if (bwd.states.empty()) samples.push_back(t.samples[k + 1]);
+  // Without a backward side (end = k + 1) the shifted sample `end` is the
+  // junction's partner, at t_junction.
   const double shift = t_junction + backward_span - t.samples[end].t;
   for (int i = end; i <= last; ++i) {
     samples.push_back(t.samples[i]);
