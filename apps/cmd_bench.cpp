@@ -25,7 +25,7 @@ struct BenchOptions {
   std::string seeds = "1-20", out, planners = "atlas-rrt", save, shard = "1/1", ompl_log, db;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<double> time_limit, effort_limit, goal_tolerance, margin;
-  std::optional<int> max_nodes;
+  std::optional<int> max_nodes, threads;
   bool no_avoidance = false, growth = false;
 };
 
@@ -79,6 +79,10 @@ void apply_overrides(Problem& problem, const BenchOptions& o) {
   if (o.max_nodes) {
     problem.planner.max_nodes = *o.max_nodes;
     overrides.emplace_back("planner.max_nodes", "--max-nodes");
+  }
+  if (o.threads) {
+    problem.planner.threads = *o.threads;
+    overrides.emplace_back("planner.threads", "--threads");
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   validate_overrides(problem, overrides);
@@ -157,7 +161,11 @@ int run_bench(const BenchOptions& o) {
   const BenchmarkGrid grid{o.problems, planner_list(o.planners), parse_seeds(o.seeds, "--seeds")};
   const BenchmarkShard shard = parse_shard(o.shard, "--shard");
   require_distinct_names(grid.problems);
-  for (const std::string& name : grid.planners) planner_option(name, "--planners");
+  for (const std::string& name : grid.planners) {
+    planner_option(name, "--planners");
+    if (o.threads && *o.threads > 1 && planner_option(name, "--planners") != PlannerKind::atlas_rrt)
+      throw InputError("", 0, "--threads", name + " runs on one thread: --threads above 1 is for atlas-rrt only");
+  }
   std::vector<Problem> problems;
   std::vector<std::string> inputs;
   for (const std::string& path : grid.problems) {
@@ -260,6 +268,10 @@ Command add_bench(CLI::App& app) {
       ->check(positive_up_to(1e3));
   sub->add_option("--margin", o->margin, "Override the singularity margin, [1e-6, 1000]")
       ->check(number_in(1e-6, 1e3));
+  sub->add_option("--threads", o->threads,
+                  "Searches in parallel per atlas-rrt run (planner.threads), 1 to 64; a run then takes this "
+                  "many cores besides --jobs")
+      ->check(whole_number_in(1, 64));
   sub->add_option("--max-nodes", o->max_nodes, "Cap on the nodes of both trees together, 2 to 1e8")
       ->check(whole_number_in(2, 100000000));
   sub->add_flag("--growth", o->growth,

@@ -21,6 +21,7 @@ struct PlanOptions {
   std::string problem, out = "plan.json", planner = "atlas-rrt";
   std::optional<std::uint64_t> seed;
   std::optional<double> time_limit, effort_reserve;
+  std::optional<int> threads;
   bool no_avoidance = false, single_tree = false, quiet = false, no_close_gap = false;
 };
 
@@ -41,6 +42,10 @@ int run_plan(const PlanOptions& o) {
   if (o.effort_reserve) {
     problem.planner.effort_reserve = *o.effort_reserve;
     overrides.emplace_back("planner.effort_reserve", "--effort-reserve");
+  }
+  if (o.threads) {
+    problem.planner.threads = *o.threads;
+    overrides.emplace_back("planner.threads", "--threads");
   }
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
@@ -69,9 +74,13 @@ int run_plan(const PlanOptions& o) {
     std::cerr << fmt::format("kinoatlas plan: the gaps of {} earlier meetings of the trees could not be closed "
                              "({:.2f} s); the search went on\n",
                              result.gap_closing->rejected_meetings, result.gap_closing->rejected_time_s);
-  std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s (seed {}): {:.2f} s motion, {} samples, "
+  const PlannerStats& s = result.stats;
+  const std::string seed = s.threads > 1 ? fmt::format("seed {}; {} searches, the winner's seed {}", s.seed,
+                                                       s.threads, s.search_seed)
+                                         : fmt::format("seed {}", s.seed);
+  std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s ({}): {:.2f} s motion, {} samples, "
                            "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
-                           result.stats.planning_time_s, result.stats.seed, t.samples.back().t,
+                           result.stats.planning_time_s, seed, t.samples.back().t,
                            t.samples.size(), result.stats.nodes, result.stats.charts,
                            t.junction ? t.junction->gap : 0.0,
                            o.out);
@@ -96,6 +105,10 @@ Command add_plan(CLI::App& app) {
                   "Share of every effort limit to leave unused, for feedback when the plan is executed "
                   "(default: the problem's planner.effort_reserve), [0, 0.99]")
       ->check(number_in(0.0, 0.99));
+  sub->add_option("--threads", o->threads,
+                  "Searches in parallel, one per thread, 1 to 64 (default: the problem's planner.threads); "
+                  "the plan depends on the seed and this count only")
+      ->check(whole_number_in(1, 64));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
   sub->add_option("--planner", o->planner,

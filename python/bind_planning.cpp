@@ -43,6 +43,8 @@ void bind_problem(py::module_& m) {
   setting<std::uint64_t>(c, "seed", [](Problem& p) -> std::uint64_t& { return p.planner.seed; }, "planner.seed");
   setting<double>(c, "time_limit", [](Problem& p) -> double& { return p.planner.time_limit; }, "planner.time_limit, s");
   setting<int>(c, "max_nodes", [](Problem& p) -> int& { return p.planner.max_nodes; }, "planner.max_nodes");
+  setting<int>(c, "threads", [](Problem& p) -> int& { return p.planner.threads; },
+               "planner.threads, searches in parallel for one plan");
   setting<double>(c, "action_time", [](Problem& p) -> double& { return p.planner.action_time; }, "planner.action_time, s");
   setting<double>(c, "effort_reserve", [](Problem& p) -> double& { return p.planner.effort_reserve; },
                   "planner.effort_reserve, share of every effort limit left unused");
@@ -82,11 +84,12 @@ py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
 }
 
 PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed,
-                            std::optional<double> time_limit, int threads, const std::string& planner) {
+                            std::optional<double> time_limit, std::optional<int> threads,
+                            const std::string& planner) {
   Problem p = problem;
   if (seed) p.planner.seed = *seed;
   if (time_limit) p.planner.time_limit = *time_limit;
-  if (threads != 1) throw InputError("", 0, "threads", "must be 1: a plan runs on one core in this version");
+  if (threads) p.planner.threads = *threads;
   PlannerKind kind;
   if (!parse_planner_kind(planner, kind))
     throw InputError("", 0, "planner", "'" + planner + "' (" + planner_kind_names() + ")");
@@ -121,9 +124,10 @@ void bind_plan(py::module_& m) {
       .def("save", [](const PlanResult& r, const std::string& path) { write_plan(r, path); }, py::arg("path"),
            "Writes the plan file (kinoatlas.trajectory.v1), atomically.");
   m.def("plan", &plan_from_python, py::arg("problem"), py::kw_only(), py::arg("seed") = py::none(),
-        py::arg("time_limit") = py::none(), py::arg("threads") = 1, py::arg("planner") = "atlas-rrt",
-        "Plans from the problem's start to its goal. seed and time_limit override the problem's; "
-        "threads must be 1 in this version. The GIL is released; Ctrl-C stops the search.");
+        py::arg("time_limit") = py::none(), py::arg("threads") = py::none(),
+        py::arg("planner") = "atlas-rrt",
+        "Plans from the problem's start to its goal. seed, time_limit and threads (searches in parallel, "
+        "1 to 64) override the problem's. The GIL is released; Ctrl-C stops the search.");
 }
 
 void bind_check(py::module_& m) {

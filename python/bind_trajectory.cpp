@@ -44,6 +44,8 @@ py::dict stats_dict(const PlannerStats& s) {
   d["charts"] = s.charts;
   d["iterations"] = s.iterations;
   d["seed"] = s.seed;
+  d["threads"] = s.threads;
+  d["search_seed"] = s.search_seed;
   d["best_gap"] = s.best_gap;
   d["nearest_time_s"] = s.nearest_time_s;
   d["heap_bytes"] = s.heap_bytes;

@@ -390,6 +390,17 @@ TEST(OmplAdapter, KpieceThroughTheLibraryPlansWhatCheckAccepts) {
   const PlanResult result = checked_pendulum_plan(PlannerKind::ompl_kpiece, pendulum_for_ompl());
   EXPECT_FALSE(result.trajectory.junction);  // one tree
 }
+
+TEST(OmplAdapter, RunsOnOneThreadOnly) {
+  Problem p = pendulum_for_ompl();
+  p.planner.threads = 2;
+  try {
+    plan_with(p, PlannerKind::ompl_kpiece);
+    ADD_FAILURE() << "planned on two threads";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "planner.threads");
+  }
+}
 #else
 TEST(OmplAdapter, IsAnInputErrorWhenNotBuiltIn) {
   EXPECT_FALSE(planner_available(PlannerKind::ompl_kpiece));

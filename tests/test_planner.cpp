@@ -7,7 +7,11 @@
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
+#include "../src/planning/search_race.hpp"
+
 #include <gtest/gtest.h>
+
+#include <set>
 
 namespace kinoatlas {
 namespace {
@@ -177,6 +181,86 @@ TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {
   EXPECT_TRUE(check_trajectory(p, random.trajectory).passed());
   // Not the same search as the default one.
   EXPECT_NE(random.stats.nodes, planned("four_bar_lift").stats.nodes);
+}
+
+// --- several searches for one plan (planner.threads) -------------------------
+
+TEST(SearchRace, TheFewestIterationsWinThenTheLowestIndex) {
+  detail::SearchRace race;
+  EXPECT_EQ(race.winner(), -1);
+  EXPECT_FALSE(race.lost(1000000, 5));
+  race.finished(40, 3);
+  EXPECT_EQ(race.winner(), 3);
+  EXPECT_FALSE(race.lost(38, 7));  // its next iteration may still meet (39 < 40)
+  EXPECT_TRUE(race.lost(39, 7));   // it would meet at 40 at best: a tie, and 7 > 3
+  EXPECT_FALSE(race.lost(39, 1));  // a tie at 40 goes to the lower index
+  EXPECT_TRUE(race.lost(40, 1));
+  race.finished(40, 1);
+  EXPECT_EQ(race.winner(), 1);
+  race.finished(41, 0);  // later: does not win
+  EXPECT_EQ(race.winner(), 1);
+}
+
+TEST(SearchRace, SeedsOfTheSearches) {
+  EXPECT_EQ(search_seed(17, 0), 17u);  // one thread is the plain search
+  std::set<std::uint64_t> seeds;
+  for (std::uint64_t seed : {0ull, 1ull, 2ull, (1ull << 63) - 1})
+    for (int k = 0; k < 64; ++k) {
+      const std::uint64_t s = search_seed(seed, k);
+      EXPECT_LT(s, 1ull << 63);
+      seeds.insert(s);
+    }
+  EXPECT_EQ(seeds.size(), 4u * 64u);
+}
+
+// The plan of two searches is the plan of the one of them that met in fewer
+// iterations, planned alone: the race changes when a search stops, never
+// what it does.
+TEST(Threads, ThePlanIsThatOfTheSearchThatMetFirst) {
+  Problem p = problem("pendulum_swing_up");
+  p.planner.seed = 3;
+  p.planner.threads = 2;
+  const PlanResult raced = plan(p);
+  ASSERT_EQ(raced.status, PlanStatus::solved) << raced.message;
+  EXPECT_EQ(raced.stats.threads, 2);
+  EXPECT_EQ(raced.stats.seed, 3u);
+  EXPECT_TRUE(check_trajectory(p, raced.trajectory).passed());
+
+  p.planner.threads = 1;
+  std::vector<PlanResult> alone;
+  for (int k = 0; k < 2; ++k) {
+    p.planner.seed = search_seed(3, k);
+    alone.push_back(plan(p));
+    ASSERT_EQ(alone.back().status, PlanStatus::solved);
+  }
+  const int winner = alone[1].stats.iterations < alone[0].stats.iterations ? 1 : 0;
+  EXPECT_EQ(raced.stats.search_seed, search_seed(3, winner));
+  EXPECT_EQ(raced.stats.iterations, alone[winner].stats.iterations);
+  EXPECT_EQ(testing::trajectory_values(raced.trajectory), testing::trajectory_values(alone[winner].trajectory));
+  EXPECT_EQ(alone[0].stats.search_seed, 3u);
+  EXPECT_EQ(alone[0].stats.threads, 1);
+}
+
+TEST(Threads, SameSeedAndCountGiveTheSamePlan) {
+  Problem p = problem("pendulum_swing_up");
+  p.planner.threads = 3;  // more searches than cores: the outcome still does not depend on timing
+  const PlanResult first = plan(p), again = plan(p);
+  ASSERT_EQ(first.status, PlanStatus::solved);
+  EXPECT_EQ(testing::trajectory_values(first.trajectory), testing::trajectory_values(again.trajectory));
+  EXPECT_EQ(first.stats.search_seed, again.stats.search_seed);
+}
+
+TEST(Threads, CountIsOneToSixtyFour) {
+  Problem p = problem("pendulum_swing_up");
+  for (int bad : {0, 65}) {
+    p.planner.threads = bad;
+    try {
+      plan(p);
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "planner.threads");
+    }
+  }
 }
 
 // --- the check catches tampering ---------------------------------------------

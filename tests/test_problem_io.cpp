@@ -110,6 +110,13 @@ TEST(ProblemFiles, EffortReserveIsAShareBelowOne) {
   expect_plan_rejects(bad, "planner.effort_reserve", "must be in [0, 0.99]");
 }
 
+TEST(ProblemFiles, ThreadsAreOneToSixtyFour) {
+  const ProblemVariant ok("threads", "  seed: 1", "  seed: 1\n  threads: 4");
+  EXPECT_EQ(load_problem(ok.path).planner.threads, 4);
+  const ProblemVariant bad("threads_65", "  seed: 1", "  seed: 1\n  threads: 65");
+  expect_plan_rejects(bad, "planner.threads", "must be an integer in [1, 64]");
+}
+
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
   const std::string swing = ::testing::TempDir() + "/pendulum_swing.json";

@@ -96,6 +96,7 @@ json stats_json(const PlannerStats& s) {
           {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
           {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
           {"iterations", s.iterations},           {"seed", s.seed},
+          {"threads", s.threads},                 {"search_seed", s.search_seed},
           {"best_gap", s.best_gap},               {"nearest_time_s", s.nearest_time_s},
           {"heap_bytes", s.heap_bytes},           {"growth", growth}};
 }
@@ -116,6 +117,12 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
   stats.charts = integer(s, "charts", field);
   stats.iterations = integer(s, "iterations", field);
   if (s.contains("seed")) stats.seed = in.unsigned_integer(s, "seed", field + ".seed");
+  stats.search_seed = s.contains("search_seed") ? in.unsigned_integer(s, "search_seed", field + ".search_seed")
+                                                : stats.seed;
+  if (s.contains("threads")) {
+    stats.threads = integer(s, "threads", field);
+    if (stats.threads < 1 || stats.threads > 64) in.fail(field + ".threads", "must be 1 to 64");
+  }
   stats.best_gap = number(s, "best_gap", field);
   stats.nearest_time_s = number(s, "nearest_time_s", field);
   stats.heap_bytes = number(s, "heap_bytes", field);

@@ -330,7 +330,7 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const P
     result.status = PlanStatus::solved;
     result.planner = kind;
     result.singularity_avoidance = problem.avoidance.enabled;
-    result.stats.seed = problem.planner.seed;
+    result.stats.seed = result.stats.search_seed = problem.planner.seed;
     result.trajectory = resimulate_path(o, problem, ambient_propagation(kind));
     const Sample& last = result.trajectory.samples.back();
     result.goal_error = o.metric.distance(last.q, last.v, problem.goal_q, problem.goal_v);

@@ -1,6 +1,8 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
+#include <fmt/format.h>
+
 #ifdef KINOATLAS_WITH_OMPL
 #include "ompl_planner.hpp"
 #endif
@@ -80,13 +82,17 @@ PlanResult unsolved_result(const Model& model, PlanStatus status, std::string me
   result.planner = planner;
   result.singularity_avoidance = singularity_avoidance;
   result.trajectory = make_trajectory(model);
-  result.stats.seed = seed;
+  result.stats.seed = result.stats.search_seed = seed;
   return result;
 }
 
 PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
   require_planner_available(kind);
   if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
+  if (problem.planner.threads > 1)
+    throw InputError(problem.source, 0, "planner.threads",
+                     fmt::format("{} runs on one thread: planner.threads must be 1 (it is {})", to_string(kind),
+                                 problem.planner.threads));
 #ifdef KINOATLAS_WITH_OMPL
   return detail::plan_with_ompl(problem, kind, control);
 #else

@@ -7,12 +7,17 @@
 #include <kinoatlas/planning/steering.hpp>
 
 #include "search_monitor.hpp"
+#include "search_race.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
+#include <exception>
 #include <optional>
+#include <stop_token>
+#include <thread>
 #include <utility>
+#include <vector>
 
 namespace kinoatlas {
 
@@ -39,7 +44,9 @@ class AtlasRrt {
     candidate_.x.resize(manifold_.ambient_dim());
   }
 
-  PlanResult solve(const PlanControl& control);
+  // The search; in a race (several threads) it is search `index` and stops
+  // once another has won.
+  PlanResult solve(const PlanControl& control, detail::SearchRace* race = nullptr, int index = 0);
 
  private:
   // The best motion found by one extension.
@@ -191,7 +198,7 @@ std::optional<std::pair<int, int>> AtlasRrt::grow(MotionTree& tree, const Motion
   return tree.direction() > 0 ? std::make_pair(added, partner) : std::make_pair(partner, added);
 }
 
-PlanResult AtlasRrt::solve(const PlanControl& control) {
+PlanResult AtlasRrt::solve(const PlanControl& control, detail::SearchRace* race, int index) {
   const PlannerSettings& settings = problem_.planner;
   const bool bidirectional = settings.bidirectional;
   MotionTree start_tree(metric_, +1, manifold_.ambient_dim(), model_.na());
@@ -228,7 +235,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
     return false;
   };
   if (monitor.best_gap < problem_.goal_tolerance && accept({0, 0})) meeting = {0, 0};
-  while (!meeting && !termination() && !monitor.cancelled() &&
+  while (!meeting && !termination() && !monitor.cancelled() && !(race && race->lost(monitor.iterations(), index)) &&
          monitor.nodes() < settings.max_nodes && atlas_.size() < problem_.atlas.max_charts) {
     meeting = grow(start_tree, goal_tree, monitor);
     if (!meeting && bidirectional) meeting = grow(goal_tree, start_tree, monitor);
@@ -250,6 +257,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
     result.stats = monitor.finish();
     return result;
   }
+  if (race) race->finished(monitor.iterations(), index);
   PlanResult result;
   result.status = PlanStatus::solved;
   result.singularity_avoidance = problem_.avoidance.enabled;
@@ -265,7 +273,59 @@ PlanResult AtlasRrt::solve(const PlanControl& control) {
   return result;
 }
 
+// planner.threads searches, one per thread, each with its own seed; the
+// winner's plan (search_race.hpp). Search 0 runs on the calling thread and
+// is the only one that reports progress (so a callback that needs the
+// caller's thread, as Python's signal check does, still works); a cancel,
+// from outside or from that callback, stops them all.
+PlanResult race_searches(const Problem& problem, const PlanControl& control) {
+  const int n = problem.planner.threads;
+  detail::SearchRace race;
+  std::stop_source stop_all;
+  std::stop_callback forward(control.stop, [&] { stop_all.request_stop(); });
+  std::vector<PlanResult> results(n);
+  std::vector<std::exception_ptr> errors(n);
+  const auto run = [&](int k) {
+    try {
+      Problem own = problem;
+      own.planner.seed = search_seed(problem.planner.seed, k);
+      PlanControl own_control;
+      own_control.stop = stop_all.get_token();
+      if (k == 0) {
+        own_control.progress = control.progress;
+        own_control.progress_interval = control.progress_interval;
+      }
+      results[k] = AtlasRrt(own).solve(own_control, &race, k);
+      if (results[k].status == PlanStatus::cancelled) stop_all.request_stop();
+    } catch (...) {
+      errors[k] = std::current_exception();
+      stop_all.request_stop();
+    }
+  };
+  {
+    std::vector<std::jthread> threads;
+    for (int k = 1; k < n; ++k) threads.emplace_back(run, k);
+    run(0);
+  }  // joined
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  const int winner = race.winner();
+  PlanResult result = std::move(results[winner >= 0 ? winner : 0]);
+  result.stats.seed = problem.planner.seed;
+  result.stats.threads = n;
+  return result;
+}
+
 }  // namespace
+
+std::uint64_t search_seed(std::uint64_t seed, int index) {
+  if (index == 0) return seed;
+  // SplitMix64's finaliser of the pair: well spread for neighbouring seeds.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(index);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return (z ^ (z >> 31)) >> 1;  // within the seeds' range, [0, 2^63)
+}
 
 PlanResult plan(const Problem& full_problem, const PlanControl& control) {
   validate_problem(full_problem);
@@ -285,6 +345,7 @@ PlanResult plan(const Problem& full_problem, const PlanControl& control) {
   }
   // Gap closing is part of the search (AtlasRrt::solve): its time counts,
   // and the time limit holds for both together.
+  if (problem.planner.threads > 1) return race_searches(problem, control);
   return AtlasRrt(problem).solve(control);
 }
 

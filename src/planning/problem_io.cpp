@@ -97,7 +97,7 @@ void ProblemReader::read_planner() {
   const YAML::Node node =
       section(f, {"bidirectional", "action_time", "actions_per_extension", "steering", "effort_reserve",
                   "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
-                  "close_gap"});
+                  "close_gap", "threads"});
   if (!node) return;
   PlannerSettings& s = p_.planner;
   auto field = [&](const char* key) { return get(node, key, sub_field(f, key)); };
@@ -112,6 +112,7 @@ void ProblemReader::read_planner() {
   if (auto n = field("step")) s.integration.step = in_.positive(n, sub_field(f, "step"));
   if (auto n = field("max_nodes")) s.max_nodes = in_.integer(n, sub_field(f, "max_nodes"));
   if (auto n = field("time_limit")) s.time_limit = in_.positive(n, sub_field(f, "time_limit"));
+  if (auto n = field("threads")) s.threads = in_.integer(n, sub_field(f, "threads"));
   if (auto n = field("seed")) {
     const int seed = in_.integer(n, sub_field(f, "seed"));
     if (seed < 0) in_.fail(n, sub_field(f, "seed"), "must not be negative");

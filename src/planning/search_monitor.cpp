@@ -33,7 +33,7 @@ SearchMonitor::SearchMonitor(const PlanControl& control, std::uint64_t seed,
                              std::function<void(PlannerStats&)> count)
     : control_(control), count_(std::move(count)), wall_start_(Clock::now()),
       cpu_start_(thread_cpu_seconds()), heap_start_(heap_in_use()), next_report_(control.progress_interval) {
-  stats_.seed = seed;
+  stats_.seed = stats_.search_seed = seed;
 }
 
 void SearchMonitor::update() {

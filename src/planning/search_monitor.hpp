@@ -30,6 +30,7 @@ class SearchMonitor {
   }
   // Counts the iteration; records a growth mark and reports progress when due.
   void end_iteration();
+  long iterations() const { return stats_.iterations; }
   // The progress callback asked to stop.
   bool cancelled() const { return cancelled_; }
   // The statistics at the end of the search.

@@ -124,8 +124,21 @@ def test_bad_input_raises_input_error_with_file_line_and_field(tmp_path):
     with pytest.raises(ka.InputError) as error:
         ka.plan(ka.load_problem(LIFT), time_limit=-1.0)
     assert "time_limit" in error.value.field
-    with pytest.raises(ka.InputError):
-        ka.plan(ka.load_problem(LIFT), threads=2)
+    with pytest.raises(ka.InputError) as error:
+        ka.plan(ka.load_problem(LIFT), threads=0)
+    assert error.value.field == "planner.threads"
+
+
+def test_threads_race_searches_to_one_plan():
+    p = ka.load_problem("problems/pendulum_swing_up.yaml")
+    raced = ka.plan(p, seed=3, threads=2)
+    again = ka.plan(p, seed=3, threads=2)
+    assert raced.solved and raced.stats["threads"] == 2 and raced.stats["seed"] == 3
+    assert np.array_equal(raced.trajectory.q, again.trajectory.q)
+    # The winner's seed, planned alone, is the same plan.
+    alone = ka.plan(p, seed=raced.stats["search_seed"], threads=1)
+    assert np.array_equal(raced.trajectory.q, alone.trajectory.q)
+    assert ka.check(p, raced.trajectory).passed
 
 
 def test_singular_dynamics_raise_numerical_error(lift):

@@ -48,9 +48,14 @@ struct PlannerSettings {
   double goal_bias = 0.05;        // probability of steering a tree to the other's root
   double connect_bias = 0.2;      // probability of steering to the other tree's newest node
   IntegratorSettings integration;
-  int max_nodes = 2000000;        // both trees together
+  int max_nodes = 2000000;        // both trees together (per search)
   double time_limit = 600.0;      // s of wall time
   std::uint64_t seed = 1;
+  // Searches run in parallel for one plan, one per thread, each with its own
+  // seed (search_seed), atlas and trees; the plan is that of the search that
+  // meets in the fewest iterations, so it depends on the seed and the thread
+  // count only (docs/PLANNER.md, "Threads"). 1 to 64.
+  int threads = 1;
 
   int candidates(const Model& model) const {
     return actions_per_extension > 0 ? actions_per_extension : 2 * model.na();
@@ -76,6 +81,11 @@ struct Problem {
 // file ("planner.step", "start.q", ...). The loader calls it too, so a
 // problem built in code meets the same checks as one read from a file.
 void validate_problem(const Problem& problem);
+
+// The seed of search `index` (0 to threads - 1) of a plan with `seed`: the
+// seed itself for search 0 (so one thread is the plain search), a SplitMix64
+// mix of both for the others, in [0, 2^63).
+std::uint64_t search_seed(std::uint64_t seed, int index);
 
 // The problem the planners search: each actuator's effort limit reduced by
 // planner.effort_reserve. Their plans are checked against the full limits.
