@@ -7,6 +7,8 @@
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 #include <kinoatlas/planning/steering.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -36,6 +38,19 @@ void BM_ForwardDynamics(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(forward_dynamics(f.model, f.q, f.v, f.u, data).data());
 }
 BENCHMARK(BM_ForwardDynamics);
+
+// The two-loop 3-RRR at its move's start (problems/three_rrr_move.yaml),
+// moving: KKT 15 x 15, Phi_r 6 x 6.
+void BM_ForwardDynamicsThreeRrr(benchmark::State& state) {
+  static const Problem p = load_problem(KINOATLAS_SOURCE_DIR "/problems/three_rrr_move.yaml");
+  DynamicsData data(p.model);
+  VecX v = VecX::Zero(9), u = (VecX(3) << 1.0, -2.0, 3.0).finished();
+  v.segment<3>(0) << 1.0, -2.0, 0.5;  // any rates: project them onto Phi_q v = 0
+  ClosureData closure(p.model);
+  project_velocity(p.model, p.start_q, v, closure);
+  for (auto _ : state) benchmark::DoNotOptimize(forward_dynamics(p.model, p.start_q, v, u, data).data());
+}
+BENCHMARK(BM_ForwardDynamicsThreeRrr);
 
 void BM_InverseDynamics(benchmark::State& state) {
   const FiveBar& f = five_bar();
