@@ -87,7 +87,29 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
   EXPECT_EQ(doc["experiments"][0]["planners"][1]["planner"], "ompl-kpiece");
   EXPECT_EQ(doc["experiments"][0]["planners"][1]["runs"].size(), 3u);
 }
+
+TEST(BenchCommand, ThreadsAreForAtlasRrtOnly) {
+  std::string err;
+  EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") +
+                                 " --seeds 1 --planners atlas-rrt,ompl-kpiece --threads 2", &err), 2);
+  EXPECT_NE(err.find("--threads"), std::string::npos) << err;
+}
 #endif
+
+TEST(PlanCommand, ThreadsRaceSearchesAndSayWhichWon) {
+  const std::string out = ::testing::TempDir() + "/swing_up_threads.json";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 3 --threads 2 --out " + out, &err),
+            0) << err;
+  EXPECT_NE(err.find("seed 3; 2 searches, the winner's seed " + std::to_string(search_seed(3, 1))),
+            std::string::npos) << err;  // search 1 meets first for seed 3 (tests/test_planner.cpp)
+  nlohmann::json doc;
+  std::ifstream(out) >> doc;
+  EXPECT_EQ(doc["stats"]["threads"], 2);
+  EXPECT_EQ(doc["stats"]["search_seed"], search_seed(3, 1));
+  EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --threads 0 --out " + out, &err), 2);
+  EXPECT_NE(err.find("--threads"), std::string::npos) << err;
+}
 
 TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
   const std::string dir = ::testing::TempDir() + "/bench_files";
