@@ -162,8 +162,8 @@ int run_bench(const BenchOptions& o) {
   const BenchmarkShard shard = parse_shard(o.shard, "--shard");
   require_distinct_names(grid.problems);
   for (const std::string& name : grid.planners) {
-    planner_option(name, "--planners");
-    if (o.threads && *o.threads > 1 && planner_option(name, "--planners") != PlannerKind::atlas_rrt)
+    const PlannerKind kind = planner_option(name, "--planners");
+    if (o.threads && *o.threads > 1 && kind != PlannerKind::atlas_rrt)
       throw InputError("", 0, "--threads", name + " runs on one thread: --threads above 1 is for atlas-rrt only");
   }
   std::vector<Problem> problems;
