@@ -109,6 +109,10 @@ TEST(PlanCommand, ThreadsRaceSearchesAndSayWhichWon) {
   EXPECT_EQ(doc["stats"]["search_seed"], search_seed(3, 1));
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --threads 0 --out " + out, &err), 2);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;
+  const std::string table = ::testing::TempDir() + "/bench_threads.md";
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 3 --jobs 1 --threads 2 > " + table,
+                             &err), 0) << err;
+  EXPECT_NE(testing::read_text(table).find("1 job(s), 2 threads per run"), std::string::npos);
 }
 
 TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {

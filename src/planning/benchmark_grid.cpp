@@ -207,9 +207,11 @@ std::string record_tables(const BenchmarkRecord& record, bool growth) {
   for (const BenchmarkExperiment& e : record.experiments) {
     for (const auto& [name, runs] : e.planners) {
       const int jobs = name == to_string(PlannerKind::atlas_rrt) ? record.jobs : 1;
+      const int threads = runs.empty() ? 1 : runs.front().stats.threads;  // planner.threads, the same for all
+      const std::string searches = threads > 1 ? fmt::format(", {} threads per run", threads) : "";
       const std::string title =
-          fmt::format("{} ({}, singularity avoidance {}, {} job(s){}, time limit {} s)", e.problem, name,
-                      e.singularity_avoidance ? "on" : "off", jobs, processes, e.time_limit_s);
+          fmt::format("{} ({}, singularity avoidance {}, {} job(s){}{}, time limit {} s)", e.problem, name,
+                      e.singularity_avoidance ? "on" : "off", jobs, searches, processes, e.time_limit_s);
       out += benchmark_table(runs, title) + '\n';
       if (growth && name == to_string(PlannerKind::atlas_rrt))
         out += "#### How the cost grows (" + name + ")\n\n" + growth_table(runs) + '\n';
