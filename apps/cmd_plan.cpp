@@ -106,9 +106,10 @@ Command add_plan(CLI::App& app) {
                   "(default: the problem's planner.effort_reserve), [0, 0.99]")
       ->check(number_in(0.0, 0.99));
   sub->add_option("--threads", o->threads,
-                  "Searches in parallel, one per thread, 1 to 64 (default: the problem's planner.threads); "
-                  "the plan depends on the seed and this count only")
-      ->check(whole_number_in(1, 64));
+                  fmt::format("Searches in parallel, one per thread, 1 to {} (default: the problem's "
+                              "planner.threads); the plan depends on the seed and this count only",
+                              kMaxPlannerThreads))
+      ->check(whole_number_in(1, kMaxPlannerThreads));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Plan on (q, v) only, allowing forward singularities to be crossed");
   sub->add_option("--planner", o->planner,

@@ -1,4 +1,5 @@
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/planning/problem.hpp>
 
 #include "json_fields.hpp"
 #include "core/input_text.hpp"
@@ -121,7 +122,8 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
                                                 : stats.seed;
   if (s.contains("threads")) {
     stats.threads = integer(s, "threads", field);
-    if (stats.threads < 1 || stats.threads > 64) in.fail(field + ".threads", "must be 1 to 64");
+    if (stats.threads < 1 || stats.threads > kMaxPlannerThreads)
+      in.fail(field + ".threads", fmt::format("must be 1 to {}", kMaxPlannerThreads));
   }
   stats.best_gap = number(s, "best_gap", field);
   stats.nearest_time_s = number(s, "nearest_time_s", field);

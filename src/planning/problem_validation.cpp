@@ -108,7 +108,7 @@ void validate_problem(const Problem& p, const FieldLines& lines) {
     c.fail("planner.integrator", "ambient-rk4 drifts off the manifold: rk4, trapezoid or projected-rk4");
   c.in_range(s.integration.step, 1e-5, 0.05, "planner.step");
   c.int_range(s.max_nodes, 2, 100000000, "planner.max_nodes");
-  c.int_range(s.threads, 1, 64, "planner.threads");
+  c.int_range(s.threads, 1, kMaxPlannerThreads, "planner.threads");
   const GapClosingSettings& g = s.gap_closing;  // set in code only
   if (g.segments.empty()) c.fail("planner.gap_closing.segments", "must list at least one count");
   for (int n : g.segments) c.int_range(n, 1, 1000, "planner.gap_closing.segments");

@@ -5,6 +5,8 @@
 // never on how the threads were scheduled; a search stops as soon as it can
 // no longer win.
 
+#include <kinoatlas/planning/problem.hpp>
+
 #include <atomic>
 #include <cstdint>
 #include <limits>
@@ -33,7 +35,7 @@ class SearchRace {
   }
 
  private:
-  static constexpr std::uint64_t kMaxSearches = 64;  // planner.threads <= 64
+  static constexpr std::uint64_t kMaxSearches = kMaxPlannerThreads;
   static constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
   // (iterations, index) in lexicographic order as one number.
   static std::uint64_t key(long iterations, int index) {

@@ -35,6 +35,9 @@ struct GapClosingSettings {
   bool adjust_durations = true;    // also move each action's duration (within 0.5x-1.5x)
 };
 
+// The most searches one plan may race (planner.threads).
+inline constexpr int kMaxPlannerThreads = 64;
+
 struct PlannerSettings {
   bool bidirectional = true;
   bool close_gap = true;          // refine the plan where the trees met (gap_closing.hpp)
@@ -54,7 +57,7 @@ struct PlannerSettings {
   // Searches run in parallel for one plan, one per thread, each with its own
   // seed (search_seed), atlas and trees; the plan is that of the search that
   // meets in the fewest iterations, so it depends on the seed and the thread
-  // count only (docs/PLANNER.md, "Threads"). 1 to 64.
+  // count only (docs/PLANNER.md, "Threads"). 1 to kMaxPlannerThreads.
   int threads = 1;
 
   int candidates(const Model& model) const {
