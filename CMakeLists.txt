@@ -84,6 +84,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/view/page/pag
 set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
     src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp src/core/version.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
+    src/model/spatial_kinematics.cpp src/model/closure_rows.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
     src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp)
 set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_checker.cpp)

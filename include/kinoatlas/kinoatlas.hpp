@@ -10,12 +10,14 @@
 #include <kinoatlas/core/version.hpp>
 
 #include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/shape.hpp>
 #include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/kinematics.hpp>
+#include <kinoatlas/model/spatial_kinematics.hpp>
 #include <kinoatlas/model/model.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/model/reachable_region.hpp>

@@ -34,6 +34,7 @@ struct ShapeObject {
 struct CollisionChecker::Impl {
   Impl(const Model& m, const std::vector<Obstacle>& o, const CollisionSettings& settings)
       : model(m), obstacles(o), clearance(settings.clearance), pairs(checked_pairs(m, o, settings)), walk(m) {
+    if (!pairs.empty()) require_planar(m, "collision checking");
     const int links = static_cast<int>(m.links.size());
     const int entities = links + static_cast<int>(o.size());
     checked.assign(entities * entities, false);
@@ -62,7 +63,7 @@ struct CollisionChecker::Impl {
   void place(const VecX& q) {
     for (ShapeObject& s : shapes) {
       if (s.entity == 0 || s.entity >= static_cast<int>(model.links.size())) continue;
-      walk_path(model, model.link_paths[s.entity], Vec2::Zero(), q, nullptr, walk);
+      walk_path(model, model.link_paths[s.entity], Vec3::Zero(), q, nullptr, walk);
       Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
       frame.translation() << walk.point.x(), walk.point.y(), 0.0;
       frame.linear() = Eigen::AngleAxisd(walk.angle, Vec3::UnitZ()).toRotationMatrix();
@@ -131,7 +132,7 @@ Clearance CollisionChecker::distance(const VecX& q) {
 double CollisionChecker::approach_speed(const VecX& q, const VecX& v) {
   Impl& impl = *impl_;
   for (int link : impl.moving) {
-    walk_path(impl.model, impl.model.link_paths[link], Vec2::Zero(), q, &v, impl.walk);
+    walk_path(impl.model, impl.model.link_paths[link], Vec3::Zero(), q, &v, impl.walk);
     impl.speed[link] = impl.walk.point_rate.norm() + std::abs(impl.walk.angular_rate) * impl.reach[link];
   }
   double fastest = 0.0;

@@ -103,12 +103,12 @@ void link_inertial(const Model& model, int link, double& mass, Vec2& com, double
   for (const Body& b : model.bodies)
     if (b.link == link) {
       mass += b.mass;
-      com += b.mass * b.com;
+      com += b.mass * b.com.head<2>();
     }
   if (mass > 0) com /= mass;
   inertia = 0.0;
   for (const Body& b : model.bodies)
-    if (b.link == link) inertia += b.inertia + b.mass * (b.com - com).squaredNorm();
+    if (b.link == link) inertia += b.inertia(2, 2) + b.mass * (b.com.head<2>() - com).squaredNorm();
   if (mass <= 0) {  // MuJoCo needs a positive mass on every moving body
     mass = 1e-9;
     inertia = 1e-12;
@@ -124,8 +124,8 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
     const bool forward = j.child == link;  // walked from parent to child
     // Our frames at q = 0: the child's origin is at parent_point - child_point
     // in the parent's frame, with the same orientation (docs/EXECUTION.md).
-    const Vec2 pos = forward ? Vec2(j.parent_point - j.child_point) : Vec2(j.child_point - j.parent_point);
-    const Vec2 anchor = forward ? j.child_point : j.parent_point;
+    const Vec2 pos = (forward ? j.parent_point - j.child_point : j.child_point - j.parent_point).head<2>();
+    const Vec2 anchor = (forward ? j.child_point : j.parent_point).head<2>();
     const double sign = forward ? 1.0 : -1.0;
     double mass, inertia;
     Vec2 com;
@@ -133,10 +133,10 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
     xml += fmt::format("{}<body name=\"{}\" pos=\"{:.17g} {:.17g} 0\">\n", pad, model.links[link].name, pos.x(), pos.y());
     if (j.type == JointType::revolute)
       xml += fmt::format("{}  <joint name=\"{}\" type=\"hinge\" pos=\"{:.17g} {:.17g} 0\" axis=\"0 0 {:g}\" damping=\"{:.17g}\"/>\n",
-                         pad, j.name, anchor.x(), anchor.y(), sign * j.axis_sign, j.damping);
+                         pad, j.name, anchor.x(), anchor.y(), sign * j.axis.z(), j.damping);
     else
       xml += fmt::format("{}  <joint name=\"{}\" type=\"slide\" pos=\"{:.17g} {:.17g} 0\" axis=\"{:.17g} {:.17g} 0\" damping=\"{:.17g}\"/>\n",
-                         pad, j.name, anchor.x(), anchor.y(), sign * j.direction.x(), sign * j.direction.y(), j.damping);
+                         pad, j.name, anchor.x(), anchor.y(), sign * j.axis.x(), sign * j.axis.y(), j.damping);
     xml += fmt::format("{}  <inertial pos=\"{:.17g} {:.17g} 0\" mass=\"{:.17g}\" diaginertia=\"{:.17g} {:.17g} {:.17g}\"/>\n",
                        pad, com.x(), com.y(), mass, inertia, inertia, inertia);
     xml += geoms_xml(model.links[link].shapes, link, pad + "  ");
@@ -199,7 +199,7 @@ class MujocoRobot final : public SimulatedRobot {
     // The compiler placed each connect's second anchor where body2 is at
     // qpos = 0, where our loops are open: put it at the joint's point.
     for (std::size_t e = 0; e < tree_.cut.size(); ++e) {
-      const Vec2 p = model_.joints[tree_.cut[e]].child_point;
+      const Vec2 p = model_.joints[tree_.cut[e]].child_point.head<2>();
       mjtNum* data = m_->eq_data + e * mjNEQDATA;
       data[3] = p.x();
       data[4] = p.y();
@@ -247,7 +247,7 @@ class MujocoRobot final : public SimulatedRobot {
     read_cut_joints();
     for (int j : tree_.cut) {
       const Joint& joint = model_.joints[j];
-      const double torque = -joint.damping * v_[j] * joint.axis_sign;  // about +z, on the child
+      const double torque = -joint.damping * v_[j] * joint.axis.z();  // about +z, on the child
       d_->xfrc_applied[6 * body_[joint.child] + 5] += torque;
       d_->xfrc_applied[6 * body_[joint.parent] + 5] -= torque;
     }
@@ -296,9 +296,9 @@ class MujocoRobot final : public SimulatedRobot {
     for (int j : tree_.cut) {
       const Joint& joint = model_.joints[j];
       const double relative = angle(body_[joint.child]) - angle(body_[joint.parent]);
-      const double value = joint.axis_sign * relative;
+      const double value = joint.axis.z() * relative;
       q_[j] += std::remainder(value - q_[j], 2.0 * std::numbers::pi);
-      v_[j] = joint.axis_sign * (omega(body_[joint.child]) - omega(body_[joint.parent]));
+      v_[j] = joint.axis.z() * (omega(body_[joint.child]) - omega(body_[joint.parent]));
     }
   }
   double angle(int body) const {
@@ -327,6 +327,7 @@ std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std:
 }
 
 std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions) {
+  require_planar(model, "the MuJoCo model builder");
   return xml_of(model, spanning_tree(model), obstacles, checked_pairs(model, obstacles, collisions));
 }
 

@@ -6,6 +6,7 @@ namespace kinoatlas {
 DynamicsData::DynamicsData(const Model& model)
     : closure(model),
       body_walk(model),
+      spatial_body_walk(model),
       mass(MatX::Zero(model.nq(), model.nq())),
       bias(VecX::Zero(model.nq())),
       ddq(VecX::Zero(model.nq())),
@@ -22,19 +23,54 @@ DynamicsData::DynamicsData(const Model& model)
       phi_r_inverse(MatX::Zero(model.ne(), model.ne())),
       det_gradient(VecX::Zero(model.nq())) {}
 
+namespace {
+
+void add_planar_bodies(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
+  PathKinematics& walk = data.body_walk;
+  for (const Body& body : model.bodies) {
+    walk_path(model, model.link_paths[body.link], body.com, q, &v, walk);
+    const Vec3 body_mass(body.mass, body.mass, body.inertia(2, 2));
+    // M += J^T diag(m, m, I) J; h += J^T diag(m, m, I) Jdot v - J^T (m g, 0).
+    Vec3 force = body_mass.cwiseProduct(walk.jacobian_rate_times_v);
+    force.head<2>() -= body.mass * model.gravity.head<2>();
+    data.mass.noalias() += walk.jacobian.transpose() * body_mass.asDiagonal() * walk.jacobian;
+    data.bias.noalias() += walk.jacobian.transpose() * force;
+  }
+}
+
+// Newton-Euler per body, projected on the coordinates: with Jv, Jw the
+// linear and angular Jacobians of the centre of mass and I the inertia in
+// base axes, M += m Jv^T Jv + Jw^T I Jw and
+// h += Jv^T m (Jv' v - g) + Jw^T (I Jw' v + w x I w), the last the
+// gyroscopic term.
+void add_spatial_bodies(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
+  SpatialPathKinematics& walk = data.spatial_body_walk;
+  for (const Body& body : model.bodies) {
+    walk_spatial_path(model, model.link_paths[body.link], body.com, q, &v, walk);
+    const auto linear = walk.jacobian.topRows<3>();
+    const auto angular = walk.jacobian.bottomRows<3>();
+    const Mat3 inertia = walk.rotation * body.inertia * walk.rotation.transpose();
+    const Vec3& omega = walk.angular_rate;
+    const Vec3 force = body.mass * (walk.jacobian_rate_times_v.head<3>() - model.gravity);
+    const Vec3 torque = inertia * walk.jacobian_rate_times_v.tail<3>() +
+                        omega.cross(inertia * omega);
+    data.mass.noalias() += body.mass * linear.transpose() * linear;
+    data.mass.noalias() += angular.transpose() * inertia * angular;
+    data.bias.noalias() += linear.transpose() * force;
+    data.bias.noalias() += angular.transpose() * torque;
+  }
+}
+
+}  // namespace
+
 void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data,
                            ClosureOrder closure_order) {
   data.mass.setZero();
   data.bias.setZero();
-  PathKinematics& walk = data.body_walk;
-  for (const Body& body : model.bodies) {
-    walk_path(model, model.link_paths[body.link], body.com, q, &v, walk);
-    const Vec3 body_mass(body.mass, body.mass, body.inertia);
-    // M += J^T diag(m, m, I) J; h += J^T diag(m, m, I) Jdot v - J^T (m g, 0).
-    Vec3 force = body_mass.cwiseProduct(walk.jacobian_rate_times_v);
-    force.head<2>() -= body.mass * model.gravity;
-    data.mass.noalias() += walk.jacobian.transpose() * body_mass.asDiagonal() * walk.jacobian;
-    data.bias.noalias() += walk.jacobian.transpose() * force;
+  if (model.spatial) {
+    add_spatial_bodies(model, q, v, data);
+  } else {
+    add_planar_bodies(model, q, v, data);
   }
   for (int i = 0; i < model.nq(); ++i) data.bias[i] += model.joints[i].damping * v[i];
   if (model.ne() > 0) compute_closure(model, q, &v, closure_order, data.closure);
@@ -102,18 +138,33 @@ const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, c
 double kinetic_energy(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
   double energy = 0.0;
   for (const Body& body : model.bodies) {
-    walk_path(model, model.link_paths[body.link], body.com, q, &v, data.body_walk);
-    energy += 0.5 * (body.mass * data.body_walk.point_rate.squaredNorm() +
-                     body.inertia * data.body_walk.angular_rate * data.body_walk.angular_rate);
+    if (model.spatial) {
+      SpatialPathKinematics& walk = data.spatial_body_walk;
+      walk_spatial_path(model, model.link_paths[body.link], body.com, q, &v, walk);
+      const Vec3 omega = walk.rotation.transpose() * walk.angular_rate;  // in the body's axes
+      energy += 0.5 * (body.mass * walk.point_rate.squaredNorm() + omega.dot(body.inertia * omega));
+    } else {
+      walk_path(model, model.link_paths[body.link], body.com, q, &v, data.body_walk);
+      energy += 0.5 * (body.mass * data.body_walk.point_rate.squaredNorm() +
+                       body.inertia(2, 2) * data.body_walk.angular_rate *
+                           data.body_walk.angular_rate);
+    }
   }
   return energy;
 }
 
 double potential_energy(const Model& model, const VecX& q, DynamicsData& data) {
   double energy = 0.0;
-  for (const Body& body : model.bodies)
-    energy -= body.mass * model.gravity.dot(link_point_position(model, body.link, body.com, q,
-                                                                data.body_walk));
+  for (const Body& body : model.bodies) {
+    if (model.spatial) {
+      walk_spatial_path(model, model.link_paths[body.link], body.com, q, nullptr,
+                        data.spatial_body_walk);
+      energy -= body.mass * model.gravity.dot(data.spatial_body_walk.point);
+    } else {
+      energy -= body.mass * model.gravity.head<2>().dot(
+                                link_point_position(model, body.link, body.com, q, data.body_walk));
+    }
+  }
   return energy;
 }
 

@@ -15,10 +15,14 @@ int longest_path(const Model& model) {
   return static_cast<int>(n);
 }
 
-// Rotation of the link entered relative to the link left, per unit of q.
+// Rotation of the link entered relative to the link left, per unit of q
+// (a planar revolute axis is +z or -z).
 double turn_rate(const Joint& joint, int direction) {
-  return joint.type == JointType::revolute ? direction * joint.axis_sign : 0.0;
+  return joint.type == JointType::revolute ? direction * joint.axis.z() : 0.0;
 }
+
+// A planar model's points and directions lie in z = 0.
+Vec2 in_plane(const Vec3& p) { return p.head<2>(); }
 
 }  // namespace
 
@@ -31,7 +35,7 @@ PathKinematics::PathKinematics(const Model& model)
   leaving_angular_rate.resize(n);
 }
 
-void walk_path(const Model& model, const Path& path, const Vec2& local_point,
+void walk_path(const Model& model, const Path& path, const Vec3& local_point,
                const VecX& q, const VecX* v, PathKinematics& out) {
   Vec2 origin(0.0, 0.0), origin_rate(0.0, 0.0);
   double angle = 0.0, omega = 0.0;
@@ -40,8 +44,8 @@ void walk_path(const Model& model, const Path& path, const Vec2& local_point,
     const Joint& joint = model.joints[path[i].joint];
     const int dir = path[i].direction;
     const int j = path[i].joint;
-    const Vec2& from_point = dir > 0 ? joint.parent_point : joint.child_point;
-    const Vec2& to_point = dir > 0 ? joint.child_point : joint.parent_point;
+    const Vec2 from_point = in_plane(dir > 0 ? joint.parent_point : joint.child_point);
+    const Vec2 to_point = in_plane(dir > 0 ? joint.child_point : joint.parent_point);
 
     const Vec2 arm = rotation * from_point;
     Vec2 attach = origin + arm;
@@ -55,7 +59,7 @@ void walk_path(const Model& model, const Path& path, const Vec2& local_point,
       if (v) omega += turn_rate(joint, dir) * (*v)[j];
       rotation = Eigen::Rotation2Dd(angle);
     } else {
-      const Vec2 axis = rotation * joint.direction;
+      const Vec2 axis = rotation * in_plane(joint.axis);
       out.slide_axis[i] = axis;
       attach += dir * q[j] * axis;
       if (v) attach_rate += dir * ((*v)[j] * axis + q[j] * omega * perp(axis));
@@ -64,7 +68,7 @@ void walk_path(const Model& model, const Path& path, const Vec2& local_point,
     origin = attach - back;
     origin_rate = attach_rate - omega * perp(back);
   }
-  const Vec2 arm = rotation * local_point;
+  const Vec2 arm = rotation * in_plane(local_point);
   out.point = origin + arm;
   out.angle = angle;
   out.point_rate = origin_rate + omega * perp(arm);
@@ -127,7 +131,7 @@ void path_hessian(const Model& model, const Path& path, const PathKinematics& wa
   }
 }
 
-Vec2 link_point_position(const Model& model, int link, const Vec2& local_point,
+Vec2 link_point_position(const Model& model, int link, const Vec3& local_point,
                          const VecX& q, PathKinematics& scratch) {
   walk_path(model, model.link_paths[link], local_point, q, nullptr, scratch);
   return scratch.point;

@@ -3,10 +3,13 @@
 #include "core/yaml_fields.hpp"
 #include "model/shape_io.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include <array>
 #include <deque>
 #include <map>
+#include <numeric>
 
 namespace kinoatlas {
 
@@ -34,6 +37,13 @@ int Model::joint_index(const std::string& name) const {
   return -1;
 }
 
+void require_planar(const Model& model, const std::string& stage) {
+  if (!model.spatial) return;
+  throw InputError(model.source, 0, "space",
+                   fmt::format("{} handles planar models only, and model '{}' is spatial",
+                               stage, model.name));
+}
+
 namespace {
 
 using detail::index_field;
@@ -41,19 +51,30 @@ using detail::sub_field;
 using detail::YamlFields;
 
 // Named geometry points of every link, for fields that accept a name.
-using PointTable = std::vector<std::map<std::string, Vec2>>;
+using PointTable = std::vector<std::map<std::string, Vec3>>;
+
+// A universal joint of the file: its name and the two revolute joints it
+// became (docs/MODEL_FORMAT.md, "Spatial models").
+struct UniversalJoint {
+  std::string name;
+  int first = 0, second = 0;  // joint indices: parent -> cross, cross -> child
+};
+
+// Two unit axes count as orthogonal when their dot product is below this.
+constexpr double kOrthogonalityTolerance = 1e-6;
 
 class ModelReader {
  public:
   ModelReader(const YAML::Node& root, const std::string& file) : root_(root), in_(file) {}
 
   Model read() {
-    in_.allow_only(root_, {"name", "gravity", "base", "links", "joints", "loops", "loads",
-                           "end_effector", "working_mode"},
+    in_.allow_only(root_, {"name", "space", "gravity", "base", "links", "joints", "loops",
+                           "loads", "end_effector", "working_mode"},
                    "");
     model_.name = in_.text(in_.require(root_, "name", ""), "name");
     model_.source = in_.file();
-    if (root_["gravity"]) model_.gravity = in_.vec2(root_["gravity"], "gravity");
+    read_space();
+    if (root_["gravity"]) model_.gravity = vector3(root_["gravity"], "gravity");
     read_base();
     read_links();
     read_joints();
@@ -67,6 +88,53 @@ class ModelReader {
   }
 
  private:
+  void read_space() {
+    const YAML::Node node = root_["space"];
+    if (!node) return;
+    const std::string space = in_.text(node, "space");
+    if (space == "spatial") {
+      model_.spatial = true;
+      model_.gravity = Vec3(0.0, 0.0, -9.80665);
+    } else if (space != "planar") {
+      in_.fail(node, "space", fmt::format("expected planar or spatial, not '{}'", space));
+    }
+  }
+
+  // A point or vector of the model's space: [x, y] in a planar model (z = 0),
+  // [x, y, z] in a spatial one.
+  Vec3 vector3(const YAML::Node& node, const std::string& field) const {
+    if (model_.spatial) return in_.vector(node, field, 3);
+    const Vec2 p = in_.vec2(node, field);
+    return Vec3(p.x(), p.y(), 0.0);
+  }
+
+  // A planar inertia is the scalar about z; a spatial one is 3 numbers (the
+  // diagonal in link axes) or a symmetric positive semi-definite 3 x 3.
+  Mat3 inertia(const YAML::Node& node, const std::string& field) const {
+    Mat3 inertia = Mat3::Zero();
+    if (!model_.spatial) {
+      inertia(2, 2) = in_.non_negative(node, field);
+      return inertia;
+    }
+    if (node.IsSequence() && node.size() == 3 && node[0].IsScalar()) {
+      for (int i = 0; i < 3; ++i)
+        inertia(i, i) = in_.non_negative(node[i], index_field(field, static_cast<std::size_t>(i)));
+      return inertia;
+    }
+    if (!node.IsSequence() || node.size() != 3)
+      in_.fail(node, field, "expected [ixx, iyy, izz] or a 3 x 3 matrix (three rows of three)");
+    for (int i = 0; i < 3; ++i)
+      inertia.row(i) = in_.vector(node[i], index_field(field, static_cast<std::size_t>(i)), 3);
+    if ((inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + inertia.norm()))
+      in_.fail(node, field, "an inertia matrix must be symmetric");
+    const double least = Eigen::SelfAdjointEigenSolver<Mat3>(inertia).eigenvalues()[0];
+    if (least < -1e-9 * (1.0 + inertia.norm()))
+      in_.fail(node, field,
+               fmt::format("an inertia matrix must be positive semi-definite (eigenvalue {:.3g})",
+                           least));
+    return inertia;
+  }
+
   void read_base() {
     Link base;
     base.name = "base";
@@ -87,7 +155,7 @@ class ModelReader {
     in_.require_map(points, sub_field(field, "points"));
     for (const auto& entry : points) {
       const std::string name = entry.first.as<std::string>();
-      points_[link][name] = in_.vec2(entry.second, sub_field(field, "points." + name));
+      points_[link][name] = vector3(entry.second, sub_field(field, "points." + name));
     }
   }
 
@@ -106,8 +174,7 @@ class ModelReader {
         in_.fail(node["name"], sub_field(field, "name"),
                  fmt::format("duplicate link name '{}'", link.name));
       link.mass = in_.non_negative(in_.require(node, "mass", field), sub_field(field, "mass"));
-      link.inertia =
-          in_.non_negative(in_.require(node, "inertia", field), sub_field(field, "inertia"));
+      link.inertia = inertia(in_.require(node, "inertia", field), sub_field(field, "inertia"));
       model_.links.push_back(link);
       points_.emplace_back();
       read_points(node, static_cast<int>(model_.links.size()) - 1, field);
@@ -121,8 +188,8 @@ class ModelReader {
     }
   }
 
-  // A point given as [x, y] or as the name of one of the link's points.
-  Vec2 point(const YAML::Node& node, int link, const std::string& field) const {
+  // A point given as coordinates or as the name of one of the link's points.
+  Vec3 point(const YAML::Node& node, int link, const std::string& field) const {
     if (node.IsScalar()) {
       const auto found = points_[link].find(node.Scalar());
       if (found == points_[link].end())
@@ -131,7 +198,7 @@ class ModelReader {
                              node.Scalar()));
       return found->second;
     }
-    return in_.vec2(node, field);
+    return vector3(node, field);
   }
 
   // The link's collision geometry (docs/COLLISIONS.md), points in its frame.
@@ -141,10 +208,7 @@ class ModelReader {
     const std::string list = sub_field(field, "shapes");
     in_.require_sequence(shapes, list);
     const detail::PointReader at = [&](const YAML::Node& node, const std::string& f) {
-      if (node.IsScalar()) {
-        const Vec2 p = point(node, link, f);
-        return Vec3(p.x(), p.y(), 0.0);
-      }
+      if (node.IsScalar()) return point(node, link, f);
       return detail::read_vec3(in_, node, f);
     };
     for (std::size_t i = 0; i < shapes.size(); ++i)
@@ -158,36 +222,146 @@ class ModelReader {
     return index;
   }
 
+  // A direction: [x, y, z] (normalised) or a name, x, +x, -x, ..., -z.
+  Vec3 direction(const YAML::Node& node, const std::string& field) const {
+    if (node.IsScalar()) {
+      const std::string name = in_.text(node, field);
+      const std::string bare = (name.size() == 2 && (name[0] == '+' || name[0] == '-'))
+                                   ? name.substr(1) : name;
+      const double sign = name[0] == '-' ? -1.0 : 1.0;
+      if (bare == "x") return sign * Vec3::UnitX();
+      if (bare == "y") return sign * Vec3::UnitY();
+      if (bare == "z") return sign * Vec3::UnitZ();
+      in_.fail(node, field, fmt::format("expected [x, y, z] or one of x, -x, y, -y, z, -z, not '{}'", name));
+    }
+    const Vec3 axis = in_.vector(node, field, 3);
+    if (axis.norm() < 1e-9) in_.fail(node, field, "an axis must not be the zero vector");
+    return axis.normalized();
+  }
+
+  // A revolute axis: +z or -z in a planar model, any direction in space.
+  Vec3 revolute_axis(const YAML::Node& node, const std::string& field) const {
+    if (!node) return Vec3::UnitZ();
+    if (model_.spatial) return direction(node, field);
+    const std::string axis = in_.text(node, field);
+    if (axis == "+z" || axis == "z") return Vec3::UnitZ();
+    if (axis == "-z") return -Vec3::UnitZ();
+    in_.fail(node, field, fmt::format("a planar joint's axis is +z or -z, not '{}'", axis));
+  }
+
   // The joint's kind and its axis (revolute) or slide direction (prismatic).
-  void read_joint_type(const YAML::Node& node, const std::string& field, Joint& joint) {
-    const std::string type =
-        in_.text(in_.require(node, "type", field), sub_field(field, "type"));
+  void read_joint_type(const YAML::Node& node, const std::string& field, const std::string& type,
+                       Joint& joint) {
     if (type == "revolute") {
       joint.type = JointType::revolute;
       if (node["direction"])
         in_.fail(node["direction"], sub_field(field, "direction"),
                  "a revolute joint has an axis, not a direction");
-      const std::string axis =
-          node["axis"] ? in_.text(node["axis"], sub_field(field, "axis")) : "+z";
-      if (axis == "+z" || axis == "z") {
-        joint.axis_sign = 1.0;
-      } else if (axis == "-z") {
-        joint.axis_sign = -1.0;
-      } else {
-        in_.fail(node["axis"], sub_field(field, "axis"),
-                 fmt::format("a planar joint's axis is +z or -z, not '{}'", axis));
-      }
+      joint.axis = revolute_axis(node["axis"], sub_field(field, "axis"));
     } else if (type == "prismatic") {
       joint.type = JointType::prismatic;
       const YAML::Node dir = in_.require(node, "direction", field);
-      joint.direction = in_.vec2(dir, sub_field(field, "direction"));
-      if (joint.direction.norm() < 1e-12)
+      const Vec3 d = vector3(dir, sub_field(field, "direction"));
+      if (d.norm() < 1e-12)
         in_.fail(dir, sub_field(field, "direction"), "must not be the zero vector");
-      joint.direction.normalize();
+      joint.axis = d.normalized();
     } else {
       in_.fail(node["type"], sub_field(field, "type"),
-               fmt::format("unknown joint type '{}' (revolute or prismatic)", type));
+               fmt::format("unknown joint type '{}' (revolute, prismatic{})", type,
+                           model_.spatial ? " or universal" : ""));
     }
+  }
+
+  // Fields every coordinate of a joint has: damping, limits, actuation.
+  void read_coordinate(const YAML::Node& node, const std::string& field, Joint& joint) {
+    if (node["damping"])
+      joint.damping = in_.non_negative(node["damping"], sub_field(field, "damping"));
+    joint.velocity_limit = in_.positive(in_.require(node, "velocity_limit", field),
+                                        sub_field(field, "velocity_limit"));
+    if (const YAML::Node limits = node["position_limits"]) {
+      const Vec2 range = in_.vec2(limits, sub_field(field, "position_limits"));
+      if (range[0] >= range[1])
+        in_.fail(limits, sub_field(field, "position_limits"),
+                 "lower limit must be below the upper one");
+      joint.lower = range[0];
+      joint.upper = range[1];
+    }
+    if (node["actuated"]) joint.actuated = in_.boolean(node["actuated"], sub_field(field, "actuated"));
+    if (joint.actuated) {
+      joint.effort_limit = in_.positive(in_.require(node, "effort_limit", field),
+                                        sub_field(field, "effort_limit"));
+    } else if (node["effort_limit"]) {
+      in_.fail(node["effort_limit"], sub_field(field, "effort_limit"),
+               "only an actuated joint has an effort limit (add 'actuated: true')");
+    }
+  }
+
+  void require_new_joint_name(const YAML::Node& node, const std::string& field,
+                              const std::string& name) const {
+    bool taken = model_.joint_index(name) >= 0;
+    for (const UniversalJoint& u : universals_) taken = taken || u.name == name;
+    if (taken) in_.fail(node, field, fmt::format("duplicate joint name '{}'", name));
+  }
+
+  void add_joint(const Joint& joint) {
+    model_.joints.push_back(joint);
+    const int index = static_cast<int>(model_.joints.size()) - 1;
+    (joint.actuated ? model_.actuated : model_.unactuated).push_back(index);
+  }
+
+  // Two revolute joints through one point with a massless cross link
+  // between them; the second axis is given, like the first, in the parent's
+  // frame at q = 0 (where every frame has the base's orientation).
+  void add_universal_joint(const YAML::Node& node, const std::string& field, Joint joint) {
+    const std::string name = joint.name;
+    if (!model_.spatial)
+      in_.fail(node["type"], sub_field(field, "type"),
+               "a universal joint needs a spatial model (space: spatial)");
+    if (joint.actuated)
+      in_.fail(node["actuated"], sub_field(field, "actuated"),
+               "a universal joint cannot be actuated (model its motor as a revolute joint)");
+    const YAML::Node axes = in_.require(node, "axes", field);
+    const std::string axes_field = sub_field(field, "axes");
+    if (!axes.IsSequence() || axes.size() != 2)
+      in_.fail(axes, axes_field, "expected two axes [first, second]");
+    const Vec3 first = direction(axes[0], index_field(axes_field, 0));
+    const Vec3 second = direction(axes[1], index_field(axes_field, 1));
+    if (std::abs(first.dot(second)) > kOrthogonalityTolerance)
+      in_.fail(axes, axes_field,
+               fmt::format("the two axes of a universal joint must be orthogonal (their unit "
+                           "vectors' dot product is {:.6g})",
+                           first.dot(second)));
+    std::array<std::string, 2> names{joint.name + "_1", joint.name + "_2"};
+    if (const YAML::Node given = node["coordinates"]) {
+      const std::string f = sub_field(field, "coordinates");
+      if (!given.IsSequence() || given.size() != 2) in_.fail(given, f, "expected two names");
+      for (std::size_t i = 0; i < 2; ++i) names[i] = in_.text(given[i], index_field(f, i));
+    }
+    for (std::size_t i = 0; i < 2; ++i)
+      require_new_joint_name(node, sub_field(field, "coordinates"), names[i]);
+
+    Link cross;
+    cross.name = joint.name + "_cross";
+    if (model_.link_index(cross.name) >= 0)
+      in_.fail(node["name"], sub_field(field, "name"),
+               fmt::format("link name '{}' (the universal joint's cross) is taken", cross.name));
+    model_.links.push_back(cross);
+    points_.emplace_back();
+    const int cross_link = static_cast<int>(model_.links.size()) - 1;
+
+    Joint outer = joint;
+    joint.type = outer.type = JointType::revolute;
+    joint.name = names[0];
+    joint.child = cross_link;
+    joint.child_point = Vec3::Zero();
+    joint.axis = first;
+    outer.name = names[1];
+    outer.parent = cross_link;
+    outer.parent_point = Vec3::Zero();
+    outer.axis = second;
+    add_joint(joint);
+    add_joint(outer);
+    universals_.push_back({name, model_.nq() - 2, model_.nq() - 1});
   }
 
   void read_joints() {
@@ -197,17 +371,19 @@ class ModelReader {
       const YAML::Node node = joints[i];
       const std::string field = index_field("joints", i);
       in_.require_map(node, field);
-      in_.allow_only(node,
-                     {"name", "type", "axis", "direction", "parent", "parent_point", "child",
-                      "child_point", "damping", "velocity_limit", "position_limits",
-                      "actuated", "effort_limit"},
-                     field);
+      const std::string type =
+          in_.text(in_.require(node, "type", field), sub_field(field, "type"));
+      const bool universal = type == "universal";
+      std::vector<std::string> keys{"name", "type", "parent", "parent_point", "child",
+                                    "child_point", "damping", "velocity_limit",
+                                    "position_limits", "actuated", "effort_limit"};
+      keys.emplace_back(universal ? "axes" : "axis");
+      keys.emplace_back(universal ? "coordinates" : "direction");
+      in_.allow_only(node, keys, field);
       Joint joint;
       joint.name = in_.text(in_.require(node, "name", field), sub_field(field, "name"));
-      if (model_.joint_index(joint.name) >= 0)
-        in_.fail(node["name"], sub_field(field, "name"),
-                 fmt::format("duplicate joint name '{}'", joint.name));
-      read_joint_type(node, field, joint);
+      require_new_joint_name(node["name"], sub_field(field, "name"), joint.name);
+      if (!universal) read_joint_type(node, field, type, joint);
       joint.parent = link_ref(in_.require(node, "parent", field), sub_field(field, "parent"));
       joint.child = link_ref(in_.require(node, "child", field), sub_field(field, "child"));
       if (joint.parent == joint.child)
@@ -217,29 +393,12 @@ class ModelReader {
                                  sub_field(field, "parent_point"));
       joint.child_point = point(in_.require(node, "child_point", field), joint.child,
                                 sub_field(field, "child_point"));
-      if (node["damping"])
-        joint.damping = in_.non_negative(node["damping"], sub_field(field, "damping"));
-      joint.velocity_limit = in_.positive(in_.require(node, "velocity_limit", field),
-                                          sub_field(field, "velocity_limit"));
-      if (const YAML::Node limits = node["position_limits"]) {
-        const Vec2 range = in_.vec2(limits, sub_field(field, "position_limits"));
-        if (range[0] >= range[1])
-          in_.fail(limits, sub_field(field, "position_limits"),
-                   "lower limit must be below the upper one");
-        joint.lower = range[0];
-        joint.upper = range[1];
+      read_coordinate(node, field, joint);
+      if (universal) {
+        add_universal_joint(node, field, joint);
+      } else {
+        add_joint(joint);
       }
-      if (node["actuated"]) joint.actuated = in_.boolean(node["actuated"], sub_field(field, "actuated"));
-      if (joint.actuated) {
-        joint.effort_limit = in_.positive(in_.require(node, "effort_limit", field),
-                                          sub_field(field, "effort_limit"));
-      } else if (node["effort_limit"]) {
-        in_.fail(node["effort_limit"], sub_field(field, "effort_limit"),
-                 "only an actuated joint has an effort limit (add 'actuated: true')");
-      }
-      model_.joints.push_back(joint);
-      const int index = static_cast<int>(model_.joints.size()) - 1;
-      (joint.actuated ? model_.actuated : model_.unactuated).push_back(index);
     }
     if (model_.joints.empty()) in_.fail(joints, "joints", "a model needs at least one joint");
   }
@@ -261,8 +420,7 @@ class ModelReader {
         in_.fail(node["link"], sub_field(field, "link"), "a load on the fixed base has no effect");
       body.mass = in_.non_negative(in_.require(node, "mass", field), sub_field(field, "mass"));
       body.com = point(in_.require(node, "com", field), body.link, sub_field(field, "com"));
-      body.inertia =
-          node["inertia"] ? in_.non_negative(node["inertia"], sub_field(field, "inertia")) : 0.0;
+      if (node["inertia"]) body.inertia = inertia(node["inertia"], sub_field(field, "inertia"));
       model_.bodies.push_back(body);
     }
   }
@@ -317,39 +475,53 @@ class ModelReader {
       model_.loops.push_back(read_loop(loops[l], index_field("loops", l)));
   }
 
+  // A joint as a loop lists it: one joint, or the two a universal joint
+  // became, with the links at its two ends.
+  struct LoopJoint {
+    std::vector<int> joints;
+    int parent = 0, child = 0;
+  };
+
+  LoopJoint loop_joint(const YAML::Node& node, const std::string& field) const {
+    const std::string name = in_.text(node, field);
+    for (const UniversalJoint& u : universals_)
+      if (u.name == name)
+        return {{u.first, u.second}, model_.joints[u.first].parent, model_.joints[u.second].child};
+    const int j = model_.joint_index(name);
+    if (j < 0) in_.fail(node, field, fmt::format("unknown joint '{}'", name));
+    return {{j}, model_.joints[j].parent, model_.joints[j].child};
+  }
+
   Path read_loop(const YAML::Node& node, const std::string& field) const {
     in_.require_sequence(node, field);
     if (node.size() < 2) in_.fail(node, field, "a loop needs at least two joints");
-    std::vector<int> joints;
+    std::vector<LoopJoint> joints;
     for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string name = in_.text(node[i], index_field(field, i));
-      const int j = model_.joint_index(name);
-      if (j < 0) in_.fail(node[i], index_field(field, i), fmt::format("unknown joint '{}'", name));
-      for (int seen : joints)
-        if (seen == j)
+      joints.push_back(loop_joint(node[i], index_field(field, i)));
+      for (std::size_t seen = 0; seen < i; ++seen)
+        if (joints[seen].joints == joints[i].joints)
           in_.fail(node[i], index_field(field, i),
-                   fmt::format("joint '{}' appears twice in the loop", name));
-      joints.push_back(j);
+                   fmt::format("joint '{}' appears twice in the loop", node[i].Scalar()));
     }
     // Start on the end of the first joint that the second joint does not share.
-    const Joint& first = model_.joints[joints[0]];
-    const Joint& second = model_.joints[joints[1]];
+    const LoopJoint& first = joints[0];
+    const LoopJoint& second = joints[1];
     const bool child_shared = first.child == second.parent || first.child == second.child;
     const int start = child_shared ? first.parent : first.child;
     Path path;
     int at = start;
     for (std::size_t i = 0; i < joints.size(); ++i) {
-      const Joint& joint = model_.joints[joints[i]];
+      const LoopJoint& joint = joints[i];
       if (joint.parent == at) {
-        path.push_back({joints[i], 1});
+        for (int j : joint.joints) path.push_back({j, 1});
         at = joint.child;
       } else if (joint.child == at) {
-        path.push_back({joints[i], -1});
+        for (auto j = joint.joints.rbegin(); j != joint.joints.rend(); ++j) path.push_back({*j, -1});
         at = joint.parent;
       } else {
         in_.fail(node[i], index_field(field, i),
                  fmt::format("joint '{}' does not touch link '{}', where the loop has arrived",
-                             joint.name, model_.links[at].name));
+                             node[i].Scalar(), model_.links[at].name));
       }
     }
     if (at != start)
@@ -387,7 +559,18 @@ class ModelReader {
       in_.fail(node, "working_mode", "at most 8 coordinates (256 working modes)");
   }
 
-  void check_actuation() const {
+  void check_actuation() {
+    if (model_.spatial) {
+      // Every row until a closed state says which are independent
+      // (select_closure_rows); the count of freedoms is known only then.
+      model_.closure_rows.resize(6 * model_.loops.size());
+      std::iota(model_.closure_rows.begin(), model_.closure_rows.end(), 0);
+      if (model_.na() < model_.dof())
+        in_.fail(root_["joints"], "joints",
+                 fmt::format("{} actuated joint(s) for at least {} degree(s) of freedom",
+                             model_.na(), model_.dof()));
+      return;
+    }
     if (model_.na() != model_.dof())
       in_.fail(root_["joints"], "joints",
                fmt::format("{} actuated joint(s) for {} degree(s) of freedom; kinoatlas plans "
@@ -399,6 +582,7 @@ class ModelReader {
   YamlFields in_;
   Model model_;
   PointTable points_;
+  std::vector<UniversalJoint> universals_;
 };
 
 }  // namespace

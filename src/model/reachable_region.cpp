@@ -117,6 +117,7 @@ Vec2 end_effector_velocity(const Model& model, const VecX& q, const VecX& v,
 }
 
 ReachableRegion compute_reachable_region(const Model& model, const ReachableRegionSettings& settings) {
+  require_planar(model, "the workspace");
   require_end_effector(model);
   std::mt19937_64 rng(settings.seed);
   DynamicsData data(model);

@@ -1,4 +1,5 @@
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
 
@@ -67,6 +68,7 @@ class ProblemReader {
   std::vector<NamePair> read_pairs(const YAML::Node& node, const std::string& field);
   void read_states();
   void read_state(const std::string& key, VecX& q, VecX& v, bool project);
+  void choose_closure_rows(const VecX& q, int line);
 
   YAML::Node root_;
   detail::YamlFields in_;
@@ -206,6 +208,19 @@ void ProblemReader::read_states() {
   read_state("goal", p_.goal_q, p_.goal_v, project);
 }
 
+// A spatial model keeps the closure rows independent at the start
+// (select_closure_rows); then it must have a motor per freedom.
+void ProblemReader::choose_closure_rows(const VecX& q, int line) {
+  if (!q.allFinite()) return;  // accept_state names the field
+  const ClosureRank rank = select_closure_rows(p_.model, q);
+  if (p_.model.na() != p_.model.dof())
+    throw InputError(p_.source, line, "start.q",
+                     fmt::format("at this state the loops of model '{}' keep {} of their {} "
+                                 "closure rows: {} degree(s) of freedom for {} actuated joint(s)",
+                                 p_.model.name, rank.kept, rank.rows, p_.model.dof(),
+                                 p_.model.na()));
+}
+
 // Reads a state and moves it onto the manifold (accept_state: silently
 // within kStateTolerance, further only with project_states).
 void ProblemReader::read_state(const std::string& key, VecX& q, VecX& v, bool project) {
@@ -217,6 +232,7 @@ void ProblemReader::read_state(const std::string& key, VecX& q, VecX& v, bool pr
   const int nq = p_.model.nq();
   q = in_.vector(in_.require(node, "q", key), key + ".q", nq);
   v = node["v"] ? in_.vector(node["v"], key + ".v", nq) : VecX::Zero(nq);
+  if (key == "start" && p_.model.spatial) choose_closure_rows(q, line);
   accept_state(p_.model, q, v, {p_.source, line, key + ".q", key + ".v"}, project);
 }
 

@@ -73,7 +73,7 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
     m.t.push_back(s.t);
     sketch_positions(model, m.sketch, s.q, m.poses[k], walk);
     for (std::size_t l = 0; l < model.links.size(); ++l) {
-      if (l > 0) walk_path(model, model.link_paths[l], Vec2::Zero(), s.q, nullptr, walk);
+      if (l > 0) walk_path(model, model.link_paths[l], Vec3::Zero(), s.q, nullptr, walk);
       m.link_frames[k].push_back(l == 0 ? Vec3::Zero() : Vec3(walk.point.x(), walk.point.y(), walk.angle));
     }
     if (collisions.active()) clearance.series[0].values.push_back(collisions.distance(s.q).distance);

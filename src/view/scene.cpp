@@ -173,7 +173,7 @@ void draw_gravity(Svg& svg, const Model& model, const Box& box, double scale) {
   if (model.gravity.norm() < 1e-12) return;
   const double length = 0.08 * std::max(box.width(), box.height());
   const Vec2 centre = box.lo + Vec2(0.08 * box.width(), box.height() - 0.1 * box.height());
-  const Vec2 g = model.gravity.normalized();
+  const Vec2 g = model.gravity.head<2>().normalized();
   draw_arrow(svg, centre - 0.5 * length * g, centre + 0.5 * length * g, scale, "#333");
   const Vec2 label = centre + Vec2(0.04 * box.width(), 0.0);
   svg.raw(fmt::format("<text x=\"{:.4f}\" y=\"{:.4f}\" font-size=\"{:.4f}\" fill=\"#333\" "

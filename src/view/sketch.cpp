@@ -5,7 +5,7 @@ namespace kinoatlas {
 namespace {
 
 // Index of (link, local) in the sketch, adding it when new.
-int point_index(MechanismSketch& sketch, int link, const Vec2& local) {
+int point_index(MechanismSketch& sketch, int link, const Vec3& local) {
   for (int i : sketch.links[link])
     if ((sketch.points[i].local - local).norm() < 1e-12) return i;
   sketch.points.push_back({link, local});
@@ -17,6 +17,7 @@ int point_index(MechanismSketch& sketch, int link, const Vec2& local) {
 }  // namespace
 
 MechanismSketch sketch_mechanism(const Model& model) {
+  require_planar(model, "drawing a mechanism");
   MechanismSketch sketch;
   sketch.links.resize(model.links.size());
   for (const Joint& joint : model.joints) {

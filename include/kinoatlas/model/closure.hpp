@@ -7,8 +7,14 @@
 // (-pi, pi] (smooth wherever the loop nearly closes). For the reference
 // five-bar this is exactly the (x closure, y closure, angle sum) of
 // shared/reference/five_bar_throw.md, so det(Phi_r) = -L3 L4 sin(q3).
+//
+// In space each loop has six: the position reached (3) and vee(skew(R))
+// of the rotation R reached (3; zero where the loop closes, and with the
+// angular Jacobian there as its derivative). Phi keeps the rows listed in
+// model.closure_rows (model/closure_rows.hpp drops the dependent ones).
 
 #include <kinoatlas/model/kinematics.hpp>
+#include <kinoatlas/model/spatial_kinematics.hpp>
 
 namespace kinoatlas {
 
@@ -20,6 +26,12 @@ struct ClosureData {
   VecX phi_q_rate_v;     // d/dt(Phi_q) v, ne (the acceleration's velocity term)
   MatX phi_qq;           // d^2 Phi / dq_j dq_k in column j*nq + k, ne x nq^2
   PathKinematics walk;
+
+  // Spatial models only (empty otherwise): one loop's six rows before the
+  // dependent ones are dropped, and the walk's Jacobian derivative.
+  SpatialPathKinematics spatial_walk;
+  Vec6 loop_phi, loop_rate;
+  Mat6X loop_jacobian, loop_hessian, jacobian_derivative;
 };
 
 // Which terms compute_closure fills.
@@ -32,6 +44,11 @@ enum class ClosureOrder {
 
 void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order,
                      ClosureData& data);
+
+// All six rows of every loop of a spatial model (6 x loops rows, whatever
+// model.closure_rows keeps) and their Jacobian: what the row choice needs.
+void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& phi,
+                                      MatX& phi_q, ClosureData& data);
 
 // Phi_r: the columns of phi_q for the unactuated coordinates, in their order.
 void unactuated_columns(const Model& model, const MatX& phi_q, MatX& phi_r);

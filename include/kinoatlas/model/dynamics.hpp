@@ -20,6 +20,7 @@ struct DynamicsData {
 
   ClosureData closure;
   PathKinematics body_walk;
+  SpatialPathKinematics spatial_body_walk;  // spatial models
 
   MatX mass;   // M(q), nq x nq
   VecX bias;   // h(q, v), nq

@@ -1,5 +1,6 @@
 #pragma once
-// Planar kinematics along a path of joints.
+// Planar kinematics along a path of joints (spatial models:
+// model/spatial_kinematics.hpp).
 //
 // Both the loop-closure equations and the link poses used by the dynamics are
 // "walk a path of joints and see where a point ends up". walk_path does that
@@ -37,9 +38,9 @@ struct PathKinematics {
 };
 
 // Walks `path` at (q, v) and ends at `local_point`, given in the frame of the
-// path's last link. Velocity terms (rates, jacobian_rate_times_v) are filled
+// path's last link (z = 0 in a planar model). Velocity terms (rates, jacobian_rate_times_v) are filled
 // only when `v` is non-null.
-void walk_path(const Model& model, const Path& path, const Vec2& local_point,
+void walk_path(const Model& model, const Path& path, const Vec3& local_point,
                const VecX& q, const VecX* v, PathKinematics& out);
 
 // Second derivatives of the walk's (x, y) after walk_path: column j*nq + k of
@@ -49,7 +50,7 @@ void path_hessian(const Model& model, const Path& path, const PathKinematics& wa
                   Eigen::Ref<Eigen::Matrix<double, 2, Eigen::Dynamic>> hessian);
 
 // World position of a point fixed on a link (tree path from the base).
-Vec2 link_point_position(const Model& model, int link, const Vec2& local_point,
+Vec2 link_point_position(const Model& model, int link, const Vec3& local_point,
                          const VecX& q, PathKinematics& scratch);
 
 }  // namespace kinoatlas

@@ -1,11 +1,18 @@
 #pragma once
-// The immutable description of a planar closed-chain mechanism.
+// The immutable description of a closed-chain mechanism, planar or spatial.
 //
 // A Model is built once (usually by load_model) and never changes; every
 // algorithm takes it by const reference together with a data struct that
 // holds the scratch memory (ClosureData, DynamicsData, ...). Coordinates q are the joint
 // variables in the order the joints are listed in the file; the paper's
 // partition q = (a, r) is kept as two index lists (actuated, unactuated).
+//
+// Geometry is stored in 3-D for both kinds. A planar model lies in z = 0:
+// its points have z = 0, its revolute axes are +z or -z, its slide
+// directions and gravity are in the plane, and only the inertias' zz entry
+// counts. Every link frame has the base's orientation at q = 0; a joint
+// turns (or slides) its child frame about (along) its axis, given in the
+// parent frame.
 
 #include <kinoatlas/core/types.hpp>
 #include <kinoatlas/model/shape.hpp>
@@ -18,13 +25,16 @@
 
 namespace kinoatlas {
 
+// A universal joint of the file becomes two revolute joints through one
+// point with a massless cross link between them (as MuJoCo models it), so
+// that every joint owns exactly one coordinate.
 enum class JointType { revolute, prismatic };
 
 struct Link {
   std::string name;
-  double mass = 0.0;     // kg
-  Vec2 com{0.0, 0.0};    // centre of mass in the link frame, m
-  double inertia = 0.0;  // about the centre of mass, kg m^2
+  double mass = 0.0;                 // kg
+  Vec3 com = Vec3::Zero();           // centre of mass in the link frame, m
+  Mat3 inertia = Mat3::Zero();       // about the centre of mass, kg m^2
   std::vector<Shape> shapes;  // collision geometry in the link frame (may be empty)
 };
 
@@ -34,8 +44,8 @@ struct Body {
   std::string name;
   int link = 0;
   double mass = 0.0;
-  Vec2 com{0.0, 0.0};    // in the link frame
-  double inertia = 0.0;  // about its own centre of mass
+  Vec3 com = Vec3::Zero();       // in the link frame
+  Mat3 inertia = Mat3::Zero();   // about its own centre of mass, link axes
 };
 
 struct Joint {
@@ -43,14 +53,13 @@ struct Joint {
   JointType type = JointType::revolute;
   int parent = 0;    // link index; 0 is the fixed base
   int child = 0;
-  Vec2 parent_point{0.0, 0.0};  // joint location in the parent frame
-  Vec2 child_point{0.0, 0.0};   // joint location in the child frame
-  // Revolute: +1 when the axis is +z (positive q turns the child
-  // counter-clockwise relative to the parent), -1 for -z.
-  double axis_sign = 1.0;
-  // Prismatic: unit slide direction in the parent frame (child frame keeps
-  // the parent's orientation).
-  Vec2 direction{1.0, 0.0};
+  Vec3 parent_point = Vec3::Zero();  // joint location in the parent frame
+  Vec3 child_point = Vec3::Zero();   // joint location in the child frame
+  // Unit vector in the parent frame: the rotation axis of a revolute joint
+  // (positive q turns the child counter-clockwise about it), the slide
+  // direction of a prismatic one (the child keeps the parent's orientation).
+  // Planar revolute joints: +z or -z, so axis.z() is the turning sign.
+  Vec3 axis = Vec3::UnitZ();
   double damping = 0.0;                // viscous, N m s (or N s/m)
   double velocity_limit = 0.0;         // |dq/dt| bound, > 0
   std::optional<double> lower, upper;  // optional position limits
@@ -74,21 +83,27 @@ using Path = std::vector<PathStep>;
 
 struct EndEffector {
   int link = 0;
-  Vec2 point{0.0, 0.0};  // in the link frame
+  Vec3 point = Vec3::Zero();  // in the link frame
 };
 
 struct Model {
   std::string name;
   std::string source;  // file it was read from ("" when built in code)
-  Vec2 gravity{0.0, -9.80665};
+  bool spatial = false;  // planar models keep to z = 0 (see above)
+  Vec3 gravity{0.0, -9.80665, 0.0};
 
   std::vector<Link> links;    // links[0] is the fixed base
   std::vector<Joint> joints;  // joints[i] owns coordinate q[i]
   std::vector<Body> bodies;
 
   // Each loop walks a cycle of joints and returns to the link it started
-  // from; its closure equations say that walking it is the identity motion.
+  // from; its closure equations say that walking it is the identity motion:
+  // 3 rows per loop in the plane (x, y, angle), 6 in space (position,
+  // rotation), of which a spatial model keeps the independent ones.
   std::vector<Path> loops;
+  // Spatial models: the rows of the 6 per loop (loop l's row i is 6 l + i)
+  // that Phi keeps, in order; chosen at load (model/closure_rows.hpp).
+  std::vector<int> closure_rows;
   // The spanning-tree path from the base to every link (empty for the base).
   std::vector<Path> link_paths;
 
@@ -102,7 +117,11 @@ struct Model {
 
   int nq() const { return static_cast<int>(joints.size()); }
   int na() const { return static_cast<int>(actuated.size()); }
-  int ne() const { return 3 * static_cast<int>(loops.size()); }  // rows of Phi
+  int rows_per_loop() const { return spatial ? 6 : 3; }
+  int ne() const {  // rows of Phi
+    return spatial ? static_cast<int>(closure_rows.size())
+                   : 3 * static_cast<int>(loops.size());
+  }
   int dof() const { return nq() - ne(); }                         // d_C
 
   std::vector<std::string> coordinate_names() const;
@@ -110,6 +129,11 @@ struct Model {
   int link_index(const std::string& name) const;   // -1 when absent
   int joint_index(const std::string& name) const;  // -1 when absent
 };
+
+// InputError (the model file's `space`) unless the model is planar: for the
+// stages that do not handle spatial models yet (collision geometry, drawing,
+// the workspace, the MuJoCo builder). `stage` names the stage.
+void require_planar(const Model& model, const std::string& stage);
 
 // The effort limits of the actuated coordinates, in the order of u.
 inline VecX effort_limits(const Model& model) {

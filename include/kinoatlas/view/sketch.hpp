@@ -15,7 +15,7 @@ namespace kinoatlas {
 struct MechanismSketch {
   struct Point {
     int link = 0;
-    Vec2 local{0.0, 0.0};
+    Vec3 local = Vec3::Zero();  // in the link frame (z = 0 in the plane)
   };
   std::vector<Point> points;
   std::vector<std::vector<int>> links;  // per link (0 = base): its points, in attachment order

@@ -1,0 +1,35 @@
+#include <kinoatlas/model/closure_rows.hpp>
+
+#include <kinoatlas/model/closure.hpp>
+
+#include <Eigen/QR>
+
+#include <algorithm>
+#include <numeric>
+
+namespace kinoatlas {
+
+ClosureRank select_closure_rows(Model& model, const VecX& q) {
+  const int rows = model.rows_per_loop() * static_cast<int>(model.loops.size());
+  if (!model.spatial) return {rows, rows};
+  // Evaluate every row: the closure data of a model that keeps them all.
+  Model all_rows = model;
+  all_rows.closure_rows.resize(static_cast<std::size_t>(rows));
+  std::iota(all_rows.closure_rows.begin(), all_rows.closure_rows.end(), 0);
+  ClosureData data(all_rows);
+  VecX phi;
+  MatX phi_q;
+  compute_all_spatial_closure_rows(all_rows, q, phi, phi_q, data);
+
+  // Pivoted QR of Phi_q^T picks its columns (our rows) in order of how much
+  // each adds to the span of those before it.
+  Eigen::ColPivHouseholderQR<MatX> qr(phi_q.transpose());
+  qr.setThreshold(kClosureRankTolerance);
+  const int rank = static_cast<int>(qr.rank());
+  model.closure_rows.clear();
+  for (int i = 0; i < rank; ++i) model.closure_rows.push_back(qr.colsPermutation().indices()[i]);
+  std::sort(model.closure_rows.begin(), model.closure_rows.end());
+  return {rows, rank};
+}
+
+}  // namespace kinoatlas
