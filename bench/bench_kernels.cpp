@@ -52,6 +52,28 @@ void BM_ForwardDynamicsThreeRrr(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardDynamicsThreeRrr);
 
+// The spatial Delta (models/delta.yaml) at the reference task's start,
+// moving with the belt (shared/reference/delta_pick_place.md; the state from
+// tests' own inverse kinematics): 15 coordinates, KKT 27 x 27, 9 bodies
+// walked in SE(3).
+void BM_ForwardDynamicsDelta(benchmark::State& state) {
+  static const Model model = load_model(KINOATLAS_SOURCE_DIR "/models/delta.yaml");
+  const VecX q = (VecX(15) << 0.7357582625527479, -0.094486162220787429, -0.30469265401539741,
+                  0.30469265401539741, -0.64127210033196047, 1.0171624825371453,
+                  -0.19742214298923055, 0.150568272776686, -0.150568272776686,
+                  -0.8197403395479147, 0.40265893676495357, 0.014082842004297658,
+                  0.15056827277668602, -0.15056827277668602, -0.41674177876925123).finished();
+  const VecX v = (VecX(15) << -0.60089559744680443, 0.21059633174003164, 0.0, 0.0,
+                  0.3902992657067727, 0.23873121153261675, -0.089856719304171037,
+                  -0.43796787185523817, 0.43796787185523817, -0.14887449222844573,
+                  0.33381508728336229, -0.10021855419428681, 0.43796787185523817,
+                  -0.43796787185523817, -0.23359653308907544).finished();
+  const VecX u = (VecX(3) << 1.0, -2.0, 3.0).finished();
+  DynamicsData data(model);
+  for (auto _ : state) benchmark::DoNotOptimize(forward_dynamics(model, q, v, u, data).data());
+}
+BENCHMARK(BM_ForwardDynamicsDelta);
+
 void BM_InverseDynamics(benchmark::State& state) {
   const FiveBar& f = five_bar();
   DynamicsData data(f.model);

@@ -22,6 +22,8 @@ set(KINOATLAS_TESTS
   test_collisions
   test_benchmark_records
   test_three_rrr
+  test_delta
+  test_spatial_model
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

@@ -24,7 +24,7 @@ using std::numbers::pi;
 
 Vec2 world_point(const Model& model, const std::string& link, const Vec2& local, const VecX& q) {
   PathKinematics walk(model);
-  return link_point_position(model, model.link_index(link), local, q, walk);
+  return link_point_position(model, model.link_index(link), Vec3(local.x(), local.y(), 0.0), q, walk);
 }
 
 double point_segment(const Vec2& p, const Vec2& a, const Vec2& b) {

@@ -170,7 +170,7 @@ TEST_P(ShippedModel, AccelerationsSatisfyTheConstraints) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllModels, ShippedModel,
-                         ::testing::Values("five_bar", "four_bar", "pendulum", "three_rrr"));
+                         ::testing::Values("five_bar", "four_bar", "pendulum", "three_rrr", "delta"));
 
 }  // namespace
 }  // namespace kinoatlas

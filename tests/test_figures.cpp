@@ -157,7 +157,7 @@ TEST(Figures, ObstaclesLinkShapesAndTheClearancePlot) {
   EXPECT_DOUBLE_EQ(m.plots.back().series[0].values[k], checker.distance(q).distance);
   // Link frames: link3's origin is elbow A, its angle phi3 = -(q1 + q2) (axes -z).
   PathKinematics walk(p.model);
-  const Vec2 a = link_point_position(p.model, 2, Vec2::Zero(), q, walk);
+  const Vec2 a = link_point_position(p.model, 2, Vec3::Zero(), q, walk);
   EXPECT_LT((m.link_frames[k][2].head<2>() - a).norm(), 1e-12);
   EXPECT_NEAR(std::remainder(m.link_frames[k][2].z() + q[0] + q[1], 2 * std::numbers::pi), 0.0, 1e-12);
   const CheckReport check = check_trajectory(p, f.trajectory);

@@ -15,7 +15,7 @@ using testing::shipped_model;
 
 Vec2 point_on(const Model& model, const std::string& link, const Vec2& local, const VecX& q) {
   PathKinematics walk(model);
-  return link_point_position(model, model.link_index(link), local, q, walk);
+  return link_point_position(model, model.link_index(link), Vec3(local.x(), local.y(), 0.0), q, walk);
 }
 
 TEST(FiveBarReference, StartAndGoalCloseTheLoop) {
@@ -49,11 +49,11 @@ TEST(FiveBarReference, GoalVelocityOfQ) {
   const Model model = shipped_model("five_bar");
   PathKinematics walk(model);
   const VecX q = testing::five_bar_goal_q(), v = testing::five_bar_goal_v();
-  walk_path(model, model.link_paths[model.link_index("link3")], Vec2(0.9, 0.0), q, &v, walk);
+  walk_path(model, model.link_paths[model.link_index("link3")], Vec3(0.9, 0.0, 0.0), q, &v, walk);
   EXPECT_NEAR(walk.point_rate.x(), -9.5, 1e-5);
   EXPECT_NEAR(walk.point_rate.y(), 2.0, 1e-5);
   // Q reached through the other branch moves the same way.
-  walk_path(model, model.link_paths[model.link_index("link4")], Vec2::Zero(), q, &v, walk);
+  walk_path(model, model.link_paths[model.link_index("link4")], Vec3::Zero(), q, &v, walk);
   EXPECT_NEAR(walk.point_rate.x(), -9.5, 1e-5);
   EXPECT_NEAR(walk.point_rate.y(), 2.0, 1e-5);
 }
@@ -185,7 +185,8 @@ TEST_P(ClosedChainModel, SingularityGradientMatchesFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel, ::testing::Values("five_bar", "four_bar", "three_rrr"));
+INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel,
+                         ::testing::Values("five_bar", "four_bar", "three_rrr", "delta"));
 
 }  // namespace
 }  // namespace kinoatlas

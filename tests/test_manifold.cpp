@@ -73,7 +73,7 @@ TEST_P(ManifoldCase, StatesSatisfyFAndTheFieldIsTangent) {
 
 // db/dt of Eq. (6) is the rate of 1 / det(Phi_r) along the motion.
 TEST(VectorField, RateOfBMatchesFiniteDifferences) {
-  for (const std::string name : {"five_bar", "four_bar", "three_rrr"}) {
+  for (const std::string name : {"five_bar", "four_bar", "three_rrr", "delta"}) {
   const Model model = testing::shipped_model(name);
   const StateManifold manifold(model, {true, 0.054});
   ManifoldData data(manifold);
@@ -95,7 +95,8 @@ TEST(VectorField, RateOfBMatchesFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(ShippedLoops, ManifoldCase,
                          ::testing::Values(Case{"five_bar", true}, Case{"five_bar", false},
                                            Case{"four_bar", true}, Case{"four_bar", false},
-                                           Case{"three_rrr", true}, Case{"three_rrr", false}),
+                                           Case{"three_rrr", true}, Case{"three_rrr", false},
+                                           Case{"delta", true}, Case{"delta", false}),
                          [](const auto& info) {
                            return info.param.model +
                                   (info.param.avoidance ? "_avoidance" : "_plain");

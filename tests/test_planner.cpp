@@ -88,8 +88,8 @@ TEST(Planner, SingleTreeAlsoSolvesTheLift) {
 // across the line through the elbows, which flips the sign of q3.
 VecX mirrored_five_bar(const Model& model, const VecX& q) {
   PathKinematics walk(model);
-  const Vec2 a = link_point_position(model, model.link_index("link3"), Vec2::Zero(), q, walk);
-  const Vec2 b = link_point_position(model, model.link_index("link5"), Vec2::Zero(), q, walk);
+  const Vec2 a = link_point_position(model, model.link_index("link3"), Vec3::Zero(), q, walk);
+  const Vec2 b = link_point_position(model, model.link_index("link5"), Vec3::Zero(), q, walk);
   const double elbow_line = std::atan2(-(b - a).y(), (b - a).x());  // clockwise-positive angle
   const double phi3 = q[0] + q[1], phi5 = phi3 + q[2] + q[3];
   VecX m = q;

@@ -64,8 +64,8 @@ TEST(ReachableRegion, FiveBarLociAreSingularReachableAndInTheirMode) {
       EXPECT_LT((end_effector_position(model, q, walk) - locus.points[i]).norm(), 1e-12);
       // Independently: the distal links are aligned, so the elbows A and B
       // are 0 (folded) or l3 + l4 = 1.8 m (stretched) apart.
-      const Vec2 a = link_point_position(model, 1, Vec2(1.14, 0.0), q, walk);
-      const Vec2 b = link_point_position(model, 4, Vec2(0.0, 0.0), q, walk);
+      const Vec2 a = link_point_position(model, 1, Vec3(1.14, 0.0, 0.0), q, walk);
+      const Vec2 b = link_point_position(model, 4, Vec3::Zero(), q, walk);
       const double ab = (a - b).norm();
       EXPECT_LT(std::min(ab, std::abs(ab - 1.8)), 1e-6);
     }

@@ -8,7 +8,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -51,7 +53,39 @@ VecX four_bar_goal_q() {
   return vec({-2.498091546180760, 2.498091544128014, 2.498091545489701, -2.498091543436972});
 }
 
+VecX delta_configuration(const Vec3& p) {
+  // Leg k (alpha = -90, 30, 150 degrees): outward u, motor axis a = z x u,
+  // motor at 0.3 u, upper arm 0.5, forearm 1.0, platform joint at p + 0.1 u.
+  const Vec3 z = Vec3::UnitZ();
+  VecX q(15);
+  for (int k = 0; k < 3; ++k) {
+    const double alpha = (-90.0 + 120.0 * k) * std::numbers::pi / 180.0;
+    const Vec3 u(std::cos(alpha), std::sin(alpha), 0.0), a = z.cross(u);
+    const Vec3 d = p + 0.1 * u - 0.3 * u;  // motor to platform joint
+    // |d - 0.5 (cos t u - sin t z)| = 1  <=>  d.u cos t - d.z sin t = |d|^2 - 0.75
+    const double du = d.dot(u), dz = d.dot(z), r = std::hypot(du, dz);
+    const double theta = -std::atan2(dz, du) - std::acos((d.squaredNorm() - 0.75) / r);
+    const Vec3 elbow = 0.5 * (std::cos(theta) * u - std::sin(theta) * z);
+    const Vec3 n = d - elbow;  // unit forearm direction
+    // n = R(a, phi) R(u, e2) (-z) = -cos e2 (cos phi z + sin phi u) + sin e2 a;
+    // the platform keeps the base's orientation, so its joint undoes both.
+    const double e2 = std::asin(n.dot(a)), phi = std::atan2(-n.dot(u), -n.dot(z));
+    q.segment<5>(5 * k) << theta, phi - theta, e2, -e2, -phi;
+  }
+  return q;
+}
+
+Vec3 delta_start_position() { return {-0.30, 0.0, -1.10}; }
+Vec3 delta_start_velocity() { return {0.0, -0.5, 0.0}; }
+Vec3 delta_goal_position() { return {0.25, 0.0, -1.12}; }
+
+VecX delta_rates(const Vec3& p, const Vec3& velocity) {
+  const double h = 1e-5;
+  return (delta_configuration(p + h * velocity) - delta_configuration(p - h * velocity)) / (2 * h);
+}
+
 VecX seed_configuration(const Model& model) {
+  if (model.name == "delta") return delta_configuration(delta_start_position());
   if (model.name == "five_bar") return five_bar_start_q();
   if (model.name == "four_bar") return four_bar_start_q();
   if (model.name == "three_rrr")
@@ -62,11 +96,19 @@ VecX seed_configuration(const Model& model) {
 VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng,
                           double spread) {
   std::uniform_real_distribution<double> noise(-spread, spread);
-  VecX q = seed_q;
-  for (int i = 0; i < q.size(); ++i) q[i] += noise(rng);
   ClosureData data(model);
-  project_position(model, q, data);
-  return q;
+  // Newton from far off may meet a configuration where the loops lose rank
+  // (the Delta's 15 coordinates, once in twenty): draw again.
+  for (int attempt = 0;; ++attempt) {
+    VecX q = seed_q;
+    for (int i = 0; i < q.size(); ++i) q[i] += noise(rng);
+    try {
+      project_position(model, q, data);
+      return q;
+    } catch (const NumericalError&) {
+      if (attempt == 9) throw;
+    }
+  }
 }
 
 VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng,

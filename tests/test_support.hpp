@@ -20,6 +20,18 @@ VecX five_bar_goal_v();
 VecX four_bar_start_q();
 VecX four_bar_goal_q();
 
+// shared/reference/delta_pick_place.md: the joint coordinates of
+// models/delta.yaml that put the platform centre at p, elbows out, by the
+// Delta's own geometry (independent of the library's kinematics).
+VecX delta_configuration(const Vec3& p);
+// The reference's start platform position (-0.30, 0, -1.10) and belt velocity.
+Vec3 delta_start_position();
+Vec3 delta_start_velocity();
+Vec3 delta_goal_position();
+// Rates for a platform moving at `velocity`: central differences of
+// delta_configuration along it.
+VecX delta_rates(const Vec3& p, const Vec3& velocity);
+
 // A configuration near `seed_q` moved onto Phi = 0, and a random velocity
 // tangent to the constraints, scaled to about `speed` rad/s.
 VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng,

@@ -1,0 +1,126 @@
+// The Delta robot (models/delta.yaml) against the derived checks of
+// shared/reference/delta_pick_place.md: the states come from the Delta's
+// own inverse kinematics (test_support), the figures from the library's
+// spatial kinematics and dynamics.
+#include "test_support.hpp"
+
+#include <kinoatlas/model/closure_rows.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+namespace kinoatlas {
+namespace {
+
+using testing::delta_configuration;
+using testing::delta_rates;
+
+struct ReferenceState {
+  Vec3 p, velocity;
+  std::array<double, 3> theta, rate;
+  double s, kinetic, potential;
+  std::array<double, 3> holding;
+};
+
+const ReferenceState kStart{testing::delta_start_position(), testing::delta_start_velocity(),
+                            {0.735758263, 1.017162483, 0.402658937},
+                            {-0.600895597, 0.238731212, 0.333815087},
+                            -0.686992, 0.144288, -13.343730,
+                            {-2.656396, -0.703285, -4.259947}};
+const ReferenceState kGoal{testing::delta_goal_position(), Vec3::Zero(),
+                           {0.739367293, 0.468334147, 0.975212175},
+                           {0.0, 0.0, 0.0},
+                           -0.687165, 0.0, -13.588605,
+                           {-2.649129, -4.014053, -1.037869}};
+
+Vec3 elbow(const VecX& q, int k) {
+  const double alpha = (-90.0 + 120.0 * k) * std::numbers::pi / 180.0;
+  const Vec3 u(std::cos(alpha), std::sin(alpha), 0.0);
+  return 0.3 * u + 0.5 * (std::cos(q[5 * k]) * u - std::sin(q[5 * k]) * Vec3::UnitZ());
+}
+
+TEST(Delta, HasTwoLoopsOfSixIndependentRowsAndThreeFreedoms) {
+  Model model = testing::shipped_model("delta");
+  EXPECT_TRUE(model.spatial);
+  EXPECT_EQ(model.nq(), 15);  // 3 motors, 6 universal joints of 2 coordinates
+  EXPECT_EQ(model.links.size(), 14u);  // base, 7 links, 6 crosses
+  EXPECT_EQ(model.loops.size(), 2u);
+  const ClosureRank rank = select_closure_rows(model, delta_configuration(kStart.p));
+  EXPECT_EQ(rank.rows, 12);
+  EXPECT_EQ(rank.kept, 12);
+  EXPECT_EQ(model.ne(), 12);
+  EXPECT_EQ(model.dof(), 3);
+  EXPECT_EQ(model.actuated_names(), (std::vector<std::string>{"theta0", "theta1", "theta2"}));
+  EXPECT_EQ(model.joints[1].name, "elbow0_1");
+  EXPECT_EQ(model.joints[2].name, "elbow0_2");
+}
+
+TEST(Delta, ReferenceStatesCloseTheLoopsWithTheReferenceAnglesAndRates) {
+  const Model model = testing::shipped_model("delta");
+  ClosureData data(model);
+  for (const ReferenceState& state : {kStart, kGoal}) {
+    const VecX q = delta_configuration(state.p), v = delta_rates(state.p, state.velocity);
+    compute_closure(model, q, &v, ClosureOrder::velocity, data);
+    EXPECT_LT(data.phi.norm(), 1e-12);
+    EXPECT_LT((data.phi_q * v).norm(), 1e-8);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(q[5 * k], state.theta[k], 1e-8) << "theta" << k;
+      EXPECT_NEAR(v[5 * k], state.rate[k], 1e-7) << "rate of theta" << k;
+    }
+  }
+  // The reference's elbows at the start.
+  const VecX q = delta_configuration(kStart.p);
+  EXPECT_LT((elbow(q, 0) - Vec3(0.0, -0.670661, -0.335575)).norm(), 2e-6);
+  EXPECT_LT((elbow(q, 1) - Vec3(0.487478, 0.281445, -0.425310)).norm(), 2e-6);
+  EXPECT_LT((elbow(q, 2) - Vec3(-0.658189, 0.380006, -0.195933)).norm(), 2e-6);
+}
+
+// The platform is where the library's walk puts it, through every leg.
+TEST(Delta, EveryLegPutsThePlatformAtTheInverseKinematicsPosition) {
+  const Model model = testing::shipped_model("delta");
+  SpatialPathKinematics walk(model);
+  const int platform = model.link_index("platform");
+  const Vec3 p(0.1, -0.2, -1.2);
+  walk_spatial_path(model, model.link_paths[platform], Vec3::Zero(), delta_configuration(p),
+                    nullptr, walk);
+  EXPECT_LT((walk.point - p).norm(), 1e-12);
+  EXPECT_LT((walk.rotation - Mat3::Identity()).norm(), 1e-12);  // it only translates
+}
+
+TEST(Delta, EnergiesAreTheReferenceOnes) {
+  const Model model = testing::shipped_model("delta");
+  DynamicsData data(model);
+  for (const ReferenceState& state : {kStart, kGoal}) {
+    const VecX q = delta_configuration(state.p), v = delta_rates(state.p, state.velocity);
+    EXPECT_NEAR(kinetic_energy(model, q, v, data), state.kinetic, 1e-6);
+    EXPECT_NEAR(potential_energy(model, q, data), state.potential, 1e-6);
+  }
+}
+
+TEST(Delta, HoldingTorquesAreTheReferenceOnes) {
+  Model model = testing::shipped_model("delta");
+  for (const ReferenceState& state : {kStart, kGoal}) {
+    const VecX q = delta_configuration(state.p), rest = VecX::Zero(model.nq());
+    DynamicsData data(model);
+    const VecX u = inverse_dynamics(model, q, rest, rest, data);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(u[k], state.holding[k], 1e-6) << "motor " << k;
+  }
+}
+
+// With the motors off at the start pose, at rest: Lagrange's equations in
+// the three motor angles give these accelerations (the reference).
+TEST(Delta, AccelerationsAtRestWithoutTorqueAreTheReferenceOnes) {
+  const Model model = testing::shipped_model("delta");
+  DynamicsData data(model);
+  const VecX q = delta_configuration(kStart.p);
+  const VecX ddq = forward_dynamics(model, q, VecX::Zero(15), VecX::Zero(3), data);
+  EXPECT_NEAR(ddq[0], 16.21536, 1e-5);
+  EXPECT_NEAR(ddq[5], 13.96796, 1e-5);
+  EXPECT_NEAR(ddq[10], 18.52597, 1e-5);
+}
+
+}  // namespace
+}  // namespace kinoatlas
