@@ -18,6 +18,9 @@ base:
     B1: [0.2598076211353316, 0.15, 0.0]
     B2: [-0.2598076211353316, 0.15, 0.0]
 
+# Collision geometry (the reference's): the platform plate and the carried
+# loudspeaker, checked against the belts and the box (problems/delta_pick_place.yaml).
+#
 # Upper arms: thin rods of 0.5 m and 0.1 kg along u_k (inertia m L^2 / 12
 # about every axis across the rod, none along it); forearms: thin rods of
 # 1.0 m and 0.1 kg along -z; the platform carries the loudspeaker (1.0 kg).
@@ -55,6 +58,9 @@ links:
       P0: [0.0, -0.1, 0.0]
       P1: [0.0866025403784439, 0.05, 0.0]
       P2: [-0.0866025403784439, 0.05, 0.0]
+    shapes:                       # in platform coordinates (axes the world's, origin p)
+      - {shape: cylinder, center: [0.0, 0.0, 0.015], radius: 0.12, length: 0.03}   # the plate
+      - {shape: box, center: [0.0, 0.035, -0.125], size: [0.17, 0.17, 0.25]}      # the loudspeaker
 
 # Motors: 11 N m, 25 rad/s, [-25, 70] degrees, 0.8 N m s/rad. Passive
 # joints: no damping, 25 rad/s.

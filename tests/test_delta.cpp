@@ -4,8 +4,11 @@
 // spatial kinematics and dynamics.
 #include "test_support.hpp"
 
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/planner.hpp>
 
 #include <gtest/gtest.h>
 
@@ -36,10 +39,36 @@ const ReferenceState kGoal{testing::delta_goal_position(), Vec3::Zero(),
                            -0.687165, 0.0, -13.588605,
                            {-2.649129, -4.014053, -1.037869}};
 
-Vec3 elbow(const VecX& q, int k) {
+Vec3 outward(int k) {
   const double alpha = (-90.0 + 120.0 * k) * std::numbers::pi / 180.0;
-  const Vec3 u(std::cos(alpha), std::sin(alpha), 0.0);
+  return {std::cos(alpha), std::sin(alpha), 0.0};
+}
+
+Vec3 elbow(const VecX& q, int k) {
+  const Vec3 u = outward(k);
   return 0.3 * u + 0.5 * (std::cos(q[5 * k]) * u - std::sin(q[5 * k]) * Vec3::UnitZ());
+}
+
+// Leg k's unit forearm direction from its angles: R(a, theta + e1) R(u, e2)
+// applied to the forearm's -z at q = 0 (test_support's inverse kinematics
+// runs this backwards).
+Vec3 forearm(const VecX& q, int k) {
+  const Vec3 u = outward(k), a = Vec3::UnitZ().cross(u);
+  const double phi = q[5 * k] + q[5 * k + 1], e2 = q[5 * k + 2];
+  return -std::cos(e2) * (std::cos(phi) * Vec3::UnitZ() + std::sin(phi) * u) + std::sin(e2) * a;
+}
+
+// The reference's forward-singularity value s = det[n0; n1; n2].
+double forearm_determinant(const VecX& q) {
+  Mat3 n;
+  for (int k = 0; k < 3; ++k) n.row(k) = forearm(q, k).transpose();
+  return n.determinant();
+}
+
+Vec3 platform_centre(const VecX& q) { return elbow(q, 0) + forearm(q, 0) - 0.1 * outward(0); }
+
+Problem pick_and_place() {
+  return load_problem(testing::source_path("problems/delta_pick_place.yaml"));
 }
 
 TEST(Delta, HasTwoLoopsOfSixIndependentRowsAndThreeFreedoms) {
@@ -121,6 +150,59 @@ TEST(Delta, AccelerationsAtRestWithoutTorqueAreTheReferenceOnes) {
   EXPECT_NEAR(ddq[5], 13.96796, 1e-5);
   EXPECT_NEAR(ddq[10], 18.52597, 1e-5);
 }
+
+TEST(Delta, PickAndPlaceStatesAreTheReferencePositions) {
+  const Problem p = pick_and_place();
+  EXPECT_EQ(p.model.ne(), 12);  // all rows independent at the start
+  EXPECT_LT((p.start_q - delta_configuration(kStart.p)).norm(), 1e-12);
+  EXPECT_LT((p.start_v - delta_rates(kStart.p, kStart.velocity)).norm(), 1e-9);
+  EXPECT_LT((p.goal_q - delta_configuration(kGoal.p)).norm(), 1e-12);
+  EXPECT_EQ(p.goal_v, VecX::Zero(15));
+  EXPECT_LT((platform_centre(p.start_q) - kStart.p).norm(), 1e-12);
+  EXPECT_NEAR(forearm_determinant(p.start_q), kStart.s, 1e-6);
+  EXPECT_NEAR(forearm_determinant(p.goal_q), kGoal.s, 1e-6);
+}
+
+// The loudspeaker's bottom is 0.05 above belt 1 at the start and 0.025
+// above the box's floor at the goal (the reference's heights), nothing
+// closer: FCL on the platform placed by the spatial walk.
+TEST(Delta, ClearancesAtStartAndGoalAreTheReferenceHeights) {
+  const Problem p = pick_and_place();
+  CollisionChecker checker(p.model, p.obstacles, p.collisions);
+  const Clearance start = checker.distance(p.start_q);
+  EXPECT_NEAR(start.distance, 0.05, 1e-9);
+  EXPECT_EQ(checker.pair_label(start.pair), "link 'platform' and obstacle 'belt1'");
+  const Clearance goal = checker.distance(p.goal_q);
+  EXPECT_NEAR(goal.distance, 0.025, 1e-9);
+  EXPECT_EQ(checker.pair_label(goal.pair), "link 'platform' and obstacle 'box_floor'");
+}
+
+#ifndef KINOATLAS_TEST_SANITIZED  // a plan takes minutes under the sanitizers
+TEST(Delta, PickAndPlaceIsPlannedOverTheWallAndPassesTheCheck) {
+  Problem p = pick_and_place();
+  p.planner.seed = 4;          // a quick one of seeds 1-10 (docs/BENCHMARKS.md)
+  p.planner.time_limit = 1e4;  // deterministic: the search's outcome, not the build's speed
+  const PlanResult result = plan(p);
+  ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
+  const CheckReport report = check_trajectory(p, result.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, p);
+  EXPECT_FALSE(report.det_sign_changes);
+  EXPECT_GE(report.min_clearance_resimulated, p.collisions.clearance - 1e-4);
+  // Independently of the library: every sample keeps the reference's
+  // |s| >= 0.1 on one side, and wherever the loudspeaker is over the box's
+  // first wall (x in [0.05, 0.055]) its bottom clears the wall's top.
+  int over_the_wall = 0;
+  for (const Sample& sample : result.trajectory.samples) {
+    const double s = forearm_determinant(sample.q);
+    EXPECT_LE(s, -0.1) << "t = " << sample.t;
+    const Vec3 centre = platform_centre(sample.q);
+    if (centre.x() + 0.085 < 0.05 - 0.005 || centre.x() - 0.085 > 0.055 + 0.005) continue;
+    ++over_the_wall;
+    EXPECT_GE(centre.z() - 0.25, -1.20 + 0.005 - 1e-4) << "t = " << sample.t;
+  }
+  EXPECT_GT(over_the_wall, 0);
+}
+#endif
 
 }  // namespace
 }  // namespace kinoatlas

@@ -1,5 +1,6 @@
 #include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/model/kinematics.hpp>
+#include <kinoatlas/model/spatial_kinematics.hpp>
 
 #include <fcl/fcl.h>
 #include <fmt/format.h>
@@ -33,8 +34,8 @@ struct ShapeObject {
 
 struct CollisionChecker::Impl {
   Impl(const Model& m, const std::vector<Obstacle>& o, const CollisionSettings& settings)
-      : model(m), obstacles(o), clearance(settings.clearance), pairs(checked_pairs(m, o, settings)), walk(m) {
-    if (!pairs.empty()) require_planar(m, "collision checking");
+      : model(m), obstacles(o), clearance(settings.clearance), pairs(checked_pairs(m, o, settings)),
+        walk(m), spatial_walk(m) {
     const int links = static_cast<int>(m.links.size());
     const int entities = links + static_cast<int>(o.size());
     checked.assign(entities * entities, false);
@@ -59,15 +60,37 @@ struct CollisionChecker::Impl {
     manager.setup();
   }
 
+  // The frame of a link at q, in the world (the same walks as the dynamics).
+  Eigen::Isometry3d link_frame(int link, const VecX& q) {
+    Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+    if (model.spatial) {
+      walk_spatial_path(model, model.link_paths[link], Vec3::Zero(), q, nullptr, spatial_walk);
+      frame.translation() = spatial_walk.point;
+      frame.linear() = spatial_walk.rotation;
+    } else {
+      walk_path(model, model.link_paths[link], Vec3::Zero(), q, nullptr, walk);
+      frame.translation() << walk.point.x(), walk.point.y(), 0.0;
+      frame.linear() = Eigen::AngleAxisd(walk.angle, Vec3::UnitZ()).toRotationMatrix();
+    }
+    return frame;
+  }
+
+  // An upper bound on how fast any point of a link's shapes moves: its
+  // origin's speed plus its angular rate times the shapes' reach.
+  double link_speed(int link, const VecX& q, const VecX& v) {
+    if (model.spatial) {
+      walk_spatial_path(model, model.link_paths[link], Vec3::Zero(), q, &v, spatial_walk);
+      return spatial_walk.point_rate.norm() + spatial_walk.angular_rate.norm() * reach[link];
+    }
+    walk_path(model, model.link_paths[link], Vec3::Zero(), q, &v, walk);
+    return walk.point_rate.norm() + std::abs(walk.angular_rate) * reach[link];
+  }
+
   // Link frames at q into the shapes' transforms; the tree refitted.
   void place(const VecX& q) {
     for (ShapeObject& s : shapes) {
       if (s.entity == 0 || s.entity >= static_cast<int>(model.links.size())) continue;
-      walk_path(model, model.link_paths[s.entity], Vec3::Zero(), q, nullptr, walk);
-      Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
-      frame.translation() << walk.point.x(), walk.point.y(), 0.0;
-      frame.linear() = Eigen::AngleAxisd(walk.angle, Vec3::UnitZ()).toRotationMatrix();
-      s.object->setTransform(frame * s.local);
+      s.object->setTransform(link_frame(s.entity, q) * s.local);
       s.object->computeAABB();
     }
     manager.update();
@@ -104,6 +127,7 @@ struct CollisionChecker::Impl {
   std::vector<ShapeObject> shapes;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   PathKinematics walk;
+  SpatialPathKinematics spatial_walk;
   // Exact GJK (libccd's is off by about 1e-4 m on a capsule and a box).
   fcl::DistanceRequestd request{false, false, 1e-8, 1e-6, 1e-6, fcl::GST_INDEP};
   Clearance best;
@@ -131,10 +155,7 @@ Clearance CollisionChecker::distance(const VecX& q) {
 
 double CollisionChecker::approach_speed(const VecX& q, const VecX& v) {
   Impl& impl = *impl_;
-  for (int link : impl.moving) {
-    walk_path(impl.model, impl.model.link_paths[link], Vec3::Zero(), q, &v, impl.walk);
-    impl.speed[link] = impl.walk.point_rate.norm() + std::abs(impl.walk.angular_rate) * impl.reach[link];
-  }
+  for (int link : impl.moving) impl.speed[link] = impl.link_speed(link, q, v);
   double fastest = 0.0;
   for (const EntityPair& p : impl.pairs) fastest = std::max(fastest, impl.speed[p.a] + impl.speed[p.b]);
   return fastest;

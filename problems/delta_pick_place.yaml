@@ -1,0 +1,45 @@
+# The reference pick-and-place (shared/reference/delta_pick_place.md): pick
+# the loudspeaker from belt 1 on the move, lift it over the box's wall and
+# place it in the box on belt 2, at rest. Start: platform centre
+# (-0.30, 0, -1.10) moving with the belt at (0, -0.5, 0) m/s; goal
+# (0.25, 0, -1.12) at rest. The joint states below are those positions
+# through the Delta's inverse kinematics, elbows out (tests/test_support.cpp,
+# delta_configuration; tests/test_delta.cpp checks them against the
+# reference's angles and rates).
+model: ../models/delta.yaml
+
+start:
+  q: [0.735758262552748, -0.0944861622207874, -0.304692654015397, 0.304692654015397, -0.64127210033196, 1.01716248253715, -0.197422142989231, 0.150568272776686, -0.150568272776686, -0.819740339547915, 0.402658936764954, 0.0140828420042977, 0.150568272776686, -0.150568272776686, -0.416741778769251]
+  v: [-0.600895597446804, 0.210596331740032, 0, 0, 0.390299265706773, 0.238731211532617, -0.089856719304171, -0.437967871855238, 0.437967871855238, -0.148874492228446, 0.333815087283362, -0.100218554194287, 0.437967871855238, -0.437967871855238, -0.233596533089075]
+goal:
+  q: [0.739367292948113, -0.110631382354723, 0.252680255142079, -0.252680255142079, -0.62873591059339, 0.468334146623049, -0.0204593436430754, -0.125327831168065, 0.125327831168065, -0.447874802979974, 0.975212174889178, -0.196290309597079, -0.125327831168065, 0.125327831168065, -0.7789218652921]
+  v: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+
+
+goal_tolerance: 0.5477225575051661   # 0.1 sqrt(30), as the throw's 0.1 sqrt(10)
+
+singularity_avoidance:
+  enabled: true
+  # det(Phi_r) = c s with s = det[n0; n1; n2] of the forearm directions and
+  # |c| <= 0.91 over the reachable workspace within the motor limits
+  # (docs/DELTA.md): |det(Phi_r)| >= 0.1 keeps |s| >= 0.11 > 0.1.
+  margin: 0.1
+
+planner:
+  seed: 1
+  time_limit: 600
+
+# World boxes (the reference's): two belts 0.025 thick, their tops at
+# z = -1.40, and the open box on belt 2 (floor and four walls 0.005 thick,
+# the walls' tops at z = -1.20).
+obstacles:
+  - {name: belt1, shape: box, center: [-0.425, 0.0, -1.4125], size: [0.65, 4.0, 0.025]}
+  - {name: belt2, shape: box, center: [0.425, 0.0, -1.4125], size: [0.65, 4.0, 0.025]}
+  - {name: box_floor, shape: box, center: [0.25, 0.0, -1.3975], size: [0.4, 0.4, 0.005]}
+  - {name: box_wall_in, shape: box, center: [0.0525, 0.0, -1.2975], size: [0.005, 0.4, 0.195]}
+  - {name: box_wall_out, shape: box, center: [0.4475, 0.0, -1.2975], size: [0.005, 0.4, 0.195]}
+  - {name: box_wall_front, shape: box, center: [0.25, -0.1975, -1.2975], size: [0.39, 0.005, 0.195]}
+  - {name: box_wall_back, shape: box, center: [0.25, 0.1975, -1.2975], size: [0.39, 0.005, 0.195]}
+
+collisions:
+  clearance: 0.005                    # m, the platform's plate and loudspeaker against every obstacle
