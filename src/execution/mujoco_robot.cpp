@@ -152,6 +152,7 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
 
 std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obstacle>& obstacles,
                    const std::vector<EntityPair>& pairs) {
+  require_planar(model, "the MuJoCo model builder");
   std::string xml = fmt::format("<mujoco model=\"{}\">\n", model.name);
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
   xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{:.17g} {:.17g} 0\">\n"
@@ -185,12 +186,12 @@ class MujocoRobot final : public SimulatedRobot {
  public:
   MujocoRobot(const Model& model, Tree tree, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions)
       : model_(model), tree_(std::move(tree)), obstacles_(obstacles), closure_(model) {
-    const std::vector<EntityPair> pairs = checked_pairs(model_, obstacles_, collisions);
+    const std::string xml = xml_of(model_, tree_, obstacles_, checked_pairs(model_, obstacles_, collisions));
     // MuJoCo 2.2 loads models from files: write the MJCF to a temporary one.
     const std::string path = (std::filesystem::temp_directory_path() /
                               fmt::format("kinoatlas_{}_{}_{}.xml", model.name, getpid(), static_cast<const void*>(this)))
                                  .string();
-    { std::ofstream(path) << xml_of(model_, tree_, obstacles_, pairs); }
+    { std::ofstream(path) << xml; }
     char error[1000] = "";
     m_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
     std::filesystem::remove(path);
@@ -327,7 +328,6 @@ std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std:
 }
 
 std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions) {
-  require_planar(model, "the MuJoCo model builder");
   return xml_of(model, spanning_tree(model), obstacles, checked_pairs(model, obstacles, collisions));
 }
 
