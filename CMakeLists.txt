@@ -84,7 +84,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/view/page/pag
 set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
     src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp src/core/version.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
-    src/model/spatial_kinematics.cpp src/model/closure_rows.cpp
+    src/model/spatial_kinematics.cpp src/model/closure_rows.cpp src/model/task_space_state.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
     src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp)
 set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_checker.cpp)
@@ -141,7 +141,8 @@ add_executable(kinoatlas_cli
   apps/cmd_check.cpp
   apps/cmd_bench.cpp
   apps/cmd_render.cpp
-  apps/cmd_track.cpp)
+  apps/cmd_track.cpp
+  apps/cmd_problem.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

@@ -76,5 +76,6 @@ Command add_render(CLI::App& app);
 Command add_workspace(CLI::App& app);
 Command add_track(CLI::App& app);
 Command add_replay(CLI::App& app);
+Command add_problem(CLI::App& app);
 
 }  // namespace kinoatlas::cli

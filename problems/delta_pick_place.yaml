@@ -2,19 +2,17 @@
 # the loudspeaker from belt 1 on the move, lift it over the box's wall and
 # place it in the box on belt 2, at rest. Start: platform centre
 # (-0.30, 0, -1.10) moving with the belt at (0, -0.5, 0) m/s; goal
-# (0.25, 0, -1.12) at rest. The joint states below are those positions
-# through the Delta's inverse kinematics, elbows out (tests/test_support.cpp,
-# delta_configuration; tests/test_delta.cpp checks them against the
-# reference's angles and rates).
+# (0.25, 0, -1.12) at rest. Given in task space: the loader solves the
+# loops and the platform's position from q = 0 (arms horizontal, forearms
+# hanging), which lands on the elbow-out branch; `kinoatlas problem
+# problems/delta_pick_place.yaml --print-states` prints the joint states
+# (tests/test_delta.cpp checks them against the reference's angles and rates).
 model: ../models/delta.yaml
 
 start:
-  q: [0.735758262552748, -0.0944861622207874, -0.304692654015397, 0.304692654015397, -0.64127210033196, 1.01716248253715, -0.197422142989231, 0.150568272776686, -0.150568272776686, -0.819740339547915, 0.402658936764954, 0.0140828420042977, 0.150568272776686, -0.150568272776686, -0.416741778769251]
-  v: [-0.600895597446804, 0.210596331740032, 0, 0, 0.390299265706773, 0.238731211532617, -0.089856719304171, -0.437967871855238, 0.437967871855238, -0.148874492228446, 0.333815087283362, -0.100218554194287, 0.437967871855238, -0.437967871855238, -0.233596533089075]
+  end_effector: {position: [-0.30, 0.0, -1.10], velocity: [0.0, -0.5, 0.0]}
 goal:
-  q: [0.739367292948113, -0.110631382354723, 0.252680255142079, -0.252680255142079, -0.62873591059339, 0.468334146623049, -0.0204593436430754, -0.125327831168065, 0.125327831168065, -0.447874802979974, 0.975212174889178, -0.196290309597079, -0.125327831168065, 0.125327831168065, -0.7789218652921]
-  v: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
-
+  end_effector: {position: [0.25, 0.0, -1.12]}
 
 goal_tolerance: 0.5477225575051661   # 0.1 sqrt(30), as the throw's 0.1 sqrt(10)
 

@@ -24,6 +24,7 @@ set(KINOATLAS_TESTS
   test_three_rrr
   test_delta
   test_spatial_model
+  test_task_space
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

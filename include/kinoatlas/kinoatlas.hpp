@@ -18,6 +18,7 @@
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/kinematics.hpp>
 #include <kinoatlas/model/spatial_kinematics.hpp>
+#include <kinoatlas/model/task_space_state.hpp>
 #include <kinoatlas/model/model.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/model/reachable_region.hpp>

@@ -1,6 +1,7 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/model/task_space_state.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
 
 #include "core/yaml_fields.hpp"
@@ -69,6 +70,7 @@ class ProblemReader {
   void read_states();
   void read_state(const std::string& key, VecX& q, VecX& v, bool project);
   void choose_closure_rows(const VecX& q, int line);
+  void read_task_space_state(const YAML::Node& node, const std::string& key, VecX& q, VecX& v);
 
   YAML::Node root_;
   detail::YamlFields in_;
@@ -221,17 +223,43 @@ void ProblemReader::choose_closure_rows(const VecX& q, int line) {
                                  p_.model.na()));
 }
 
+// A state given by its end effector's position and velocity; `q`, when
+// given, is Newton's starting guess (else q = 0).
+void ProblemReader::read_task_space_state(const YAML::Node& node, const std::string& key,
+                                          VecX& q, VecX& v) {
+  const std::string field = key + ".end_effector";
+  const YAML::Node ee = node["end_effector"];
+  in_.require_map(ee, field);
+  in_.allow_only(ee, {"position", "velocity"}, field);
+  if (node["v"])
+    in_.fail(node["v"], key + ".v", "give the velocity as end_effector.velocity, or v without end_effector");
+  const int nq = p_.model.nq(), dims = p_.model.spatial ? 3 : 2;
+  const YAML::Node position_node = in_.require(ee, "position", field);
+  const VecX position = in_.vector(position_node, field + ".position", dims);
+  const VecX velocity = ee["velocity"] ? in_.vector(ee["velocity"], field + ".velocity", dims)
+                                       : VecX::Zero(dims);
+  const VecX guess = node["q"] ? in_.vector(node["q"], key + ".q", nq) : VecX::Zero(nq);
+  const TaskSpaceState state = solve_task_space_state(p_.model, position, velocity, guess);
+  if (state.status != TaskSpaceStatus::solved) in_.fail(position_node, field + ".position", state.message);
+  q = state.q;
+  v = state.v;
+}
+
 // Reads a state and moves it onto the manifold (accept_state: silently
 // within kStateTolerance, further only with project_states).
 void ProblemReader::read_state(const std::string& key, VecX& q, VecX& v, bool project) {
   const YAML::Node node = in_.require(root_, key, "");
   in_.require_map(node, key);
-  in_.allow_only(node, {"q", "v"}, key);
+  in_.allow_only(node, {"q", "v", "end_effector"}, key);
   const int line = node.Mark().line + 1;
   lines_[key + ".q"] = lines_[key + ".v"] = line;
   const int nq = p_.model.nq();
-  q = in_.vector(in_.require(node, "q", key), key + ".q", nq);
-  v = node["v"] ? in_.vector(node["v"], key + ".v", nq) : VecX::Zero(nq);
+  if (node["end_effector"]) {
+    read_task_space_state(node, key, q, v);
+  } else {
+    q = in_.vector(in_.require(node, "q", key), key + ".q", nq);
+    v = node["v"] ? in_.vector(node["v"], key + ".v", nq) : VecX::Zero(nq);
+  }
   if (key == "start" && p_.model.spatial) choose_closure_rows(q, line);
   accept_state(p_.model, q, v, {p_.source, line, key + ".q", key + ".v"}, project);
 }
