@@ -177,6 +177,34 @@ TEST(Delta, ClearancesAtStartAndGoalAreTheReferenceHeights) {
   EXPECT_EQ(checker.pair_label(goal.pair), "link 'platform' and obstacle 'box_floor'");
 }
 
+// The margin's reasoning (docs/DELTA.md): det(Phi_r) = c s with c of one sign
+// and |c| < 1 wherever the platform can go with the motors in their limits,
+// so |det(Phi_r)| >= 0.1 keeps |s| >= 0.1.
+TEST(Delta, SingularityFunctionIsAMultipleOfTheForearmDeterminant) {
+  const Model model = testing::shipped_model("delta");
+  DynamicsData data(model);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> across(-0.6, 0.6), down(-1.5, -0.6);
+  double least = INFINITY, most = -INFINITY;
+  int reachable = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const Vec3 p(across(rng), across(rng), down(rng));
+    const VecX q = delta_configuration(p);
+    bool within = q.allFinite();
+    for (int k = 0; within && k < 3; ++k)
+      within = q[5 * k] >= *model.joints[5 * k].lower && q[5 * k] <= *model.joints[5 * k].upper;
+    if (!within) continue;
+    ++reachable;
+    EXPECT_LT((platform_centre(q) - p).norm(), 1e-9);
+    const double ratio = singularity_function(model, q, data) / forearm_determinant(q);
+    least = std::min(least, ratio);
+    most = std::max(most, ratio);
+  }
+  EXPECT_GT(reachable, 1000);
+  EXPECT_GT(least, -1.0);  // measured: [-0.908, -0.353]
+  EXPECT_LT(most, -0.3);
+}
+
 #ifndef KINOATLAS_TEST_SANITIZED  // a plan takes minutes under the sanitizers
 TEST(Delta, PickAndPlaceIsPlannedOverTheWallAndPassesTheCheck) {
   Problem p = pick_and_place();
