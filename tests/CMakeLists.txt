@@ -25,6 +25,7 @@ set(KINOATLAS_TESTS
   test_delta
   test_spatial_model
   test_task_space
+  test_allocations
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

@@ -208,7 +208,7 @@ TEST(Delta, SingularityFunctionIsAMultipleOfTheForearmDeterminant) {
 #ifndef KINOATLAS_TEST_SANITIZED  // a plan takes minutes under the sanitizers
 TEST(Delta, PickAndPlaceIsPlannedOverTheWallAndPassesTheCheck) {
   Problem p = pick_and_place();
-  p.planner.seed = 4;          // a quick one of seeds 1-10 (docs/BENCHMARKS.md)
+  p.planner.seed = 4;          // solved in 10 s of seeds 1-10 (docs/BENCHMARKS.md, session 11)
   p.planner.time_limit = 1e4;  // deterministic: the search's outcome, not the build's speed
   const PlanResult result = plan(p);
   ASSERT_EQ(result.status, PlanStatus::solved) << result.message;

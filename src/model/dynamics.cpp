@@ -7,6 +7,7 @@ DynamicsData::DynamicsData(const Model& model)
     : closure(model),
       body_walk(model),
       spatial_body_walk(model),
+      inertia_jacobian(Mat3X::Zero(3, model.nq())),
       mass(MatX::Zero(model.nq(), model.nq())),
       bias(VecX::Zero(model.nq())),
       ddq(VecX::Zero(model.nq())),
@@ -33,7 +34,8 @@ void add_planar_bodies(const Model& model, const VecX& q, const VecX& v, Dynamic
     // M += J^T diag(m, m, I) J; h += J^T diag(m, m, I) Jdot v - J^T (m g, 0).
     Vec3 force = body_mass.cwiseProduct(walk.jacobian_rate_times_v);
     force.head<2>() -= body.mass * model.gravity.head<2>();
-    data.mass.noalias() += walk.jacobian.transpose() * body_mass.asDiagonal() * walk.jacobian;
+    data.inertia_jacobian.noalias() = body_mass.asDiagonal() * walk.jacobian;
+    data.mass.noalias() += walk.jacobian.transpose() * data.inertia_jacobian;
     data.bias.noalias() += walk.jacobian.transpose() * force;
   }
 }
@@ -54,8 +56,9 @@ void add_spatial_bodies(const Model& model, const VecX& q, const VecX& v, Dynami
     const Vec3 force = body.mass * (walk.jacobian_rate_times_v.head<3>() - model.gravity);
     const Vec3 torque = inertia * walk.jacobian_rate_times_v.tail<3>() +
                         omega.cross(inertia * omega);
-    data.mass.noalias() += body.mass * linear.transpose() * linear;
-    data.mass.noalias() += angular.transpose() * inertia * angular;
+    data.mass.noalias() += body.mass * (linear.transpose() * linear);
+    data.inertia_jacobian.noalias() = inertia * angular;
+    data.mass.noalias() += angular.transpose() * data.inertia_jacobian;
     data.bias.noalias() += linear.transpose() * force;
     data.bias.noalias() += angular.transpose() * torque;
   }
@@ -201,7 +204,12 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
   } else {
     data.phi_r_lu.compute(data.phi_r);
     det = data.phi_r_lu.determinant();
-    data.phi_r_inverse = data.phi_r_lu.inverse();
+    // P^-1 L^-1 ... in place: Eigen's inverse() would allocate.
+    const auto& rows = data.phi_r_lu.permutationP().indices();  // P moves row i to rows(i)
+    data.phi_r_inverse.setZero();
+    for (Eigen::Index i = 0; i < rows.size(); ++i) data.phi_r_inverse(rows(i), i) = 1.0;
+    data.phi_r_lu.matrixLU().triangularView<Eigen::UnitLower>().solveInPlace(data.phi_r_inverse);
+    data.phi_r_lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(data.phi_r_inverse);
   }
   const int nq = model.nq();
   const int nr = static_cast<int>(model.unactuated.size());

@@ -21,6 +21,9 @@ struct DynamicsData {
   ClosureData closure;
   PathKinematics body_walk;
   SpatialPathKinematics spatial_body_walk;  // spatial models
+  // A body's inertia times its Jacobian (3 x nq): J^T I J in one
+  // expression would allocate this temporary on every call.
+  Mat3X inertia_jacobian;
 
   MatX mass;   // M(q), nq x nq
   VecX bias;   // h(q, v), nq

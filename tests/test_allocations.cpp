@@ -1,0 +1,70 @@
+// The hot kernels allocate nothing once their workspaces exist (the
+// integration and extension loops call them millions of times). Counted by
+// interposing malloc in this test program: the library is linked into it,
+// so its (and Eigen's) allocations come here.
+#include "test_support.hpp"
+
+#include <kinoatlas/model/dynamics.hpp>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+
+#ifndef KINOATLAS_TEST_SANITIZED  // the sanitizers bring their own malloc
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+
+namespace {
+std::atomic<long> allocations{0};
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+
+namespace kinoatlas {
+namespace {
+
+// Calls `f` once to warm up, then counts the allocations of ten more calls.
+template <class F>
+long allocations_of(F&& f) {
+  f();
+  const long before = allocations.load();
+  for (int i = 0; i < 10; ++i) f();
+  return allocations.load() - before;
+}
+
+class KernelAllocations : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(KernelAllocations, DynamicsAndClosureAllocateNothing) {
+  const Model model = testing::shipped_model(GetParam());
+  std::mt19937 rng(41);
+  const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng, 0.05);
+  const VecX v = testing::random_tangent_velocity(model, q, rng);
+  const VecX u = testing::random_action(model, rng);
+  DynamicsData data(model);
+  EXPECT_EQ(allocations_of([&] { forward_dynamics(model, q, v, u, data); }), 0);
+  EXPECT_EQ(allocations_of([&] { compute_closure(model, q, &v, ClosureOrder::hessian, data.closure); }), 0);
+  EXPECT_EQ(allocations_of([&] { singularity_gradient_from_closure(model, data); }), 0);
+  EXPECT_EQ(allocations_of([&] { kinetic_energy(model, q, v, data); }), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedModels, KernelAllocations,
+                         ::testing::Values("five_bar", "four_bar", "pendulum", "three_rrr", "delta"));
+
+}  // namespace
+}  // namespace kinoatlas
+
+#endif
