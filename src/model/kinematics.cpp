@@ -1,5 +1,7 @@
 #include <kinoatlas/model/kinematics.hpp>
 
+#include "model/path_length.hpp"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -8,12 +10,6 @@ namespace kinoatlas {
 
 namespace {
 
-int longest_path(const Model& model) {
-  std::size_t n = 0;
-  for (const auto& p : model.loops) n = std::max(n, p.size());
-  for (const auto& p : model.link_paths) n = std::max(n, p.size());
-  return static_cast<int>(n);
-}
 
 // Rotation of the link entered relative to the link left, per unit of q
 // (a planar revolute axis is +z or -z).
@@ -28,7 +24,7 @@ Vec2 in_plane(const Vec3& p) { return p.head<2>(); }
 
 PathKinematics::PathKinematics(const Model& model)
     : jacobian(Mat3X::Zero(3, model.nq())) {
-  const int n = longest_path(model);
+  const int n = detail::longest_path(model);
   joint_point.resize(n);
   joint_point_rate.resize(n);
   slide_axis.resize(n);

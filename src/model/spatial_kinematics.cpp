@@ -1,25 +1,16 @@
 #include <kinoatlas/model/spatial_kinematics.hpp>
 
+#include "model/path_length.hpp"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
 
 namespace kinoatlas {
 
-namespace {
-
-int longest_path(const Model& model) {
-  std::size_t n = 0;
-  for (const auto& p : model.loops) n = std::max(n, p.size());
-  for (const auto& p : model.link_paths) n = std::max(n, p.size());
-  return static_cast<int>(n);
-}
-
-}  // namespace
-
 SpatialPathKinematics::SpatialPathKinematics(const Model& model)
     : jacobian(Mat6X::Zero(6, model.nq())) {
-  const std::size_t n = static_cast<std::size_t>(longest_path(model));
+  const std::size_t n = static_cast<std::size_t>(detail::longest_path(model));
   joint_point.resize(n);
   joint_point_rate.resize(n);
   joint_axis.resize(n);
