@@ -79,7 +79,9 @@ TEST(TaskSpaceStates, PrintedStatesLoadBackAsTheSame) {
 
 void expect_refused(const std::string& problem, const std::string& start, const std::string& field,
                     const std::string& message) {
-  const std::string path = write_problem("refused", with_start(problem, start));
+  // One file per test: ctest runs them in parallel.
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string path = write_problem("refused_" + name, with_start(problem, start));
   std::string err;
   EXPECT_EQ(testing::run_cli("problem " + path, &err), 2) << err;
   // the start's end_effector is on the line after "start:"
