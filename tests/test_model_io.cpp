@@ -112,7 +112,7 @@ TEST(ModelFiles, UnknownWorkingModeJoint) {
 }
 
 TEST(ModelFiles, UnknownField) {
-  const std::string path = five_bar_variant("unknown_field", "gravity:", "gravty:");
+  const std::string path = five_bar_variant("unknown_model_field", "gravity:", "gravty:");
   expect_rejected(path, 9, "gravty", "unknown field");
 }
 
