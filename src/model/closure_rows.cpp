@@ -5,21 +5,16 @@
 #include <Eigen/QR>
 
 #include <algorithm>
-#include <numeric>
 
 namespace kinoatlas {
 
 ClosureRank select_closure_rows(Model& model, const VecX& q) {
   const int rows = model.rows_per_loop() * static_cast<int>(model.loops.size());
   if (!model.spatial) return {rows, rows};
-  // Evaluate every row: the closure data of a model that keeps them all.
-  Model all_rows = model;
-  all_rows.closure_rows.resize(static_cast<std::size_t>(rows));
-  std::iota(all_rows.closure_rows.begin(), all_rows.closure_rows.end(), 0);
-  ClosureData data(all_rows);
+  ClosureData data(model);
   VecX phi;
   MatX phi_q;
-  compute_all_spatial_closure_rows(all_rows, q, phi, phi_q, data);
+  compute_all_spatial_closure_rows(model, q, phi, phi_q, data);
 
   // Pivoted QR of Phi_q^T picks its columns (our rows) in order of how much
   // each adds to the span of those before it.

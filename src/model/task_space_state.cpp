@@ -7,8 +7,6 @@
 #include <Eigen/QR>
 #include <fmt/format.h>
 
-#include <numeric>
-
 namespace kinoatlas {
 
 namespace {
@@ -20,18 +18,24 @@ constexpr double kRankTolerance = 1e-9;
 class TaskSpaceSystem {
  public:
   TaskSpaceSystem(const Model& model, const VecX& position)
-      : model_(every_closure_row(model)), target_(position), closure_(model_),
-        planar_walk_(model_), spatial_walk_(model_) {}
+      : model_(model), target_(position), closure_(model), planar_walk_(model),
+        spatial_walk_(model) {}
 
   int dims() const { return model_.spatial ? 3 : 2; }
 
   void evaluate(const VecX& q, VecX& f, MatX& f_q) {
-    const int ne = model_.ne(), d = dims();
-    compute_closure(model_, q, nullptr, ClosureOrder::jacobian, closure_);
+    if (model_.spatial) {
+      compute_all_spatial_closure_rows(model_, q, phi_, phi_q_, closure_);
+    } else {
+      compute_closure(model_, q, nullptr, ClosureOrder::jacobian, closure_);
+      phi_ = closure_.phi;
+      phi_q_ = closure_.phi_q;
+    }
+    const int ne = static_cast<int>(phi_.size()), d = dims();
     f.resize(ne + d);
     f_q.resize(ne + d, model_.nq());
-    f.head(ne) = closure_.phi;
-    f_q.topRows(ne) = closure_.phi_q;
+    f.head(ne) = phi_;
+    f_q.topRows(ne) = phi_q_;
     const EndEffector& ee = *model_.end_effector;
     if (model_.spatial) {
       walk_spatial_path(model_, model_.link_paths[ee.link], ee.point, q, nullptr, spatial_walk_);
@@ -45,17 +49,11 @@ class TaskSpaceSystem {
   }
 
  private:
-  static Model every_closure_row(Model model) {
-    if (model.spatial) {
-      model.closure_rows.resize(6 * model.loops.size());
-      std::iota(model.closure_rows.begin(), model.closure_rows.end(), 0);
-    }
-    return model;
-  }
-
-  Model model_;
+  const Model& model_;
   VecX target_;
   ClosureData closure_;
+  VecX phi_;    // every closure row (all six per loop in space)
+  MatX phi_q_;
   PathKinematics planar_walk_;
   SpatialPathKinematics spatial_walk_;
 };
