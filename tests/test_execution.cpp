@@ -113,8 +113,9 @@ TEST(Tracking, SensorNoiseIsSeededAndBounded) {
 
 #ifdef KINOATLAS_TEST_MUJOCO
 // Ours and MuJoCo's physics from the same state under the same forces.
-void compare_engines(const VecX& u, double duration) {
-  const Problem p = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+void compare_engines(const std::string& problem, const VecX& u, double duration, double q_tolerance,
+                     double v_tolerance) {
+  const Problem p = load_problem(testing::source_path(problem));
   const auto ours = make_simulated_robot("kinoatlas", p.model);
   const auto mujoco = make_simulated_robot("mujoco", p.model);
   ours->reset(p.start_q, p.start_v);
@@ -127,15 +128,31 @@ void compare_engines(const VecX& u, double duration) {
   }
   ours->state(qa, va);
   mujoco->state(qb, vb);
-  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), 2e-4) << (qa - qb).transpose();
-  EXPECT_LT((va - vb).cwiseAbs().maxCoeff(), 2e-3) << (va - vb).transpose();
+  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), q_tolerance) << (qa - qb).transpose();
+  EXPECT_LT((va - vb).cwiseAbs().maxCoeff(), v_tolerance) << (va - vb).transpose();
   // And the motion was not trivial.
   EXPECT_GT((qa - p.start_q).cwiseAbs().maxCoeff(), 0.05);
 }
 
-TEST(Mujoco, AgreesWithOurDynamicsOnAnUnactuatedSwing) { compare_engines(VecX::Zero(2), 0.3); }
+TEST(Mujoco, AgreesWithOurDynamicsOnAnUnactuatedSwing) {
+  compare_engines("problems/five_bar_throw.yaml", VecX::Zero(2), 0.3, 2e-4, 2e-3);
+}
 
-TEST(Mujoco, AgreesWithOurDynamicsUnderConstantTorques) { compare_engines(Vec2(5.0, -3.0), 0.3); }
+TEST(Mujoco, AgreesWithOurDynamicsUnderConstantTorques) {
+  compare_engines("problems/five_bar_throw.yaml", Vec2(5.0, -3.0), 0.3, 2e-4, 2e-3);
+}
+
+// In space: the Delta's cut hinges are pairs of connects, its universal
+// joints hinges with a (nearly) massless cross between them. After 0.3 s
+// the engines differ by 3e-6 rad (falling) and 3e-5 rad (driven), 3e-5 and
+// 1e-3 rad/s: MuJoCo's soft loops and the inertia floors.
+TEST(Mujoco, AgreesWithOurDynamicsOnTheDeltaFalling) {
+  compare_engines("problems/delta_pick_place.yaml", VecX::Zero(3), 0.3, 3e-5, 3e-4);
+}
+
+TEST(Mujoco, AgreesWithOurDynamicsOnTheDeltaUnderConstantTorques) {
+  compare_engines("problems/delta_pick_place.yaml", Vec3(-4.0, 2.0, 3.0), 0.3, 3e-4, 1e-2);
+}
 #else
 TEST(Mujoco, IsAnInputErrorWhenNotBuiltIn) {
   EXPECT_FALSE(engine_available("mujoco"));

@@ -1,5 +1,6 @@
 // The mechanism in MuJoCo: a spanning tree of hinge (slide) joints, every
-// other joint an `equality connect`, masses and inertias from the model.
+// other joint cut: an `equality connect` in the plane, two along its axis in
+// space (a hinge); masses and inertias from the model.
 #include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/core/error.hpp>
@@ -31,6 +32,12 @@ namespace {
 constexpr double kMaxTimestep = 2.5e-4;
 constexpr const char* kSolref = "0.0005 1";
 constexpr const char* kSolimp = "0.9999 0.9999 0.0001 0.5 2";
+// A spatial cut hinge: its second connect this far along the axis, m.
+constexpr double kHingeSpan = 0.1;
+// MuJoCo needs positive masses and inertias: a massless link (a universal
+// joint's cross) gets these, and every spatial inertia kInertiaFloor more.
+constexpr double kMinMass = 1e-9;
+constexpr double kInertiaFloor = 1e-10;
 
 // The joints of a spanning tree (actuated first, so that every actuator is
 // a MuJoCo joint) and the cut joints that close the loops.
@@ -96,25 +103,37 @@ std::string geoms_xml(const std::vector<Shape>& shapes, int entity, const std::s
 
 std::string body_name(const Model& model, int link) { return link == 0 ? "world" : model.links[link].name; }
 
-// Mass, centre of mass and inertia about it of everything fixed on `link`.
-void link_inertial(const Model& model, int link, double& mass, Vec2& com, double& inertia) {
-  mass = 0.0;
-  com.setZero();
+struct Inertial {
+  double mass = 0.0;
+  Vec3 com = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();  // about com, in the link's axes
+};
+
+// Everything fixed on `link`. A planar link turns about z alone: its
+// inertia about z on the diagonal (MuJoCo needs all three positive).
+Inertial link_inertial(const Model& model, int link) {
+  Inertial in;
   for (const Body& b : model.bodies)
     if (b.link == link) {
-      mass += b.mass;
-      com += b.mass * b.com.head<2>();
+      in.mass += b.mass;
+      in.com += b.mass * b.com;
     }
-  if (mass > 0) com /= mass;
-  inertia = 0.0;
+  if (in.mass > 0) in.com /= in.mass;
   for (const Body& b : model.bodies)
-    if (b.link == link) inertia += b.inertia(2, 2) + b.mass * (b.com.head<2>() - com).squaredNorm();
-  if (mass <= 0) {  // MuJoCo needs a positive mass on every moving body
-    mass = 1e-9;
-    inertia = 1e-12;
+    if (b.link == link) {
+      const Vec3 d = b.com - in.com;
+      in.inertia += b.inertia + b.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+    }
+  if (!model.spatial) in.inertia = std::max(in.inertia(2, 2), 1e-12) * Mat3::Identity();
+  if (in.mass <= 0) {
+    in.mass = kMinMass;
+    in.inertia = 1e-12 * Mat3::Identity();
   }
-  inertia = std::max(inertia, 1e-12);
+  if (model.spatial) in.inertia += kInertiaFloor * Mat3::Identity();
+  return in;
 }
+
+std::string vec_xml(const Vec3& v) { return fmt::format("{:.17g} {:.17g} {:.17g}", v.x(), v.y(), v.z()); }
 
 void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml,
                 int depth) {
@@ -124,21 +143,17 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
     const bool forward = j.child == link;  // walked from parent to child
     // Our frames at q = 0: the child's origin is at parent_point - child_point
     // in the parent's frame, with the same orientation (docs/EXECUTION.md).
-    const Vec2 pos = (forward ? j.parent_point - j.child_point : j.child_point - j.parent_point).head<2>();
-    const Vec2 anchor = (forward ? j.child_point : j.parent_point).head<2>();
-    const double sign = forward ? 1.0 : -1.0;
-    double mass, inertia;
-    Vec2 com;
-    link_inertial(model, link, mass, com, inertia);
-    xml += fmt::format("{}<body name=\"{}\" pos=\"{:.17g} {:.17g} 0\">\n", pad, model.links[link].name, pos.x(), pos.y());
-    if (j.type == JointType::revolute)
-      xml += fmt::format("{}  <joint name=\"{}\" type=\"hinge\" pos=\"{:.17g} {:.17g} 0\" axis=\"0 0 {:g}\" damping=\"{:.17g}\"/>\n",
-                         pad, j.name, anchor.x(), anchor.y(), sign * j.axis.z(), j.damping);
-    else
-      xml += fmt::format("{}  <joint name=\"{}\" type=\"slide\" pos=\"{:.17g} {:.17g} 0\" axis=\"{:.17g} {:.17g} 0\" damping=\"{:.17g}\"/>\n",
-                         pad, j.name, anchor.x(), anchor.y(), sign * j.axis.x(), sign * j.axis.y(), j.damping);
-    xml += fmt::format("{}  <inertial pos=\"{:.17g} {:.17g} 0\" mass=\"{:.17g}\" diaginertia=\"{:.17g} {:.17g} {:.17g}\"/>\n",
-                       pad, com.x(), com.y(), mass, inertia, inertia, inertia);
+    // Walked backwards, the joint turns (slides) the other way.
+    const Vec3 pos = forward ? j.parent_point - j.child_point : j.child_point - j.parent_point;
+    const Vec3 anchor = forward ? j.child_point : j.parent_point;
+    const Vec3 axis = (forward ? 1.0 : -1.0) * j.axis;
+    const Inertial in = link_inertial(model, link);
+    const Mat3& I = in.inertia;
+    xml += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", pad, model.links[link].name, vec_xml(pos));
+    xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\" damping=\"{:.17g}\"/>\n", pad,
+                       j.name, j.type == JointType::revolute ? "hinge" : "slide", vec_xml(anchor), vec_xml(axis), j.damping);
+    xml += fmt::format("{}  <inertial pos=\"{}\" mass=\"{:.17g}\" fullinertia=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\"/>\n",
+                       pad, vec_xml(in.com), in.mass, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
     xml += geoms_xml(model.links[link].shapes, link, pad + "  ");
   }
   for (int k = 0; k < model.nq(); ++k) {
@@ -150,14 +165,36 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
   if (from_joint >= 0) xml += pad + "</body>\n";
 }
 
+// The equality connects that close the cut joints: a connect holds one
+// point of the two links together; in the plane that is a hinge, in space
+// a second one along the axis makes it one.
+struct Connect {
+  std::string name;
+  int parent, child;
+  Vec3 parent_anchor, child_anchor;  // in each link's frame
+};
+
+std::vector<Connect> connects(const Model& model, const Tree& tree) {
+  std::vector<Connect> out;
+  for (int j : tree.cut) {
+    const Joint& joint = model.joints[j];
+    out.push_back({joint.name, joint.parent, joint.child, joint.parent_point, joint.child_point});
+    if (model.spatial) {
+      const Vec3 along = kHingeSpan * joint.axis;  // the same in both frames
+      out.push_back({joint.name + "_axis", joint.parent, joint.child, joint.parent_point + along,
+                     joint.child_point + along});
+    }
+  }
+  return out;
+}
+
 std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obstacle>& obstacles,
                    const std::vector<EntityPair>& pairs) {
-  require_planar(model, "the MuJoCo model builder");
   std::string xml = fmt::format("<mujoco model=\"{}\">\n", model.name);
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-  xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{:.17g} {:.17g} 0\">\n"
+  xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
                      "  </option>\n",
-                     kMaxTimestep, model.gravity.x(), model.gravity.y());
+                     kMaxTimestep, vec_xml(model.gravity));
   xml += "  <worldbody>\n";
   xml += geoms_xml(model.links[0].shapes, 0, "    ");
   const int links = static_cast<int>(model.links.size());
@@ -171,13 +208,11 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
         xml += fmt::format("    <pair geom1=\"{}\" geom2=\"{}\"/>\n", geom_name(p.a, i), geom_name(p.b, k));
   }
   xml += "  </contact>\n  <equality>\n";
-  for (int j : tree.cut) {
-    const Joint& joint = model.joints[j];
-    xml += fmt::format("    <connect name=\"{}\" body1=\"{}\" body2=\"{}\" anchor=\"{:.17g} {:.17g} 0\" "
+  for (const Connect& c : connects(model, tree))
+    xml += fmt::format("    <connect name=\"{}\" body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
                        "solref=\"{}\" solimp=\"{}\"/>\n",
-                       joint.name, body_name(model, joint.parent), body_name(model, joint.child),
-                       joint.parent_point.x(), joint.parent_point.y(), kSolref, kSolimp);
-  }
+                       c.name, body_name(model, c.parent), body_name(model, c.child), vec_xml(c.parent_anchor),
+                       kSolref, kSolimp);
   xml += "  </equality>\n</mujoco>\n";
   return xml;
 }
@@ -199,13 +234,9 @@ class MujocoRobot final : public SimulatedRobot {
     d_ = mj_makeData(m_);
     // The compiler placed each connect's second anchor where body2 is at
     // qpos = 0, where our loops are open: put it at the joint's point.
-    for (std::size_t e = 0; e < tree_.cut.size(); ++e) {
-      const Vec2 p = model_.joints[tree_.cut[e]].child_point.head<2>();
-      mjtNum* data = m_->eq_data + e * mjNEQDATA;
-      data[3] = p.x();
-      data[4] = p.y();
-      data[5] = 0.0;
-    }
+    const std::vector<Connect> cs = connects(model_, tree_);
+    for (std::size_t e = 0; e < cs.size(); ++e)
+      for (int k = 0; k < 3; ++k) m_->eq_data[e * mjNEQDATA + 3 + k] = cs[e].child_anchor[k];
     for (int j = 0; j < model_.nq(); ++j) {
       qpos_[j] = tree_.in_tree[j] ? m_->jnt_qposadr[mj_name2id(m_, mjOBJ_JOINT, model_.joints[j].name.c_str())] : -1;
       dof_[j] = tree_.in_tree[j] ? m_->jnt_dofadr[mj_name2id(m_, mjOBJ_JOINT, model_.joints[j].name.c_str())] : -1;
@@ -248,9 +279,11 @@ class MujocoRobot final : public SimulatedRobot {
     read_cut_joints();
     for (int j : tree_.cut) {
       const Joint& joint = model_.joints[j];
-      const double torque = -joint.damping * v_[j] * joint.axis.z();  // about +z, on the child
-      d_->xfrc_applied[6 * body_[joint.child] + 5] += torque;
-      d_->xfrc_applied[6 * body_[joint.parent] + 5] -= torque;
+      const Vec3 torque = -joint.damping * v_[j] * world_axis(joint);  // on the child
+      for (int k = 0; k < 3; ++k) {
+        d_->xfrc_applied[6 * body_[joint.child] + 3 + k] += torque[k];
+        d_->xfrc_applied[6 * body_[joint.parent] + 3 + k] -= torque[k];
+      }
     }
     for (int i = 0; i < n; ++i) mj_step(m_, d_);
     current_ = false;
@@ -282,9 +315,10 @@ class MujocoRobot final : public SimulatedRobot {
 
  private:
   // Tree joints straight from MuJoCo; each cut joint's angle and rate from
-  // the orientations and angular velocities of its two links, continued
-  // from the last value (no 2 pi jumps). Once per state: mj_forward brings
-  // the link poses and velocities up to date with qpos and qvel.
+  // the orientations and angular velocities of its two links (the child's
+  // is the parent's turned by q about the axis), continued from the last
+  // value (no 2 pi jumps). Once per state: mj_forward brings the link poses
+  // and velocities up to date with qpos and qvel.
   void read_cut_joints() {
     if (current_) return;
     current_ = true;
@@ -296,16 +330,19 @@ class MujocoRobot final : public SimulatedRobot {
       }
     for (int j : tree_.cut) {
       const Joint& joint = model_.joints[j];
-      const double relative = angle(body_[joint.child]) - angle(body_[joint.parent]);
-      const double value = joint.axis.z() * relative;
+      const Mat3 turn = rotation(body_[joint.parent]).transpose() * rotation(body_[joint.child]);
+      const Vec3 sine(turn(2, 1) - turn(1, 2), turn(0, 2) - turn(2, 0), turn(1, 0) - turn(0, 1));
+      const double value = std::atan2(0.5 * joint.axis.dot(sine), 0.5 * (turn.trace() - 1.0));
       q_[j] += std::remainder(value - q_[j], 2.0 * std::numbers::pi);
-      v_[j] = joint.axis.z() * (omega(body_[joint.child]) - omega(body_[joint.parent]));
+      v_[j] = world_axis(joint).dot(omega(body_[joint.child]) - omega(body_[joint.parent]));
     }
   }
-  double angle(int body) const {
-    return body == 0 ? 0.0 : std::atan2(d_->xmat[9 * body + 3], d_->xmat[9 * body]);
+  Mat3 rotation(int body) const {  // xmat is row-major
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d_->xmat + 9 * body);
   }
-  double omega(int body) const { return body == 0 ? 0.0 : d_->cvel[6 * body + 2]; }
+  Vec3 omega(int body) const { return Eigen::Map<const Vec3>(d_->cvel + 6 * body); }  // world axes
+  // A cut joint's axis in world axes: fixed in its parent link.
+  Vec3 world_axis(const Joint& joint) const { return rotation(body_[joint.parent]) * joint.axis; }
 
   Model model_;
   Tree tree_;

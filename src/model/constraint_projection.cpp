@@ -51,8 +51,13 @@ double position_residual(const Model& model, const VecX& q, ClosureData& data) {
 double loop_position_residual(const Model& model, const VecX& q, ClosureData& data) {
   if (model.ne() == 0) return 0.0;
   compute_closure(model, q, nullptr, ClosureOrder::residual, data);
+  // The position rows: x, y of each planar loop's (x, y, angle); in space
+  // the kept rows among each loop's first three (position, then rotation).
   double sum = 0.0;
-  for (int i = 0; i < model.ne(); i += 3) sum += data.phi.segment(i, 2).squaredNorm();
+  for (int i = 0; i < model.ne(); ++i) {
+    const bool position = model.spatial ? model.closure_rows[i] % 6 < 3 : i % 3 < 2;
+    if (position) sum += data.phi[i] * data.phi[i];
+  }
   return std::sqrt(sum);
 }
 

@@ -22,7 +22,7 @@ void project_velocity(const Model& model, const VecX& q, VecX& v, ClosureData& d
 
 // ||Phi(q)|| and ||Phi_q(q) v|| (2-norms).
 double position_residual(const Model& model, const VecX& q, ClosureData& data);
-// ||(x, y) rows of Phi(q)||, m: how far the loops are open (angle rows left out).
+// ||position rows of Phi(q)||, m: how far the loops are open (rotation rows left out).
 double loop_position_residual(const Model& model, const VecX& q, ClosureData& data);
 double velocity_residual(const Model& model, const VecX& q, const VecX& v, ClosureData& data);
 
