@@ -73,12 +73,21 @@ if(KINOATLAS_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for the fuzzers' guidance
 endif()
 
-# The page's template and script are embedded into the library, so that a
-# rendered page needs nothing but itself.
-file(READ src/view/page/page.html KINOATLAS_PAGE_HTML)
-file(READ src/view/page/page.js KINOATLAS_PAGE_JS)
-configure_file(src/view/page/page_assets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/view/page/page.html src/view/page/page.js)
+# The page's template and scripts are embedded into the library, so that a
+# rendered page needs nothing but itself; the 3-D page inlines Debian's
+# three.js (libjs-three) and its orbit controls.
+find_path(KINOATLAS_THREE_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
+if(NOT KINOATLAS_THREE_DIR OR NOT EXISTS ${KINOATLAS_THREE_DIR}/examples/js/controls/OrbitControls.js)
+  message(FATAL_ERROR "three.js not found: install Debian's libjs-three (make deps does)")
+endif()
+include(cmake/EmbedText.cmake)
+kinoatlas_embed_text(${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp
+    kPageTemplate src/view/page/page.html
+    kPagePlayer src/view/page/page_player.js
+    kPagePlane src/view/page/page_plane.js
+    kPageSpace src/view/page/page_space.js
+    kThreeScript ${KINOATLAS_THREE_DIR}/three.min.js
+    kOrbitControls ${KINOATLAS_THREE_DIR}/examples/js/controls/OrbitControls.js)
 
 # The library, stage by stage (docs/DESIGN.md: each group uses only those above it).
 set(KINOATLAS_CORE src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
@@ -101,7 +110,8 @@ set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_es
 set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp
     src/io/ompl_properties.cpp src/io/ompl_benchmark_log.cpp src/io/benchmark_database.cpp)
 set(KINOATLAS_VIEW src/view/sketch.cpp src/view/motion_figures.cpp src/view/svg.cpp src/view/scene.cpp
-    src/view/figures_svg.cpp src/view/page.cpp src/view/render.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
+    src/view/figures_svg.cpp src/view/page.cpp src/view/spatial_page.cpp src/view/spatial_strip.cpp
+    src/view/render.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
 if(KINOATLAS_WITH_OMPL)
   list(APPEND KINOATLAS_PLANNING src/planning/ompl_planner.cpp)
 endif()

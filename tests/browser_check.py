@@ -18,21 +18,30 @@ def root_attributes(path):
     return dict(re.findall(r'data-([a-z-]+)="([^"]*)"', match.group(1)))
 
 
-played = root_attributes(f"{work}/played.html")
-idle = root_attributes(f"{work}/idle.html")
-for name, attributes in (("played", played), ("idle", idle)):
-    if attributes.get("ready") != "1":
-        failures.append(f"{name} page: the script did not finish (data-ready={attributes.get('ready')})")
-    if attributes.get("errors") != "0":
-        failures.append(f"{name} page: {attributes.get('errors')} script error(s): "
-                        f"{attributes.get('last-error', '?')}")
-if not float(played.get("time", "0")) > 0.0:
-    failures.append(f"played page: the time did not advance (data-time={played.get('time')})")
-print(f"page played for 3 s of browser time shows t = {played.get('time')} s")
-if float(idle.get("time", "-1")) != 0.0:
-    failures.append(f"idle page: the time moved without play (data-time={idle.get('time')})")
+for page in ("", "3d"):
+    played = root_attributes(f"{work}/played{page}.html")
+    idle = root_attributes(f"{work}/idle{page}.html")
+    for name, attributes in ((f"played{page}", played), (f"idle{page}", idle)):
+        if attributes.get("ready") != "1":
+            failures.append(f"{name} page: the script did not finish (data-ready={attributes.get('ready')})")
+        if attributes.get("errors") != "0":
+            failures.append(f"{name} page: {attributes.get('errors')} script error(s): "
+                            f"{attributes.get('last-error', '?')}")
+        if attributes.get("resources") != "0":
+            failures.append(f"{name} page: loaded {attributes.get('resources')} resource(s)")
+    if page == "3d":
+        if played.get("webgl") != "1":
+            failures.append(f"3-D page: no WebGL context (data-webgl={played.get('webgl')})")
+        elif not float(played.get("scene-drawn", "0")) > 0.02:
+            failures.append(f"3-D page: the scene is blank (data-scene-drawn={played.get('scene-drawn')})")
+        print(f"3-D scene: {100 * float(played.get('scene-drawn', '0')):.1f}% of the canvas drawn")
+    if not float(played.get("time", "0")) > 0.0:
+        failures.append(f"played{page} page: the time did not advance (data-time={played.get('time')})")
+    print(f"page{page} played for 3 s of browser time shows t = {played.get('time')} s")
+    if float(idle.get("time", "-1")) != 0.0:
+        failures.append(f"idle{page} page: the time moved without play (data-time={idle.get('time')})")
 
-for name in ("page", "strip", "torques", "workspace"):
+for name in ("page", "strip", "torques", "workspace", "page3d", "strip3d"):
     image = Image.open(f"{work}/{name}.png").convert("RGB")
     colours = image.getcolors(maxcolors=1 << 20) or []
     background = max(colours)[0] if colours else 0

@@ -8,6 +8,7 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <numbers>
@@ -170,6 +171,96 @@ TEST(Figures, ObstaclesLinkShapesAndTheClearancePlot) {
   EXPECT_NE(render_strip_svg(p, m, f.workspace, 2).find("<title>crate</title>"), std::string::npos);
   // Without pairs there is no clearance to plot.
   EXPECT_THROW(render_plot_svg(describe_motion(f.problem, f.trajectory), "clearance", "--plot"), InputError);
+}
+
+}  // namespace
+}  // namespace kinoatlas
+
+namespace kinoatlas {
+namespace {
+
+// The Delta pushed from its start for 0.25 s: its 3-D figures.
+struct SpatialFixture {
+  Problem problem = load_problem(testing::source_path("problems/delta_pick_place.yaml"));
+  Trajectory trajectory;
+  SpatialFixture() {
+    SimulationRequest request;
+    request.q0 = problem.start_q;
+    request.v0 = problem.start_v;
+    request.u = Vec3(3.0, -2.0, 1.0);
+    request.duration = 0.25;
+    trajectory = simulate(problem.model, request).trajectory;
+  }
+};
+
+const SpatialFixture& spatial_fixture() {
+  static const SpatialFixture f;
+  return f;
+}
+
+TEST(SpatialFigures, PosesCloseEveryJointAndThePlatformNeverTurns) {
+  const SpatialFixture& f = spatial_fixture();
+  const Model& model = f.problem.model;
+  const MotionFigures m = describe_motion(f.problem, f.trajectory);
+  ASSERT_TRUE(m.spatial);
+  EXPECT_TRUE(m.poses.empty());  // nothing planar
+  const std::size_t n = f.trajectory.samples.size();
+  ASSERT_EQ(m.spatial->poses.size(), n);
+  ASSERT_EQ(m.plots.size(), kPlotKinds.size());  // the Delta checks collision pairs
+  SpatialPathKinematics walk(model);
+  const int platform = model.link_index("platform");
+  for (std::size_t k : {std::size_t{0}, n / 2, n - 1}) {
+    const VecX& q = f.trajectory.samples[k].q;
+    // Both ends of every joint at one point: the drawing closes the loops.
+    for (const Joint& joint : model.joints) {
+      walk_spatial_path(model, model.link_paths[joint.parent], joint.parent_point, q, nullptr, walk);
+      const Vec3 a = walk.point;
+      walk_spatial_path(model, model.link_paths[joint.child], joint.child_point, q, nullptr, walk);
+      EXPECT_LT((a - walk.point).norm(), 1e-6) << joint.name;
+    }
+    // The end effector is the platform's origin; the platform only translates.
+    const SpatialMotion::Frame& frame = m.spatial->link_frames[k][platform];
+    EXPECT_LT((m.spatial->poses[k][m.sketch.end_effector] - frame.position).norm(), 1e-12);
+    EXPECT_LT(frame.rotation.angularDistance(Eigen::Quaterniond::Identity()), 1e-6) << k;
+  }
+  // The goal is at rest: no velocity arrow.
+  EXPECT_LT(m.spatial->goal_velocity.norm(), 1e-9);
+}
+
+TEST(SpatialFigures, PageInlinesThreeAndItsDataFollowTheSamples) {
+  const SpatialFixture& f = spatial_fixture();
+  const MotionFigures m = describe_motion(f.problem, f.trajectory);
+  const std::string page = render_figure(f.problem, f.trajectory, nullptr, ".html");
+  EXPECT_EQ(page.find("<!--KINOATLAS:"), std::string::npos);  // every slot filled
+  EXPECT_EQ(count(page, "<script"), 3u);  // error counter, data, scripts: none external
+  EXPECT_NE(page.find("OrbitControls"), std::string::npos);
+  EXPECT_NE(page.find("id=\"scene3d\""), std::string::npos);
+  for (const TimePlot& plot : m.plots) EXPECT_NE(page.find("id=\"cursor-" + plot.kind + "\""), std::string::npos);
+  const std::string open = "<script type=\"application/json\" id=\"data\">";
+  const std::size_t from = page.find(open) + open.size();
+  const nlohmann::json data = nlohmann::json::parse(page.substr(from, page.find("</script>", from) - from));
+  const std::size_t n = f.trajectory.samples.size();
+  ASSERT_EQ(data["frames"]["points"].size(), n);
+  EXPECT_EQ(data["frames"]["points"][0].size(), 3 * m.sketch.points.size());
+  ASSERT_EQ(data["sketch"]["shaped"].size(), 1u);  // the platform
+  EXPECT_EQ(data["frames"]["links"][n - 1].size(), 7u);
+  // Its plate and load, then the seven obstacles.
+  ASSERT_EQ(data["shapes"].size(), 2u + f.problem.obstacles.size());
+  EXPECT_EQ(data["shapes"][2]["owner"], -1);
+  EXPECT_EQ(data["shapes"][2]["kind"], "box");
+  const Vec3 last = m.spatial->poses[n - 1][m.sketch.end_effector];
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(data["frames"]["points"][n - 1][3 * m.sketch.end_effector + i].get<double>(), last[i], 1e-4);
+}
+
+TEST(SpatialFigures, StripHasAPanelPerFrameAndNamesTheObstacles) {
+  const SpatialFixture& f = spatial_fixture();
+  const std::string svg = render_figure(f.problem, f.trajectory, nullptr, ".svg", {4, 200000});
+  EXPECT_EQ(count(svg, "<svg x="), 4u);
+  EXPECT_EQ(count(svg, "t = "), 4u);
+  // Seven obstacles and the platform's two shapes in each panel.
+  EXPECT_EQ(count(svg, "<polygon"), 4u * 9u);
+  EXPECT_EQ(count(svg, "<title>box_floor</title>"), 4u);
 }
 
 }  // namespace

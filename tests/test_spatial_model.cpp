@@ -170,30 +170,13 @@ TEST(SpatialModelInput, PlanarOnlyStagesSaySo) {
 }
 
 // ... and so does the command line: exit 2, one line naming the model's space.
-TEST(SpatialModelInput, RenderWorkspaceAndMujocoRefuseSpatialModels) {
+TEST(SpatialModelInput, WorkspaceRefusesSpatialModels) {
   const std::string model = testing::source_path("models/delta.yaml");
-  const std::string problem = testing::source_path("problems/delta_pick_place.yaml");
-  const std::string dir = ::testing::TempDir();
-  const VecX q = testing::delta_configuration(testing::delta_start_position());
-  std::string q_text;
-  for (int i = 0; i < q.size(); ++i) q_text += (i ? "," : "") + fmt::format("{:.17g}", q[i]);
-  ASSERT_EQ(testing::run_cli("simulate " + model + " --q " + q_text + " --duration 0.05 --out " +
-                             dir + "/delta_fall.json"),
-            0);
-  std::vector<std::string> commands = {
-      "render " + problem + " " + dir + "/delta_fall.json --out " + dir + "/delta.html",
-      "workspace " + model + " --out " + dir + "/delta.svg"};
-#ifdef KINOATLAS_TEST_MUJOCO
-  commands.push_back("track " + problem + " " + dir + "/delta_fall.json --engine mujoco --out " +
-                     dir + "/delta_track.json");
-#endif
-  for (const std::string& command : commands) {
-    std::string err;
-    EXPECT_EQ(testing::run_cli(command, &err), 2) << command << ": " << err;
-    EXPECT_NE(err.find(model + ": space: "), std::string::npos) << err;
-    EXPECT_NE(err.find("model 'delta' is spatial"), std::string::npos) << err;
-    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  }
+  std::string err;
+  EXPECT_EQ(testing::run_cli("workspace " + model + " --out " + ::testing::TempDir() + "/delta.svg", &err), 2);
+  EXPECT_NE(err.find(model + ": space: "), std::string::npos) << err;
+  EXPECT_NE(err.find("model 'delta' is spatial"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 }
 
 }  // namespace

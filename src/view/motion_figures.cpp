@@ -25,6 +25,32 @@ std::vector<double> symmetric_limits(const std::vector<double>& bounds) {
   return limits;
 }
 
+// The sketch's points and the link frames of every sample, in 3-D.
+SpatialMotion spatial_motion(const Problem& problem, const Trajectory& trajectory,
+                             const MechanismSketch& sketch) {
+  const Model& model = problem.model;
+  SpatialPathKinematics walk(model);
+  SpatialMotion m;
+  m.poses.resize(trajectory.samples.size());
+  m.link_frames.resize(trajectory.samples.size());
+  for (std::size_t k = 0; k < trajectory.samples.size(); ++k) {
+    const VecX& q = trajectory.samples[k].q;
+    sketch_positions(model, sketch, q, m.poses[k], walk);
+    for (std::size_t l = 0; l < model.links.size(); ++l) {
+      walk_spatial_path(model, model.link_paths[l], Vec3::Zero(), q, nullptr, walk);
+      m.link_frames[k].push_back({walk.point, Eigen::Quaterniond(walk.rotation)});
+    }
+  }
+  sketch_positions(model, sketch, problem.start_q, m.start_pose, walk);
+  sketch_positions(model, sketch, problem.goal_q, m.goal_pose, walk);
+  if (model.end_effector) {
+    walk_spatial_path(model, model.link_paths[model.end_effector->link], model.end_effector->point,
+                      problem.goal_q, &problem.goal_v, walk);
+    m.goal_velocity = walk.point_rate;
+  }
+  return m;
+}
+
 }  // namespace
 
 MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory) {
@@ -65,16 +91,22 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   m.obstacles = problem.obstacles;
 
   m.t.reserve(n);
-  m.link_frames.resize(n);
-  m.poses.resize(n);
   m.modes.reserve(n);
+  if (model.spatial) {
+    m.spatial = spatial_motion(problem, trajectory, m.sketch);
+  } else {
+    m.link_frames.resize(n);
+    m.poses.resize(n);
+  }
   for (std::size_t k = 0; k < n; ++k) {
     const Sample& s = trajectory.samples[k];
     m.t.push_back(s.t);
-    sketch_positions(model, m.sketch, s.q, m.poses[k], walk);
-    for (std::size_t l = 0; l < model.links.size(); ++l) {
-      if (l > 0) walk_path(model, model.link_paths[l], Vec3::Zero(), s.q, nullptr, walk);
-      m.link_frames[k].push_back(l == 0 ? Vec3::Zero() : Vec3(walk.point.x(), walk.point.y(), walk.angle));
+    if (!model.spatial) {
+      sketch_positions(model, m.sketch, s.q, m.poses[k], walk);
+      for (std::size_t l = 0; l < model.links.size(); ++l) {
+        if (l > 0) walk_path(model, model.link_paths[l], Vec3::Zero(), s.q, nullptr, walk);
+        m.link_frames[k].push_back(l == 0 ? Vec3::Zero() : Vec3(walk.point.x(), walk.point.y(), walk.angle));
+      }
     }
     if (collisions.active()) clearance.series[0].values.push_back(collisions.distance(s.q).distance);
     m.modes.push_back(working_mode(model, s.q));
@@ -90,6 +122,7 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   m.plots = {torques, singularity, velocities, energy};
   if (collisions.active()) m.plots.push_back(clearance);
 
+  if (model.spatial) return m;
   sketch_positions(model, m.sketch, problem.start_q, m.start_pose, walk);
   sketch_positions(model, m.sketch, problem.goal_q, m.goal_pose, walk);
   if (model.end_effector)

@@ -12,13 +12,6 @@
 namespace kinoatlas {
 
 namespace detail {
-extern const char* const kPageTemplate;  // src/page/page.html, embedded by CMake
-extern const char* const kPageScript;    // src/page/page.js
-}  // namespace detail
-
-namespace {
-
-using detail::Svg;
 
 double rounded(double x) { return std::round(x * 1e4) / 1e4; }
 
@@ -26,6 +19,14 @@ void replace_all(std::string& text, const std::string& key, const std::string& v
   for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + value.size()))
     text.replace(at, key.size(), value);
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::replace_all;
+using detail::rounded;
+using detail::Svg;
 
 nlohmann::json page_data(const Problem& problem, const MotionFigures& motion,
                          const detail::PlotLayout& layout) {
@@ -70,6 +71,10 @@ std::string row(const std::string& name, const std::string& value) {
   return "<tr><td>" + detail::xml_escape(name) + "</td><td>" + value + "</td></tr>\n";
 }
 
+}  // namespace
+
+namespace detail {
+
 std::string stats_table(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
                         const MotionFigures& motion, const CheckReport& check) {
   std::string rows;
@@ -97,7 +102,32 @@ std::string stats_table(const Problem& problem, const Trajectory& trajectory, co
   return "<table id=\"stats\">\n" + rows + "</table>";
 }
 
-}  // namespace
+std::string plot_svgs(const MotionFigures& motion, PlotLayout& layout) {
+  std::string plots;
+  for (const TimePlot& plot : motion.plots) {
+    layout = plot_layout(motion, plot);
+    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height),
+            true);
+    draw_plot(svg, motion, plot, layout, "cursor-" + plot.kind);
+    plots += svg.finish();
+  }
+  return plots;
+}
+
+void fill_page(std::string& page, const Problem& problem, const std::string& subtitle,
+               const std::string& stats, std::string json) {
+  const std::string problem_name = std::filesystem::path(problem.source).stem().string();
+  replace_all(page, "<!--KINOATLAS:TITLE-->",
+              xml_escape("kinoatlas: " + (problem_name.empty() ? problem.model.name : problem_name)));
+  replace_all(page, "<!--KINOATLAS:SUBTITLE-->", xml_escape(subtitle));
+  replace_all(page, "<!--KINOATLAS:STATS-->", stats);
+  // No '<' at all in the data (only strings can hold one): nothing from a
+  // file can close the script element or open a comment inside it.
+  replace_all(json, "<", "\\u003c");
+  replace_all(page, "<!--KINOATLAS:DATA-->", json);
+}
+
+}  // namespace detail
 
 std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
                              const MotionFigures& motion, const ReachableRegion& ws,
@@ -113,34 +143,20 @@ std::string render_page_html(const Problem& problem, const Trajectory& trajector
                     1.0, "pose-");
   scene.close_group();
 
-  std::string plots;
   detail::PlotLayout layout;
-  for (const TimePlot& plot : motion.plots) {
-    layout = detail::plot_layout(motion, plot);
-    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height),
-            true);
-    detail::draw_plot(svg, motion, plot, layout, "cursor-" + plot.kind);
-    plots += svg.finish();
-  }
-
-  const std::string problem_name = std::filesystem::path(problem.source).stem().string();
+  const std::string plots = detail::plot_svgs(motion, layout);
   std::string page = detail::kPageTemplate;
-  replace_all(page, "<!--KINOATLAS:TITLE-->",
-              detail::xml_escape("kinoatlas: " + (problem_name.empty() ? model.name : problem_name)));
-  replace_all(page, "<!--KINOATLAS:SUBTITLE-->",
-              detail::xml_escape(fmt::format(
-                  "model {}; start green, goal orange (arrow: end-effector velocity over {:g} s), "
-                  "end-effector trace blue, reachable region grey",
-                  model.name, detail::kArrowSeconds)));
+  // Scene, plots and script first: the data and text from files go in last,
+  // where no later replacement can find a marker inside them.
   replace_all(page, "<!--KINOATLAS:SCENE-->", scene.finish());
   replace_all(page, "<!--KINOATLAS:PLOTS-->", plots);
-  replace_all(page, "<!--KINOATLAS:STATS-->", stats_table(problem, trajectory, stats, motion, check));
-  std::string json = page_data(problem, motion, layout).dump();
-  // No '<' at all in the data (only strings can hold one): nothing from a
-  // file can close the script element or open a comment inside it.
-  replace_all(json, "<", "\\u003c");
-  replace_all(page, "<!--KINOATLAS:DATA-->", json);
-  replace_all(page, "<!--KINOATLAS:SCRIPT-->", detail::kPageScript);
+  replace_all(page, "<!--KINOATLAS:SCRIPT-->", std::string(detail::kPagePlayer) + detail::kPagePlane);
+  detail::fill_page(page, problem,
+                    fmt::format("model {}; start green, goal orange (arrow: end-effector velocity over {:g} s), "
+                                "end-effector trace blue, reachable region grey",
+                                model.name, detail::kArrowSeconds),
+                    detail::stats_table(problem, trajectory, stats, motion, check),
+                    page_data(problem, motion, layout).dump());
   return page;
 }
 

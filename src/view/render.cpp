@@ -16,6 +16,10 @@ std::string render_figure(const Problem& problem, const Trajectory& trajectory, 
     throw InputError(problem.model.source, 0, "end_effector",
                      "render draws the end effector's workspace: name one in the model file");
   const MotionFigures motion = describe_motion(problem, trajectory);
+  if (problem.model.spatial) {  // no workspace in space (yet): the scene and the strip
+    if (extension == ".svg") return render_spatial_strip_svg(problem, motion, settings.frames);
+    return render_spatial_page_html(problem, trajectory, stats, motion, check_trajectory(problem, trajectory));
+  }
   const ReachableRegion workspace = compute_reachable_region(problem.model, region_settings_for(settings.samples));
   if (extension == ".svg") return render_strip_svg(problem, motion, workspace, settings.frames);
   return render_page_html(problem, trajectory, stats, motion, workspace, check_trajectory(problem, trajectory));

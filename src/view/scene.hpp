@@ -69,4 +69,26 @@ PlotLayout plot_layout(const MotionFigures& motion, const TimePlot& plot);
 void draw_plot(Svg& svg, const MotionFigures& motion, const TimePlot& plot,
                const PlotLayout& layout, const std::string& cursor_id = "");
 
+// The page's template and scripts (src/view/page/) and Debian's three.js
+// with its orbit controls (examples/js/controls/OrbitControls.js), embedded
+// by CMake (cmake/EmbedText.cmake).
+extern const char* const kPageTemplate;
+extern const char* const kPagePlayer;
+extern const char* const kPagePlane;
+extern const char* const kPageSpace;
+extern const char* const kThreeScript;
+extern const char* const kOrbitControls;
+
+// The pieces both pages share (page.cpp).
+double rounded(double x);  // to 1e-4, for the page's data
+void replace_all(std::string& text, const std::string& key, const std::string& value);
+std::string stats_table(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                        const MotionFigures& motion, const CheckReport& check);
+// Every plot with its cursor; `layout` is left at the last one's.
+std::string plot_svgs(const MotionFigures& motion, PlotLayout& layout);
+// Title, subtitle, statistics and the data (JSON text) into a page's
+// markers, escaped: no marker can be spelled inside them.
+void fill_page(std::string& page, const Problem& problem, const std::string& subtitle,
+               const std::string& stats, std::string json);
+
 }  // namespace kinoatlas::detail

@@ -17,7 +17,6 @@ int point_index(MechanismSketch& sketch, int link, const Vec3& local) {
 }  // namespace
 
 MechanismSketch sketch_mechanism(const Model& model) {
-  require_planar(model, "drawing a mechanism");
   MechanismSketch sketch;
   sketch.links.resize(model.links.size());
   for (const Joint& joint : model.joints) {
@@ -39,6 +38,16 @@ void sketch_positions(const Model& model, const MechanismSketch& sketch, const V
   out.resize(sketch.points.size());
   for (std::size_t i = 0; i < sketch.points.size(); ++i)
     out[i] = link_point_position(model, sketch.points[i].link, sketch.points[i].local, q, scratch);
+}
+
+void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
+                      std::vector<Vec3>& out, SpatialPathKinematics& scratch) {
+  out.resize(sketch.points.size());
+  for (std::size_t i = 0; i < sketch.points.size(); ++i) {
+    const MechanismSketch::Point& p = sketch.points[i];
+    walk_spatial_path(model, model.link_paths[p.link], p.local, q, nullptr, scratch);
+    out[i] = scratch.point;
+  }
 }
 
 }  // namespace kinoatlas

@@ -10,6 +10,7 @@
 #include <kinoatlas/view/sketch.hpp>
 #include <kinoatlas/model/reachable_region.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,19 @@ struct TimePlot {
 inline const std::vector<std::string> kPlotKinds = {"torques", "singularity", "velocities", "energy",
                                                     "clearance"};
 
+// A spatial model's motion in 3-D (the planar fields of MotionFigures stay
+// empty for it).
+struct SpatialMotion {
+  struct Frame {  // a link's frame in the world
+    Vec3 position = Vec3::Zero();
+    Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  };
+  std::vector<std::vector<Vec3>> poses;         // the sketch's points per sample
+  std::vector<std::vector<Frame>> link_frames;  // per sample, per link
+  std::vector<Vec3> start_pose, goal_pose;
+  Vec3 goal_velocity = Vec3::Zero();            // of the end effector
+};
+
 // What a motion looks like, sample by sample.
 struct MotionFigures {
   MechanismSketch sketch;
@@ -45,6 +59,7 @@ struct MotionFigures {
   std::vector<TimePlot> plots;           // in kPlotKinds order (those that apply)
   std::vector<Vec2> start_pose, goal_pose;
   Vec2 goal_velocity{0.0, 0.0};          // of the end effector (zero without one)
+  std::optional<SpatialMotion> spatial;  // a spatial model's poses and frames
 };
 
 // Throws InputError when the trajectory does not belong to the problem's model.
@@ -53,7 +68,8 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
 // What `kinoatlas render` draws, by the output's extension: ".html" the
 // page (with the check report and `stats` when given), ".svg" the strip of
 // `frames` snapshots (1-100). The workspace and loci come from `samples`
-// random configurations (1000-2000000). InputError for another extension,
+// random configurations (1000-2000000); a spatial model's page is a 3-D
+// scene and its strip an oblique view, without workspace or loci. InputError for another extension,
 // a model without an end effector or settings out of range.
 struct RenderSettings {
   int frames = 8;
@@ -67,6 +83,13 @@ std::string render_figure(const Problem& problem, const Trajectory& trajectory, 
 std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
                              const MotionFigures& motion, const ReachableRegion& workspace,
                              const CheckReport& check);
+// The page of a spatial model: a 3-D scene (three.js, inlined) to orbit and
+// zoom, the plots and the statistics.
+std::string render_spatial_page_html(const Problem& problem, const Trajectory& trajectory,
+                                     const PlannerStats* stats, const MotionFigures& motion,
+                                     const CheckReport& check);
+// `frames` snapshots of a spatial motion seen by a fixed oblique camera.
+std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures& motion, int frames);
 // `frames` snapshots in a row, each with the current working mode's loci.
 std::string render_strip_svg(const Problem& problem, const MotionFigures& motion,
                              const ReachableRegion& workspace, int frames);

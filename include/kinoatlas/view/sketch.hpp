@@ -7,6 +7,7 @@
 // fills the points for one q.
 
 #include <kinoatlas/model/kinematics.hpp>
+#include <kinoatlas/model/spatial_kinematics.hpp>
 
 #include <vector>
 
@@ -26,8 +27,11 @@ struct MechanismSketch {
 
 MechanismSketch sketch_mechanism(const Model& model);
 
-// World positions of the sketch's points at q, into `out` (resized once).
+// World positions of the sketch's points at q, into `out` (resized once):
+// in the plane (x, y), in space (x, y, z).
 void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
                       std::vector<Vec2>& out, PathKinematics& scratch);
+void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
+                      std::vector<Vec3>& out, SpatialPathKinematics& scratch);
 
 }  // namespace kinoatlas
