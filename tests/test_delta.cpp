@@ -5,6 +5,8 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/collision/collision_checker.hpp>
+#include <kinoatlas/execution/simulated_robot.hpp>
+#include <kinoatlas/execution/tracking.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/planning/check.hpp>
@@ -229,6 +231,23 @@ TEST(Delta, PickAndPlaceIsPlannedOverTheWallAndPassesTheCheck) {
     EXPECT_GE(centre.z() - 0.25, -1.20 + 0.005 - 1e-4) << "t = " << sample.t;
   }
   EXPECT_GT(over_the_wall, 0);
+  // Executed on both engines, with feedback and open loop, it is what the
+  // robot does (measured: 1e-6 rad on ours, 1e-5 rad on MuJoCo).
+  std::vector<std::string> engines{"kinoatlas"};
+#ifdef KINOATLAS_TEST_MUJOCO
+  engines.push_back("mujoco");
+#endif
+  for (const std::string& engine : engines) {
+    const auto robot = make_simulated_robot(engine, p.model, p.obstacles, p.collisions);
+    for (const bool feedback : {true, false}) {
+      TrackingSettings settings;
+      settings.feedback = feedback;
+      const TrackingResult run = track(p.model, result.trajectory, *robot, settings);
+      EXPECT_TRUE(run.completed()) << engine << ": " << run.report.message;
+      EXPECT_LT(run.report.max_full_error, 1e-4) << engine << (feedback ? " track" : " replay");
+      EXPECT_LT(run.report.max_loop_residual, 1e-4) << engine;
+    }
+  }
 }
 #endif
 

@@ -131,8 +131,8 @@ struct Model {
 };
 
 // InputError (the model file's `space`) unless the model is planar: for the
-// stages that do not handle spatial models yet (collision geometry, drawing,
-// the workspace, the MuJoCo builder). `stage` names the stage.
+// stages that do not handle spatial models yet (the workspace). `stage`
+// names the stage.
 void require_planar(const Model& model, const std::string& stage);
 
 // The effort limits of the actuated coordinates, in the order of u.
