@@ -63,23 +63,38 @@ TEST(Pendulum, AccelerationIsTheClosedForm) {
   }
 }
 
-// With no damping and no torque the swing conserves energy.
-TEST(FiveBar, UndampedSwingConservesEnergy) {
-  Model model = shipped_model("five_bar");
+// With no damping and no torque, the largest relative change of the energy
+// over a swing of `seconds` from (q, v) in RK4 steps of h; it must swing.
+double undamped_energy_drift(Model model, VecX q, VecX v, double seconds, double h) {
   for (Joint& joint : model.joints) joint.damping = 0.0;
   DynamicsData data(model);
   ProjectedRk4 rk4(model);
-  VecX q = testing::five_bar_start_q(), v = VecX::Zero(5);
-  ClosureData closure(model);
-  const VecX u = VecX::Zero(2);
+  const VecX u = VecX::Zero(model.na());
   const double e0 = total_energy(model, q, v, data);
   double worst = 0.0;
-  for (int i = 0; i < 2000; ++i) {  // 2 s at 1 ms
-    rk4.step(model, q, v, u, 1e-3);
+  for (int i = 0; i < static_cast<int>(std::lround(seconds / h)); ++i) {
+    rk4.step(model, q, v, u, h);
     worst = std::max(worst, std::abs(total_energy(model, q, v, data) - e0));
   }
-  EXPECT_LT(worst / std::abs(e0), 1e-6);
-  EXPECT_GT(v.norm(), 0.1);  // it did swing
+  EXPECT_GT(v.norm(), 0.1);
+  return worst / std::abs(e0);
+}
+
+TEST(FiveBar, UndampedSwingConservesEnergy) {
+  EXPECT_LT(undamped_energy_drift(shipped_model("five_bar"), testing::five_bar_start_q(), VecX::Zero(5), 2.0, 1e-3),
+            1e-6);
+}
+
+// In space, from the Delta's start (the belt's velocity): the drift is the
+// integrator's alone, falling as h^4 (measured 2.7e-6, 1.5e-7, 9e-9 at 1,
+// 0.5, 0.25 ms): gyroscopic and velocity terms agree with the energy.
+TEST(Delta, UndampedSwingConservesEnergy) {
+  const Vec3 p = testing::delta_start_position();
+  const VecX q = testing::delta_configuration(p), v = testing::delta_rates(p, testing::delta_start_velocity());
+  const double coarse = undamped_energy_drift(shipped_model("delta"), q, v, 0.4, 5e-4);
+  const double fine = undamped_energy_drift(shipped_model("delta"), q, v, 0.4, 2.5e-4);
+  EXPECT_LT(fine, 3e-8);
+  EXPECT_GT(coarse / fine, 10.0);  // fourth order: 16
 }
 
 class ShippedModel : public ::testing::TestWithParam<std::string> {};

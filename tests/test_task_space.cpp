@@ -109,6 +109,13 @@ TEST(TaskSpaceStates, APositionThatLeavesFreedomIsRefused) {
                  "start.end_effector.position", "leaves 1 of model 'three_rrr''s 9 coordinates free");
 }
 
+// In joint space, a Delta start that does not close the loops.
+TEST(TaskSpaceStates, AJointStateOffTheLoopsIsRefused) {
+  VecX q = testing::delta_configuration(testing::delta_start_position());
+  q[0] += 0.3;  // theta0 turned, the legs left as they were
+  expect_refused("delta_pick_place", "start:\n  q: " + numbers(q) + "\n", "start.q", "the loops do not close");
+}
+
 TEST(TaskSpaceStates, OtherMistakes) {
   expect_refused("delta_pick_place", "start:\n  end_effector: {position: [0.0, -1.1]}\n",
                  "start.end_effector.position", "expected 3 numbers, got 2");

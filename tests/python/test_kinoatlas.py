@@ -204,3 +204,12 @@ def test_render_writes_a_page_and_a_strip(lift, lift_plan, tmp_path):
     assert strip.read_text() == (tmp_path / "cli.svg").read_text()
     with pytest.raises(ka.InputError):
         ka.render(lift, lift_plan.trajectory, str(tmp_path / "lift.png"))
+
+
+def test_render_of_the_delta_is_a_3d_page(tmp_path):
+    delta = ka.load_problem("problems/delta_pick_place.yaml")
+    fall = ka.simulate(delta.model, delta.start_q, delta.start_v, np.zeros(3), duration=0.1, step=0.01)
+    page = tmp_path / "delta.html"
+    ka.render(delta, fall.trajectory, str(page))
+    text = page.read_text()
+    assert 'id="scene3d"' in text and "OrbitControls" in text
