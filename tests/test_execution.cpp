@@ -153,6 +153,25 @@ TEST(Mujoco, AgreesWithOurDynamicsOnTheDeltaFalling) {
 TEST(Mujoco, AgreesWithOurDynamicsOnTheDeltaUnderConstantTorques) {
   compare_engines("problems/delta_pick_place.yaml", Vec3(-4.0, 2.0, 3.0), 0.3, 3e-4, 1e-2);
 }
+// Names from the model file never reach MuJoCo's XML or the temporary
+// file's name: quotes, markup, a path, MuJoCo's own "world" all work.
+TEST(Mujoco, AnyNameOfTheModelFileWorks) {
+  Model model = testing::shipped_model("pendulum");
+  model.name = "../../x\" <&>";
+  model.links[1].name = "world";
+  model.joints[0].name = "a\"/><joint name=\"b";
+  const auto mujoco = make_simulated_robot("mujoco", model);
+  const auto ours = make_simulated_robot("kinoatlas", model);
+  for (SimulatedRobot* robot : {mujoco.get(), ours.get()}) {
+    robot->reset(VecX::Constant(1, 1.0), VecX::Zero(1));
+    for (int i = 0; i < 200; ++i) robot->step(VecX::Zero(1), 1e-3);
+  }
+  VecX qa, va, qb, vb;
+  ours->state(qa, va);
+  mujoco->state(qb, vb);
+  EXPECT_LT(std::abs(qa[0] - qb[0]), 1e-4);
+  EXPECT_GT(std::abs(qa[0] - 1.0), 0.05);  // it swung
+}
 #else
 TEST(Mujoco, IsAnInputErrorWhenNotBuiltIn) {
   EXPECT_FALSE(engine_available("mujoco"));

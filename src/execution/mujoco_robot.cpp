@@ -101,7 +101,10 @@ std::string geoms_xml(const std::vector<Shape>& shapes, int entity, const std::s
   return xml;
 }
 
-std::string body_name(const Model& model, int link) { return link == 0 ? "world" : model.links[link].name; }
+// MJCF names by index: no text from the model file reaches the XML (any
+// name is then valid, none can clash with MuJoCo's "world").
+std::string body_name(int link) { return link == 0 ? "world" : fmt::format("link_{}", link); }
+std::string joint_name(int joint) { return fmt::format("joint_{}", joint); }
 
 struct Inertial {
   double mass = 0.0;
@@ -149,9 +152,10 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
     const Vec3 axis = (forward ? 1.0 : -1.0) * j.axis;
     const Inertial in = link_inertial(model, link);
     const Mat3& I = in.inertia;
-    xml += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", pad, model.links[link].name, vec_xml(pos));
+    xml += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", pad, body_name(link), vec_xml(pos));
     xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\" damping=\"{:.17g}\"/>\n", pad,
-                       j.name, j.type == JointType::revolute ? "hinge" : "slide", vec_xml(anchor), vec_xml(axis), j.damping);
+                       joint_name(from_joint), j.type == JointType::revolute ? "hinge" : "slide", vec_xml(anchor),
+                       vec_xml(axis), j.damping);
     xml += fmt::format("{}  <inertial pos=\"{}\" mass=\"{:.17g}\" fullinertia=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\"/>\n",
                        pad, vec_xml(in.com), in.mass, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
     xml += geoms_xml(model.links[link].shapes, link, pad + "  ");
@@ -169,7 +173,6 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
 // point of the two links together; in the plane that is a hinge, in space
 // a second one along the axis makes it one.
 struct Connect {
-  std::string name;
   int parent, child;
   Vec3 parent_anchor, child_anchor;  // in each link's frame
 };
@@ -178,11 +181,10 @@ std::vector<Connect> connects(const Model& model, const Tree& tree) {
   std::vector<Connect> out;
   for (int j : tree.cut) {
     const Joint& joint = model.joints[j];
-    out.push_back({joint.name, joint.parent, joint.child, joint.parent_point, joint.child_point});
+    out.push_back({joint.parent, joint.child, joint.parent_point, joint.child_point});
     if (model.spatial) {
       const Vec3 along = kHingeSpan * joint.axis;  // the same in both frames
-      out.push_back({joint.name + "_axis", joint.parent, joint.child, joint.parent_point + along,
-                     joint.child_point + along});
+      out.push_back({joint.parent, joint.child, joint.parent_point + along, joint.child_point + along});
     }
   }
   return out;
@@ -190,7 +192,7 @@ std::vector<Connect> connects(const Model& model, const Tree& tree) {
 
 std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obstacle>& obstacles,
                    const std::vector<EntityPair>& pairs) {
-  std::string xml = fmt::format("<mujoco model=\"{}\">\n", model.name);
+  std::string xml = "<mujoco model=\"kinoatlas\">\n";
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
   xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
                      "  </option>\n",
@@ -209,9 +211,9 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
   }
   xml += "  </contact>\n  <equality>\n";
   for (const Connect& c : connects(model, tree))
-    xml += fmt::format("    <connect name=\"{}\" body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
+    xml += fmt::format("    <connect body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
                        "solref=\"{}\" solimp=\"{}\"/>\n",
-                       c.name, body_name(model, c.parent), body_name(model, c.child), vec_xml(c.parent_anchor),
+                       body_name(c.parent), body_name(c.child), vec_xml(c.parent_anchor),
                        kSolref, kSolimp);
   xml += "  </equality>\n</mujoco>\n";
   return xml;
@@ -224,7 +226,7 @@ class MujocoRobot final : public SimulatedRobot {
     const std::string xml = xml_of(model_, tree_, obstacles_, checked_pairs(model_, obstacles_, collisions));
     // MuJoCo 2.2 loads models from files: write the MJCF to a temporary one.
     const std::string path = (std::filesystem::temp_directory_path() /
-                              fmt::format("kinoatlas_{}_{}_{}.xml", model.name, getpid(), static_cast<const void*>(this)))
+                              fmt::format("kinoatlas_{}_{}.xml", getpid(), static_cast<const void*>(this)))
                                  .string();
     { std::ofstream(path) << xml; }
     char error[1000] = "";
@@ -238,11 +240,11 @@ class MujocoRobot final : public SimulatedRobot {
     for (std::size_t e = 0; e < cs.size(); ++e)
       for (int k = 0; k < 3; ++k) m_->eq_data[e * mjNEQDATA + 3 + k] = cs[e].child_anchor[k];
     for (int j = 0; j < model_.nq(); ++j) {
-      qpos_[j] = tree_.in_tree[j] ? m_->jnt_qposadr[mj_name2id(m_, mjOBJ_JOINT, model_.joints[j].name.c_str())] : -1;
-      dof_[j] = tree_.in_tree[j] ? m_->jnt_dofadr[mj_name2id(m_, mjOBJ_JOINT, model_.joints[j].name.c_str())] : -1;
+      qpos_[j] = tree_.in_tree[j] ? m_->jnt_qposadr[mj_name2id(m_, mjOBJ_JOINT, joint_name(j).c_str())] : -1;
+      dof_[j] = tree_.in_tree[j] ? m_->jnt_dofadr[mj_name2id(m_, mjOBJ_JOINT, joint_name(j).c_str())] : -1;
     }
     for (std::size_t l = 0; l < model_.links.size(); ++l)
-      body_.push_back(l == 0 ? 0 : mj_name2id(m_, mjOBJ_BODY, model_.links[l].name.c_str()));
+      body_.push_back(mj_name2id(m_, mjOBJ_BODY, body_name(static_cast<int>(l)).c_str()));
     q_ = VecX::Zero(model_.nq());
     v_ = VecX::Zero(model_.nq());
     const int entities = static_cast<int>(model_.links.size() + obstacles_.size());
