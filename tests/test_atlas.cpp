@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
 namespace kinoatlas {
 namespace {
 
@@ -84,6 +86,11 @@ TEST_F(FiveBarManifold, NeighbouringChartsShareABisectingHalfPlane) {
   EXPECT_TRUE(atlas.chart(a).inside_polytope(VecX::Zero(4)));
   atlas.chart(b).phi(atlas.chart(a).center(), yb);
   EXPECT_FALSE(atlas.chart(b).inside_polytope(yb));
+  // The plane bisects the centres: normal phi_a(c_b), offset |phi_a(c_b)|^2 / 2.
+  ASSERT_EQ(atlas.chart(a).half_plane_count(), 1);
+  EXPECT_EQ(VecX(atlas.chart(a).half_plane_normal(0)), ya);
+  EXPECT_DOUBLE_EQ(atlas.chart(a).half_plane_offset(0), 0.5 * ya.squaredNorm());
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(atlas.chart(a).half_plane_normal(0).data()) % 16, 0u);
   // A chart far away is not linked.
   const int c = atlas.add_chart(goal(), work);
   EXPECT_TRUE(atlas.chart(c).neighbours().empty());

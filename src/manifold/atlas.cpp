@@ -30,9 +30,9 @@ int Atlas::add_chart(const VecX& x, MatX basis) {
     Chart& neighbour = charts_[other];
     neighbour.phi(x, y);
     if (y.norm() >= neighbour.radius() + settings_.chart_radius) continue;  // balls apart
-    neighbour.add_half_plane({y, 0.5 * y.squaredNorm(), index});
+    neighbour.add_half_plane(y, 0.5 * y.squaredNorm(), index);
     charts_[index].phi(neighbour.center(), y);
-    charts_[index].add_half_plane({y, 0.5 * y.squaredNorm(), other});
+    charts_[index].add_half_plane(y, 0.5 * y.squaredNorm(), other);
   }
   return index;
 }

@@ -56,7 +56,8 @@ Chart::Chart(const StateManifold& manifold, VecX center, MatX basis, double radi
       to_ambient_(manifold.scale().cwiseInverse().asDiagonal() * basis_),
       to_chart_(basis_.transpose() * manifold.scale().asDiagonal()),
       radius_(radius),
-      serial_(next_serial()) {}
+      serial_(next_serial()),
+      stride_(basis_.cols() + basis_.cols() % 2) {}
 
 void Chart::phi(const VecX& x, VecX& y) const { y.noalias() = to_chart_ * (x - center_); }
 
@@ -112,14 +113,16 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
 }
 
 bool Chart::inside_polytope(const VecX& y) const {
-  for (const HalfPlane& h : half_planes_)
-    if (h.normal.dot(y) > h.offset) return false;
+  for (int i = 0; i < half_plane_count(); ++i)
+    if (half_plane_normal(i).dot(y) > offsets_[i]) return false;
   return true;
 }
 
-void Chart::add_half_plane(HalfPlane plane) {
-  neighbours_.push_back(plane.neighbour);
-  half_planes_.push_back(std::move(plane));
+void Chart::add_half_plane(const VecX& normal, double offset, int neighbour) {
+  normals_.insert(normals_.end(), normal.data(), normal.data() + normal.size());
+  normals_.resize(normals_.size() + static_cast<std::size_t>(stride_ - normal.size()), 0.0);
+  offsets_.push_back(offset);
+  neighbours_.push_back(neighbour);
 }
 
 }  // namespace kinoatlas

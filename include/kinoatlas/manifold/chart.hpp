@@ -48,13 +48,6 @@ void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace&
 // Largest principal angle between two tangent spaces (radians).
 double tangent_angle(const MatX& a, const MatX& b);
 
-// A half-plane { y : normal . y <= offset } in a chart's coordinates.
-struct HalfPlane {
-  VecX normal;
-  double offset = 0.0;
-  int neighbour = -1;  // the chart that induced it
-};
-
 class Chart {
  public:
   // `basis` must be tangent_basis at `center`, which must lie on X.
@@ -85,17 +78,28 @@ class Chart {
   double radius() const { return radius_; }
   void shrink_radius(double radius) { radius_ = std::min(radius_, radius); }
 
+  // The polytope: half-planes { y : normal_i . y <= offset_i } in this
+  // chart's coordinates, the i-th induced by chart neighbours()[i].
   bool inside_polytope(const VecX& y) const;
-  const std::vector<HalfPlane>& half_planes() const { return half_planes_; }
+  int half_plane_count() const { return static_cast<int>(neighbours_.size()); }
+  Eigen::Map<const VecX, Eigen::Aligned16> half_plane_normal(int i) const {
+    return {normals_.data() + stride_ * i, dim()};
+  }
+  double half_plane_offset(int i) const { return offsets_[i]; }
   const std::vector<int>& neighbours() const { return neighbours_; }
-  void add_half_plane(HalfPlane plane);
+  void add_half_plane(const VecX& normal, double offset, int neighbour);
 
  private:
   VecX center_;
   MatX basis_, to_ambient_, to_chart_;
   double radius_;
   long serial_;  // unique per chart object, to recognise a reusable factorisation
-  std::vector<HalfPlane> half_planes_;
+  // Charts hold hundreds of half-planes where the atlas is dense: their
+  // normals in one block, rows of dim() doubles rounded up to an even count
+  // (each row 16-byte aligned: the same dot products as a VecX's).
+  Eigen::Index stride_;
+  std::vector<double, Eigen::aligned_allocator<double>> normals_;
+  std::vector<double> offsets_;
   std::vector<int> neighbours_;
 };
 
