@@ -69,8 +69,9 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
 // page (with the check report and `stats` when given), ".svg" the strip of
 // `frames` snapshots (1-100). The workspace and loci come from `samples`
 // random configurations (1000-2000000); a spatial model's page is a 3-D
-// scene and its strip an oblique view, without workspace or loci. InputError for another extension,
-// a model without an end effector or settings out of range.
+// scene and its strip an oblique view, without workspace or loci.
+// InputError for another extension, a model without an end effector or
+// settings out of range.
 struct RenderSettings {
   int frames = 8;
   int samples = 200000;
