@@ -37,7 +37,7 @@ for page in ("", "3d"):
         print(f"3-D scene: {100 * float(played.get('scene-drawn', '0')):.1f}% of the canvas drawn")
     if not float(played.get("time", "0")) > 0.0:
         failures.append(f"played{page} page: the time did not advance (data-time={played.get('time')})")
-    print(f"page{page} played for 3 s of browser time shows t = {played.get('time')} s")
+    print(f"page{page} played for 10 s of browser time shows t = {played.get('time')} s")
     if float(idle.get("time", "-1")) != 0.0:
         failures.append(f"idle{page} page: the time moved without play (data-time={idle.get('time')})")
 

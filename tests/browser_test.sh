@@ -47,14 +47,16 @@ browser() {
   timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
     --no-first-run --user-data-dir="$work/profile-$profile" "$@" 2>> "$work/chromium.log"
 }
-browser --virtual-time-budget=3000 --dump-dom "file://$work/page.html#play" > "$work/played.html" ||
+# The players step by performance.now(), which a loaded machine advances
+# slowly in virtual time: 10 s of it leave room for a few ticks.
+browser --virtual-time-budget=10000 --dump-dom "file://$work/page.html#play" > "$work/played.html" ||
   fail "chromium could not load the page: $(tail -3 "$work/chromium.log")"
 browser --virtual-time-budget=1000 --dump-dom "file://$work/page.html" > "$work/idle.html" ||
   fail "chromium could not load the page"
 browser --window-size=1240,900 --screenshot="$work/page.png" "file://$work/page.html" > /dev/null
 # WebGL in software: SwiftShader through ANGLE.
 webgl=(--use-angle=swiftshader --enable-unsafe-swiftshader)
-browser "${webgl[@]}" --virtual-time-budget=3000 --dump-dom "file://$work/page3d.html#play" > "$work/played3d.html" ||
+browser "${webgl[@]}" --virtual-time-budget=10000 --dump-dom "file://$work/page3d.html#play" > "$work/played3d.html" ||
   fail "chromium could not load the 3-D page: $(tail -3 "$work/chromium.log")"
 browser "${webgl[@]}" --virtual-time-budget=1000 --dump-dom "file://$work/page3d.html" > "$work/idle3d.html" ||
   fail "chromium could not load the 3-D page"

@@ -248,6 +248,11 @@ TEST(SpatialFigures, PageInlinesThreeAndItsDataFollowTheSamples) {
   ASSERT_EQ(data["shapes"].size(), 2u + f.problem.obstacles.size());
   EXPECT_EQ(data["shapes"][2]["owner"], -1);
   EXPECT_EQ(data["shapes"][2]["kind"], "box");
+  EXPECT_EQ(data["shapes"][2]["colour"], "#888888");
+  // The platform's shapes in the colour the strip gives them.
+  const std::string platform_colour = data["shapes"][0]["colour"];
+  EXPECT_NE(render_figure(f.problem, f.trajectory, nullptr, ".svg", {1, 200000}).find("fill=\"" + platform_colour + "\""),
+            std::string::npos);
   const Vec3 last = m.spatial->poses[n - 1][m.sketch.end_effector];
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(data["frames"]["points"][n - 1][3 * m.sketch.end_effector + i].get<double>(), last[i], 1e-4);

@@ -14,6 +14,8 @@ namespace kinoatlas::detail {
 
 inline constexpr std::array<const char*, 8> kPalette = {
     "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+// A link's shapes' colour, the same in every figure.
+inline const char* link_colour(std::size_t link) { return kPalette[link % kPalette.size()]; }
 
 struct Box {
   Vec2 lo{0.0, 0.0}, hi{1.0, 1.0};

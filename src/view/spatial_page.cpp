@@ -14,6 +14,8 @@ namespace {
 using detail::rounded;
 using nlohmann::json;
 
+constexpr const char* kObstacleColour = "#888888";
+
 json flat(const std::vector<Vec3>& points) {
   json out = json::array();
   for (const Vec3& p : points)
@@ -23,10 +25,11 @@ json flat(const std::vector<Vec3>& points) {
 
 json vec(const Vec3& v) { return {rounded(v.x()), rounded(v.y()), rounded(v.z())}; }
 
-// A shape in its owner's frame: `owner` a link, or -1 for the world (an obstacle).
-json shape_json(const Shape& s, int owner) {
+// A shape in its owner's frame: `owner` a moving link, or -1 for the world
+// (an obstacle, or the base's), drawn in `colour`.
+json shape_json(const Shape& s, int owner, const std::string& colour) {
   const Eigen::Quaterniond r(s.pose.linear());
-  return {{"owner", owner}, {"kind", to_string(s.kind)}, {"radius", s.radius}, {"length", s.length},
+  return {{"owner", owner}, {"colour", colour}, {"kind", to_string(s.kind)}, {"radius", s.radius}, {"length", s.length},
           {"size", vec(s.size)}, {"center", vec(s.center())}, {"rotation", {r.x(), r.y(), r.z(), r.w()}}};
 }
 
@@ -35,10 +38,11 @@ json page_data(const Problem& problem, const MotionFigures& motion, const detail
   const SpatialMotion& m = *motion.spatial;
   json shapes = json::array(), shaped = json::array();
   for (std::size_t l = 0; l < model.links.size(); ++l) {
-    for (const Shape& s : model.links[l].shapes) shapes.push_back(shape_json(s, l == 0 ? -1 : static_cast<int>(l)));
+    for (const Shape& s : model.links[l].shapes)
+      shapes.push_back(shape_json(s, l == 0 ? -1 : static_cast<int>(l), detail::link_colour(l)));
     if (l > 0 && !model.links[l].shapes.empty()) shaped.push_back(l);
   }
-  for (const Obstacle& o : motion.obstacles) shapes.push_back(shape_json(o.shape, -1));
+  for (const Obstacle& o : motion.obstacles) shapes.push_back(shape_json(o.shape, -1, kObstacleColour));
   // Per sample: the sketch's points, and (x, y, z, qx, qy, qz, qw) of each shaped link.
   json points = json::array(), frames = json::array();
   for (std::size_t k = 0; k < m.poses.size(); ++k) {

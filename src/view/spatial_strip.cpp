@@ -77,13 +77,17 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
   return hull;
 }
 
-// With a `title`, the outline names itself (an obstacle's name, escaped).
-void draw_outline(Svg& svg, const std::vector<Vec3>& points, const ObliqueCamera& camera, const std::string& style,
-                  const std::string& title = "") {
+// The outline of a shape seen by the camera: the convex hull of its projection.
+std::vector<Vec2> outline(const Shape& s, const Eigen::Isometry3d& owner, const ObliqueCamera& camera) {
   std::vector<Vec2> projected;
-  for (const Vec3& p : points) projected.push_back(camera(p));
-  svg.raw(fmt::format("<polygon points=\"{}\" {}>{}</polygon>\n", detail::svg_points(convex_hull(projected)), style,
-                      title.empty() ? "" : "<title>" + detail::xml_escape(title) + "</title>"));
+  for (const Vec3& p : outline_points(s, owner, camera)) projected.push_back(camera(p));
+  return convex_hull(std::move(projected));
+}
+
+// With a `title`, the outline names itself (an obstacle's name, escaped).
+std::string polygon(const std::vector<Vec2>& outline, const std::string& style, const std::string& title = "") {
+  return fmt::format("<polygon points=\"{}\" {}>{}</polygon>\n", detail::svg_points(outline), style,
+                     title.empty() ? "" : "<title>" + detail::xml_escape(title) + "</title>");
 }
 
 // The sketch's links as polylines (closed past two points) at one pose.
@@ -113,11 +117,21 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
     for (const Vec3& p : pose) extent.extend(camera(p));
   for (const Vec3& p : m.start_pose) extent.extend(camera(p));
   for (const Vec3& p : m.goal_pose) extent.extend(camera(p));
-  for (const Obstacle& o : motion.obstacles)
-    for (const Vec3& p : outline_points(o.shape, Eigen::Isometry3d::Identity(), camera)) extent.extend(camera(p));
+  std::vector<std::vector<Vec2>> obstacle_outlines;
+  for (const Obstacle& o : motion.obstacles) {
+    obstacle_outlines.push_back(outline(o.shape, Eigen::Isometry3d::Identity(), camera));
+    for (const Vec2& p : obstacle_outlines.back()) extent.extend(p);
+  }
   const Vec2 margin = Vec2::Constant(0.05 * extent.diagonal().maxCoeff());
   const Vec2 lo = extent.min() - margin, size = extent.diagonal() + 2 * margin;
   const double scale = 0.004 * size.maxCoeff();
+  // The obstacles do not move: the same outlines in every panel.
+  std::string obstacles_svg;
+  for (std::size_t o = 0; o < obstacle_outlines.size(); ++o)
+    obstacles_svg += polygon(
+        obstacle_outlines[o],
+        fmt::format("fill=\"#bbbbbb\" fill-opacity=\"0.35\" stroke=\"#888\" stroke-width=\"{:.4f}\"", 0.5 * scale),
+        motion.obstacles[o].name);
 
   const double panel = 260.0, caption = 20.0, panel_height = panel * size.y() / size.x();
   const int columns = std::min(frames, 6);
@@ -134,10 +148,7 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
         std::upper_bound(motion.t.begin(), motion.t.end(), t + 1e-12) - motion.t.begin() - 1);
     const double x = (f % columns) * panel, y = (f / columns) * (panel_height + caption);
     svg.open_viewport({x, y}, panel, panel_height, view_box);
-    for (const Obstacle& o : motion.obstacles)
-      draw_outline(svg, outline_points(o.shape, Eigen::Isometry3d::Identity(), camera), camera,
-                   fmt::format("fill=\"#bbbbbb\" fill-opacity=\"0.35\" stroke=\"#888\" stroke-width=\"{:.4f}\"", 0.5 * scale),
-                   o.name);
+    svg.raw(obstacles_svg);
     draw_sketch(svg, motion.sketch, m.start_pose, camera,
                 fmt::format("stroke=\"#2ca02c\" stroke-opacity=\"0.5\" stroke-width=\"{:.4f}\"", scale));
     draw_sketch(svg, motion.sketch, m.goal_pose, camera,
@@ -147,14 +158,14 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
       for (std::size_t i = 0; i <= k; ++i) trace.push_back(camera(m.poses[i][ee]));
       svg.polyline(trace, fmt::format("stroke=\"#1f77b4\" stroke-opacity=\"0.7\" stroke-width=\"{:.4f}\"", 0.8 * scale));
     }
-    for (std::size_t l = 1; l < model.links.size(); ++l) {
+    for (std::size_t l = 0; l < model.links.size(); ++l) {  // the base's shapes too
       Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
       frame.translation() = m.link_frames[k][l].position;
       frame.linear() = m.link_frames[k][l].rotation.toRotationMatrix();
       for (const Shape& s : model.links[l].shapes)
-        draw_outline(svg, outline_points(s, frame, camera), camera,
-                     fmt::format("fill=\"{}\" fill-opacity=\"0.45\" stroke=\"{}\" stroke-width=\"{:.4f}\"",
-                                 detail::kPalette[l % 8], detail::kPalette[l % 8], 0.5 * scale));
+        svg.raw(polygon(outline(s, frame, camera),
+                        fmt::format("fill=\"{}\" fill-opacity=\"0.45\" stroke=\"{}\" stroke-width=\"{:.4f}\"",
+                                    detail::link_colour(l), detail::link_colour(l), 0.5 * scale)));
     }
     draw_sketch(svg, motion.sketch, m.poses[k], camera,
                 fmt::format("stroke=\"#1f3b73\" stroke-width=\"{:.4f}\" stroke-linejoin=\"round\"", 2.0 * scale));

@@ -74,5 +74,4 @@ function kinoatlasPlayer(data, drawScene) {
   // What the page loaded besides itself (nothing, when it is self-contained).
   root.dataset.resources = String(performance.getEntriesByType('resource').length);
   root.dataset.ready = '1';
-  return { redraw: draw };
 }

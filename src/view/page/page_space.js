@@ -8,7 +8,6 @@
   const frames = data.frames;
   const root = document.documentElement;
   const container = document.getElementById('scene3d');
-  const palette = [0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd, 0x8c564b, 0xe377c2, 0x17becf];
 
   const v3 = (a, i) => new THREE.Vector3(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
 
@@ -93,12 +92,9 @@
     scene.add(group);
     linkGroups.set(link, group);
   }
-  for (const s of data.shapes) {
-    if (s.owner < 0) {
-      scene.add(shapeMesh(s, material(0x888888, 0.45)));
-    } else {
-      linkGroups.get(s.owner).add(shapeMesh(s, material(palette[s.owner % palette.length], 0.8)));
-    }
+  for (const s of data.shapes) {  // the colours are the strip's (C++ chooses them)
+    const mesh = shapeMesh(s, material(s.colour, s.owner < 0 ? 0.45 : 0.8));
+    if (s.owner < 0) scene.add(mesh); else linkGroups.get(s.owner).add(mesh);
   }
 
   // The segments of each link's outline (a closed polygon past two points).
