@@ -35,10 +35,13 @@ for page in ("", "3d"):
         elif not float(played.get("scene-drawn", "0")) > 0.02:
             failures.append(f"3-D page: the scene is blank (data-scene-drawn={played.get('scene-drawn')})")
         print(f"3-D scene: {100 * float(played.get('scene-drawn', '0')):.1f}% of the canvas drawn")
-    if not float(played.get("time", "0")) > 0.0:
-        failures.append(f"played{page} page: the time did not advance (data-time={played.get('time')})")
-    print(f"page{page} played for 10 s of browser time shows t = {played.get('time')} s")
-    if float(idle.get("time", "-1")) != 0.0:
+    if not int(played.get("ticks", "0")) > 0:
+        failures.append(f"played{page} page: the player's timer never ran (data-ticks={played.get('ticks')})")
+    elif not float(played.get("time", "0")) > 0.0:
+        failures.append(f"played{page} page: the time did not advance in {played.get('ticks')} tick(s) "
+                        f"(data-time={played.get('time')})")
+    print(f"page{page} played for 10 s of browser time: {played.get('ticks')} tick(s), t = {played.get('time')} s")
+    if float(idle.get("time", "-1")) != 0.0 or "ticks" in idle:
         failures.append(f"idle{page} page: the time moved without play (data-time={idle.get('time')})")
 
 for name in ("page", "strip", "torques", "workspace", "page3d", "strip3d"):

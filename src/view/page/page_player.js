@@ -16,6 +16,7 @@ function kinoatlasPlayer(data, drawScene) {
   let time = t0;
   let playing = false;
   let lastNow = null;
+  let ticks = 0;  // timer ticks while playing (the browser test reads them)
 
   function frameAt(t) {
     let lo = 0;
@@ -44,7 +45,9 @@ function kinoatlasPlayer(data, drawScene) {
 
   function setPlaying(on) {
     playing = on;
-    lastNow = null;
+    // From now: the first tick already moves (a loaded headless browser may
+    // give the page only a few).
+    lastNow = on ? performance.now() : null;
     playButton.textContent = on ? 'Pause' : 'Play';
     if (on && time >= t1) time = t0;
   }
@@ -54,8 +57,9 @@ function kinoatlasPlayer(data, drawScene) {
   function tick() {
     if (!playing) return;
     const now = performance.now();
-    if (lastNow !== null) time += (now - lastNow) / 1000 * Number(speedSelect.value);
+    time += (now - lastNow) / 1000 * Number(speedSelect.value);
     lastNow = now;
+    root.dataset.ticks = String(++ticks);
     if (time >= t1) time = t0 + (time - t1);  // loop
     draw();
   }

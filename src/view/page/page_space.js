@@ -149,7 +149,10 @@
   }
 
   const up = new THREE.Vector3(0, 1, 0);
+  let shown = -1;  // the frame on the canvas: software WebGL is slow, draw each once
   function drawScene(k) {
+    if (k === shown) return;
+    shown = k;
     const pose = frames.points[k];
     for (const s of sticks) {
       const a = v3(pose, s.a);
