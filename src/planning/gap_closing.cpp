@@ -60,6 +60,10 @@ class Side {
     limit_ = effort_limits(m);
     for (Segment& s : segments_)
       s.steps = std::max(2 * (s.last - s.first), static_cast<int>(std::ceil(s.duration / kStep)));
+    const int nq = m.nq();
+    checkpoints_.assign(segments_.size(), {VecX(nq), VecX(nq), VecX(x0.size()), 0.0, 0.0, true, 0.0, 0.0});
+    last_p_ = VecX::Constant(size(), std::numeric_limits<double>::quiet_NaN());  // nothing simulated yet
+    last_end_ = x0;
   }
 
   int per_segment() const { return problem_.model.na() + (adjust_durations_ ? 1 : 0); }
@@ -90,15 +94,45 @@ class Side {
   // `record`, every state after x0 is appended with the time from x0
   // (signed) and the action of its step. Afterwards clear() tells whether
   // every step kept the clearance (sweep_keeps_clearance).
+  //
+  // A finite-difference column changes one segment's parameters: the chain
+  // resumes from the state at the first segment whose parameters differ
+  // from the previous call's (kept at every segment's start), with the same
+  // arithmetic as a run from x0, so the result is the same to the bit.
   bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end, double& violation,
                 std::vector<std::pair<double, VecX>>* record = nullptr,
                 std::vector<VecX>* actions = nullptr) {
-    VecX q = manifold_.q(x0_), v = manifold_.v(x0_);
-    x_end = x0_;
+    const std::size_t n = segments_.size();
+    std::size_t j = 0;  // the segment to start from
+    if (!record && !actions) {
+      const std::size_t changed = first_change(p);
+      if (changed == n && last_ok_) {  // the previous call's motion
+        x_end = last_end_;
+        violation = last_violation_;
+        return true;
+      }
+      if (valid_ > 0) j = std::min(changed, valid_ - 1);
+    }
+    VecX q, v;
     double t = 0.0, squared_excess = 0.0;
-    clear_ = true;
-    if (collisions_.active()) probe(q, v);
-    for (std::size_t j = 0; j < segments_.size(); ++j) {
+    if (j == 0) {
+      q = manifold_.q(x0_);
+      v = manifold_.v(x0_);
+      x_end = x0_;
+      clear_ = true;
+      if (collisions_.active()) probe(q, v);
+    } else {
+      const Checkpoint& c = checkpoints_[j];
+      q = c.q, v = c.v, x_end = c.x, t = c.t, squared_excess = c.squared_excess;
+      clear_ = c.clear, distance_ = c.distance, speed_ = c.speed;
+    }
+    last_p_ = p;
+    last_ok_ = false;
+    for (; j < n; ++j) {
+      Checkpoint& c = checkpoints_[j];
+      c.q = q, c.v = v, c.x = x_end, c.t = t, c.squared_excess = squared_excess;
+      c.clear = clear_, c.distance = distance_, c.speed = speed_;
+      valid_ = j + 1;  // checkpoints 0..j hold this p's motion
       const VecX u = action(p, j);
       const double h = direction_ * duration(p, j) / segments_[j].steps;
       for (int s = 0; s < segments_[j].steps; ++s) {
@@ -115,6 +149,9 @@ class Side {
       }
     }
     violation = std::sqrt(squared_excess);
+    last_ok_ = true;
+    last_end_ = x_end;
+    last_violation_ = violation;
     return true;
   }
   bool clear() const { return clear_; }
@@ -126,6 +163,14 @@ class Side {
   static constexpr double kStep = 0.004;
 
   bool is_duration(int i) const { return adjust_durations_ && i % per_segment() == problem_.model.na(); }
+
+  // The first segment whose parameters differ from the previous call's.
+  std::size_t first_change(const Eigen::Ref<const VecX>& p) const {
+    const int per = per_segment();
+    for (std::size_t j = 0; j < segments_.size(); ++j)
+      if (p.segment(j * per, per) != last_p_.segment(j * per, per)) return j;
+    return segments_.size();
+  }
 
   // How far (q, v) lies beyond the limits tightened by kSafety, squared and
   // in metric units (the margin relative to itself); composes x (with b).
@@ -188,6 +233,19 @@ class Side {
   bool adjust_durations_;
   VecX limit_;
   double det_sign_ = 1.0;  // the sheet of X the side stays on
+  // The previous call's motion: its parameters, the state at each segment's
+  // start (the first valid_ of them), and its end when it ran to the end.
+  struct Checkpoint {
+    VecX q, v, x;
+    double t, squared_excess;
+    bool clear;
+    double distance, speed;
+  };
+  std::vector<Checkpoint> checkpoints_;
+  std::size_t valid_ = 0;
+  VecX last_p_, last_end_;
+  double last_violation_ = 0.0;
+  bool last_ok_ = false;
 };
 
 // r(p) into r; false where r is not defined (the dynamics failed).
