@@ -204,6 +204,7 @@ TEST(Problems, BuiltInCodeAreValidatedLikeFiles) {
   rejects([](Problem& p) { p.planner.integration.step = 1e-9; }, "planner.step");
   rejects([](Problem& p) { p.planner.action_time = 1e308; }, "planner.action_time");
   rejects([](Problem& p) { p.planner.actions_per_extension = 1000000000; }, "planner.actions_per_extension");
+  rejects([](Problem& p) { p.planner.simulated_actions = 65; }, "planner.simulated_actions");
   rejects([](Problem& p) { p.goal_tolerance = std::nan(""); }, "goal_tolerance");
   rejects([](Problem& p) { p.avoidance.margin = 1e-16; }, "singularity_avoidance.margin");
   rejects([](Problem& p) { p.start_q[1] += 0.1; }, "start.q");

@@ -143,7 +143,11 @@ TEST(HostileInput, UnboundedWorkIsRefused) {
   for (const auto& [from, to, field] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"  step: 0.01", "  step: 1e-9", "planner.step"},
            {"  action_time: 0.1", "  action_time: 1e308", "planner.action_time"},
-           {"  actions_per_extension: 4", "  actions_per_extension: 1000000000", "planner.actions_per_extension"}}) {
+           {"  actions_per_extension: 4", "  actions_per_extension: 1000000000", "planner.actions_per_extension"},
+           {"  actions_per_extension: 4", "  actions_per_extension: 4\n  simulated_actions: -1",
+            "planner.simulated_actions"},
+           {"  actions_per_extension: 4", "  actions_per_extension: 4\n  simulated_actions: 65",
+            "planner.simulated_actions"}}) {
     const std::string text = with(base, from, to);
     const std::string error = input_error([&] { parse_problem(text, "p.yaml", "."); });
     EXPECT_NE(error.find(field), std::string::npos) << error;

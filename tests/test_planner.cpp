@@ -172,6 +172,22 @@ TEST(Planner, EffortReserveLeavesPartOfEveryLimitUnused) {
             0.8 * p.model.joints[p.model.actuated[0]].effort_limit);
 }
 
+// planner.simulated_actions: simulating every candidate is the default
+// search; simulating only the best-predicted one is another that solves.
+TEST(Planner, SimulatedActionsChooseByThePrediction) {
+  Problem p = problem("four_bar_lift");
+  p.planner.simulated_actions = p.planner.candidates(p.model);
+  const PlanResult all = plan(p);
+  ASSERT_EQ(all.status, PlanStatus::solved) << all.message;
+  EXPECT_EQ(testing::trajectory_values(all.trajectory), testing::trajectory_values(planned("four_bar_lift").trajectory));
+  p.planner.simulated_actions = 1;
+  const PlanResult best = plan(p);
+  ASSERT_EQ(best.status, PlanStatus::solved) << best.message;
+  const CheckReport report = check_trajectory(p, best.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, p);
+  EXPECT_NE(best.stats.nodes, planned("four_bar_lift").stats.nodes);
+}
+
 TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {
   Problem p = problem("four_bar_lift");
   EXPECT_EQ(p.planner.steering, Steering::linearised);  // the default

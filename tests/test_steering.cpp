@@ -73,5 +73,28 @@ TEST(Steering, IsTheBoxConstrainedMinimiser) {
   EXPECT_GE(saturated, 3);
 }
 
+// The distance the planner ranks candidates by (planner.simulated_actions)
+// is the metric distance of the action's own prediction, recomputed here
+// from the forward dynamics.
+TEST(Steering, PredictedDistanceIsThatOfThePrediction) {
+  FastState s;
+  LinearisedSteering steering(s.model, s.metric);
+  std::mt19937 rng(7);
+  for (double time : {0.1, 0.025, -0.05}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      // Reachable targets (distance zero) and ones beyond the limits.
+      const VecX wanted = (trial % 2 == 0 ? 1.0 : 3.0) * testing::random_action(s.model, rng);
+      const VecX target = predicted(s, wanted, time);
+      VecX u;
+      ASSERT_TRUE(steering.action(s.x, target, time, u));
+      const double expected = s.metric.distance(predicted(s, u, time), target);
+      EXPECT_NEAR(steering.predicted_distance(), expected, 1e-9 * (1.0 + expected)) << "time " << time;
+      if (trial % 2 == 1) {
+        EXPECT_GT(expected, 1e-3);  // out of reach: not trivially zero
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kinoatlas

@@ -11,8 +11,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <optional>
 #include <stop_token>
 #include <thread>
@@ -40,7 +42,10 @@ class AtlasRrt {
     start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
     goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
     effort_limit_ = effort_limits(model_);
-    candidate_u_.resize(model_.na());
+    const int candidates = problem.planner.candidates(model_);
+    candidate_u_.assign(candidates, VecX(model_.na()));
+    predicted_.resize(candidates);
+    order_.resize(candidates);
     candidate_.x.resize(manifold_.ambient_dim());
   }
 
@@ -82,7 +87,9 @@ class AtlasRrt {
   LinearisedSteering steering_;
   VecX start_, goal_;
   VecX effort_limit_;
-  VecX candidate_u_;            // the action of the candidate being simulated
+  std::vector<VecX> candidate_u_;  // the extension's candidate actions
+  VecX predicted_;              // each candidate's predicted distance to the target
+  std::vector<int> order_;      // the candidates, closest prediction first
   ManifoldState candidate_;     // its state
   Motion motion_;               // the best motion of the current extension
 };
@@ -101,16 +108,31 @@ VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {
 }
 
 bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
-  const double time = tree.direction() * problem_.planner.action_time;
-  best.distance = metric_.distance(tree.state(from), target);
-  bool found = false;
-  for (int c = 0; c < problem_.planner.candidates(model_); ++c) {
+  const PlannerSettings& settings = problem_.planner;
+  const double time = tree.direction() * settings.action_time;
+  const int candidates = settings.candidates(model_);
+  for (int c = 0; c < candidates; ++c) {
     // Steered candidates aim over halving horizons (T, T/2, ...): the
     // prediction is best over short ones, long ones reach further.
-    VecX& u = candidate_u_;
-    if (problem_.planner.steering == Steering::random ||
-        !steering_.action(tree.state(from), target, std::ldexp(time, -c), u))
+    VecX& u = candidate_u_[c];
+    if (settings.steering == Steering::linearised &&
+        steering_.action(tree.state(from), target, std::ldexp(time, -c), u)) {
+      predicted_[c] = steering_.predicted_distance();
+    } else {
       random_action(u);
+      predicted_[c] = std::numeric_limits<double>::infinity();  // no prediction: ranked last
+    }
+    order_[c] = c;
+  }
+  // Simulate the candidates whose predictions come closest (all by default).
+  const int simulated = settings.simulated(model_);
+  if (simulated < candidates)
+    std::stable_sort(order_.begin(), order_.begin() + candidates,
+                     [&](int a, int b) { return predicted_[a] < predicted_[b]; });
+  best.distance = metric_.distance(tree.state(from), target);
+  bool found = false;
+  for (int i = 0; i < simulated; ++i) {
+    const VecX& u = candidate_u_[order_[i]];
     candidate_.x = tree.state(from);  // sized once: no allocation per candidate
     candidate_.chart = tree.chart(from);
     double elapsed = 0.0;

@@ -99,7 +99,7 @@ void ProblemReader::read_avoidance() {
 void ProblemReader::read_planner() {
   const std::string f = "planner";
   const YAML::Node node =
-      section(f, {"bidirectional", "action_time", "actions_per_extension", "steering", "effort_reserve",
+      section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions", "steering", "effort_reserve",
                   "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
                   "close_gap", "threads"});
   if (!node) return;
@@ -110,6 +110,8 @@ void ProblemReader::read_planner() {
   if (auto n = field("action_time")) s.action_time = in_.positive(n, sub_field(f, "action_time"));
   if (auto n = field("actions_per_extension"))
     s.actions_per_extension = in_.integer(n, sub_field(f, "actions_per_extension"));
+  if (auto n = field("simulated_actions"))
+    s.simulated_actions = in_.integer(n, sub_field(f, "simulated_actions"));
   if (auto n = field("effort_reserve")) s.effort_reserve = in_.non_negative(n, sub_field(f, "effort_reserve"));
   if (auto n = field("goal_bias")) s.goal_bias = in_.non_negative(n, sub_field(f, "goal_bias"));
   if (auto n = field("connect_bias")) s.connect_bias = in_.non_negative(n, sub_field(f, "connect_bias"));

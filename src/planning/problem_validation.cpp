@@ -100,6 +100,7 @@ void validate_problem(const Problem& p, const FieldLines& lines) {
   const PlannerSettings& s = p.planner;
   c.in_range(s.action_time, 0.0, 10.0, "planner.action_time", true);
   c.int_range(s.actions_per_extension, 0, 64, "planner.actions_per_extension");
+  c.int_range(s.simulated_actions, 0, 64, "planner.simulated_actions");
   c.in_range(s.effort_reserve, 0.0, 0.99, "planner.effort_reserve");
   c.in_range(s.goal_bias, 0.0, 1.0, "planner.goal_bias");
   c.in_range(s.connect_bias, 0.0, 1.0, "planner.connect_bias");

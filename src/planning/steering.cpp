@@ -113,6 +113,8 @@ bool LinearisedSteering::action(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX>
   hessian_.noalias() = jacobian_.transpose() * jacobian_;
   gradient_.noalias() = jacobian_.transpose() * residual_;
   minimise_in_box(u);
+  residual_.noalias() += jacobian_ * u;
+  predicted_distance_ = residual_.norm();
   return u.allFinite();
 }
 

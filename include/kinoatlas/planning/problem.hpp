@@ -11,6 +11,7 @@
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/manifold.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -44,6 +45,11 @@ struct PlannerSettings {
   GapClosingSettings gap_closing;
   double action_time = 0.1;       // s, each action is held for up to this long
   int actions_per_extension = 0;  // candidate actions per extension, 1-64; 0 means 2 n_a
+  // How many of them are simulated, 0-64, 0 meaning all: with linearised
+  // steering those whose predicted distance to the target is smallest (a
+  // steered candidate whose dynamics were singular, or a random one, has no
+  // prediction and comes last).
+  int simulated_actions = 0;
   Steering steering = Steering::linearised;
   // Share of every effort limit the plan leaves unused, for feedback when it
   // is executed on a robot that differs from the model (docs/EXECUTION.md).
@@ -62,6 +68,9 @@ struct PlannerSettings {
 
   int candidates(const Model& model) const {
     return actions_per_extension > 0 ? actions_per_extension : 2 * model.na();
+  }
+  int simulated(const Model& model) const {
+    return simulated_actions > 0 ? std::min(simulated_actions, candidates(model)) : candidates(model);
   }
 };
 

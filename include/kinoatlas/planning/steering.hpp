@@ -30,6 +30,9 @@ class LinearisedSteering {
   // The action for holding time `time` from state x (its (q, v) part) towards
   // the target (its (q, v) part); false when the dynamics at x are singular.
   bool action(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> target, double time, VecX& u);
+  // The metric distance from the last action's prediction to its target
+  // (the first-order model's, not the simulated motion's).
+  double predicted_distance() const { return predicted_distance_; }
 
  private:
   void minimise_in_box(VecX& u);
@@ -47,6 +50,7 @@ class LinearisedSteering {
   VecX rhs_, direction_;
   Eigen::VectorXi held_;
   Eigen::LDLT<MatX> ldlt_;
+  double predicted_distance_ = 0.0;
 };
 
 }  // namespace kinoatlas
