@@ -208,9 +208,9 @@ TEST(Delta, SingularityFunctionIsAMultipleOfTheForearmDeterminant) {
 }
 
 #ifndef KINOATLAS_TEST_SANITIZED  // a plan takes minutes under the sanitizers
-TEST(Delta, PickAndPlaceIsPlannedOverTheWallAndPassesTheCheck) {
+TEST(Delta, PickAndPlaceIsPlannedOverTheWallsAndPassesTheCheck) {
   Problem p = pick_and_place();
-  p.planner.seed = 4;          // solved in 10 s of seeds 1-10 (docs/BENCHMARKS.md, session 11)
+  p.planner.seed = 4;          // 25 nodes, 0.2 s (docs/BENCHMARKS.md, session 13)
   p.planner.time_limit = 1e4;  // deterministic: the search's outcome, not the build's speed
   const PlanResult result = plan(p);
   ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
@@ -219,18 +219,33 @@ TEST(Delta, PickAndPlaceIsPlannedOverTheWallAndPassesTheCheck) {
   EXPECT_FALSE(report.det_sign_changes);
   EXPECT_GE(report.min_clearance_resimulated, p.collisions.clearance - 1e-4);
   // Independently of the library: every sample keeps the reference's
-  // |s| >= 0.1 on one side, and wherever the loudspeaker is over the box's
-  // first wall (x in [0.05, 0.055]) its bottom clears the wall's top.
-  int over_the_wall = 0;
+  // |s| >= 0.1 on one side, and wherever the loudspeaker (0.17 x 0.17 in x
+  // and y, 0.035 off the centre in y; the platform never turns) is over one
+  // of the box's walls (their x-y rectangles below, from the problem file),
+  // its bottom clears the walls' top, z = -1.2. The goal is in the box, so
+  // the load passes over one.
+  struct Rectangle {
+    double x0, x1, y0, y1;
+  };
+  const Rectangle walls[] = {{0.05, 0.055, -0.2, 0.2},     // in
+                             {0.445, 0.45, -0.2, 0.2},     // out
+                             {0.055, 0.445, -0.2, -0.195},  // front
+                             {0.055, 0.445, 0.195, 0.2}};   // back
+  const double c = p.collisions.clearance;
+  int over_a_wall = 0;
   for (const Sample& sample : result.trajectory.samples) {
     const double s = forearm_determinant(sample.q);
     EXPECT_LE(s, -0.1) << "t = " << sample.t;
     const Vec3 centre = platform_centre(sample.q);
-    if (centre.x() + 0.085 < 0.05 - 0.005 || centre.x() - 0.085 > 0.055 + 0.005) continue;
-    ++over_the_wall;
-    EXPECT_GE(centre.z() - 0.25, -1.20 + 0.005 - 1e-4) << "t = " << sample.t;
+    const double x = centre.x(), y = centre.y() + 0.035;
+    bool over = false;
+    for (const Rectangle& w : walls)
+      over = over || (x + 0.085 > w.x0 - c && x - 0.085 < w.x1 + c && y + 0.085 > w.y0 - c && y - 0.085 < w.y1 + c);
+    if (!over) continue;
+    ++over_a_wall;
+    EXPECT_GE(centre.z() - 0.25, -1.20 + c - 1e-4) << "t = " << sample.t;
   }
-  EXPECT_GT(over_the_wall, 0);
+  EXPECT_GT(over_a_wall, 0);
   // Executed on both engines, with feedback and open loop, it is what the
   // robot does (measured: 1e-6 rad on ours, 1e-5 rad on MuJoCo).
   std::vector<std::string> engines{"kinoatlas"};

@@ -14,6 +14,9 @@ Problem lift() {
   Problem p = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
   p.planner.close_gap = false;
   p.planner.seed = 4;  // a junction gap of 0.25, closed with 4 actions
+  // The search these cases were chosen in (every candidate simulated, as
+  // before simulated_actions; its meetings are the ones described below).
+  p.planner.simulated_actions = 0;
   return p;
 }
 

@@ -7,6 +7,7 @@
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
+#include "../src/planning/search_monitor.hpp"
 #include "../src/planning/search_race.hpp"
 
 #include <gtest/gtest.h>
@@ -156,6 +157,10 @@ TEST(Planner, RecordsHowTheCostGrows) {
     }
   }
   EXPECT_EQ(result.stats.nodes, 5000);
+  // Two trees pass a mark by up to a node; the tables group by the mark.
+  for (const auto& [nodes, mark] : std::vector<std::pair<int, int>>{
+           {1000, 1000}, {1001, 1000}, {1999, 1000}, {2000, 2000}, {5001, 5000}, {10001, 10000}, {2000000, 2000000}})
+    EXPECT_EQ(detail::growth_mark_of(nodes), mark) << nodes;
 }
 
 TEST(Planner, EffortReserveLeavesPartOfEveryLimitUnused) {
@@ -172,20 +177,27 @@ TEST(Planner, EffortReserveLeavesPartOfEveryLimitUnused) {
             0.8 * p.model.joints[p.model.actuated[0]].effort_limit);
 }
 
-// planner.simulated_actions: simulating every candidate is the default
-// search; simulating only the best-predicted one is another that solves.
+// planner.simulated_actions: 0 and the candidate count both simulate every
+// candidate (the same search); the default, 1, simulates the best-predicted
+// one, another search that solves. Random candidates have no prediction:
+// all of them are simulated whatever the setting.
 TEST(Planner, SimulatedActionsChooseByThePrediction) {
   Problem p = problem("four_bar_lift");
-  p.planner.simulated_actions = p.planner.candidates(p.model);
+  EXPECT_EQ(p.planner.simulated_actions, 1);  // the default
+  p.planner.simulated_actions = 0;
   const PlanResult all = plan(p);
   ASSERT_EQ(all.status, PlanStatus::solved) << all.message;
-  EXPECT_EQ(testing::trajectory_values(all.trajectory), testing::trajectory_values(planned("four_bar_lift").trajectory));
-  p.planner.simulated_actions = 1;
-  const PlanResult best = plan(p);
+  p.planner.simulated_actions = p.planner.candidates(p.model);
+  const PlanResult counted = plan(p);
+  ASSERT_EQ(counted.status, PlanStatus::solved) << counted.message;
+  EXPECT_EQ(testing::trajectory_values(all.trajectory), testing::trajectory_values(counted.trajectory));
+  const PlanResult& best = planned("four_bar_lift");
   ASSERT_EQ(best.status, PlanStatus::solved) << best.message;
-  const CheckReport report = check_trajectory(p, best.trajectory);
-  EXPECT_TRUE(report.passed()) << format_report(report, p);
-  EXPECT_NE(best.stats.nodes, planned("four_bar_lift").stats.nodes);
+  EXPECT_NE(best.stats.nodes, all.stats.nodes);
+  p.planner.simulated_actions = 1;
+  EXPECT_EQ(p.planner.simulated(p.model), 1);
+  p.planner.steering = Steering::random;
+  EXPECT_EQ(p.planner.simulated(p.model), p.planner.candidates(p.model));
 }
 
 TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {

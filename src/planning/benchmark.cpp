@@ -1,6 +1,8 @@
 #include <kinoatlas/planning/benchmark.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
+#include "search_monitor.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -160,12 +162,12 @@ std::string planner_comparison_table(const PlannerRuns& planners) {
 }
 
 std::string growth_table(const std::vector<BenchmarkRun>& runs) {
-  std::map<int, std::vector<std::array<double, 4>>> at;  // nodes -> per run
+  std::map<int, std::vector<std::array<double, 4>>> at;  // growth mark -> per run
   for (const BenchmarkRun& r : runs) {
     GrowthPoint previous;
     for (const GrowthPoint& g : r.stats.growth) {
       const double iterations = std::max(1.0, static_cast<double>(g.iterations - previous.iterations));
-      at[g.nodes].push_back({g.time_s, 1e6 * (g.time_s - previous.time_s) / iterations,
+      at[detail::growth_mark_of(g.nodes)].push_back({g.time_s, 1e6 * (g.time_s - previous.time_s) / iterations,
                              1e6 * (g.nearest_time_s - previous.nearest_time_s) / iterations,
                              g.heap_bytes / g.nodes * 1e5 / 1048576.0});
       previous = g;

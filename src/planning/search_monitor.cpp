@@ -5,20 +5,25 @@
 
 namespace kinoatlas::detail {
 
+int next_growth_mark(int mark) {
+  int decade = 1;
+  while (mark >= 10 * decade) decade *= 10;
+  const int digit = mark / decade;
+  return (digit == 1 ? 2 : digit == 2 ? 5 : 10) * decade;
+}
+
+int growth_mark_of(int nodes) {
+  int mark = kFirstGrowthMark;
+  while (next_growth_mark(mark) <= nodes) mark = next_growth_mark(mark);
+  return mark;
+}
+
 namespace {
 
 // Bytes the heap has handed out and not taken back (glibc).
 double heap_in_use() {
   const struct mallinfo2 info = mallinfo2();
   return static_cast<double>(info.uordblks + info.hblkhd);
-}
-
-// 1000, 2000, 5000, 10000, 20000, ...: where the cost of growth is recorded.
-int next_growth_mark(int mark) {
-  int decade = 1;
-  while (mark >= 10 * decade) decade *= 10;
-  const int digit = mark / decade;
-  return (digit == 1 ? 2 : digit == 2 ? 5 : 10) * decade;
 }
 
 double thread_cpu_seconds() {

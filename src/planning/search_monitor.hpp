@@ -12,6 +12,13 @@
 
 namespace kinoatlas::detail {
 
+// The node counts where the cost of growth is recorded: 1000, 2000, 5000,
+// 10000, 20000, ... A growth point stands for the last mark at or below its
+// node count (two trees pass a mark by up to a node).
+inline constexpr int kFirstGrowthMark = 1000;
+int next_growth_mark(int mark);
+int growth_mark_of(int nodes);
+
 class SearchMonitor {
  public:
   using Clock = std::chrono::steady_clock;
@@ -47,7 +54,7 @@ class SearchMonitor {
   PlannerStats stats_;
   Clock::time_point wall_start_;
   double cpu_start_, heap_start_, nearest_time_ = 0.0;
-  int growth_mark_ = 1000;
+  int growth_mark_ = kFirstGrowthMark;
   double next_report_;
   bool cancelled_ = false;
 };

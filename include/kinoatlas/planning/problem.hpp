@@ -45,11 +45,11 @@ struct PlannerSettings {
   GapClosingSettings gap_closing;
   double action_time = 0.1;       // s, each action is held for up to this long
   int actions_per_extension = 0;  // candidate actions per extension, 1-64; 0 means 2 n_a
-  // How many of them are simulated, 0-64, 0 meaning all: with linearised
-  // steering those whose predicted distance to the target is smallest (a
-  // steered candidate whose dynamics were singular, or a random one, has no
-  // prediction and comes last).
-  int simulated_actions = 0;
+  // How many of them are simulated with linearised steering, 0-64, 0
+  // meaning all: those whose predicted distance to the target is smallest
+  // (a candidate whose dynamics were singular at the node has no prediction
+  // and comes last). With random steering all are simulated.
+  int simulated_actions = 1;
   Steering steering = Steering::linearised;
   // Share of every effort limit the plan leaves unused, for feedback when it
   // is executed on a robot that differs from the model (docs/EXECUTION.md).
@@ -70,7 +70,8 @@ struct PlannerSettings {
     return actions_per_extension > 0 ? actions_per_extension : 2 * model.na();
   }
   int simulated(const Model& model) const {
-    return simulated_actions > 0 ? std::min(simulated_actions, candidates(model)) : candidates(model);
+    const bool ranked = steering == Steering::linearised && simulated_actions > 0;
+    return ranked ? std::min(simulated_actions, candidates(model)) : candidates(model);
   }
 };
 
