@@ -30,7 +30,7 @@ struct GapClosingSettings {
   // How many actions around the junction are adjusted (half before it, half
   // after): tried in turn until one count closes the gap.
   std::vector<int> segments = {4, 16};
-  int max_iterations = 80;         // Gauss-Newton steps per attempt
+  int max_iterations = 200;        // Gauss-Newton steps per attempt
   double tolerance = 1e-9;         // metric: the iteration stops below it
   double accept = 1e-6;            // metric: a gap at most this is closed
   bool adjust_durations = true;    // also move each action's duration (within 0.5x-1.5x)
