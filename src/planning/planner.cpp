@@ -69,6 +69,9 @@ class AtlasRrt {
   std::optional<std::pair<int, int>> grow(MotionTree& tree, const MotionTree& other, detail::SearchMonitor& monitor);
   void random_action(VecX& u);
   VecX draw_target(const MotionTree& other, bool bidirectional);
+  // The extension's candidate actions into candidate_u_, the ones to
+  // simulate first in order_.
+  void draw_candidates(const MotionTree& tree, int from, const VecX& target);
   bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best);
   void append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse);
   Trajectory extract(const MotionTree& start_tree, int start_node,
@@ -107,7 +110,7 @@ VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {
   return atlas_.sample_target(rng_);
 }
 
-bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
+void AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& target) {
   const PlannerSettings& settings = problem_.planner;
   const double time = tree.direction() * settings.action_time;
   const int candidates = settings.candidates(model_);
@@ -117,21 +120,28 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
     VecX& u = candidate_u_[c];
     if (settings.steering == Steering::linearised &&
         steering_.action(tree.state(from), target, std::ldexp(time, -c), u)) {
-      predicted_[c] = steering_.predicted_distance();
+      const double d = steering_.predicted_distance();
+      predicted_[c] = std::isfinite(d) ? d : std::numeric_limits<double>::infinity();
     } else {
       random_action(u);
       predicted_[c] = std::numeric_limits<double>::infinity();  // no prediction: ranked last
     }
     order_[c] = c;
   }
-  // Simulate the candidates whose predictions come closest (all by default).
+  // The closest predictions first, ties in drawing order (no allocation).
   const int simulated = settings.simulated(model_);
   if (simulated < candidates)
-    std::stable_sort(order_.begin(), order_.begin() + candidates,
-                     [&](int a, int b) { return predicted_[a] < predicted_[b]; });
+    std::partial_sort(order_.begin(), order_.begin() + simulated, order_.begin() + candidates, [&](int a, int b) {
+      return predicted_[a] < predicted_[b] || (predicted_[a] == predicted_[b] && a < b);
+    });
+}
+
+bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
+  const double time = tree.direction() * problem_.planner.action_time;
+  draw_candidates(tree, from, target);
   best.distance = metric_.distance(tree.state(from), target);
   bool found = false;
-  for (int i = 0; i < simulated; ++i) {
+  for (int i = 0; i < problem_.planner.simulated(model_); ++i) {
     const VecX& u = candidate_u_[order_[i]];
     candidate_.x = tree.state(from);  // sized once: no allocation per candidate
     candidate_.chart = tree.chart(from);
