@@ -153,6 +153,11 @@ def test_settings_are_attributes(lift):
     assert (p.seed, p.time_limit, p.effort_reserve) == (9, 5.0, 0.1)
     assert p.margin == pytest.approx(lift.margin) and p.singularity_avoidance
     assert lift.seed != 9  # a copy, not the fixture
+    assert p.simulated_actions == 1  # the default: the best-predicted candidate
+    p.simulated_actions = 65
+    with pytest.raises(ka.InputError) as error:
+        p.validate()
+    assert error.value.field == "planner.simulated_actions"
 
 
 def test_ctrl_c_stops_a_plan():
