@@ -221,16 +221,20 @@ TEST(Delta, PickAndPlaceIsPlannedOverTheWallsAndPassesTheCheck) {
   // Independently of the library: every sample keeps the reference's
   // |s| >= 0.1 on one side, and wherever the loudspeaker (0.17 x 0.17 in x
   // and y, 0.035 off the centre in y; the platform never turns) is over one
-  // of the box's walls (their x-y rectangles below, from the problem file),
-  // its bottom clears the walls' top, z = -1.2. The goal is in the box, so
-  // the load passes over one.
-  struct Rectangle {
-    double x0, x1, y0, y1;
+  // of the box's walls (the problem's box_wall_* obstacles), its bottom
+  // clears that wall's top. The goal is in the box, so the load passes over
+  // one.
+  struct Wall {
+    double x0, x1, y0, y1, top;
   };
-  const Rectangle walls[] = {{0.05, 0.055, -0.2, 0.2},     // in
-                             {0.445, 0.45, -0.2, 0.2},     // out
-                             {0.055, 0.445, -0.2, -0.195},  // front
-                             {0.055, 0.445, 0.195, 0.2}};   // back
+  std::vector<Wall> walls;
+  for (const Obstacle& o : p.obstacles) {
+    if (o.name.rfind("box_wall", 0) != 0) continue;
+    ASSERT_TRUE(o.shape.pose.linear().isIdentity(1e-12)) << o.name;  // axis-aligned boxes
+    const Vec3 lo = o.shape.center() - 0.5 * o.shape.size, hi = o.shape.center() + 0.5 * o.shape.size;
+    walls.push_back({lo.x(), hi.x(), lo.y(), hi.y(), hi.z()});
+  }
+  ASSERT_EQ(walls.size(), 4u);
   const double c = p.collisions.clearance;
   int over_a_wall = 0;
   for (const Sample& sample : result.trajectory.samples) {
@@ -238,12 +242,11 @@ TEST(Delta, PickAndPlaceIsPlannedOverTheWallsAndPassesTheCheck) {
     EXPECT_LE(s, -0.1) << "t = " << sample.t;
     const Vec3 centre = platform_centre(sample.q);
     const double x = centre.x(), y = centre.y() + 0.035;
-    bool over = false;
-    for (const Rectangle& w : walls)
-      over = over || (x + 0.085 > w.x0 - c && x - 0.085 < w.x1 + c && y + 0.085 > w.y0 - c && y - 0.085 < w.y1 + c);
-    if (!over) continue;
-    ++over_a_wall;
-    EXPECT_GE(centre.z() - 0.25, -1.20 + c - 1e-4) << "t = " << sample.t;
+    for (const Wall& w : walls) {
+      if (x + 0.085 <= w.x0 - c || x - 0.085 >= w.x1 + c || y + 0.085 <= w.y0 - c || y - 0.085 >= w.y1 + c) continue;
+      ++over_a_wall;
+      EXPECT_GE(centre.z() - 0.25, w.top + c - 1e-4) << "t = " << sample.t;
+    }
   }
   EXPECT_GT(over_a_wall, 0);
   // Executed on both engines, with feedback and open loop, it is what the

@@ -70,8 +70,8 @@ class AtlasRrt {
   void random_action(VecX& u);
   VecX draw_target(const MotionTree& other, bool bidirectional);
   // The extension's candidate actions into candidate_u_, the ones to
-  // simulate first in order_.
-  void draw_candidates(const MotionTree& tree, int from, const VecX& target);
+  // simulate first in order_; returns how many to simulate.
+  int draw_candidates(const MotionTree& tree, int from, const VecX& target);
   bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best);
   void append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse);
   Trajectory extract(const MotionTree& start_tree, int start_node,
@@ -110,7 +110,7 @@ VecX AtlasRrt::draw_target(const MotionTree& other, bool bidirectional) {
   return atlas_.sample_target(rng_);
 }
 
-void AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& target) {
+int AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& target) {
   const PlannerSettings& settings = problem_.planner;
   const double time = tree.direction() * settings.action_time;
   const int candidates = settings.candidates(model_);
@@ -134,14 +134,15 @@ void AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& tar
     std::partial_sort(order_.begin(), order_.begin() + simulated, order_.begin() + candidates, [&](int a, int b) {
       return predicted_[a] < predicted_[b] || (predicted_[a] == predicted_[b] && a < b);
     });
+  return simulated;
 }
 
 bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
   const double time = tree.direction() * problem_.planner.action_time;
-  draw_candidates(tree, from, target);
+  const int simulated = draw_candidates(tree, from, target);
   best.distance = metric_.distance(tree.state(from), target);
   bool found = false;
-  for (int i = 0; i < problem_.planner.simulated(model_); ++i) {
+  for (int i = 0; i < simulated; ++i) {
     const VecX& u = candidate_u_[order_[i]];
     candidate_.x = tree.state(from);  // sized once: no allocation per candidate
     candidate_.chart = tree.chart(from);

@@ -5,12 +5,17 @@
 
 namespace kinoatlas::detail {
 
+namespace {
+
+// The mark after `mark`: 1000, 2000, 5000, 10000, ...
 int next_growth_mark(int mark) {
   int decade = 1;
   while (mark >= 10 * decade) decade *= 10;
   const int digit = mark / decade;
   return (digit == 1 ? 2 : digit == 2 ? 5 : 10) * decade;
 }
+
+}  // namespace
 
 int growth_mark_of(int nodes) {
   int mark = kFirstGrowthMark;

@@ -16,7 +16,6 @@ namespace kinoatlas::detail {
 // 10000, 20000, ... A growth point stands for the last mark at or below its
 // node count (two trees pass a mark by up to a node).
 inline constexpr int kFirstGrowthMark = 1000;
-int next_growth_mark(int mark);
 int growth_mark_of(int nodes);
 
 class SearchMonitor {
