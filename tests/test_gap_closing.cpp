@@ -134,13 +134,13 @@ TEST(GapClosing, PlanClosesByDefault) {
 // A meeting whose gap stays open is no plan: with no Gauss-Newton steps
 // allowed (and one action, so that each refusal is quick), no meeting
 // closes, and the search goes on to its node cap (not a time limit: the
-// result must not depend on the build's speed; 9 meetings in 200 nodes).
+// result must not depend on the build's speed; 9 meetings in 300 nodes).
 TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
   Problem problem = lift();
   problem.planner.close_gap = true;
   problem.planner.gap_closing.max_iterations = 0;
   problem.planner.gap_closing.segments = {1};
-  problem.planner.max_nodes = 200;
+  problem.planner.max_nodes = 300;
   problem.planner.time_limit = 600.0;
   const PlanResult r = plan(problem);
   EXPECT_EQ(r.status, PlanStatus::limit_reached);

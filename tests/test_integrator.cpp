@@ -6,6 +6,7 @@
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/trajectory/trajectory.hpp>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 namespace kinoatlas {
@@ -100,6 +101,47 @@ TEST(LocalIntegration, ForwardThenBackwardReturnsToTheStart) {
     }
     EXPECT_EQ(trials, 3);
   }
+}
+
+// Chart RK4 takes its stages in the ambient space and maps only the step's
+// end onto X: it must still be of order 4 (halving h divides the error by
+// about 16) and every state on X. The reference is an independent method,
+// projected RK4 at a 64 times finer step.
+TEST(LocalIntegration, ChartRk4IsOfOrderFourAndOnTheManifold) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  std::mt19937 rng(5);
+  const VecX q = testing::random_configuration(model, testing::five_bar_start_q(), rng, 0.1);
+  const VecX x0 = testing::on_manifold(manifold, q, testing::random_tangent_velocity(model, q, rng, 3.0));
+  const VecX u = (VecX(2) << -3.0, 2.0).finished();
+  auto end_state = [&](IntegrationMethod method, double h) {
+    Atlas atlas(manifold, {});
+    IntegratorSettings settings{method, h};
+    settings.max_rotation = 0.0;  // exactly the steps asked for
+    settings.local_error = 0.0;
+    LocalIntegrator integrator(atlas, settings);
+    ManifoldState state{x0};
+    double elapsed = 0.0;
+    EXPECT_EQ(integrator.integrate(state, u, 0.2, elapsed), StepStatus::ok);
+    return state.x;
+  };
+  const VecX reference = end_state(IntegrationMethod::projected_rk4, 0.02 / 64);
+  ManifoldData data(manifold);
+  double previous = 0.0;
+  for (double h : {0.02, 0.01, 0.005}) {
+    const VecX x = end_state(IntegrationMethod::rk4, h);
+    manifold.residual(x, data);
+    EXPECT_LE(data.f.norm(), 1e-10) << h;
+    const double error = manifold.scale().cwiseProduct(x - reference).norm();
+    std::printf("h = %.3f s: error %.3e%s\n", h, error,
+                previous > 0.0 ? fmt::format(", ratio {:.1f}", previous / error).c_str() : "");
+    if (previous > 0.0) {
+      EXPECT_GE(previous / error, 11.0) << h;  // 16 for order 4, 8 for order 3
+      EXPECT_LE(previous / error, 24.0) << h;
+    }
+    previous = error;
+  }
+  EXPECT_GT((reference - x0).norm(), 0.1);  // it did move
 }
 
 // Pushing the distal links into alignment: the motion stops at the margin,

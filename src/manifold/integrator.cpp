@@ -122,24 +122,30 @@ bool LocalIntegrator::chart_field(const Chart& c, const VecX& y, const VecX& u, 
   return g_y.allFinite();
 }
 
-StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
-  const int k = manifold_->dim();
-  auto stage = [&](int s) { return k_[s].head(k); };
-  // First stage at the current state itself (no Newton needed).
-  stage(0).noalias() = c.to_chart() * work_.manifold.dx;
+void LocalIntegrator::ambient_rk4(const VecX& x, const VecX& u, double h, VecX& end) {
   static constexpr double weight[3] = {0.5, 0.5, 1.0};
+  k_[0] = work_.manifold.dx;
   for (int s = 1; s < 4; ++s) {
-    y_stage_ = y0_;
-    y_stage_.noalias() += weight[s - 1] * h * stage(s - 1);
-    // Newton starts from the previous stage's point, nearer than x0 (stages
-    // 2 and 3 are close together): 12 iterations per 2.5 ms step of the
-    // throw instead of 14 (docs/BENCHMARKS.md, session 9).
-    if (!chart_field(c, y_stage_, u, g1_, s == 1 ? x_start_ : x_stage_)) return StepStatus::newton_failed;
-    stage(s) = g1_;
+    x_stage_ = x;
+    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
+    manifold_->vector_field(x_stage_, u, work_.manifold);
+    k_[s] = work_.manifold.dx;
   }
-  stage4_ = work_.manifold.dx;
-  y1_ = y0_;
-  y1_.noalias() += (h / 6.0) * (stage(0) + 2.0 * stage(1) + 2.0 * stage(2) + stage(3));
+  stage4_ = k_[3];
+  end = x;
+  end.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+}
+
+StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
+  // The stages are those of RK4 on dx/dt = g(x, u) in the ambient space, so
+  // their states are off X by O(h^2) and need no psi: g extends smoothly off
+  // X, whose every equation the flow conserves, so the step keeps order 4.
+  // Its end is expressed in the chart, y1 = phi(x0 + h/6 sum k_i), and
+  // mapped back onto X by psi, starting from that ambient point itself
+  // (phi maps it onto y1 exactly, and it is within O(h^5) of X): psi's
+  // Newton has one or two iterations to do.
+  ambient_rk4(x_start_, u, h, x_stage_);
+  c.phi(x_stage_, y1_);
   if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_stage_))
     return StepStatus::newton_failed;
   return StepStatus::ok;
@@ -185,16 +191,7 @@ StepStatus LocalIntegrator::step_trapezoid(const Chart& c, const VecX& u, double
 }
 
 StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, double h) {
-  static constexpr double weight[3] = {0.5, 0.5, 1.0};
-  k_[0] = work_.manifold.dx;
-  for (int s = 1; s < 4; ++s) {
-    x_stage_ = state.x;
-    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
-    manifold_->vector_field(x_stage_, u, work_.manifold);
-    k_[s] = work_.manifold.dx;
-  }
-  x_next_ = state.x;
-  x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+  ambient_rk4(state.x, u, h, x_next_);
   const StepStatus limits = check_limits(x_next_);
   if (limits != StepStatus::ok) return limits;
   if (!sweep_clear(state.x, x_next_, h)) return StepStatus::collision;
@@ -203,17 +200,7 @@ StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, do
 }
 
 StepStatus LocalIntegrator::step_projected(const VecX& x, const VecX& u, double h) {
-  static constexpr double weight[3] = {0.5, 0.5, 1.0};
-  k_[0] = work_.manifold.dx;
-  for (int s = 1; s < 4; ++s) {
-    x_stage_ = x;
-    x_stage_.noalias() += weight[s - 1] * h * k_[s - 1];
-    manifold_->vector_field(x_stage_, u, work_.manifold);
-    k_[s] = work_.manifold.dx;
-  }
-  stage4_ = k_[3];
-  x_next_ = x;
-  x_next_.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
+  ambient_rk4(x, u, h, x_next_);
   const int nq = model_->nq();
   VecX q = x_next_.head(nq), v = x_next_.segment(nq, nq);
   project_position(*model_, q, work_.manifold.dynamics.closure);  // throws when it cannot

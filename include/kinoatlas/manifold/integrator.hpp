@@ -9,7 +9,10 @@
 //
 // Methods: the implicit trapezoidal rule (solved by a chord Newton method
 // with a finite-difference Jacobian in chart coordinates), classical RK4 in
-// chart coordinates, projected RK4 (classical RK4 in the ambient space, then
+// chart coordinates (its stages taken in the ambient space, where they are
+// within O(h^2) of X, and the step's end y1 mapped onto X by psi: order 4
+// with one psi per step instead of four), projected RK4 (classical RK4 in
+// the ambient space, then
 // the state is moved back onto X: q by minimum-norm Newton on Phi, v by
 // orthogonal projection, b = 1/det(Phi_r); the atlas still grows along the
 // motion, for sampling), and, for comparisons only, plain ambient RK4 with
@@ -115,6 +118,11 @@ class LocalIntegrator {
   // G(y) = T^T g(psi(y), u) in chart `c`, psi's Newton starting near
   // `near` (psi(y) lands in x_stage_); false when psi or the dynamics fail.
   bool chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y, const VecX& near);
+  // Classical RK4's stages in the ambient space from x, g(x, u) given in
+  // work_.manifold.dx: k_ holds them (the fourth also in stage4_), `end`
+  // receives x + h/6 (k1 + 2 k2 + 2 k3 + k4) (it is written last, so it may
+  // be x_stage_).
+  void ambient_rk4(const VecX& x, const VecX& u, double h, VecX& end);
   StepStatus step_rk4(const Chart& c, const VecX& u, double h);
   StepStatus step_trapezoid(const Chart& c, const VecX& u, double h);
   StepStatus step_ambient(ManifoldState& state, const VecX& u, double h);
