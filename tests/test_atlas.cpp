@@ -3,6 +3,8 @@
 
 #include <kinoatlas/manifold/atlas.hpp>
 
+#include <random>
+#include <Eigen/QR>
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -117,6 +119,30 @@ TEST(TangentAngle, OfKnownSubspaces) {
   b(1, 0) = std::sin(0.3);
   EXPECT_NEAR(tangent_angle(a, b), 0.3, 1e-12);
   EXPECT_NEAR(tangent_angle(a, a), 0.0, 1e-7);
+}
+
+// The Cholesky test agrees with the SVD's angle on random subspaces (of the
+// five-bar's dimensions, 4 in 11) on both sides of the threshold.
+TEST(TangentAngle, WithinAgreesWithTheAngle) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto random_basis = [&](const MatX& near, double spread) {
+    MatX m = near + spread * MatX::NullaryExpr(11, 4, [&] { return normal(rng); });
+    return MatX(Eigen::HouseholderQR<MatX>(m).householderQ() * MatX::Identity(11, 4));
+  };
+  int within = 0, beyond = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const MatX a = random_basis(MatX::Zero(11, 4), 1.0);
+    const MatX b = random_basis(a, 0.05 * (trial % 20));
+    const double angle = tangent_angle(a, b);
+    for (double threshold : {0.1, 0.5, 1.0, 2.0}) {
+      if (std::abs(angle - threshold) < 1e-9) continue;  // too close to call
+      EXPECT_EQ(tangent_angle_within(a, b, threshold), angle <= threshold) << angle << " " << threshold;
+      (angle <= threshold ? within : beyond) += 1;
+    }
+  }
+  EXPECT_GT(within, 200);
+  EXPECT_GT(beyond, 200);
 }
 
 }  // namespace

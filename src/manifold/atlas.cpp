@@ -49,7 +49,7 @@ double Atlas::tangent_error(const Chart& c, const VecX& x, const VecX& y) const 
 }
 
 bool Atlas::usable(int index, const VecX& x, const MatX& basis, VecX& y) const {
-  return covers(index, x, y) && tangent_angle(charts_[index].basis(), basis) <= settings_.chart_angle;
+  return covers(index, x, y) && tangent_angle_within(charts_[index].basis(), basis, settings_.chart_angle);
 }
 
 int Atlas::switch_chart(int current, const VecX& x, ChartWorkspace& work) {
@@ -63,8 +63,13 @@ int Atlas::switch_chart(int current, const VecX& x, ChartWorkspace& work) {
     left.shrink_radius(y.norm());
   MatX basis;
   tangent_basis(*manifold_, x, work, basis);
-  for (int n : charts_[current].neighbours())
-    if (usable(n, x, basis, y)) return n;
+  // The neighbour across the half-plane x is furthest beyond usually takes
+  // over: try it first, not after every neighbour listed before it.
+  const int crossed = y.norm() <= left.radius() ? left.most_violated_half_plane(y) : -1;
+  const std::vector<int>& neighbours = left.neighbours();
+  if (crossed >= 0 && usable(neighbours[crossed], x, basis, y)) return neighbours[crossed];
+  for (int i = 0; i < static_cast<int>(neighbours.size()); ++i)
+    if (i != crossed && usable(neighbours[i], x, basis, y)) return neighbours[i];
   return nearby_or_new_chart(current, x, std::move(basis));
 }
 

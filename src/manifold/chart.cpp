@@ -1,6 +1,7 @@
 #include <kinoatlas/manifold/chart.hpp>
 #include <kinoatlas/core/error.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <limits>
 
 namespace kinoatlas {
@@ -41,6 +43,15 @@ double tangent_angle(const MatX& a, const MatX& b) {
   const Eigen::JacobiSVD<MatX> svd(a.transpose() * b);
   const double smallest = svd.singularValues().minCoeff();  // cosine of the largest angle
   return std::acos(std::clamp(smallest, -1.0, 1.0));
+}
+
+bool tangent_angle_within(const MatX& a, const MatX& b, double angle) {
+  const double c = std::cos(angle);
+  if (!(c > 0.0)) return true;  // every angle is within pi/2
+  const MatX cosines = a.transpose() * b;
+  MatX gram = cosines.transpose() * cosines;
+  gram.diagonal().array() -= c * c;
+  return Eigen::LLT<MatX>(gram).info() == Eigen::Success;
 }
 
 namespace {
@@ -116,6 +127,19 @@ bool Chart::inside_polytope(const VecX& y) const {
   for (int i = 0; i < half_plane_count(); ++i)
     if (half_plane_normal(i).dot(y) > offsets_[i]) return false;
   return true;
+}
+
+int Chart::most_violated_half_plane(const VecX& y) const {
+  int worst = -1;
+  double excess = 0.0;
+  for (int i = 0; i < half_plane_count(); ++i) {
+    const double e = half_plane_normal(i).dot(y) - offsets_[i];
+    if (e > excess) {
+      excess = e;
+      worst = i;
+    }
+  }
+  return worst;
 }
 
 void Chart::add_half_plane(const VecX& normal, double offset, int neighbour) {

@@ -47,6 +47,11 @@ void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace&
 
 // Largest principal angle between two tangent spaces (radians).
 double tangent_angle(const MatX& a, const MatX& b);
+// Whether tangent_angle(a, b) <= angle, without its SVD: the cosines of the
+// principal angles are the singular values of a^T b, so all are at least
+// cos(angle) exactly when (a^T b)^T (a^T b) - cos^2 I is positive definite
+// (a Cholesky factorisation succeeds).
+bool tangent_angle_within(const MatX& a, const MatX& b, double angle);
 
 class Chart {
  public:
@@ -81,6 +86,8 @@ class Chart {
   // The polytope: half-planes { y : normal_i . y <= offset_i } in this
   // chart's coordinates, the i-th induced by chart neighbours()[i].
   bool inside_polytope(const VecX& y) const;
+  // The half-plane y lies furthest beyond (-1 when y is inside them all).
+  int most_violated_half_plane(const VecX& y) const;
   int half_plane_count() const { return static_cast<int>(neighbours_.size()); }
   Eigen::Map<const VecX, Eigen::Aligned16> half_plane_normal(int i) const {
     return {normals_.data() + stride_ * i, dim()};
