@@ -4,6 +4,7 @@
 // so its (and Eigen's) allocations come here.
 #include "test_support.hpp"
 
+#include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 
 #include <gtest/gtest.h>
@@ -59,6 +60,33 @@ TEST_P(KernelAllocations, DynamicsAndClosureAllocateNothing) {
   EXPECT_EQ(allocations_of([&] { compute_closure(model, q, &v, ClosureOrder::hessian, data.closure); }), 0);
   EXPECT_EQ(allocations_of([&] { singularity_gradient_from_closure(model, data); }), 0);
   EXPECT_EQ(allocations_of([&] { kinetic_energy(model, q, v, data); }), 0);
+}
+
+// One chart-RK4 step that stays in its chart (the integration loop's common
+// case: its stages, psi at its end, the error control and the coverage test)
+// allocates nothing either. A very short step, so that it stays.
+TEST_P(KernelAllocations, AChartStepWithinItsChartAllocatesNothing) {
+  const Model model = testing::shipped_model(GetParam());
+  const StateManifold manifold(model, {model.ne() > 0, 1e-6});
+  std::mt19937 rng(41);
+  const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng, 0.05);
+  const VecX x0 = testing::on_manifold(manifold, q, testing::random_tangent_velocity(model, q, rng));
+  const VecX u = testing::random_action(model, rng);
+  Atlas atlas(manifold, {});
+  LocalIntegrator integrator(atlas, {IntegrationMethod::rk4, 1e-4});
+  ManifoldState start{x0};
+  ASSERT_EQ(integrator.step(start, u, 0.0), StepStatus::ok);  // makes the chart
+  ManifoldState state = start;
+  StepStatus status = StepStatus::ok;
+  EXPECT_EQ(allocations_of([&] {
+              state.x = start.x;
+              state.chart = start.chart;
+              status = integrator.step(state, u, 1e-4);
+            }),
+            0);
+  EXPECT_EQ(status, StepStatus::ok) << to_string(status);
+  EXPECT_EQ(state.chart, start.chart);
+  EXPECT_EQ(atlas.size(), 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedModels, KernelAllocations,

@@ -45,7 +45,7 @@ bool Atlas::covers(int index, const VecX& x, VecX& y) const {
 }
 
 double Atlas::tangent_error(const Chart& c, const VecX& x, const VecX& y) const {
-  return manifold_->scale().cwiseProduct(x - c.tangent_point(y)).norm();
+  return manifold_->scale().cwiseProduct(x - c.center() - c.to_ambient().lazyProduct(y)).norm();
 }
 
 bool Atlas::usable(int index, const VecX& x, const MatX& basis, VecX& y) const {

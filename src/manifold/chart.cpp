@@ -70,13 +70,19 @@ Chart::Chart(const StateManifold& manifold, VecX center, MatX basis, double radi
       serial_(next_serial()),
       stride_(basis_.cols() + basis_.cols() % 2) {}
 
-void Chart::phi(const VecX& x, VecX& y) const { y.noalias() = to_chart_ * (x - center_); }
+// Row by row, so that the difference x - x_c needs no temporary (a product
+// would allocate one; this runs at every step, which allocates nothing).
+void Chart::phi(const VecX& x, VecX& y) const {
+  y.resize(dim());
+  for (int i = 0; i < dim(); ++i) y[i] = to_chart_.row(i).dot(x - center_);
+}
 
 bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWorkspace& work,
                 const NewtonSettings& newton, const VecX* near) const {
   const int nf = manifold.equations(), k = dim();
   if (near) {
-    work.y.noalias() = y - to_chart_ * (*near - center_);
+    phi(*near, work.y);
+    work.y = y - work.y;
     x = *near;
     x.noalias() += to_ambient_ * work.y;
   } else {
@@ -92,8 +98,8 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
   for (int it = 0; it < newton.max_iterations; ++it) {
     manifold.residual(x, work.manifold);
     work.rhs.head(nf) = work.manifold.f;
-    work.rhs.tail(k).noalias() = to_chart_ * (x - center_);
-    work.rhs.tail(k) -= y;
+    phi(x, work.y);
+    work.rhs.tail(k) = work.y - y;
     if (!work.rhs.allFinite()) return false;
     // Converged, or stalled at the rounding level just above the tolerance.
     const double residual = work.rhs.norm();

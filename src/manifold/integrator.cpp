@@ -81,7 +81,8 @@ StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x)
     if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper))
       return StepStatus::position_limit;
   }
-  if (!manifold.within_margin(x)) return StepStatus::singularity_margin;
+  // b is the last coordinate (read here: within_margin would copy the Ref).
+  if (manifold.has_b() && !manifold.b_within_margin(x[x.size() - 1])) return StepStatus::singularity_margin;
   return StepStatus::ok;
 }
 
