@@ -261,6 +261,12 @@ constexpr double kMinDamping = 1e-9, kMaxDamping = 1e8;
 // a local minimum: more steps would not help, more actions might.
 constexpr int kStallWindow = 20;
 constexpr double kStallRatio = 0.9;
+// An attempt that has not cut the gap to a third within its first ten steps
+// is given up: on the throw (seeds 1-20, session 14) each of the 13
+// 16-action attempts that closed was below that by then, and 56 of the 67
+// that failed were above it, after which they cost 13 Jacobians each.
+constexpr int kEarlySteps = 10;
+constexpr double kEarlyRatio = 1.0 / 3.0;
 
 // Damped Gauss-Newton (Levenberg-Marquardt) within the box [lo, hi]. The
 // Jacobian is taken by forward differences once and then kept up to date by
@@ -293,6 +299,7 @@ double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, i
   for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance && !termination(); ++it) {
     history.push_back(r.norm());
     if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) break;
+    if (it == kEarlySteps && history[it] > kEarlyRatio * history[0]) break;
     ++iterations;
     const MatX normal = jacobian.transpose() * jacobian;
     VecX gradient = jacobian.transpose() * r;

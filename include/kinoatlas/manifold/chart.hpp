@@ -71,8 +71,8 @@ class Chart {
   // `near` of X, from near + T (y - phi(near)): far from the centre of a
   // curved chart that start is much closer. With `near`, Newton may also
   // start with the factorised Jacobian of the previous psi in this chart
-  // (chord steps, refreshed as soon as they converge slowly): the stages of
-  // one integration step are close together.
+  // (chord steps, refreshed as soon as they converge slowly): consecutive
+  // integration steps are close together.
   bool psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWorkspace& work,
            const NewtonSettings& newton = {}, const VecX* near = nullptr) const;
   // The tangent-space point x_c + S^-1 T y.
