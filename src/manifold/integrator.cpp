@@ -142,9 +142,9 @@ StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
   // their states are off X by O(h^2) and need no psi: g extends smoothly off
   // X, whose every equation the flow conserves, so the step keeps order 4.
   // Its end is expressed in the chart, y1 = phi(x0 + h/6 sum k_i), and
-  // mapped back onto X by psi, starting from that ambient point itself
-  // (phi maps it onto y1 exactly, and it is within O(h^5) of X): psi's
-  // Newton has one or two iterations to do.
+  // mapped back onto X by psi, starting from that ambient point itself:
+  // phi maps it onto y1 exactly, and it is off X by about the step's local
+  // error (1-4 chord iterations on the throw).
   ambient_rk4(x_start_, u, h, x_stage_);
   c.phi(x_stage_, y1_);
   if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_stage_))

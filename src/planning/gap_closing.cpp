@@ -264,7 +264,8 @@ constexpr double kStallRatio = 0.9;
 // An attempt that has not cut the gap to a third within its first ten steps
 // is given up: on the throw (seeds 1-20, session 14) each of the 13
 // 16-action attempts that closed was below that by then, and 56 of the 67
-// that failed were above it, after which they cost 13 Jacobians each.
+// that failed were above it, after which they took about 14 fresh Jacobians
+// (48 simulations each) on average to fail.
 constexpr int kEarlySteps = 10;
 constexpr double kEarlyRatio = 1.0 / 3.0;
 
