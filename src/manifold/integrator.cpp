@@ -63,7 +63,7 @@ LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings, Coll
   x_stage_ = VecX::Zero(nx);
   x_next_ = VecX::Zero(nx);
   x_start_ = VecX::Zero(nx);
-  end_x_ = stage4_ = VecX::Zero(nx);
+  end_x_ = VecX::Zero(nx);
   end_u_ = VecX::Zero(model_->na());
   probe_x_ = VecX::Zero(0);
   probe_q_ = probe_v_ = VecX::Zero(model_->nq());
@@ -81,8 +81,7 @@ StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x)
     if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper))
       return StepStatus::position_limit;
   }
-  // b is the last coordinate (read here: within_margin would copy the Ref).
-  if (manifold.has_b() && !manifold.b_within_margin(x[x.size() - 1])) return StepStatus::singularity_margin;
+  if (!manifold.within_margin(x)) return StepStatus::singularity_margin;
   return StepStatus::ok;
 }
 
@@ -132,7 +131,6 @@ void LocalIntegrator::ambient_rk4(const VecX& x, const VecX& u, double h, VecX& 
     manifold_->vector_field(x_stage_, u, work_.manifold);
     k_[s] = work_.manifold.dx;
   }
-  stage4_ = k_[3];
   end = x;
   end.noalias() += (h / 6.0) * (k_[0] + 2.0 * k_[1] + 2.0 * k_[2] + k_[3]);
 }
@@ -291,7 +289,7 @@ bool LocalIntegrator::accurate(const VecX& u, double h) {
   end_u_ = u;
   end_valid_ = true;
   const double error =
-      (std::abs(h) / 6.0) * manifold_->scale().cwiseProduct(end_field_.dx - stage4_).cwiseAbs().maxCoeff();
+      (std::abs(h) / 6.0) * manifold_->scale().cwiseProduct(end_field_.dx - k_[3]).cwiseAbs().maxCoeff();
   return error <= settings_.local_error;
 }
 

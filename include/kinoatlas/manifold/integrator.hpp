@@ -119,7 +119,7 @@ class LocalIntegrator {
   // `near` (psi(y) lands in x_stage_); false when psi or the dynamics fail.
   bool chart_field(const Chart& c, const VecX& y, const VecX& u, VecX& g_y, const VecX& near);
   // Classical RK4's stages in the ambient space from x, g(x, u) given in
-  // work_.manifold.dx: k_ holds them (the fourth also in stage4_), `end`
+  // work_.manifold.dx: k_ holds them (the error control reads the fourth), `end`
   // receives x + h/6 (k1 + 2 k2 + 2 k3 + k4) (it is written last, so it may
   // be x_stage_).
   void ambient_rk4(const VecX& x, const VecX& u, double h, VecX& end);
@@ -142,7 +142,7 @@ class LocalIntegrator {
   // One step, given g(state.x, u) in work_.manifold.dx.
   StepStatus advance(ManifoldState& state, const VecX& u, double h);
   // Whether the step of h to x_next_ (fourth stage's ambient field in
-  // stage4_) keeps its error estimate within settings_.local_error; leaves
+  // k_[3]) keeps its error estimate within settings_.local_error; leaves
   // g(x_next_, u) in end_field_ for the next step.
   bool accurate(const VecX& u, double h);
 
@@ -157,7 +157,7 @@ class LocalIntegrator {
   // g(end_x_, end_u_), computed by the error control at the last step's
   // end: the next step's first stage when that step is accepted.
   ManifoldData end_field_;
-  VecX end_x_, end_u_, stage4_;
+  VecX end_x_, end_u_;
   bool end_valid_ = false;
   // Scratch (sized once).
   VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, g0_, g1_, k_[4], residual_, update_;

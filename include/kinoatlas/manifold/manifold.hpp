@@ -53,7 +53,8 @@ class StateManifold {
   VecX compose(const VecX& q, const VecX& v, double b = 0.0) const;
   auto q(const VecX& x) const { return x.head(model_->nq()); }
   auto v(const VecX& x) const { return x.segment(model_->nq(), model_->nq()); }
-  double b(const VecX& x) const { return has_b() ? x[2 * model_->nq()] : 0.0; }
+  // (A Ref, so that a block or a Ref of a state is read in place.)
+  double b(Eigen::Ref<const VecX> x) const { return has_b() ? x[2 * model_->nq()] : 0.0; }
 
   // The b of a configuration, 1 / det(Phi_r(q)) (throws NumericalError at a
   // singularity).
@@ -81,7 +82,7 @@ class StateManifold {
   const VecX& scale() const { return scale_; }
 
   // Whether b stays within the margin's bound |b| <= 1 / margin.
-  bool within_margin(const VecX& x) const { return b_within_margin(b(x)); }
+  bool within_margin(Eigen::Ref<const VecX> x) const { return b_within_margin(b(x)); }
   bool b_within_margin(double b) const {
     return !has_b() || std::abs(b) * avoidance_.margin <= 1.0;
   }
