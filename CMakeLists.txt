@@ -23,6 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fcl 0.7 REQUIRED)  # collision geometry (Debian: libfcl-dev)
+find_package(Qhull REQUIRED)  # the atlas's redundant half-planes (Debian: libqhull-dev)
 find_package(SQLite3 REQUIRED)  # benchmark databases in OMPL's schema (Debian: libsqlite3-dev)
 # nanoflann is header-only and Debian ships no CMake config for it.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
@@ -98,7 +99,7 @@ set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/cl
     src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp)
 set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_checker.cpp)
 set(KINOATLAS_MANIFOLD src/manifold/manifold.cpp src/manifold/metric.cpp src/manifold/chart.cpp
-    src/manifold/atlas.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
+    src/manifold/atlas.cpp src/manifold/redundant_half_planes.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
 set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.cpp)
 set(KINOATLAS_PLANNING src/planning/problem_io.cpp src/planning/problem_validation.cpp
     src/planning/motion_tree.cpp src/planning/steering.cpp src/planning/search_monitor.cpp
@@ -131,7 +132,7 @@ target_include_directories(kinoatlas
 target_include_directories(kinoatlas SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 # Public headers need Eigen alone; the rest stays inside the library.
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen Threads::Threads
-                      PRIVATE yaml-cpp fmt::fmt fcl SQLite::SQLite3 $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+                      PRIVATE yaml-cpp fmt::fmt fcl Qhull::qhull_r SQLite::SQLite3 $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS KINOATLAS_VERSION="${PROJECT_VERSION}")
 if(KINOATLAS_WITH_OMPL)
   target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_OMPL)

@@ -1,5 +1,6 @@
 // Charts and the atlas: tangent bases, psi/phi round trips, sampling on X.
 #include "test_support.hpp"
+#include "../src/manifold/redundant_half_planes.hpp"
 
 #include <kinoatlas/manifold/atlas.hpp>
 
@@ -7,6 +8,7 @@
 #include <Eigen/QR>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 
 namespace kinoatlas {
@@ -110,6 +112,65 @@ TEST_F(FiveBarManifold, CoversRespectsRadiusAndError) {
   y[1] = 0.6;
   ASSERT_TRUE(atlas.chart(c).psi(manifold, y, x, work));
   EXPECT_FALSE(atlas.covers(c, x, yy));  // beyond the radius
+}
+
+// A chart of a dense atlas keeps only the half-planes that bound its
+// polytope, yet the polytope is the one all bisectors make: checked against
+// every pair of charts that add_chart links, at points of the box around
+// the sampling ball.
+TEST_F(FiveBarManifold, DroppedHalfPlanesLeaveEveryPolytopeAsAllBisectorsMakeIt) {
+  const AtlasSettings settings;
+  Atlas atlas(manifold, settings);
+  atlas.add_chart(start(), work);
+  Rng rng(11);
+  VecX x;
+  while (atlas.size() < 300)
+    if (atlas.sample_state(rng, x, work)) atlas.add_chart(x, work);
+  // add_chart links a later chart j with an earlier i when their scaled
+  // centres are within two radii and phi_i(c_j) within two radii.
+  const VecX& scale = manifold.scale();
+  std::vector<std::vector<VecX>> bisectors(atlas.size());  // normals; offsets are |n|^2 / 2
+  VecX y;
+  for (int j = 0; j < atlas.size(); ++j)
+    for (int i = 0; i < j; ++i) {
+      const Chart &a = atlas.chart(i), &b = atlas.chart(j);
+      a.phi(b.center(), y);
+      if (scale.cwiseProduct(a.center() - b.center()).norm() > 2.0 * settings.chart_radius ||
+          y.norm() >= 2.0 * settings.chart_radius)
+        continue;
+      bisectors[i].push_back(y);
+      b.phi(a.center(), y);
+      bisectors[j].push_back(y);
+    }
+  std::uniform_real_distribution<double> in_box(-settings.sampling_radius, settings.sampling_radius);
+  int all = 0, kept = 0, inside = 0, outside = 0;
+  for (int c = 0; c < atlas.size(); ++c) {
+    all += static_cast<int>(bisectors[c].size());
+    kept += atlas.chart(c).half_plane_count();
+    for (int trial = 0; trial < 200; ++trial) {
+      for (int k = 0; k < 4; ++k) y[k] = in_box(rng);
+      double worst = -1e300;  // the largest excess over a bisector
+      for (const VecX& n : bisectors[c]) worst = std::max(worst, n.dot(y) - 0.5 * n.squaredNorm());
+      if (std::abs(worst) < 1e-9) continue;  // on a boundary: too close to call
+      EXPECT_EQ(atlas.chart(c).inside_polytope(y), worst < 0.0) << "chart " << c;
+      (worst < 0.0 ? inside : outside) += 1;
+    }
+  }
+  EXPECT_LT(kept, all / 2) << "most bisectors are redundant in a dense atlas";
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(outside, 500);
+}
+
+// The square |y_j| <= 1 with half-planes behind it (|y_j| <= 2, y_0 + y_1
+// <= 3) and one that cuts a corner (y_0 + y_1 <= 1.5): the box |y_j| <= 4
+// is bounded by the square's four sides and the cut.
+TEST(BoundingHalfPlanes, OfASquareWithHalfPlanesBehindItAndACorner) {
+  const std::vector<double> normals = {1, 0, -1, 0, 0, 1, 0, -1, 1, 0, 0, -1, 1, 1, 1, 1};
+  const std::vector<double> offsets = {1, 1, 1, 1, 2, 2, 3, 1.5};
+  EXPECT_EQ(bounding_half_planes(normals.data(), 2, offsets, 2, 4.0),
+            (std::vector<bool>{true, true, true, true, false, false, false, true}));
+  // The box |y_j| <= 0.5 lies inside every half-plane: none is needed.
+  EXPECT_EQ(bounding_half_planes(normals.data(), 2, offsets, 2, 0.5), std::vector<bool>(8, false));
 }
 
 TEST(TangentAngle, OfKnownSubspaces) {

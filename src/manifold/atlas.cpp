@@ -6,6 +6,19 @@
 #include <cmath>
 
 namespace kinoatlas {
+namespace {
+
+// Where the atlas is dense a chart is linked with hundreds of neighbours but
+// bounded by a few dozen of them: every time its half-planes have doubled
+// since the last pass, drop those that others make redundant where the
+// atlas looks (its sampling ball and its radius, within a box around both).
+void drop_redundant_half_planes(Chart& c, const AtlasSettings& settings) {
+  constexpr int kFewest = 32;  // below this many a pass costs more than it saves
+  if (c.half_plane_count() < std::max(kFewest, 2 * c.half_planes_kept())) return;
+  c.drop_redundant_half_planes(std::max(settings.sampling_radius, settings.chart_radius));
+}
+
+}  // namespace
 
 Atlas::Atlas(const StateManifold& manifold, AtlasSettings settings)
     : manifold_(&manifold), settings_(settings), centres_(manifold.ambient_dim()) {}
@@ -31,9 +44,11 @@ int Atlas::add_chart(const VecX& x, MatX basis) {
     neighbour.phi(x, y);
     if (y.norm() >= neighbour.radius() + settings_.chart_radius) continue;  // balls apart
     neighbour.add_half_plane(y, 0.5 * y.squaredNorm(), index);
+    drop_redundant_half_planes(neighbour, settings_);
     charts_[index].phi(neighbour.center(), y);
     charts_[index].add_half_plane(y, 0.5 * y.squaredNorm(), other);
   }
+  drop_redundant_half_planes(charts_[index], settings_);
   return index;
 }
 

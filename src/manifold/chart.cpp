@@ -1,5 +1,6 @@
 #include <kinoatlas/manifold/chart.hpp>
 #include <kinoatlas/core/error.hpp>
+#include "manifold/redundant_half_planes.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
@@ -153,6 +154,27 @@ void Chart::add_half_plane(const VecX& normal, double offset, int neighbour) {
   normals_.resize(normals_.size() + static_cast<std::size_t>(stride_ - normal.size()), 0.0);
   offsets_.push_back(offset);
   neighbours_.push_back(neighbour);
+}
+
+void Chart::drop_redundant_half_planes(double box) {
+  const std::vector<bool> needed = bounding_half_planes(normals_.data(), stride_, offsets_, dim(), box);
+  int kept = 0;
+  for (int i = 0; i < half_plane_count(); ++i) {
+    if (!needed[i]) continue;
+    std::copy_n(normals_.begin() + stride_ * i, stride_, normals_.begin() + stride_ * kept);
+    offsets_[kept] = offsets_[i];
+    neighbours_[kept] = neighbours_[i];
+    ++kept;
+  }
+  // The block's capacity is what a chart holds (a new chart is linked with
+  // all its neighbours at once): give back what the dropped ones took.
+  normals_.resize(static_cast<std::size_t>(stride_ * kept));
+  normals_.shrink_to_fit();
+  offsets_.resize(kept);
+  offsets_.shrink_to_fit();
+  neighbours_.resize(kept);
+  neighbours_.shrink_to_fit();
+  kept_ = kept;
 }
 
 }  // namespace kinoatlas

@@ -95,6 +95,11 @@ class Chart {
   double half_plane_offset(int i) const { return offsets_[i]; }
   const std::vector<int>& neighbours() const { return neighbours_; }
   void add_half_plane(const VecX& normal, double offset, int neighbour);
+  // Drops the half-planes (and their neighbours) that others make redundant
+  // within the box |y_j| <= box: the polytope inside that box is the same.
+  void drop_redundant_half_planes(double box);
+  // Half-planes left by the last drop_redundant_half_planes (0 before one).
+  int half_planes_kept() const { return kept_; }
 
  private:
   VecX center_;
@@ -108,6 +113,7 @@ class Chart {
   std::vector<double, Eigen::aligned_allocator<double>> normals_;
   std::vector<double> offsets_;
   std::vector<int> neighbours_;
+  int kept_ = 0;
 };
 
 }  // namespace kinoatlas
