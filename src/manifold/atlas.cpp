@@ -13,7 +13,9 @@ namespace {
 // since the last pass, drop those that others make redundant where the
 // atlas looks (its sampling ball and its radius, within a box around both).
 void drop_redundant_half_planes(Chart& c, const AtlasSettings& settings) {
-  constexpr int kFewest = 32;  // below this many a pass costs more than it saves
+  // A pass costs about 80 us however few the half-planes (Qhull's set-up):
+  // from 32 on, the throw's plans took 15% longer; from 128 on, no longer.
+  constexpr int kFewest = 128;
   if (c.half_plane_count() < std::max(kFewest, 2 * c.half_planes_kept())) return;
   c.drop_redundant_half_planes(std::max(settings.sampling_radius, settings.chart_radius));
 }
