@@ -121,16 +121,20 @@ TEST_F(FiveBarManifold, CoversRespectsRadiusAndError) {
 TEST_F(FiveBarManifold, DroppedHalfPlanesLeaveEveryPolytopeAsAllBisectorsMakeIt) {
   const AtlasSettings settings;
   Atlas atlas(manifold, settings);
-  atlas.add_chart(start(), work);
+  const int first = atlas.add_chart(start(), work);
+  // 300 charts centred within a radius of the first: each is linked with
+  // most of the others.
   Rng rng(11);
-  VecX x;
-  while (atlas.size() < 300)
-    if (atlas.sample_state(rng, x, work)) atlas.add_chart(x, work);
+  std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
+  VecX x, y(4);
+  while (atlas.size() < 300) {
+    for (int k = 0; k < 4; ++k) y[k] = coordinate(rng);
+    if (atlas.chart(first).psi(manifold, y, x, work)) atlas.add_chart(x, work);
+  }
   // add_chart links a later chart j with an earlier i when their scaled
   // centres are within two radii and phi_i(c_j) within two radii.
   const VecX& scale = manifold.scale();
   std::vector<std::vector<VecX>> bisectors(atlas.size());  // normals; offsets are |n|^2 / 2
-  VecX y;
   for (int j = 0; j < atlas.size(); ++j)
     for (int i = 0; i < j; ++i) {
       const Chart &a = atlas.chart(i), &b = atlas.chart(j);

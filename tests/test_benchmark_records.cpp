@@ -473,5 +473,33 @@ TEST(BenchmarkDatabase, AgreesWithTheTableOfARealBenchmark) {
   }
 }
 
+#ifdef KINOATLAS_TEST_OMPL
+// With one job the planners take turns seed by seed (a drift of the
+// machine's speed meets both alike), and each planner's runs are the ones it
+// makes alone.
+TEST(BenchmarkGrid, OneJobRunsThePlannersInTurnSeedBySeed) {
+  const std::string file = testing::source_path("problems/pendulum_swing_up.yaml");
+  Problem problem = load_problem(file);
+  problem.planner.max_nodes = 300;
+  const BenchmarkGrid grid{{file}, {"atlas-rrt", "ompl-kpiece-ambient"}, {1, 2, 3}};
+  std::vector<std::pair<std::string, std::uint64_t>> order;
+  const BenchmarkRecord record = run_benchmark_grid(
+      grid, {problem}, {1, 1}, 1,
+      [&](const std::string&, const std::string& planner, const BenchmarkRun& r) { order.emplace_back(planner, r.seed); });
+  const std::vector<std::pair<std::string, std::uint64_t>> turns = {
+      {"atlas-rrt", 1}, {"ompl-kpiece-ambient", 1}, {"atlas-rrt", 2},
+      {"ompl-kpiece-ambient", 2}, {"atlas-rrt", 3}, {"ompl-kpiece-ambient", 3}};
+  EXPECT_EQ(order, turns);
+  const std::vector<BenchmarkRun> alone = run_benchmark(problem, {1, 2, 3}, 1, {}, PlannerKind::atlas_rrt);
+  const std::vector<BenchmarkRun>& taken = record.experiments.at(0).planners.at(0).second;
+  ASSERT_EQ(taken.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(taken[i].seed, alone[i].seed);
+    EXPECT_EQ(taken[i].stats.nodes, alone[i].stats.nodes) << i;
+    EXPECT_EQ(taken[i].solved, alone[i].solved) << i;
+  }
+}
+#endif
+
 }  // namespace
 }  // namespace kinoatlas

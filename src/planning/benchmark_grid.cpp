@@ -115,14 +115,28 @@ BenchmarkRecord run_benchmark_grid(
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t p = 0; p < problems.size(); ++p) {
     BenchmarkExperiment& e = record.experiments.emplace_back(experiment_of(grid.problems[p], problems[p]));
+    std::vector<std::vector<std::uint64_t>> seeds;
     for (std::size_t k = 0; k < kinds.size(); ++k) {
-      const int planner_jobs = kinds[k] == PlannerKind::atlas_rrt ? jobs : 1;
+      seeds.push_back(shard_seeds(grid, shard, p, k));
+      e.planners.emplace_back(grid.planners[k], std::vector<BenchmarkRun>{});
+    }
+    // planners[k] runs `these` seeds (in order) on `planner_jobs` threads.
+    auto run = [&](std::size_t k, const std::vector<std::uint64_t>& these, int planner_jobs) {
       auto report = [&](const BenchmarkRun& r) {
         if (on_run) on_run(grid.problems[p], grid.planners[k], r);
       };
-      e.planners.emplace_back(grid.planners[k], run_benchmark(problems[p], shard_seeds(grid, shard, p, k),
-                                                              planner_jobs, report, kinds[k]));
+      for (BenchmarkRun& r : run_benchmark(problems[p], these, planner_jobs, report, kinds[k]))
+        e.planners[k].second.push_back(std::move(r));
+    };
+    if (jobs > 1) {  // atlas-rrt's runs in parallel, then each other planner's one at a time
+      for (std::size_t k = 0; k < kinds.size(); ++k) run(k, seeds[k], kinds[k] == PlannerKind::atlas_rrt ? jobs : 1);
+      continue;
     }
+    // One run at a time: seed by seed, every planner in turn, so that a
+    // drift of the machine's speed during the benchmark meets all alike.
+    for (std::size_t s = 0; s < grid.seeds.size(); ++s)
+      for (std::size_t k = 0; k < kinds.size(); ++k)
+        if (s < seeds[k].size()) run(k, {seeds[k][s]}, 1);
   }
   record.total_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return record;

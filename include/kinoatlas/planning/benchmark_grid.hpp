@@ -63,12 +63,13 @@ struct BenchmarkRecord {
 // How many runs `shard` makes of the grid.
 std::size_t shard_run_count(const BenchmarkGrid& grid, BenchmarkShard shard);
 
-// Runs the shard's share of the grid, problem by problem and planner by
-// planner (run_benchmark: atlas-rrt on `jobs` threads, OMPL's planners one at
-// a time, their seed being process-wide), and records it with this machine's
-// name and the time. `problems` are the grid's problems, read (and set up)
-// by the caller. `on_run` as in run_benchmark, with the problem's file and
-// the planner's name.
+// Runs the shard's share of the grid, problem by problem; with one job seed
+// by seed, every planner in turn (the same drift of the machine's speed for
+// all), with more planner by planner (run_benchmark: atlas-rrt on `jobs`
+// threads, OMPL's planners one at a time, their seed being process-wide).
+// Records it with this machine's name and the time. `problems` are the
+// grid's problems, read (and set up) by the caller. `on_run` as in
+// run_benchmark, with the problem's file and the planner's name.
 // InputError for a planner name that is not known or not built in.
 BenchmarkRecord run_benchmark_grid(
     const BenchmarkGrid& grid, const std::vector<Problem>& problems, BenchmarkShard shard, int jobs,
