@@ -9,9 +9,9 @@ PYTHON ?= /usr/bin/python3
 
 DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
-                  libbenchmark-dev chromium python3-pil libjs-three libfcl-dev libsqlite3-dev parallel \
+                  libbenchmark-dev chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
                   pybind11-dev python3-dev python3-numpy python3-pytest \
-                  libmujoco-dev libqhull-dev libgl-dev \
+                  libmujoco-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 
 # The sanitizer build's compiler and runtimes.
