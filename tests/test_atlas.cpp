@@ -175,6 +175,10 @@ TEST(BoundingHalfPlanes, OfASquareWithHalfPlanesBehindItAndACorner) {
             (std::vector<bool>{true, true, true, true, false, false, false, true}));
   // The box |y_j| <= 0.5 lies inside every half-plane: none is needed.
   EXPECT_EQ(bounding_half_planes(normals.data(), 2, offsets, 2, 0.5), std::vector<bool>(8, false));
+  // A half-plane through the centre (offset 0, no dual point): every one kept.
+  std::vector<double> through = offsets;
+  through[5] = 0.0;
+  EXPECT_EQ(bounding_half_planes(normals.data(), 2, through, 2, 4.0), std::vector<bool>(8, true));
 }
 
 TEST(TangentAngle, OfKnownSubspaces) {

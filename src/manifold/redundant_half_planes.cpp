@@ -5,6 +5,7 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -21,9 +22,12 @@ std::vector<bool> bounding_half_planes(const double* normals, long stride, const
   const int n = static_cast<int>(offsets.size());
   std::vector<bool> needed(n, true);
   if (dim < 2 || dim > 8 || n == 0) return needed;  // Qhull's cost grows fast with the dimension
+  // The duality needs the origin strictly inside every half-plane.
+  if (!std::all_of(offsets.begin(), offsets.end(), [](double o) { return o > 0.0; })) return needed;
   std::vector<double> points(static_cast<std::size_t>(n + 2 * dim) * dim, 0.0);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < dim; ++j) points[i * dim + j] = normals[i * stride + j] / offsets[i];
+  if (!std::all_of(points.begin(), points.end(), [](double p) { return std::isfinite(p); })) return needed;
   for (int j = 0; j < dim; ++j) {
     points[(n + 2 * j) * dim + j] = 1.0 / box;
     points[(n + 2 * j + 1) * dim + j] = -1.0 / box;

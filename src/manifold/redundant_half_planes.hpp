@@ -12,7 +12,8 @@ namespace kinoatlas {
 // inside). Returns, per half-plane, whether it is needed to bound the
 // polytope within the box |y_j| <= box: dropping those marked false leaves
 // the polytope within the box unchanged. Conservative: when the test cannot
-// be made (Qhull fails, a dimension outside 2..8) every one is needed.
+// be made (Qhull fails, an offset not > 0, a dimension outside 2..8) every
+// one is needed.
 std::vector<bool> bounding_half_planes(const double* normals, long stride, const std::vector<double>& offsets,
                                        int dim, double box);
 
