@@ -122,8 +122,8 @@ TEST_F(FiveBarManifold, DroppedHalfPlanesLeaveEveryPolytopeAsAllBisectorsMakeIt)
   const AtlasSettings settings;
   Atlas atlas(manifold, settings);
   const int first = atlas.add_chart(start(), work);
-  // 300 charts centred within a radius of the first: each is linked with
-  // most of the others.
+  // 300 charts centred at psi of |y_j| <= 1 in the first chart: each is
+  // linked with most of the others.
   Rng rng(11);
   std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
   VecX x, y(4);
@@ -166,8 +166,8 @@ TEST_F(FiveBarManifold, DroppedHalfPlanesLeaveEveryPolytopeAsAllBisectorsMakeIt)
 }
 
 // The square |y_j| <= 1 with half-planes behind it (|y_j| <= 2, y_0 + y_1
-// <= 3) and one that cuts a corner (y_0 + y_1 <= 1.5): the box |y_j| <= 4
-// is bounded by the square's four sides and the cut.
+// <= 3) and one that cuts a corner (y_0 + y_1 <= 1.5): within the box
+// |y_j| <= 4 the polytope is bounded by the square's four sides and the cut.
 TEST(BoundingHalfPlanes, OfASquareWithHalfPlanesBehindItAndACorner) {
   const std::vector<double> normals = {1, 0, -1, 0, 0, 1, 0, -1, 1, 0, 0, -1, 1, 1, 1, 1};
   const std::vector<double> offsets = {1, 1, 1, 1, 2, 2, 3, 1.5};
