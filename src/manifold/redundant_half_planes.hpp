@@ -1,7 +1,7 @@
 #pragma once
 // Which half-planes of a chart's polytope still bound it where the atlas
-// looks (issue 17, item 8: a chart in a dense atlas is linked with hundreds
-// of neighbours, and most of their bisectors lie behind others).
+// looks: a chart in a dense atlas is linked with hundreds of neighbours, and
+// most of their bisectors lie behind others (docs/MANIFOLD.md, section 4).
 
 #include <vector>
 
