@@ -96,5 +96,27 @@ TEST(Steering, PredictedDistanceIsThatOfThePrediction) {
   }
 }
 
+// The planner linearises once per extension and steers every horizon from
+// it: the same actions and predictions, bit for bit, as a fresh
+// linearisation per call; a new linearisation replaces the old.
+TEST(Steering, OneLinearisationServesEveryHorizonAndTarget) {
+  FastState s;
+  const VecX start = testing::on_manifold(s.manifold, testing::five_bar_start_q(), VecX::Zero(s.model.nq()));
+  LinearisedSteering shared(s.model, s.metric);
+  std::mt19937 rng(11);
+  for (const VecX* x : std::initializer_list<const VecX*>{&s.x, &start, &s.x}) {
+    ASSERT_TRUE(shared.linearise(*x));
+    for (double time : {0.1, 0.05, 0.025, -0.0125}) {
+      const VecX target = predicted(s, 2.0 * testing::random_action(s.model, rng), time);
+      LinearisedSteering fresh(s.model, s.metric);
+      VecX u_shared, u_fresh;
+      ASSERT_TRUE(shared.action(target, time, u_shared));
+      ASSERT_TRUE(fresh.action(*x, target, time, u_fresh));
+      EXPECT_EQ(u_shared, u_fresh) << "time " << time;
+      EXPECT_EQ(shared.predicted_distance(), fresh.predicted_distance());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kinoatlas

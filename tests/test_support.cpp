@@ -147,12 +147,8 @@ int run_cli(const std::string& arguments, std::string* stderr_text) {
   const std::string command = std::string(KINOATLAS_CLI) + " " + arguments +
                               (redirected ? "" : " >/dev/null") + " 2>" + err_file;
   const int status = std::system(command.c_str());
-  if (stderr_text) {
-    std::ifstream in(err_file);
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    *stderr_text = buffer.str();
-  }
+  if (stderr_text) *stderr_text = read_text(err_file);
+  std::remove(err_file.c_str());  // thousands of runs: leave nothing behind
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 

@@ -114,12 +114,13 @@ int AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& targ
   const PlannerSettings& settings = problem_.planner;
   const double time = tree.direction() * settings.action_time;
   const int candidates = settings.candidates(model_);
+  // One linearisation at the node serves every horizon.
+  const bool steered = settings.steering == Steering::linearised && steering_.linearise(tree.state(from));
   for (int c = 0; c < candidates; ++c) {
     // Steered candidates aim over halving horizons (T, T/2, ...): the
     // prediction is best over short ones, long ones reach further.
     VecX& u = candidate_u_[c];
-    if (settings.steering == Steering::linearised &&
-        steering_.action(tree.state(from), target, std::ldexp(time, -c), u)) {
+    if (steered && steering_.action(target, std::ldexp(time, -c), u)) {
       const double d = steering_.predicted_distance();
       predicted_[c] = std::isfinite(d) ? d : std::numeric_limits<double>::infinity();
     } else {

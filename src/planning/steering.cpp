@@ -21,6 +21,7 @@ LinearisedSteering::LinearisedSteering(const Model& model, const StateMetric& me
   gradient_.resize(na);
   system_.resize(na, na);
   rhs_.resize(na);
+  unit_.resize(na);
   direction_.resize(na);
   held_.resize(na);
   ldlt_ = Eigen::LDLT<MatX>(na);
@@ -83,23 +84,28 @@ void LinearisedSteering::minimise_in_box(VecX& u) {
   }
 }
 
-bool LinearisedSteering::action(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> target, double time,
-                                VecX& u) {
+bool LinearisedSteering::linearise(Eigen::Ref<const VecX> x) {
   const int nq = model_->nq(), na = model_->na();
   q_ = x.head(nq);
   v_ = x.segment(nq, nq);
-  u.setZero(na);
+  unit_.setZero(na);
   try {
     compute_mass_and_bias(*model_, q_, v_, data_);
-    a0_ = solve_forward_dynamics(*model_, u, data_);
+    a0_ = solve_forward_dynamics(*model_, unit_, data_);
     for (int i = 0; i < na; ++i) {
-      u[i] = 1.0;
-      effect_.col(i) = solve_forward_dynamics(*model_, u, data_) - a0_;
-      u[i] = 0.0;
+      unit_[i] = 1.0;
+      effect_.col(i) = solve_forward_dynamics(*model_, unit_, data_) - a0_;
+      unit_[i] = 0.0;
     }
   } catch (const NumericalError&) {
     return false;
   }
+  return true;
+}
+
+bool LinearisedSteering::action(Eigen::Ref<const VecX> target, double time, VecX& u) {
+  const int nq = model_->nq(), na = model_->na();
+  u.setZero(na);
   // The prediction with u = 0, and how each force moves it (weighted like
   // the metric: differences of the weighted coordinates are linear in u).
   predicted_.head(nq) = q_ + time * v_ + 0.5 * time * time * a0_;

@@ -27,9 +27,17 @@ class LinearisedSteering {
   LinearisedSteering(Model&&, const StateMetric&) = delete;  // would dangle
   LinearisedSteering(const Model&, StateMetric&&) = delete;
 
-  // The action for holding time `time` from state x (its (q, v) part) towards
-  // the target (its (q, v) part); false when the dynamics at x are singular.
-  bool action(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> target, double time, VecX& u);
+  // The accelerations' affine model ddq = a0 + A u at state x (its (q, v)
+  // part); false when the dynamics at x are singular. One linearisation
+  // serves every horizon and target from x.
+  bool linearise(Eigen::Ref<const VecX> x);
+  // The action for holding time `time` from the linearised state towards
+  // the target (its (q, v) part). Requires a successful linearise().
+  bool action(Eigen::Ref<const VecX> target, double time, VecX& u);
+  // Both: the action from state x.
+  bool action(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> target, double time, VecX& u) {
+    return linearise(x) && action(target, time, u);
+  }
   // The metric distance from the last action's prediction to its target
   // (the first-order model's, not the simulated motion's).
   double predicted_distance() const { return predicted_distance_; }
@@ -48,6 +56,7 @@ class LinearisedSteering {
   VecX gradient_;
   MatX system_;
   VecX rhs_, direction_;
+  VecX unit_;  // one actuator's unit force, for A's columns
   Eigen::VectorXi held_;
   Eigen::LDLT<MatX> ldlt_;
   double predicted_distance_ = 0.0;
