@@ -48,6 +48,8 @@ void bind_problem(py::module_& m) {
   setting<double>(c, "action_time", [](Problem& p) -> double& { return p.planner.action_time; }, "planner.action_time, s");
   setting<int>(c, "simulated_actions", [](Problem& p) -> int& { return p.planner.simulated_actions; },
                "planner.simulated_actions: steered candidates simulated per extension, 0 all");
+  setting<bool>(c, "always_extend", [](Problem& p) -> bool& { return p.planner.always_extend; },
+                "planner.always_extend: an extension coming no closer still adds its action's end state");
   setting<double>(c, "effort_reserve", [](Problem& p) -> double& { return p.planner.effort_reserve; },
                   "planner.effort_reserve, share of every effort limit left unused");
   setting<double>(c, "goal_bias", [](Problem& p) -> double& { return p.planner.goal_bias; }, "planner.goal_bias");

@@ -99,18 +99,18 @@ TEST(BenchCommand, ThreadsAreForAtlasRrtOnly) {
 TEST(PlanCommand, ThreadsRaceSearchesAndSayWhichWon) {
   const std::string out = ::testing::TempDir() + "/swing_up_threads.json";
   std::string err;
-  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 3 --threads 2 --out " + out, &err),
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 1 --threads 2 --out " + out, &err),
             0) << err;
-  EXPECT_NE(err.find("seed 3; 2 searches, the winner's seed " + std::to_string(search_seed(3, 1))),
-            std::string::npos) << err;  // search 1 meets first for seed 3 (tests/test_planner.cpp)
+  EXPECT_NE(err.find("seed 1; 2 searches, the winner's seed " + std::to_string(search_seed(1, 1))),
+            std::string::npos) << err;  // search 1 meets first for seed 1
   nlohmann::json doc;
   std::ifstream(out) >> doc;
   EXPECT_EQ(doc["stats"]["threads"], 2);
-  EXPECT_EQ(doc["stats"]["search_seed"], search_seed(3, 1));
+  EXPECT_EQ(doc["stats"]["search_seed"], search_seed(1, 1));
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --threads 0 --out " + out, &err), 2);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;
   const std::string table = ::testing::TempDir() + "/bench_threads.md";
-  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 3 --jobs 1 --threads 2 > " + table,
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1 --jobs 1 --threads 2 > " + table,
                              &err), 0) << err;
   EXPECT_NE(testing::read_text(table).find("1 job(s), 2 threads per run"), std::string::npos);
 }

@@ -200,6 +200,25 @@ TEST(Planner, SimulatedActionsChooseByThePrediction) {
   EXPECT_EQ(p.planner.simulated(p.model), p.planner.candidates(p.model));
 }
 
+// planner.always_extend: an iteration grows each tree by a node unless its
+// best-predicted action is refused (a limit, the margin); without it only
+// motions that come closer to their targets do. The trees are grown to
+// 800 nodes without meeting (no meeting reaches the goal tolerance).
+TEST(Planner, AlwaysExtendGrowsBothTreesMostIterations) {
+  Problem p = problem("five_bar_throw");
+  p.goal_tolerance = 1e-9;
+  p.planner.max_nodes = 800;
+  EXPECT_TRUE(p.planner.always_extend);  // the default
+  const PlanResult always = plan(p);
+  ASSERT_EQ(always.status, PlanStatus::limit_reached) << always.message;
+  p.planner.always_extend = false;
+  const PlanResult closer = plan(p);
+  ASSERT_EQ(closer.status, PlanStatus::limit_reached) << closer.message;
+  // Measured: 1.74 and 0.80 nodes per iteration (two extensions each).
+  EXPECT_GT(always.stats.nodes, 1.5 * always.stats.iterations);
+  EXPECT_LT(closer.stats.nodes, 1.0 * closer.stats.iterations);
+}
+
 TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {
   Problem p = problem("four_bar_lift");
   EXPECT_EQ(p.planner.steering, Steering::linearised);  // the default
@@ -246,26 +265,27 @@ TEST(SearchRace, SeedsOfTheSearches) {
 // what it does.
 TEST(Threads, ThePlanIsThatOfTheSearchThatMetFirst) {
   Problem p = problem("pendulum_swing_up");
-  p.planner.seed = 3;
+  p.planner.seed = 1;  // search 1 meets first
   p.planner.threads = 2;
   const PlanResult raced = plan(p);
   ASSERT_EQ(raced.status, PlanStatus::solved) << raced.message;
   EXPECT_EQ(raced.stats.threads, 2);
-  EXPECT_EQ(raced.stats.seed, 3u);
+  EXPECT_EQ(raced.stats.seed, 1u);
   EXPECT_TRUE(check_trajectory(p, raced.trajectory).passed());
 
   p.planner.threads = 1;
   std::vector<PlanResult> alone;
   for (int k = 0; k < 2; ++k) {
-    p.planner.seed = search_seed(3, k);
+    p.planner.seed = search_seed(1, k);
     alone.push_back(plan(p));
     ASSERT_EQ(alone.back().status, PlanStatus::solved);
   }
   const int winner = alone[1].stats.iterations < alone[0].stats.iterations ? 1 : 0;
-  EXPECT_EQ(raced.stats.search_seed, search_seed(3, winner));
+  EXPECT_EQ(raced.stats.search_seed, search_seed(1, winner));
   EXPECT_EQ(raced.stats.iterations, alone[winner].stats.iterations);
   EXPECT_EQ(testing::trajectory_values(raced.trajectory), testing::trajectory_values(alone[winner].trajectory));
-  EXPECT_EQ(alone[0].stats.search_seed, 3u);
+  EXPECT_EQ(alone[0].stats.search_seed, 1u);
+  EXPECT_EQ(winner, 1);  // the case where the race matters
   EXPECT_EQ(alone[0].stats.threads, 1);
 }
 

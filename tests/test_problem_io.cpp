@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -30,6 +31,9 @@ struct ProblemVariant {
       text.replace(m, model.size(), "model: " + testing::source_path("models/four_bar.yaml"));
     std::ofstream(path) << text;
   }
+  ~ProblemVariant() { std::remove(path.c_str()); }
+  ProblemVariant(const ProblemVariant&) = delete;
+  ProblemVariant& operator=(const ProblemVariant&) = delete;
 };
 
 void expect_plan_rejects(const ProblemVariant& v, const std::string& field, const std::string& problem) {
@@ -108,6 +112,14 @@ TEST(ProblemFiles, EffortReserveIsAShareBelowOne) {
   EXPECT_DOUBLE_EQ(load_problem(ok.path).planner.effort_reserve, 0.1);
   const ProblemVariant bad("reserve_all", "  seed: 1", "  seed: 1\n  effort_reserve: 1");
   expect_plan_rejects(bad, "planner.effort_reserve", "must be in [0, 0.99]");
+}
+
+TEST(ProblemFiles, AlwaysExtendIsTrueOrFalse) {
+  EXPECT_TRUE(PlannerSettings{}.always_extend);
+  const ProblemVariant off("always_extend_off", "  seed: 1", "  seed: 1\n  always_extend: false");
+  EXPECT_FALSE(load_problem(off.path).planner.always_extend);
+  const ProblemVariant bad("always_extend_maybe", "  seed: 1", "  seed: 1\n  always_extend: maybe");
+  expect_plan_rejects(bad, "planner.always_extend", "expected true or false");
 }
 
 TEST(ProblemFiles, ThreadsAreOneToSixtyFour) {

@@ -95,6 +95,7 @@ class AtlasRrt {
   std::vector<int> order_;      // the candidates, closest prediction first
   ManifoldState candidate_;     // its state
   Motion motion_;               // the best motion of the current extension
+  Motion fallback_;             // its best-predicted action's whole motion (always_extend)
 };
 
 void AtlasRrt::random_action(VecX& u) {
@@ -142,14 +143,14 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
   const double time = tree.direction() * problem_.planner.action_time;
   const int simulated = draw_candidates(tree, from, target);
   best.distance = metric_.distance(tree.state(from), target);
-  bool found = false;
+  bool found = false, whole = false;
   for (int i = 0; i < simulated; ++i) {
     const VecX& u = candidate_u_[order_[i]];
     candidate_.x = tree.state(from);  // sized once: no allocation per candidate
     candidate_.chart = tree.chart(from);
     double elapsed = 0.0;
     // Every accepted step is feasible; keep the one closest to the target.
-    integrator_.integrate(candidate_, u, time, elapsed, [&](double t, const ManifoldState& s) {
+    const StepStatus status = integrator_.integrate(candidate_, u, time, elapsed, [&](double t, const ManifoldState& s) {
       const double d = metric_.distance(s.x, target);
       if (d < best.distance) {
         best.x = s.x;
@@ -160,6 +161,21 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
         found = true;
       }
     });
+    if (i == 0 && !found && status == StepStatus::ok && elapsed != 0.0) {  // the best-predicted action ran whole
+      fallback_.x = candidate_.x;
+      fallback_.chart = candidate_.chart;
+      fallback_.u = u;
+      fallback_.duration = std::abs(elapsed);
+      whole = true;
+    }
+  }
+  // Coming no closer, the best-predicted action still grows the tree when
+  // it ran whole: such motions explore, and grow the atlas targets are drawn
+  // from (docs/PLANNER.md).
+  if (!found && whole && problem_.planner.always_extend) {
+    fallback_.distance = metric_.distance(fallback_.x, target);
+    std::swap(best, fallback_);
+    found = true;
   }
   return found;
 }

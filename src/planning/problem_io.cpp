@@ -99,7 +99,8 @@ void ProblemReader::read_avoidance() {
 void ProblemReader::read_planner() {
   const std::string f = "planner";
   const YAML::Node node =
-      section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions", "steering", "effort_reserve",
+      section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions", "always_extend",
+                  "steering", "effort_reserve",
                   "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
                   "close_gap", "threads"});
   if (!node) return;
@@ -112,6 +113,7 @@ void ProblemReader::read_planner() {
     s.actions_per_extension = in_.integer(n, sub_field(f, "actions_per_extension"));
   if (auto n = field("simulated_actions"))
     s.simulated_actions = in_.integer(n, sub_field(f, "simulated_actions"));
+  if (auto n = field("always_extend")) s.always_extend = in_.boolean(n, sub_field(f, "always_extend"));
   if (auto n = field("effort_reserve")) s.effort_reserve = in_.non_negative(n, sub_field(f, "effort_reserve"));
   if (auto n = field("goal_bias")) s.goal_bias = in_.non_negative(n, sub_field(f, "goal_bias"));
   if (auto n = field("connect_bias")) s.connect_bias = in_.non_negative(n, sub_field(f, "connect_bias"));

@@ -154,6 +154,9 @@ def test_settings_are_attributes(lift):
     assert p.margin == pytest.approx(lift.margin) and p.singularity_avoidance
     assert lift.seed != 9  # a copy, not the fixture
     assert p.simulated_actions == 1  # the default: the best-predicted candidate
+    assert p.always_extend  # the default
+    p.always_extend = False
+    assert not p.always_extend
     p.simulated_actions = 65
     with pytest.raises(ka.InputError) as error:
         p.validate()

@@ -50,6 +50,10 @@ struct PlannerSettings {
   // (a candidate whose dynamics were singular at the node has no prediction
   // and comes last). With random steering all are simulated.
   int simulated_actions = 1;
+  // An extension whose motion comes no closer to its target still adds the
+  // state at its action's end (classic kinodynamic RRT); false adds only
+  // motions that come closer (docs/PLANNER.md).
+  bool always_extend = true;
   Steering steering = Steering::linearised;
   // Share of every effort limit the plan leaves unused, for feedback when it
   // is executed on a robot that differs from the model (docs/EXECUTION.md).
