@@ -8,7 +8,9 @@
 // actions from it in local chart coordinates (steered towards the target,
 // steering.hpp, or random as in the paper), keep the motion that comes
 // closest to the target (each action is held for up to action_time, cut
-// where it is closest), add it if feasible, and try to connect the new node
+// where it is closest; if none comes closer than the node, the
+// best-predicted action's whole motion, planner.always_extend), add it if
+// feasible, and try to connect the new node
 // to the other tree. The plan is the start branch forward, then the
 // goal branch in forward time, with the junction marked; the gap closer
 // (gap_closing.hpp) then joins the two at the junction.
