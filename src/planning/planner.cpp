@@ -150,7 +150,7 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
     candidate_.chart = tree.chart(from);
     double elapsed = 0.0;
     // Every accepted step is feasible; keep the one closest to the target.
-    const StepStatus status = integrator_.integrate(candidate_, u, time, elapsed, [&](double t, const ManifoldState& s) {
+    const auto closest = [&](double t, const ManifoldState& s) {
       const double d = metric_.distance(s.x, target);
       if (d < best.distance) {
         best.x = s.x;
@@ -160,7 +160,8 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
         best.distance = d;
         found = true;
       }
-    });
+    };
+    const StepStatus status = integrator_.integrate(candidate_, u, time, elapsed, closest);
     if (i == 0 && !found && status == StepStatus::ok && elapsed != 0.0) {  // the best-predicted action ran whole
       fallback_.x = candidate_.x;
       fallback_.chart = candidate_.chart;
