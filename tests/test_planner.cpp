@@ -233,7 +233,7 @@ TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {
 // --- several searches for one plan (planner.threads) -------------------------
 
 TEST(SearchRace, TheFewestIterationsWinThenTheLowestIndex) {
-  detail::SearchRace race;
+  detail::SearchRace race(8);
   EXPECT_EQ(race.winner(), -1);
   EXPECT_FALSE(race.lost(1000000, 5));
   race.finished(40, 3);
@@ -246,6 +246,34 @@ TEST(SearchRace, TheFewestIterationsWinThenTheLowestIndex) {
   EXPECT_EQ(race.winner(), 1);
   race.finished(41, 0);  // later: does not win
   EXPECT_EQ(race.winner(), 1);
+}
+
+// A search closing a meeting's gap is stopped once another has met in fewer
+// iterations (or as many, with a lower index), never before.
+TEST(SearchRace, AClosingThatCanNoLongerWinIsStopped) {
+  detail::SearchRace race(5);
+  const std::stop_token late = race.closing(50, 2);
+  const std::stop_token early = race.closing(30, 3);
+  const std::stop_token tie_lower = race.closing(40, 0);
+  EXPECT_FALSE(late.stop_requested());
+  race.finished(40, 1);
+  EXPECT_TRUE(late.stop_requested());        // 50 > 40
+  EXPECT_FALSE(early.stop_requested());      // 30 < 40: it may still win
+  EXPECT_FALSE(tie_lower.stop_requested());  // a tie at 40, and 0 < 1
+  EXPECT_TRUE(race.closing(45, 4).stop_requested());  // begun after the finish: stopped at once
+  race.finished(30, 3);
+  EXPECT_TRUE(tie_lower.stop_requested());
+  EXPECT_EQ(race.winner(), 3);
+
+  // A termination with the token stops when it does, the outer one not.
+  std::stop_source loser;
+  const Termination outer;
+  const Termination closing = outer.or_stopped_by(loser.get_token());
+  EXPECT_FALSE(closing());
+  loser.request_stop();
+  EXPECT_TRUE(closing());
+  EXPECT_TRUE(closing.cancelled());
+  EXPECT_FALSE(outer());
 }
 
 TEST(SearchRace, SeedsOfTheSearches) {

@@ -274,23 +274,25 @@ PlanResult AtlasRrt::solve(const PlanControl& control, detail::SearchRace* race,
   std::optional<GapClosingResult> closing;
   int rejected = 0;
   double rejected_time = 0.0, rejected_gap = 0.0;
-  const auto accept = [&](std::pair<int, int> m) {
+  // `at`: the iteration count the meeting is ranked by in a race.
+  const auto accept = [&](std::pair<int, int> m, long at) {
     trajectory = bidirectional ? extract(start_tree, m.first, &goal_tree, m.second)
                                : extract(start_tree, m.first, nullptr, 0);
     if (!settings.close_gap || !trajectory.junction) return true;
-    closing = close_gap(problem_, trajectory, settings.gap_closing, termination);
+    closing = close_gap(problem_, trajectory, settings.gap_closing,
+                        race ? termination.or_stopped_by(race->closing(at, index)) : termination);
     if (closing->closed) return true;
     ++rejected;
     rejected_time += closing->time_s;
     rejected_gap = closing->gap_before;
     return false;
   };
-  if (monitor.best_gap < problem_.goal_tolerance && accept({0, 0})) meeting = {0, 0};
+  if (monitor.best_gap < problem_.goal_tolerance && accept({0, 0}, 0)) meeting = {0, 0};
   while (!meeting && !termination() && !monitor.cancelled() && !(race && race->lost(monitor.iterations(), index)) &&
          monitor.nodes() < settings.max_nodes && atlas_.size() < problem_.atlas.max_charts) {
     meeting = grow(start_tree, goal_tree, monitor);
     if (!meeting && bidirectional) meeting = grow(goal_tree, start_tree, monitor);
-    if (meeting && !accept(*meeting)) meeting.reset();
+    if (meeting && !accept(*meeting, monitor.iterations() + 1)) meeting.reset();
     monitor.end_iteration();
   }
 
@@ -331,7 +333,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control, detail::SearchRace* race,
 // from outside or from that callback, stops them all.
 PlanResult race_searches(const Problem& problem, const PlanControl& control) {
   const int n = problem.planner.threads;
-  detail::SearchRace race;
+  detail::SearchRace race(n);
   std::stop_source stop_all;
   std::stop_callback forward(control.stop, [&] { stop_all.request_stop(); });
   std::vector<PlanResult> results(n);

@@ -19,13 +19,23 @@ class Termination {
   explicit Termination(double seconds = std::numeric_limits<double>::infinity(),
                        std::stop_token stop = {});
 
+  // The same deadline and stop request, and also `also` (OMPL's
+  // plannerOrTerminationCondition): e.g. a part of a search that another
+  // thread can make pointless.
+  Termination or_stopped_by(std::stop_token also) const {
+    Termination t = *this;
+    t.also_ = std::move(also);
+    return t;
+  }
+
   bool time_is_up() const { return Clock::now() >= deadline_; }
-  bool cancelled() const { return stop_.stop_requested(); }  // asked for from outside
+  bool cancelled() const { return stop_.stop_requested() || also_.stop_requested(); }  // asked for from outside
   bool operator()() const { return time_is_up() || cancelled(); }
 
  private:
   Clock::time_point deadline_;
   std::stop_token stop_;
+  std::stop_token also_;  // empty: never
 };
 
 }  // namespace kinoatlas
