@@ -47,6 +47,7 @@ py::dict stats_dict(const PlannerStats& s) {
   d["threads"] = s.threads;
   d["search_seed"] = s.search_seed;
   d["best_gap"] = s.best_gap;
+  d["repeated_motions"] = s.repeated_motions;
   d["nearest_time_s"] = s.nearest_time_s;
   d["heap_bytes"] = s.heap_bytes;
   py::list growth;

@@ -120,6 +120,43 @@ TEST(MotionTree, NearestIsTheMetricsNearestNode) {
   EXPECT_LE(misses, 4) << "nearest differs from brute force in " << misses << " of 200 queries";
 }
 
+// has_child_near against brute force over all nodes with that parent.
+TEST(MotionTree, HasChildNearIsThatOfTheParentsOwnChildren) {
+  const Problem p = shipped_problem("five_bar_throw");
+  const StateManifold manifold(p.model, p.avoidance);
+  const StateMetric metric(manifold);
+  MotionTree tree(metric, -1, manifold.ambient_dim(), p.model.na());
+  std::mt19937 rng(5);
+  std::vector<VecX> states;
+  std::vector<int> parents;
+  const VecX no_action = VecX::Zero(p.model.na());
+  for (int i = 0; i < 400; ++i) {
+    const int parent = i == 0 ? -1 : std::uniform_int_distribution<int>(0, std::max(0, i / 8))(rng);
+    // Every fifth node repeats an earlier one's state (a copy of a sibling or of a stranger).
+    VecX x;
+    if (i % 5 == 4) {
+      x = states[std::uniform_int_distribution<int>(0, i - 1)(rng)];
+    } else {
+      const VecX q = testing::random_configuration(p.model, p.start_q, rng, 0.3);
+      x = manifold.compose(q, testing::random_tangent_velocity(p.model, q, rng, 1.0), 1.0);
+    }
+    states.push_back(x);
+    parents.push_back(parent);
+    ASSERT_EQ(tree.add(x, -1, parent, no_action, 0.0), i);
+  }
+  int near_found = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const int node = std::uniform_int_distribution<int>(0, 399)(rng);
+    const VecX& x = states[std::uniform_int_distribution<int>(0, 399)(rng)];
+    const double distance = k % 2 ? 1e-6 : 0.5;
+    bool brute = false;
+    for (int c = 0; c < 400; ++c) brute = brute || (parents[c] == node && metric.distance(states[c], x) <= distance);
+    EXPECT_EQ(tree.has_child_near(node, x, distance), brute) << "node " << node << ", query " << k;
+    near_found += brute;
+  }
+  EXPECT_GT(near_found, 20);  // the queries also test the true case
+}
+
 TEST(TrajectoryFile, PlanRoundTripKeepsEveryNumberAndTheJunction) {
   Problem p = shipped_problem("four_bar_lift");
   p.planner.close_gap = false;

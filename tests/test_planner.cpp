@@ -214,9 +214,22 @@ TEST(Planner, AlwaysExtendGrowsBothTreesMostIterations) {
   p.planner.always_extend = false;
   const PlanResult closer = plan(p);
   ASSERT_EQ(closer.status, PlanStatus::limit_reached) << closer.message;
-  // Measured: 1.74 and 0.80 nodes per iteration (two extensions each).
-  EXPECT_GT(always.stats.nodes, 1.5 * always.stats.iterations);
-  EXPECT_LT(closer.stats.nodes, 1.0 * closer.stats.iterations);
+  // Motions per iteration (two extensions each), added or dropped as
+  // repeats of a sibling: measured 1.66 and 0.80.
+  const auto motions = [](const PlanResult& r) { return r.stats.nodes + r.stats.repeated_motions; };
+  EXPECT_GT(motions(always), 1.5 * always.stats.iterations);
+  EXPECT_LT(motions(closer), 1.0 * closer.stats.iterations);
+}
+
+// A motion that ends where a sibling's does is not added: the throw's
+// saturated steering repeats motions often (about one in four).
+TEST(Planner, ARepeatedMotionIsNotAdded) {
+  Problem p = problem("five_bar_throw");
+  p.goal_tolerance = 1e-9;
+  p.planner.max_nodes = 300;
+  const PlanResult r = plan(p);
+  ASSERT_EQ(r.status, PlanStatus::limit_reached) << r.message;
+  EXPECT_GT(r.stats.repeated_motions, r.stats.nodes / 10);
 }
 
 TEST(Planner, RandomSteeringIsTheReferencesAndAlsoSolves) {

@@ -98,7 +98,8 @@ json stats_json(const PlannerStats& s) {
           {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
           {"iterations", s.iterations},           {"seed", s.seed},
           {"threads", s.threads},                 {"search_seed", s.search_seed},
-          {"best_gap", s.best_gap},               {"nearest_time_s", s.nearest_time_s},
+          {"best_gap", s.best_gap},               {"repeated_motions", s.repeated_motions},
+          {"nearest_time_s", s.nearest_time_s},
           {"heap_bytes", s.heap_bytes},           {"growth", growth}};
 }
 
@@ -126,6 +127,8 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
       in.fail(field + ".threads", fmt::format("must be 1 to {}", kMaxPlannerThreads));
   }
   stats.best_gap = number(s, "best_gap", field);
+  stats.repeated_motions = integer(s, "repeated_motions", field);
+  if (stats.repeated_motions < 0) in.fail(field + ".repeated_motions", "must be at least 0");
   stats.nearest_time_s = number(s, "nearest_time_s", field);
   stats.heap_bytes = number(s, "heap_bytes", field);
   if (!s.contains("growth")) return stats;

@@ -25,6 +25,9 @@ int MotionTree::add(const VecX& x, int chart, int parent, const VecX& action, do
   duration_.push_back(duration);
   parent_.push_back(parent);
   chart_.push_back(chart);
+  first_child_.push_back(-1);
+  next_sibling_.push_back(parent >= 0 ? first_child_[parent] : -1);
+  if (parent >= 0) first_child_[parent] = node;
   metric_->embed(x, embedded_);
   index_.add(embedded_);
   return node;
@@ -40,6 +43,12 @@ int MotionTree::nearest(const VecX& target) const {
     if (best < 0 || d < best_distance) best = c, best_distance = d;
   }
   return best;
+}
+
+bool MotionTree::has_child_near(int node, const VecX& x, double distance) const {
+  for (int c = first_child_[node]; c >= 0; c = next_sibling_[c])
+    if (metric_->distance(state(c), x) <= distance) return true;
+  return false;
 }
 
 Eigen::Map<const VecX> MotionTree::state(int node) const {

@@ -25,6 +25,9 @@ namespace kinoatlas {
 
 namespace {
 
+// States this close (planner metric) are one: as close as a closed gap.
+constexpr double kSameState = 1e-6;
+
 class AtlasRrt {
  public:
   explicit AtlasRrt(const Problem& problem)
@@ -240,6 +243,13 @@ std::optional<std::pair<int, int>> AtlasRrt::grow(MotionTree& tree, const Motion
   const VecX target = draw_target(other, bidirectional);
   const int near = monitor.timed_nearest(tree, target);
   if (!extend(tree, near, target, motion_)) return std::nullopt;
+  // The same action from the same node ends in the same state (a saturated
+  // steering action repeats whatever the target): a copy of a sibling would
+  // add nothing but a second meeting as hopeless as the first.
+  if (tree.has_child_near(near, motion_.x, kSameState)) {
+    ++monitor.repeated_motions;
+    return std::nullopt;
+  }
   const int added = tree.add(motion_.x, motion_.chart, near, motion_.u, motion_.duration);
   // Try to connect: the other tree's nearest node (the goal for one tree).
   const int partner = bidirectional ? monitor.timed_nearest(other, motion_.x) : 0;

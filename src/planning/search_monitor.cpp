@@ -53,6 +53,7 @@ void SearchMonitor::update() {
   stats_.nearest_time_s = nearest_time_;
   stats_.heap_bytes = heap_in_use() - heap_start_;
   stats_.best_gap = best_gap;
+  stats_.repeated_motions = repeated_motions;
 }
 
 void SearchMonitor::end_iteration() {

@@ -42,7 +42,8 @@ class SearchMonitor {
   // The statistics at the end of the search.
   PlannerStats finish();
 
-  double best_gap = 0.0;  // closest approach so far, metric
+  double best_gap = 0.0;       // closest approach so far, metric
+  long repeated_motions = 0;   // extensions that would have repeated a sibling
 
  private:
   void update();

@@ -30,6 +30,8 @@ class MotionTree {
   Eigen::Map<const VecX> state(int node) const;
   Eigen::Map<const VecX> action(int node) const;  // of the edge into `node`
   int parent(int node) const { return parent_[node]; }
+  // Whether a child of `node` lies within `distance` of x (planner metric).
+  bool has_child_near(int node, const VecX& x, double distance) const;
   int chart(int node) const { return chart_[node]; }
   double duration(int node) const { return duration_[node]; }
   // Root-to-node indices.
@@ -40,6 +42,7 @@ class MotionTree {
   int direction_, state_dim_, action_dim_;
   std::vector<double> states_, actions_, duration_;
   std::vector<int> parent_, chart_;
+  std::vector<int> first_child_, next_sibling_;  // -1: none
   PointIndex index_;
   mutable VecX embedded_, target_state_;
   mutable std::vector<int> candidates_;

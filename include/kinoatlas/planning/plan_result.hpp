@@ -60,6 +60,7 @@ struct PlannerStats {
   int threads = 1;                // searches run in parallel (planner.threads)
   std::uint64_t search_seed = 0;  // seed of the search whose result this is (= seed with one thread)
   double best_gap = 0.0;  // closest the trees (or the tree and the goal) came, metric units
+  long repeated_motions = 0;    // extensions not added: a sibling ends where they end
   double nearest_time_s = 0.0;  // wall time in nearest-neighbour queries
   // Heap in use at the end of the search beyond what it was at its start
   // (the trees, the atlas and their indices; they only grow, so this is the
