@@ -165,11 +165,12 @@ def test_settings_are_attributes(lift):
 
 def test_ctrl_c_stops_a_plan():
     throw = ka.load_problem(THROW)
+    throw.goal_tolerance = 1e-9  # the trees never meet: the search runs to its limit
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        ka.plan(throw, seed=9, time_limit=60)  # seed 9 is a long search
+        ka.plan(throw, seed=9, time_limit=60)
     assert time.monotonic() - start < 5.0
 
 
