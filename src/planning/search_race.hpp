@@ -29,8 +29,9 @@ class SearchRace {
   // iterations: the token is stopped once another search has met in fewer
   // (this meeting, and every later one, can no longer win).
   std::stop_token closing(long iterations, int index) {
-    closing_[index].store(key(iterations, index));
-    if (lost(iterations - 1, index)) losers_[index].request_stop();  // won before the store
+    const std::uint64_t mine = key(iterations, index);
+    closing_[index].store(mine);
+    if (mine > best_.load()) losers_[index].request_stop();  // another finished before the store
     return losers_[index].get_token();
   }
 
