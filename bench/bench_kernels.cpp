@@ -99,11 +99,16 @@ void BM_SingularityGradient(benchmark::State& state) {
 }
 BENCHMARK(BM_SingularityGradient);
 
+// Every step from the same state: a state stepped on for minutes under a
+// constant action winds its angles up to thousands of radians, where the
+// loop closure's round-off exceeds the projection's tolerance.
 void BM_ProjectedRk4Step(benchmark::State& state) {
   const FiveBar& f = five_bar();
   ProjectedRk4 rk4(f.model);
   VecX q = f.q, v = f.v;
   for (auto _ : state) {
+    q = f.q;
+    v = f.v;
     rk4.step(f.model, q, v, f.u, 1e-3);
     benchmark::DoNotOptimize(q.data());
   }
