@@ -39,9 +39,22 @@ TEST(PlanCommand, SolvesAndWritesTheAnnotatedTrajectory) {
 }
 
 TEST(PlanCommand, ExitsOneAtTheLimitWithStatistics) {
+  // The throw with a goal tolerance the trees never meet within: the search
+  // runs to its limit however fast the machine (the throw itself is solved
+  // in under a second).
+  const std::string problem = ::testing::TempDir() + "/throw_unreachable.yaml";
+  std::string text = testing::read_text(problem_path("five_bar_throw"));
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("model: ../models/", "model: " + testing::source_path("models") + "/");
+  replace("goal_tolerance: 0.31622776601683794", "goal_tolerance: 1e-6");
+  std::ofstream(problem) << text;
   const std::string out = ::testing::TempDir() + "/throw_limit.json";
   std::string err;
-  EXPECT_EQ(testing::run_cli("plan " + problem_path("five_bar_throw") + " --time-limit 0.3 --out " + out, &err), 1);
+  EXPECT_EQ(testing::run_cli("plan " + problem + " --time-limit 0.3 --out " + out, &err), 1);
   EXPECT_NE(err.find("no plan within the limits"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one line when not a terminal: " << err;
   const nlohmann::json t = read_json(out);
