@@ -105,7 +105,7 @@ set(KINOATLAS_PLANNING src/planning/problem_io.cpp src/planning/problem_validati
     src/planning/motion_tree.cpp src/planning/steering.cpp src/planning/search_monitor.cpp
     src/planning/planner.cpp src/planning/plan_result.cpp src/planning/gap_closing.cpp
     src/planning/check.cpp src/planning/benchmark.cpp src/planning/benchmark_grid.cpp
-    src/planning/ambient_propagation.cpp)
+    src/planning/ambient_propagation.cpp src/planning/box_least_squares.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
     src/execution/computed_torque.cpp src/execution/tracking.cpp)
 set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp

@@ -4,8 +4,13 @@
 #include <kinoatlas/planning/planner.hpp>
 
 #include "test_support.hpp"
+#include "../src/planning/box_least_squares.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stop_token>
 
 namespace kinoatlas {
 namespace {
@@ -174,6 +179,105 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
     }
   }
   EXPECT_TRUE(went_on) << "no seed met an unclosable gap first";
+}
+
+// The gap closer's solver (planning/box_least_squares.hpp) on residuals with
+// known minima.
+
+// Rosenbrock's valley as residuals: the minimum |r| = 0 at (1, 1), reached
+// from (-1.2, 1) along a curved valley where secant-updated Jacobians fail.
+bool rosenbrock(const VecX& p, VecX& r) {
+  r << 10.0 * (p[1] - p[0] * p[0]), 1.0 - p[0];
+  return true;
+}
+
+TEST(BoxLeastSquares, FindsTheMinimumOfRosenbrocksValley) {
+  VecX p(2);
+  p << -1.2, 1.0;
+  const BoxLeastSquaresResult result =
+      box_least_squares(rosenbrock, VecX::Constant(2, -2.0), VecX::Constant(2, 2.0), 2, {200, 1e-12}, Termination(), p);
+  EXPECT_LE(result.norm, 1e-12);
+  EXPECT_NEAR(p[0], 1.0, 1e-9);
+  EXPECT_NEAR(p[1], 1.0, 1e-9);
+  EXPECT_GE(result.jacobians, 1);
+  // One evaluation at the start, one per parameter per Jacobian, one per step.
+  EXPECT_EQ(result.evaluations, 1 + 2L * result.jacobians + result.iterations);
+}
+
+TEST(BoxLeastSquares, ReachesAMinimumOnTheBoxsCorner) {
+  // r = 0 on 3 p0 + p1 = 4, p2 = sin(p0 p1): within [-1, 1]^3 only at
+  // (1, 1, sin 1), where two parameters sit at their bounds (as forces held
+  // at their limits in the gap closer); steps towards it leave the box.
+  const Residual residual = [](const VecX& p, VecX& r) {
+    r << 3.0 * p[0] + p[1] - 4.0, p[2] - std::sin(p[0] * p[1]);
+    return true;
+  };
+  VecX p = VecX::Zero(3);
+  const BoxLeastSquaresResult result =
+      box_least_squares(residual, VecX::Constant(3, -1.0), VecX::Constant(3, 1.0), 2, {200, 1e-12}, Termination(), p);
+  EXPECT_LE(result.norm, 1e-12);
+  EXPECT_TRUE((p.array() >= -1.0).all() && (p.array() <= 1.0).all()) << p.transpose();
+  EXPECT_NEAR(p[0], 1.0, 1e-12);
+  EXPECT_NEAR(p[1], 1.0, 1e-12);
+  EXPECT_NEAR(p[2], std::sin(1.0), 1e-12);
+}
+
+// Rosenbrock's valley in n = 16 dimensions (Moré, Garbow and Hillstrom's
+// extended function), from their standard start: the minimum is 0 at 1.
+bool extended_rosenbrock(const VecX& p, VecX& r) {
+  for (int i = 0; i + 1 < p.size(); i += 2) {
+    r[i] = 10.0 * (p[i + 1] - p[i] * p[i]);
+    r[i + 1] = 1.0 - p[i];
+  }
+  return true;
+}
+
+TEST(BoxLeastSquares, RetriesAStaleJacobianBeforeTakingAFreshOne) {
+  const int n = 16;
+  auto solve = [&](int retries) {
+    VecX p(n);
+    for (int i = 0; i < n; i += 2) p.segment<2>(i) << -1.2, 1.0;
+    BoxLeastSquaresSettings settings{400, 1e-10};
+    settings.stale_retries = retries;
+    const BoxLeastSquaresResult result =
+        box_least_squares(extended_rosenbrock, VecX::Constant(n, -3.0), VecX::Constant(n, 3.0), n, settings,
+                          Termination(), p);
+    EXPECT_LE(result.norm, 1e-10) << retries << " retries";
+    EXPECT_LT((p - VecX::Ones(n)).norm(), 1e-8) << retries << " retries";
+    return result;
+  };
+  const BoxLeastSquaresResult at_once = solve(0), retried = solve(4);
+  // A retry costs one evaluation, a fresh Jacobian n: fewer of those.
+  EXPECT_LT(retried.jacobians, at_once.jacobians);
+  EXPECT_LT(retried.evaluations, at_once.evaluations);
+}
+
+TEST(BoxLeastSquares, StopsWhenTheTerminationSaysSoWithoutAnotherEvaluation) {
+  for (const long stop_after : {1L, 2L, 3L, 5L, 8L}) {
+    std::stop_source stop;
+    long calls = 0;
+    const Residual residual = [&](const VecX& p, VecX& r) {
+      if (++calls == stop_after) stop.request_stop();
+      return rosenbrock(p, r);
+    };
+    VecX p(2);
+    p << -1.2, 1.0;
+    const BoxLeastSquaresResult result = box_least_squares(residual, VecX::Constant(2, -2.0), VecX::Constant(2, 2.0),
+                                                           2, {}, Termination(1e9, stop.get_token()), p);
+    EXPECT_EQ(result.evaluations, stop_after);
+    EXPECT_EQ(calls, stop_after);
+    EXPECT_TRUE(std::isfinite(result.norm));
+  }
+}
+
+TEST(BoxLeastSquares, AnUndefinedResidualAtTheStartIsInfinite) {
+  VecX p = VecX::Zero(2);
+  const BoxLeastSquaresResult result = box_least_squares([](const VecX&, VecX&) { return false; },
+                                                         VecX::Constant(2, -1.0), VecX::Constant(2, 1.0), 2, {},
+                                                         Termination(), p);
+  EXPECT_EQ(result.norm, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(result.evaluations, 1);
+  EXPECT_EQ(p, VecX::Zero(2));
 }
 
 }  // namespace

@@ -6,14 +6,13 @@
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
-#include <Eigen/Cholesky>
+#include "planning/box_least_squares.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <limits>
 
 namespace kinoatlas {
@@ -248,93 +247,6 @@ class Side {
   bool last_ok_ = false;
 };
 
-// r(p) into r; false where r is not defined (the dynamics failed).
-using Residual = std::function<bool(const VecX& p, VecX& r)>;
-
-// Tuning of the least squares (chosen on the throw and the lift, session 3).
-constexpr double kDifferenceStep = 1e-6;  // forward differences, in scaled parameters
-constexpr double kInitialDamping = 1e-3;
-constexpr double kDampingDecrease = 3.0;  // after a successful step
-constexpr double kDampingIncrease = 4.0;  // after a failed step with a fresh Jacobian
-constexpr double kMinDamping = 1e-9, kMaxDamping = 1e8;
-// An attempt that has stalled (less than 10% progress in 20 steps) sits in
-// a local minimum: more steps would not help, more actions might.
-constexpr int kStallWindow = 20;
-constexpr double kStallRatio = 0.9;
-// An attempt that has not cut the gap to a third within its first ten steps
-// is given up: on the throw (seeds 1-20, session 14) each of the 13
-// 16-action attempts that closed was below that by then, and 56 of the 67
-// that failed were above it, after which they took about 14 fresh Jacobians
-// (48 simulations each) on average to fail.
-constexpr int kEarlySteps = 10;
-constexpr double kEarlyRatio = 1.0 / 3.0;
-
-// Damped Gauss-Newton (Levenberg-Marquardt) within the box [lo, hi]. The
-// Jacobian is taken by forward differences once and then kept up to date by
-// Broyden's rank-one updates; it is taken afresh only when a step fails.
-// p is updated in place; returns |r(p)| (infinity when r(p) is undefined).
-double least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
-                     const GapClosingSettings& settings, const Termination& termination, VecX& p,
-                     int& iterations) {
-  const int n = static_cast<int>(p.size());
-  VecX r(rows), r_trial(rows);
-  MatX jacobian(rows, n);
-  if (!residual(p, r)) return std::numeric_limits<double>::infinity();
-  // One column costs a simulation of the segments: the time limit is
-  // checked per column, so that it is overrun by one simulation at most.
-  auto finite_differences = [&] {
-    for (int i = 0; i < n; ++i) {
-      if (termination()) return false;
-      VecX p_i = p;
-      const double h = p[i] + kDifferenceStep <= hi[i] ? kDifferenceStep : -kDifferenceStep;  // stay in the box
-      p_i[i] += h;
-      if (!residual(p_i, r_trial)) return false;
-      jacobian.col(i) = (r_trial - r) / h;
-    }
-    return true;
-  };
-  if (!finite_differences()) return r.norm();
-  bool fresh = true;
-  double damping = kInitialDamping;
-  std::vector<double> history;
-  for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance && !termination(); ++it) {
-    history.push_back(r.norm());
-    if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) break;
-    if (it == kEarlySteps && history[it] > kEarlyRatio * history[0]) break;
-    ++iterations;
-    const MatX normal = jacobian.transpose() * jacobian;
-    VecX gradient = jacobian.transpose() * r;
-    MatX system = normal;
-    system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
-    // A parameter at a bound that descent would push further out stays
-    // there: left in the system, its clipped step would spoil the others'
-    // (most of a bang-bang plan's forces sit at their limits).
-    for (int i = 0; i < n; ++i) {
-      if ((p[i] <= lo[i] && gradient[i] > 0.0) || (p[i] >= hi[i] && gradient[i] < 0.0)) {
-        system.row(i).setZero();
-        system.col(i).setZero();
-        system(i, i) = 1.0;
-        gradient[i] = 0.0;
-      }
-    }
-    const VecX trial = (p - system.ldlt().solve(gradient)).cwiseMax(lo).cwiseMin(hi);
-    if (residual(trial, r_trial) && r_trial.norm() < r.norm()) {
-      const VecX step = trial - p;
-      jacobian += (r_trial - r - jacobian * step) * step.transpose() / step.squaredNorm();
-      p = trial;
-      r = r_trial;
-      damping = std::max(damping / kDampingDecrease, kMinDamping);
-      fresh = false;
-    } else if (!fresh) {
-      if (!finite_differences()) break;
-      fresh = true;
-    } else if ((damping *= kDampingIncrease) > kMaxDamping) {
-      break;
-    }
-  }
-  return r.norm();
-}
-
 // A sample's state as recorded (with its b).
 VecX recorded_state(const StateManifold& manifold, const Sample& s) {
   return manifold.compose(s.q, s.v, s.b.value_or(0.0));
@@ -479,7 +391,8 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     r[rows - 1] = kViolationWeight * excess_b;
     return true;
   };
-  least_squares(residual, lo, hi, rows, settings_, termination, p, result.iterations);
+  const BoxLeastSquaresSettings solver{settings_.max_iterations, settings_.tolerance};
+  result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p).iterations;
 
   // The motions at the solution (as the last residual), kept only if they
   // close the gap and every state is within the limits.

@@ -1,0 +1,127 @@
+#include "planning/box_least_squares.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+namespace kinoatlas {
+
+namespace {
+
+// Tuning (chosen on the throw and the lift's gap closing, session 3).
+constexpr double kDifferenceStep = 1e-6;  // forward differences, in the parameters' units
+constexpr double kInitialDamping = 1e-3;
+constexpr double kDampingDecrease = 3.0;  // after a successful step
+constexpr double kDampingIncrease = 4.0;  // after a failed step
+constexpr double kMinDamping = 1e-9, kMaxDamping = 1e8;
+// A solve that has stalled (less than 10% progress in 20 steps) sits in a
+// local minimum: more steps would not help (the gap closer then tries more
+// actions).
+constexpr int kStallWindow = 20;
+constexpr double kStallRatio = 0.9;
+// A solve that has not cut |r| to a third within its first ten steps is
+// given up: on the throw (seeds 1-20, session 14) each of the 13 16-action
+// gap closings that succeeded was below that by then, and 56 of the 67 that
+// failed were above it, after which they took about 14 fresh Jacobians (48
+// simulations each) on average to fail.
+constexpr int kEarlySteps = 10;
+constexpr double kEarlyRatio = 1.0 / 3.0;
+
+}  // namespace
+
+// A step that fails with a Broyden-updated Jacobian is retried with more
+// damping, the Jacobian updated with the failed trial's secant as well,
+// before a fresh Jacobian is taken: a retry costs one evaluation, a fresh
+// Jacobian one per parameter (48 for the gap closer's 16 actions). On the
+// throw (seeds 1-20, session 18) 4 retries cut the time spent closing gaps
+// from 8.8 s to 5.2 s in all (2 retries: 6.2 s, 8: 5.7 s).
+BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
+                                        const BoxLeastSquaresSettings& settings, const Termination& termination,
+                                        VecX& p) {
+  BoxLeastSquaresResult result;
+  const int n = static_cast<int>(p.size());
+  VecX r(rows), r_trial(rows);
+  MatX jacobian(rows, n);
+  auto evaluate = [&](const VecX& at, VecX& out) {
+    ++result.evaluations;
+    return residual(at, out);
+  };
+  if (!evaluate(p, r)) {
+    result.norm = std::numeric_limits<double>::infinity();
+    return result;
+  }
+  // The termination is checked per column, so that it is overrun by one
+  // evaluation at most.
+  auto finite_differences = [&] {
+    ++result.jacobians;
+    for (int i = 0; i < n; ++i) {
+      if (termination()) return false;
+      VecX p_i = p;
+      const double h = p[i] + kDifferenceStep <= hi[i] ? kDifferenceStep : -kDifferenceStep;  // stay in the box
+      p_i[i] += h;
+      if (!evaluate(p_i, r_trial)) return false;
+      jacobian.col(i) = (r_trial - r) / h;
+    }
+    return true;
+  };
+  // Broyden's update: the least change to the Jacobian that maps `step` to
+  // the change of the residual, r_trial - r, it caused.
+  auto secant_update = [&](const VecX& step) {
+    if (step.squaredNorm() > 0.0) jacobian += (r_trial - r - jacobian * step) * step.transpose() / step.squaredNorm();
+  };
+  if (!finite_differences()) {
+    result.norm = r.norm();
+    return result;
+  }
+  bool fresh = true;
+  int retries = 0;  // failed steps since the last success or fresh Jacobian
+  double damping = kInitialDamping;
+  std::vector<double> history;
+  for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance && !termination(); ++it) {
+    history.push_back(r.norm());
+    if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) break;
+    if (it == kEarlySteps && history[it] > kEarlyRatio * history[0]) break;
+    ++result.iterations;
+    const MatX normal = jacobian.transpose() * jacobian;
+    VecX gradient = jacobian.transpose() * r;
+    MatX system = normal;
+    system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
+    // A parameter at a bound that descent would push further out stays
+    // there: left in the system, its clipped step would spoil the others'
+    // (most of a bang-bang plan's forces sit at their limits).
+    for (int i = 0; i < n; ++i) {
+      if ((p[i] <= lo[i] && gradient[i] > 0.0) || (p[i] >= hi[i] && gradient[i] < 0.0)) {
+        system.row(i).setZero();
+        system.col(i).setZero();
+        system(i, i) = 1.0;
+        gradient[i] = 0.0;
+      }
+    }
+    const VecX trial = (p - system.ldlt().solve(gradient)).cwiseMax(lo).cwiseMin(hi);
+    const bool defined = evaluate(trial, r_trial);
+    if (defined && r_trial.norm() < r.norm()) {
+      secant_update(trial - p);
+      p = trial;
+      r = r_trial;
+      damping = std::max(damping / kDampingDecrease, kMinDamping);
+      fresh = false;
+      retries = 0;
+    } else if (!fresh && retries < settings.stale_retries) {
+      ++retries;
+      if (defined) secant_update(trial - p);
+      damping = std::min(damping * kDampingIncrease, kMaxDamping);
+    } else if (!fresh) {
+      if (!finite_differences()) break;
+      fresh = true;
+      retries = 0;
+    } else if ((damping *= kDampingIncrease) > kMaxDamping) {
+      break;
+    }
+  }
+  result.norm = r.norm();
+  return result;
+}
+
+}  // namespace kinoatlas

@@ -1,0 +1,43 @@
+#pragma once
+// Nonlinear least squares within a box: the gap closer's solver.
+//
+// Damped Gauss-Newton (Levenberg-Marquardt) on min |r(p)| subject to
+// lo <= p <= hi, where r costs a simulation and has no derivatives of its
+// own: the Jacobian is taken by forward differences (one evaluation per
+// parameter), then kept up to date by Broyden's rank-one secant updates
+// (none), and taken afresh only when steps with more damping keep failing.
+
+#include <kinoatlas/core/termination.hpp>
+#include <kinoatlas/core/types.hpp>
+
+#include <functional>
+
+namespace kinoatlas {
+
+// r(p) into r (sized by the caller); false where r is not defined there
+// (the simulation failed).
+using Residual = std::function<bool(const VecX& p, VecX& r)>;
+
+struct BoxLeastSquaresSettings {
+  int max_iterations = 200;  // steps tried, retries included
+  double tolerance = 1e-9;   // stops once |r| is at most this
+  // Failed steps with a Broyden-updated Jacobian retried with more damping
+  // before a fresh Jacobian is taken.
+  int stale_retries = 4;
+};
+
+struct BoxLeastSquaresResult {
+  double norm = 0.0;     // |r(p)| at the returned p; infinity where undefined
+  int iterations = 0;    // steps tried
+  int jacobians = 0;     // finite-difference Jacobians taken
+  long evaluations = 0;  // of r, the finite differences' included
+};
+
+// Improves p (within [lo, hi], rows residuals) in place until |r| is at most
+// the tolerance, the steps stall, the iterations run out or `termination`
+// says so (checked before every step and every finite-difference column).
+BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
+                                        const BoxLeastSquaresSettings& settings, const Termination& termination,
+                                        VecX& p);
+
+}  // namespace kinoatlas
