@@ -185,7 +185,7 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
 // known minima.
 
 // Rosenbrock's valley as residuals: the minimum |r| = 0 at (1, 1), reached
-// from (-1.2, 1) along a curved valley where secant-updated Jacobians fail.
+// from (-1.2, 1) along a curved valley.
 bool rosenbrock(const VecX& p, VecX& r) {
   r << 10.0 * (p[1] - p[0] * p[0]), 1.0 - p[0];
   return true;

@@ -5,7 +5,8 @@
 // lo <= p <= hi, where r costs a simulation and has no derivatives of its
 // own: the Jacobian is taken by forward differences (one evaluation per
 // parameter), then kept up to date by Broyden's rank-one secant updates
-// (none), and taken afresh only when steps with more damping keep failing.
+// (no evaluation), and taken afresh only when steps with more damping keep
+// failing.
 
 #include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/core/types.hpp>
