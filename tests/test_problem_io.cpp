@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <fstream>
 #include <numbers>
@@ -73,6 +75,14 @@ TEST(ProblemFiles, UnknownModelFile) {
 TEST(ProblemFiles, StartOffTheManifold) {
   const ProblemVariant v("start_off", "q: [1.266103673046205,", "q: [1.366103673046205,");
   expect_plan_rejects(v, "start.q", "the loops do not close");
+}
+
+TEST(ProblemFiles, AStartWoundUpBeyondAThousandRadiansIsToldToWindBack) {
+  // The same configuration 200 turns on (1,258 rad): beyond it the loops'
+  // round-off approaches the closure's tolerance.
+  const double wound = 1.266103673046205 + 200.0 * 2.0 * std::numbers::pi;
+  const ProblemVariant v("start_wound", "q: [1.266103673046205,", fmt::format("q: [{:.17g},", wound));
+  expect_plan_rejects(v, "start.q", "positions must be finite, within +-1000 (got 1257.9 for ");
 }
 
 TEST(ProblemFiles, StartInsideTheSingularityMargin) {

@@ -5,8 +5,19 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace kinoatlas {
+
+namespace {
+
+// rad or m. Beyond it the loops' round-off approaches the projection's
+// tolerance (1e-12): the throw plans and checks with an angle wound up 300
+// turns (1,885 rad), but a plan at 1,000 turns fails `check`'s
+// re-simulation and at 3,000 turns the start's projection fails.
+constexpr double kMaxPosition = 1000.0;
+
+}  // namespace
 
 void require_within_velocity_limits(const Model& model, const VecX& v, const StateOrigin& origin) {
   for (int i = 0; i < model.nq(); ++i)
@@ -27,7 +38,11 @@ void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origi
   if (v.size() != model.nq())
     fail(origin.v_field, fmt::format("expected {} velocities (one per joint of '{}'), got {}",
                                      model.nq(), model.name, v.size()));
-  if (!(q.array().abs() <= 1e6).all()) fail(origin.q_field, "positions must be finite, within +-1e6");
+  for (int i = 0; i < q.size(); ++i)
+    if (!(std::abs(q[i]) <= kMaxPosition))  // also NaN
+      fail(origin.q_field, fmt::format("positions must be finite, within +-{:g} (got {:.6g} for {}); wind "
+                                       "angles back by whole turns",
+                                       kMaxPosition, q[i], model.joints[i].name));
   if (!(v.array().abs() <= 1e6).all()) fail(origin.v_field, "velocities must be finite, within +-1e6");
   require_within_velocity_limits(model, v, origin);
   ClosureData data(model);
