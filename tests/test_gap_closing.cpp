@@ -1,4 +1,5 @@
-// Closing the junction gap (gap_closing.hpp) on the four-bar lift.
+// Closing the junction gap (gap_closing.hpp) on the four-bar lift, and its
+// solver (box_least_squares.hpp) on residuals with known minima.
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/gap_closing.hpp>
 #include <kinoatlas/planning/planner.hpp>
@@ -180,9 +181,6 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
   }
   EXPECT_TRUE(went_on) << "no seed met an unclosable gap first";
 }
-
-// The gap closer's solver (planning/box_least_squares.hpp) on residuals with
-// known minima.
 
 // Rosenbrock's valley as residuals: the minimum |r| = 0 at (1, 1), reached
 // from (-1.2, 1) along a curved valley.
