@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 namespace kinoatlas {
@@ -180,6 +181,84 @@ TEST_P(ShippedModel, AccelerationsSatisfyTheConstraints) {
     const VecX v = testing::random_tangent_velocity(model, q, rng);
     const VecX ddq = forward_dynamics(model, q, v, testing::random_action(model, rng), data);
     if (model.ne() == 0) continue;
+    EXPECT_LT((data.closure.phi_q * ddq + data.closure.phi_q_rate_v).norm(), 1e-10);
+  }
+}
+
+// The Lagrange system [M Phi_q^T; Phi_q 0] [ddq; lambda] = [B u - h; -Phi_q' v]
+// of the terms compute_mass_and_bias left in `data`, solved by a full-pivot LU.
+VecX lagrange_solution(const Model& model, const VecX& u, const DynamicsData& data) {
+  const int nq = model.nq(), ne = model.ne();
+  MatX system = MatX::Zero(nq + ne, nq + ne);
+  VecX rhs(nq + ne);
+  system.topLeftCorner(nq, nq) = data.mass;
+  rhs.head(nq) = -data.bias;
+  for (int i = 0; i < model.na(); ++i) rhs[model.actuated[i]] += u[i];
+  if (ne > 0) {
+    system.topRightCorner(nq, ne) = data.closure.phi_q.transpose();
+    system.bottomLeftCorner(ne, nq) = data.closure.phi_q;
+    rhs.tail(ne) = -data.closure.phi_q_rate_v;
+  }
+  return system.fullPivLu().solve(rhs);
+}
+
+// The accelerations and the multipliers (the loops' internal forces) are the
+// Lagrange system's, solved here by another factorisation.
+TEST_P(ShippedModel, AccelerationsAndMultipliersSolveTheLagrangeSystem) {
+  const Model model = shipped_model(GetParam());
+  DynamicsData data(model);
+  std::mt19937 rng(25);
+  for (int trial = 0; trial < 20; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    const VecX u = testing::random_action(model, rng);
+    const VecX ddq = forward_dynamics(model, q, v, u, data);
+    const VecX expected = lagrange_solution(model, u, data);
+    const double scale = 1.0 + expected.norm();
+    EXPECT_LT((ddq - expected.head(model.nq())).norm(), 1e-10 * scale) << "trial " << trial;
+    EXPECT_LT((data.lambda - expected.tail(model.ne())).norm(), 1e-10 * scale) << "trial " << trial;
+  }
+}
+
+// The five-bar with its distal links aligned (q3 = 0) and link 2 at q1:
+// elbow B is where link 5 (1.14 m from J5) meets the aligned distal links
+// (1.8 m from elbow A). Angles are clockwise-positive, link k pointing
+// along (cos phi_k, -sin phi_k) with phi2 = q1, phi3 = q1 + q2, ...
+VecX five_bar_with_aligned_distal_links(double q1) {
+  const Vec2 j5(0.0, 0.0), j1(0.6472, 0.0);
+  const auto direction = [](const Vec2& from, const Vec2& to) {
+    return -std::atan2(to.y() - from.y(), to.x() - from.x());
+  };
+  const Vec2 a = j1 + 1.14 * Vec2(std::cos(q1), -std::sin(q1));
+  const double d = (a - j5).norm(), r5 = 1.14, r34 = 1.8;
+  const double along = (d * d + r5 * r5 - r34 * r34) / (2 * d);
+  const Vec2 axis = (a - j5) / d;
+  const Vec2 b = j5 + along * axis - std::sqrt(r5 * r5 - along * along) * Vec2(-axis.y(), axis.x());
+  const double phi3 = direction(a, b), phi5 = direction(b, j5);
+  VecX q(5);
+  q << q1, phi3 - q1, 0.0, phi5 - phi3, 0.0;
+  q[4] = std::remainder(-q.head(4).sum(), 2 * std::numbers::pi);
+  return q;
+}
+
+// At a forward singularity Phi_r is singular, but Phi_q is not: the
+// Lagrange system stays well posed, and forward dynamics gives its
+// accelerations (what the planner's margin avoids is the actuators losing
+// control there, not the dynamics failing).
+TEST(FiveBar, AccelerationsAtAForwardSingularity) {
+  const Model model = shipped_model("five_bar");
+  DynamicsData data(model);
+  std::mt19937 rng(26);
+  for (const double q1 : {-2.0, -1.5, -1.0, -0.5}) {
+    const VecX q = five_bar_with_aligned_distal_links(q1);
+    compute_closure(model, q, nullptr, ClosureOrder::residual, data.closure);
+    ASSERT_LT(data.closure.phi.norm(), 1e-12) << "q1 = " << q1;
+    ASSERT_LT(std::abs(singularity_function(model, q, data)), 1e-12);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    const VecX u = testing::random_action(model, rng);
+    const VecX ddq = forward_dynamics(model, q, v, u, data);
+    const VecX expected = lagrange_solution(model, u, data);
+    EXPECT_LT((ddq - expected.head(model.nq())).norm(), 1e-8 * (1.0 + expected.norm()));
     EXPECT_LT((data.closure.phi_q * ddq + data.closure.phi_q_rate_v).norm(), 1e-10);
   }
 }

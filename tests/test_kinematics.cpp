@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace kinoatlas {
 namespace {
 
@@ -183,6 +185,43 @@ TEST_P(ClosedChainModel, SingularityGradientMatchesFiniteDifferences) {
       EXPECT_NEAR(gradient[k], fd, 1e-8) << "coordinate " << k;
     }
   }
+}
+
+// A scratch reuses the rotations of its last walk where a step reaches the
+// same angle: walks of every link path and loop, in a shuffled order, some
+// after a change of one coordinate, must give what a fresh scratch gives,
+// bit for bit.
+TEST_P(ClosedChainModel, WalksSharingAScratchGiveTheNumbersOfFreshWalks) {
+  const Model model = shipped_model(GetParam());
+  if (model.spatial) GTEST_SKIP() << "walk_path is the planar walk";
+  std::mt19937 rng(14);
+  std::vector<const Path*> paths;
+  for (const Path& p : model.link_paths) paths.push_back(&p);
+  for (const Path& p : model.loops) paths.push_back(&p);
+  PathKinematics shared(model);
+  const Vec3 point(0.3, -0.2, 0.0);
+  long compared = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    std::shuffle(paths.begin(), paths.end(), rng);
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      if (i % 3 == 2) q[rng() % model.nq()] += 0.1;  // later steps of the next walks change
+      const VecX* rates = (i % 2 == 0) ? &v : nullptr;
+      PathKinematics fresh(model);
+      walk_path(model, *paths[i], point, q, rates, fresh);
+      walk_path(model, *paths[i], point, q, rates, shared);
+      EXPECT_EQ(shared.point, fresh.point);
+      EXPECT_EQ(shared.angle, fresh.angle);
+      EXPECT_EQ(shared.jacobian, fresh.jacobian);
+      if (rates) {
+        EXPECT_EQ(shared.point_rate, fresh.point_rate);
+        EXPECT_EQ(shared.jacobian_rate_times_v, fresh.jacobian_rate_times_v);
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 20 * static_cast<long>(paths.size()));
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel,

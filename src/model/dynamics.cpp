@@ -5,7 +5,6 @@ namespace kinoatlas {
 
 DynamicsData::DynamicsData(const Model& model)
     : closure(model),
-      body_walk(model),
       spatial_body_walk(model),
       inertia_jacobian(Mat3X::Zero(3, model.nq())),
       mass(MatX::Zero(model.nq(), model.nq())),
@@ -27,7 +26,7 @@ DynamicsData::DynamicsData(const Model& model)
 namespace {
 
 void add_planar_bodies(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
-  PathKinematics& walk = data.body_walk;
+  PathKinematics& walk = data.closure.walk;  // shared with the loops' walks
   for (const Body& body : model.bodies) {
     walk_path(model, model.link_paths[body.link], body.com, q, &v, walk);
     const Vec3 body_mass(body.mass, body.mass, body.inertia(2, 2));
@@ -147,10 +146,10 @@ double kinetic_energy(const Model& model, const VecX& q, const VecX& v, Dynamics
       const Vec3 omega = walk.rotation.transpose() * walk.angular_rate;  // in the body's axes
       energy += 0.5 * (body.mass * walk.point_rate.squaredNorm() + omega.dot(body.inertia * omega));
     } else {
-      walk_path(model, model.link_paths[body.link], body.com, q, &v, data.body_walk);
-      energy += 0.5 * (body.mass * data.body_walk.point_rate.squaredNorm() +
-                       body.inertia(2, 2) * data.body_walk.angular_rate *
-                           data.body_walk.angular_rate);
+      PathKinematics& walk = data.closure.walk;
+      walk_path(model, model.link_paths[body.link], body.com, q, &v, walk);
+      energy += 0.5 * (body.mass * walk.point_rate.squaredNorm() +
+                       body.inertia(2, 2) * walk.angular_rate * walk.angular_rate);
     }
   }
   return energy;
@@ -165,7 +164,7 @@ double potential_energy(const Model& model, const VecX& q, DynamicsData& data) {
       energy -= body.mass * model.gravity.dot(data.spatial_body_walk.point);
     } else {
       energy -= body.mass * model.gravity.head<2>().dot(
-                                link_point_position(model, body.link, body.com, q, data.body_walk));
+                                link_point_position(model, body.link, body.com, q, data.closure.walk));
     }
   }
   return energy;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <limits>
 
 namespace kinoatlas {
 
@@ -29,13 +30,15 @@ PathKinematics::PathKinematics(const Model& model)
   joint_point_rate.resize(n);
   slide_axis.resize(n);
   leaving_angular_rate.resize(n);
+  step_angle.assign(n, std::numeric_limits<double>::quiet_NaN());  // NaN matches no angle
+  step_rotation.assign(n, Mat2::Identity());
 }
 
 void walk_path(const Model& model, const Path& path, const Vec3& local_point,
                const VecX& q, const VecX* v, PathKinematics& out) {
   Vec2 origin(0.0, 0.0), origin_rate(0.0, 0.0);
   double angle = 0.0, omega = 0.0;
-  Eigen::Rotation2Dd rotation(0.0);  // of the link being left, then entered
+  Mat2 rotation = Mat2::Identity();  // of the link being left, then entered
   for (std::size_t i = 0; i < path.size(); ++i) {
     const Joint& joint = model.joints[path[i].joint];
     const int dir = path[i].direction;
@@ -53,7 +56,11 @@ void walk_path(const Model& model, const Path& path, const Vec3& local_point,
     if (joint.type == JointType::revolute) {
       angle += turn_rate(joint, dir) * q[j];
       if (v) omega += turn_rate(joint, dir) * (*v)[j];
-      rotation = Eigen::Rotation2Dd(angle);
+      if (!(out.step_angle[i] == angle)) {
+        out.step_angle[i] = angle;
+        out.step_rotation[i] = Eigen::Rotation2Dd(angle).toRotationMatrix();
+      }
+      rotation = out.step_rotation[i];
     } else {
       const Vec2 axis = rotation * in_plane(joint.axis);
       out.slide_axis[i] = axis;

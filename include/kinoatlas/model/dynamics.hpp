@@ -18,8 +18,9 @@ namespace kinoatlas {
 struct DynamicsData {
   explicit DynamicsData(const Model& model);
 
+  // Its walk scratch serves the bodies' walks too, so that a loop's walk
+  // reuses the rotations of the bodies' (PathKinematics).
   ClosureData closure;
-  PathKinematics body_walk;
   SpatialPathKinematics spatial_body_walk;  // spatial models
   // A body's inertia times its Jacobian (3 x nq): J^T I J in one
   // expression would allocate this temporary on every call.

@@ -35,6 +35,14 @@ struct PathKinematics {
   // (prismatic) and the angular rate of the link it leaves.
   std::vector<Vec2> joint_point, joint_point_rate, slide_axis;
   std::vector<double> leaving_angular_rate;
+
+  // The rotation entered at each step, with the angle it was made for.
+  // Walks from the base along one spanning tree share their first steps
+  // (a body's path, its parent's, a loop through it), so a walk that reaches
+  // the same angle at the same step reuses the rotation: a sine and a cosine
+  // fewer, and the same numbers bit for bit.
+  std::vector<double> step_angle;
+  std::vector<Mat2> step_rotation;
 };
 
 // Walks `path` at (q, v) and ends at `local_point`, given in the frame of the
