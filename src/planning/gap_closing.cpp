@@ -51,7 +51,9 @@ class Side {
  public:
   Side(const Problem& problem, const StateManifold& manifold, CollisionChecker& collisions,
        std::vector<Segment> segments, int direction, const VecX& x0, bool adjust_durations)
-      : problem_(problem), manifold_(manifold), collisions_(collisions), rk4_(problem.model), dynamics_(problem.model),
+      : problem_(problem), manifold_(manifold), collisions_(collisions), rk4_(problem.model),
+        q_whole_(problem.model.nq()), v_whole_(problem.model.nq()), q_halves_(problem.model.nq()),
+        v_halves_(problem.model.nq()), dynamics_(problem.model),
         segments_(std::move(segments)), direction_(direction), x0_(x0),
         adjust_durations_(adjust_durations) {
     const Model& m = problem.model;
@@ -91,7 +93,8 @@ class Side {
   // by how much the motion leaves the limits and the clearance (slightly
   // tightened; zero when inside them); false when the dynamics fail. With
   // `record`, every state after x0 is appended with the time from x0
-  // (signed) and the action of its step. Afterwards clear() tells whether
+  // (signed) and the action of its step; with `step_error`, each segment's
+  // largest step error (step_error_of) too. Afterwards clear() tells whether
   // every step kept the clearance (sweep_keeps_clearance).
   //
   // A finite-difference column changes one segment's parameters: the chain
@@ -100,10 +103,11 @@ class Side {
   // arithmetic as a run from x0, so the result is the same to the bit.
   bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end, double& violation,
                 std::vector<std::pair<double, VecX>>* record = nullptr,
-                std::vector<VecX>* actions = nullptr) {
+                std::vector<VecX>* actions = nullptr, std::vector<double>* step_error = nullptr) {
     const std::size_t n = segments_.size();
     std::size_t j = 0;  // the segment to start from
-    if (!record && !actions) {
+    if (step_error) step_error->assign(n, 0.0);
+    if (!record && !actions && !step_error) {
       const std::size_t changed = first_change(p);
       if (changed == n && last_ok_) {  // the previous call's motion
         x_end = last_end_;
@@ -136,7 +140,12 @@ class Side {
       const double h = direction_ * duration(p, j) / segments_[j].steps;
       for (int s = 0; s < segments_[j].steps; ++s) {
         try {
-          rk4_.step(problem_.model, q, v, u, h);
+          if (step_error) {  // the same step, also taken in two halves
+            (*step_error)[j] = std::max((*step_error)[j], step_error_of(q, v, u, h));
+            q = q_whole_, v = v_whole_;
+          } else {
+            rk4_.step(problem_.model, q, v, u, h);
+          }
         } catch (const NumericalError&) {
           return false;
         }
@@ -155,7 +164,34 @@ class Side {
   }
   bool clear() const { return clear_; }
 
+  // Doubles segment j's step count (its steps were not accurate enough).
+  void refine(std::size_t j) {
+    segments_[j].steps *= 2;
+    valid_ = 0;
+    last_ok_ = false;
+  }
+
  private:
+  // The error of one step of h from (q, v) by step doubling: the step
+  // against two of h/2, whose difference is 15/16 of the step's error for
+  // a smooth motion; max over coordinates, scaled as in the metric (as the
+  // integrator's local_error). Unlike the integrator's embedded estimate it
+  // has no blind spot where the third-order solution happens to be good.
+  // Leaves the whole step in q_whole_, v_whole_.
+  double step_error_of(const VecX& q, const VecX& v, const VecX& u, double h) {
+    q_whole_ = q, v_whole_ = v, q_halves_ = q, v_halves_ = v;
+    rk4_.step(problem_.model, q_whole_, v_whole_, u, h);
+    rk4_.step(problem_.model, q_halves_, v_halves_, u, h / 2);
+    rk4_.step(problem_.model, q_halves_, v_halves_, u, h / 2);
+    const VecX& scale = manifold_.scale();
+    const int nq = problem_.model.nq();
+    double error = 0.0;
+    for (int i = 0; i < nq; ++i)
+      error = std::max({error, scale[i] * std::abs(q_whole_[i] - q_halves_[i]),
+                        scale[nq + i] * std::abs(v_whole_[i] - v_halves_[i])});
+    return 16.0 / 15.0 * error;
+  }
+
   // Projected RK4 with fixed steps: the end state is a smooth function of
   // the actions, as finite differences need (the atlas integrator's chart
   // switches would add jumps of the integration error's size).
@@ -225,6 +261,7 @@ class Side {
   double distance_ = 0.0, speed_ = 0.0;
   bool clear_ = true;
   ProjectedRk4 rk4_;
+  VecX q_whole_, v_whole_, q_halves_, v_halves_;  // step_error_of's
   DynamicsData dynamics_;
   std::vector<Segment> segments_;
   int direction_;
@@ -313,6 +350,21 @@ int splice(const StateManifold& manifold, Trajectory& t, int first, int end, con
   return junction;
 }
 
+// Refines the segments of `side` whose largest step error exceeds
+// `accuracy`; true when it refined any.
+bool refine_inaccurate(Side& side, const std::vector<double>& step_errors, double accuracy) {
+  bool refined = false;
+  for (std::size_t j = 0; j < step_errors.size(); ++j) {
+    if (step_errors[j] <= accuracy) continue;
+    side.refine(j);
+    refined = true;
+  }
+  return refined;
+}
+
+// How often a closing's steps are refined before the attempt is given up.
+constexpr int kMaxRefinements = 3;
+
 // Closing one trajectory's gap: its segments on both sides of the junction,
 // and attempts with a given number of adjusted actions.
 class GapCloser {
@@ -392,14 +444,25 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     return true;
   };
   const BoxLeastSquaresSettings solver{settings_.max_iterations, settings_.tolerance};
-  result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p).iterations;
-
-  // The motions at the solution (as the last residual), kept only if they
-  // close the gap and every state is within the limits.
+  // The motions at the solution (as the last residual), kept only if their
+  // steps are accurate, they close the gap and every state is within the
+  // limits. Segments whose fixed steps are too long for the integrator's
+  // local_error get twice as many, and the actions are solved again from
+  // where they are.
+  const double accuracy = problem_.planner.integration.local_error;  // 0: not checked
+  std::vector<double> errors_f, errors_b;
   SideMotion fwd, bwd;
-  if (!forward.simulate(p.head(nf), xf, excess_f, &fwd.states, &fwd.actions) ||
-      !backward.simulate(p.tail(nb), xb, excess_b, &bwd.states, &bwd.actions))
-    return false;
+  for (int refinement = 0;; ++refinement) {
+    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p).iterations;
+    fwd = {}, bwd = {};
+    if (!forward.simulate(p.head(nf), xf, excess_f, &fwd.states, &fwd.actions, accuracy > 0.0 ? &errors_f : nullptr) ||
+        !backward.simulate(p.tail(nb), xb, excess_b, &bwd.states, &bwd.actions, accuracy > 0.0 ? &errors_b : nullptr))
+      return false;
+    const bool refined_f = refine_inaccurate(forward, errors_f, accuracy);
+    const bool refined_b = refine_inaccurate(backward, errors_b, accuracy);
+    if (!refined_f && !refined_b) break;
+    if (refinement == kMaxRefinements || termination()) return false;
+  }
   result.gap_after = std::min(result.gap_after, metric_.distance(xf, xb));
   auto within_limits = [&](const SideMotion& side) {
     return std::all_of(side.states.begin(), side.states.end(),

@@ -12,7 +12,10 @@
 // the singularity margin is part of the residual, and a result is kept only
 // if all its states are within them. Each segment is integrated with a
 // fixed number of steps so that its end state is a smooth function of the
-// actions. When it fails the trajectory is left as it was.
+// actions; at the solution every step is checked by step doubling against
+// the integrator's local_error, and segments whose steps miss it get twice
+// as many and the actions are solved again (up to three times). When it
+// fails the trajectory is left as it was.
 
 #include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/planning/problem.hpp>
