@@ -446,9 +446,9 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   const BoxLeastSquaresSettings solver{settings_.max_iterations, settings_.tolerance};
   // The motions at the solution (as the last residual), kept only if their
   // steps are accurate, they close the gap and every state is within the
-  // limits. Segments whose fixed steps are too long for the integrator's
-  // local_error get twice as many, and the actions are solved again from
-  // where they are.
+  // limits. Where they close it, segments whose fixed steps are too long
+  // for the integrator's local_error get twice as many, and the actions are
+  // solved again from where they are.
   const double accuracy = problem_.planner.integration.local_error;  // 0: not checked
   std::vector<double> errors_f, errors_b;
   SideMotion fwd, bwd;
@@ -458,6 +458,7 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     if (!forward.simulate(p.head(nf), xf, excess_f, &fwd.states, &fwd.actions, accuracy > 0.0 ? &errors_f : nullptr) ||
         !backward.simulate(p.tail(nb), xb, excess_b, &bwd.states, &bwd.actions, accuracy > 0.0 ? &errors_b : nullptr))
       return false;
+    if (metric_.distance(xf, xb) > settings_.accept) break;  // not closed: finer steps would not help
     const bool refined_f = refine_inaccurate(forward, errors_f, accuracy);
     const bool refined_b = refine_inaccurate(backward, errors_b, accuracy);
     if (!refined_f && !refined_b) break;
