@@ -100,17 +100,26 @@ TEST(Delta, UndampedSwingConservesEnergy) {
 
 class ShippedModel : public ::testing::TestWithParam<std::string> {};
 
+// check(q, v, u, trial) at `trials` random states of `model` (q closing its
+// loops, v tangent to them, u within the effort limits), drawn from `seed`.
+template <class Check>
+void at_random_states(const Model& model, unsigned seed, int trials, Check check) {
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    const VecX v = testing::random_tangent_velocity(model, q, rng);
+    const VecX u = testing::random_action(model, rng);
+    check(q, v, u, trial);
+  }
+}
+
 // dE/dt = u . d(a)/dt - sum c_i v_i^2, with dE/dt from finite differences
 // of the energy along (v, ddq).
 TEST_P(ShippedModel, PowerBalanceAtRandomStates) {
   const Model model = shipped_model(GetParam());
   DynamicsData data(model);
-  std::mt19937 rng(21);
   const double eps = 1e-6;
-  for (int trial = 0; trial < 10; ++trial) {
-    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
-    const VecX v = testing::random_tangent_velocity(model, q, rng);
-    const VecX u = testing::random_action(model, rng);
+  at_random_states(model, 21, 10, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
     const VecX ddq = forward_dynamics(model, q, v, u, data);
     const double rate =
         (total_energy(model, q + eps * v, v + eps * ddq, data) -
@@ -119,7 +128,7 @@ TEST_P(ShippedModel, PowerBalanceAtRandomStates) {
     for (int i = 0; i < model.na(); ++i) power += u[i] * v[model.actuated[i]];
     for (int i = 0; i < model.nq(); ++i) power -= model.joints[i].damping * v[i] * v[i];
     EXPECT_NEAR(rate, power, 1e-5 * (1 + std::abs(power))) << "trial " << trial;
-  }
+  });
 }
 
 // The velocity-product part of h is dM/dt v - 1/2 d(v^T M v)/dq, the
@@ -161,28 +170,21 @@ TEST_P(ShippedModel, VelocityProductsAreTheMassMatrixDerivatives) {
 TEST_P(ShippedModel, InverseDynamicsReturnsTheAppliedForces) {
   const Model model = shipped_model(GetParam());
   DynamicsData data(model);
-  std::mt19937 rng(23);
-  for (int trial = 0; trial < 10; ++trial) {
-    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
-    const VecX v = testing::random_tangent_velocity(model, q, rng);
-    const VecX u = testing::random_action(model, rng);
+  at_random_states(model, 23, 10, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
     const VecX ddq = forward_dynamics(model, q, v, u, data);
     const VecX recovered = inverse_dynamics(model, q, v, ddq, data);
     EXPECT_LT((recovered - u).norm(), 1e-9 * (1 + u.norm())) << "trial " << trial;
-  }
+  });
 }
 
 TEST_P(ShippedModel, AccelerationsSatisfyTheConstraints) {
   const Model model = shipped_model(GetParam());
   DynamicsData data(model);
-  std::mt19937 rng(24);
-  for (int trial = 0; trial < 10; ++trial) {
-    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
-    const VecX v = testing::random_tangent_velocity(model, q, rng);
-    const VecX ddq = forward_dynamics(model, q, v, testing::random_action(model, rng), data);
-    if (model.ne() == 0) continue;
-    EXPECT_LT((data.closure.phi_q * ddq + data.closure.phi_q_rate_v).norm(), 1e-10);
-  }
+  at_random_states(model, 24, 10, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
+    const VecX ddq = forward_dynamics(model, q, v, u, data);
+    if (model.ne() == 0) return;
+    EXPECT_LT((data.closure.phi_q * ddq + data.closure.phi_q_rate_v).norm(), 1e-10) << "trial " << trial;
+  });
 }
 
 // The Lagrange system [M Phi_q^T; Phi_q 0] [ddq; lambda] = [B u - h; -Phi_q' v]
@@ -207,17 +209,13 @@ VecX lagrange_solution(const Model& model, const VecX& u, const DynamicsData& da
 TEST_P(ShippedModel, AccelerationsAndMultipliersSolveTheLagrangeSystem) {
   const Model model = shipped_model(GetParam());
   DynamicsData data(model);
-  std::mt19937 rng(25);
-  for (int trial = 0; trial < 20; ++trial) {
-    const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng);
-    const VecX v = testing::random_tangent_velocity(model, q, rng);
-    const VecX u = testing::random_action(model, rng);
+  at_random_states(model, 25, 20, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
     const VecX ddq = forward_dynamics(model, q, v, u, data);
     const VecX expected = lagrange_solution(model, u, data);
     const double scale = 1.0 + expected.norm();
     EXPECT_LT((ddq - expected.head(model.nq())).norm(), 1e-10 * scale) << "trial " << trial;
     EXPECT_LT((data.lambda - expected.tail(model.ne())).norm(), 1e-10 * scale) << "trial " << trial;
-  }
+  });
 }
 
 // The five-bar with its distal links aligned (q3 = 0) and link 2 at q1:
