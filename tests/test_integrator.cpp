@@ -286,5 +286,61 @@ TEST(Integrator, ErrorControlKeepsFastStepsWithinTheCheckTolerance) {
   EXPECT_LE(worst, tolerance / 4);
 }
 
+// The state error of one step of h from x0 under u against a fine projected
+// RK4, in metric units (max over the scaled coordinates, as local_error).
+double scaled_step_error(const StateManifold& manifold, const VecX& x0, const VecX& x1, const VecX& u, double h) {
+  const Model& model = manifold.model();
+  VecX q = manifold.q(x0), v = manifold.v(x0);
+  ProjectedRk4 reference(model);
+  for (int i = 0; i < 500; ++i) reference.step(model, q, v, u, h / 500);
+  const int nq = model.nq();
+  const VecX& scale = manifold.scale();
+  return std::max(scale.head(nq).cwiseProduct(manifold.q(x1) - q).cwiseAbs().maxCoeff(),
+                  scale.segment(nq, nq).cwiseProduct(manifold.v(x1) - v).cwiseAbs().maxCoeff());
+}
+
+TEST(Integrator, EstimatesNearTheToleranceAreConfirmedByStepDoubling) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  // A step of a planned throw (seed 11, partitioned dynamics) that `check`
+  // found 1.045e-2 rad/s off: 5 ms at 19 rad/s, both elbows through zero,
+  // full efforts. RK4's embedded estimate h (g(x1) - k4) / 6 is 7x low here.
+  VecX q(5), v(5), u(2);
+  q << 1.7376635900306694, -0.017363057294062345, 2.82876031432818, 0.007028348675091915, 1.7270961114397076;
+  v << -8.2483222120647, 19.039470213703503, -0.9506226180786742, -17.306437316438988, 7.4659119328788615;
+  u << -15.0, 15.0;
+  const VecX x0 = testing::on_manifold(manifold, q, v);
+  const double h = 0.005, tolerance = IntegratorSettings{}.local_error;
+  // The estimate, from the stages of the same ambient RK4.
+  ProjectedRk4 rk4(model);
+  VecX q1 = manifold.q(x0), v1 = manifold.v(x0);
+  rk4.step_unprojected(model, q1, v1, u, h);
+  DynamicsData data(model);
+  const VecX a1 = forward_dynamics(model, q1, v1, u, data);
+  const VecX& scale = manifold.scale();
+  const double estimate = (h / 6) * std::max(scale.head(5).cwiseProduct(v1 - rk4.kq[3]).cwiseAbs().maxCoeff(),
+                                             scale.segment(5, 5).cwiseProduct(a1 - rk4.kv[3]).cwiseAbs().maxCoeff());
+  ASSERT_LT(estimate, tolerance);
+  ASSERT_GT(estimate, kConfirmedEstimate * tolerance);
+  // The step is refused, and integrating the same 5 ms halves it.
+  Atlas atlas(manifold, {});
+  LocalIntegrator integrator(atlas, {});
+  ManifoldState state{x0};
+  const StepStatus status = integrator.step(state, u, h);
+  EXPECT_EQ(status, StepStatus::inaccurate) << to_string(status);
+  EXPECT_EQ(state.x, x0);
+  IntegratorSettings unchecked;
+  unchecked.local_error = 0.0;
+  Atlas atlas0(manifold, {});
+  LocalIntegrator one_step(atlas0, unchecked);
+  ManifoldState once{x0};
+  ASSERT_EQ(one_step.step(once, u, h), StepStatus::ok);
+  EXPECT_GT(scaled_step_error(manifold, x0, once.x, u, h), 3 * tolerance);
+  double elapsed = 0.0;
+  ASSERT_EQ(integrator.integrate(state, u, h, elapsed), StepStatus::ok);
+  EXPECT_NEAR(elapsed, h, 1e-12);
+  EXPECT_LE(scaled_step_error(manifold, x0, state.x, u, h), tolerance);
+}
+
 }  // namespace
 }  // namespace kinoatlas

@@ -62,6 +62,7 @@ LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings, Coll
   for (VecX& v : k_) v = VecX::Zero(nx);  // ambient RK4 needs nx; chart RK4 uses the head
   x_stage_ = VecX::Zero(nx);
   x_next_ = VecX::Zero(nx);
+  x_ambient_ = x_half_ = VecX::Zero(nx);
   x_start_ = VecX::Zero(nx);
   end_x_ = VecX::Zero(nx);
   end_u_ = VecX::Zero(model_->na());
@@ -143,9 +144,9 @@ StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
   // mapped back onto X by psi, starting from that ambient point itself:
   // phi maps it onto y1 exactly, and it is off X by about the step's local
   // error (1-4 chord iterations on the throw).
-  ambient_rk4(x_start_, u, h, x_stage_);
-  c.phi(x_stage_, y1_);
-  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_stage_))
+  ambient_rk4(x_start_, u, h, x_ambient_);
+  c.phi(x_ambient_, y1_);
+  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_ambient_))
     return StepStatus::newton_failed;
   return StepStatus::ok;
 }
@@ -199,7 +200,8 @@ StepStatus LocalIntegrator::step_ambient(ManifoldState& state, const VecX& u, do
 }
 
 StepStatus LocalIntegrator::step_projected(const VecX& x, const VecX& u, double h) {
-  ambient_rk4(x, u, h, x_next_);
+  ambient_rk4(x, u, h, x_ambient_);
+  x_next_ = x_ambient_;
   const int nq = model_->nq();
   VecX q = x_next_.head(nq), v = x_next_.segment(nq, nq);
   project_position(*model_, q, work_.manifold.dynamics.closure);  // throws when it cannot
@@ -290,7 +292,20 @@ bool LocalIntegrator::accurate(const VecX& u, double h) {
   end_valid_ = true;
   const double error =
       (std::abs(h) / 6.0) * manifold_->scale().cwiseProduct(end_field_.dx - k_[3]).cwiseAbs().maxCoeff();
-  return error <= settings_.local_error;
+  if (error > settings_.local_error) return false;
+  if (error <= kConfirmedEstimate * settings_.local_error) return true;
+  return doubling_error(u, h) <= settings_.local_error;
+}
+
+double LocalIntegrator::doubling_error(const VecX& u, double h) {
+  // Two ambient steps of h/2 from the step's start against the one of h
+  // (x_ambient_, before psi or the projection): their difference is 15/16
+  // of the one step's error to leading order.
+  work_.manifold.dx = k_[0];  // g(x_start_, u)
+  ambient_rk4(x_start_, u, 0.5 * h, x_half_);
+  manifold_->vector_field(x_half_, u, work_.manifold);
+  ambient_rk4(x_half_, u, 0.5 * h, x_half_);
+  return (16.0 / 15.0) * manifold_->scale().cwiseProduct(x_half_ - x_ambient_).cwiseAbs().maxCoeff();
 }
 
 double LocalIntegrator::step_length(const VecX& x, const VecX& u) {

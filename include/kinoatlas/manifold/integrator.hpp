@@ -45,8 +45,11 @@ struct IntegratorSettings {
   // solution embedded in the same stages, y3 = y4 + h (g(x1) - k4) / 6; a
   // step whose |y3 - y4|, scaled as in the metric (max over coordinates),
   // exceeds this is halved and taken again. It catches what max_rotation
-  // cannot see: an acceleration that turns sharply within one step.
-  // 0 disables the control.
+  // cannot see: an acceleration that turns sharply within one step. The
+  // estimate can be several times low (it is of the step's own order on
+  // mechanical systems), so a step whose estimate is above
+  // kConfirmedEstimate times this is also measured by step doubling and
+  // must pass that too. 0 disables the control.
   double local_error = 3e-4;
   double implicit_tolerance = 1e-10;   // trapezoid: on the chart-coordinate update
   int implicit_iterations = 12;
@@ -90,6 +93,9 @@ inline constexpr double kSweepShare = 0.5;
 inline constexpr double kMinSweepStep = 1e-5;  // s
 // Error control halves a step at most down to this.
 inline constexpr double kMinErrorStep = 1e-6;  // s
+// Steps whose embedded error estimate is above this share of local_error
+// are confirmed by step doubling (about 3% of the throw's steps).
+inline constexpr double kConfirmedEstimate = 0.25;
 
 class LocalIntegrator {
  public:
@@ -121,7 +127,7 @@ class LocalIntegrator {
   // Classical RK4's stages in the ambient space from x, g(x, u) given in
   // work_.manifold.dx: k_ holds them (the error control reads the fourth), `end`
   // receives x + h/6 (k1 + 2 k2 + 2 k3 + k4) (it is written last, so it may
-  // be x_stage_).
+  // be x itself).
   void ambient_rk4(const VecX& x, const VecX& u, double h, VecX& end);
   StepStatus step_rk4(const Chart& c, const VecX& u, double h);
   StepStatus step_trapezoid(const Chart& c, const VecX& u, double h);
@@ -145,6 +151,9 @@ class LocalIntegrator {
   // k_[3]) keeps its error estimate within settings_.local_error; leaves
   // g(x_next_, u) in end_field_ for the next step.
   bool accurate(const VecX& u, double h);
+  // The error of the step of h from x_start_ (ambient end in x_ambient_,
+  // stages in k_) by step doubling, scaled as in the metric.
+  double doubling_error(const VecX& u, double h);
 
   Atlas* atlas_;
   const StateManifold* manifold_;
@@ -160,7 +169,7 @@ class LocalIntegrator {
   VecX end_x_, end_u_;
   bool end_valid_ = false;
   // Scratch (sized once).
-  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, g0_, g1_, k_[4], residual_, update_;
+  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, x_ambient_, x_half_, g0_, g1_, k_[4], residual_, update_;
   MatX jacobian_;
   Eigen::PartialPivLU<MatX> jacobian_lu_;
 };
