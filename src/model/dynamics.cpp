@@ -12,6 +12,16 @@ DynamicsData::DynamicsData(const Model& model)
       ddq(VecX::Zero(model.nq())),
       lambda(VecX::Zero(model.ne())),
       u(VecX::Zero(model.na())),
+      tangent(MatX::Zero(model.nq(), model.na())),
+      phi_a(MatX::Zero(model.ne(), model.na())),
+      tangent_rows(MatX::Zero(model.ne(), model.na())),
+      mass_tangent(MatX::Zero(model.nq(), model.na())),
+      reduced_mass(MatX::Zero(model.na(), model.na())),
+      offset(VecX::Zero(model.nq())),
+      offset_rows(VecX::Zero(model.ne())),
+      force(VecX::Zero(model.nq())),
+      reduced_force(VecX::Zero(model.na())),
+      reduced_llt(model.na()),
       kkt(MatX::Zero(model.nq() + model.ne(), model.nq() + model.ne())),
       kkt_rhs(VecX::Zero(model.nq() + model.ne())),
       kkt_solution(VecX::Zero(model.nq() + model.ne())),
@@ -84,6 +94,76 @@ void require_finite(const VecX& x, const char* what) {
   if (!x.allFinite()) throw NumericalError(std::string(what) + ": result is not finite");
 }
 
+// Phi_r (from data.closure.phi_q) into data.phi_r, its inverse into
+// data.phi_r_inverse; returns det(Phi_r) (the inverse is meaningless at 0).
+double invert_phi_r(const Model& model, DynamicsData& data) {
+  unactuated_columns(model, data.closure.phi_q, data.phi_r);
+  if (data.phi_r.rows() == 3) {  // one planar loop: closed forms, several times cheaper
+    const Eigen::Matrix3d phi_r = data.phi_r;
+    data.phi_r_inverse = phi_r.inverse();
+    return phi_r.determinant();
+  }
+  data.phi_r_lu.compute(data.phi_r);
+  // P^-1 L^-1 ... in place: Eigen's inverse() would allocate.
+  const auto& rows = data.phi_r_lu.permutationP().indices();  // P moves row i to rows(i)
+  data.phi_r_inverse.setZero();
+  for (Eigen::Index i = 0; i < rows.size(); ++i) data.phi_r_inverse(rows(i), i) = 1.0;
+  data.phi_r_lu.matrixLU().triangularView<Eigen::UnitLower>().solveInPlace(data.phi_r_inverse);
+  data.phi_r_lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(data.phi_r_inverse);
+  return data.phi_r_lu.determinant();
+}
+
+double norm_1(const MatX& m) { return m.cwiseAbs().colwise().sum().maxCoeff(); }
+
+// Coordinate partitioning (Wehage and Haug): where Phi_r is invertible the
+// loops give v_r = G v_a, G = -Phi_r^-1 Phi_a, so v = T v_a and
+// ddq = T ddq_a + c with c_r = -Phi_r^-1 d/dt(Phi_q) v. The constraint
+// forces do no work along T's columns (Phi_q T = 0), so projected on them
+// the dynamics are T^T M T ddq_a = T^T (B u - h - M c), and the unactuated
+// rows give the multipliers: Phi_r^T lambda = (B u - h - M ddq)_r. False,
+// with nothing written, where Phi_r is ill-conditioned.
+bool solve_partitioned(const Model& model, const VecX& u, DynamicsData& data) {
+  const int ne = model.ne(), na = model.na();
+  if (static_cast<int>(model.unactuated.size()) != ne) return false;  // Phi_r not square
+  MatX& t = data.tangent;
+  for (int i = 0; i < na; ++i) {
+    t.row(model.actuated[i]).setZero();
+    t(model.actuated[i], i) = 1.0;
+  }
+  data.offset.setZero();
+  if (ne > 0) {
+    const double det = invert_phi_r(model, data);
+    if (!(det != 0.0) ||
+        !(norm_1(data.phi_r) * norm_1(data.phi_r_inverse) * kPartitionedRcond <= 1.0))
+      return false;
+    for (int i = 0; i < na; ++i) data.phi_a.col(i) = data.closure.phi_q.col(model.actuated[i]);
+    data.tangent_rows.noalias() = -data.phi_r_inverse * data.phi_a;
+    data.offset_rows.noalias() = -data.phi_r_inverse * data.closure.phi_q_rate_v;
+    for (int k = 0; k < ne; ++k) {
+      t.row(model.unactuated[k]) = data.tangent_rows.row(k);
+      data.offset[model.unactuated[k]] = data.offset_rows[k];
+    }
+  }
+  data.mass_tangent.noalias() = data.mass * t;
+  data.reduced_mass.noalias() = t.transpose() * data.mass_tangent;
+  data.reduced_llt.compute(data.reduced_mass);
+  if (data.reduced_llt.info() != Eigen::Success) return false;
+  data.force = -data.bias;
+  for (int i = 0; i < na; ++i) data.force[model.actuated[i]] += u[i];
+  data.force.noalias() -= data.mass * data.offset;
+  data.reduced_force.noalias() = t.transpose() * data.force;
+  data.reduced_llt.solveInPlace(data.reduced_force);
+  data.ddq = data.offset;
+  data.ddq.noalias() += t * data.reduced_force;
+  if (ne > 0) {
+    data.force = -data.bias;  // B u has no unactuated rows
+    data.force.noalias() -= data.mass * data.ddq;
+    for (int k = 0; k < ne; ++k) data.offset_rows[k] = data.force[model.unactuated[k]];
+    data.lambda.noalias() = data.phi_r_inverse.transpose() * data.offset_rows;
+  }
+  return true;
+}
+
 }  // namespace
 
 const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u,
@@ -93,6 +173,10 @@ const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, c
 }
 
 const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data) {
+  if (solve_partitioned(model, u, data)) {
+    require_finite(data.ddq, "forward dynamics");
+    return data.ddq;
+  }
   const int nq = model.nq(), ne = model.ne();
   data.kkt.topLeftCorner(nq, nq) = data.mass;
   data.kkt_rhs.head(nq) = -data.bias;
@@ -194,22 +278,7 @@ double singularity_gradient(const Model& model, const VecX& q, DynamicsData& dat
 double singularity_gradient_from_closure(const Model& model, DynamicsData& data) {
   data.det_gradient.setZero();
   if (model.ne() == 0) return 1.0;
-  unactuated_columns(model, data.closure.phi_q, data.phi_r);
-  double det = 0.0;
-  if (data.phi_r.rows() == 3) {  // closed forms for one loop, as above
-    const Eigen::Matrix3d phi_r = data.phi_r;
-    det = phi_r.determinant();
-    data.phi_r_inverse = phi_r.inverse();
-  } else {
-    data.phi_r_lu.compute(data.phi_r);
-    det = data.phi_r_lu.determinant();
-    // P^-1 L^-1 ... in place: Eigen's inverse() would allocate.
-    const auto& rows = data.phi_r_lu.permutationP().indices();  // P moves row i to rows(i)
-    data.phi_r_inverse.setZero();
-    for (Eigen::Index i = 0; i < rows.size(); ++i) data.phi_r_inverse(rows(i), i) = 1.0;
-    data.phi_r_lu.matrixLU().triangularView<Eigen::UnitLower>().solveInPlace(data.phi_r_inverse);
-    data.phi_r_lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(data.phi_r_inverse);
-  }
+  const double det = invert_phi_r(model, data);
   const int nq = model.nq();
   const int nr = static_cast<int>(model.unactuated.size());
   // trace(Phi_r^-1 dPhi_r/dq_k) = sum_{a,b} inv(a,b) * d phi_r(b,a)/dq_k

@@ -11,6 +11,7 @@
 
 #include <kinoatlas/model/closure.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 namespace kinoatlas {
@@ -32,6 +33,12 @@ struct DynamicsData {
   VecX lambda; // constraint multipliers, ne
   VecX u;      // result of inverse_dynamics, na
 
+  // Scratch of the partitioned solve (solve_forward_dynamics): v = T v_a,
+  // ddq = T ddq_a + offset, with T's unactuated rows G = -Phi_r^-1 Phi_a.
+  MatX tangent, phi_a, tangent_rows, mass_tangent, reduced_mass;
+  VecX offset, offset_rows, force, reduced_force;
+  Eigen::LLT<MatX> reduced_llt;
+
   // Scratch.
   MatX kkt;
   VecX kkt_rhs, kkt_solution;
@@ -50,7 +57,13 @@ void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, Dyn
                            ClosureOrder closure_order = ClosureOrder::velocity);
 
 // ddq from the terms compute_mass_and_bias left in `data`, into data.ddq.
+// Where Phi_r is well conditioned (its reciprocal condition number, in the
+// 1-norm, at least kPartitionedRcond: every state the planner keeps outside
+// a singularity margin) by coordinate partitioning, an na x na positive
+// definite system; elsewhere by the (nq + ne)-square KKT system, which
+// stays well posed at a forward singularity.
 const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data);
+inline constexpr double kPartitionedRcond = 1e-6;
 
 // ddq = f(q, v, u) into data.ddq (and lambda). Throws NumericalError when
 // the constrained system is singular (Phi_q rank deficient) or not finite.
