@@ -5,6 +5,7 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/manifold/projected_rk4.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 
 #include <gtest/gtest.h>
@@ -87,6 +88,39 @@ TEST_P(KernelAllocations, AChartStepWithinItsChartAllocatesNothing) {
   EXPECT_EQ(status, StepStatus::ok) << to_string(status);
   EXPECT_EQ(state.chart, start.chart);
   EXPECT_EQ(atlas.size(), 1);
+}
+
+// Nor do a projected RK4 step (the gap closer's and `check`'s fixed step:
+// its stages, the projection onto X) and a projected-rk4 step of the
+// integrator within its chart.
+TEST_P(KernelAllocations, AProjectedStepAllocatesNothing) {
+  const Model model = testing::shipped_model(GetParam());
+  const StateManifold manifold(model, {model.ne() > 0, 1e-6});
+  std::mt19937 rng(42);
+  const VecX q0 = testing::random_configuration(model, testing::seed_configuration(model), rng, 0.05);
+  const VecX v0 = testing::random_tangent_velocity(model, q0, rng);
+  const VecX u = testing::random_action(model, rng);
+  ProjectedRk4 rk4(model);
+  VecX q = q0, v = v0;
+  EXPECT_EQ(allocations_of([&] {
+              q = q0;
+              v = v0;
+              rk4.step(model, q, v, u, 1e-3);
+            }),
+            0);
+  Atlas atlas(manifold, {});
+  LocalIntegrator integrator(atlas, {IntegrationMethod::projected_rk4, 1e-4});
+  ManifoldState start{testing::on_manifold(manifold, q0, v0)};
+  ASSERT_EQ(integrator.step(start, u, 0.0), StepStatus::ok);  // makes the chart
+  ManifoldState state = start;
+  StepStatus status = StepStatus::ok;
+  EXPECT_EQ(allocations_of([&] {
+              state.x = start.x;
+              state.chart = start.chart;
+              status = integrator.step(state, u, 1e-4);
+            }),
+            0);
+  EXPECT_EQ(status, StepStatus::ok) << to_string(status);
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedModels, KernelAllocations,

@@ -3,6 +3,7 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/kinematics.hpp>
 
@@ -222,6 +223,37 @@ TEST_P(ClosedChainModel, WalksSharingAScratchGiveTheNumbersOfFreshWalks) {
     }
   }
   EXPECT_EQ(compared, 20 * static_cast<long>(paths.size()));
+}
+
+// From states off the manifold (configurations and rates perturbed), the
+// projections land on it: the loops closed to the tolerance, the rates
+// tangent, and the rate correction orthogonal to the tangent space (the
+// orthogonal projection: the nearest tangent rate). project_state is
+// project_position then project_velocity, to the bit.
+TEST_P(ClosedChainModel, ProjectionsLandOnTheManifoldAndTheRateCorrectionIsOrthogonal) {
+  const Model model = shipped_model(GetParam());
+  std::mt19937 rng(15);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  ClosureData data(model), separate(model);
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q0 = testing::random_configuration(model, testing::seed_configuration(model), rng);
+    VecX q = q0, v(model.nq());
+    for (int i = 0; i < model.nq(); ++i) q[i] += 1e-3 * noise(rng), v[i] = noise(rng);
+    const VecX v_in = v;
+    VecX q_separate = q, v_separate = v;
+    project_state(model, q, v, data);
+    project_position(model, q_separate, separate);
+    project_velocity(model, q_separate, v_separate, separate);
+    EXPECT_EQ(q, q_separate);
+    EXPECT_EQ(v, v_separate);
+    compute_closure(model, q, nullptr, ClosureOrder::jacobian, separate);
+    EXPECT_LE(separate.phi.norm(), 1e-12);
+    EXPECT_LE((separate.phi_q * v).norm(), 1e-12 * v_in.norm());
+    // v_in - v in the range of Phi_q^T: orthogonal to every tangent rate.
+    const MatX tangent = Eigen::FullPivLU<MatX>(separate.phi_q).kernel();
+    ASSERT_EQ(tangent.cols(), model.dof());
+    EXPECT_LE((tangent.transpose() * (v_in - v)).norm(), 1e-12 * v_in.norm()) << "trial " << trial;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedLoops, ClosedChainModel,

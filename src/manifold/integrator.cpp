@@ -63,6 +63,7 @@ LocalIntegrator::LocalIntegrator(Atlas& atlas, IntegratorSettings settings, Coll
   x_stage_ = VecX::Zero(nx);
   x_next_ = VecX::Zero(nx);
   x_ambient_ = x_half_ = VecX::Zero(nx);
+  q_next_ = v_next_ = VecX::Zero(model_->nq());
   x_start_ = VecX::Zero(nx);
   end_x_ = VecX::Zero(nx);
   end_u_ = VecX::Zero(model_->na());
@@ -203,13 +204,16 @@ StepStatus LocalIntegrator::step_projected(const VecX& x, const VecX& u, double 
   ambient_rk4(x, u, h, x_ambient_);
   x_next_ = x_ambient_;
   const int nq = model_->nq();
-  VecX q = x_next_.head(nq), v = x_next_.segment(nq, nq);
-  project_position(*model_, q, work_.manifold.dynamics.closure);  // throws when it cannot
-  project_velocity(*model_, q, v, work_.manifold.dynamics.closure);
-  x_next_.head(nq) = q;
-  x_next_.segment(nq, nq) = v;
+  q_next_ = x_next_.head(nq);
+  v_next_ = x_next_.segment(nq, nq);
+  DynamicsData& dynamics = work_.manifold.dynamics;
+  project_state(*model_, q_next_, v_next_, dynamics.closure);  // throws when it cannot
+  x_next_.head(nq) = q_next_;
+  x_next_.segment(nq, nq) = v_next_;
   if (manifold_->has_b()) {
-    const double b = manifold_->b_of(q, work_.manifold.dynamics);
+    const double det = singularity_function_from_closure(*model_, dynamics);  // the closure is at q_next_
+    if (det == 0.0) return StepStatus::singularity_margin;
+    const double b = 1.0 / det;
     // b det = 1 has one sheet per sign of det: a step that lands on the other
     // one jumped over the singularity.
     if (!(b * manifold_->b(x) > 0.0)) return StepStatus::singularity_margin;

@@ -33,12 +33,16 @@ StateManifold::StateManifold(const Model& model, SingularityAvoidance avoidance)
 }
 
 VecX StateManifold::compose(const VecX& q, const VecX& v, double b) const {
-  const int nq = model_->nq();
   VecX x(ambient_dim());
+  compose(q, v, b, x);
+  return x;
+}
+
+void StateManifold::compose(const VecX& q, const VecX& v, double b, VecX& x) const {
+  const int nq = model_->nq();
   x.head(nq) = q;
   x.segment(nq, nq) = v;
   if (has_b()) x[2 * nq] = b;
-  return x;
 }
 
 double StateManifold::b_of(const VecX& q, DynamicsData& data) const {

@@ -32,8 +32,7 @@ void ProjectedRk4::step_unprojected(const Model& model, VecX& q, VecX& v, const 
 
 void ProjectedRk4::step(const Model& model, VecX& q, VecX& v, const VecX& u, double h) {
   step_unprojected(model, q, v, u, h);
-  project_position(model, q, dynamics.closure);
-  project_velocity(model, q, v, dynamics.closure);
+  project_state(model, q, v, dynamics.closure);
 }
 
 }  // namespace kinoatlas

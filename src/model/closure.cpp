@@ -16,7 +16,11 @@ ClosureData::ClosureData(const Model& model)
       loop_rate(Vec6::Zero()),
       loop_jacobian(Mat6X::Zero(6, model.spatial ? model.nq() : 0)),
       loop_hessian(Mat6X::Zero(6, model.spatial ? model.nq() * model.nq() : 0)),
-      jacobian_derivative(Mat6X::Zero(6, model.spatial ? model.nq() * model.nq() : 0)) {}
+      jacobian_derivative(Mat6X::Zero(6, model.spatial ? model.nq() * model.nq() : 0)),
+      gram(MatX::Zero(model.ne(), model.ne())),
+      gram_ldlt(model.ne()),
+      projection_rhs(VecX::Zero(model.ne())),
+      correction(VecX::Zero(model.nq())) {}
 
 namespace {
 

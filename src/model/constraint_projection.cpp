@@ -11,13 +11,23 @@ namespace kinoatlas {
 
 namespace {
 
-// Solves (Phi_q Phi_q^T) y = r and returns Phi_q^T y: the minimum-norm
-// correction whose image under Phi_q is r.
-VecX minimum_norm_correction(const MatX& phi_q, const VecX& r) {
-  const Eigen::LDLT<MatX> gram(phi_q * phi_q.transpose());
-  if (gram.info() != Eigen::Success || gram.vectorD().cwiseAbs().minCoeff() < 1e-14)
+// Solves (Phi_q Phi_q^T) y = r for r in data.projection_rhs and leaves
+// Phi_q^T y in data.correction: the minimum-norm correction whose image
+// under Phi_q is r. Allocates nothing.
+void minimum_norm_correction(ClosureData& data) {
+  data.gram.noalias() = data.phi_q * data.phi_q.transpose();
+  data.gram_ldlt.compute(data.gram);
+  if (data.gram_ldlt.info() != Eigen::Success || data.gram_ldlt.vectorD().cwiseAbs().minCoeff() < 1e-14)
     throw NumericalError("projection: the loop-closure Jacobian Phi_q has lost rank");
-  return phi_q.transpose() * gram.solve(r);
+  data.gram_ldlt.solveInPlace(data.projection_rhs);
+  data.correction.noalias() = data.phi_q.transpose() * data.projection_rhs;
+}
+
+// v onto the null space of data.phi_q.
+void project_velocity_with_closure(VecX& v, ClosureData& data) {
+  data.projection_rhs.noalias() = data.phi_q * v;
+  minimum_norm_correction(data);
+  v -= data.correction;
 }
 
 }  // namespace
@@ -29,7 +39,9 @@ int project_position(const Model& model, VecX& q, ClosureData& data,
     compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
     if (!data.phi.allFinite()) throw NumericalError("projection: closure residual is not finite");
     if (data.phi.norm() <= settings.tolerance) return it;
-    q -= minimum_norm_correction(data.phi_q, data.phi);
+    data.projection_rhs = data.phi;
+    minimum_norm_correction(data);
+    q -= data.correction;
   }
   throw NumericalError(fmt::format("projection: Newton did not close the loops in {} iterations "
                                    "(residual {:.3g})",
@@ -39,7 +51,15 @@ int project_position(const Model& model, VecX& q, ClosureData& data,
 void project_velocity(const Model& model, const VecX& q, VecX& v, ClosureData& data) {
   if (model.ne() == 0) return;
   compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
-  v -= minimum_norm_correction(data.phi_q, data.phi_q * v);
+  project_velocity_with_closure(v, data);
+}
+
+int project_state(const Model& model, VecX& q, VecX& v, ClosureData& data,
+                  const ProjectionSettings& settings) {
+  if (model.ne() == 0) return 0;
+  const int iterations = project_position(model, q, data, settings);
+  project_velocity_with_closure(v, data);  // its last iteration's Phi_q is at q
+  return iterations;
 }
 
 double position_residual(const Model& model, const VecX& q, ClosureData& data) {

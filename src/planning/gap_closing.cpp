@@ -53,11 +53,11 @@ class Side {
        std::vector<Segment> segments, int direction, const VecX& x0, bool adjust_durations)
       : problem_(problem), manifold_(manifold), collisions_(collisions), rk4_(problem.model),
         q_whole_(problem.model.nq()), v_whole_(problem.model.nq()), q_halves_(problem.model.nq()),
-        v_halves_(problem.model.nq()), dynamics_(problem.model),
+        v_halves_(problem.model.nq()),
         segments_(std::move(segments)), direction_(direction), x0_(x0),
         adjust_durations_(adjust_durations) {
     const Model& m = problem.model;
-    if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), dynamics_) > 0.0 ? 1.0 : -1.0;
+    if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), rk4_.dynamics) > 0.0 ? 1.0 : -1.0;
     limit_ = effort_limits(m);
     for (Segment& s : segments_)
       s.steps = std::max(2 * (s.last - s.first), static_cast<int>(std::ceil(s.duration / kStep)));
@@ -177,12 +177,13 @@ class Side {
   // a smooth motion; max over coordinates, scaled as in the metric (as the
   // integrator's local_error). Unlike the integrator's embedded estimate it
   // has no blind spot where the third-order solution happens to be good.
-  // Leaves the whole step in q_whole_, v_whole_.
+  // Leaves the whole step in q_whole_, v_whole_ (taken last, so that rk4_'s
+  // closure is at its end, as after a plain step).
   double step_error_of(const VecX& q, const VecX& v, const VecX& u, double h) {
     q_whole_ = q, v_whole_ = v, q_halves_ = q, v_halves_ = v;
+    rk4_.step(problem_.model, q_halves_, v_halves_, u, h / 2);
+    rk4_.step(problem_.model, q_halves_, v_halves_, u, h / 2);
     rk4_.step(problem_.model, q_whole_, v_whole_, u, h);
-    rk4_.step(problem_.model, q_halves_, v_halves_, u, h / 2);
-    rk4_.step(problem_.model, q_halves_, v_halves_, u, h / 2);
     const VecX& scale = manifold_.scale();
     const int nq = problem_.model.nq();
     double error = 0.0;
@@ -209,6 +210,7 @@ class Side {
 
   // How far (q, v) lies beyond the limits tightened by kSafety, squared and
   // in metric units (the margin relative to itself); composes x (with b).
+  // Called right after rk4_'s step to (q, v): its closure is at q.
   // Refusing infeasible motions outright would leave the least squares blind
   // where the best closing runs along a limit (a rate at its maximum, the
   // margin), as bang-bang plans often do; the excess shows it the way back.
@@ -225,11 +227,11 @@ class Side {
     }
     double b = 0.0;
     if (manifold_.has_b()) {
-      const double det = singularity_function(m, q, dynamics_);
+      const double det = singularity_function_from_closure(m, rk4_.dynamics);  // the last step's closure, at q
       add((1.0 + kSafety) - det_sign_ * det / problem_.avoidance.margin);
       b = 1.0 / det;
     }
-    x = manifold_.compose(q, v, b);
+    manifold_.compose(q, v, b, x);
     return sum;
   }
 
@@ -262,7 +264,6 @@ class Side {
   bool clear_ = true;
   ProjectedRk4 rk4_;
   VecX q_whole_, v_whole_, q_halves_, v_halves_;  // step_error_of's
-  DynamicsData dynamics_;
   std::vector<Segment> segments_;
   int direction_;
   VecX x0_;

@@ -169,7 +169,7 @@ class LocalIntegrator {
   VecX end_x_, end_u_;
   bool end_valid_ = false;
   // Scratch (sized once).
-  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, x_ambient_, x_half_, g0_, g1_, k_[4], residual_, update_;
+  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, x_ambient_, x_half_, q_next_, v_next_, g0_, g1_, k_[4], residual_, update_;
   MatX jacobian_;
   Eigen::PartialPivLU<MatX> jacobian_lu_;
 };

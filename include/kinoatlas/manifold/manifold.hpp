@@ -51,6 +51,7 @@ class StateManifold {
 
   // x = (q, v[, b]) from parts, and back.
   VecX compose(const VecX& q, const VecX& v, double b = 0.0) const;
+  void compose(const VecX& q, const VecX& v, double b, VecX& x) const;  // into x (ambient_dim)
   auto q(const VecX& x) const { return x.head(model_->nq()); }
   auto v(const VecX& x) const { return x.segment(model_->nq(), model_->nq()); }
   // (A Ref, so that a block or a Ref of a state is read in place.)

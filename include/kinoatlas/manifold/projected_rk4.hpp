@@ -13,7 +13,7 @@ struct ProjectedRk4 {
 
   // Advances (q, v) by h (negative h integrates backward in time) under the
   // constant action u. Throws NumericalError when the dynamics or the
-  // projection fail.
+  // projection fail. Leaves dynamics.closure (phi, phi_q) at the new q.
   void step(const Model& model, VecX& q, VecX& v, const VecX& u, double h);
   // Without the projection (ambient RK4, for comparisons).
   void step_unprojected(const Model& model, VecX& q, VecX& v, const VecX& u, double h);

@@ -16,6 +16,8 @@
 #include <kinoatlas/model/kinematics.hpp>
 #include <kinoatlas/model/spatial_kinematics.hpp>
 
+#include <Eigen/Cholesky>
+
 namespace kinoatlas {
 
 struct ClosureData {
@@ -32,6 +34,13 @@ struct ClosureData {
   SpatialPathKinematics spatial_walk;
   Vec6 loop_phi, loop_rate;
   Mat6X loop_jacobian, loop_hessian, jacobian_derivative;
+
+  // Scratch of the projections onto Phi = 0 (constraint_projection.hpp):
+  // the Gram matrix Phi_q Phi_q^T and its factors, a right-hand side (ne)
+  // and the minimum-norm correction (nq).
+  MatX gram;
+  Eigen::LDLT<MatX> gram_ldlt;
+  VecX projection_rhs, correction;
 };
 
 // Which terms compute_closure fills.
