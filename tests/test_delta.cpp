@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -219,11 +220,13 @@ TEST(Delta, PickAndPlaceIsPlannedOverTheWallsAndPassesTheCheck) {
   EXPECT_FALSE(report.det_sign_changes);
   EXPECT_GE(report.min_clearance_resimulated, p.collisions.clearance - 1e-4);
   // Independently of the library: every sample keeps the reference's
-  // |s| >= 0.1 on one side, and wherever the loudspeaker (0.17 x 0.17 in x
-  // and y, 0.035 off the centre in y; the platform never turns) is over one
-  // of the box's walls (the problem's box_wall_* obstacles), its bottom
-  // clears that wall's top. The goal is in the box, so the load passes over
-  // one.
+  // |s| >= 0.1 on one side, and the loudspeaker (0.17 x 0.17 in x and y,
+  // 0.035 off the centre in y, its bottom 0.25 below the centre; the
+  // platform never turns) keeps the clearance from each of the box's walls
+  // (the problem's box_wall_* obstacles): the distance between the two
+  // axis-aligned boxes (per axis the gap, or 0 where they overlap; above
+  // the wall's top, or beside it). The goal is in the box, so the load
+  // passes over one.
   struct Wall {
     double x0, x1, y0, y1, top;
   };
@@ -243,9 +246,11 @@ TEST(Delta, PickAndPlaceIsPlannedOverTheWallsAndPassesTheCheck) {
     const Vec3 centre = platform_centre(sample.q);
     const double x = centre.x(), y = centre.y() + 0.035;
     for (const Wall& w : walls) {
-      if (x + 0.085 <= w.x0 - c || x - 0.085 >= w.x1 + c || y + 0.085 <= w.y0 - c || y - 0.085 >= w.y1 + c) continue;
-      ++over_a_wall;
-      EXPECT_GE(centre.z() - 0.25, w.top + c - 1e-4) << "t = " << sample.t;
+      const double dx = std::max({0.0, w.x0 - (x + 0.085), (x - 0.085) - w.x1});
+      const double dy = std::max({0.0, w.y0 - (y + 0.085), (y - 0.085) - w.y1});
+      const double dz = std::max(0.0, (centre.z() - 0.25) - w.top);
+      EXPECT_GE(std::sqrt(dx * dx + dy * dy + dz * dz), c - 1e-4) << "t = " << sample.t;
+      if (dx == 0.0 && dy == 0.0) ++over_a_wall;
     }
   }
   EXPECT_GT(over_a_wall, 0);
