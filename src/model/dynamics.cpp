@@ -6,7 +6,6 @@ namespace kinoatlas {
 DynamicsData::DynamicsData(const Model& model)
     : closure(model),
       spatial_body_walk(model),
-      inertia_jacobian(Mat3X::Zero(3, model.nq())),
       mass(MatX::Zero(model.nq(), model.nq())),
       bias(VecX::Zero(model.nq())),
       ddq(VecX::Zero(model.nq())),
@@ -35,17 +34,24 @@ DynamicsData::DynamicsData(const Model& model)
 
 namespace {
 
+// A body's Jacobian is zero outside the columns of its path's joints (one
+// to three of the five-bar's five, of the Delta's fifteen), so its terms of
+// M and h are summed over those columns alone.
+
 void add_planar_bodies(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
   PathKinematics& walk = data.closure.walk;  // shared with the loops' walks
   for (const Body& body : model.bodies) {
-    walk_path(model, model.link_paths[body.link], body.com, q, &v, walk);
+    const Path& path = model.link_paths[body.link];
+    walk_path(model, path, body.com, q, &v, walk);
     const Vec3 body_mass(body.mass, body.mass, body.inertia(2, 2));
     // M += J^T diag(m, m, I) J; h += J^T diag(m, m, I) Jdot v - J^T (m g, 0).
     Vec3 force = body_mass.cwiseProduct(walk.jacobian_rate_times_v);
     force.head<2>() -= body.mass * model.gravity.head<2>();
-    data.inertia_jacobian.noalias() = body_mass.asDiagonal() * walk.jacobian;
-    data.mass.noalias() += walk.jacobian.transpose() * data.inertia_jacobian;
-    data.bias.noalias() += walk.jacobian.transpose() * force;
+    for (const PathStep& a : path) {
+      const Vec3 weighted = body_mass.cwiseProduct(walk.jacobian.col(a.joint));
+      for (const PathStep& b : path) data.mass(b.joint, a.joint) += walk.jacobian.col(b.joint).dot(weighted);
+      data.bias[a.joint] += walk.jacobian.col(a.joint).dot(force);
+    }
   }
 }
 
@@ -57,19 +63,23 @@ void add_planar_bodies(const Model& model, const VecX& q, const VecX& v, Dynamic
 void add_spatial_bodies(const Model& model, const VecX& q, const VecX& v, DynamicsData& data) {
   SpatialPathKinematics& walk = data.spatial_body_walk;
   for (const Body& body : model.bodies) {
-    walk_spatial_path(model, model.link_paths[body.link], body.com, q, &v, walk);
-    const auto linear = walk.jacobian.topRows<3>();
-    const auto angular = walk.jacobian.bottomRows<3>();
+    const Path& path = model.link_paths[body.link];
+    walk_spatial_path(model, path, body.com, q, &v, walk);
     const Mat3 inertia = walk.rotation * body.inertia * walk.rotation.transpose();
     const Vec3& omega = walk.angular_rate;
     const Vec3 force = body.mass * (walk.jacobian_rate_times_v.head<3>() - model.gravity);
     const Vec3 torque = inertia * walk.jacobian_rate_times_v.tail<3>() +
                         omega.cross(inertia * omega);
-    data.mass.noalias() += body.mass * (linear.transpose() * linear);
-    data.inertia_jacobian.noalias() = inertia * angular;
-    data.mass.noalias() += angular.transpose() * data.inertia_jacobian;
-    data.bias.noalias() += linear.transpose() * force;
-    data.bias.noalias() += angular.transpose() * torque;
+    for (const PathStep& a : path) {
+      const auto column = walk.jacobian.col(a.joint);
+      const Vec3 linear = body.mass * column.head<3>();
+      const Vec3 angular = inertia * column.tail<3>();
+      for (const PathStep& b : path) {
+        const auto other = walk.jacobian.col(b.joint);
+        data.mass(b.joint, a.joint) += other.head<3>().dot(linear) + other.tail<3>().dot(angular);
+      }
+      data.bias[a.joint] += column.head<3>().dot(force) + column.tail<3>().dot(torque);
+    }
   }
 }
 

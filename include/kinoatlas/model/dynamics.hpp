@@ -23,10 +23,6 @@ struct DynamicsData {
   // reuses the rotations of the bodies' (PathKinematics).
   ClosureData closure;
   SpatialPathKinematics spatial_body_walk;  // spatial models
-  // A body's inertia times its Jacobian (3 x nq): J^T I J in one
-  // expression would allocate this temporary on every call.
-  Mat3X inertia_jacobian;
-
   MatX mass;   // M(q), nq x nq
   VecX bias;   // h(q, v), nq
   VecX ddq;    // result of forward_dynamics
