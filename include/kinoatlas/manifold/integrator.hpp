@@ -94,7 +94,7 @@ inline constexpr double kMinSweepStep = 1e-5;  // s
 // Error control halves a step at most down to this.
 inline constexpr double kMinErrorStep = 1e-6;  // s
 // Steps whose embedded error estimate is above this share of local_error
-// are confirmed by step doubling (about 3% of the throw's steps).
+// are confirmed by step doubling (3-6% of the throw's steps).
 inline constexpr double kConfirmedEstimate = 0.25;
 
 class LocalIntegrator {
