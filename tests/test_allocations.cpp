@@ -63,18 +63,14 @@ TEST_P(KernelAllocations, DynamicsAndClosureAllocateNothing) {
   EXPECT_EQ(allocations_of([&] { kinetic_energy(model, q, v, data); }), 0);
 }
 
-// One chart-RK4 step that stays in its chart (the integration loop's common
-// case: its stages, psi at its end, the error control and the coverage test)
-// allocates nothing either. A very short step, so that it stays.
-TEST_P(KernelAllocations, AChartStepWithinItsChartAllocatesNothing) {
-  const Model model = testing::shipped_model(GetParam());
-  const StateManifold manifold(model, {model.ne() > 0, 1e-6});
-  std::mt19937 rng(41);
-  const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng, 0.05);
-  const VecX x0 = testing::on_manifold(manifold, q, testing::random_tangent_velocity(model, q, rng));
-  const VecX u = testing::random_action(model, rng);
+// One integrator step of `method` from x0 that stays in its chart (the
+// integration loop's common case: its stages, psi at its end or the
+// projection, the error control and the coverage test) allocates nothing.
+// A very short step, so that it stays.
+void expect_a_step_within_its_chart_allocates_nothing(const StateManifold& manifold, const VecX& x0,
+                                                      const VecX& u, IntegrationMethod method) {
   Atlas atlas(manifold, {});
-  LocalIntegrator integrator(atlas, {IntegrationMethod::rk4, 1e-4});
+  LocalIntegrator integrator(atlas, {method, 1e-4});
   ManifoldState start{x0};
   ASSERT_EQ(integrator.step(start, u, 0.0), StepStatus::ok);  // makes the chart
   ManifoldState state = start;
@@ -84,15 +80,26 @@ TEST_P(KernelAllocations, AChartStepWithinItsChartAllocatesNothing) {
               state.chart = start.chart;
               status = integrator.step(state, u, 1e-4);
             }),
-            0);
+            0)
+      << to_string(method);
   EXPECT_EQ(status, StepStatus::ok) << to_string(status);
   EXPECT_EQ(state.chart, start.chart);
   EXPECT_EQ(atlas.size(), 1);
 }
 
-// Nor do a projected RK4 step (the gap closer's and `check`'s fixed step:
-// its stages, the projection onto X) and a projected-rk4 step of the
-// integrator within its chart.
+TEST_P(KernelAllocations, AChartStepWithinItsChartAllocatesNothing) {
+  const Model model = testing::shipped_model(GetParam());
+  const StateManifold manifold(model, {model.ne() > 0, 1e-6});
+  std::mt19937 rng(41);
+  const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng, 0.05);
+  const VecX x0 = testing::on_manifold(manifold, q, testing::random_tangent_velocity(model, q, rng));
+  expect_a_step_within_its_chart_allocates_nothing(manifold, x0, testing::random_action(model, rng),
+                                                   IntegrationMethod::rk4);
+}
+
+// Nor does a projected RK4 step (the gap closer's and `check`'s fixed step:
+// its stages, the projection onto X), alone or as the integrator's
+// projected-rk4 method.
 TEST_P(KernelAllocations, AProjectedStepAllocatesNothing) {
   const Model model = testing::shipped_model(GetParam());
   const StateManifold manifold(model, {model.ne() > 0, 1e-6});
@@ -108,19 +115,8 @@ TEST_P(KernelAllocations, AProjectedStepAllocatesNothing) {
               rk4.step(model, q, v, u, 1e-3);
             }),
             0);
-  Atlas atlas(manifold, {});
-  LocalIntegrator integrator(atlas, {IntegrationMethod::projected_rk4, 1e-4});
-  ManifoldState start{testing::on_manifold(manifold, q0, v0)};
-  ASSERT_EQ(integrator.step(start, u, 0.0), StepStatus::ok);  // makes the chart
-  ManifoldState state = start;
-  StepStatus status = StepStatus::ok;
-  EXPECT_EQ(allocations_of([&] {
-              state.x = start.x;
-              state.chart = start.chart;
-              status = integrator.step(state, u, 1e-4);
-            }),
-            0);
-  EXPECT_EQ(status, StepStatus::ok) << to_string(status);
+  expect_a_step_within_its_chart_allocates_nothing(manifold, testing::on_manifold(manifold, q0, v0), u,
+                                                   IntegrationMethod::projected_rk4);
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedModels, KernelAllocations,
