@@ -131,7 +131,8 @@ double norm_1(const MatX& m) { return m.cwiseAbs().colwise().sum().maxCoeff(); }
 // forces do no work along T's columns (Phi_q T = 0), so projected on them
 // the dynamics are T^T M T ddq_a = T^T (B u - h - M c), and the unactuated
 // rows give the multipliers: Phi_r^T lambda = (B u - h - M ddq)_r. False,
-// with nothing written, where Phi_r is ill-conditioned.
+// with ddq and lambda untouched, where Phi_r is not square or is
+// ill-conditioned (or T^T M T is not positive definite).
 bool solve_partitioned(const Model& model, const VecX& u, DynamicsData& data) {
   const int ne = model.ne(), na = model.na();
   if (static_cast<int>(model.unactuated.size()) != ne) return false;  // Phi_r not square
