@@ -16,6 +16,7 @@ set(KINOATLAS_TESTS
   test_figures
   test_gap_closing
   test_steering
+  test_box_quadratic
   test_execution
   test_architecture
   test_hostile_input

@@ -4,9 +4,12 @@
 // so its (and Eigen's) allocations come here.
 #include "test_support.hpp"
 
+#include <kinoatlas/core/box_quadratic.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/manifold/metric.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 #include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/planning/steering.hpp>
 
 #include <gtest/gtest.h>
 
@@ -117,6 +120,38 @@ TEST_P(KernelAllocations, AProjectedStepAllocatesNothing) {
             0);
   expect_a_step_within_its_chart_allocates_nothing(manifold, testing::on_manifold(manifold, q0, v0), u,
                                                    IntegrationMethod::projected_rk4);
+}
+
+// Nor does linearised steering (every extension's candidates): its
+// linearisation and the box-constrained least squares of an action.
+TEST_P(KernelAllocations, SteeringAllocatesNothing) {
+  const Model model = testing::shipped_model(GetParam());
+  const StateManifold manifold(model, {model.ne() > 0, 1e-6});
+  const StateMetric metric(manifold);
+  std::mt19937 rng(43);
+  const VecX q = testing::random_configuration(model, testing::seed_configuration(model), rng, 0.05);
+  const VecX x = testing::on_manifold(manifold, q, testing::random_tangent_velocity(model, q, rng));
+  const VecX target = x + 0.3 * VecX::Ones(x.size());
+  LinearisedSteering steering(model, metric);
+  VecX u(model.na());
+  EXPECT_EQ(allocations_of([&] { steering.action(x, target, 0.05, u); }), 0);
+}
+
+// Nor does the box-constrained quadratic alone at the gap closer's size
+// (48 unknowns for 16 actions of a two-actuator robot).
+TEST(BoxQuadraticAllocations, MinimiseAllocatesNothing) {
+  const int n = 48;
+  const MatX j = MatX::Random(n + 4, n);
+  const MatX h = j.transpose() * j;
+  const VecX g = j.transpose() * VecX::Random(n + 4);
+  const VecX lo = -VecX::Ones(n), hi = VecX::Ones(n);
+  BoxQuadratic box(n);
+  VecX x(n);
+  EXPECT_EQ(allocations_of([&] {
+              x.setZero();
+              box.minimise(h, g, lo, hi, x);
+            }),
+            0);
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedModels, KernelAllocations,

@@ -133,6 +133,7 @@ TEST(GapClosing, ClosingStepsAreRefinedToTheIntegratorsLocalError) {
   // The throw (the lift's motions are too slow for its 4 ms steps to err).
   Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
   throw_problem.planner.close_gap = false;
+  throw_problem.planner.seed = 3;  // a meeting closed with 16 actions (seed 1's four take small steps)
   const PlanResult raw = plan(throw_problem);
   ASSERT_EQ(raw.status, PlanStatus::solved);
   const double accuracy = 1e-6;

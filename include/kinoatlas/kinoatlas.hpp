@@ -2,6 +2,7 @@
 // Everything of kinoatlas's public API, in pipeline order (docs/DESIGN.md):
 // load a model, build a problem, plan it, check the plan, execute it, draw it.
 
+#include <kinoatlas/core/box_quadratic.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/core/output_file.hpp>
 #include <kinoatlas/core/point_index.hpp>

@@ -1,6 +1,6 @@
 #include "planning/box_least_squares.hpp"
 
-#include <Eigen/Cholesky>
+#include <kinoatlas/core/box_quadratic.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -43,7 +43,9 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
   BoxLeastSquaresResult result;
   const int n = static_cast<int>(p.size());
   VecX r(rows), r_trial(rows);
-  MatX jacobian(rows, n);
+  MatX jacobian(rows, n), normal(n, n), system(n, n);
+  VecX gradient(n), step(n), step_lo(n), step_hi(n), trial(n);
+  BoxQuadratic box(n);
   auto evaluate = [&](const VecX& at, VecX& out) {
     ++result.evaluations;
     return residual(at, out);
@@ -68,8 +70,8 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
   };
   // Broyden's update: the least change to the Jacobian that maps `step` to
   // the change of the residual, r_trial - r, it caused.
-  auto secant_update = [&](const VecX& step) {
-    if (step.squaredNorm() > 0.0) jacobian += (r_trial - r - jacobian * step) * step.transpose() / step.squaredNorm();
+  auto secant_update = [&](const VecX& dp) {
+    if (dp.squaredNorm() > 0.0) jacobian += (r_trial - r - jacobian * dp) * dp.transpose() / dp.squaredNorm();
   };
   if (!finite_differences()) {
     result.norm = r.norm();
@@ -84,22 +86,19 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
     if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) break;
     if (it == kEarlySteps && history[it] > kEarlyRatio * history[0]) break;
     ++result.iterations;
-    const MatX normal = jacobian.transpose() * jacobian;
-    VecX gradient = jacobian.transpose() * r;
-    MatX system = normal;
+    // The damped step within the box, solved as the box-constrained
+    // quadratic it is: a step taken without the bounds and clipped to them
+    // is not a descent direction, and most of a bang-bang plan's forces
+    // start at their limits (on the throw's seeds 1-40, session 21: 13
+    // meetings given up instead of 115).
+    normal.noalias() = jacobian.transpose() * jacobian;
+    gradient.noalias() = jacobian.transpose() * r;
+    system = normal;
     system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
-    // A parameter at a bound that descent would push further out stays
-    // there: left in the system, its clipped step would spoil the others'
-    // (most of a bang-bang plan's forces sit at their limits).
-    for (int i = 0; i < n; ++i) {
-      if ((p[i] <= lo[i] && gradient[i] > 0.0) || (p[i] >= hi[i] && gradient[i] < 0.0)) {
-        system.row(i).setZero();
-        system.col(i).setZero();
-        system(i, i) = 1.0;
-        gradient[i] = 0.0;
-      }
-    }
-    const VecX trial = (p - system.ldlt().solve(gradient)).cwiseMax(lo).cwiseMin(hi);
+    step_lo = lo - p, step_hi = hi - p;
+    step.setZero();
+    box.minimise(system, gradient, step_lo, step_hi, step);
+    trial = (p + step).cwiseMax(lo).cwiseMin(hi);
     const bool defined = evaluate(trial, r_trial);
     if (defined && r_trial.norm() < r.norm()) {
       secant_update(trial - p);

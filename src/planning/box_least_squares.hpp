@@ -6,7 +6,8 @@
 // own: the Jacobian is taken by forward differences (one evaluation per
 // parameter), then kept up to date by Broyden's rank-one secant updates
 // (no evaluation), and taken afresh only when steps with more damping keep
-// failing.
+// failing. Each step is the damped linear model's minimiser within the box
+// (core/box_quadratic.hpp).
 
 #include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/core/types.hpp>

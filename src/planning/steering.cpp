@@ -7,11 +7,12 @@
 namespace kinoatlas {
 
 LinearisedSteering::LinearisedSteering(const Model& model, const StateMetric& metric)
-    : model_(&model), metric_(&metric), data_(model) {
+    : model_(&model), metric_(&metric), data_(model), box_(model.na()) {
   const int nq = model.nq(), na = model.na();
   q_.resize(nq);
   v_.resize(nq);
   limit_ = effort_limits(model);
+  lower_ = -limit_;
   a0_.resize(nq);
   predicted_.resize(2 * nq);
   residual_.resize(2 * nq);
@@ -19,69 +20,7 @@ LinearisedSteering::LinearisedSteering(const Model& model, const StateMetric& me
   jacobian_.resize(2 * nq, na);
   hessian_.resize(na, na);
   gradient_.resize(na);
-  system_.resize(na, na);
-  rhs_.resize(na);
   unit_.resize(na);
-  direction_.resize(na);
-  held_.resize(na);
-  ldlt_ = Eigen::LDLT<MatX>(na);
-}
-
-// A primal active-set method for min 1/2 u'Hu + g'u over |u_i| <= limit_i
-// (convex): u stays feasible; each round moves towards the minimiser over
-// the free forces until a bound blocks (that force is then held there), and
-// releases the held force whose multiplier has the wrong sign once none
-// blocks. It ends in at most a few rounds per force.
-void LinearisedSteering::minimise_in_box(VecX& u) {
-  const int na = static_cast<int>(u.size());
-  held_.setZero();  // 0 free, -1 at the lower limit, +1 at the upper
-  for (int round = 0; round < 4 * na + 4; ++round) {
-    // The minimiser over the free forces with the held ones fixed.
-    system_ = hessian_;
-    rhs_ = -gradient_;
-    for (int i = 0; i < na; ++i) {
-      if (held_[i] == 0) continue;
-      rhs_ -= hessian_.col(i) * u[i];
-      system_.row(i).setZero();
-      system_.col(i).setZero();
-      system_(i, i) = 1.0;
-    }
-    for (int i = 0; i < na; ++i)
-      if (held_[i] != 0) rhs_[i] = u[i];
-    // Relative regularisation; a force with no effect at all goes to zero.
-    for (int i = 0; i < na; ++i) system_(i, i) = system_(i, i) > 0.0 ? system_(i, i) * (1.0 + 1e-12) : 1.0;
-    ldlt_.compute(system_);
-    direction_ = ldlt_.solve(rhs_) - u;
-    double step = 1.0;
-    int blocking = -1;
-    for (int i = 0; i < na; ++i) {
-      if (held_[i] != 0 || direction_[i] == 0.0) continue;
-      const double room = (direction_[i] > 0.0 ? limit_[i] : -limit_[i]) - u[i];
-      if (room / direction_[i] < step) {
-        step = std::max(0.0, room / direction_[i]);
-        blocking = i;
-      }
-    }
-    u += step * direction_;
-    if (blocking >= 0) {
-      held_[blocking] = direction_[blocking] > 0.0 ? 1 : -1;
-      u[blocking] = held_[blocking] * limit_[blocking];
-      continue;
-    }
-    // Optimal over the free set: release a held force that wants inwards.
-    direction_.noalias() = hessian_ * u + gradient_;  // the gradient at u
-    int release = -1;
-    double worst = 0.0;
-    for (int i = 0; i < na; ++i) {
-      const double pull = held_[i] * direction_[i];  // > 0: descent points inside
-      if (held_[i] != 0 && pull > worst + 1e-12 * (1.0 + std::abs(gradient_[i]))) {
-        worst = pull;
-        release = i;
-      }
-    }
-    if (release < 0) return;
-    held_[release] = 0;
-  }
 }
 
 bool LinearisedSteering::linearise(Eigen::Ref<const VecX> x) {
@@ -118,7 +57,7 @@ bool LinearisedSteering::action(Eigen::Ref<const VecX> target, double time, VecX
   }
   hessian_.noalias() = jacobian_.transpose() * jacobian_;
   gradient_.noalias() = jacobian_.transpose() * residual_;
-  minimise_in_box(u);
+  box_.minimise(hessian_, gradient_, lower_, limit_, u);
   residual_.noalias() += jacobian_ * u;
   predicted_distance_ = residual_.norm();
   return u.allFinite();

@@ -10,14 +10,13 @@
 // and the action returned minimises the planner metric's distance from the
 // prediction to the target within the effort limits: a box-constrained
 // least-squares problem in n_a unknowns, solved exactly by an active-set
-// method (it is convex). T may be negative (a backward tree). The
+// method (it is convex; core/box_quadratic.hpp). T may be negative (a backward tree). The
 // prediction is first order, so the planner still simulates the true motion
 // and keeps the candidate only if it comes closest.
 
+#include <kinoatlas/core/box_quadratic.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/manifold/metric.hpp>
-
-#include <Eigen/Cholesky>
 
 namespace kinoatlas {
 
@@ -43,22 +42,17 @@ class LinearisedSteering {
   double predicted_distance() const { return predicted_distance_; }
 
  private:
-  void minimise_in_box(VecX& u);
-
   const Model* model_;
   const StateMetric* metric_;
   DynamicsData data_;
-  VecX q_, v_, limit_;
+  VecX q_, v_, limit_, lower_;  // lower_ = -limit_
   VecX a0_, predicted_, residual_;
   MatX effect_;     // d ddq / d u, nq x na
   MatX jacobian_;   // d (weighted predicted difference) / d u, 2 nq x na
   MatX hessian_;
   VecX gradient_;
-  MatX system_;
-  VecX rhs_, direction_;
   VecX unit_;  // one actuator's unit force, for A's columns
-  Eigen::VectorXi held_;
-  Eigen::LDLT<MatX> ldlt_;
+  BoxQuadratic box_;
   double predicted_distance_ = 0.0;
 };
 
