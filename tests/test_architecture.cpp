@@ -157,6 +157,41 @@ TEST(MotionTree, HasChildNearIsThatOfTheParentsOwnChildren) {
   EXPECT_GT(near_found, 20);  // the queries also test the true case
 }
 
+// has_child_with_action against brute force: actions from a small set of
+// saturated corners, so that siblings and strangers share them.
+TEST(MotionTree, HasChildWithActionIsThatOfTheParentsOwnChildren) {
+  const Problem p = shipped_problem("five_bar_throw");
+  const StateManifold manifold(p.model, p.avoidance);
+  const StateMetric metric(manifold);
+  MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
+  std::mt19937 rng(7);
+  const VecX x = manifold.compose(p.start_q, p.start_v, 1.0);
+  std::vector<VecX> actions;
+  std::vector<int> parents;
+  const auto corner = [&] {
+    VecX u(p.model.na());
+    for (int i = 0; i < u.size(); ++i) u[i] = std::uniform_int_distribution<int>(0, 1)(rng) ? 15.0 : -15.0;
+    return u;
+  };
+  for (int i = 0; i < 300; ++i) {
+    const int parent = i == 0 ? -1 : std::uniform_int_distribution<int>(0, std::max(0, i / 6))(rng);
+    actions.push_back(corner());
+    parents.push_back(parent);
+    ASSERT_EQ(tree.add(x, -1, parent, actions.back(), 0.1), i);
+  }
+  int found = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const int node = std::uniform_int_distribution<int>(0, 299)(rng);
+    VecX u = corner();
+    if (k % 3 == 0) u[0] = std::nextafter(u[0], 0.0);  // exactly, not nearly
+    bool brute = false;
+    for (int c = 0; c < 300; ++c) brute = brute || (parents[c] == node && actions[c] == u);
+    EXPECT_EQ(tree.has_child_with_action(node, u), brute) << "node " << node << ", query " << k;
+    found += brute;
+  }
+  EXPECT_GT(found, 50);
+}
+
 TEST(TrajectoryFile, PlanRoundTripKeepsEveryNumberAndTheJunction) {
   Problem p = shipped_problem("four_bar_lift");
   p.planner.close_gap = false;

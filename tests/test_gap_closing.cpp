@@ -133,21 +133,29 @@ TEST(GapClosing, ClosingStepsAreRefinedToTheIntegratorsLocalError) {
   // The throw (the lift's motions are too slow for its 4 ms steps to err).
   Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
   throw_problem.planner.close_gap = false;
-  throw_problem.planner.seed = 3;  // a meeting closed with 16 actions (seed 1's four take small steps)
-  const PlanResult raw = plan(throw_problem);
-  ASSERT_EQ(raw.status, PlanStatus::solved);
   const double accuracy = 1e-6;
-  double unchecked = 0.0, checked = 0.0;
-  for (const double local_error : {0.0, accuracy}) {
+  // The first seed whose unchecked closing needs refining (many close
+  // with four actions of small steps, some not at all).
+  int refined = 0;
+  for (std::uint64_t seed = 1; seed <= 12 && refined == 0; ++seed) {
+    throw_problem.planner.seed = seed;
+    const PlanResult raw = plan(throw_problem);
+    ASSERT_EQ(raw.status, PlanStatus::solved);
+    Problem unchecked_problem = throw_problem;
+    unchecked_problem.planner.integration.local_error = 0.0;
+    Trajectory unchecked = raw.trajectory;
+    if (!close_gap(unchecked_problem, unchecked).closed ||
+        closing_step_error(unchecked_problem, raw.trajectory, unchecked) <= 2 * accuracy)
+      continue;
     Problem problem = throw_problem;
-    problem.planner.integration.local_error = local_error;
-    Trajectory t = raw.trajectory;
-    const GapClosingResult r = close_gap(problem, t);
-    ASSERT_TRUE(r.closed) << "local_error " << local_error << ": " << r.message;
-    (local_error == 0.0 ? unchecked : checked) = closing_step_error(problem, raw.trajectory, t);
+    problem.planner.integration.local_error = accuracy;
+    Trajectory checked = raw.trajectory;
+    const GapClosingResult r = close_gap(problem, checked);
+    ASSERT_TRUE(r.closed) << "seed " << seed << ": " << r.message;
+    EXPECT_LE(closing_step_error(problem, raw.trajectory, checked), 2 * accuracy) << "seed " << seed;
+    refined = static_cast<int>(seed);
   }
-  EXPECT_GT(unchecked, 2 * accuracy);  // the case needs refining
-  EXPECT_LE(checked, 2 * accuracy);
+  EXPECT_GT(refined, 0) << "no seed's closing needed refining";
 }
 
 TEST(GapClosing, FailureKeepsTheRawPlan) {

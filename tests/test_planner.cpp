@@ -214,11 +214,10 @@ TEST(Planner, AlwaysExtendGrowsBothTreesMostIterations) {
   p.planner.always_extend = false;
   const PlanResult closer = plan(p);
   ASSERT_EQ(closer.status, PlanStatus::limit_reached) << closer.message;
-  // Motions per iteration (two extensions each), added or dropped as
-  // repeats of a sibling: measured 1.66 and 0.80.
-  const auto motions = [](const PlanResult& r) { return r.stats.nodes + r.stats.repeated_motions; };
-  EXPECT_GT(motions(always), 1.5 * always.stats.iterations);
-  EXPECT_LT(motions(closer), 1.0 * closer.stats.iterations);
+  // Nodes per iteration (two extensions each; an action a sibling already
+  // ran adds none either way): measured 0.87 and 0.62.
+  EXPECT_GT(always.stats.nodes, 0.8 * always.stats.iterations);
+  EXPECT_LT(closer.stats.nodes, 0.7 * closer.stats.iterations);
 }
 
 // A motion that ends where a sibling's does is not added: the throw's

@@ -51,6 +51,12 @@ bool MotionTree::has_child_near(int node, const VecX& x, double distance) const 
   return false;
 }
 
+bool MotionTree::has_child_with_action(int node, const VecX& action) const {
+  for (int c = first_child_[node]; c >= 0; c = next_sibling_[c])
+    if (this->action(c) == action) return true;
+  return false;
+}
+
 Eigen::Map<const VecX> MotionTree::state(int node) const {
   return Eigen::Map<const VecX>(states_.data() + node * state_dim_, state_dim_);
 }

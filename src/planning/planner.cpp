@@ -75,7 +75,10 @@ class AtlasRrt {
   // The extension's candidate actions into candidate_u_, the ones to
   // simulate first in order_; returns how many to simulate.
   int draw_candidates(const MotionTree& tree, int from, const VecX& target);
-  bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best);
+  // Simulates the candidates from node `from` and keeps the best motion in
+  // `best`; false when none is added. Counts in `repeated` the candidates
+  // not simulated because a child of the node was reached by that action.
+  bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated);
   void append_edge(Trajectory& t, const MotionTree& tree, int child, bool reverse);
   Trajectory extract(const MotionTree& start_tree, int start_node,
                      const MotionTree* goal_tree, int goal_node);
@@ -142,13 +145,20 @@ int AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& targ
   return simulated;
 }
 
-bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best) {
+bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated) {
   const double time = tree.direction() * problem_.planner.action_time;
   const int simulated = draw_candidates(tree, from, target);
   best.distance = metric_.distance(tree.state(from), target);
-  bool found = false, whole = false;
+  bool found = false, whole = false, first = true;
   for (int i = 0; i < simulated; ++i) {
     const VecX& u = candidate_u_[order_[i]];
+    // The same action from the same node runs the same motion (a saturated
+    // steering action repeats whatever the target; only where it is cut
+    // differs): it is not simulated again (docs/PLANNER.md).
+    if (tree.has_child_with_action(from, u)) {
+      ++repeated;
+      continue;
+    }
     candidate_.x = tree.state(from);  // sized once: no allocation per candidate
     candidate_.chart = tree.chart(from);
     double elapsed = 0.0;
@@ -165,7 +175,8 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
       }
     };
     const StepStatus status = integrator_.integrate(candidate_, u, time, elapsed, closest);
-    if (i == 0 && !found && status == StepStatus::ok && elapsed != 0.0) {  // the best-predicted action ran whole
+    // The best-predicted action that was simulated ran whole.
+    if (std::exchange(first, false) && !found && status == StepStatus::ok && elapsed != 0.0) {
       fallback_.x = candidate_.x;
       fallback_.chart = candidate_.chart;
       fallback_.u = u;
@@ -242,7 +253,7 @@ std::optional<std::pair<int, int>> AtlasRrt::grow(MotionTree& tree, const Motion
   const bool bidirectional = problem_.planner.bidirectional;
   const VecX target = draw_target(other, bidirectional);
   const int near = monitor.timed_nearest(tree, target);
-  if (!extend(tree, near, target, motion_)) return std::nullopt;
+  if (!extend(tree, near, target, motion_, monitor.repeated_motions)) return std::nullopt;
   // The same action from the same node ends in the same state (a saturated
   // steering action repeats whatever the target): a copy of a sibling would
   // add nothing but a second meeting as hopeless as the first.

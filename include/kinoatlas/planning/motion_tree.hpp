@@ -32,6 +32,8 @@ class MotionTree {
   int parent(int node) const { return parent_[node]; }
   // Whether a child of `node` lies within `distance` of x (planner metric).
   bool has_child_near(int node, const VecX& x, double distance) const;
+  // Whether a child of `node` was reached by exactly `action`.
+  bool has_child_with_action(int node, const VecX& action) const;
   int chart(int node) const { return chart_[node]; }
   double duration(int node) const { return duration_[node]; }
   // Root-to-node indices.

@@ -60,7 +60,10 @@ struct PlannerStats {
   int threads = 1;                // searches run in parallel (planner.threads)
   std::uint64_t search_seed = 0;  // seed of the search whose result this is (= seed with one thread)
   double best_gap = 0.0;  // closest the trees (or the tree and the goal) came, metric units
-  long repeated_motions = 0;    // extensions not added: a sibling ends where they end
+  // Candidate motions not added as repeats of a sibling's: an action a
+  // child of the node already ran (not simulated again), or a motion that
+  // ends where a sibling's does.
+  long repeated_motions = 0;
   double nearest_time_s = 0.0;  // wall time in nearest-neighbour queries
   // Heap in use at the end of the search beyond what it was at its start
   // (the trees, the atlas and their indices; they only grow, so this is the
