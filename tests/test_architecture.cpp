@@ -87,10 +87,18 @@ TEST(PointIndex, NearestAndWithinAgreeWithBruteForce) {
   }
 }
 
-TEST(MotionTree, NearestIsTheMetricsNearestNode) {
+// The throw's manifold and metric, for motion trees built by hand.
+struct ThrowSpace {
+  ThrowSpace() = default;
+  ThrowSpace(const ThrowSpace&) = delete;  // the manifold and metric point into it
   const Problem p = shipped_problem("five_bar_throw");
-  const StateManifold manifold(p.model, p.avoidance);
-  const StateMetric metric(manifold);
+  const StateManifold manifold{p.model, p.avoidance};
+  const StateMetric metric{manifold};
+};
+
+TEST(MotionTree, NearestIsTheMetricsNearestNode) {
+  const ThrowSpace space;
+  const auto& [p, manifold, metric] = space;
   MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
   std::mt19937 rng(11);
   std::vector<VecX> states;
@@ -122,9 +130,8 @@ TEST(MotionTree, NearestIsTheMetricsNearestNode) {
 
 // has_child_near against brute force over all nodes with that parent.
 TEST(MotionTree, HasChildNearIsThatOfTheParentsOwnChildren) {
-  const Problem p = shipped_problem("five_bar_throw");
-  const StateManifold manifold(p.model, p.avoidance);
-  const StateMetric metric(manifold);
+  const ThrowSpace space;
+  const auto& [p, manifold, metric] = space;
   MotionTree tree(metric, -1, manifold.ambient_dim(), p.model.na());
   std::mt19937 rng(5);
   std::vector<VecX> states;
@@ -160,9 +167,8 @@ TEST(MotionTree, HasChildNearIsThatOfTheParentsOwnChildren) {
 // has_child_with_action against brute force: actions from a small set of
 // saturated corners, so that siblings and strangers share them.
 TEST(MotionTree, HasChildWithActionIsThatOfTheParentsOwnChildren) {
-  const Problem p = shipped_problem("five_bar_throw");
-  const StateManifold manifold(p.model, p.avoidance);
-  const StateMetric metric(manifold);
+  const ThrowSpace space;
+  const auto& [p, manifold, metric] = space;
   MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
   std::mt19937 rng(7);
   const VecX x = manifold.compose(p.start_q, p.start_v, 1.0);
