@@ -95,7 +95,8 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
     gradient.noalias() = jacobian.transpose() * r;
     system = normal;
     system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
-    step_lo = lo - p, step_hi = hi - p;
+    step_lo = lo - p;
+    step_hi = hi - p;
     step.setZero();
     box.minimise(system, gradient, step_lo, step_hi, step);
     trial = (p + step).cwiseMax(lo).cwiseMin(hi);

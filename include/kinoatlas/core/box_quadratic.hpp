@@ -1,9 +1,9 @@
 #pragma once
 // A convex quadratic minimised within a box: min 1/2 x'Hx + g'x subject to
 // lo <= x <= hi, with H symmetric positive semi-definite and g in its range
-// (a least-squares problem: H = J'J, g = J'r). Linearised
-// steering's action (n_a unknowns) and the gap closer's damped Gauss-Newton
-// step (up to 3 per adjusted action) are such problems.
+// (a least-squares problem: H = J'J, g = J'r). Linearised steering's action
+// (n_a unknowns) and the gap closer's damped Gauss-Newton step (up to 3 per
+// adjusted action) are such problems.
 
 #include <kinoatlas/core/types.hpp>
 
@@ -16,8 +16,8 @@ namespace kinoatlas {
 // coordinate is then held there), and releases the held coordinate whose
 // multiplier has the wrong sign once none blocks. It ends in at most a few
 // rounds per coordinate. A coordinate with no curvature at all (a zero
-// column of J) goes to zero. The workspace is sized once: minimise() allocates
-// nothing for problems of the constructor's size.
+// column of J) goes to zero. The workspace is sized once: minimise()
+// allocates nothing for problems of the constructor's size.
 class BoxQuadratic {
  public:
   explicit BoxQuadratic(int n = 0);

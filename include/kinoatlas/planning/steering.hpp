@@ -10,9 +10,10 @@
 // and the action returned minimises the planner metric's distance from the
 // prediction to the target within the effort limits: a box-constrained
 // least-squares problem in n_a unknowns, solved exactly by an active-set
-// method (it is convex; core/box_quadratic.hpp). T may be negative (a backward tree). The
-// prediction is first order, so the planner still simulates the true motion
-// and keeps the candidate only if it comes closest.
+// method (it is convex; core/box_quadratic.hpp). T may be negative (a
+// backward tree). The prediction is first order, so the planner still
+// simulates the true motion and keeps the candidate only if it comes
+// closest.
 
 #include <kinoatlas/core/box_quadratic.hpp>
 #include <kinoatlas/model/dynamics.hpp>
