@@ -174,8 +174,9 @@ TEST(MotionTree, HasChildWithActionIsThatOfTheParentsOwnChildren) {
   const VecX x = manifold.compose(p.start_q, p.start_v, 1.0);
   std::vector<VecX> actions;
   std::vector<int> parents;
+  const int na = p.model.na();  // a structured binding is not captured (clang 14)
   const auto corner = [&] {
-    VecX u(p.model.na());
+    VecX u(na);
     for (int i = 0; i < u.size(); ++i) u[i] = std::uniform_int_distribution<int>(0, 1)(rng) ? 15.0 : -15.0;
     return u;
   };
