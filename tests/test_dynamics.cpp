@@ -239,6 +239,32 @@ VecX five_bar_with_aligned_distal_links(double q1) {
   return q;
 }
 
+// d/dt log|det(Phi_r)| from d/dt(Phi_q) (planar models) is Jacobi's formula
+// with the Hessian, grad(det) . v / det, and the finite difference of
+// log|det| along v; with the inverse the partitioned solve left and without.
+TEST_P(ShippedModel, LogRateOfTheSingularityFunctionIsJacobisFormula) {
+  const Model model = shipped_model(GetParam());
+  if (model.spatial || model.ne() == 0) GTEST_SKIP() << "planar loops only";
+  DynamicsData data(model), reference(model);
+  const double eps = 1e-6;
+  at_random_states(model, 27, 10, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
+    const double det = singularity_gradient(model, q, reference);
+    const double expected = reference.det_gradient.dot(v) / det;
+    const double fd = (std::log(std::abs(singularity_function(model, q + eps * v, reference))) -
+                       std::log(std::abs(singularity_function(model, q - eps * v, reference)))) / (2 * eps);
+    EXPECT_NEAR(expected, fd, 1e-6 * (1 + std::abs(fd))) << "trial " << trial;
+    for (const bool solved : {false, true}) {
+      compute_mass_and_bias(model, q, v, data, ClosureOrder::jacobian_rate);
+      if (solved) solve_forward_dynamics(model, u, data);
+      EXPECT_EQ(data.phi_r_inverted, solved);
+      double det_out = 0.0;
+      const double rate = singularity_log_rate(model, data, det_out);
+      EXPECT_NEAR(det_out, det, 1e-12 * std::abs(det)) << "trial " << trial;
+      EXPECT_NEAR(rate, expected, 1e-10 * (1 + std::abs(expected))) << "trial " << trial << ", solved " << solved;
+    }
+  });
+}
+
 // At a forward singularity Phi_r is singular, but Phi_q is not: the
 // Lagrange system stays well posed, and forward dynamics gives its
 // accelerations (what the planner's margin avoids is the actuators losing

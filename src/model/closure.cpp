@@ -10,6 +10,7 @@ ClosureData::ClosureData(const Model& model)
       phi_q(MatX::Zero(model.ne(), model.nq())),
       phi_q_rate_v(VecX::Zero(model.ne())),
       phi_qq(MatX::Zero(model.ne(), model.nq() * model.nq())),
+      phi_q_rate(MatX::Zero(model.ne(), model.nq())),
       walk(model),
       spatial_walk(model),
       loop_phi(Vec6::Zero()),
@@ -132,6 +133,10 @@ void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOr
     if (want_rates) {
       data.phi_q_rate_v.segment<2>(row) = data.walk.jacobian_rate_times_v.head<2>();
       data.phi_q_rate_v[row + 2] = 0.0;  // the angle row is linear in q
+    }
+    if (want_rates && order == ClosureOrder::jacobian_rate) {
+      path_jacobian_rate(model, loop, data.walk, data.phi_q_rate.middleRows<2>(row));
+      data.phi_q_rate.row(row + 2).setZero();
     }
     if (order == ClosureOrder::hessian) {
       data.phi_qq.row(row + 2).setZero();

@@ -95,6 +95,7 @@ void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, Dyn
     add_planar_bodies(model, q, v, data);
   }
   for (int i = 0; i < model.nq(); ++i) data.bias[i] += model.joints[i].damping * v[i];
+  data.phi_r_inverted = false;
   if (model.ne() > 0) compute_closure(model, q, &v, closure_order, data.closure);
 }
 
@@ -111,7 +112,9 @@ double invert_phi_r(const Model& model, DynamicsData& data) {
   if (data.phi_r.rows() == 3) {  // one planar loop: closed forms, several times cheaper
     const Eigen::Matrix3d phi_r = data.phi_r;
     data.phi_r_inverse = phi_r.inverse();
-    return phi_r.determinant();
+    data.phi_r_det = phi_r.determinant();
+    data.phi_r_inverted = true;
+    return data.phi_r_det;
   }
   data.phi_r_lu.compute(data.phi_r);
   // P^-1 L^-1 ... in place: Eigen's inverse() would allocate.
@@ -120,7 +123,9 @@ double invert_phi_r(const Model& model, DynamicsData& data) {
   for (Eigen::Index i = 0; i < rows.size(); ++i) data.phi_r_inverse(rows(i), i) = 1.0;
   data.phi_r_lu.matrixLU().triangularView<Eigen::UnitLower>().solveInPlace(data.phi_r_inverse);
   data.phi_r_lu.matrixLU().triangularView<Eigen::Upper>().solveInPlace(data.phi_r_inverse);
-  return data.phi_r_lu.determinant();
+  data.phi_r_det = data.phi_r_lu.determinant();
+  data.phi_r_inverted = true;
+  return data.phi_r_det;
 }
 
 double norm_1(const MatX& m) { return m.cwiseAbs().colwise().sum().maxCoeff(); }
@@ -303,6 +308,17 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
     data.det_gradient[k] = det * trace;
   }
   return det;
+}
+
+double singularity_log_rate(const Model& model, DynamicsData& data, double& det) {
+  det = 1.0;
+  if (model.ne() == 0) return 0.0;
+  det = data.phi_r_inverted ? data.phi_r_det : invert_phi_r(model, data);
+  // trace(Phi_r^-1 dPhi_r/dt) = sum_{a,b} inv(a,b) * d phi_r(b,a)/dt
+  double trace = 0.0;
+  for (std::size_t a = 0; a < model.unactuated.size(); ++a)
+    trace += data.phi_r_inverse.row(static_cast<Eigen::Index>(a)).dot(data.closure.phi_q_rate.col(model.unactuated[a]));
+  return trace;
 }
 
 }  // namespace kinoatlas

@@ -100,6 +100,21 @@ void walk_path(const Model& model, const Path& path, const Vec3& local_point,
   }
 }
 
+void path_jacobian_rate(const Model& model, const Path& path, const PathKinematics& walk,
+                        Eigen::Ref<Eigen::Matrix<double, 2, Eigen::Dynamic>> rate) {
+  rate.setZero();
+  // Column j of a revolute joint is w_j perp(x - o_j), of a slide its axis,
+  // which turns with the link it leaves (as in walk_path's d/dt(J) v).
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Joint& joint = model.joints[path[i].joint];
+    const int j = path[i].joint;
+    if (joint.type == JointType::revolute)
+      rate.col(j) = turn_rate(joint, path[i].direction) * perp(walk.point_rate - walk.joint_point_rate[i]);
+    else
+      rate.col(j) = path[i].direction * walk.leaving_angular_rate[i] * perp(walk.slide_axis[i]);
+  }
+}
+
 void path_hessian(const Model& model, const Path& path, const PathKinematics& walk,
                   Eigen::Ref<Eigen::Matrix<double, 2, Eigen::Dynamic>> hessian) {
   const int nq = model.nq();

@@ -27,6 +27,7 @@ struct ClosureData {
   MatX phi_q;            // dPhi/dq, ne x nq
   VecX phi_q_rate_v;     // d/dt(Phi_q) v, ne (the acceleration's velocity term)
   MatX phi_qq;           // d^2 Phi / dq_j dq_k in column j*nq + k, ne x nq^2
+  MatX phi_q_rate;       // d/dt(Phi_q), ne x nq (planar, ClosureOrder::jacobian_rate)
   PathKinematics walk;
 
   // Spatial models only (empty otherwise): one loop's six rows before the
@@ -48,6 +49,7 @@ enum class ClosureOrder {
   residual,        // phi
   jacobian,        // + phi_q
   velocity,        // + phi_q_rate_v (needs v)
+  jacobian_rate,   // + phi_q_rate (needs v; planar models only)
   hessian          // + phi_qq (and phi_q_rate_v when v is given)
 };
 

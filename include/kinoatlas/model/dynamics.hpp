@@ -44,11 +44,16 @@ struct DynamicsData {
   MatX phi_r;
   Eigen::PartialPivLU<MatX> phi_r_lu;
   MatX phi_r_inverse;
+  // phi_r_inverse and its determinant belong to the closure now in `closure`
+  // (set where Phi_r is inverted, cleared by compute_mass_and_bias).
+  bool phi_r_inverted = false;
+  double phi_r_det = 0.0;
   VecX det_gradient;  // result of singularity_gradient
 };
 
 // M(q) and h(q, v) into data.mass and data.bias; also leaves Phi, Phi_q and
-// d/dt(Phi_q) v (and Phi_qq with ClosureOrder::hessian) in data.closure.
+// d/dt(Phi_q) v (and d/dt(Phi_q) with ClosureOrder::jacobian_rate, Phi_qq
+// with ClosureOrder::hessian) in data.closure.
 void compute_mass_and_bias(const Model& model, const VecX& q, const VecX& v, DynamicsData& data,
                            ClosureOrder closure_order = ClosureOrder::velocity);
 
@@ -85,5 +90,11 @@ double singularity_function_from_closure(const Model& model, DynamicsData& data)
 double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data);
 // The same from the closure terms already in data.closure (ClosureOrder::hessian).
 double singularity_gradient_from_closure(const Model& model, DynamicsData& data);
+// d/dt log|det(Phi_r)| = trace(Phi_r^-1 d/dt(Phi_r)) at the state of the
+// last compute_mass_and_bias, from its closure's d/dt(Phi_q)
+// (ClosureOrder::jacobian_rate: planar models); Phi_r's inverse is the one
+// solve_forward_dynamics made, if it made one. det(Phi_r) into `det`;
+// needs det != 0.
+double singularity_log_rate(const Model& model, DynamicsData& data, double& det);
 
 }  // namespace kinoatlas

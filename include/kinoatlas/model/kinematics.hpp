@@ -51,6 +51,12 @@ struct PathKinematics {
 void walk_path(const Model& model, const Path& path, const Vec3& local_point,
                const VecX& q, const VecX* v, PathKinematics& out);
 
+// The rate of the walk's (x, y) Jacobian after walk_path at (q, v):
+// d/dt(J) in `rate` (2 x nq), from the joint points' rates (O(path), where
+// path_hessian's contraction with v is O(path^2)).
+void path_jacobian_rate(const Model& model, const Path& path, const PathKinematics& walk,
+                        Eigen::Ref<Eigen::Matrix<double, 2, Eigen::Dynamic>> rate);
+
 // Second derivatives of the walk's (x, y) after walk_path: column j*nq + k of
 // `hessian` (2 x nq*nq) is d^2 (x, y) / dq_j dq_k. The angle is linear in q,
 // so its second derivatives are zero and not stored.
