@@ -257,9 +257,8 @@ TEST_P(ShippedModel, LogRateOfTheSingularityFunctionIsJacobisFormula) {
       compute_mass_and_bias(model, q, v, data, ClosureOrder::jacobian_rate);
       if (solved) solve_forward_dynamics(model, u, data);
       EXPECT_EQ(data.phi_r_inverted, solved);
-      double det_out = 0.0;
-      const double rate = singularity_log_rate(model, data, det_out);
-      EXPECT_NEAR(det_out, det, 1e-12 * std::abs(det)) << "trial " << trial;
+      const double rate = singularity_log_rate(model, data);
+      EXPECT_NEAR(data.phi_r_det, det, 1e-12 * std::abs(det)) << "trial " << trial;
       EXPECT_NEAR(rate, expected, 1e-10 * (1 + std::abs(expected))) << "trial " << trial << ", solved " << solved;
     }
   });

@@ -103,8 +103,7 @@ void StateManifold::vector_field(const VecX& x, const VecX& u, ManifoldData& dat
   data.dx.segment(nq, nq) = solve_forward_dynamics(*model_, u, data.dynamics);
   if (order == ClosureOrder::jacobian_rate) {
     // Eq. (6) by Jacobi's formula: db/dt = -b d/dt log|det(Phi_r)|.
-    double det = 0.0;
-    data.dx[2 * nq] = -b(x) * singularity_log_rate(*model_, data.dynamics, det);
+    data.dx[2 * nq] = -b(x) * singularity_log_rate(*model_, data.dynamics);
   } else if (has_b()) {
     const double det = singularity_gradient_from_closure(*model_, data.dynamics);
     data.dx[2 * nq] = -(b(x) / det) * data.dynamics.det_gradient.dot(data.v);  // Eq. (6)

@@ -310,14 +310,15 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
   return det;
 }
 
-double singularity_log_rate(const Model& model, DynamicsData& data, double& det) {
-  det = 1.0;
+double singularity_log_rate(const Model& model, DynamicsData& data) {
   if (model.ne() == 0) return 0.0;
-  det = data.phi_r_inverted ? data.phi_r_det : invert_phi_r(model, data);
+  if (!data.phi_r_inverted) invert_phi_r(model, data);
   // trace(Phi_r^-1 dPhi_r/dt) = sum_{a,b} inv(a,b) * d phi_r(b,a)/dt
   double trace = 0.0;
-  for (std::size_t a = 0; a < model.unactuated.size(); ++a)
-    trace += data.phi_r_inverse.row(static_cast<Eigen::Index>(a)).dot(data.closure.phi_q_rate.col(model.unactuated[a]));
+  for (std::size_t a = 0; a < model.unactuated.size(); ++a) {
+    const auto inverse_row = data.phi_r_inverse.row(static_cast<Eigen::Index>(a));
+    trace += inverse_row.dot(data.closure.phi_q_rate.col(model.unactuated[a]));
+  }
   return trace;
 }
 

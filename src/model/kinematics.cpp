@@ -21,6 +21,16 @@ double turn_rate(const Joint& joint, int direction) {
 // A planar model's points and directions lie in z = 0.
 Vec2 in_plane(const Vec3& p) { return p.head<2>(); }
 
+// d/dt of the (x, y) Jacobian column of step i of a walk (its rates
+// filled): w_j perp(dx/dt - do_j/dt) for a revolute joint, a slide's axis
+// turning with the link it leaves.
+Vec2 jacobian_rate_column(const Model& model, const PathStep& step, std::size_t i, const PathKinematics& walk) {
+  const Joint& joint = model.joints[step.joint];
+  if (joint.type == JointType::revolute)
+    return turn_rate(joint, step.direction) * perp(walk.point_rate - walk.joint_point_rate[i]);
+  return step.direction * walk.leaving_angular_rate[i] * perp(walk.slide_axis[i]);
+}
+
 }  // namespace
 
 PathKinematics::PathKinematics(const Model& model)
@@ -86,33 +96,17 @@ void walk_path(const Model& model, const Path& path, const Vec3& local_point,
     if (joint.type == JointType::revolute) {
       const double w = turn_rate(joint, dir);
       out.jacobian.col(j) << w * perp(out.point - out.joint_point[i]), w;
-      if (v) {
-        out.jacobian_rate_times_v.head<2>() +=
-            w * (*v)[j] * perp(out.point_rate - out.joint_point_rate[i]);
-      }
     } else {
       out.jacobian.col(j) << dir * out.slide_axis[i], 0.0;
-      if (v) {
-        out.jacobian_rate_times_v.head<2>() +=
-            dir * (*v)[j] * out.leaving_angular_rate[i] * perp(out.slide_axis[i]);
-      }
     }
+    if (v) out.jacobian_rate_times_v.head<2>() += (*v)[j] * jacobian_rate_column(model, path[i], i, out);
   }
 }
 
 void path_jacobian_rate(const Model& model, const Path& path, const PathKinematics& walk,
                         Eigen::Ref<Eigen::Matrix<double, 2, Eigen::Dynamic>> rate) {
   rate.setZero();
-  // Column j of a revolute joint is w_j perp(x - o_j), of a slide its axis,
-  // which turns with the link it leaves (as in walk_path's d/dt(J) v).
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    const Joint& joint = model.joints[path[i].joint];
-    const int j = path[i].joint;
-    if (joint.type == JointType::revolute)
-      rate.col(j) = turn_rate(joint, path[i].direction) * perp(walk.point_rate - walk.joint_point_rate[i]);
-    else
-      rate.col(j) = path[i].direction * walk.leaving_angular_rate[i] * perp(walk.slide_axis[i]);
-  }
+  for (std::size_t i = 0; i < path.size(); ++i) rate.col(path[i].joint) = jacobian_rate_column(model, path[i], i, walk);
 }
 
 void path_hessian(const Model& model, const Path& path, const PathKinematics& walk,

@@ -93,8 +93,8 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
 // d/dt log|det(Phi_r)| = trace(Phi_r^-1 d/dt(Phi_r)) at the state of the
 // last compute_mass_and_bias, from its closure's d/dt(Phi_q)
 // (ClosureOrder::jacobian_rate: planar models); Phi_r's inverse is the one
-// solve_forward_dynamics made, if it made one. det(Phi_r) into `det`;
-// needs det != 0.
-double singularity_log_rate(const Model& model, DynamicsData& data, double& det);
+// solve_forward_dynamics made, if it made one (det(Phi_r) then in
+// data.phi_r_det); needs det != 0.
+double singularity_log_rate(const Model& model, DynamicsData& data);
 
 }  // namespace kinoatlas
