@@ -36,7 +36,9 @@ constexpr double kEarlyRatio = 1.0 / 3.0;
 // before a fresh Jacobian is taken: a retry costs one evaluation, a fresh
 // Jacobian one per parameter (48 for the gap closer's 16 actions). On the
 // throw (seeds 1-20, session 18) 4 retries cut the time spent closing gaps
-// from 8.8 s to 5.2 s in all (2 retries: 6.2 s, 8: 5.7 s).
+// from 8.8 s to 5.2 s in all (2 retries: 6.2 s, 8: 5.7 s). With exact box
+// steps (session 22, seeds 1-80) 2 retries take 0.85x the time of 4 and
+// close as many; none, 1.2x the time of 2.
 BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
                                         const BoxLeastSquaresSettings& settings, const Termination& termination,
                                         VecX& p) {

@@ -25,7 +25,7 @@ struct BoxLeastSquaresSettings {
   double tolerance = 1e-9;   // stops once |r| is at most this
   // Failed steps with a Broyden-updated Jacobian retried with more damping
   // before a fresh Jacobian is taken.
-  int stale_retries = 4;
+  int stale_retries = 2;
 };
 
 struct BoxLeastSquaresResult {

@@ -59,8 +59,13 @@ class Side {
     const Model& m = problem.model;
     if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), rk4_.dynamics) > 0.0 ? 1.0 : -1.0;
     limit_ = effort_limits(m);
+    // As many steps as the planner's integrator took (it met local_error
+    // with them), and no step longer than kStep; the check at the solution
+    // (refine) adds steps where that was not enough. Twice the planner's
+    // steps at 4 ms cost 1.5x the time for as many closings (throw, seeds
+    // 1-40, session 22).
     for (Segment& s : segments_)
-      s.steps = std::max(2 * (s.last - s.first), static_cast<int>(std::ceil(s.duration / kStep)));
+      s.steps = std::max(s.last - s.first, static_cast<int>(std::ceil(s.duration / kStep)));
     const int nq = m.nq();
     checkpoints_.assign(segments_.size(), {VecX(nq), VecX(nq), VecX(x0.size()), 0.0, 0.0, true, 0.0, 0.0});
     last_p_ = VecX::Constant(size(), std::numeric_limits<double>::quiet_NaN());  // nothing simulated yet
@@ -196,7 +201,7 @@ class Side {
   // Projected RK4 with fixed steps: the end state is a smooth function of
   // the actions, as finite differences need (the atlas integrator's chart
   // switches would add jumps of the integration error's size).
-  static constexpr double kStep = 0.004;
+  static constexpr double kStep = 0.008;
 
   bool is_duration(int i) const { return adjust_durations_ && i % per_segment() == problem_.model.na(); }
 
