@@ -9,6 +9,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <vector>
+
 namespace kinoatlas {
 namespace {
 
@@ -191,6 +194,48 @@ TEST(LocalIntegration, AvoidanceStateIsDiffeomorphicToThePlainOne) {
     worst = std::max(worst, (sb.x.head(10) - sp.x).norm());
   }
   EXPECT_LT(worst, 1e-6);
+}
+
+// integrate_while stops after the step its predicate refuses, where
+// integrate runs on: the motion up to there is the same to the bit, and
+// integrating for the elapsed time reproduces its end (the step sequence
+// depends on the states alone; the last step's length to rounding).
+TEST(LocalIntegration, IntegrateWhileStopsAfterTheRefusedStep) {
+  const Model model = testing::shipped_model("five_bar");
+  const StateManifold manifold(model, {true, 0.054});
+  const VecX start = testing::on_manifold(manifold, testing::five_bar_start_q(), VecX::Zero(5));
+  const VecX u = (VecX(2) << 6.0, -4.0).finished();
+  auto run = [&](const std::function<bool(int)>& go_on, std::vector<VecX>& states, double& elapsed) {
+    Atlas atlas(manifold, {});
+    LocalIntegrator integrator(atlas, {IntegrationMethod::rk4, 0.01});
+    ManifoldState state{start};
+    const StepStatus status = integrator.integrate_while(state, u, -0.3, elapsed, [&](double, const ManifoldState& s) {
+      states.push_back(s.x);
+      return go_on(static_cast<int>(states.size()));
+    });
+    EXPECT_EQ(status, StepStatus::ok) << to_string(status);
+    EXPECT_EQ(state.x, states.back());
+  };
+  std::vector<VecX> whole, cut;
+  double whole_time = 0.0, cut_time = 0.0;
+  run([](int) { return true; }, whole, whole_time);
+  ASSERT_GE(whole.size(), 10u);
+  EXPECT_NEAR(whole_time, -0.3, 1e-12);
+  const int stop_at = static_cast<int>(whole.size()) / 2;
+  run([&](int steps) { return steps < stop_at; }, cut, cut_time);
+  ASSERT_EQ(static_cast<int>(cut.size()), stop_at);
+  for (int i = 0; i < stop_at; ++i) EXPECT_EQ(cut[i], whole[i]) << "step " << i;
+  EXPECT_LT(cut_time, 0.0);
+  EXPECT_GT(cut_time, whole_time);
+  double replay_time = 0.0;
+  {
+    Atlas atlas(manifold, {});
+    LocalIntegrator integrator(atlas, {IntegrationMethod::rk4, 0.01});
+    ManifoldState state{start};
+    ASSERT_EQ(integrator.integrate(state, u, cut_time, replay_time), StepStatus::ok);
+    EXPECT_LT((state.x - cut.back()).norm(), 1e-12);
+  }
+  EXPECT_NEAR(replay_time, cut_time, 1e-15);
 }
 
 TEST(SimulateCommand, StopsAtTheMarginWithAClearMessage) {

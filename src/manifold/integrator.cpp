@@ -340,6 +340,15 @@ double LocalIntegrator::step_length(const VecX& x, const VecX& u) {
 StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, double duration,
                                       double& elapsed,
                                       const std::function<void(double, const ManifoldState&)>& on_step) {
+  return integrate_while(state, u, duration, elapsed, [&](double t, const ManifoldState& s) {
+    if (on_step) on_step(t, s);
+    return true;
+  });
+}
+
+StepStatus LocalIntegrator::integrate_while(ManifoldState& state, const VecX& u, double duration,
+                                            double& elapsed,
+                                            const std::function<bool(double, const ManifoldState&)>& go_on) {
   elapsed = 0.0;
   const double direction = duration < 0 ? -1.0 : 1.0;
   const double total = std::abs(duration);
@@ -367,7 +376,7 @@ StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, doubl
     if (status != StepStatus::ok) return status;
     done += h;
     elapsed = direction * done;
-    if (on_step) on_step(elapsed, state);
+    if (!go_on(elapsed, state)) break;
   }
   return StepStatus::ok;
 }

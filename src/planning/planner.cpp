@@ -148,7 +148,8 @@ int AtlasRrt::draw_candidates(const MotionTree& tree, int from, const VecX& targ
 bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated) {
   const double time = tree.direction() * problem_.planner.action_time;
   const int simulated = draw_candidates(tree, from, target);
-  best.distance = metric_.distance(tree.state(from), target);
+  const double start_distance = metric_.distance(tree.state(from), target);
+  best.distance = start_distance;
   bool found = false, whole = false, first = true;
   for (int i = 0; i < simulated; ++i) {
     const VecX& u = candidate_u_[order_[i]];
@@ -163,6 +164,10 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
     candidate_.chart = tree.chart(from);
     double elapsed = 0.0;
     // Every accepted step is feasible; keep the one closest to the target.
+    // A motion that came closer and then went back beyond where it started
+    // is not integrated further: the rest would rarely come closer again
+    // (on the throw, 40% of the motion integrated lay after the closest
+    // state; docs/PLANNER.md).
     const auto closest = [&](double t, const ManifoldState& s) {
       const double d = metric_.distance(s.x, target);
       if (d < best.distance) {
@@ -173,8 +178,9 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
         best.distance = d;
         found = true;
       }
+      return !(found && d > start_distance);
     };
-    const StepStatus status = integrator_.integrate(candidate_, u, time, elapsed, closest);
+    const StepStatus status = integrator_.integrate_while(candidate_, u, time, elapsed, closest);
     // The best-predicted action that was simulated ran whole.
     if (std::exchange(first, false) && !found && status == StepStatus::ok && elapsed != 0.0) {
       fallback_.x = candidate_.x;

@@ -115,6 +115,11 @@ class LocalIntegrator {
   // actually integrated (signed).
   StepStatus integrate(ManifoldState& state, const VecX& u, double duration, double& elapsed,
                        const std::function<void(double, const ManifoldState&)>& on_step = {});
+  // The same steps, stopped (with StepStatus::ok) after the first one at
+  // which `go_on(t, state)` returns false: a caller that has what it needs
+  // from a motion does not integrate the rest.
+  StepStatus integrate_while(ManifoldState& state, const VecX& u, double duration, double& elapsed,
+                             const std::function<bool(double, const ManifoldState&)>& go_on);
 
   const IntegratorSettings& settings() const { return settings_; }
   Atlas& atlas() { return *atlas_; }
