@@ -166,7 +166,7 @@ bool AtlasRrt::extend(const MotionTree& tree, int from, const VecX& target, Moti
     // Every accepted step is feasible; keep the one closest to the target.
     // A motion that came closer and then went back beyond where it started
     // is not integrated further: the rest would rarely come closer again
-    // (on the throw, 40% of the motion integrated lay after the closest
+    // (on the throw, a third of the motion integrated lay after the closest
     // state; docs/PLANNER.md).
     const auto closest = [&](double t, const ManifoldState& s) {
       const double d = metric_.distance(s.x, target);
