@@ -3,6 +3,7 @@
 // space (a hinge); masses and inertias from the model.
 #include <kinoatlas/collision/work_cell.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
+#include <kinoatlas/core/angle.hpp>
 #include <kinoatlas/core/error.hpp>
 
 #include "mujoco_robot.hpp"
@@ -17,7 +18,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <numbers>
 #include <map>
 #include <numeric>
 
@@ -335,7 +335,7 @@ class MujocoRobot final : public SimulatedRobot {
       const Mat3 turn = rotation(body_[joint.parent]).transpose() * rotation(body_[joint.child]);
       const Vec3 sine(turn(2, 1) - turn(1, 2), turn(0, 2) - turn(2, 0), turn(1, 0) - turn(0, 1));
       const double value = std::atan2(0.5 * joint.axis.dot(sine), 0.5 * (turn.trace() - 1.0));
-      q_[j] += std::remainder(value - q_[j], 2.0 * std::numbers::pi);
+      q_[j] += wrap_angle(value - q_[j]);
       v_[j] = world_axis(joint).dot(omega(body_[joint.child]) - omega(body_[joint.parent]));
     }
   }

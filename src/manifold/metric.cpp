@@ -1,7 +1,7 @@
 #include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/core/angle.hpp>
 
 #include <cmath>
-#include <numbers>
 
 namespace kinoatlas {
 
@@ -16,7 +16,7 @@ StateMetric::StateMetric(const StateManifold& manifold)
 double StateMetric::weighted_difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b,
                                         int i) const {
   double d = a[i] - b[i];
-  if (i < model_->nq() && wraps_[i]) d = std::remainder(d, 2.0 * std::numbers::pi);
+  if (i < model_->nq() && wraps_[i]) d = wrap_angle(d);
   return weight_[i] * d;
 }
 

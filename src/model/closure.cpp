@@ -1,7 +1,7 @@
 #include <kinoatlas/model/closure.hpp>
+#include <kinoatlas/core/angle.hpp>
 
 #include <cmath>
-#include <numbers>
 
 namespace kinoatlas {
 
@@ -24,8 +24,6 @@ ClosureData::ClosureData(const Model& model)
       correction(VecX::Zero(model.nq())) {}
 
 namespace {
-
-double wrap_angle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
 // The angle row measures rotation about the first joint's axis, so that a
 // loop of clockwise-positive joints sums its angles with a plus sign.

@@ -14,11 +14,11 @@
 // turns (or slides) its child frame about (along) its axis, given in the
 // parent frame.
 
+#include <kinoatlas/core/angle.hpp>
 #include <kinoatlas/core/types.hpp>
 #include <kinoatlas/model/shape.hpp>
 
 #include <cmath>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,7 +70,7 @@ struct Joint {
 // A joint coordinate (or a difference of two) as an angle means it: wrapped
 // to [-pi, pi] for a revolute joint, unchanged for a prismatic one.
 inline double wrapped(const Joint& joint, double value) {
-  return joint.type == JointType::revolute ? std::remainder(value, 2.0 * std::numbers::pi) : value;
+  return joint.type == JointType::revolute ? wrap_angle(value) : value;
 }
 
 // One step along a kinematic path: cross `joint` from its parent to its child
