@@ -2,6 +2,7 @@
 // reference tables, closed forms and central finite differences.
 #include "test_support.hpp"
 
+#include <kinoatlas/core/angle.hpp>
 #include <kinoatlas/model/closure.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/model/dynamics.hpp>
@@ -10,6 +11,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <vector>
 
 namespace kinoatlas {
 namespace {
@@ -19,6 +26,24 @@ using testing::shipped_model;
 Vec2 point_on(const Model& model, const std::string& link, const Vec2& local, const VecX& q) {
   PathKinematics walk(model);
   return link_point_position(model, model.link_index(link), Vec3(local.x(), local.y(), 0.0), q, walk);
+}
+
+// wrap_angle is std::remainder(a, 2 pi) bit for bit, its shortcut included:
+// at +-pi and the doubles beside it, near multiples of 2 pi, far out, and
+// at random.
+TEST(WrapAngle, IsRemainderBitForBit) {
+  const double pi = std::numbers::pi, two_pi = 2.0 * pi;
+  std::vector<double> angles = {0.0, -0.0, pi, -pi, two_pi, -two_pi, 3 * pi, 1e6, -1e6, 1e-300};
+  for (const double a : {pi, -pi, two_pi, -two_pi, 3 * pi})
+    angles.insert(angles.end(), {std::nextafter(a, 0.0), std::nextafter(a, 2 * a)});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> wide(-40.0, 40.0);
+  for (int i = 0; i < 10000; ++i) angles.push_back(wide(rng));
+  for (const double a : angles) {
+    const double expected = std::remainder(a, two_pi), wrapped = wrap_angle(a);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(wrapped), std::bit_cast<std::uint64_t>(expected)) << a;
+    EXPECT_LE(std::abs(wrapped), pi) << a;
+  }
 }
 
 TEST(FiveBarReference, StartAndGoalCloseTheLoop) {
