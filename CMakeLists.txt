@@ -92,7 +92,8 @@ kinoatlas_embed_text(${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp
 
 # The library, stage by stage (docs/DESIGN.md: each group uses only those above it).
 set(KINOATLAS_CORE src/core/box_quadratic.cpp src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
-    src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp src/core/version.cpp)
+    src/core/fork_join.cpp src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp
+    src/core/version.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
     src/model/spatial_kinematics.cpp src/model/closure_rows.cpp src/model/task_space_state.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp

@@ -27,6 +27,7 @@ set(KINOATLAS_TESTS
   test_spatial_model
   test_task_space
   test_allocations
+  test_fork_join
 )
 foreach(name ${KINOATLAS_TESTS})
   add_executable(${name} ${name}.cpp test_support.cpp)

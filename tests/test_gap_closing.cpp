@@ -8,6 +8,7 @@
 
 #include "test_support.hpp"
 #include "../src/planning/box_least_squares.hpp"
+#include "../src/planning/parallel_gap_closing.hpp"
 
 #include <gtest/gtest.h>
 
@@ -156,6 +157,30 @@ TEST(GapClosing, ClosingStepsAreRefinedToTheIntegratorsLocalError) {
     refined = static_cast<int>(seed);
   }
   EXPECT_GT(refined, 0) << "no seed's closing needed refining";
+}
+
+// The sides simulated at once on two threads (the paired search's closer)
+// give the closer's numbers to the bit: the same steps, the same Jacobian
+// columns, the same trajectory.
+TEST(GapClosing, OnTwoThreadsIsTheSameToTheBit) {
+  Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  throw_problem.planner.close_gap = false;
+  detail::ForkJoin two_threads(true);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    throw_problem.planner.seed = seed;
+    const PlanResult raw = plan(throw_problem);
+    ASSERT_EQ(raw.status, PlanStatus::solved);
+    Trajectory one = raw.trajectory, two = raw.trajectory;
+    const GapClosingSettings& settings = throw_problem.planner.gap_closing;
+    const GapClosingResult a = close_gap(throw_problem, one, settings);
+    const GapClosingResult b = detail::close_gap(throw_problem, two, settings, Termination(), two_threads);
+    ASSERT_TRUE(a.closed) << "seed " << seed << ": " << a.message;
+    EXPECT_EQ(b.closed, a.closed);
+    EXPECT_EQ(b.segments, a.segments);
+    EXPECT_EQ(b.iterations, a.iterations);
+    EXPECT_EQ(b.gap_after, a.gap_after);
+    EXPECT_EQ(testing::trajectory_values(two), testing::trajectory_values(one)) << "seed " << seed;
+  }
 }
 
 TEST(GapClosing, FailureKeepsTheRawPlan) {
@@ -343,6 +368,44 @@ TEST(BoxLeastSquares, StopsWhenTheTerminationSaysSoWithoutAnotherEvaluation) {
     EXPECT_EQ(calls, stop_after);
     EXPECT_TRUE(std::isfinite(result.norm));
   }
+}
+
+// Columns taken in parts are the columns taken at once, and a solve given
+// them as its Jacobian is the solve with its own.
+TEST(BoxLeastSquares, AJacobianInPartsIsTheJacobian) {
+  const int n = 16;
+  VecX p0(n);
+  for (int i = 0; i < n; i += 2) p0.segment<2>(i) << -1.2, 1.0;
+  const VecX lo = VecX::Constant(n, -3.0), hi = VecX::Constant(n, 3.0);
+  VecX r(n);
+  ASSERT_TRUE(extended_rosenbrock(p0, r));
+  MatX whole(n, n), parts(n, n);
+  long evaluations = 0;
+  ASSERT_TRUE(forward_differences(extended_rosenbrock, p0, r, hi, 0, n, Termination(), whole, evaluations));
+  EXPECT_EQ(evaluations, n);
+  for (auto [begin, end] : {std::pair{0, 5}, {5, 11}, {11, 16}})
+    ASSERT_TRUE(forward_differences(extended_rosenbrock, p0, r, hi, begin, end, Termination(), parts, evaluations));
+  EXPECT_EQ(parts, whole);
+  EXPECT_EQ(evaluations, 2 * n);
+  // Each column against the closed form (r_i = 10 (p_i+1 - p_i^2), 1 - p_i).
+  EXPECT_NEAR(whole(0, 0), -20.0 * p0[0], 1e-4);
+  EXPECT_NEAR(whole(0, 1), 10.0, 1e-6);
+  EXPECT_NEAR(whole(1, 0), -1.0, 1e-6);
+
+  const Jacobian in_parts = [&](const VecX& p, const VecX& r_p, MatX& J, long& count) {
+    return forward_differences(extended_rosenbrock, p, r_p, hi, 0, 7, Termination(), J, count) &&
+           forward_differences(extended_rosenbrock, p, r_p, hi, 7, n, Termination(), J, count);
+  };
+  VecX p_own = p0, p_given = p0;
+  const BoxLeastSquaresSettings settings{400, 1e-10};
+  const BoxLeastSquaresResult own = box_least_squares(extended_rosenbrock, lo, hi, n, settings, Termination(), p_own);
+  const BoxLeastSquaresResult given =
+      box_least_squares(extended_rosenbrock, lo, hi, n, settings, Termination(), p_given, in_parts);
+  EXPECT_EQ(p_given, p_own);
+  EXPECT_EQ(given.iterations, own.iterations);
+  EXPECT_EQ(given.jacobians, own.jacobians);
+  EXPECT_EQ(given.evaluations, own.evaluations);
+  EXPECT_LE(own.norm, 1e-10);
 }
 
 TEST(BoxLeastSquares, AnUndefinedResidualAtTheStartIsInfinite) {

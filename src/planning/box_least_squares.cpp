@@ -31,6 +31,21 @@ constexpr double kEarlyRatio = 1.0 / 3.0;
 
 }  // namespace
 
+bool forward_differences(const Residual& residual, const VecX& p, const VecX& r, const VecX& hi, int begin, int end,
+                         const Termination& termination, MatX& jacobian, long& evaluations) {
+  VecX p_i = p, r_i(r.size());
+  for (int i = begin; i < end; ++i) {
+    if (termination()) return false;
+    const double h = p[i] + kDifferenceStep <= hi[i] ? kDifferenceStep : -kDifferenceStep;  // stay in the box
+    p_i[i] += h;
+    ++evaluations;
+    if (!residual(p_i, r_i)) return false;
+    jacobian.col(i) = (r_i - r) / h;
+    p_i[i] = p[i];
+  }
+  return true;
+}
+
 // A step that fails with a Broyden-updated Jacobian is retried with more
 // damping, the Jacobian updated with the failed trial's secant as well,
 // before a fresh Jacobian is taken: a retry costs one evaluation, a fresh
@@ -41,7 +56,7 @@ constexpr double kEarlyRatio = 1.0 / 3.0;
 // close as many; none, 1.2x the time of 2.
 BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
                                         const BoxLeastSquaresSettings& settings, const Termination& termination,
-                                        VecX& p) {
+                                        VecX& p, const Jacobian& jacobian_of) {
   BoxLeastSquaresResult result;
   const int n = static_cast<int>(p.size());
   VecX r(rows), r_trial(rows);
@@ -60,15 +75,8 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
   // evaluation at most.
   auto finite_differences = [&] {
     ++result.jacobians;
-    for (int i = 0; i < n; ++i) {
-      if (termination()) return false;
-      VecX p_i = p;
-      const double h = p[i] + kDifferenceStep <= hi[i] ? kDifferenceStep : -kDifferenceStep;  // stay in the box
-      p_i[i] += h;
-      if (!evaluate(p_i, r_trial)) return false;
-      jacobian.col(i) = (r_trial - r) / h;
-    }
-    return true;
+    if (jacobian_of) return jacobian_of(p, r, jacobian, result.evaluations);
+    return forward_differences(residual, p, r, hi, 0, n, termination, jacobian, result.evaluations);
   };
   // Broyden's update: the least change to the Jacobian that maps `step` to
   // the change of the residual, r_trial - r, it caused.

@@ -6,7 +6,9 @@
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
+#include "core/fork_join.hpp"
 #include "planning/box_least_squares.hpp"
+#include "planning/parallel_gap_closing.hpp"
 
 #include <fmt/format.h>
 
@@ -15,10 +17,13 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 namespace kinoatlas {
 
 namespace {
+
+using detail::ForkJoin;
 
 // A run of samples [first, last] under one action.
 struct Segment {
@@ -48,7 +53,7 @@ constexpr double kViolationWeight = 10.0;
 // state towards the junction, forward in time before it (direction +1) or
 // backward in time after it (-1). Parameters are scaled: forces by their
 // limits, durations by their original values (bounded to 0.5x-1.5x).
-class Side {
+class alignas(64) Side {  // aligned: the two sides run on two threads
  public:
   Side(const Problem& problem, const StateManifold& manifold, CollisionChecker& collisions,
        std::vector<Segment> segments, int direction, const VecX& x0, bool adjust_durations)
@@ -374,19 +379,32 @@ constexpr int kMaxRefinements = 3;
 
 // Closing one trajectory's gap: its segments on both sides of the junction,
 // and attempts with a given number of adjusted actions.
+//
+// The two sides are independent until their ends are compared: each has its
+// own collision checker, and where both are simulated (a step's trial, a
+// fresh Jacobian, the check at the solution) they run at once on
+// `fork_join`'s two threads, the forward side on the caller's.
 class GapCloser {
  public:
-  GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings)
-      : problem_(problem), settings_(settings), manifold_(problem.model, problem.avoidance), metric_(manifold_),
-        collisions_(problem.model, problem.obstacles, problem.collisions), k_(t.junction->index) {
+  GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings, ForkJoin& fork_join)
+      : problem_(problem), settings_(settings), fork_join_(fork_join), manifold_(problem.model, problem.avoidance),
+        metric_(manifold_), collisions_f_(problem.model, problem.obstacles, problem.collisions),
+        collisions_b_(problem.model, problem.obstacles, problem.collisions), k_(t.junction->index) {
     const int last = static_cast<int>(t.samples.size()) - 1;
     before_ = segments_of(t, 0, k_);
     after_ = segments_of(t, k_ + 1, last);
     const int largest = *std::max_element(settings.segments.begin(), settings.segments.end());
     const std::vector<Segment> before_outwards(before_.rbegin(), before_.rbegin() + std::min<int>(largest, before_.size()));
     const std::vector<Segment> after_outwards(after_.begin(), after_.begin() + std::min<int>(largest, after_.size()));
-    usable_before_ = usable_segments(problem, manifold_, collisions_, t, before_outwards, +1, settings.adjust_durations);
-    usable_after_ = usable_segments(problem, manifold_, collisions_, t, after_outwards, -1, settings.adjust_durations);
+    fork_join.run(
+        [&] {
+          usable_before_ = usable_segments(problem, manifold_, collisions_f_, t, before_outwards, +1,
+                                           settings.adjust_durations);
+        },
+        [&] {
+          usable_after_ = usable_segments(problem, manifold_, collisions_b_, t, after_outwards, -1,
+                                          settings.adjust_durations);
+        });
   }
 
   double gap(const Trajectory& t, int junction) const {
@@ -412,9 +430,10 @@ class GapCloser {
  private:
   const Problem& problem_;
   const GapClosingSettings& settings_;
+  ForkJoin& fork_join_;
   StateManifold manifold_;
   StateMetric metric_;
-  mutable CollisionChecker collisions_;  // scratch of the attempts
+  mutable CollisionChecker collisions_f_, collisions_b_;  // scratch of the attempts' sides
   int k_;
   std::vector<Segment> before_, after_;
   int usable_before_ = 0, usable_after_ = 0;
@@ -427,11 +446,23 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   const int end = m_after == 0 ? k_ + 1 : after_[m_after - 1].last;
   // The forward side starts at sample `first`; the backward side at `end`,
   // its segments in the order it meets them (nearest to `end` first).
-  Side forward(problem_, manifold_, collisions_, {before_.end() - m_before, before_.end()}, +1,
-               recorded_state(manifold_, t.samples[first]), settings_.adjust_durations);
-  Side backward(problem_, manifold_, collisions_, {std::make_reverse_iterator(after_.begin() + m_after),
-                                      std::make_reverse_iterator(after_.begin())},
-                -1, recorded_state(manifold_, t.samples[end]), settings_.adjust_durations);
+  // Each side built on the thread that simulates it (as the planner's
+  // growers, atlas_rrt.cpp: built on one, they shared cache lines).
+  std::optional<Side> forward_side, backward_side;
+  fork_join_.run(
+      [&] {
+        forward_side.emplace(problem_, manifold_, collisions_f_,
+                             std::vector<Segment>(before_.end() - m_before, before_.end()), +1,
+                             recorded_state(manifold_, t.samples[first]), settings_.adjust_durations);
+      },
+      [&] {
+        backward_side.emplace(problem_, manifold_, collisions_b_,
+                              std::vector<Segment>(std::make_reverse_iterator(after_.begin() + m_after),
+                                                   std::make_reverse_iterator(after_.begin())),
+                              -1, recorded_state(manifold_, t.samples[end]), settings_.adjust_durations);
+      });
+  Side& forward = *forward_side;
+  Side& backward = *backward_side;
   const int nf = forward.size(), nb = backward.size();
   VecX p(nf + nb), lo(nf + nb), hi(nf + nb);
   p << forward.initial(), backward.initial();
@@ -442,13 +473,54 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   }
   VecX xf, xb;
   double excess_f = 0.0, excess_b = 0.0;
+  // r from both ends and excesses.
+  const auto compose = [&](const VecX& end_f, double e_f, const VecX& end_b, double e_b, VecX& r) {
+    metric_.difference(end_f, end_b, r.head(rows - 2));
+    r[rows - 2] = kViolationWeight * e_f;
+    r[rows - 1] = kViolationWeight * e_b;
+  };
   const Residual residual = [&](const VecX& params, VecX& r) {
-    if (!forward.simulate(params.head(nf), xf, excess_f) || !backward.simulate(params.tail(nb), xb, excess_b))
-      return false;
-    metric_.difference(xf, xb, r.head(rows - 2));
-    r[rows - 2] = kViolationWeight * excess_f;
-    r[rows - 1] = kViolationWeight * excess_b;
+    bool ok_f = false, ok_b = false;
+    fork_join_.run([&] { ok_f = forward.simulate(params.head(nf), xf, excess_f); },
+                   [&] { ok_b = backward.simulate(params.tail(nb), xb, excess_b); });
+    if (!ok_f || !ok_b) return false;
+    compose(xf, excess_f, xb, excess_b, r);
     return true;
+  };
+  // A column changes one side's parameters only: each side's columns are
+  // taken on its own thread against the other side's end at params, which
+  // gives the very numbers of forward_differences over r.
+  const Jacobian jacobian = [&](const VecX& params, const VecX& r, MatX& J, long& evaluations) {
+    bool ok_f = false, ok_b = false;
+    fork_join_.run([&] { ok_f = forward.simulate(params.head(nf), xf, excess_f); },
+                   [&] { ok_b = backward.simulate(params.tail(nb), xb, excess_b); });
+    if (!ok_f || !ok_b) return false;
+    long evaluations_b = 0;
+    fork_join_.run(
+        [&] {
+          VecX end(xf.size());
+          double e = 0.0;
+          ok_f = forward_differences(
+              [&](const VecX& at, VecX& r_at) {
+                if (!forward.simulate(at.head(nf), end, e)) return false;
+                compose(end, e, xb, excess_b, r_at);
+                return true;
+              },
+              params, r, hi, 0, nf, termination, J, evaluations);
+        },
+        [&] {
+          VecX end(xb.size());
+          double e = 0.0;
+          ok_b = forward_differences(
+              [&](const VecX& at, VecX& r_at) {
+                if (!backward.simulate(at.tail(nb), end, e)) return false;
+                compose(xf, excess_f, end, e, r_at);
+                return true;
+              },
+              params, r, hi, nf, nf + nb, termination, J, evaluations_b);
+        });
+    evaluations += evaluations_b;
+    return ok_f && ok_b;
   };
   const BoxLeastSquaresSettings solver{settings_.max_iterations, settings_.tolerance};
   // The motions at the solution (as the last residual), kept only if their
@@ -460,11 +532,19 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   std::vector<double> errors_f, errors_b;
   SideMotion fwd, bwd;
   for (int refinement = 0;; ++refinement) {
-    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p).iterations;
+    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p, jacobian).iterations;
     fwd = {}, bwd = {};
-    if (!forward.simulate(p.head(nf), xf, excess_f, &fwd.states, &fwd.actions, accuracy > 0.0 ? &errors_f : nullptr) ||
-        !backward.simulate(p.tail(nb), xb, excess_b, &bwd.states, &bwd.actions, accuracy > 0.0 ? &errors_b : nullptr))
-      return false;
+    bool ok_f = false, ok_b = false;
+    fork_join_.run(
+        [&] {
+          ok_f = forward.simulate(p.head(nf), xf, excess_f, &fwd.states, &fwd.actions,
+                                  accuracy > 0.0 ? &errors_f : nullptr);
+        },
+        [&] {
+          ok_b = backward.simulate(p.tail(nb), xb, excess_b, &bwd.states, &bwd.actions,
+                                   accuracy > 0.0 ? &errors_b : nullptr);
+        });
+    if (!ok_f || !ok_b) return false;
     if (metric_.distance(xf, xb) > settings_.accept) break;  // not closed: finer steps would not help
     const bool refined_f = refine_inaccurate(forward, errors_f, accuracy);
     const bool refined_b = refine_inaccurate(backward, errors_b, accuracy);
@@ -489,6 +569,12 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
 
 GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings,
                            const Termination& termination) {
+  detail::ForkJoin one_thread(false);
+  return detail::close_gap(problem, t, settings, termination, one_thread);
+}
+
+GapClosingResult detail::close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings,
+                                   const Termination& termination, ForkJoin& fork_join) {
   const auto clock_start = std::chrono::steady_clock::now();
   GapClosingResult result;
   if (!t.junction) {
@@ -500,7 +586,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
     result.message = "no action counts to try (settings.segments is empty)";
     return result;
   }
-  const GapCloser closer(problem, t, settings);
+  const GapCloser closer(problem, t, settings, fork_join);
   result.gap_before = result.gap_after = closer.gap(t, t.junction->index);
   result.closed = result.gap_before <= settings.accept;  // then there is nothing to close
   for (int wanted : settings.segments) {

@@ -1,0 +1,15 @@
+#pragma once
+// close_gap with the two sides of the junction simulated at once, one on
+// each of fork_join's threads: the paired search's closer (on one thread
+// without a helper). The same result as close_gap to the bit.
+
+#include <kinoatlas/planning/gap_closing.hpp>
+
+#include "../core/fork_join.hpp"
+
+namespace kinoatlas::detail {
+
+GapClosingResult close_gap(const Problem& problem, Trajectory& trajectory, const GapClosingSettings& settings,
+                           const Termination& termination, ForkJoin& fork_join);
+
+}  // namespace kinoatlas::detail
