@@ -269,8 +269,9 @@ Command add_bench(CLI::App& app) {
   sub->add_option("--margin", o->margin, "Override the singularity margin, [1e-6, 1000]")
       ->check(number_in(1e-6, 1e3));
   sub->add_option("--threads", o->threads,
-                  fmt::format("Searches in parallel per atlas-rrt run (planner.threads), 1 to {}; a run then "
-                              "takes this many cores besides --jobs",
+                  fmt::format("Threads per atlas-rrt run (planner.threads), 1 to {}: 2 grow a search's two "
+                              "trees at once, more race several searches; a run then takes this many cores "
+                              "besides --jobs",
                               kMaxPlannerThreads))
       ->check(whole_number_in(1, kMaxPlannerThreads));
   sub->add_option("--max-nodes", o->max_nodes, "Cap on the nodes of both trees together, 2 to 1e8")

@@ -75,9 +75,12 @@ int run_plan(const PlanOptions& o) {
                              "({:.2f} s); the search went on\n",
                              result.gap_closing->rejected_meetings, result.gap_closing->rejected_time_s);
   const PlannerStats& s = result.stats;
-  const std::string seed = s.threads > 1 ? fmt::format("seed {}; {} searches, the winner's seed {}", s.seed,
-                                                       s.threads, s.search_seed)
-                                         : fmt::format("seed {}", s.seed);
+  const int searches = search_count(problem.planner);
+  const std::string seed =
+      searches > 1   ? fmt::format("seed {}; {} threads, {} searches, the winner's seed {}", s.seed, s.threads,
+                                   searches, s.search_seed)
+      : s.threads > 1 ? fmt::format("seed {}; {} threads, a tree on each", s.seed, s.threads)
+                      : fmt::format("seed {}", s.seed);
   std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s ({}): {:.2f} s motion, {} samples, "
                            "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
                            result.stats.planning_time_s, seed, t.samples.back().t,
@@ -106,8 +109,9 @@ Command add_plan(CLI::App& app) {
                   "(default: the problem's planner.effort_reserve), [0, 0.99]")
       ->check(number_in(0.0, 0.99));
   sub->add_option("--threads", o->threads,
-                  fmt::format("Searches in parallel, one per thread, 1 to {} (default: the problem's "
-                              "planner.threads); the plan depends on the seed and this count only",
+                  fmt::format("Threads for the plan, 1 to {} (default: the problem's planner.threads): 2 grow "
+                              "the two trees at once, more race several searches; the plan depends on the seed "
+                              "and this count only",
                               kMaxPlannerThreads))
       ->check(whole_number_in(1, kMaxPlannerThreads));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,

@@ -44,7 +44,7 @@ void bind_problem(py::module_& m) {
   setting<double>(c, "time_limit", [](Problem& p) -> double& { return p.planner.time_limit; }, "planner.time_limit, s");
   setting<int>(c, "max_nodes", [](Problem& p) -> int& { return p.planner.max_nodes; }, "planner.max_nodes");
   setting<int>(c, "threads", [](Problem& p) -> int& { return p.planner.threads; },
-               "planner.threads, searches in parallel for one plan");
+               "planner.threads, threads for one plan (2: a tree on each; more: several searches race)");
   setting<double>(c, "action_time", [](Problem& p) -> double& { return p.planner.action_time; }, "planner.action_time, s");
   setting<int>(c, "simulated_actions", [](Problem& p) -> int& { return p.planner.simulated_actions; },
                "planner.simulated_actions: steered candidates simulated per extension, 0 all");
@@ -130,8 +130,8 @@ void bind_plan(py::module_& m) {
   m.def("plan", &plan_from_python, py::arg("problem"), py::kw_only(), py::arg("seed") = py::none(),
         py::arg("time_limit") = py::none(), py::arg("threads") = py::none(),
         py::arg("planner") = "atlas-rrt",
-        "Plans from the problem's start to its goal. seed, time_limit and threads (searches in parallel, "
-        "1 to 64) override the problem's. The GIL is released; Ctrl-C stops the search.");
+        "Plans from the problem's start to its goal. seed, time_limit and threads (1 to 64: 2 grow the "
+        "trees at once, more race several searches) override the problem's. The GIL is released; Ctrl-C stops the search.");
 }
 
 void bind_check(py::module_& m) {

@@ -109,17 +109,20 @@ TEST(BenchCommand, ThreadsAreForAtlasRrtOnly) {
 }
 #endif
 
-TEST(PlanCommand, ThreadsRaceSearchesAndSayWhichWon) {
+TEST(PlanCommand, ThreadsSayHowTheyAreSpentAndWhichSearchWon) {
   const std::string out = ::testing::TempDir() + "/swing_up_threads.json";
   std::string err;
-  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 1 --threads 2 --out " + out, &err),
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 2 --threads 4 --out " + out, &err),
             0) << err;
-  EXPECT_NE(err.find("seed 1; 2 searches, the winner's seed " + std::to_string(search_seed(1, 1))),
-            std::string::npos) << err;  // search 1 meets first for seed 1
+  EXPECT_NE(err.find("seed 2; 4 threads, 2 searches, the winner's seed " + std::to_string(search_seed(2, 1))),
+            std::string::npos) << err;  // search 1 meets first for seed 2
   nlohmann::json doc;
   std::ifstream(out) >> doc;
-  EXPECT_EQ(doc["stats"]["threads"], 2);
-  EXPECT_EQ(doc["stats"]["search_seed"], search_seed(1, 1));
+  EXPECT_EQ(doc["stats"]["threads"], 4);
+  EXPECT_EQ(doc["stats"]["search_seed"], search_seed(2, 1));
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 2 --threads 2 --out " + out, &err),
+            0) << err;
+  EXPECT_NE(err.find("seed 2; 2 threads, a tree on each"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --threads 0 --out " + out, &err), 2);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;
   const std::string table = ::testing::TempDir() + "/bench_threads.md";

@@ -9,6 +9,7 @@
 
 #include "../src/planning/search_monitor.hpp"
 #include "../src/planning/search_race.hpp"
+#include "../src/planning/search_schedule.hpp"
 
 #include <gtest/gtest.h>
 
@@ -300,42 +301,81 @@ TEST(SearchRace, SeedsOfTheSearches) {
   EXPECT_EQ(seeds.size(), 4u * 64u);
 }
 
-// The plan of two searches is the plan of the one of them that met in fewer
-// iterations, planned alone: the race changes when a search stops, never
-// what it does.
-TEST(Threads, ThePlanIsThatOfTheSearchThatMetFirst) {
-  Problem p = problem("pendulum_swing_up");
-  p.planner.seed = 1;  // search 1 meets first
-  p.planner.threads = 2;
-  const PlanResult raced = plan(p);
-  ASSERT_EQ(raced.status, PlanStatus::solved) << raced.message;
-  EXPECT_EQ(raced.stats.threads, 2);
-  EXPECT_EQ(raced.stats.seed, 1u);
-  EXPECT_TRUE(check_trajectory(p, raced.trajectory).passed());
-
-  p.planner.threads = 1;
-  std::vector<PlanResult> alone;
-  for (int k = 0; k < 2; ++k) {
-    p.planner.seed = search_seed(1, k);
-    alone.push_back(plan(p));
-    ASSERT_EQ(alone.back().status, PlanStatus::solved);
+// Two threads grow a tree each, every read of the other's tree and atlas
+// between batches: the plan is that of the same steps on one thread, bit
+// for bit, whatever the scheduling; a search of its own, not the one of
+// the alternating loop.
+TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
+  for (const std::string& name : {std::string("five_bar_throw"), std::string("pendulum_swing_up")}) {
+    Problem p = problem(name);
+    p.planner.threads = 2;
+    const PlanResult paired = plan(p);
+    ASSERT_EQ(paired.status, PlanStatus::solved) << name << ": " << paired.message;
+    EXPECT_EQ(paired.stats.threads, 2);
+    EXPECT_EQ(paired.stats.search_seed, p.planner.seed);
+    EXPECT_TRUE(check_trajectory(p, paired.trajectory).passed()) << name;
+    const PlanResult serial = detail::search(planning_problem(p), {}, detail::Schedule::paired_on_one_thread);
+    ASSERT_EQ(serial.status, PlanStatus::solved) << name;
+    EXPECT_EQ(testing::trajectory_values(paired.trajectory), testing::trajectory_values(serial.trajectory)) << name;
+    EXPECT_EQ(paired.stats.iterations, serial.stats.iterations) << name;
+    EXPECT_EQ(paired.stats.start_tree_nodes, serial.stats.start_tree_nodes) << name;
+    EXPECT_EQ(paired.stats.goal_tree_nodes, serial.stats.goal_tree_nodes) << name;
+    EXPECT_EQ(paired.stats.charts, serial.stats.charts) << name;
+    p.planner.threads = 1;
+    EXPECT_NE(testing::trajectory_values(paired.trajectory), testing::trajectory_values(plan(p).trajectory)) << name;
   }
-  const int winner = alone[1].stats.iterations < alone[0].stats.iterations ? 1 : 0;
-  EXPECT_EQ(raced.stats.search_seed, search_seed(1, winner));
-  EXPECT_EQ(raced.stats.iterations, alone[winner].stats.iterations);
-  EXPECT_EQ(testing::trajectory_values(raced.trajectory), testing::trajectory_values(alone[winner].trajectory));
-  EXPECT_EQ(alone[0].stats.search_seed, 1u);
-  EXPECT_EQ(winner, 1);  // the case where the race matters
-  EXPECT_EQ(alone[0].stats.threads, 1);
+}
+
+TEST(Threads, SpentAsTwoPerSearchOfTwoTrees) {
+  PlannerSettings s;
+  for (auto [threads, searches] : {std::pair{1, 1}, {2, 1}, {3, 2}, {4, 2}, {5, 3}, {64, 32}}) {
+    s.threads = threads;
+    EXPECT_EQ(search_count(s), searches) << threads;
+  }
+  s.bidirectional = false;  // one tree: a thread per search
+  s.threads = 5;
+  EXPECT_EQ(search_count(s), 5);
+}
+
+// The plan of several searches is the plan of the one of them that met in
+// fewer iterations, planned alone: the race changes when a search stops,
+// never what it does. With 4 threads both searches grow a tree per thread;
+// with 3, search 1 has one thread.
+TEST(Threads, ThePlanIsThatOfTheSearchThatMetFirst) {
+  for (int threads : {3, 4}) {
+    Problem p = problem("pendulum_swing_up");
+    p.planner.seed = 2;  // search 1 meets first
+    p.planner.threads = threads;
+    const PlanResult raced = plan(p);
+    ASSERT_EQ(raced.status, PlanStatus::solved) << raced.message;
+    EXPECT_EQ(raced.stats.threads, threads);
+    EXPECT_EQ(raced.stats.seed, 2u);
+    EXPECT_TRUE(check_trajectory(p, raced.trajectory).passed());
+
+    std::vector<PlanResult> alone;
+    for (int k = 0; k < 2; ++k) {
+      p.planner.seed = search_seed(2, k);
+      p.planner.threads = k == 1 && threads == 3 ? 1 : 2;
+      alone.push_back(plan(p));
+      ASSERT_EQ(alone.back().status, PlanStatus::solved);
+    }
+    const int winner = alone[1].stats.iterations < alone[0].stats.iterations ? 1 : 0;
+    EXPECT_EQ(winner, 1) << threads;  // the case where the race matters
+    EXPECT_EQ(raced.stats.search_seed, search_seed(2, winner));
+    EXPECT_EQ(raced.stats.iterations, alone[winner].stats.iterations);
+    EXPECT_EQ(testing::trajectory_values(raced.trajectory), testing::trajectory_values(alone[winner].trajectory));
+  }
 }
 
 TEST(Threads, SameSeedAndCountGiveTheSamePlan) {
   Problem p = problem("pendulum_swing_up");
-  p.planner.threads = 3;  // more searches than cores: the outcome still does not depend on timing
-  const PlanResult first = plan(p), again = plan(p);
-  ASSERT_EQ(first.status, PlanStatus::solved);
-  EXPECT_EQ(testing::trajectory_values(first.trajectory), testing::trajectory_values(again.trajectory));
-  EXPECT_EQ(first.stats.search_seed, again.stats.search_seed);
+  for (int threads : {2, 3, 5}) {  // more threads than cores: the outcome still does not depend on timing
+    p.planner.threads = threads;
+    const PlanResult first = plan(p), again = plan(p);
+    ASSERT_EQ(first.status, PlanStatus::solved);
+    EXPECT_EQ(testing::trajectory_values(first.trajectory), testing::trajectory_values(again.trajectory));
+    EXPECT_EQ(first.stats.search_seed, again.stats.search_seed);
+  }
 }
 
 TEST(Threads, CountIsOneToSixtyFour) {

@@ -43,7 +43,7 @@ double StateMetric::distance(const VecX& qa, const VecX& va, const VecX& qb,
   return distance(a, b);
 }
 
-void StateMetric::embed(const VecX& x, VecX& out) const {
+void StateMetric::embed(Eigen::Ref<const VecX> x, VecX& out) const {
   const int nq = model_->nq();
   out.resize(embedding_dim_);
   int k = 0;

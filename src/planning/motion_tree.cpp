@@ -33,7 +33,7 @@ int MotionTree::add(const VecX& x, int chart, int parent, const VecX& action, do
   return node;
 }
 
-int MotionTree::nearest(const VecX& target) const {
+int MotionTree::nearest(Eigen::Ref<const VecX> target) const {
   metric_->embed(target, embedded_);
   index_.nearest(embedded_.data(), kCandidates, candidates_);
   int best = -1;

@@ -1,5 +1,6 @@
 #include "search_monitor.hpp"
 
+#include <algorithm>
 #include <ctime>
 #include <malloc.h>
 
@@ -31,13 +32,21 @@ double heap_in_use() {
   return static_cast<double>(info.uordblks + info.hblkhd);
 }
 
+}  // namespace
+
 double thread_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-}  // namespace
+SearchCounts& SearchCounts::operator+=(const SearchCounts& other) {
+  best_gap = std::min(best_gap, other.best_gap);
+  repeated_motions += other.repeated_motions;
+  nearest_time_s += other.nearest_time_s;
+  helper_cpu_s += other.helper_cpu_s;
+  return *this;
+}
 
 SearchMonitor::SearchMonitor(const PlanControl& control, std::uint64_t seed,
                              std::function<void(PlannerStats&)> count)
@@ -49,11 +58,11 @@ SearchMonitor::SearchMonitor(const PlanControl& control, std::uint64_t seed,
 void SearchMonitor::update() {
   count_(stats_);
   stats_.planning_time_s = elapsed();
-  stats_.cpu_time_s = thread_cpu_seconds() - cpu_start_;
-  stats_.nearest_time_s = nearest_time_;
+  stats_.cpu_time_s = thread_cpu_seconds() - cpu_start_ + counts.helper_cpu_s;
+  stats_.nearest_time_s = counts.nearest_time_s;
   stats_.heap_bytes = heap_in_use() - heap_start_;
-  stats_.best_gap = best_gap;
-  stats_.repeated_motions = repeated_motions;
+  stats_.best_gap = counts.best_gap;
+  stats_.repeated_motions = counts.repeated_motions;
 }
 
 void SearchMonitor::end_iteration() {

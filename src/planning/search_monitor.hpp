@@ -18,18 +18,33 @@ namespace kinoatlas::detail {
 inline constexpr int kFirstGrowthMark = 1000;
 int growth_mark_of(int nodes);
 
+// CPU seconds the calling thread has used.
+double thread_cpu_seconds();
+
+// What the growth of the trees counts as it goes: one per thread (the
+// paired search's helper keeps its own and adds it in at the end).
+struct SearchCounts {
+  using Clock = std::chrono::steady_clock;
+  int timed_nearest(const MotionTree& tree, Eigen::Ref<const VecX> x) {
+    const auto t0 = Clock::now();
+    const int node = tree.nearest(x);
+    nearest_time_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    return node;
+  }
+  SearchCounts& operator+=(const SearchCounts& other);
+
+  double best_gap = 0.0;       // closest approach so far, metric
+  long repeated_motions = 0;   // extensions that would have repeated a sibling
+  double nearest_time_s = 0.0;
+  double helper_cpu_s = 0.0;   // CPU time of threads other than the monitor's
+};
+
 class SearchMonitor {
  public:
   using Clock = std::chrono::steady_clock;
   // `count` fills the search's sizes (nodes per tree, charts) into stats.
   SearchMonitor(const PlanControl& control, std::uint64_t seed, std::function<void(PlannerStats&)> count);
 
-  int timed_nearest(const MotionTree& tree, const VecX& x) {
-    const auto t0 = Clock::now();
-    const int node = tree.nearest(x);
-    nearest_time_ += std::chrono::duration<double>(Clock::now() - t0).count();
-    return node;
-  }
   int nodes() {
     count_(stats_);
     return stats_.nodes;
@@ -42,8 +57,7 @@ class SearchMonitor {
   // The statistics at the end of the search.
   PlannerStats finish();
 
-  double best_gap = 0.0;       // closest approach so far, metric
-  long repeated_motions = 0;   // extensions that would have repeated a sibling
+  SearchCounts counts;
 
  private:
   void update();
@@ -53,7 +67,7 @@ class SearchMonitor {
   std::function<void(PlannerStats&)> count_;
   PlannerStats stats_;
   Clock::time_point wall_start_;
-  double cpu_start_, heap_start_, nearest_time_ = 0.0;
+  double cpu_start_, heap_start_;
   int growth_mark_ = kFirstGrowthMark;
   double next_report_;
   bool cancelled_ = false;

@@ -131,12 +131,13 @@ def test_bad_input_raises_input_error_with_file_line_and_field(tmp_path):
 
 def test_threads_race_searches_to_one_plan():
     p = ka.load_problem("problems/pendulum_swing_up.yaml")
-    raced = ka.plan(p, seed=3, threads=2)
-    again = ka.plan(p, seed=3, threads=2)
-    assert raced.solved and raced.stats["threads"] == 2 and raced.stats["seed"] == 3
+    raced = ka.plan(p, seed=3, threads=4)  # two searches, each tree on a thread of its own
+    again = ka.plan(p, seed=3, threads=4)
+    assert raced.solved and raced.stats["threads"] == 4 and raced.stats["seed"] == 3
+    assert raced.stats["search_seed"] != 3  # search 1 won
     assert np.array_equal(raced.trajectory.q, again.trajectory.q)
-    # The winner's seed, planned alone, is the same plan.
-    alone = ka.plan(p, seed=raced.stats["search_seed"], threads=1)
+    # The winner's seed, planned alone on two threads, is the same plan.
+    alone = ka.plan(p, seed=raced.stats["search_seed"], threads=2)
     assert np.array_equal(raced.trajectory.q, alone.trajectory.q)
     assert ka.check(p, raced.trajectory).passed
 

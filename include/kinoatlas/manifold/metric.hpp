@@ -34,7 +34,7 @@ class StateMetric {
   const VecX& weights() const { return weight_; }
 
   int embedding_dim() const { return embedding_dim_; }
-  void embed(const VecX& x, VecX& out) const;
+  void embed(Eigen::Ref<const VecX> x, VecX& out) const;
 
  private:
   double weighted_difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b, int i) const;

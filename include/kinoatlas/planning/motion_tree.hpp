@@ -25,7 +25,7 @@ class MotionTree {
 
   // The node nearest to `target` in the planner metric (exact, re-ranked
   // from the k-d tree's Euclidean candidates).
-  int nearest(const VecX& target) const;
+  int nearest(Eigen::Ref<const VecX> target) const;
 
   Eigen::Map<const VecX> state(int node) const;
   Eigen::Map<const VecX> action(int node) const;  // of the edge into `node`

@@ -52,7 +52,7 @@ struct GrowthPoint {
 
 struct PlannerStats {
   double planning_time_s = 0.0;  // wall, search and gap closing
-  double cpu_time_s = 0.0;       // this thread
+  double cpu_time_s = 0.0;       // the planning thread's, and a paired search's helper's (spinning included)
   int nodes = 0, start_tree_nodes = 0, goal_tree_nodes = 0;
   int charts = 0;
   long iterations = 0;

@@ -14,6 +14,9 @@
 // to the other tree. The plan is the start branch forward, then the
 // goal branch in forward time, with the junction marked; the gap closer
 // (gap_closing.hpp) then joins the two at the junction.
+//
+// With planner.threads >= 2 the trees of a search grow at once, one per
+// thread, each with its own atlas (docs/PLANNER.md, "Threads").
 
 #include <kinoatlas/planning/plan_result.hpp>
 #include <kinoatlas/planning/problem.hpp>
@@ -25,6 +28,11 @@ namespace kinoatlas {
 // one build. Throws InputError when the problem is not valid
 // (validate_problem).
 PlanResult plan(const Problem& problem, const PlanControl& control = {});
+
+// How many searches race for one plan with planner.threads = N: with two
+// trees, N / 2 searches that grow each tree on a thread of its own, and for
+// an odd N one more on one thread; with one tree, N (docs/PLANNER.md).
+int search_count(const PlannerSettings& settings);
 
 // Plans with any planner kind. InputError (field "planner") for a kind this
 // build does not have (planner_available). OMPL's random seed is

@@ -38,7 +38,7 @@ struct GapClosingSettings {
   bool adjust_durations = true;    // also move each action's duration (within 0.5x-1.5x)
 };
 
-// The most searches one plan may race (planner.threads).
+// The most threads one plan may use (planner.threads).
 inline constexpr int kMaxPlannerThreads = 64;
 
 struct PlannerSettings {
@@ -66,10 +66,12 @@ struct PlannerSettings {
   int max_nodes = 2000000;        // both trees together (per search)
   double time_limit = 600.0;      // s of wall time
   std::uint64_t seed = 1;
-  // Searches run in parallel for one plan, one per thread, each with its own
-  // seed (search_seed), atlas and trees; the plan is that of the search that
-  // meets in the fewest iterations, so it depends on the seed and the thread
-  // count only (docs/PLANNER.md, "Threads"). 1 to kMaxPlannerThreads.
+  // Threads for one plan, 1 to kMaxPlannerThreads. With two trees, two
+  // grow them at once, each tree with its own atlas; more run several such
+  // searches (search_count), each with its own seed (search_seed), and the
+  // plan is that of the one that meets in the fewest iterations. The plan
+  // depends on the seed and the thread count only (docs/PLANNER.md,
+  // "Threads").
   int threads = 1;
 
   int candidates(const Model& model) const {

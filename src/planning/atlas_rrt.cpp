@@ -1,0 +1,186 @@
+#include "atlas_rrt.hpp"
+
+#include <kinoatlas/planning/gap_closing.hpp>
+
+#include "planning/parallel_gap_closing.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <iterator>
+
+namespace kinoatlas::detail {
+
+AtlasRrt::AtlasRrt(const Problem& problem, Schedule schedule)
+    : problem_(problem),
+      settings_(problem.planner),
+      model_(problem.model),
+      schedule_(settings_.bidirectional ? schedule : Schedule::alternating),
+      manifold_(model_, problem.avoidance),
+      metric_(manifold_),
+      dynamics_(model_),
+      fork_join_(schedule_ == Schedule::paired),
+      start_tree_(metric_, +1, manifold_.ambient_dim(), model_.na()),
+      goal_tree_(metric_, -1, manifold_.ambient_dim(), model_.na()) {
+  start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
+  goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
+  // Each grower is built on the thread that grows its tree, so that its
+  // buffers lie in that thread's part of the heap: built on one thread, the
+  // two threads' buffers shared cache lines (the gap closer's two sides ran
+  // 1.1x faster on two threads instead of 1.3x). The goal tree's random
+  // stream: an index no race uses.
+  fork_join_.run([&] { start_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_, settings_.seed); },
+                 [&] {
+                   if (schedule_ != Schedule::alternating)
+                     goal_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_,
+                                                                 search_seed(settings_.seed, kMaxPlannerThreads));
+                 });
+}
+
+std::pair<int, double> AtlasRrt::connect(const MotionTree& tree, int added, const MotionTree& other,
+                                         SearchCounts& counts) {
+  // The other tree's nearest node (the goal for one tree).
+  const int partner = settings_.bidirectional ? counts.timed_nearest(other, tree.state(added)) : 0;
+  return {partner, metric_.distance(tree.state(added), other.state(partner))};
+}
+
+bool AtlasRrt::accept(Meeting m, long at) {
+  trajectory_ = extract(m.first, settings_.bidirectional ? std::optional<int>(m.second) : std::nullopt);
+  if (!settings_.close_gap || !trajectory_.junction) return true;
+  closing_ = close_gap(problem_, trajectory_, settings_.gap_closing,
+                       race_ ? termination_->or_stopped_by(race_->closing(at, index_)) : *termination_, fork_join_);
+  if (closing_->closed) return true;
+  ++rejected_;
+  rejected_time_ += closing_->time_s;
+  rejected_gap_ = closing_->gap_before;
+  return false;
+}
+
+bool AtlasRrt::may_go_on(SearchMonitor& monitor) const {
+  const int charts = start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0);
+  return !(*termination_)() && !monitor.cancelled() && !(race_ && race_->lost(monitor.iterations(), index_)) &&
+         monitor.nodes() < settings_.max_nodes && charts < problem_.atlas.max_charts;
+}
+
+// Grow both trees in turn until they meet, and (with gap closing on) until
+// a meeting's gap is closed: a meeting that cannot be closed is no plan,
+// and the search goes on for another.
+std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
+  TreeGrower& grower = *start_grower_;
+  // Each tree steers to the other's root and newest node.
+  const auto other_of = [](const MotionTree& t) { return OtherTree{t.state(0), t.state(t.size() - 1)}; };
+  const auto grow = [&](MotionTree& tree, const MotionTree& other) -> std::optional<Meeting> {
+    OtherTree targets = other_of(other);
+    const int added = grower.grow(tree, targets, monitor.counts);
+    if (added < 0) return std::nullopt;
+    const auto [partner, gap] = connect(tree, added, other, monitor.counts);
+    monitor.counts.best_gap = std::min(monitor.counts.best_gap, gap);
+    if (gap >= problem_.goal_tolerance) return std::nullopt;
+    return tree.direction() > 0 ? Meeting{added, partner} : Meeting{partner, added};
+  };
+  while (may_go_on(monitor)) {
+    std::optional<Meeting> meeting = grow(start_tree_, goal_tree_);
+    if (!meeting && settings_.bidirectional) meeting = grow(goal_tree_, start_tree_);
+    const bool met = meeting && accept(*meeting, monitor.iterations() + 1);
+    monitor.end_iteration();
+    if (met) return meeting;
+  }
+  return std::nullopt;
+}
+
+// The branches are re-simulated at once, each by its tree's grower (on its
+// thread in the paired schedule); the goal branch's samples start at the
+// junction's time, summed from the start branch's durations in the order
+// its samples add them, so the result does not depend on the schedule.
+Trajectory AtlasRrt::extract(int start_node, std::optional<int> goal_node) {
+  const std::vector<int> branch = start_tree_.branch(start_node);
+  Trajectory t = make_trajectory(model_), after = make_trajectory(model_);
+  VecX x;  // the goal tree's junction node
+  fork_join_.run(
+      [&] {
+        for (std::size_t i = 1; i < branch.size(); ++i)
+          grower_of(start_tree_).append_edge(t, start_tree_, branch[i], false);
+        if (t.samples.empty())  // the start itself met the goal tree
+          t.samples.push_back(make_sample(manifold_, 0.0, start_, VecX::Zero(model_.na())));
+      },
+      [&] {
+        if (!goal_node) return;
+        double t_junction = 0.0;
+        for (std::size_t i = 1; i < branch.size(); ++i) t_junction += start_tree_.duration(branch[i]);
+        std::vector<int> back = goal_tree_.branch(*goal_node);
+        std::reverse(back.begin(), back.end());  // junction node ... goal root
+        // The junction sample k+1: the goal tree's node, at the same time.
+        x = goal_tree_.state(*goal_node);
+        after.samples.push_back(make_sample(manifold_, t_junction, x, VecX::Zero(model_.na())));
+        for (std::size_t i = 0; i + 1 < back.size(); ++i)
+          grower_of(goal_tree_).append_edge(after, goal_tree_, back[i], true);
+      });
+  if (!goal_node) return t;
+  const int junction = static_cast<int>(t.samples.size()) - 1;
+  t.samples.insert(t.samples.end(), std::make_move_iterator(after.samples.begin()),
+                   std::make_move_iterator(after.samples.end()));
+  // The zero-length junction interval carries the next action.
+  t.samples[junction].u = t.samples[junction + 1].u;
+  t.junction = Junction{junction, metric_.distance(VecX(start_tree_.state(start_node)), x), std::nullopt};
+  return t;
+}
+
+PlanResult AtlasRrt::solve(const PlanControl& control, SearchRace* race, int index) {
+  race_ = race;
+  index_ = index;
+  termination_.emplace(settings_.time_limit, control.stop);
+  const bool bidirectional = settings_.bidirectional;
+  const VecX no_action = VecX::Zero(model_.na());
+  start_tree_.add(start_, grower_of(start_tree_).add_chart(start_), -1, no_action, 0.0);
+  goal_tree_.add(goal_, grower_of(goal_tree_).add_chart(goal_), -1, no_action, 0.0);
+  SearchMonitor monitor(control, settings_.seed, [&](PlannerStats& s) {
+    s.start_tree_nodes = start_tree_.size();
+    s.goal_tree_nodes = bidirectional ? goal_tree_.size() : 0;
+    s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
+    s.charts = start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0);
+  });
+  monitor.counts.best_gap = metric_.distance(start_, goal_);
+  std::optional<Meeting> meeting;
+  if (monitor.counts.best_gap < problem_.goal_tolerance && accept({0, 0}, 0))
+    meeting = Meeting{0, 0};
+  else if (schedule_ == Schedule::alternating)
+    meeting = search_alternating(monitor);
+  else
+    meeting = search_paired(monitor);
+  // The helper's CPU time, read on it (it has run only this search's tasks).
+  if (fork_join_.concurrent()) fork_join_.run([] {}, [&] { monitor.counts.helper_cpu_s = thread_cpu_seconds(); });
+  return result(meeting, monitor);
+}
+
+PlanResult AtlasRrt::result(std::optional<Meeting> meeting, SearchMonitor& monitor) {
+  if (!meeting) {
+    const bool cancelled = monitor.cancelled() || termination_->cancelled();
+    PlanResult result = unsolved_result(
+        model_, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
+        cancelled   ? kCancelledMessage
+        : rejected_ ? fmt::format("no closed plan within the limits ({} meetings of the trees, none of their "
+                                  "gaps closed; the last was {:.4f}; {:.1f} s spent closing)",
+                                  rejected_, rejected_gap_, rejected_time_)
+                    : fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
+                                  monitor.counts.best_gap, problem_.goal_tolerance),
+        PlannerKind::atlas_rrt, problem_.avoidance.enabled, settings_.seed);
+    result.stats = monitor.finish();
+    return result;
+  }
+  if (race_) race_->finished(monitor.iterations(), index_);
+  PlanResult result;
+  result.status = PlanStatus::solved;
+  result.singularity_avoidance = problem_.avoidance.enabled;
+  result.trajectory = std::move(trajectory_);
+  if (closing_) {
+    closing_->rejected_meetings = rejected_;
+    closing_->rejected_time_s = rejected_time_;
+    result.gap_closing = closing_;
+  }
+  const Sample& last = result.trajectory.samples.back();
+  result.goal_error = metric_.distance(last.q, last.v, problem_.goal_q, problem_.goal_v);
+  result.stats = monitor.finish();  // after the extraction, which adds charts
+  return result;
+}
+
+}  // namespace kinoatlas::detail

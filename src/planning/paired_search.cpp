@@ -1,0 +1,105 @@
+// The paired schedule of one search (planner.threads >= 2): each tree is
+// grown by its own grower, on its own thread, in batches; between batches
+// the threads check the batch's new nodes against the other tree.
+// Everything a thread reads of the other's tree or atlas it reads between
+// batches, so the plan does not depend on how the threads are scheduled:
+// it is the plan of the same steps on one thread (tested).
+
+#include "atlas_rrt.hpp"
+
+#include <algorithm>
+#include <tuple>
+
+namespace kinoatlas::detail {
+
+namespace {
+
+// A tree's batch ends once its grower's work count (TreeGrower::work) has
+// grown by kBatchWork, about five extensions on the throw, or after
+// kMaxBatch extensions. Counting work rather than extensions evens out
+// the threads' batches: on the throw (seeds 1-80, session 23) the busier
+// thread's share of the growth took 1.15x the mean instead of 1.27x with
+// eight extensions a batch; meetings are found a batch late at most.
+constexpr long kBatchWork = 100;
+constexpr int kMaxBatch = 32;
+// Targets drawn from each atlas for the other tree per batch: more than a
+// batch takes (about two of its five extensions).
+constexpr int kAtlasTargets = 8;
+
+}  // namespace
+
+void AtlasRrt::set_up(Lane& lane, const MotionTree& tree, const VecX& other_root, const SearchMonitor& monitor) {
+  lane.grower = &grower_of(tree);
+  lane.tree = &tree == &start_tree_ ? &start_tree_ : &goal_tree_;
+  lane.other = &tree == &start_tree_ ? &goal_tree_ : &start_tree_;
+  lane.other_root = lane.other_newest = other_root;
+  lane.added.assign(kMaxBatch, -1);
+  lane.partners.assign(kMaxBatch, -1);
+  lane.gaps.assign(kMaxBatch, 0.0);
+  lane.for_other.assign(kAtlasTargets, VecX(manifold_.ambient_dim()));
+  lane.from_other.assign(kAtlasTargets, VecX(manifold_.ambient_dim()));
+  lane.counts.best_gap = monitor.counts.best_gap;
+}
+
+void AtlasRrt::grow_batch(Lane& lane) {
+  lane.grower->draw_atlas_targets(lane.for_other);  // from the atlas as it was at the batch's start
+  OtherTree other{lane.other_root, lane.other_newest, lane.from_other, lane.other_charts};
+  const long end = lane.grower->work() + kBatchWork;
+  for (lane.count = 0; lane.count < kMaxBatch && lane.grower->work() < end; ++lane.count)
+    lane.added[lane.count] = lane.grower->grow(*lane.tree, other, lane.counts);
+}
+
+// The other lane's new nodes against this lane's tree, which this thread
+// grows and has in its cache (querying the other tree instead took 1.4x
+// the time on two threads).
+void AtlasRrt::connect_batch(Lane& lane, Lane& other) {
+  for (int k = 0; k < other.count; ++k) {
+    if (other.added[k] < 0) continue;
+    std::tie(other.partners[k], other.gaps[k]) = connect(*other.tree, other.added[k], *lane.tree, lane.counts);
+  }
+}
+
+bool AtlasRrt::end_batch(Lane (&lanes)[2], SearchMonitor& monitor, std::optional<Meeting>& meeting) {
+  for (int k = 0; k < std::max(lanes[0].count, lanes[1].count); ++k) {
+    for (Lane& lane : lanes) {  // the start tree's extension first, as in the alternating loop
+      if (k >= lane.count || lane.added[k] < 0) continue;
+      lane.counts.best_gap = std::min(lane.counts.best_gap, lane.gaps[k]);
+      if (lane.gaps[k] >= problem_.goal_tolerance) continue;
+      const Meeting m = lane.tree->direction() > 0 ? Meeting{lane.added[k], lane.partners[k]}
+                                                   : Meeting{lane.partners[k], lane.added[k]};
+      if (accept(m, monitor.iterations() + 1)) {
+        meeting = m;
+        monitor.end_iteration();
+        return true;
+      }
+    }
+    monitor.end_iteration();
+  }
+  // What the next batch sees of the other tree.
+  for (int i = 0; i < 2; ++i) {
+    Lane& lane = lanes[i];
+    const Lane& other = lanes[1 - i];
+    lane.other_newest = lane.other->state(lane.other->size() - 1);
+    for (int k = 0; k < kAtlasTargets; ++k) lane.from_other[k] = other.for_other[k];  // sized: no allocation
+    lane.other_charts = other.grower->charts();
+  }
+  return !may_go_on(monitor);
+}
+
+std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
+  // The start tree on this thread, the goal tree on the helper, each lane
+  // set up on its thread (as the growers, atlas_rrt.cpp); the batch ends on
+  // this one, the helper idle but for closing a gap's other side.
+  Lane lanes[2];
+  fork_join_.run([&] { set_up(lanes[0], start_tree_, goal_, monitor); },
+                 [&] { set_up(lanes[1], goal_tree_, start_, monitor); });
+  std::optional<Meeting> meeting;
+  for (bool done = !may_go_on(monitor); !done; done = end_batch(lanes, monitor, meeting)) {
+    fork_join_.run([&] { grow_batch(lanes[0]); }, [&] { grow_batch(lanes[1]); });
+    fork_join_.run([&] { connect_batch(lanes[0], lanes[1]); }, [&] { connect_batch(lanes[1], lanes[0]); });
+  }
+  for (const Lane& lane : lanes) monitor.counts += lane.counts;
+  return meeting;
+}
+
+}  // namespace kinoatlas::detail
