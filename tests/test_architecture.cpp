@@ -249,21 +249,24 @@ TEST(TrajectoryFile, FieldsOfTheWrongKindAreInputErrorsNamingThem) {
 TEST(PlanControl, AProgressCallbackOrAStopTokenCancelsThePlan) {
   Problem p = shipped_problem("five_bar_throw");
   p.goal_tolerance = 1e-9;  // never reached
-  PlanControl control;
-  control.progress_interval = 0.05;
-  int reports = 0;
-  control.progress = [&](const PlannerStats&) { return ++reports < 3; };
-  const PlanResult by_callback = plan(p, control);
-  EXPECT_EQ(by_callback.status, PlanStatus::cancelled);
-  EXPECT_EQ(reports, 3);
+  for (int threads : {1, 2, 3}) {  // one search; its trees on two threads; two searches
+    p.planner.threads = threads;
+    PlanControl control;
+    control.progress_interval = 0.05;
+    int reports = 0;
+    control.progress = [&](const PlannerStats&) { return ++reports < 3; };
+    const PlanResult by_callback = plan(p, control);
+    EXPECT_EQ(by_callback.status, PlanStatus::cancelled) << threads;
+    EXPECT_EQ(reports, 3) << threads;
 
-  std::stop_source source;
-  source.request_stop();
-  PlanControl stopped;
-  stopped.stop = source.get_token();
-  const PlanResult by_token = plan(p, stopped);
-  EXPECT_EQ(by_token.status, PlanStatus::cancelled);
-  EXPECT_LE(by_token.stats.iterations, 1);
+    std::stop_source source;
+    source.request_stop();
+    PlanControl stopped;
+    stopped.stop = source.get_token();
+    const PlanResult by_token = plan(p, stopped);
+    EXPECT_EQ(by_token.status, PlanStatus::cancelled) << threads;
+    EXPECT_LE(by_token.stats.iterations, 1) << threads;
+  }
 }
 
 TEST(Problems, BuiltInCodeAreValidatedLikeFiles) {

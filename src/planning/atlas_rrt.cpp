@@ -19,22 +19,26 @@ AtlasRrt::AtlasRrt(const Problem& problem, Schedule schedule)
       manifold_(model_, problem.avoidance),
       metric_(manifold_),
       dynamics_(model_),
-      fork_join_(schedule_ == Schedule::paired),
-      start_tree_(metric_, +1, manifold_.ambient_dim(), model_.na()),
-      goal_tree_(metric_, -1, manifold_.ambient_dim(), model_.na()) {
+      fork_join_(schedule_ == Schedule::paired) {
   start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
   goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
-  // Each grower is built on the thread that grows its tree, so that its
-  // buffers lie in that thread's part of the heap: built on one thread, the
-  // two threads' buffers shared cache lines (the gap closer's two sides ran
-  // 1.1x faster on two threads instead of 1.3x). The goal tree's random
-  // stream: an index no race uses.
-  fork_join_.run([&] { start_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_, settings_.seed); },
-                 [&] {
-                   if (schedule_ != Schedule::alternating)
-                     goal_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_,
-                                                                 search_seed(settings_.seed, kMaxPlannerThreads));
-                 });
+  // Each tree and its grower are built on the thread that grows the tree,
+  // so that their buffers lie in that thread's part of the heap: built on
+  // one thread, the two threads' buffers shared cache lines (the gap
+  // closer's two sides ran 1.1x faster on two threads instead of 1.3x).
+  // The goal tree's random stream: an index no race uses.
+  const int nx = manifold_.ambient_dim(), na = model_.na();
+  fork_join_.run(
+      [&] {
+        start_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_, settings_.seed);
+        start_tree_ = std::make_unique<MotionTree>(metric_, +1, nx, na);
+      },
+      [&] {
+        if (schedule_ != Schedule::alternating)
+          goal_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_,
+                                                      search_seed(settings_.seed, kMaxPlannerThreads));
+        goal_tree_ = std::make_unique<MotionTree>(metric_, -1, nx, na);
+      });
 }
 
 std::pair<int, double> AtlasRrt::connect(const MotionTree& tree, int added, const MotionTree& other,
@@ -79,8 +83,8 @@ std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
     return tree.direction() > 0 ? Meeting{added, partner} : Meeting{partner, added};
   };
   while (may_go_on(monitor)) {
-    std::optional<Meeting> meeting = grow(start_tree_, goal_tree_);
-    if (!meeting && settings_.bidirectional) meeting = grow(goal_tree_, start_tree_);
+    std::optional<Meeting> meeting = grow(start_tree(), goal_tree());
+    if (!meeting && settings_.bidirectional) meeting = grow(goal_tree(), start_tree());
     const bool met = meeting && accept(*meeting, monitor.iterations() + 1);
     monitor.end_iteration();
     if (met) return meeting;
@@ -93,27 +97,27 @@ std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
 // junction's time, summed from the start branch's durations in the order
 // its samples add them, so the result does not depend on the schedule.
 Trajectory AtlasRrt::extract(int start_node, std::optional<int> goal_node) {
-  const std::vector<int> branch = start_tree_.branch(start_node);
+  const std::vector<int> branch = start_tree().branch(start_node);
   Trajectory t = make_trajectory(model_), after = make_trajectory(model_);
   VecX x;  // the goal tree's junction node
   fork_join_.run(
       [&] {
         for (std::size_t i = 1; i < branch.size(); ++i)
-          grower_of(start_tree_).append_edge(t, start_tree_, branch[i], false);
+          grower_of(start_tree()).append_edge(t, start_tree(), branch[i], false);
         if (t.samples.empty())  // the start itself met the goal tree
           t.samples.push_back(make_sample(manifold_, 0.0, start_, VecX::Zero(model_.na())));
       },
       [&] {
         if (!goal_node) return;
         double t_junction = 0.0;
-        for (std::size_t i = 1; i < branch.size(); ++i) t_junction += start_tree_.duration(branch[i]);
-        std::vector<int> back = goal_tree_.branch(*goal_node);
+        for (std::size_t i = 1; i < branch.size(); ++i) t_junction += start_tree().duration(branch[i]);
+        std::vector<int> back = goal_tree().branch(*goal_node);
         std::reverse(back.begin(), back.end());  // junction node ... goal root
         // The junction sample k+1: the goal tree's node, at the same time.
-        x = goal_tree_.state(*goal_node);
+        x = goal_tree().state(*goal_node);
         after.samples.push_back(make_sample(manifold_, t_junction, x, VecX::Zero(model_.na())));
         for (std::size_t i = 0; i + 1 < back.size(); ++i)
-          grower_of(goal_tree_).append_edge(after, goal_tree_, back[i], true);
+          grower_of(goal_tree()).append_edge(after, goal_tree(), back[i], true);
       });
   if (!goal_node) return t;
   const int junction = static_cast<int>(t.samples.size()) - 1;
@@ -121,7 +125,7 @@ Trajectory AtlasRrt::extract(int start_node, std::optional<int> goal_node) {
                    std::make_move_iterator(after.samples.end()));
   // The zero-length junction interval carries the next action.
   t.samples[junction].u = t.samples[junction + 1].u;
-  t.junction = Junction{junction, metric_.distance(VecX(start_tree_.state(start_node)), x), std::nullopt};
+  t.junction = Junction{junction, metric_.distance(VecX(start_tree().state(start_node)), x), std::nullopt};
   return t;
 }
 
@@ -131,11 +135,13 @@ PlanResult AtlasRrt::solve(const PlanControl& control, SearchRace* race, int ind
   termination_.emplace(settings_.time_limit, control.stop);
   const bool bidirectional = settings_.bidirectional;
   const VecX no_action = VecX::Zero(model_.na());
-  start_tree_.add(start_, grower_of(start_tree_).add_chart(start_), -1, no_action, 0.0);
-  goal_tree_.add(goal_, grower_of(goal_tree_).add_chart(goal_), -1, no_action, 0.0);
+  // Each root (its tree's first buffers, its atlas' first chart) added on
+  // the thread that grows the tree, as the growers are built.
+  fork_join_.run([&] { start_tree().add(start_, grower_of(start_tree()).add_chart(start_), -1, no_action, 0.0); },
+                 [&] { goal_tree().add(goal_, grower_of(goal_tree()).add_chart(goal_), -1, no_action, 0.0); });
   SearchMonitor monitor(control, settings_.seed, [&](PlannerStats& s) {
-    s.start_tree_nodes = start_tree_.size();
-    s.goal_tree_nodes = bidirectional ? goal_tree_.size() : 0;
+    s.start_tree_nodes = start_tree().size();
+    s.goal_tree_nodes = bidirectional ? goal_tree().size() : 0;
     s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
     s.charts = start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0);
   });

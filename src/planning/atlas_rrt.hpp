@@ -55,8 +55,10 @@ class AtlasRrt {
     SearchCounts counts;
   };
 
+  MotionTree& start_tree() const { return *start_tree_; }
+  MotionTree& goal_tree() const { return *goal_tree_; }
   TreeGrower& grower_of(const MotionTree& tree) {
-    return &tree == &goal_tree_ && goal_grower_ ? *goal_grower_ : *start_grower_;
+    return &tree == &goal_tree() && goal_grower_ ? *goal_grower_ : *start_grower_;
   }
   // The other tree's node nearest to node `added` of `tree`, and the gap.
   std::pair<int, double> connect(const MotionTree& tree, int added, const MotionTree& other, SearchCounts& counts);
@@ -89,9 +91,10 @@ class AtlasRrt {
   DynamicsData dynamics_;
   VecX start_, goal_;
   ForkJoin fork_join_;  // with a helper thread in the paired schedule
-  // The start tree's grower, for both trees unless the goal tree has its own.
+  // The start tree's grower, for both trees unless the goal tree has its
+  // own; the trees (atlas_rrt.cpp: each built on its thread).
   std::unique_ptr<TreeGrower> start_grower_, goal_grower_;
-  MotionTree start_tree_, goal_tree_;
+  std::unique_ptr<MotionTree> start_tree_, goal_tree_;
   // The solve's context and what its meetings gave.
   std::optional<Termination> termination_;
   SearchRace* race_ = nullptr;

@@ -30,8 +30,8 @@ constexpr int kAtlasTargets = 8;
 
 void AtlasRrt::set_up(Lane& lane, const MotionTree& tree, const VecX& other_root, const SearchMonitor& monitor) {
   lane.grower = &grower_of(tree);
-  lane.tree = &tree == &start_tree_ ? &start_tree_ : &goal_tree_;
-  lane.other = &tree == &start_tree_ ? &goal_tree_ : &start_tree_;
+  lane.tree = &tree == &start_tree() ? &start_tree() : &goal_tree();
+  lane.other = &tree == &start_tree() ? &goal_tree() : &start_tree();
   lane.other_root = lane.other_newest = other_root;
   lane.added.assign(kMaxBatch, -1);
   lane.partners.assign(kMaxBatch, -1);
@@ -91,8 +91,8 @@ std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
   // set up on its thread (as the growers, atlas_rrt.cpp); the batch ends on
   // this one, the helper idle but for closing a gap's other side.
   Lane lanes[2];
-  fork_join_.run([&] { set_up(lanes[0], start_tree_, goal_, monitor); },
-                 [&] { set_up(lanes[1], goal_tree_, start_, monitor); });
+  fork_join_.run([&] { set_up(lanes[0], start_tree(), goal_, monitor); },
+                 [&] { set_up(lanes[1], goal_tree(), start_, monitor); });
   std::optional<Meeting> meeting;
   for (bool done = !may_go_on(monitor); !done; done = end_batch(lanes, monitor, meeting)) {
     fork_join_.run([&] { grow_batch(lanes[0]); }, [&] { grow_batch(lanes[1]); });
