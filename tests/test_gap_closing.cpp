@@ -161,7 +161,8 @@ TEST(GapClosing, ClosingStepsAreRefinedToTheIntegratorsLocalError) {
 
 // The sides simulated at once on two threads (the paired search's closer)
 // give the closer's numbers to the bit: the same steps, the same Jacobian
-// columns, the same trajectory.
+// columns, the same trajectory; and the columns taken side by side are the
+// solver's own forward differences over the whole residual.
 TEST(GapClosing, OnTwoThreadsIsTheSameToTheBit) {
   Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
   throw_problem.planner.close_gap = false;
@@ -170,16 +171,22 @@ TEST(GapClosing, OnTwoThreadsIsTheSameToTheBit) {
     throw_problem.planner.seed = seed;
     const PlanResult raw = plan(throw_problem);
     ASSERT_EQ(raw.status, PlanStatus::solved);
-    Trajectory one = raw.trajectory, two = raw.trajectory;
+    Trajectory one = raw.trajectory, two = raw.trajectory, reference = raw.trajectory;
     const GapClosingSettings& settings = throw_problem.planner.gap_closing;
     const GapClosingResult a = close_gap(throw_problem, one, settings);
     const GapClosingResult b = detail::close_gap(throw_problem, two, settings, Termination(), two_threads);
+    detail::ForkJoin one_thread(false);
+    const GapClosingResult c =
+        detail::close_gap(throw_problem, reference, settings, Termination(), one_thread, /*by_side=*/false);
     ASSERT_TRUE(a.closed) << "seed " << seed << ": " << a.message;
-    EXPECT_EQ(b.closed, a.closed);
-    EXPECT_EQ(b.segments, a.segments);
-    EXPECT_EQ(b.iterations, a.iterations);
-    EXPECT_EQ(b.gap_after, a.gap_after);
+    for (const GapClosingResult* r : {&b, &c}) {
+      EXPECT_EQ(r->closed, a.closed);
+      EXPECT_EQ(r->segments, a.segments);
+      EXPECT_EQ(r->iterations, a.iterations);
+      EXPECT_EQ(r->gap_after, a.gap_after);
+    }
     EXPECT_EQ(testing::trajectory_values(two), testing::trajectory_values(one)) << "seed " << seed;
+    EXPECT_EQ(testing::trajectory_values(reference), testing::trajectory_values(one)) << "seed " << seed;
   }
 }
 

@@ -386,8 +386,10 @@ constexpr int kMaxRefinements = 3;
 // `fork_join`'s two threads, the forward side on the caller's.
 class GapCloser {
  public:
-  GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings, ForkJoin& fork_join)
-      : problem_(problem), settings_(settings), fork_join_(fork_join), manifold_(problem.model, problem.avoidance),
+  GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings, ForkJoin& fork_join,
+            bool by_side)
+      : problem_(problem), settings_(settings), fork_join_(fork_join), by_side_(by_side),
+        manifold_(problem.model, problem.avoidance),
         metric_(manifold_), collisions_f_(problem.model, problem.obstacles, problem.collisions),
         collisions_b_(problem.model, problem.obstacles, problem.collisions), k_(t.junction->index) {
     const int last = static_cast<int>(t.samples.size()) - 1;
@@ -431,6 +433,7 @@ class GapCloser {
   const Problem& problem_;
   const GapClosingSettings& settings_;
   ForkJoin& fork_join_;
+  bool by_side_;  // the Jacobian's columns side by side
   StateManifold manifold_;
   StateMetric metric_;
   mutable CollisionChecker collisions_f_, collisions_b_;  // scratch of the attempts' sides
@@ -479,11 +482,15 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     r[rows - 2] = kViolationWeight * e_f;
     r[rows - 1] = kViolationWeight * e_b;
   };
-  const Residual residual = [&](const VecX& params, VecX& r) {
+  // Both ends at params, the sides at once.
+  const auto simulate_both = [&](const VecX& params) {
     bool ok_f = false, ok_b = false;
     fork_join_.run([&] { ok_f = forward.simulate(params.head(nf), xf, excess_f); },
                    [&] { ok_b = backward.simulate(params.tail(nb), xb, excess_b); });
-    if (!ok_f || !ok_b) return false;
+    return ok_f && ok_b;
+  };
+  const Residual residual = [&](const VecX& params, VecX& r) {
+    if (!simulate_both(params)) return false;
     compose(xf, excess_f, xb, excess_b, r);
     return true;
   };
@@ -491,34 +498,23 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   // taken on its own thread against the other side's end at params, which
   // gives the very numbers of forward_differences over r.
   const Jacobian jacobian = [&](const VecX& params, const VecX& r, MatX& J, long& evaluations) {
+    if (!simulate_both(params)) return false;
+    const auto columns = [&](Side& side, long& count) {
+      const bool is_forward = &side == &forward;
+      VecX end(xf.size());
+      double e = 0.0;
+      const Residual moved = [&](const VecX& at, VecX& r_at) {
+        if (!side.simulate(is_forward ? at.head(nf) : at.tail(nb), end, e)) return false;
+        if (is_forward) compose(end, e, xb, excess_b, r_at);
+        else compose(xf, excess_f, end, e, r_at);
+        return true;
+      };
+      return forward_differences(moved, params, r, hi, is_forward ? 0 : nf, is_forward ? nf : nf + nb, termination,
+                                 J, count);
+    };
     bool ok_f = false, ok_b = false;
-    fork_join_.run([&] { ok_f = forward.simulate(params.head(nf), xf, excess_f); },
-                   [&] { ok_b = backward.simulate(params.tail(nb), xb, excess_b); });
-    if (!ok_f || !ok_b) return false;
     long evaluations_b = 0;
-    fork_join_.run(
-        [&] {
-          VecX end(xf.size());
-          double e = 0.0;
-          ok_f = forward_differences(
-              [&](const VecX& at, VecX& r_at) {
-                if (!forward.simulate(at.head(nf), end, e)) return false;
-                compose(end, e, xb, excess_b, r_at);
-                return true;
-              },
-              params, r, hi, 0, nf, termination, J, evaluations);
-        },
-        [&] {
-          VecX end(xb.size());
-          double e = 0.0;
-          ok_b = forward_differences(
-              [&](const VecX& at, VecX& r_at) {
-                if (!backward.simulate(at.tail(nb), end, e)) return false;
-                compose(xf, excess_f, end, e, r_at);
-                return true;
-              },
-              params, r, hi, nf, nf + nb, termination, J, evaluations_b);
-        });
+    fork_join_.run([&] { ok_f = columns(forward, evaluations); }, [&] { ok_b = columns(backward, evaluations_b); });
     evaluations += evaluations_b;
     return ok_f && ok_b;
   };
@@ -532,7 +528,8 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   std::vector<double> errors_f, errors_b;
   SideMotion fwd, bwd;
   for (int refinement = 0;; ++refinement) {
-    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p, jacobian).iterations;
+    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p, by_side_ ? jacobian : nullptr)
+                             .iterations;
     fwd = {}, bwd = {};
     bool ok_f = false, ok_b = false;
     fork_join_.run(
@@ -574,7 +571,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
 }
 
 GapClosingResult detail::close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings,
-                                   const Termination& termination, ForkJoin& fork_join) {
+                                   const Termination& termination, ForkJoin& fork_join, bool by_side) {
   const auto clock_start = std::chrono::steady_clock::now();
   GapClosingResult result;
   if (!t.junction) {
@@ -586,7 +583,7 @@ GapClosingResult detail::close_gap(const Problem& problem, Trajectory& t, const 
     result.message = "no action counts to try (settings.segments is empty)";
     return result;
   }
-  const GapCloser closer(problem, t, settings, fork_join);
+  const GapCloser closer(problem, t, settings, fork_join, by_side);
   result.gap_before = result.gap_after = closer.gap(t, t.junction->index);
   result.closed = result.gap_before <= settings.accept;  // then there is nothing to close
   for (int wanted : settings.segments) {

@@ -9,7 +9,10 @@
 
 namespace kinoatlas::detail {
 
+// by_side: each side's Jacobian columns on that side's thread; false takes
+// them as the solver does by itself, one after the other over the whole
+// residual (the same numbers, tested: the reference).
 GapClosingResult close_gap(const Problem& problem, Trajectory& trajectory, const GapClosingSettings& settings,
-                           const Termination& termination, ForkJoin& fork_join);
+                           const Termination& termination, ForkJoin& fork_join, bool by_side = true);
 
 }  // namespace kinoatlas::detail
