@@ -38,8 +38,8 @@ class ForkJoin {
     }
     if (concurrent()) {
       wait();  // before anything `there` refers to can go
-      if (!error) error = std::exchange(helper_error_, nullptr);
-      helper_error_ = nullptr;
+      std::exception_ptr there_error = std::exchange(helper_error_, nullptr);
+      if (!error) error = std::move(there_error);
     } else {
       try {
         call();

@@ -71,10 +71,8 @@ bool AtlasRrt::may_go_on(SearchMonitor& monitor) const {
 // and the search goes on for another.
 std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
   TreeGrower& grower = *start_grower_;
-  // Each tree steers to the other's root and newest node.
-  const auto other_of = [](const MotionTree& t) { return OtherTree{t.state(0), t.state(t.size() - 1)}; };
   const auto grow = [&](MotionTree& tree, const MotionTree& other) -> std::optional<Meeting> {
-    OtherTree targets = other_of(other);
+    OtherTree targets{other.state(0), other.state(other.size() - 1)};  // its root and newest node
     const int added = grower.grow(tree, targets, monitor.counts);
     if (added < 0) return std::nullopt;
     const auto [partner, gap] = connect(tree, added, other, monitor.counts);

@@ -75,7 +75,8 @@ class AtlasRrt {
   // paired_search.cpp: each tree by its own grower, in batches, on
   // fork_join_'s two threads (or in the same order on this one).
   std::optional<Meeting> search_paired(SearchMonitor& monitor);
-  void set_up(Lane& lane, const MotionTree& tree, const VecX& other_root, const SearchMonitor& monitor);
+  // The lane of the start tree (start) or of the goal tree.
+  void set_up(Lane& lane, bool start, const SearchMonitor& monitor);
   void grow_batch(Lane& lane);
   void connect_batch(Lane& lane, Lane& other);
   // After a batch (the other thread waiting): the batch's meetings in the

@@ -28,11 +28,11 @@ constexpr int kAtlasTargets = 8;
 
 }  // namespace
 
-void AtlasRrt::set_up(Lane& lane, const MotionTree& tree, const VecX& other_root, const SearchMonitor& monitor) {
-  lane.grower = &grower_of(tree);
-  lane.tree = &tree == &start_tree() ? &start_tree() : &goal_tree();
-  lane.other = &tree == &start_tree() ? &goal_tree() : &start_tree();
-  lane.other_root = lane.other_newest = other_root;
+void AtlasRrt::set_up(Lane& lane, bool start, const SearchMonitor& monitor) {
+  lane.tree = start ? &start_tree() : &goal_tree();
+  lane.other = start ? &goal_tree() : &start_tree();
+  lane.grower = &grower_of(*lane.tree);
+  lane.other_root = lane.other_newest = start ? goal_ : start_;  // the other tree is its root
   lane.added.assign(kMaxBatch, -1);
   lane.partners.assign(kMaxBatch, -1);
   lane.gaps.assign(kMaxBatch, 0.0);
@@ -91,8 +91,7 @@ std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
   // set up on its thread (as the growers, atlas_rrt.cpp); the batch ends on
   // this one, the helper idle but for closing a gap's other side.
   Lane lanes[2];
-  fork_join_.run([&] { set_up(lanes[0], start_tree(), goal_, monitor); },
-                 [&] { set_up(lanes[1], goal_tree(), start_, monitor); });
+  fork_join_.run([&] { set_up(lanes[0], true, monitor); }, [&] { set_up(lanes[1], false, monitor); });
   std::optional<Meeting> meeting;
   for (bool done = !may_go_on(monitor); !done; done = end_batch(lanes, monitor, meeting)) {
     fork_join_.run([&] { grow_batch(lanes[0]); }, [&] { grow_batch(lanes[1]); });
