@@ -38,7 +38,6 @@ void AtlasRrt::set_up(Lane& lane, bool start, const SearchMonitor& monitor) {
   lane.gaps.assign(kMaxBatch, 0.0);
   lane.for_other.assign(kAtlasTargets, VecX(manifold_.ambient_dim()));
   lane.from_other.assign(kAtlasTargets, VecX(manifold_.ambient_dim()));
-  lane.counts.best_gap = monitor.counts.best_gap;
 }
 
 void AtlasRrt::grow_batch(Lane& lane) {
@@ -63,7 +62,7 @@ bool AtlasRrt::end_batch(Lane (&lanes)[2], SearchMonitor& monitor, std::optional
   for (int k = 0; k < std::max(lanes[0].count, lanes[1].count); ++k) {
     for (Lane& lane : lanes) {  // the start tree's extension first, as in the alternating loop
       if (k >= lane.count || lane.added[k] < 0) continue;
-      lane.counts.best_gap = std::min(lane.counts.best_gap, lane.gaps[k]);
+      monitor.counts.best_gap = std::min(monitor.counts.best_gap, lane.gaps[k]);  // as progress reports it
       if (lane.gaps[k] >= problem_.goal_tolerance) continue;
       const Meeting m = lane.tree->direction() > 0 ? Meeting{lane.added[k], lane.partners[k]}
                                                    : Meeting{lane.partners[k], lane.added[k]};

@@ -41,7 +41,6 @@ double thread_cpu_seconds() {
 }
 
 SearchCounts& SearchCounts::operator+=(const SearchCounts& other) {
-  best_gap = std::min(best_gap, other.best_gap);
   repeated_motions += other.repeated_motions;
   nearest_time_s += other.nearest_time_s;
   helper_cpu_s += other.helper_cpu_s;

@@ -21,8 +21,9 @@ int growth_mark_of(int nodes);
 // CPU seconds the calling thread has used.
 double thread_cpu_seconds();
 
-// What the growth of the trees counts as it goes: one per thread (the
-// paired search's helper keeps its own and adds it in at the end).
+// What the growth of the trees counts as it goes: one per thread (each
+// lane of the paired search keeps its own, added in at the end; the
+// closest approach is the monitor's, kept between batches).
 struct SearchCounts {
   using Clock = std::chrono::steady_clock;
   int timed_nearest(const MotionTree& tree, Eigen::Ref<const VecX> x) {
