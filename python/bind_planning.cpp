@@ -12,6 +12,7 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <string>
 
 namespace py = pybind11;
 
@@ -127,6 +128,19 @@ void bind_plan(py::module_& m) {
       .def_property_readonly("gap_closing", [](const PlanResult& r) { return gap_closing_dict(r.gap_closing); })
       .def("save", [](const PlanResult& r, const std::string& path) { write_plan(r, path); }, py::arg("path"),
            "Writes the plan file (kinoatlas.trajectory.v1), atomically.");
+  m.def(
+      "search_count",
+      [](const Problem& problem, std::optional<int> threads) {
+        PlannerSettings settings = problem.planner;
+        if (threads) settings.threads = *threads;
+        if (settings.threads < 1 || settings.threads > kMaxPlannerThreads)
+          throw InputError("", 0, "planner.threads",
+                           "must be an integer in [1, " + std::to_string(kMaxPlannerThreads) + "]");
+        return search_count(settings);
+      },
+      py::arg("problem"), py::kw_only(), py::arg("threads") = py::none(),
+      "How many searches plan() runs with `threads` (default: the problem's): two trees take two threads "
+      "per search, an odd one left runs a search of its own.");
   m.def("plan", &plan_from_python, py::arg("problem"), py::kw_only(), py::arg("seed") = py::none(),
         py::arg("time_limit") = py::none(), py::arg("threads") = py::none(),
         py::arg("planner") = "atlas-rrt",

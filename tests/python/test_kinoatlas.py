@@ -131,6 +131,10 @@ def test_bad_input_raises_input_error_with_file_line_and_field(tmp_path):
 
 def test_threads_race_searches_to_one_plan():
     p = ka.load_problem("problems/pendulum_swing_up.yaml")
+    assert [ka.search_count(p, threads=t) for t in (1, 2, 3, 4)] == [1, 1, 2, 2]
+    with pytest.raises(ka.InputError) as error:
+        ka.search_count(p, threads=65)
+    assert error.value.field == "planner.threads"
     raced = ka.plan(p, seed=3, threads=4)  # two searches, each tree on a thread of its own
     again = ka.plan(p, seed=3, threads=4)
     assert raced.solved and raced.stats["threads"] == 4 and raced.stats["seed"] == 3
