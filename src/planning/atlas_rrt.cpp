@@ -18,10 +18,10 @@ AtlasRrt::AtlasRrt(const Problem& problem, Schedule schedule)
       schedule_(settings_.bidirectional ? schedule : Schedule::alternating),
       manifold_(model_, problem.avoidance),
       metric_(manifold_),
-      dynamics_(model_),
       fork_join_(schedule_ == Schedule::paired) {
-  start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics_);
-  goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics_);
+  DynamicsData dynamics(model_);
+  start_ = manifold_.state_of(problem.start_q, problem.start_v, dynamics);
+  goal_ = manifold_.state_of(problem.goal_q, problem.goal_v, dynamics);
   // Each tree and its grower are built on the thread that grows the tree,
   // so that their buffers lie in that thread's part of the heap: built on
   // one thread, the two threads' buffers shared cache lines (the gap
@@ -61,9 +61,8 @@ bool AtlasRrt::accept(Meeting m, long at) {
 }
 
 bool AtlasRrt::may_go_on(SearchMonitor& monitor) const {
-  const int charts = start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0);
   return !(*termination_)() && !monitor.cancelled() && !(race_ && race_->lost(monitor.iterations(), index_)) &&
-         monitor.nodes() < settings_.max_nodes && charts < problem_.atlas.max_charts;
+         monitor.nodes() < settings_.max_nodes && charts() < problem_.atlas.max_charts;
 }
 
 // Grow both trees in turn until they meet, and (with gap closing on) until
@@ -141,7 +140,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control, SearchRace* race, int ind
     s.start_tree_nodes = start_tree().size();
     s.goal_tree_nodes = bidirectional ? goal_tree().size() : 0;
     s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
-    s.charts = start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0);
+    s.charts = charts();
   });
   monitor.counts.best_gap = metric_.distance(start_, goal_);
   std::optional<Meeting> meeting;

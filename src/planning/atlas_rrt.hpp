@@ -57,6 +57,7 @@ class AtlasRrt {
 
   MotionTree& start_tree() const { return *start_tree_; }
   MotionTree& goal_tree() const { return *goal_tree_; }
+  int charts() const { return start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0); }
   TreeGrower& grower_of(const MotionTree& tree) {
     return &tree == &goal_tree() && goal_grower_ ? *goal_grower_ : *start_grower_;
   }
@@ -89,7 +90,6 @@ class AtlasRrt {
   Schedule schedule_;
   StateManifold manifold_;
   StateMetric metric_;
-  DynamicsData dynamics_;
   VecX start_, goal_;
   ForkJoin fork_join_;  // with a helper thread in the paired schedule
   // The start tree's grower, for both trees unless the goal tree has its

@@ -79,7 +79,7 @@ bool AtlasRrt::end_batch(Lane (&lanes)[2], SearchMonitor& monitor, std::optional
     Lane& lane = lanes[i];
     const Lane& other = lanes[1 - i];
     lane.other_newest = lane.other->state(lane.other->size() - 1);
-    for (int k = 0; k < kAtlasTargets; ++k) lane.from_other[k] = other.for_other[k];  // sized: no allocation
+    lane.from_other = other.for_other;  // as many, of one size: copied in place
     lane.other_charts = other.grower->charts();
   }
   return !may_go_on(monitor);

@@ -18,10 +18,10 @@ namespace {
 // How planner.threads are spent (search_count): a search with two trees
 // takes two threads, one per tree (the paired schedule), and an odd one
 // left runs a search of its own; a search with one tree takes one. Several
-// searches race, each with its own seed (search_race.hpp). Search 0 runs on the calling thread
-// and is the only one that reports progress (so a callback that needs the
-// caller's thread, as Python's signal check does, still works); a cancel,
-// from outside or from that callback, stops them all.
+// searches race, each with its own seed (search_race.hpp). Search 0 runs on
+// the calling thread and is the only one that reports progress (so a
+// callback that needs the caller's thread, as Python's signal check does,
+// still works); a cancel, from outside or from that callback, stops them all.
 PlanResult race_searches(const Problem& problem, const PlanControl& control) {
   const int threads = problem.planner.threads;
   const int n = search_count(problem.planner);
