@@ -6,6 +6,7 @@
 #include <kinoatlas/planning/motion_tree.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
+#include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/planning/steering.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
@@ -311,6 +312,27 @@ void BM_TreeNearest(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(tree.nearest(queries[k++ % queries.size()]));
 }
 BENCHMARK(BM_TreeNearest)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
+
+// Whole plans of the throw, seeds 1-20 in turn, with planner.threads =
+// range(0); the one-thread plans also by two benchmark threads at once,
+// each planning on its own. Their plans per second against one thread's
+// are what the machine's second core adds to the planner's work: the
+// ceiling of a plan on two threads, measured in the same run. On the 2-core
+// VMs of session 24 it ranged from 1.4x to 1.95x within an hour, as one
+// core ran at times a third slower than the other (docs/BENCHMARKS.md).
+void BM_PlanThrow(benchmark::State& state) {
+  Problem problem = load_problem(KINOATLAS_SOURCE_DIR "/problems/five_bar_throw.yaml");
+  problem.planner.threads = static_cast<int>(state.range(0));
+  int k = 0;
+  for (auto _ : state) {
+    problem.planner.seed = 1 + k++ % 20;
+    benchmark::DoNotOptimize(plan(problem).stats.nodes);
+  }
+  state.counters["plans_per_s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlanThrow)->Arg(1)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanThrow)->Arg(1)->Iterations(40)->Threads(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanThrow)->Arg(2)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
