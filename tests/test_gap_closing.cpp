@@ -159,34 +159,40 @@ TEST(GapClosing, ClosingStepsAreRefinedToTheIntegratorsLocalError) {
   EXPECT_GT(refined, 0) << "no seed's closing needed refining";
 }
 
-// The sides simulated at once on two threads (the paired search's closer)
-// give the closer's numbers to the bit: the same steps, the same Jacobian
-// columns, the same trajectory; and the columns taken side by side are the
-// solver's own forward differences over the whole residual.
+// The closer on two threads (the paired search's) gives the closer's
+// numbers to the bit: the same steps, the same Jacobian columns, the same
+// trajectory, whichever thread took which column (they take them as they
+// come free); and its columns are the solver's own forward differences over
+// the whole residual. On one thread the caller takes every column, either
+// side's with its copy of the other's, so a column's value cannot depend on
+// what the side simulated before it. The throw among obstacles too (each
+// copy of a side shares a collision checker with the other side).
 TEST(GapClosing, OnTwoThreadsIsTheSameToTheBit) {
-  Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
-  throw_problem.planner.close_gap = false;
   detail::ForkJoin two_threads(true);
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    throw_problem.planner.seed = seed;
-    const PlanResult raw = plan(throw_problem);
-    ASSERT_EQ(raw.status, PlanStatus::solved);
-    Trajectory one = raw.trajectory, two = raw.trajectory, reference = raw.trajectory;
-    const GapClosingSettings& settings = throw_problem.planner.gap_closing;
-    const GapClosingResult a = close_gap(throw_problem, one, settings);
-    const GapClosingResult b = detail::close_gap(throw_problem, two, settings, Termination(), two_threads);
-    detail::ForkJoin one_thread(false);
-    const GapClosingResult c =
-        detail::close_gap(throw_problem, reference, settings, Termination(), one_thread, /*by_side=*/false);
-    ASSERT_TRUE(a.closed) << "seed " << seed << ": " << a.message;
-    for (const GapClosingResult* r : {&b, &c}) {
-      EXPECT_EQ(r->closed, a.closed);
-      EXPECT_EQ(r->segments, a.segments);
-      EXPECT_EQ(r->iterations, a.iterations);
-      EXPECT_EQ(r->gap_after, a.gap_after);
+  for (const char* file : {"problems/five_bar_throw.yaml", "problems/five_bar_throw_obstacle.yaml"}) {
+    Problem problem = load_problem(testing::source_path(file));
+    problem.planner.close_gap = false;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      problem.planner.seed = seed;
+      const PlanResult raw = plan(problem);
+      ASSERT_EQ(raw.status, PlanStatus::solved) << file << " seed " << seed;
+      Trajectory one = raw.trajectory, two = raw.trajectory, reference = raw.trajectory;
+      const GapClosingSettings& settings = problem.planner.gap_closing;
+      const GapClosingResult a = close_gap(problem, one, settings);
+      const GapClosingResult b = detail::close_gap(problem, two, settings, Termination(), two_threads);
+      detail::ForkJoin one_thread(false);
+      const GapClosingResult c =
+          detail::close_gap(problem, reference, settings, Termination(), one_thread, /*own_jacobian=*/false);
+      ASSERT_GT(a.iterations, 0) << file << " seed " << seed << ": nothing to close";
+      for (const GapClosingResult* r : {&b, &c}) {
+        EXPECT_EQ(r->closed, a.closed) << file << " seed " << seed;
+        EXPECT_EQ(r->segments, a.segments);
+        EXPECT_EQ(r->iterations, a.iterations);
+        EXPECT_EQ(r->gap_after, a.gap_after);
+      }
+      EXPECT_EQ(testing::trajectory_values(two), testing::trajectory_values(one)) << file << " seed " << seed;
+      EXPECT_EQ(testing::trajectory_values(reference), testing::trajectory_values(one)) << file << " seed " << seed;
     }
-    EXPECT_EQ(testing::trajectory_values(two), testing::trajectory_values(one)) << "seed " << seed;
-    EXPECT_EQ(testing::trajectory_values(reference), testing::trajectory_values(one)) << "seed " << seed;
   }
 }
 

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -174,6 +175,26 @@ class alignas(64) Side {  // aligned: the two sides run on two threads
     return true;
   }
   bool clear() const { return clear_; }
+
+  // This side's copy takes `side`'s steps and its last motion (checkpoints
+  // and end): it then simulates as `side` would, on another thread.
+  void take_motion_of(const Side& side) {
+    segments_ = side.segments_;
+    checkpoints_ = side.checkpoints_;
+    valid_ = side.valid_;
+    last_p_ = side.last_p_, last_end_ = side.last_end_;
+    last_violation_ = side.last_violation_;
+    last_ok_ = side.last_ok_;
+  }
+
+  // How many steps the chain takes from segment j's start to its end: the
+  // cost of a finite-difference column of segment j's parameters.
+  int steps_from(std::size_t j) const {
+    int steps = 0;
+    for (std::size_t k = j; k < segments_.size(); ++k) steps += segments_[k].steps;
+    return steps;
+  }
+  int segment_of(int i) const { return i / per_segment(); }
 
   // Doubles segment j's step count (its steps were not accurate enough).
   void refine(std::size_t j) {
@@ -381,14 +402,14 @@ constexpr int kMaxRefinements = 3;
 // and attempts with a given number of adjusted actions.
 //
 // The two sides are independent until their ends are compared: each has its
-// own collision checker, and where both are simulated (a step's trial, a
-// fresh Jacobian, the check at the solution) they run at once on
-// `fork_join`'s two threads, the forward side on the caller's.
+// own collision checker, and where both are simulated (a step's trial, the
+// check at the solution) they run at once on `fork_join`'s two threads, the
+// forward side on the caller's; a fresh Jacobian's columns are shared.
 class GapCloser {
  public:
   GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings, ForkJoin& fork_join,
-            bool by_side)
-      : problem_(problem), settings_(settings), fork_join_(fork_join), by_side_(by_side),
+            bool own_jacobian)
+      : problem_(problem), settings_(settings), fork_join_(fork_join), own_jacobian_(own_jacobian),
         manifold_(problem.model, problem.avoidance),
         metric_(manifold_), collisions_f_(problem.model, problem.obstacles, problem.collisions),
         collisions_b_(problem.model, problem.obstacles, problem.collisions), k_(t.junction->index) {
@@ -433,7 +454,7 @@ class GapCloser {
   const Problem& problem_;
   const GapClosingSettings& settings_;
   ForkJoin& fork_join_;
-  bool by_side_;  // the Jacobian's columns side by side
+  bool own_jacobian_;  // the closer's Jacobian, its columns shared by the threads
   StateManifold manifold_;
   StateMetric metric_;
   mutable CollisionChecker collisions_f_, collisions_b_;  // scratch of the attempts' sides
@@ -451,18 +472,25 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   // its segments in the order it meets them (nearest to `end` first).
   // Each side built on the thread that simulates it (as the planner's
   // growers, atlas_rrt.cpp: built on one, they shared cache lines).
-  std::optional<Side> forward_side, backward_side;
+  // Each thread also has a copy of the other's side (with its own thread's
+  // collision checker) for the Jacobian's columns.
+  const std::vector<Segment> forward_segments(before_.end() - m_before, before_.end());
+  const std::vector<Segment> backward_segments(std::make_reverse_iterator(after_.begin() + m_after),
+                                               std::make_reverse_iterator(after_.begin()));
+  const VecX x_first = recorded_state(manifold_, t.samples[first]), x_end = recorded_state(manifold_, t.samples[end]);
+  std::optional<Side> forward_side, backward_side, forward_copy, backward_copy;
+  const auto build = [&](std::optional<Side>& side, CollisionChecker& collisions, bool is_forward) {
+    side.emplace(problem_, manifold_, collisions, is_forward ? forward_segments : backward_segments,
+                 is_forward ? +1 : -1, is_forward ? x_first : x_end, settings_.adjust_durations);
+  };
   fork_join_.run(
       [&] {
-        forward_side.emplace(problem_, manifold_, collisions_f_,
-                             std::vector<Segment>(before_.end() - m_before, before_.end()), +1,
-                             recorded_state(manifold_, t.samples[first]), settings_.adjust_durations);
+        build(forward_side, collisions_f_, true);
+        build(backward_copy, collisions_f_, false);
       },
       [&] {
-        backward_side.emplace(problem_, manifold_, collisions_b_,
-                              std::vector<Segment>(std::make_reverse_iterator(after_.begin() + m_after),
-                                                   std::make_reverse_iterator(after_.begin())),
-                              -1, recorded_state(manifold_, t.samples[end]), settings_.adjust_durations);
+        build(backward_side, collisions_b_, false);
+        build(forward_copy, collisions_b_, true);
       });
   Side& forward = *forward_side;
   Side& backward = *backward_side;
@@ -494,29 +522,45 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     compose(xf, excess_f, xb, excess_b, r);
     return true;
   };
-  // A column changes one side's parameters only: each side's columns are
-  // taken on its own thread against the other side's end at params, which
-  // gives the very numbers of forward_differences over r.
+  // A column changes one side's parameters only: it is taken against the
+  // other side's end at params, which gives the very numbers of
+  // forward_differences over r. Both threads take columns, the costliest
+  // (most steps to re-simulate) first, each with its own copy of either
+  // side: the sides are seldom equal, nor are the machine's cores.
+  std::vector<int> order(nf + nb);
+  std::vector<int> cost(nf + nb);
   const Jacobian jacobian = [&](const VecX& params, const VecX& r, MatX& J, long& evaluations) {
     if (!simulate_both(params)) return false;
-    const auto columns = [&](Side& side, long& count) {
-      const bool is_forward = &side == &forward;
+    fork_join_.run([&] { backward_copy->take_motion_of(backward); }, [&] { forward_copy->take_motion_of(forward); });
+    for (int i = 0; i < nf + nb; ++i) {
+      const Side& side = i < nf ? forward : backward;
+      cost[i] = side.steps_from(side.segment_of(i < nf ? i : i - nf));
+      order[i] = i;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] > cost[b]; });
+    std::atomic<int> next{0};
+    std::atomic<bool> ok{true};
+    const auto columns = [&](Side& f, Side& b, long& count) {
       VecX end(xf.size());
       double e = 0.0;
-      const Residual moved = [&](const VecX& at, VecX& r_at) {
-        if (!side.simulate(is_forward ? at.head(nf) : at.tail(nb), end, e)) return false;
-        if (is_forward) compose(end, e, xb, excess_b, r_at);
-        else compose(xf, excess_f, end, e, r_at);
-        return true;
-      };
-      return forward_differences(moved, params, r, hi, is_forward ? 0 : nf, is_forward ? nf : nf + nb, termination,
-                                 J, count);
+      for (int k; ok.load(std::memory_order_relaxed) && (k = next.fetch_add(1)) < nf + nb;) {
+        const int i = order[k];
+        const bool is_forward = i < nf;
+        Side& side = is_forward ? f : b;
+        const Residual moved = [&](const VecX& at, VecX& r_at) {
+          if (!side.simulate(is_forward ? at.head(nf) : at.tail(nb), end, e)) return false;
+          if (is_forward) compose(end, e, xb, excess_b, r_at);
+          else compose(xf, excess_f, end, e, r_at);
+          return true;
+        };
+        if (!forward_differences(moved, params, r, hi, i, i + 1, termination, J, count)) ok = false;
+      }
     };
-    bool ok_f = false, ok_b = false;
     long evaluations_b = 0;
-    fork_join_.run([&] { ok_f = columns(forward, evaluations); }, [&] { ok_b = columns(backward, evaluations_b); });
+    fork_join_.run([&] { columns(forward, *backward_copy, evaluations); },
+                   [&] { columns(*forward_copy, backward, evaluations_b); });
     evaluations += evaluations_b;
-    return ok_f && ok_b;
+    return ok.load();
   };
   const BoxLeastSquaresSettings solver{settings_.max_iterations, settings_.tolerance};
   // The motions at the solution (as the last residual), kept only if their
@@ -528,7 +572,7 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   std::vector<double> errors_f, errors_b;
   SideMotion fwd, bwd;
   for (int refinement = 0;; ++refinement) {
-    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p, by_side_ ? jacobian : nullptr)
+    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p, own_jacobian_ ? jacobian : nullptr)
                              .iterations;
     fwd = {}, bwd = {};
     bool ok_f = false, ok_b = false;
@@ -571,7 +615,7 @@ GapClosingResult close_gap(const Problem& problem, Trajectory& t, const GapClosi
 }
 
 GapClosingResult detail::close_gap(const Problem& problem, Trajectory& t, const GapClosingSettings& settings,
-                                   const Termination& termination, ForkJoin& fork_join, bool by_side) {
+                                   const Termination& termination, ForkJoin& fork_join, bool own_jacobian) {
   const auto clock_start = std::chrono::steady_clock::now();
   GapClosingResult result;
   if (!t.junction) {
@@ -583,7 +627,7 @@ GapClosingResult detail::close_gap(const Problem& problem, Trajectory& t, const 
     result.message = "no action counts to try (settings.segments is empty)";
     return result;
   }
-  const GapCloser closer(problem, t, settings, fork_join, by_side);
+  const GapCloser closer(problem, t, settings, fork_join, own_jacobian);
   result.gap_before = result.gap_after = closer.gap(t, t.junction->index);
   result.closed = result.gap_before <= settings.accept;  // then there is nothing to close
   for (int wanted : settings.segments) {

@@ -9,10 +9,11 @@
 
 namespace kinoatlas::detail {
 
-// by_side: each side's Jacobian columns on that side's thread; false takes
-// them as the solver does by itself, one after the other over the whole
-// residual (the same numbers, tested: the reference).
+// own_jacobian: the closer's Jacobian, its columns taken by both threads
+// (each column against the other side's end); false takes them as the
+// solver does by itself, one after the other over the whole residual (the
+// same numbers, tested: the reference).
 GapClosingResult close_gap(const Problem& problem, Trajectory& trajectory, const GapClosingSettings& settings,
-                           const Termination& termination, ForkJoin& fork_join, bool by_side = true);
+                           const Termination& termination, ForkJoin& fork_join, bool own_jacobian = true);
 
 }  // namespace kinoatlas::detail
