@@ -22,12 +22,13 @@ namespace {
 // eight extensions a batch; meetings are found a batch late at most.
 constexpr long kBatchWork = 100;
 constexpr int kMaxBatch = 32;
-// Targets drawn from each atlas for the other tree per batch. A batch
-// takes about two (three in four of its extensions draw from an atlas,
-// half of them from the other's); one atlas draw in seventeen comes after
-// four were taken and draws from its own atlas. Eight left six a batch
-// unused: about 2% of the paired search's time (throw, session 24).
-constexpr int kAtlasTargets = 4;
+// Targets drawn from each atlas for the other tree per batch: more than a
+// batch takes (about two of its five extensions; one atlas draw in
+// seventeen comes after four were taken). Drawing the six left unused
+// takes about 2% of the paired search's time; four instead changes every
+// plan, and on the throw's seeds 1-20 those took 5% longer on two threads
+// (six interleaved runs; over 400 seeds within the spread, session 24).
+constexpr int kAtlasTargets = 8;
 
 }  // namespace
 
