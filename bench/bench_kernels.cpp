@@ -318,7 +318,7 @@ BENCHMARK(BM_TreeNearest)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(bench
 // each planning on its own. Their plans per second against one thread's
 // are what the machine's second core adds to the planner's work: the
 // ceiling of a plan on two threads, measured in the same run. On the 2-core
-// VMs of session 24 it ranged from 1.4x to 1.95x within an hour, as one
+// VMs of session 24 it ranged from 1.4x to 1.99x within an hour, as one
 // core ran at times a third slower than the other (docs/BENCHMARKS.md).
 void BM_PlanThrow(benchmark::State& state) {
   Problem problem = load_problem(KINOATLAS_SOURCE_DIR "/problems/five_bar_throw.yaml");
