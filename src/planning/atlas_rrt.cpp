@@ -34,10 +34,15 @@ AtlasRrt::AtlasRrt(const Problem& problem, Schedule schedule)
         start_tree_ = std::make_unique<MotionTree>(metric_, +1, nx, na);
       },
       [&] {
-        if (schedule_ != Schedule::alternating)
-          goal_grower_ = std::make_unique<TreeGrower>(problem, manifold_, metric_,
-                                                      search_seed(settings_.seed, kMaxPlannerThreads));
-        goal_tree_ = std::make_unique<MotionTree>(metric_, -1, nx, na);
+        if (schedule_ == Schedule::alternating) {
+          goal_tree_ = std::make_unique<MotionTree>(metric_, -1, nx, na);
+          return;
+        }
+        goal_copy_ = std::make_unique<ProblemCopy>(problem);
+        const ProblemCopy& own = *goal_copy_;
+        goal_grower_ = std::make_unique<TreeGrower>(own.problem, own.manifold, own.metric,
+                                                    search_seed(settings_.seed, kMaxPlannerThreads));
+        goal_tree_ = std::make_unique<MotionTree>(own.metric, -1, nx, na);
       });
 }
 

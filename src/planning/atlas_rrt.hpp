@@ -10,6 +10,7 @@
 #include <kinoatlas/planning/planner.hpp>
 
 #include "../core/fork_join.hpp"
+#include "problem_copy.hpp"
 #include "search_monitor.hpp"
 #include "search_race.hpp"
 #include "search_schedule.hpp"
@@ -93,7 +94,9 @@ class AtlasRrt {
   VecX start_, goal_;
   ForkJoin fork_join_;  // with a helper thread in the paired schedule
   // The start tree's grower, for both trees unless the goal tree has its
-  // own; the trees (atlas_rrt.cpp: each built on its thread).
+  // own, which reads its own copy of the problem; the trees (atlas_rrt.cpp:
+  // each built on its thread).
+  std::unique_ptr<ProblemCopy> goal_copy_;
   std::unique_ptr<TreeGrower> start_grower_, goal_grower_;
   std::unique_ptr<MotionTree> start_tree_, goal_tree_;
   // The solve's context and what its meetings gave.
