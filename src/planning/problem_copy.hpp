@@ -2,9 +2,9 @@
 // A thread's own copy of a problem, and the manifold and metric made from
 // it, built on the thread that reads it. The paired search's goal tree grew
 // up to 1.19x slower on its thread than on the calling one while it read
-// the caller's copy, and as fast with its own (docs/BENCHMARKS.md, "Session
-// 24"): the copy lies in its thread's part of the heap, away from what the
-// other thread writes.
+// the caller's copy, which nothing writes, and as fast with its own
+// (docs/BENCHMARKS.md, "Session 24"). Why is not known; the copy lies in
+// its thread's part of the heap, away from what the other thread allocates.
 
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/manifold/metric.hpp>
