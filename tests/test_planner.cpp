@@ -301,10 +301,11 @@ TEST(SearchRace, SeedsOfTheSearches) {
   EXPECT_EQ(seeds.size(), 4u * 64u);
 }
 
-// Two threads grow a tree each, every read of the other's tree and atlas
-// between batches: the plan is that of the same steps on one thread, bit
-// for bit, whatever the scheduling; a search of its own, not the one of
-// the alternating loop.
+// Two threads grow a tree each, each reading of the other only what it
+// had published a fixed lag of work earlier: the plan is that of the same
+// steps on one thread, bit for bit, in strict turns or in turns of random
+// lengths (one lane running up to eight extensions ahead, as unequal cores
+// would let it); a search of its own, not the one of the alternating loop.
 TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
   for (const std::string& name : {std::string("five_bar_throw"), std::string("pendulum_swing_up")}) {
     Problem p = problem(name);
@@ -314,13 +315,15 @@ TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
     EXPECT_EQ(paired.stats.threads, 2);
     EXPECT_EQ(paired.stats.search_seed, p.planner.seed);
     EXPECT_TRUE(check_trajectory(p, paired.trajectory).passed()) << name;
-    const PlanResult serial = detail::search(planning_problem(p), {}, detail::Schedule::paired_on_one_thread);
-    ASSERT_EQ(serial.status, PlanStatus::solved) << name;
-    EXPECT_EQ(testing::trajectory_values(paired.trajectory), testing::trajectory_values(serial.trajectory)) << name;
-    EXPECT_EQ(paired.stats.iterations, serial.stats.iterations) << name;
-    EXPECT_EQ(paired.stats.start_tree_nodes, serial.stats.start_tree_nodes) << name;
-    EXPECT_EQ(paired.stats.goal_tree_nodes, serial.stats.goal_tree_nodes) << name;
-    EXPECT_EQ(paired.stats.charts, serial.stats.charts) << name;
+    for (detail::Schedule turns : {detail::Schedule::paired_on_one_thread, detail::Schedule::paired_in_random_turns}) {
+      const PlanResult serial = detail::search(planning_problem(p), {}, turns);
+      ASSERT_EQ(serial.status, PlanStatus::solved) << name;
+      EXPECT_EQ(testing::trajectory_values(paired.trajectory), testing::trajectory_values(serial.trajectory)) << name;
+      EXPECT_EQ(paired.stats.iterations, serial.stats.iterations) << name;
+      EXPECT_EQ(paired.stats.start_tree_nodes, serial.stats.start_tree_nodes) << name;
+      EXPECT_EQ(paired.stats.goal_tree_nodes, serial.stats.goal_tree_nodes) << name;
+      EXPECT_EQ(paired.stats.charts, serial.stats.charts) << name;
+    }
     p.planner.threads = 1;
     EXPECT_NE(testing::trajectory_values(paired.trajectory), testing::trajectory_values(plan(p).trajectory)) << name;
   }

@@ -143,7 +143,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control, SearchRace* race, int ind
                  [&] { goal_tree().add(goal_, grower_of(goal_tree()).add_chart(goal_), -1, no_action, 0.0); });
   SearchMonitor monitor(control, settings_.seed, [&](PlannerStats& s) {
     s.start_tree_nodes = start_tree().size();
-    s.goal_tree_nodes = bidirectional ? goal_tree().size() : 0;
+    s.goal_tree_nodes = bidirectional ? goal_sizes().first : 0;
     s.nodes = s.start_tree_nodes + s.goal_tree_nodes;
     s.charts = charts();
   });

@@ -16,6 +16,7 @@
 #include "search_schedule.hpp"
 #include "tree_growth.hpp"
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -37,28 +38,49 @@ class AtlasRrt {
   PlanResult solve(const PlanControl& control, SearchRace* race = nullptr, int index = 0);
 
  private:
-  // One tree's side of the paired search: its grower, the other tree as
-  // seen at the last synchronisation, and the batch's new nodes with their
-  // nearest nodes in the other tree. Aligned to a cache line: each thread
-  // writes its own lane's counts as it goes.
+  // One extension of a lane of the paired search, as the other lane reads
+  // it (written once, before the lane's count of them is raised).
+  struct Extension {
+    long work_end = 0;  // the lane's work (its logical time) after it
+    int added = -1;     // the node it added; -1: none
+    VecX newest;        // the tree's newest node after it: the other tree's connect target
+    VecX target;        // drawn from the lane's atlas after it, for the other tree
+    int charts = 0;     // the lane's atlas size after it
+    int nodes = 0;      // its tree's size after it
+  };
+  // What ends a run of the lanes, at a lane's logical time: a meeting to
+  // close, or the node or chart limit.
+  struct Event {
+    long at = 0;
+    int lane = 0;                    // 0: the start tree's
+    std::optional<Meeting> meeting;  // none: a limit
+  };
+  // One tree's side of the paired search: its grower, the extensions it
+  // has published for the other lane (a ring), and how far it has read
+  // the other lane's. Aligned to cache lines: each thread writes its own.
   struct alignas(64) Lane {
     TreeGrower* grower = nullptr;
     MotionTree* tree = nullptr;
-    const MotionTree* other = nullptr;
-    VecX other_root, other_newest;
-    int count = 0;                 // extensions in the batch
-    std::vector<int> added;        // the node each added; -1: none
-    std::vector<int> partners;     // its nearest node in the other tree
-    std::vector<double> gaps;      // the distance to it
-    std::vector<VecX> for_other;   // targets drawn from this tree's atlas for the other tree
-    std::vector<VecX> from_other;  // and those the other drew for this one
-    int other_charts = 0;          // the other tree's atlas' size
+    VecX other_root;
+    long base = 0;                     // the grower's work when the search began
+    long work = 0;                     // this lane's logical time: its work since then
+    std::vector<Extension> published;  // extension n in slot n % size
+    long read = -1;                    // the other lane's latest extension in use
+    long next_target = 0;              // the other lane's extension whose target is to be taken next
+    long checked = 0;                  // the other lane's extensions checked for meetings
+    std::vector<Event> events;
     SearchCounts counts;
+    alignas(64) std::atomic<long> count{0};      // extensions published
+    alignas(64) std::atomic<long> released{-1};  // the other's extensions before this are no longer read
   };
+  enum class Step { extended, blocked, stopped };
 
   MotionTree& start_tree() const { return *start_tree_; }
   MotionTree& goal_tree() const { return *goal_tree_; }
-  int charts() const { return start_grower_->charts() + (goal_grower_ ? goal_grower_->charts() : 0); }
+  int charts() const { return start_grower_->charts() + goal_sizes().second; }
+  // The goal tree's size and its own atlas' (0 without one); while the
+  // paired search's lanes run, as its lane last published them.
+  std::pair<int, int> goal_sizes() const;
   TreeGrower& grower_of(const MotionTree& tree) {
     return &tree == &goal_tree() && goal_grower_ ? *goal_grower_ : *start_grower_;
   }
@@ -74,16 +96,24 @@ class AtlasRrt {
   // The paper's loop: both trees in turn, one grower.
   std::optional<Meeting> search_alternating(SearchMonitor& monitor);
 
-  // paired_search.cpp: each tree by its own grower, in batches, on
-  // fork_join_'s two threads (or in the same order on this one).
+  // paired_search.cpp: each tree by its own grower, on fork_join_'s two
+  // threads (or in turn on this one), reading the other's extensions at a
+  // fixed lag of logical time.
   std::optional<Meeting> search_paired(SearchMonitor& monitor);
-  // The lane of the start tree (start) or of the goal tree.
-  void set_up(Lane& lane, bool start, const SearchMonitor& monitor);
-  void grow_batch(Lane& lane);
-  void connect_batch(Lane& lane, Lane& other);
-  // After a batch (the other thread waiting): the batch's meetings in the
-  // order the alternating loop would meet them; true when the search ends.
-  bool end_batch(Lane (&lanes)[2], SearchMonitor& monitor, std::optional<Meeting>& meeting);
+  void set_up(Lane& lane, bool start);
+  // One step of `self`: its meeting checks, then an extension, unless it
+  // must wait for `other` or the run of the lanes ends here.
+  Step step(Lane& self, Lane& other, int index);
+  void check_meetings(Lane& self, const Lane& other, long published, int index);
+  void extend(Lane& self, const Lane& other);
+  // A lane on its own thread until the run ends; the start lane (main)
+  // reports progress and watches the limits of time and the race.
+  void run_lane(Lane& self, Lane& other, int index, SearchMonitor& monitor);
+  void run_lanes_in_turn(SearchMonitor& monitor);
+  void end_start_step(SearchMonitor& monitor);
+  void post_event(Lane& lane, Event event);
+  // The run's events in order: the first meeting closed, or none.
+  std::optional<std::optional<Meeting>> settle(SearchMonitor& monitor);
 
   const Problem& problem_;
   const PlannerSettings& settings_;
@@ -107,6 +137,12 @@ class AtlasRrt {
   std::optional<GapClosingResult> closing_;
   int rejected_ = 0;
   double rejected_time_ = 0.0, rejected_gap_ = 0.0;
+  // The paired search's lanes, and while they run: where the run ends (a
+  // logical time), and whether it was cut short (time, cancel, race).
+  Lane lanes_[2];
+  bool lanes_running_ = false;
+  alignas(64) std::atomic<long> stop_at_{0};
+  alignas(64) std::atomic<bool> abort_{false};
 };
 
 }  // namespace kinoatlas::detail

@@ -1,107 +1,249 @@
 // The paired schedule of one search (planner.threads >= 2): each tree is
-// grown by its own grower, on its own thread, in batches; between batches
-// the threads check the batch's new nodes against the other tree.
-// Everything a thread reads of the other's tree or atlas it reads between
-// batches, so the plan does not depend on how the threads are scheduled:
-// it is the plan of the same steps on one thread (tested).
+// grown by its own grower, on its own thread, and the threads never wait
+// for each other at a barrier. Each lane keeps a logical time, its grower's
+// work count (TreeGrower::work), and reads of the other lane only what that
+// lane had published by kLag work units earlier: its newest node (a connect
+// target), a target from its atlas, its new nodes to check for meetings.
+// Where that is not yet published, the lane waits. What a lane reads thus
+// depends on the two lanes' work counts only, never on how the threads run:
+// the plan is that of the same steps in turn on one thread (tested).
+//
+// A lane that finds a meeting (or the node or chart limit) at logical time
+// t posts it; both lanes stop at their first step at or after t + kLag.
+// A lane steps past logical time s only once the other has passed s -
+// kLag, so by then every event posted before s - kLag is known: both lanes
+// stop at the same points on every run. The events are then settled in
+// order on the calling thread (closing a meeting's gap with both threads);
+// if none ends the search, the lanes run on from where they stopped.
 
 #include "atlas_rrt.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <random>
+#include <span>
+#include <stdexcept>
+#include <thread>
 #include <tuple>
 
 namespace kinoatlas::detail {
 
 namespace {
 
-// A tree's batch ends once its grower's work count (TreeGrower::work) has
-// grown by kBatchWork, about five extensions on the throw, or after
-// kMaxBatch extensions. Counting work rather than extensions evens out
-// the threads' batches: on the throw (seeds 1-80, session 23) the busier
-// thread's share of the growth took 1.15x the mean instead of 1.27x with
-// eight extensions a batch; meetings are found a batch late at most.
-constexpr long kBatchWork = 100;
-constexpr int kMaxBatch = 32;
-// Targets drawn from each atlas for the other tree per batch: more than a
-// batch takes (about two of its five extensions; one atlas draw in
-// seventeen comes after four were taken). Drawing the six left unused
-// takes about 2% of the paired search's time; four instead changes every
-// plan, and on the throw's seeds 1-20 those took 5% longer on two threads
-// (six interleaved runs; over 400 seeds within the spread, session 24).
-constexpr int kAtlasTargets = 8;
+// The lag, in work units: about two extensions on the throw (an extension
+// costs about 20). Longer lags let a lane run further ahead of the other
+// before it waits, but its targets and meetings are staler.
+constexpr long kLag = 40;
+// Extensions a lane keeps published for the other: more than it can make
+// within 2 kLag (at least 5 work units each); a lane about to overwrite one
+// still in use waits.
+constexpr long kRing = 64;
+static_assert(kRing > 2 * kLag / 5 + 2);
+// Of the other lane's extensions read, the last this many offer their
+// atlas targets (one each); a lane takes one about every third extension.
+constexpr long kTargets = 4;
+
+constexpr long kNever = std::numeric_limits<long>::max();
+
+// Lowers `value` to `to` if that is lower.
+void lower(std::atomic<long>& value, long to) {
+  long now = value.load();
+  while (to < now && !value.compare_exchange_weak(now, to)) {
+  }
+}
 
 }  // namespace
 
-void AtlasRrt::set_up(Lane& lane, bool start, const SearchMonitor& monitor) {
+std::pair<int, int> AtlasRrt::goal_sizes() const {
+  if (!lanes_running_) return {goal_tree().size(), goal_grower_ ? goal_grower_->charts() : 0};
+  const Lane& lane = lanes_[1];
+  const long n = lane.count.load(std::memory_order_acquire);
+  if (n == 0) return {1, 1};  // its root, in its root's chart
+  const Extension& e = lane.published[(n - 1) % kRing];
+  return {e.nodes, e.charts};
+}
+
+void AtlasRrt::set_up(Lane& lane, bool start) {
   lane.tree = start ? &start_tree() : &goal_tree();
-  lane.other = start ? &goal_tree() : &start_tree();
   lane.grower = &grower_of(*lane.tree);
-  lane.other_root = lane.other_newest = start ? goal_ : start_;  // the other tree is its root
-  lane.added.assign(kMaxBatch, -1);
-  lane.partners.assign(kMaxBatch, -1);
-  lane.gaps.assign(kMaxBatch, 0.0);
-  lane.for_other.assign(kAtlasTargets, VecX(manifold_.ambient_dim()));
-  lane.from_other.assign(kAtlasTargets, VecX(manifold_.ambient_dim()));
+  lane.other_root = start ? goal_ : start_;
+  lane.base = lane.grower->work();
+  const int nx = manifold_.ambient_dim();
+  lane.published.assign(kRing, Extension{0, -1, VecX(nx), VecX(nx), 0, 0});
+  lane.events.reserve(8);
 }
 
-void AtlasRrt::grow_batch(Lane& lane) {
-  lane.grower->draw_atlas_targets(lane.for_other);  // from the atlas as it was at the batch's start
-  OtherTree other{lane.other_root, lane.other_newest, lane.from_other, lane.other_charts};
-  const long end = lane.grower->work() + kBatchWork;
-  for (lane.count = 0; lane.count < kMaxBatch && lane.grower->work() < end; ++lane.count)
-    lane.added[lane.count] = lane.grower->grow(*lane.tree, other, lane.counts);
+void AtlasRrt::post_event(Lane& lane, Event event) {
+  lower(stop_at_, event.at + kLag);
+  lane.events.push_back(std::move(event));
 }
 
-// The other lane's new nodes against this lane's tree, which this thread
-// grows and has in its cache (querying the other tree instead took 1.4x
-// the time on two threads).
-void AtlasRrt::connect_batch(Lane& lane, Lane& other) {
-  for (int k = 0; k < other.count; ++k) {
-    if (other.added[k] < 0) continue;
-    std::tie(other.partners[k], other.gaps[k]) = connect(*other.tree, other.added[k], *lane.tree, lane.counts);
+// The other lane's extensions published up to the lag before this lane's
+// time, against this lane's tree as it is now; the latest of them is what
+// the lane's next extension reads.
+void AtlasRrt::check_meetings(Lane& self, const Lane& other, long published, int index) {
+  const long seen_until = self.work - kLag;
+  for (; self.checked < published; ++self.checked) {
+    const Extension& e = other.published[self.checked % kRing];
+    if (e.work_end > seen_until) break;
+    if (e.added < 0) continue;
+    const int partner = self.counts.timed_nearest(*self.tree, e.newest);
+    const double gap = metric_.distance(e.newest, self.tree->state(partner));
+    self.counts.best_gap = std::min(self.counts.best_gap, gap);
+    if (gap >= problem_.goal_tolerance) continue;
+    const Meeting m = index == 0 ? Meeting{partner, e.added} : Meeting{e.added, partner};
+    post_event(self, {self.work, index, m});
+  }
+  while (self.read + 1 < published && other.published[(self.read + 1) % kRing].work_end <= seen_until) ++self.read;
+  self.released.store(std::min({self.read - kTargets + 1, self.next_target, self.checked}), std::memory_order_release);
+}
+
+void AtlasRrt::extend(Lane& self, const Lane& other) {
+  const Extension* seen = self.read >= 0 ? &other.published[self.read % kRing] : nullptr;
+  // The other atlas' next target not yet taken, of its last kTargets.
+  self.next_target = std::max(self.next_target, self.read - kTargets + 1);
+  const bool target_left = seen && self.next_target <= self.read;
+  const VecX& newest = seen ? seen->newest : self.other_root;
+  OtherTree targets{self.other_root, newest,
+                    target_left ? std::span<const VecX>(&other.published[self.next_target % kRing].target, 1)
+                                : std::span<const VecX>(),
+                    seen ? seen->charts : 0};
+  const int added = self.grower->grow(*self.tree, targets, self.counts);
+  self.next_target += static_cast<long>(targets.used);
+
+  const long mine = self.count.load(std::memory_order_relaxed);
+  Extension& e = self.published[mine % kRing];
+  e.added = added;
+  e.newest = self.tree->state(self.tree->size() - 1);
+  self.grower->draw_atlas_target(e.target);
+  e.charts = self.grower->charts();
+  e.nodes = self.tree->size();
+  e.work_end = self.work = self.grower->work() - self.base;
+  self.count.store(mine + 1, std::memory_order_release);
+}
+
+AtlasRrt::Step AtlasRrt::step(Lane& self, Lane& other, int index) {
+  // The run's end only comes sooner as events are posted: past it, the
+  // lane stops without waiting (the checks at this time are finished once
+  // both lanes have stopped, search_paired).
+  if (self.work >= stop_at_.load(std::memory_order_acquire)) return Step::stopped;
+  // What the other lane has published can be checked while waiting for it:
+  // the checks are at this lane's present time and tree, whenever run.
+  const long published = other.count.load(std::memory_order_acquire);
+  check_meetings(self, other, published, index);
+  // The other lane must have passed this one's time less the lag, and have
+  // done with the extension this one would overwrite.
+  const long other_work = published > 0 ? other.published[(published - 1) % kRing].work_end : 0;
+  if (other_work <= self.work - kLag) return Step::blocked;
+  if (self.count.load(std::memory_order_relaxed) - kRing >= other.released.load(std::memory_order_acquire))
+    return Step::blocked;
+  if (index == 0) {
+    // The limits, as the start lane sees both trees (the goal tree as
+    // published by the lag earlier): an event like a meeting.
+    const Extension* seen = self.read >= 0 ? &other.published[self.read % kRing] : nullptr;
+    const int nodes = self.tree->size() + (seen ? seen->nodes : 1);
+    const int charts = self.grower->charts() + (seen ? seen->charts : 1);
+    if ((nodes >= settings_.max_nodes || charts >= problem_.atlas.max_charts) &&
+        (self.events.empty() || self.events.back().meeting))
+      post_event(self, {self.work, index, std::nullopt});
+  }
+  if (self.work >= stop_at_.load(std::memory_order_acquire)) return Step::stopped;
+  extend(self, other);
+  return Step::extended;
+}
+
+// After each extension of the start lane, on the calling thread: progress,
+// and the limits that end a search whatever its state (time, cancel, race).
+void AtlasRrt::end_start_step(SearchMonitor& monitor) {
+  monitor.counts.best_gap = std::min(monitor.counts.best_gap, lanes_[0].counts.best_gap);
+  monitor.end_iteration();
+  if ((*termination_)() || monitor.cancelled() || (race_ && race_->lost(monitor.iterations(), index_)))
+    abort_.store(true);
+}
+
+void AtlasRrt::run_lane(Lane& self, Lane& other, int index, SearchMonitor& monitor) {
+  try {
+    for (int waits = 0; !abort_.load(std::memory_order_relaxed);) {
+      const Step s = step(self, other, index);
+      if (s == Step::stopped) return;
+      if (s == Step::blocked) {
+        if (++waits > 64) std::this_thread::yield();  // to the other lane, if it has no core
+      } else {
+        waits = 0;
+      }
+      if (index == 0 && s == Step::extended) end_start_step(monitor);
+    }
+  } catch (...) {
+    abort_.store(true);  // the other lane must not wait for this one
+    throw;
   }
 }
 
-bool AtlasRrt::end_batch(Lane (&lanes)[2], SearchMonitor& monitor, std::optional<Meeting>& meeting) {
-  for (int k = 0; k < std::max(lanes[0].count, lanes[1].count); ++k) {
-    for (Lane& lane : lanes) {  // the start tree's extension first, as in the alternating loop
-      if (k >= lane.count || lane.added[k] < 0) continue;
-      monitor.counts.best_gap = std::min(monitor.counts.best_gap, lane.gaps[k]);  // as progress reports it
-      if (lane.gaps[k] >= problem_.goal_tolerance) continue;
-      const Meeting m = lane.tree->direction() > 0 ? Meeting{lane.added[k], lane.partners[k]}
-                                                   : Meeting{lane.partners[k], lane.added[k]};
-      if (accept(m, monitor.iterations() + 1)) {
-        meeting = m;
-        monitor.end_iteration();
-        return true;
+// The same steps on one thread: each lane in turn for one step, or (for
+// tests) for up to eight, a fixed random number, while it can step.
+void AtlasRrt::run_lanes_in_turn(SearchMonitor& monitor) {
+  std::minstd_rand turns(7);
+  const bool random = schedule_ == Schedule::paired_in_random_turns;
+  bool stopped[2] = {false, false};
+  while (!abort_ && !(stopped[0] && stopped[1])) {
+    bool moved = false;
+    for (int i = 0; i < 2; ++i) {
+      for (int k = random ? std::uniform_int_distribution<int>(1, 8)(turns) : 1; k > 0 && !stopped[i] && !abort_; --k) {
+        const Step s = step(lanes_[i], lanes_[1 - i], i);
+        stopped[i] = s == Step::stopped;
+        if (s == Step::blocked) break;
+        moved = true;
+        if (i == 0 && s == Step::extended) end_start_step(monitor);
       }
     }
-    monitor.end_iteration();
+    if (!moved && !(stopped[0] && stopped[1])) throw std::logic_error("paired search: both lanes wait");
   }
-  // What the next batch sees of the other tree.
-  for (int i = 0; i < 2; ++i) {
-    Lane& lane = lanes[i];
-    const Lane& other = lanes[1 - i];
-    lane.other_newest = lane.other->state(lane.other->size() - 1);
-    lane.from_other = other.for_other;  // as many, of one size: copied in place
-    lane.other_charts = other.grower->charts();
+}
+
+std::optional<std::optional<Meeting>> AtlasRrt::settle(SearchMonitor& monitor) {
+  std::vector<Event> events;
+  for (Lane& lane : lanes_) {
+    events.insert(events.end(), lane.events.begin(), lane.events.end());
+    lane.events.clear();
   }
-  return !may_go_on(monitor);
+  std::stable_sort(events.begin(), events.end(),
+                   [](const Event& a, const Event& b) { return std::tie(a.at, a.lane) < std::tie(b.at, b.lane); });
+  for (const Event& event : events) {
+    if (!event.meeting) return std::optional<Meeting>();  // a limit: the search ends unmet
+    if (accept(*event.meeting, monitor.iterations())) return event.meeting;
+  }
+  return std::nullopt;  // go on
 }
 
 std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
-  // The start tree on this thread, the goal tree on the helper, each lane
-  // set up on its thread (as the growers, atlas_rrt.cpp); the batch ends on
-  // this one, the helper idle but for closing a gap's other side.
-  Lane lanes[2];
-  fork_join_.run([&] { set_up(lanes[0], true, monitor); }, [&] { set_up(lanes[1], false, monitor); });
-  std::optional<Meeting> meeting;
-  for (bool done = !may_go_on(monitor); !done; done = end_batch(lanes, monitor, meeting)) {
-    fork_join_.run([&] { grow_batch(lanes[0]); }, [&] { grow_batch(lanes[1]); });
-    fork_join_.run([&] { connect_batch(lanes[0], lanes[1]); }, [&] { connect_batch(lanes[1], lanes[0]); });
+  // Each lane set up on its thread (as the growers, atlas_rrt.cpp).
+  fork_join_.run([&] { set_up(lanes_[0], true); }, [&] { set_up(lanes_[1], false); });
+  for (Lane& lane : lanes_) lane.counts.best_gap = monitor.counts.best_gap;
+  const auto finish = [&] {
+    for (const Lane& lane : lanes_) {
+      monitor.counts += lane.counts;
+      monitor.counts.best_gap = std::min(monitor.counts.best_gap, lane.counts.best_gap);
+    }
+  };
+  for (;;) {
+    stop_at_ = kNever;
+    lanes_running_ = true;
+    if (fork_join_.concurrent())
+      fork_join_.run([&] { run_lane(lanes_[0], lanes_[1], 0, monitor); },
+                     [&] { run_lane(lanes_[1], lanes_[0], 1, monitor); });
+    else
+      run_lanes_in_turn(monitor);
+    lanes_running_ = false;
+    if (abort_) break;
+    // The checks at each lane's last time, with all the other has published.
+    for (int i = 0; i < 2; ++i) check_meetings(lanes_[i], lanes_[1 - i], lanes_[1 - i].count.load(), i);
+    if (const std::optional<std::optional<Meeting>> settled = settle(monitor)) {
+      finish();
+      return *settled;
+    }
   }
-  for (const Lane& lane : lanes) monitor.counts += lane.counts;
-  return meeting;
+  finish();
+  return std::nullopt;
 }
 
 }  // namespace kinoatlas::detail

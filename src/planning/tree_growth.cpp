@@ -52,10 +52,6 @@ VecX TreeGrower::draw_target(OtherTree& other) {
   return atlas_.sample_target(rng_);
 }
 
-void TreeGrower::draw_atlas_targets(std::vector<VecX>& targets) {
-  for (VecX& target : targets) target = atlas_.sample_target(rng_);
-}
-
 int TreeGrower::draw_candidates(const MotionTree& tree, int from, const VecX& target) {
   const PlannerSettings& settings = problem_.planner;
   const double time = tree.direction() * settings.action_time;

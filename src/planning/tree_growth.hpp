@@ -24,7 +24,7 @@
 namespace kinoatlas::detail {
 
 // The other tree as a tree's targets see it: its root and its newest node;
-// in the paired search also targets drawn from its atlas and that atlas'
+// in the paired search also a target drawn from its atlas and that atlas'
 // chart count, so that targets are drawn from both trees' charts as from
 // the one atlas of the alternating search.
 struct OtherTree {
@@ -54,8 +54,8 @@ class TreeGrower {
   // towards it and adds the motion's end. Returns the new node, or -1 when
   // none was added.
   int grow(MotionTree& tree, OtherTree& other, SearchCounts& counts);
-  // Targets drawn from this grower's atlas for the other tree's grower.
-  void draw_atlas_targets(std::vector<VecX>& targets);
+  // A target drawn from this grower's atlas for the other tree's grower.
+  void draw_atlas_target(VecX& target) { target = atlas_.sample_target(rng_); }
 
   // Appends the samples of the motion into `child` of `tree` (grown by this
   // grower): from its parent for a forward tree; for a backward tree the

@@ -135,10 +135,10 @@ def test_threads_race_searches_to_one_plan():
     with pytest.raises(ka.InputError) as error:
         ka.search_count(p, threads=65)
     assert error.value.field == "planner.threads"
-    raced = ka.plan(p, seed=3, threads=4)  # two searches, each tree on a thread of its own
-    again = ka.plan(p, seed=3, threads=4)
-    assert raced.solved and raced.stats["threads"] == 4 and raced.stats["seed"] == 3
-    assert raced.stats["search_seed"] != 3  # search 1 won
+    raced = ka.plan(p, seed=2, threads=4)  # two searches, each tree on a thread of its own
+    again = ka.plan(p, seed=2, threads=4)
+    assert raced.solved and raced.stats["threads"] == 4 and raced.stats["seed"] == 2
+    assert raced.stats["search_seed"] != 2  # search 1 won
     assert np.array_equal(raced.trajectory.q, again.trajectory.q)
     # The winner's seed, planned alone on two threads, is the same plan.
     alone = ka.plan(p, seed=raced.stats["search_seed"], threads=2)
