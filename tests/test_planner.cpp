@@ -329,6 +329,28 @@ TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
   }
 }
 
+// The node limit ends the paired search at the same point on two threads
+// as in turns on one: the start lane posts it as an event at its logical
+// time, as it sees both trees (the goal tree a lag earlier), and both lanes
+// stop a lag after it.
+TEST(Threads, TheNodeLimitStopsBothLanesWhereOneThreadWould) {
+  Problem p = problem("five_bar_throw");
+  p.goal_tolerance = 1e-9;  // no meeting
+  p.planner.max_nodes = 800;
+  p.planner.threads = 2;
+  const PlanResult paired = plan(p);
+  ASSERT_EQ(paired.status, PlanStatus::limit_reached) << paired.message;
+  EXPECT_GE(paired.stats.nodes, 800);
+  EXPECT_LE(paired.stats.nodes, 830);  // a lag (about two extensions) and one extension per lane beyond it
+  for (detail::Schedule turns : {detail::Schedule::paired_on_one_thread, detail::Schedule::paired_in_random_turns}) {
+    const PlanResult serial = detail::search(planning_problem(p), {}, turns);
+    EXPECT_EQ(serial.status, PlanStatus::limit_reached);
+    EXPECT_EQ(serial.stats.start_tree_nodes, paired.stats.start_tree_nodes);
+    EXPECT_EQ(serial.stats.goal_tree_nodes, paired.stats.goal_tree_nodes);
+    EXPECT_EQ(serial.stats.iterations, paired.stats.iterations);
+  }
+}
+
 TEST(Threads, SpentAsTwoPerSearchOfTwoTrees) {
   PlannerSettings s;
   for (auto [threads, searches] : {std::pair{1, 1}, {2, 1}, {3, 2}, {4, 2}, {5, 3}, {64, 32}}) {
