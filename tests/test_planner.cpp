@@ -307,9 +307,12 @@ TEST(SearchRace, SeedsOfTheSearches) {
 // lengths (one lane running up to eight extensions ahead, as unequal cores
 // would let it); a search of its own, not the one of the alternating loop.
 TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
-  for (const std::string& name : {std::string("five_bar_throw"), std::string("pendulum_swing_up")}) {
+  // The Delta's seed 1: one lane's extensions far cheaper than the other's.
+  for (const std::string& name : {std::string("five_bar_throw"), std::string("pendulum_swing_up"),
+                                  std::string("delta_pick_place")}) {
     Problem p = problem(name);
     p.planner.threads = 2;
+    p.planner.time_limit = 30.0;  // a lane waiting for ever fails, not hangs
     const PlanResult paired = plan(p);
     ASSERT_EQ(paired.status, PlanStatus::solved) << name << ": " << paired.message;
     EXPECT_EQ(paired.stats.threads, 2);

@@ -34,14 +34,14 @@ namespace {
 // costs about 20). Longer lags let a lane run further ahead of the other
 // before it waits, but its targets and meetings are staler.
 constexpr long kLag = 40;
-// Extensions a lane keeps published for the other: more than it can make
-// within 2 kLag (at least 5 work units each); a lane about to overwrite one
-// still in use waits.
-constexpr long kRing = 64;
-static_assert(kRing > 2 * kLag / 5 + 2);
 // Of the other lane's extensions read, the last this many offer their
 // atlas targets (one each); a lane takes one about every third extension.
 constexpr long kTargets = 4;
+// Extensions a lane keeps published for the other: more than it can make
+// within 2 kLag (at least 5 work units each) and the targets still on
+// offer; a lane about to overwrite one still in use waits.
+constexpr long kRing = 64;
+static_assert(kRing > 2 * kLag / 5 + kTargets + 1);
 
 constexpr long kNever = std::numeric_limits<long>::max();
 
@@ -95,13 +95,13 @@ void AtlasRrt::check_meetings(Lane& self, const Lane& other, long published, int
     post_event(self, {self.work, index, m});
   }
   while (self.read + 1 < published && other.published[(self.read + 1) % kRing].work_end <= seen_until) ++self.read;
+  // The other atlas' next target not yet taken, of the last kTargets read.
+  self.next_target = std::max(self.next_target, self.read - kTargets + 1);
   self.released.store(std::min({self.read - kTargets + 1, self.next_target, self.checked}), std::memory_order_release);
 }
 
 void AtlasRrt::extend(Lane& self, const Lane& other) {
   const Extension* seen = self.read >= 0 ? &other.published[self.read % kRing] : nullptr;
-  // The other atlas' next target not yet taken, of its last kTargets.
-  self.next_target = std::max(self.next_target, self.read - kTargets + 1);
   const bool target_left = seen && self.next_target <= self.read;
   const VecX& newest = seen ? seen->newest : self.other_root;
   OtherTree targets{self.other_root, newest,
@@ -161,17 +161,19 @@ void AtlasRrt::end_start_step(SearchMonitor& monitor) {
     abort_.store(true);
 }
 
+// A lane on its own thread: it waits by polling, then yielding its core.
 void AtlasRrt::run_lane(Lane& self, Lane& other, int index, SearchMonitor& monitor) {
   try {
     for (int waits = 0; !abort_.load(std::memory_order_relaxed);) {
       const Step s = step(self, other, index);
       if (s == Step::stopped) return;
-      if (s == Step::blocked) {
-        if (++waits > 64) std::this_thread::yield();  // to the other lane, if it has no core
-      } else {
+      if (s == Step::extended) {
         waits = 0;
+        if (index == 0) end_start_step(monitor);
+      } else if (++waits >= 64) {
+        std::this_thread::yield();  // to the other lane, if it has no core
+        if (index == 0 && (*termination_)()) abort_.store(true);
       }
-      if (index == 0 && s == Step::extended) end_start_step(monitor);
     }
   } catch (...) {
     abort_.store(true);  // the other lane must not wait for this one
