@@ -2,7 +2,7 @@
 // One atlas-RRT search: the start tree grows forward, the goal tree backward,
 // until they meet and the meeting's gap is closed. How the trees are grown
 // is the schedule (search_schedule.hpp): in turn with one atlas (atlas_rrt.cpp),
-// or each by its own grower in batches on two threads (paired_search.cpp).
+// or each by its own grower on two threads (paired_search.cpp).
 
 #include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/manifold/metric.hpp>

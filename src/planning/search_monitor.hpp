@@ -22,8 +22,8 @@ int growth_mark_of(int nodes);
 double thread_cpu_seconds();
 
 // What the growth of the trees counts as it goes: one per thread (each
-// lane of the paired search keeps its own, added in at the end; the
-// closest approach is the monitor's, kept between batches).
+// lane of the paired search keeps its own, added in at the end, and the
+// closest approach the least of theirs).
 struct SearchCounts {
   using Clock = std::chrono::steady_clock;
   int timed_nearest(const MotionTree& tree, Eigen::Ref<const VecX> x) {
