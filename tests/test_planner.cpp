@@ -307,9 +307,11 @@ TEST(SearchRace, SeedsOfTheSearches) {
 // lengths (one lane running up to eight extensions ahead, as unequal cores
 // would let it); a search of its own, not the one of the alternating loop.
 TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
-  // The Delta's seed 1: one lane's extensions far cheaper than the other's.
-  for (const std::string& name : {std::string("five_bar_throw"), std::string("pendulum_swing_up"),
-                                  std::string("delta_pick_place")}) {
+  std::vector<std::string> names = {"five_bar_throw", "pendulum_swing_up"};
+#ifndef KINOATLAS_TEST_SANITIZED  // the Delta's plans take minutes under the sanitizers
+  names.push_back("delta_pick_place");  // seed 1: one lane's extensions far cheaper than the other's
+#endif
+  for (const std::string& name : names) {
     Problem p = problem(name);
     p.planner.threads = 2;
     p.planner.time_limit = 30.0;  // a lane waiting for ever fails, not hangs

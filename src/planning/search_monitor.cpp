@@ -4,6 +4,17 @@
 #include <ctime>
 #include <malloc.h>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define KINOATLAS_SANITIZED_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define KINOATLAS_SANITIZED_ALLOCATOR 1
+#endif
+#endif
+#ifdef KINOATLAS_SANITIZED_ALLOCATOR
+#include <sanitizer/allocator_interface.h>
+#endif
+
 namespace kinoatlas::detail {
 
 namespace {
@@ -26,10 +37,16 @@ int growth_mark_of(int nodes) {
 
 namespace {
 
-// Bytes the heap has handed out and not taken back (glibc).
+// Bytes the heap has handed out and not taken back: glibc's count, or the
+// sanitizer's where its allocator replaces glibc's (mallinfo2 then walks
+// arenas nobody set up, and crashed on two threads at once).
 double heap_in_use() {
+#ifdef KINOATLAS_SANITIZED_ALLOCATOR
+  return static_cast<double>(__sanitizer_get_current_allocated_bytes());
+#else
   const struct mallinfo2 info = mallinfo2();
   return static_cast<double>(info.uordblks + info.hblkhd);
+#endif
 }
 
 }  // namespace
