@@ -46,11 +46,10 @@ AtlasRrt::AtlasRrt(const Problem& problem, Schedule schedule)
       });
 }
 
-std::pair<int, double> AtlasRrt::connect(const MotionTree& tree, int added, const MotionTree& other,
-                                         SearchCounts& counts) {
+std::pair<int, double> AtlasRrt::connect(Eigen::Ref<const VecX> x, const MotionTree& other, SearchCounts& counts) {
   // The other tree's nearest node (the goal for one tree).
-  const int partner = settings_.bidirectional ? counts.timed_nearest(other, tree.state(added)) : 0;
-  return {partner, metric_.distance(tree.state(added), other.state(partner))};
+  const int partner = settings_.bidirectional ? counts.timed_nearest(other, x) : 0;
+  return {partner, metric_.distance(x, other.state(partner))};
 }
 
 bool AtlasRrt::accept(Meeting m, long at) {
@@ -79,7 +78,7 @@ std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
     OtherTree targets{other.state(0), other.state(other.size() - 1)};  // its root and newest node
     const int added = grower.grow(tree, targets, monitor.counts);
     if (added < 0) return std::nullopt;
-    const auto [partner, gap] = connect(tree, added, other, monitor.counts);
+    const auto [partner, gap] = connect(tree.state(added), other, monitor.counts);
     monitor.counts.best_gap = std::min(monitor.counts.best_gap, gap);
     if (gap >= problem_.goal_tolerance) return std::nullopt;
     return tree.direction() > 0 ? Meeting{added, partner} : Meeting{partner, added};

@@ -84,8 +84,8 @@ class AtlasRrt {
   TreeGrower& grower_of(const MotionTree& tree) {
     return &tree == &goal_tree() && goal_grower_ ? *goal_grower_ : *start_grower_;
   }
-  // The other tree's node nearest to node `added` of `tree`, and the gap.
-  std::pair<int, double> connect(const MotionTree& tree, int added, const MotionTree& other, SearchCounts& counts);
+  // The node of `other` nearest to state x (of the other tree), and the gap.
+  std::pair<int, double> connect(Eigen::Ref<const VecX> x, const MotionTree& other, SearchCounts& counts);
   // Extracts the plan of a meeting found after `at` iterations and closes
   // its gap; false when the gap stays open (the search goes on).
   bool accept(Meeting m, long at);

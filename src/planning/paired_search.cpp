@@ -87,8 +87,7 @@ void AtlasRrt::check_meetings(Lane& self, const Lane& other, long published, int
     const Extension& e = other.published[self.checked % kRing];
     if (e.work_end > seen_until) break;
     if (e.added < 0) continue;
-    const int partner = self.counts.timed_nearest(*self.tree, e.newest);
-    const double gap = metric_.distance(e.newest, self.tree->state(partner));
+    const auto [partner, gap] = connect(e.newest, *self.tree, self.counts);
     self.counts.best_gap = std::min(self.counts.best_gap, gap);
     if (gap >= problem_.goal_tolerance) continue;
     const Meeting m = index == 0 ? Meeting{partner, e.added} : Meeting{e.added, partner};
@@ -97,7 +96,7 @@ void AtlasRrt::check_meetings(Lane& self, const Lane& other, long published, int
   while (self.read + 1 < published && other.published[(self.read + 1) % kRing].work_end <= seen_until) ++self.read;
   // The other atlas' next target not yet taken, of the last kTargets read.
   self.next_target = std::max(self.next_target, self.read - kTargets + 1);
-  self.released.store(std::min({self.read - kTargets + 1, self.next_target, self.checked}), std::memory_order_release);
+  self.released.store(std::min(self.read - kTargets + 1, self.checked), std::memory_order_release);
 }
 
 void AtlasRrt::extend(Lane& self, const Lane& other) {
@@ -221,13 +220,8 @@ std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
   // Each lane set up on its thread (as the growers, atlas_rrt.cpp).
   fork_join_.run([&] { set_up(lanes_[0], true); }, [&] { set_up(lanes_[1], false); });
   for (Lane& lane : lanes_) lane.counts.best_gap = monitor.counts.best_gap;
-  const auto finish = [&] {
-    for (const Lane& lane : lanes_) {
-      monitor.counts += lane.counts;
-      monitor.counts.best_gap = std::min(monitor.counts.best_gap, lane.counts.best_gap);
-    }
-  };
-  for (;;) {
+  std::optional<std::optional<Meeting>> settled;
+  while (!settled) {
     stop_at_ = kNever;
     lanes_running_ = true;
     if (fork_join_.concurrent())
@@ -239,13 +233,13 @@ std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
     if (abort_) break;
     // The checks at each lane's last time, with all the other has published.
     for (int i = 0; i < 2; ++i) check_meetings(lanes_[i], lanes_[1 - i], lanes_[1 - i].count.load(), i);
-    if (const std::optional<std::optional<Meeting>> settled = settle(monitor)) {
-      finish();
-      return *settled;
-    }
+    settled = settle(monitor);
   }
-  finish();
-  return std::nullopt;
+  for (const Lane& lane : lanes_) {
+    monitor.counts += lane.counts;
+    monitor.counts.best_gap = std::min(monitor.counts.best_gap, lane.counts.best_gap);
+  }
+  return settled ? *settled : std::nullopt;
 }
 
 }  // namespace kinoatlas::detail
