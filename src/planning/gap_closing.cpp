@@ -572,8 +572,8 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   std::vector<double> errors_f, errors_b;
   SideMotion fwd, bwd;
   for (int refinement = 0;; ++refinement) {
-    result.iterations += box_least_squares(residual, lo, hi, rows, solver, termination, p, own_jacobian_ ? jacobian : nullptr)
-                             .iterations;
+    result.iterations +=
+        box_least_squares(residual, lo, hi, rows, solver, termination, p, own_jacobian_ ? jacobian : nullptr).iterations;
     fwd = {}, bwd = {};
     bool ok_f = false, ok_b = false;
     fork_join_.run(
