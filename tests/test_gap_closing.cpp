@@ -270,6 +270,33 @@ TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
   EXPECT_TRUE(r.trajectory.samples.empty());
 }
 
+// A start tree that reaches the goal region needs no junction: with no
+// gap closable, the plan is the start branch that came within the goal
+// tolerance of the goal, as a plan of one tree (a node cap, not a time
+// limit, so the result does not depend on the build's speed).
+TEST(GapClosing, AStartTreeInTheGoalRegionIsAPlanWithoutAJunction) {
+  Problem problem = lift();
+  problem.planner.close_gap = true;
+  problem.planner.gap_closing.max_iterations = 0;
+  problem.planner.gap_closing.segments = {1};
+  problem.planner.max_nodes = 50000;
+  problem.planner.time_limit = 600.0;
+  for (int threads : {1, 2}) {
+    problem.planner.threads = threads;
+    const PlanResult r = plan(problem);
+    ASSERT_EQ(r.status, PlanStatus::solved) << r.message;
+    ASSERT_TRUE(r.gap_closing);
+    EXPECT_FALSE(r.gap_closing->closed);
+    EXPECT_TRUE(r.gap_closing->goal_region);
+    EXPECT_FALSE(r.trajectory.junction);
+    ASSERT_TRUE(r.goal_error);
+    EXPECT_LT(*r.goal_error, problem.goal_tolerance);
+    EXPECT_EQ(r.trajectory.samples.front().q, problem.start_q);
+    const CheckReport report = check_trajectory(problem, r.trajectory);
+    EXPECT_TRUE(report.passed()) << format_report(report, problem);
+  }
+}
+
 // With closing limited to the two actions at the junction, some meetings
 // cannot be closed (half of the seeds 1-10 meet such one first); the
 // search goes on until one can, and the plan it returns is closed.
@@ -285,8 +312,9 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
     problem.planner.seed = seed;
     const PlanResult r = plan(problem);
     ASSERT_EQ(r.status, PlanStatus::solved) << r.message;
-    ASSERT_TRUE(r.gap_closing && r.gap_closing->closed) << seed;
-    EXPECT_LE(r.trajectory.junction->gap, 1e-6);
+    ASSERT_TRUE(r.gap_closing && (r.gap_closing->closed || r.gap_closing->goal_region)) << seed;
+    if (r.gap_closing->closed) EXPECT_LE(r.trajectory.junction->gap, 1e-6);
+    else EXPECT_FALSE(r.trajectory.junction) << seed;
     const CheckReport report = check_trajectory(problem, r.trajectory);
     EXPECT_TRUE(report.passed()) << format_report(report, problem);
     went_on = r.gap_closing->rejected_meetings >= 1;

@@ -58,6 +58,16 @@ bool AtlasRrt::accept(Meeting m, long at) {
   closing_ = close_gap(problem_, trajectory_, settings_.gap_closing,
                        race_ ? termination_->or_stopped_by(race_->closing(at, index_)) : *termination_, fork_join_);
   if (closing_->closed) return true;
+  // A start tree that reached the goal region needs no junction: its
+  // branch alone is a plan, as one tree's is. Where the effort limits are
+  // low the trees meet moving fast with their forces saturated, and no
+  // local adjustment closes those gaps (docs/PLANNER.md).
+  if (metric_.distance(start_tree().state(m.first), goal_) < problem_.goal_tolerance) {
+    trajectory_ = extract(m.first, std::nullopt);
+    closing_->goal_region = true;
+    closing_->message += "; the start tree's end lies within the goal tolerance: the plan ends there";
+    return true;
+  }
   ++rejected_;
   rejected_time_ += closing_->time_s;
   rejected_gap_ = closing_->gap_before;

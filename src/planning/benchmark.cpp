@@ -34,7 +34,7 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
   run.duration = t.duration();
   if (t.junction) run.junction_gap = run.gap_before = t.junction->gap;
   if (const auto& g = run.plan.gap_closing) {
-    run.gap_closed = g->closed;
+    run.gap_closed = g->closed || g->goal_region;  // no open junction
     run.gap_before = g->gap_before;
     run.gap_closing_time_s = g->time_s + g->rejected_time_s;  // every attempt's
   }

@@ -21,7 +21,7 @@ struct BenchmarkRun {
   double duration = 0.0;       // s of motion
   double junction_gap = 0.0;    // after gap closing, when it ran
   double gap_before = 0.0;      // the raw gap
-  bool gap_closed = false;
+  bool gap_closed = false;     // no open junction: closed, or ended in the goal region without one
   double gap_closing_time_s = 0.0;  // part of stats.planning_time_s
   std::optional<double> goal_error; // metric, the plan's end to the goal (solved)
   PlanResult plan;                  // as the planner returned it (empty when read from a file)

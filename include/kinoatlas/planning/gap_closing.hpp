@@ -40,6 +40,11 @@ struct GapClosingResult {
   // not close (the search went on for another), and the time spent on them.
   int rejected_meetings = 0;
   double rejected_time_s = 0.0;
+  // Set by the planner: this gap stayed open, but the start tree's node lay
+  // within the goal tolerance of the goal itself, so the plan is the start
+  // tree's branch alone and ends in the goal region, as a plan of one tree
+  // does (no junction).
+  bool goal_region = false;
   std::string message;
 };
 
