@@ -160,7 +160,8 @@ void bind_check(py::module_& m) {
       .def_readwrite("junction", &CheckTolerances::junction)
       .def_readwrite("b_consistency", &CheckTolerances::b_consistency)
       .def_readwrite("resimulation_step", &CheckTolerances::resimulation_step)
-      .def_readwrite("clearance", &CheckTolerances::clearance);
+      .def_readwrite("clearance", &CheckTolerances::clearance)
+      .def_readwrite("margin", &CheckTolerances::margin);
   py::class_<CheckReport>(m, "CheckReport", py::dynamic_attr(),
                           "Every figure check measures, with .tolerances as applied; .text is the table.")
       .def_property_readonly("passed", &CheckReport::passed)
@@ -171,6 +172,10 @@ void bind_check(py::module_& m) {
       .def_readonly("max_velocity_residual", &CheckReport::max_velocity_residual)
       .def_readonly("max_effort_ratio", &CheckReport::max_effort_ratio)
       .def_readonly("max_velocity_ratio", &CheckReport::max_velocity_ratio)
+      .def_readonly("max_velocity_excess_resimulated", &CheckReport::max_velocity_excess_resimulated)
+      .def_readonly("max_position_excess_samples", &CheckReport::max_position_excess_samples)
+      .def_readonly("max_position_excess_resimulated", &CheckReport::max_position_excess_resimulated)
+      .def_readonly("max_interval", &CheckReport::max_interval)
       .def_readonly("start_error", &CheckReport::start_error)
       .def_readonly("goal_error", &CheckReport::goal_error)
       .def_readonly("has_junction", &CheckReport::has_junction)

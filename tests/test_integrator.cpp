@@ -3,13 +3,18 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/core/cubic_hermite.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
+#include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/trajectory/trajectory.hpp>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <numbers>
+#include <random>
 #include <vector>
 
 namespace kinoatlas {
@@ -385,6 +390,62 @@ TEST(Integrator, EstimatesNearTheToleranceAreConfirmedByStepDoubling) {
   ASSERT_EQ(integrator.integrate(state, u, h, elapsed), StepStatus::ok);
   EXPECT_NEAR(elapsed, h, 1e-12);
   EXPECT_LE(scaled_step_error(manifold, x0, state.x, u, h), tolerance);
+}
+
+
+// The range of a step's cubic Hermite interpolant, against the cubic
+// sampled finely, and against sin t over steps where it peaks inside: off
+// by O(h^4), and exact at the ends when the quantity is monotone.
+TEST(CubicHermiteRange, IsTheRangeOfTheInterpolantAndFollowsASmoothMotion) {
+  Rng rng(7);
+  std::uniform_real_distribution<double> any(-2.0, 2.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double p0 = any(rng), p1 = any(rng), d0 = 5 * any(rng), d1 = 5 * any(rng);
+    const double h = trial % 2 ? 0.3 : -0.3;
+    const ValueRange r = cubic_hermite_range(p0, p1, d0, d1, h);
+    double lo = std::min(p0, p1), hi = std::max(p0, p1);
+    for (int k = 1; k < 10000; ++k) {
+      const double s = k / 10000.0, s2 = s * s, s3 = s2 * s;
+      const double p = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * p1 +
+                       (s3 - s2) * h * d1;
+      lo = std::min(lo, p), hi = std::max(hi, p);
+    }
+    EXPECT_NEAR(r.min, lo, 1e-6) << trial;
+    EXPECT_NEAR(r.max, hi, 1e-6) << trial;
+  }
+  for (const double h : {0.2, 0.1, 0.05}) {
+    const double t0 = 0.5 * std::numbers::pi - 0.3 * h;  // sin peaks inside the step
+    const ValueRange r = cubic_hermite_range(std::sin(t0), std::sin(t0 + h), std::cos(t0), std::cos(t0 + h), h);
+    EXPECT_NEAR(r.max, 1.0, 0.02 * h * h * h * h) << h;
+    EXPECT_GT(r.max, std::max(std::sin(t0), std::sin(t0 + h)) + 0.01 * h * h) << h;
+  }
+  const ValueRange monotone = cubic_hermite_range(0.0, 1.0, 1.0, 1.0, 1.0);
+  EXPECT_EQ(monotone.min, 0.0);
+  EXPECT_EQ(monotone.max, 1.0);
+}
+
+// A step whose ends keep the velocity limit but whose motion between them
+// passes it is refused: the pendulum let go at 1 rad from rest peaks at
+// sqrt(2 g (1 - cos 1)) at the bottom, between two steps of 50 ms.
+TEST(LocalIntegrator, RefusesAStepWhoseVelocityPeaksPastTheLimitBetweenItsEnds) {
+  Model model = load_model(testing::source_path("models/pendulum.yaml"));
+  const double peak = std::sqrt(2.0 * 9.80665 * (1.0 - std::cos(1.0)));
+  SimulationRequest request;
+  request.q0 = VecX::Constant(1, 1.0);
+  request.v0 = VecX::Zero(1);
+  request.u = VecX::Zero(1);
+  request.duration = 0.8;
+  request.step = 0.05;
+  model.joints[0].velocity_limit = peak + 1e-3;
+  SimulationResult r = simulate(model, request);
+  ASSERT_TRUE(r.completed) << r.message;
+  double sampled = 0.0;
+  for (const Sample& s : r.trajectory.samples) sampled = std::max(sampled, std::abs(s.v[0]));
+  ASSERT_LT(sampled, peak - 1e-5) << r.trajectory.samples.size();  // no step ends at the peak
+  model.joints[0].velocity_limit = 0.5 * (sampled + peak);
+  r = simulate(model, request);
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.message.find("velocity limit"), std::string::npos) << r.message;
 }
 
 }  // namespace

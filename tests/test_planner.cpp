@@ -489,5 +489,115 @@ TEST(CheckSingularity, CrossingIsCaught) {
   EXPECT_TRUE(check_trajectory(p, t).passed()) << format_report(check_trajectory(p, t), p);
 }
 
+
+// The pendulum released from rest at q0 and let swing for `duration`: a
+// motion whose velocity peaks between its ends (or whose angle does, when
+// thrown up from the bottom with v0), as a trajectory of its two ends only
+// (`ends`) or of every simulated sample.
+struct Swing {
+  Problem problem;
+  Trajectory all, ends;
+  double peak_v = 0.0, peak_q = 0.0;
+};
+
+Swing swing(double q0, double v0, double duration) {
+  Swing s{problem("pendulum_swing_up"), {}, {}};
+  SimulationRequest request;
+  request.q0 = VecX::Constant(1, q0);
+  request.v0 = VecX::Constant(1, v0);
+  request.u = VecX::Zero(1);
+  request.duration = duration;
+  const SimulationResult simulated = simulate(s.problem.model, request);
+  EXPECT_TRUE(simulated.completed);
+  s.all = simulated.trajectory;
+  for (const Sample& x : s.all.samples) {
+    s.peak_v = std::max(s.peak_v, std::abs(x.v[0]));
+    s.peak_q = std::max(s.peak_q, x.q[0]);
+  }
+  s.ends = s.all;
+  s.ends.samples = {s.all.samples.front(), s.all.samples.back()};
+  s.problem.start_q = s.all.samples.front().q;
+  s.problem.start_v = s.all.samples.front().v;
+  s.problem.goal_q = s.all.samples.back().q;
+  s.problem.goal_v = s.all.samples.back().v;
+  return s;
+}
+
+bool reports(const CheckReport& r, const std::string& failure) {
+  return std::any_of(r.failures.begin(), r.failures.end(),
+                     [&](const std::string& f) { return f.find(failure) != std::string::npos; });
+}
+
+// A sample beyond a joint's position limits fails the check, as the planner
+// refuses it (a lift plan reaching q1 = 2.28 passed against q1 <= 2.0).
+TEST(CheckLimits, ASampleBeyondAPositionLimitFails) {
+  Swing s = swing(0.0, 2.0, 1.0);
+  ASSERT_GT(s.peak_q, 0.3);
+  EXPECT_TRUE(check_trajectory(s.problem, s.all).passed()) << format_report(check_trajectory(s.problem, s.all), s.problem);
+  s.problem.model.joints[0].upper = 0.5 * s.peak_q;
+  const CheckReport r = check_trajectory(s.problem, s.all);
+  EXPECT_TRUE(reports(r, "a sample is outside theta's position limits")) << format_report(r, s.problem);
+  EXPECT_NEAR(r.max_position_excess_samples, 0.5 * s.peak_q, 1e-2);
+  s.problem.model.joints[0].upper.reset();
+  s.problem.model.joints[0].lower = 0.5 * s.peak_q;  // the other side: the start is below it
+  EXPECT_TRUE(reports(check_trajectory(s.problem, s.all), "position limits"));
+}
+
+// Samples far apart are held to the limits along the re-simulated motion
+// between them: a swing whose ends are at rest and within every limit, but
+// whose velocity (or angle) between them goes beyond it, fails.
+TEST(CheckLimits, TheMotionBetweenSamplesIsHeldToTheVelocityLimit) {
+  Swing s = swing(1.0, 0.0, 1.0);  // down through the bottom and up the other side
+  ASSERT_LT(std::abs(s.ends.samples.back().v[0]), 0.5 * s.peak_v);
+  ASSERT_LT(std::abs(s.ends.samples.front().v[0]), 0.5 * s.peak_v);
+  CheckReport r = check_trajectory(s.problem, s.ends);
+  EXPECT_TRUE(r.passed()) << format_report(r, s.problem);
+  EXPECT_NEAR(r.max_interval, 1.0, 1e-9);
+  s.problem.model.joints[0].velocity_limit = 0.5 * s.peak_v;
+  r = check_trajectory(s.problem, s.ends);
+  EXPECT_LE(r.max_velocity_ratio, 1.0);  // the samples keep it
+  EXPECT_TRUE(reports(r, "exceeds a joint's velocity limit between samples")) << format_report(r, s.problem);
+  EXPECT_NEAR(r.max_velocity_excess_resimulated, 0.5 * s.peak_v, 0.02 * s.peak_v);
+}
+
+TEST(CheckLimits, TheMotionBetweenSamplesIsHeldToThePositionLimits) {
+  Swing s = swing(0.0, 3.0, 1.0);  // up and back down
+  ASSERT_LT(s.ends.samples.back().q[0], 0.5 * s.peak_q);
+  EXPECT_TRUE(check_trajectory(s.problem, s.ends).passed());
+  s.problem.model.joints[0].upper = 0.5 * s.peak_q;
+  const CheckReport r = check_trajectory(s.problem, s.ends);
+  EXPECT_EQ(r.max_position_excess_samples, 0.0);
+  EXPECT_TRUE(reports(r, "leaves theta's position limits between samples")) << format_report(r, s.problem);
+}
+
+// The singularity margin holds between samples too: the five-bar driven
+// across its singularity, as a trajectory of two samples that both keep the
+// margin, fails because the motion between them enters it.
+TEST(CheckLimits, TheMotionBetweenSamplesIsHeldToTheSingularityMargin) {
+  Problem p = problem("five_bar_throw");
+  SimulationRequest request;
+  request.q0 = p.goal_q;
+  request.v0 = 0.2 * p.goal_v;
+  request.u = (VecX(2) << 4.0, -6.0).finished();
+  request.duration = 0.7;
+  request.avoidance.enabled = false;
+  accept_state(p.model, request.q0, request.v0, {"test", 0, "q", "v"});
+  const SimulationResult simulated = simulate(p.model, request);
+  ASSERT_TRUE(simulated.completed);
+  Trajectory t = simulated.trajectory;
+  t.samples = {t.samples.front(), t.samples.back()};
+  for (Sample& x : t.samples) x.b.reset();
+  DynamicsData data(p.model);
+  const double det_ends = std::min(std::abs(singularity_function(p.model, t.samples.front().q, data)),
+                                   std::abs(singularity_function(p.model, t.samples.back().q, data)));
+  p.avoidance.margin = 0.5 * det_ends;
+  p.start_q = t.samples.front().q, p.start_v = t.samples.front().v;
+  p.goal_q = t.samples.back().q, p.goal_v = t.samples.back().v;
+  const CheckReport r = check_trajectory(p, t);
+  EXPECT_GE(r.min_abs_det_samples, p.avoidance.margin);
+  EXPECT_LT(r.min_abs_det_resimulated, 0.1 * p.avoidance.margin);
+  EXPECT_TRUE(reports(r, "enters the singularity margin between samples")) << format_report(r, p);
+}
+
 }  // namespace
 }  // namespace kinoatlas

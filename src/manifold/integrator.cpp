@@ -1,3 +1,4 @@
+#include <kinoatlas/core/cubic_hermite.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
@@ -85,6 +86,39 @@ StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x)
   }
   if (!manifold.within_margin(x)) return StepStatus::singularity_margin;
   return StepStatus::ok;
+}
+
+StepStatus state_limits_between(const StateManifold& manifold, const VecX& x0, const VecX& x1, const VecX& dx0,
+                                const VecX& dx1, double h) {
+  const Model& model = manifold.model();
+  const int nq = model.nq();
+  const auto range = [&](int i) { return cubic_hermite_range(x0[i], x1[i], dx0[i], dx1[i], h); };
+  for (int i = 0; i < nq; ++i) {
+    const Joint& j = model.joints[i];
+    const ValueRange v = range(nq + i);
+    if (std::max(-v.min, v.max) > j.velocity_limit) return StepStatus::velocity_limit;
+    if (!j.lower && !j.upper) continue;
+    const ValueRange q = range(i);
+    if ((j.lower && q.min < *j.lower) || (j.upper && q.max > *j.upper)) return StepStatus::position_limit;
+  }
+  if (manifold.has_b()) {
+    // b keeps its sign over a step (psi fails across det = 0), so its
+    // largest magnitude is at one end of its range.
+    const ValueRange b = range(manifold.ambient_dim() - 1);
+    if (!manifold.b_within_margin(b.min) || !manifold.b_within_margin(b.max)) return StepStatus::singularity_margin;
+  }
+  return StepStatus::ok;
+}
+
+StepStatus LocalIntegrator::limits_between(const VecX& u, double h) {
+  if (!(end_valid_ && end_x_ == x_next_ && end_u_ == u)) {  // not yet computed by the error control
+    end_valid_ = false;
+    manifold_->vector_field(x_next_, u, end_field_);
+    end_x_ = x_next_;
+    end_u_ = u;
+    end_valid_ = true;
+  }
+  return state_limits_between(*manifold_, x_start_, x_next_, dx_start_, end_field_.dx, h);
 }
 
 StepStatus LocalIntegrator::check_limits(const VecX& x) const { return state_limits(*manifold_, x); }
@@ -254,6 +288,7 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
   try {
     const Chart& c = atlas_->chart(state.chart);
     x_start_ = state.x;
+    dx_start_ = work_.manifold.dx;
     c.phi(state.x, y0_);
     const double b_rate = manifold_->has_b() ? work_.manifold.dx[manifold_->ambient_dim() - 1] : 0.0;
     const StepStatus status = settings_.method == IntegrationMethod::rk4         ? step_rk4(c, u, h)
@@ -268,6 +303,8 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
     const StepStatus limits = check_limits(x_next_);
     if (limits != StepStatus::ok) return limits;
     if (settings_.method != IntegrationMethod::trapezoid && !accurate(u, h)) return StepStatus::inaccurate;
+    const StepStatus between = limits_between(u, h);
+    if (between != StepStatus::ok) return between;
     if (!sweep_clear(state.x, x_next_, h)) return StepStatus::collision;
   } catch (const NumericalError&) {
     return StepStatus::dynamics_failed;  // at a stage of the step

@@ -49,6 +49,9 @@ class TrajectoryCheck {
     if ((det > 0) != (first_det_ > 0)) r_.det_sign_changes = true;
   }
   bool resimulate(int i);
+  // The limits of velocity and position at a state (of a sample, or of a
+  // re-simulated step), into the report.
+  void note_limits(const VecX& q, const VecX& v, bool resimulated);
   // The least distance at q, into `least` (and the closest pair's name into
   // the report when it is the least re-simulated one).
   void note_clearance(const VecX& q, double& least, bool name_pair);
@@ -83,6 +86,24 @@ void TrajectoryCheck::junction() {
   r_.junction_gap = metric_.distance(a.q, a.v, b.q, b.v);
 }
 
+void TrajectoryCheck::note_limits(const VecX& q, const VecX& v, bool resimulated) {
+  for (int j = 0; j < model_.nq(); ++j) {
+    const Joint& joint = model_.joints[j];
+    if (resimulated)
+      r_.max_velocity_excess_resimulated =
+          std::max(r_.max_velocity_excess_resimulated, std::abs(v[j]) - joint.velocity_limit);
+    else
+      r_.max_velocity_ratio = std::max(r_.max_velocity_ratio, std::abs(v[j]) / joint.velocity_limit);
+    const double excess = std::max(joint.lower ? *joint.lower - q[j] : 0.0, joint.upper ? q[j] - *joint.upper : 0.0);
+    double& worst = resimulated ? r_.max_position_excess_resimulated : r_.max_position_excess_samples;
+    if (excess > worst) {
+      worst = excess;
+      if (worst >= std::max(r_.max_position_excess_samples, r_.max_position_excess_resimulated))
+        r_.position_excess_joint = j;
+    }
+  }
+}
+
 void TrajectoryCheck::note_clearance(const VecX& q, double& least, bool name_pair) {
   if (!collisions_.active()) return;
   const Clearance c = collisions_.distance(q);
@@ -99,8 +120,7 @@ void TrajectoryCheck::samples() {
     const Sample& s = t_.samples[i];
     r_.max_position_residual = std::max(r_.max_position_residual, position_residual(model_, s.q, closure_));
     r_.max_velocity_residual = std::max(r_.max_velocity_residual, velocity_residual(model_, s.q, s.v, closure_));
-    for (int j = 0; j < model_.nq(); ++j)
-      r_.max_velocity_ratio = std::max(r_.max_velocity_ratio, std::abs(s.v[j]) / model_.joints[j].velocity_limit);
+    note_limits(s.q, s.v, false);
     if (i + 1 < r_.samples)  // the last sample's action is never applied
       for (int a = 0; a < model_.na(); ++a)
         r_.max_effort_ratio = std::max(r_.max_effort_ratio,
@@ -132,9 +152,11 @@ bool TrajectoryCheck::resimulate(int i) {
   // must then be the same state, or the motion jumps.
   VecX q = a.q, v = a.v;
   const long steps = dt > 0.0 ? static_cast<long>(resimulation_steps(dt)) : 0;  // bounded in intervals()
+  r_.max_interval = std::max(r_.max_interval, dt);
   try {
     for (long k = 0; k < steps; ++k) {
       rk4_.step(model_, q, v, a.u, dt / steps);
+      note_limits(q, v, true);
       const double det = singularity_function(model_, q, data_);
       note_det(det);
       r_.min_abs_det_resimulated = std::min(r_.min_abs_det_resimulated, std::abs(det));
@@ -181,6 +203,12 @@ void TrajectoryCheck::verdict() {
   require(r_.max_velocity_residual <= tol.constraint, "velocity-constraint residual over tolerance");
   require(r_.max_effort_ratio <= 1.0 + 1e-9, "an actuator force exceeds its limit");
   require(r_.max_velocity_ratio <= 1.0 + 1e-9, "a joint velocity exceeds its limit");
+  require(r_.max_velocity_excess_resimulated <= tol.resimulation_v,
+          "the re-simulated motion exceeds a joint's velocity limit between samples");
+  const std::string joint = r_.position_excess_joint >= 0 ? model_.joints[r_.position_excess_joint].name : "";
+  require(r_.max_position_excess_samples <= 0.0, fmt::format("a sample is outside {}'s position limits", joint));
+  require(r_.max_position_excess_resimulated <= tol.resimulation_q,
+          fmt::format("the re-simulated motion leaves {}'s position limits between samples", joint));
   require(r_.start_error <= tol.start, "first sample is not the start state");
   require(r_.goal_error <= tol.goal, "last sample is not within the goal tolerance");
   require(!r_.has_junction || r_.junction_gap <= tol.junction, "junction gap over tolerance");
@@ -191,6 +219,8 @@ void TrajectoryCheck::verdict() {
     require(!r_.det_sign_changes, "det(Phi_r) changes sign: the motion crosses a forward singularity");
     require(r_.min_abs_det_samples >= problem_.avoidance.margin * (1.0 - 1e-9),
             "a sample is inside the singularity margin");
+    require(r_.min_abs_det_resimulated >= problem_.avoidance.margin * (1.0 - tol.margin),
+            "the re-simulated motion enters the singularity margin between samples");
   }
   if (r_.checks_collisions) {
     require(r_.min_clearance_samples >= r_.clearance, "a sample is closer to a collision than the clearance");
@@ -206,7 +236,8 @@ CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const 
   const CheckTolerances& tol = tolerances;
   for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"}, {tol.resimulation_q, "resimulation_q"},
                                      {tol.resimulation_v, "resimulation_v"}, {tol.start, "start"},
-                                     {tol.b_consistency, "b_consistency"}, {tol.clearance, "clearance"}})
+                                     {tol.b_consistency, "b_consistency"}, {tol.clearance, "clearance"},
+                                     {tol.margin, "margin"}})
     if (!(value >= 0.0 && value <= 1e3)) throw InputError("", 0, field, "a tolerance must be in [0, 1000]");
   for (const auto& [value, field] : {std::pair{tol.goal, "goal"}, {tol.junction, "junction"}})
     if (!(value <= 1e3)) throw InputError("", 0, field, "a tolerance must be at most 1000 (< 0: the goal tolerance)");
@@ -236,13 +267,23 @@ std::string format_report(const CheckReport& r, const Problem& problem) {
   line("max velocity residual ||Phi_q v||", fmt::format("{:.3e}", r.max_velocity_residual), fmt::format("<= {:.1e}", tol.constraint));
   line("max |u| / limit", fmt::format("{:.4f}", r.max_effort_ratio), "<= 1");
   line("max |dq/dt| / limit", fmt::format("{:.4f}", r.max_velocity_ratio), "<= 1");
+  line("max |dq/dt| - limit re-simulated", fmt::format("{:.3e}", r.max_velocity_excess_resimulated),
+       fmt::format("<= {:.1e}", tol.resimulation_v));
+  line("max beyond position limits at samples", fmt::format("{:.3e}", r.max_position_excess_samples), "<= 0");
+  line("max beyond position limits re-simulated", fmt::format("{:.3e}", r.max_position_excess_resimulated),
+       fmt::format("<= {:.1e}", tol.resimulation_q));
+  line("max time between samples (s)", fmt::format("{:.4f}", r.max_interval),
+       fmt::format("(limits held at every {:g} s between them)", tol.resimulation_step));
   line("start error (metric)", fmt::format("{:.3e}", r.start_error), fmt::format("<= {:.1e}", tol.start));
   line("goal error (metric)", fmt::format("{:.4f}", r.goal_error), fmt::format("<= {:.4f}", tol.goal));
   if (r.has_junction)
     line("junction gap (metric)", fmt::format("{:.4f}", r.junction_gap), fmt::format("<= {:.4g}", tol.junction));
   line("min |det(Phi_r)| at samples", fmt::format("{:.4f}", r.min_abs_det_samples),
        problem.avoidance.enabled ? fmt::format(">= {:.4f} (margin)", problem.avoidance.margin) : "(avoidance off)");
-  line("min |det(Phi_r)| re-simulated", fmt::format("{:.4f}", r.min_abs_det_resimulated), "(reported)");
+  line("min |det(Phi_r)| re-simulated", fmt::format("{:.4f}", r.min_abs_det_resimulated),
+       problem.avoidance.enabled ? fmt::format(">= {:.4f} (margin less {:g} of it)",
+                                              problem.avoidance.margin * (1.0 - tol.margin), tol.margin)
+                                 : "(avoidance off)");
   line("det(Phi_r) changes sign", r.det_sign_changes ? "yes" : "no",
        problem.avoidance.enabled ? "must be no" : "(avoidance off)");
   line("max |b det(Phi_r) - 1|", fmt::format("{:.3e}", r.max_b_error), fmt::format("<= {:.1e}", tol.b_consistency));

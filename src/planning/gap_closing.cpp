@@ -348,6 +348,29 @@ struct SideMotion {
   std::vector<VecX> actions;
 };
 
+// Whether a side's motion from `from` keeps the limits at its states and
+// between them (each step followed by its cubic Hermite interpolant, as
+// the planner's integrator holds its steps; `check` holds both).
+bool within_limits(const StateManifold& manifold, const VecX& from, const SideMotion& side) {
+  ManifoldData start(manifold), end(manifold);
+  const VecX* previous = &from;
+  double t = 0.0;
+  for (std::size_t i = 0; i < side.states.size(); ++i) {
+    const auto& [time, x] = side.states[i];
+    if (state_limits(manifold, x) != StepStatus::ok) return false;
+    try {
+      manifold.vector_field(*previous, side.actions[i], start);
+      manifold.vector_field(x, side.actions[i], end);
+    } catch (const NumericalError&) {
+      return false;
+    }
+    if (state_limits_between(manifold, *previous, x, start.dx, end.dx, time - t) != StepStatus::ok) return false;
+    previous = &x;
+    t = time;
+  }
+  return true;
+}
+
 // The trajectory with samples (first, end) replaced by the two sides'
 // motions: samples up to `first`, the forward side, the backward side in
 // forward time, then the rest shifted by the change of duration. Returns
@@ -593,11 +616,8 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
     if (refinement == kMaxRefinements || termination()) return false;
   }
   result.gap_after = std::min(result.gap_after, metric_.distance(xf, xb));
-  auto within_limits = [&](const SideMotion& side) {
-    return std::all_of(side.states.begin(), side.states.end(),
-                       [&](const auto& s) { return state_limits(manifold_, s.second) == StepStatus::ok; });
-  };
-  if (metric_.distance(xf, xb) > settings_.accept || !within_limits(fwd) || !within_limits(bwd) ||
+  if (metric_.distance(xf, xb) > settings_.accept || !within_limits(manifold_, x_first, fwd) ||
+      !within_limits(manifold_, x_end, bwd) ||
       !forward.clear() || !backward.clear())
     return false;
   const int junction = splice(manifold_, t, first, end, fwd, bwd);

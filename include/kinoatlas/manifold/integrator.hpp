@@ -76,6 +76,12 @@ const char* to_string(StepStatus status);
 // margin: ok, or the first violated one (the one feasibility test of every
 // integrator, the gap closing and the OMPL adapter).
 StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x);
+// Whether one step of h from x0 to x1, with the rates dx0 and dx1 (g(x, u)
+// at its ends), keeps those limits between its ends too: every position,
+// velocity and b followed by its cubic Hermite interpolant. A plan's samples
+// are a step apart, and `check` holds the motion between them to the limits.
+StepStatus state_limits_between(const StateManifold& manifold, const VecX& x0, const VecX& x1, const VecX& dx0,
+                                const VecX& dx1, double h);
 
 // A state on X and the chart it is expressed in.
 struct ManifoldState {
@@ -156,6 +162,9 @@ class LocalIntegrator {
   // k_[3]) keeps its error estimate within settings_.local_error; leaves
   // g(x_next_, u) in end_field_ for the next step.
   bool accurate(const VecX& u, double h);
+  // state_limits_between for the step of h from x_start_ (rates in
+  // dx_start_) to x_next_; leaves g(x_next_, u) in end_field_.
+  StepStatus limits_between(const VecX& u, double h);
   // The error of the step of h from x_start_ (ambient end in x_ambient_,
   // stages in k_) by step doubling, scaled as in the metric.
   double doubling_error(const VecX& u, double h);
@@ -174,6 +183,7 @@ class LocalIntegrator {
   VecX end_x_, end_u_;
   bool end_valid_ = false;
   // Scratch (sized once).
+  VecX dx_start_;  // g(x_start_, u): the stages overwrite work_.manifold.dx
   VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, x_ambient_, x_half_, q_next_, v_next_, g0_, g1_, k_[4], residual_, update_;
   MatX jacobian_;
   Eigen::PartialPivLU<MatX> jacobian_lu_;

@@ -33,6 +33,9 @@ struct CheckTolerances {
   // m the re-simulated motion may come below the problem's clearance (the
   // samples themselves must keep it exactly).
   double clearance = 1e-4;
+  // Share of the singularity margin the re-simulated motion may come below
+  // it (the samples themselves must keep it exactly).
+  double margin = 1e-3;
 };
 
 struct CheckReport {
@@ -40,7 +43,15 @@ struct CheckReport {
   int samples = 0;
   double max_position_residual = 0.0, max_velocity_residual = 0.0;
   double max_effort_ratio = 0.0;    // max |u_i| / limit_i
-  double max_velocity_ratio = 0.0;  // max |v_i| / limit_i
+  double max_velocity_ratio = 0.0;  // max |v_i| / limit_i at the samples
+  // Between the samples: every step of the re-simulation (resimulation_step
+  // apart, however far apart the samples are) is held to the same limits,
+  // within the re-simulation's tolerances.
+  double max_velocity_excess_resimulated = 0.0;  // max |v_i| - limit_i, rad/s or m/s (<= 0: within)
+  // How far q goes beyond a joint's position limits (0: within them).
+  double max_position_excess_samples = 0.0, max_position_excess_resimulated = 0.0;
+  int position_excess_joint = -1;               // the joint of the larger excess (-1: none)
+  double max_interval = 0.0;                    // s, the longest time between two samples
   double start_error = 0.0, goal_error = 0.0;
   double junction_gap = 0.0;
   bool has_junction = false;
