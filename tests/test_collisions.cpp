@@ -8,6 +8,7 @@
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 #include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
 
 #include <gtest/gtest.h>
 #include <fmt/format.h>
@@ -102,6 +103,34 @@ TEST(CollisionChecker, OverlapIsZeroAndNoPairsIsInfinity) {
   CollisionChecker none(m, {}, {});
   EXPECT_FALSE(none.active());
   EXPECT_TRUE(std::isinf(none.distance(q).distance));
+}
+
+// Many obstacles: the checked pairs are kept as pairs, not as a table of
+// every entity against every other (47,000 obstacles overflowed an int
+// there): 60,000 far-away balls beside one near ball give the near ball's
+// distance. More than kMaxObstacles is refused, naming the list.
+TEST(CollisionChecker, ManyObstaclesKeepTheirPairsWithoutASquareTable) {
+  const Model m = testing::shipped_model("five_bar");
+  const VecX q = testing::five_bar_start_q();
+  const Vec2 weight = five_bar_points(m, q)[2];
+  std::vector<Obstacle> many{{"near", sphere(Vec3(weight.x() + 0.5, weight.y(), 0), 0.05)}};
+  CollisionChecker one(m, many, {});
+  const double near = one.distance(q).distance;
+  for (int i = 0; i < 60000; ++i)
+    many.push_back({fmt::format("far{}", i), sphere(Vec3(100.0 + 0.01 * i, 50.0, 0), 0.001)});
+  CollisionChecker checker(m, many, {});
+  EXPECT_EQ(checker.distance(q).distance, near);
+  EXPECT_EQ(checker.pairs().size(), one.pairs().size() + 60000 * (one.pairs().size()));
+
+  Problem p = load_problem(testing::source_path("problems/five_bar_throw_obstacle.yaml"));
+  p.obstacles.resize(kMaxObstacles + 1, p.obstacles.front());
+  try {
+    validate_problem(p);
+    ADD_FAILURE() << "accepted " << p.obstacles.size() << " obstacles";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacles: 100001 obstacles, more than the 100000"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(CollisionPairs, DefaultIsEveryLinkWithShapesAgainstEveryObstacle) {

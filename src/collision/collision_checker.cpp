@@ -38,8 +38,13 @@ struct CollisionChecker::Impl {
         walk(m), spatial_walk(m) {
     const int links = static_cast<int>(m.links.size());
     const int entities = links + static_cast<int>(o.size());
-    checked.assign(entities * entities, false);
-    for (const EntityPair& p : pairs) checked[p.a * entities + p.b] = checked[p.b * entities + p.a] = true;
+    // The checked pairs as sorted keys: memory in the pairs, not in the
+    // square of the entities (47,000 obstacles overflowed an int).
+    for (const EntityPair& p : pairs) {
+      checked.push_back(key(p.a, p.b));
+      checked.push_back(key(p.b, p.a));
+    }
+    std::sort(checked.begin(), checked.end());
     std::vector<bool> in_pair(entities, false);
     for (const EntityPair& p : pairs) in_pair[p.a] = in_pair[p.b] = true;
     reach.assign(entities, 0.0);
@@ -56,7 +61,11 @@ struct CollisionChecker::Impl {
       }
       if (e > 0 && e < links) moving.push_back(e);
     }
-    for (ShapeObject& s : shapes) manager.registerObject(s.object.get());
+    // All at once: FCL then builds a balanced tree (inserted one by one,
+    // 60,000 obstacles in a row took 30 s).
+    std::vector<fcl::CollisionObjectd*> objects;
+    for (ShapeObject& s : shapes) objects.push_back(s.object.get());
+    manager.registerObjects(objects);
     manager.setup();
   }
 
@@ -104,7 +113,7 @@ struct CollisionChecker::Impl {
   static bool closest_pair(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
     Impl& impl = *static_cast<Impl*>(data);
     const int a = entity_of(o1), b = entity_of(o2);
-    if (!impl.checked[a * impl.entity_count() + b]) return false;
+    if (!std::binary_search(impl.checked.begin(), impl.checked.end(), impl.key(a, b))) return false;
     fcl::DistanceResultd result;
     const double d = std::max(0.0, fcl::distance(o1, o2, impl.request, result));  // FCL: -1 on overlap
     if (d < impl.best.distance) {
@@ -116,12 +125,15 @@ struct CollisionChecker::Impl {
   }
 
   int entity_count() const { return static_cast<int>(model.links.size() + obstacles.size()); }
+  std::uint64_t key(int a, int b) const {
+    return static_cast<std::uint64_t>(a) * static_cast<std::uint64_t>(entity_count()) + static_cast<std::uint64_t>(b);
+  }
 
   const Model& model;
   const std::vector<Obstacle>& obstacles;
   double clearance;
   std::vector<EntityPair> pairs;
-  std::vector<bool> checked;  // entities x entities
+  std::vector<std::uint64_t> checked;  // key(a, b) of each checked pair, both ways, sorted
   std::vector<double> reach, speed;  // per entity
   std::vector<int> moving;           // links in a pair, other than the base
   std::vector<ShapeObject> shapes;

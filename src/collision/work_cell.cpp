@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <string_view>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace kinoatlas {
 
@@ -68,24 +72,35 @@ std::vector<EntityPair> checked_pairs(const Model& model, const std::vector<Obst
                                       const CollisionSettings& settings) {
   const int links = static_cast<int>(model.links.size());
   auto ordered = [](int a, int b) { return a < b ? EntityPair{a, b} : EntityPair{b, a}; };
-  auto same = [](const EntityPair& p, const EntityPair& q) { return p.a == q.a && p.b == q.b; };
+  // Names looked up in a map, not by a search of the obstacles per name.
+  std::unordered_map<std::string_view, int> index;
+  if (settings.check || !settings.ignore.empty())
+    for (std::size_t o = 0; o < obstacles.size(); ++o) index.emplace(obstacles[o].name, links + static_cast<int>(o));
+  const auto entity = [&](const std::string& name) {
+    const int link = model.link_index(name);
+    if (link >= 0) return link;
+    const auto found = index.find(name);
+    return found == index.end() ? -1 : found->second;
+  };
   std::vector<EntityPair> pairs;
   if (settings.check) {
-    for (const NamePair& p : *settings.check)
-      pairs.push_back(ordered(entity_index(model, obstacles, p[0]), entity_index(model, obstacles, p[1])));
+    for (const NamePair& p : *settings.check) pairs.push_back(ordered(entity(p[0]), entity(p[1])));
   } else {
     for (int l = 1; l < links; ++l)
       if (!model.links[l].shapes.empty())
         for (std::size_t o = 0; o < obstacles.size(); ++o) pairs.push_back({l, links + static_cast<int>(o)});
   }
+  // Each pair once, in the order first named, less the ignored ones: sets
+  // of keys, linear in the pairs (a work cell may have 10^5 obstacles).
+  const auto key = [&](const EntityPair& p) {
+    return static_cast<std::uint64_t>(p.a) * (links + obstacles.size()) + static_cast<std::uint64_t>(p.b);
+  };
+  std::unordered_set<std::uint64_t> skip;
+  for (const NamePair& n : settings.ignore)
+    skip.insert(key(ordered(entity(n[0]), entity(n[1]))));
   std::vector<EntityPair> kept;
-  for (const EntityPair& p : pairs) {
-    const bool ignored = std::any_of(settings.ignore.begin(), settings.ignore.end(), [&](const NamePair& n) {
-      return same(p, ordered(entity_index(model, obstacles, n[0]), entity_index(model, obstacles, n[1])));
-    });
-    const bool repeated = std::any_of(kept.begin(), kept.end(), [&](const EntityPair& k) { return same(k, p); });
-    if (!ignored && !repeated) kept.push_back(p);
-  }
+  for (const EntityPair& p : pairs)
+    if (skip.insert(key(p)).second) kept.push_back(p);
   return kept;
 }
 

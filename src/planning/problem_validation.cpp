@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <string_view>
+#include <unordered_set>
 
 namespace kinoatlas::detail {
 
@@ -64,13 +66,16 @@ void Checks::state(const VecX& q, const VecX& v, const std::string& which) const
 void Checks::work_cell() const {
   const Problem& p = problem_;
   in_range(p.collisions.clearance, 0.0, kMaxClearance, "collisions.clearance");
+  if (p.obstacles.size() > kMaxObstacles)
+    fail("obstacles", fmt::format("{} obstacles, more than the {} a work cell may have", p.obstacles.size(),
+                                  kMaxObstacles));
+  std::unordered_set<std::string_view> names;
   for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
     const std::string f = fmt::format("obstacles[{}]", i);
     const std::string& name = p.obstacles[i].name;
     if (name.empty()) fail(f + ".name", "must not be empty");
     if (p.model.link_index(name) >= 0) fail(f + ".name", fmt::format("'{}' is the name of a link", name));
-    for (std::size_t j = 0; j < i; ++j)
-      if (p.obstacles[j].name == name) fail(f + ".name", fmt::format("duplicate obstacle name '{}'", name));
+    if (!names.insert(name).second) fail(f + ".name", fmt::format("duplicate obstacle name '{}'", name));
     if (const std::string why = shape_problem(p.obstacles[i].shape); !why.empty()) fail(f, why);
   }
   auto pairs = [&](const std::vector<NamePair>& list, const std::string& field, bool checked) {

@@ -28,6 +28,8 @@ struct CollisionSettings {
 };
 
 inline constexpr double kMaxClearance = 1.0;
+// The most obstacles a problem may have (docs/COLLISIONS.md).
+inline constexpr std::size_t kMaxObstacles = 100000;
 
 // A scene entity is a link (index < model.links.size()) or an obstacle
 // (index - links.size()); a checked pair names two entities.
