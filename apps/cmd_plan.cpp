@@ -52,6 +52,11 @@ int run_plan(const PlanOptions& o) {
   if (o.no_close_gap) problem.planner.close_gap = false;
   validate_overrides(problem, overrides);
   const PlannerKind kind = planner_option(o.planner, "--planner");
+  try {
+    require_planner_settings(problem, kind);
+  } catch (const InputError& e) {
+    rethrow_as_option(e, overrides, problem.source);
+  }
 
   const bool terminal = !o.quiet && isatty(STDERR_FILENO);
   PlanControl control;

@@ -6,6 +6,7 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/core/output_file.hpp>
+#include <kinoatlas/planning/plan_result.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -115,6 +116,43 @@ TEST(HostileInput, LibraryExceptionsBecomeInputErrors) {
   EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/pendulum_swing_up.yaml") + " " +
                              ::testing::TempDir(), &err), 2);
   one_line(err);
+}
+
+// A regular file whose read the system refuses (/proc/self/mem: an I/O
+// error at offset 0) is an input error naming the file and the reason.
+TEST(HostileInput, AFileWhoseReadFailsIsNamedWithTheSystemsReason) {
+  if (!fs::is_regular_file("/proc/self/mem")) GTEST_SKIP() << "no /proc";
+  const std::string error = input_error([] { load_problem("/proc/self/mem"); });
+  EXPECT_NE(error.find("/proc/self/mem: cannot read the file (Input/output error)"), std::string::npos) << error;
+  EXPECT_NE(input_error([] { read_trajectory_file("/proc/self/mem"); }).find("/proc/self/mem"), std::string::npos);
+  std::string err;
+  EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/pendulum_swing_up.yaml") + " /proc/self/mem",
+                             &err), 2);
+  EXPECT_NE(one_line(err).find("/proc/self/mem"), std::string::npos);
+}
+
+// A file name with a NUL in it is refused, not cut at the NUL (Python's
+// strings may hold one).
+TEST(HostileInput, AFileNameWithANulIsRefused) {
+  const std::string lift = testing::source_path("problems/four_bar_lift.yaml");
+  const std::string error = input_error([&] { load_problem(lift + std::string("\0junk", 5)); });
+  EXPECT_NE(error.find("a file name may not contain a NUL character"), std::string::npos) << error;
+  EXPECT_NE(input_error([&] { write_files_atomically({{scratch("out.json") + std::string("\0x", 2), "{}"}}); })
+                .find("NUL"), std::string::npos);
+  EXPECT_FALSE(fs::exists(scratch("out.json")));
+}
+
+// An option's error names the option, not the problem file's field it
+// overrides (--threads with an OMPL planner named planner.threads).
+TEST(HostileInput, AnOverridingOptionIsBlamedAsTheOption) {
+  if (!planner_available(PlannerKind::ompl_kpiece)) GTEST_SKIP() << "built without OMPL";
+  std::string err;
+  EXPECT_EQ(testing::run_cli("plan " + testing::source_path("problems/pendulum_swing_up.yaml") +
+                                 " --threads 2 --planner ompl-kpiece --out " + scratch("ompl_threads.json"), &err),
+            2);
+  EXPECT_NE(one_line(err).find("kinoatlas: error: command line: --threads: ompl-kpiece runs on one thread"),
+            std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(scratch("ompl_threads.json")));
 }
 
 // 2. Duplicate keys and second documents are refused at the duplicate's line.

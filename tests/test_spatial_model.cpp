@@ -118,6 +118,12 @@ TEST(SpatialModelInput, UniversalJointAxisOfZeroLength) {
   expect_rejected(text, "[0.0, 0.0, 0.0]]", "joints[1].axes[1]", "must not be the zero vector");
 }
 
+TEST(SpatialModelInput, UniversalJointWithTheSameNameForBothCoordinates) {
+  const std::string text = delta_variant("axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]",
+                                         "axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]], coordinates: [a, a]");
+  expect_rejected(text, "coordinates: [a, a]", "joints[1].coordinates", "duplicate joint name 'a'");
+}
+
 TEST(SpatialModelInput, OtherSpatialMistakes) {
   expect_rejected(delta_variant("space: spatial", "space: curved"), "space: curved", "space",
                   "expected planar or spatial");

@@ -18,6 +18,10 @@ namespace kinoatlas::detail {
 
 std::string read_input_file(const std::string& path) {
   namespace fs = std::filesystem;
+  // A C string ends at a NUL: "x.yaml\0junk" would open x.yaml.
+  if (path.find('\0') != std::string::npos)
+    throw InputError(path.substr(0, path.find('\0')) + "\\0...", 0, "",
+                     "a file name may not contain a NUL character");
   std::error_code ec;  // every query with an error code: a name too long is an input error, not a throw
   const fs::file_status status = fs::status(path, ec);
   if (ec || !fs::exists(status))
@@ -29,9 +33,15 @@ std::string read_input_file(const std::string& path) {
                                               size, kMaxInputBytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", std::string("cannot open file (") + std::strerror(errno) + ")");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(path, 0, "", "cannot read the file");
-  return text;
+  // A read the system refuses (an I/O error; /proc/self/mem is a regular
+  // file) throws from the stream buffer whatever the stream's mask.
+  try {
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw InputError(path, 0, "", "cannot read the file");
+    return text;
+  } catch (const std::ios_base::failure& e) {
+    throw InputError(path, 0, "", fmt::format("cannot read the file ({})", e.code().message()));
+  }
 }
 
 void require_utf8(const std::string& text, const std::string& name) {

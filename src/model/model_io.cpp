@@ -339,6 +339,9 @@ class ModelReader {
     }
     for (std::size_t i = 0; i < 2; ++i)
       require_new_joint_name(node, sub_field(field, "coordinates"), names[i]);
+    if (names[0] == names[1])
+      in_.fail(node["coordinates"], sub_field(field, "coordinates"),
+               fmt::format("duplicate joint name '{}'", names[0]));
 
     Link cross;
     cross.name = joint.name + "_cross";

@@ -86,13 +86,17 @@ PlanResult unsolved_result(const Model& model, PlanStatus status, std::string me
   return result;
 }
 
-PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
-  require_planner_available(kind);
-  if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
-  if (problem.planner.threads > 1)
+void require_planner_settings(const Problem& problem, PlannerKind kind) {
+  if (kind != PlannerKind::atlas_rrt && problem.planner.threads > 1)
     throw InputError(problem.source, 0, "planner.threads",
                      fmt::format("{} runs on one thread: planner.threads must be 1 (it is {})", to_string(kind),
                                  problem.planner.threads));
+}
+
+PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
+  require_planner_available(kind);
+  require_planner_settings(problem, kind);
+  if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
 #ifdef KINOATLAS_WITH_OMPL
   return detail::plan_with_ompl(problem, kind, control);
 #else

@@ -115,6 +115,9 @@ def test_bad_input_raises_input_error_with_file_line_and_field(tmp_path):
     assert isinstance(error.value, ValueError)
     with pytest.raises(ka.InputError) as error:
         ka.load_problem(str(tmp_path / "missing.yaml"))
+    with pytest.raises(ka.InputError) as error:  # not LIFT: a C string would end at the NUL
+        ka.load_problem(LIFT + "\0junk")
+    assert "NUL" in str(error.value)
     model = ka.load_problem(LIFT).model
     with pytest.raises(ka.InputError) as error:
         ka.forward_dynamics(model, np.zeros(3), np.zeros(4), np.zeros(1))

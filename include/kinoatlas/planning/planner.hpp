@@ -39,5 +39,8 @@ int search_count(const PlannerSettings& settings);
 // process-wide: the first OMPL plan of a process is reproducible for its
 // seed, later ones in the same process are not.
 PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control = {});
+// What plan_with requires of the problem for `kind` beyond validate_problem:
+// OMPL's planners run on one thread (InputError naming planner.threads).
+void require_planner_settings(const Problem& problem, PlannerKind kind);
 
 }  // namespace kinoatlas
