@@ -117,6 +117,19 @@ void validate_overrides(const Problem& problem, const OptionFields& overrides) {
   }
 }
 
+std::string one_line(const std::string& message) {
+  std::string out;
+  out.reserve(message.size());
+  for (const char c : message) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (byte < 0x20 || byte == 0x7f) out += fmt::format("\\x{:02x}", byte);
+    else out += c;
+  }
+  return out;
+}
+
 PlannerKind planner_option(const std::string& name, const char* option) {
   PlannerKind kind;
   if (!parse_planner_kind(name, kind))

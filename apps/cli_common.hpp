@@ -62,6 +62,10 @@ void validate_overrides(const Problem& problem, const OptionFields& overrides);
 // (InputError naming `option` otherwise).
 PlannerKind planner_option(const std::string& name, const char* option);
 
+// A message as one printable line: control characters (a newline in a name,
+// a key or a path) written as escapes, so one error stays one line.
+std::string one_line(const std::string& message);
+
 // Each command registers its sub-command and options and returns it with
 // the function that runs it once parsed.
 struct Command {

@@ -24,22 +24,23 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
     // CLI11's message in the one-line form of every other input error.
     std::string message = e.what();
-    std::replace(message.begin(), message.end(), '\n', ' ');
-    std::cerr << "kinoatlas: error: command line: " << message << " (--help lists the options)\n";
+    std::replace(message.begin(), message.end(), '\n', ' ');  // CLI11's own line breaks
+    std::cerr << "kinoatlas: error: command line: " << kinoatlas::cli::one_line(message)
+              << " (--help lists the options)\n";
     return kExitBadInput;
   }
   try {
     for (const Command& command : commands)
       if (command.app->parsed()) return command.run();
   } catch (const kinoatlas::InputError& e) {
-    std::cerr << "kinoatlas: error: " << e.what() << '\n';
+    std::cerr << "kinoatlas: error: " << kinoatlas::cli::one_line(e.what()) << '\n';
     return kExitBadInput;
   } catch (const std::bad_alloc&) {
     // The size asked for, not a bug: say which options set it.
     std::cerr << "kinoatlas: error: out of memory (fewer --jobs, a smaller planner.max_nodes or --samples)\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "kinoatlas: internal error: " << e.what() << '\n';
+    std::cerr << "kinoatlas: internal error: " << kinoatlas::cli::one_line(e.what()) << '\n';
     return kExitInternal;
   }
   return kExitInternal;

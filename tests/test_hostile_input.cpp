@@ -131,6 +131,24 @@ TEST(HostileInput, AFileWhoseReadFailsIsNamedWithTheSystemsReason) {
   EXPECT_NE(one_line(err).find("/proc/self/mem"), std::string::npos);
 }
 
+// Names reach pages and drawings: a control character in one is refused
+// where it is read (an SVG with one was not well-formed XML). Whatever a
+// message echoes (a key, a path) is printed as one line, control
+// characters escaped.
+TEST(HostileInput, ControlCharactersInNamesAndMessages) {
+  const std::string obstacle = with(problem_text("five_bar_throw_obstacle"), "name: crate", "name: \"cr\\x01ate\"");
+  const std::string error = input_error([&] { parse_problem(obstacle, "p.yaml", "."); });
+  EXPECT_NE(error.find("obstacles[0].name: contains the control character U+0001"), std::string::npos) << error;
+  const std::string model = testing::read_text(testing::source_path("models/pendulum.yaml"));
+  EXPECT_NE(input_error([&] { parse_model(with(model, "name: rod", "name: \"r\\nod\""), "m.yaml"); })
+                .find("control character U+000A"), std::string::npos);
+  write(scratch("key.yaml"), with(problem_text("pendulum_swing_up"), "goal_tolerance: 0.1",
+                                  "\"x\\nkinoatlas: error: forged\": 1\ngoal_tolerance: 0.1"));
+  std::string err;
+  EXPECT_EQ(testing::run_cli("problem " + scratch("key.yaml"), &err), 2);
+  EXPECT_NE(one_line(err).find("x\\nkinoatlas: error: forged"), std::string::npos) << err;
+}
+
 // A file name with a NUL in it is refused, not cut at the NUL (Python's
 // strings may hold one).
 TEST(HostileInput, AFileNameWithANulIsRefused) {
