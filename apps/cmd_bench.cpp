@@ -123,7 +123,10 @@ std::vector<OutputPath> record_outputs(const char* json_option, const std::strin
                                        const std::string& log, const BenchmarkRecord& shape) {
   std::vector<OutputPath> outputs;
   if (!json.empty()) outputs.push_back({json_option, json});
-  if (!db.empty()) outputs.push_back({"--db", db});
+  if (!db.empty()) {
+    require_replaceable_database(db);
+    outputs.push_back({"--db", db});
+  }
   if (!log.empty())
     for (const std::string& path : ompl_log_paths(shape, log)) outputs.push_back({"--ompl-log", path});
   return outputs;

@@ -4,6 +4,9 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+#include <fstream>
+#include <filesystem>
 #include <sqlite3.h>
 
 #include <fmt/format.h>
@@ -159,6 +162,39 @@ TEST(BenchmarkRecordFile, RefusesRunsThatAreNotTheShards) {
   EXPECT_NE(message(replaced("\"status\": \"solved\"", "\"status\": \"maybe\"")).find("unknown status 'maybe'"),
             std::string::npos);
   EXPECT_NE(message(replaced("kinoatlas.bench.v1", "kinoatlas.trajectory.v1")).find("format"), std::string::npos);
+  // Times, counts and durations are never negative.
+  EXPECT_NE(message(replaced("\"planning_time_s\": ", "\"planning_time_s\": -")).find("planning_time_s: must be at least 0"),
+            std::string::npos);
+  EXPECT_NE(message(replaced("\"nodes\": ", "\"nodes\": -")).find("nodes: must be at least 0"), std::string::npos);
+  EXPECT_NE(message(replaced("\"duration_s\": ", "\"duration_s\": -")).find("duration_s: must be at least 0"),
+            std::string::npos);
+}
+
+// `--db` replaces only a database this program wrote: another file or
+// another program's SQLite database (the same bytes with another
+// application id) is refused, naming it.
+TEST(BenchmarkDatabase, ReplacesOnlyItsOwnDatabases) {
+  const std::string ours = benchmark_database(fake_record(small_grid(), {1, 1}));
+  const std::string dir = ::testing::TempDir() + "/kinoatlas_db_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const auto file = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(dir + "/" + name, std::ios::binary) << bytes;
+    return dir + "/" + name;
+  };
+  EXPECT_NO_THROW(require_replaceable_database(dir + "/none.db"));
+  EXPECT_NO_THROW(require_replaceable_database(file("ours.db", ours)));
+  std::string foreign = ours;
+  foreign.replace(68, 4, std::string(4, '\0'));
+  for (const std::string& path : {file("foreign.db", foreign), file("text.db", "not a database\n"), file("empty.db", "")}) {
+    try {
+      require_replaceable_database(path);
+      ADD_FAILURE() << "would replace " << path;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": exists and is not a kinoatlas benchmark database"),
+                std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // OMPL's log, read by the grammar of Benchmark::saveResultsToStream.

@@ -7,12 +7,19 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 
 namespace kinoatlas {
 
 namespace {
+
+// The SQLite application id of kinoatlas' databases: "kaDB".
+constexpr std::uint32_t kApplicationId = 0x6B614442;
 
 // OMPL's schema (ompl_benchmark_statistics.py); runs and progress get a
 // column per property.
@@ -182,12 +189,25 @@ std::string serialise(sqlite3* db) {
 
 }  // namespace
 
+void require_replaceable_database(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return;  // nothing there, or a device the write refuses
+  // The header: 16 bytes of magic, the application id big-endian at offset 68.
+  std::ifstream in(path, std::ios::binary);
+  char header[72] = {};
+  in.read(header, sizeof header);
+  const auto byte = [&](int i) { return static_cast<std::uint32_t>(static_cast<unsigned char>(header[i])); };
+  const std::uint32_t id = byte(68) << 24 | byte(69) << 16 | byte(70) << 8 | byte(71);
+  if (in.gcount() < 72 || std::memcmp(header, "SQLite format 3", 16) != 0 || id != kApplicationId)
+    throw InputError(path, 0, "", "exists and is not a kinoatlas benchmark database: not replaced (remove it first)");
+}
+
 std::string benchmark_database(const BenchmarkRecord& record) {
   sqlite3* raw = nullptr;
   const int opened = sqlite3_open(":memory:", &raw);
   const Database db(raw);
   require_ok(raw, opened, "open");
-  execute(raw, "PRAGMA foreign_keys = ON; BEGIN");
+  execute(raw, fmt::format("PRAGMA application_id = {}; PRAGMA foreign_keys = ON; BEGIN", kApplicationId));
   execute(raw, kSchema);
   add_property_columns(raw);
   insert_enums(raw);

@@ -170,8 +170,11 @@ class BenchmarkReader {
     return run;
   }
 
+  // Durations, gaps and times: at least 0.
   double figure(const json& obj, const char* key, const std::string& field) const {
-    return bounded(in_.number(obj, key, field), field);
+    const double value = bounded(in_.number(obj, key, field), field);
+    if (value < 0.0) in_.fail(field, "must be at least 0");
+    return value;
   }
   double bounded(double value, const std::string& field) const {
     if (std::abs(value) > kMaxRecordValue) in_.fail(field, fmt::format("must be within +-{:g}", kMaxRecordValue));

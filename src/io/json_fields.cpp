@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <string_view>
 
 namespace kinoatlas::detail {
 
@@ -105,11 +106,17 @@ json stats_json(const PlannerStats& s) {
 
 PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::string& field) {
   PlannerStats stats;
+  // Times, counts and distances are never negative (heap_bytes is a
+  // difference and may be).
   auto number = [&](const json& obj, const char* key, const std::string& at) {
-    return obj.contains(key) ? in.number(obj, key, at + "." + key) : 0.0;
+    const double value = obj.contains(key) ? in.number(obj, key, at + "." + key) : 0.0;
+    if (value < 0.0 && std::string_view(key) != "heap_bytes") in.fail(at + "." + key, "must be at least 0");
+    return value;
   };
   auto integer = [&](const json& obj, const char* key, const std::string& at) {
-    return obj.contains(key) ? in.integer(obj, key, at + "." + key) : 0;
+    const int value = obj.contains(key) ? in.integer(obj, key, at + "." + key) : 0;
+    if (value < 0) in.fail(at + "." + key, "must be at least 0");
+    return value;
   };
   stats.planning_time_s = number(s, "planning_time_s", field);
   stats.cpu_time_s = number(s, "cpu_time_s", field);
@@ -128,7 +135,6 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
   }
   stats.best_gap = number(s, "best_gap", field);
   stats.repeated_motions = integer(s, "repeated_motions", field);
-  if (stats.repeated_motions < 0) in.fail(field + ".repeated_motions", "must be at least 0");
   stats.nearest_time_s = number(s, "nearest_time_s", field);
   stats.heap_bytes = number(s, "heap_bytes", field);
   if (!s.contains("growth")) return stats;
