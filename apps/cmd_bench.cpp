@@ -123,10 +123,7 @@ std::vector<OutputPath> record_outputs(const char* json_option, const std::strin
                                        const std::string& log, const BenchmarkRecord& shape) {
   std::vector<OutputPath> outputs;
   if (!json.empty()) outputs.push_back({json_option, json});
-  if (!db.empty()) {
-    require_replaceable_database(db);
-    outputs.push_back({"--db", db});
-  }
+  if (!db.empty()) outputs.push_back({"--db", db});
   if (!log.empty())
     for (const std::string& path : ompl_log_paths(shape, log)) outputs.push_back({"--ompl-log", path});
   return outputs;
@@ -179,6 +176,7 @@ int run_bench(const BenchOptions& o) {
   std::vector<OutputPath> outputs = record_outputs("--out", o.out, o.db, o.ompl_log, record_shape(grid));
   if (!o.save.empty()) outputs.push_back({"--save", saved_record_path(o.save, shard)});
   require_writable_outputs(outputs, inputs);
+  if (!o.db.empty()) require_replaceable_database(o.db);
   if (!o.save.empty())  // distinct by their names; each checked against the inputs alone
     for (const std::string& problem : grid.problems)
       for (const std::string& name : grid.planners)
@@ -221,6 +219,7 @@ int run_merge(const MergeOptions& o) {
   std::vector<OutputPath> outputs = record_outputs("--json", o.json, o.db, o.ompl_log, merged);
   if (!o.out.empty()) outputs.push_back({"--out", o.out});
   require_writable_outputs(outputs, sources);
+  if (!o.db.empty()) require_replaceable_database(o.db);
   const std::string tables = record_tables(merged);
   std::vector<OutputText> files = record_files(merged, o.json, o.db, o.ompl_log);
   if (o.out.empty()) std::cout << tables;

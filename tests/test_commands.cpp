@@ -161,6 +161,11 @@ TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
   // Outputs are never an input: the merge's database over a shard's record.
   EXPECT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --db " + dir + "/s1/bench_shard-1-of-2.json", &err), 2);
   EXPECT_NE(err.find("--db"), std::string::npos) << err;
+  // Nor a file that is not a kinoatlas database: refused before any work, kept.
+  std::ofstream(dir + "/notes.db") << "my notes\n";
+  EXPECT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --db " + dir + "/notes.db", &err), 2);
+  EXPECT_NE(err.find("notes.db: exists and is not a kinoatlas benchmark database"), std::string::npos) << err;
+  EXPECT_EQ(testing::read_text(dir + "/notes.db"), "my notes\n");
   EXPECT_EQ(testing::run_cli(bench + " " + problem_path("pendulum_swing_up") + " --out " + dir + "/x.json", &err), 2);
   EXPECT_NE(err.find("have the same name"), std::string::npos) << err;
 }
