@@ -252,17 +252,25 @@ TEST(GapClosing, PlanClosesByDefault) {
   EXPECT_LE(r.trajectory.junction->gap, 1e-6);
 }
 
+// The lift with no gap closable: no Gauss-Newton steps allowed, one action
+// (each refusal quick), a node cap rather than a time limit (the result must
+// not depend on the build's speed).
+Problem unclosable_lift(int max_nodes) {
+  Problem problem = lift();
+  problem.planner.close_gap = true;
+  problem.planner.gap_closing.max_iterations = 0;
+  problem.planner.gap_closing.segments = {1};
+  problem.planner.max_nodes = max_nodes;
+  problem.planner.time_limit = 600.0;
+  return problem;
+}
+
 // A meeting whose gap stays open is no plan: with no Gauss-Newton steps
 // allowed (and one action, so that each refusal is quick), no meeting
 // closes, and the search goes on to its node cap (not a time limit: the
 // result must not depend on the build's speed; 9 meetings in 300 nodes).
 TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
-  Problem problem = lift();
-  problem.planner.close_gap = true;
-  problem.planner.gap_closing.max_iterations = 0;
-  problem.planner.gap_closing.segments = {1};
-  problem.planner.max_nodes = 300;
-  problem.planner.time_limit = 600.0;
+  const Problem problem = unclosable_lift(300);
   const PlanResult r = plan(problem);
   EXPECT_EQ(r.status, PlanStatus::limit_reached);
   EXPECT_NE(r.message.find("no closed plan within the limits"), std::string::npos) << r.message;
@@ -275,12 +283,7 @@ TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
 // tolerance of the goal, as a plan of one tree (a node cap, not a time
 // limit, so the result does not depend on the build's speed).
 TEST(GapClosing, AStartTreeInTheGoalRegionIsAPlanWithoutAJunction) {
-  Problem problem = lift();
-  problem.planner.close_gap = true;
-  problem.planner.gap_closing.max_iterations = 0;
-  problem.planner.gap_closing.segments = {1};
-  problem.planner.max_nodes = 50000;
-  problem.planner.time_limit = 600.0;
+  Problem problem = unclosable_lift(50000);
   for (int threads : {1, 2}) {
     problem.planner.threads = threads;
     const PlanResult r = plan(problem);

@@ -461,10 +461,9 @@ TEST_F(Tampering, WrongStart) {
   EXPECT_TRUE(fails_with("not the start state"));
 }
 
-// A swing simulated without avoidance through q3 = 0, checked against a
-// problem that demands avoidance.
-TEST(CheckSingularity, CrossingIsCaught) {
-  Problem p = problem("five_bar_throw");
+// The throw's five-bar swung from near its goal through q3 = 0, simulated
+// without avoidance.
+SimulationResult swing_across_the_singularity(const Problem& p) {
   SimulationRequest request;
   request.q0 = p.goal_q;
   request.v0 = 0.2 * p.goal_v;
@@ -472,7 +471,14 @@ TEST(CheckSingularity, CrossingIsCaught) {
   request.duration = 0.7;
   request.avoidance.enabled = false;
   accept_state(p.model, request.q0, request.v0, {"test", 0, "q", "v"});
-  const SimulationResult simulated = simulate(p.model, request);
+  return simulate(p.model, request);
+}
+
+// A swing simulated without avoidance through q3 = 0, checked against a
+// problem that demands avoidance.
+TEST(CheckSingularity, CrossingIsCaught) {
+  Problem p = problem("five_bar_throw");
+  const SimulationResult simulated = swing_across_the_singularity(p);
   ASSERT_TRUE(simulated.completed);
   const Trajectory& t = simulated.trajectory;
   p.start_q = t.samples.front().q;
@@ -575,14 +581,7 @@ TEST(CheckLimits, TheMotionBetweenSamplesIsHeldToThePositionLimits) {
 // margin, fails because the motion between them enters it.
 TEST(CheckLimits, TheMotionBetweenSamplesIsHeldToTheSingularityMargin) {
   Problem p = problem("five_bar_throw");
-  SimulationRequest request;
-  request.q0 = p.goal_q;
-  request.v0 = 0.2 * p.goal_v;
-  request.u = (VecX(2) << 4.0, -6.0).finished();
-  request.duration = 0.7;
-  request.avoidance.enabled = false;
-  accept_state(p.model, request.q0, request.v0, {"test", 0, "q", "v"});
-  const SimulationResult simulated = simulate(p.model, request);
+  const SimulationResult simulated = swing_across_the_singularity(p);
   ASSERT_TRUE(simulated.completed);
   Trajectory t = simulated.trajectory;
   t.samples = {t.samples.front(), t.samples.back()};
