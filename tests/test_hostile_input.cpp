@@ -15,6 +15,9 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <unistd.h>
+#include <sys/wait.h>
+#include <signal.h>
 
 namespace kinoatlas {
 namespace {
@@ -147,6 +150,36 @@ TEST(HostileInput, ControlCharactersInNamesAndMessages) {
   std::string err;
   EXPECT_EQ(testing::run_cli("problem " + scratch("key.yaml"), &err), 2);
   EXPECT_NE(one_line(err).find("x\\nkinoatlas: error: forged"), std::string::npos) << err;
+}
+
+// An interrupt while the outputs are being written leaves no temporary
+// behind: the writing finishes (or is undone) first, then the signal takes
+// the process. A child writes 200 MB and is sent SIGINT as soon as its
+// temporary appears.
+TEST(HostileInput, AnInterruptWhileWritingLeavesNoTemporary) {
+  const std::string dir = scratch("interrupted_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string text(200u << 20, 'x');
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    write_files_atomically({{dir + "/out.json", text}});
+    _exit(0);
+  }
+  const auto temporaries = [&] {
+    int n = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) n += entry.path().filename().string().rfind(".out.json.", 0) == 0;
+    return n;
+  };
+  for (int i = 0; i < 20000 && temporaries() == 0; ++i) usleep(100);
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+  EXPECT_EQ(temporaries(), 0);
+  if (fs::exists(dir + "/out.json")) EXPECT_EQ(fs::file_size(dir + "/out.json"), text.size());
+  fs::remove_all(dir);
 }
 
 // A file name with a NUL in it is refused, not cut at the NUL (Python's

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <string>
 
+#include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -81,6 +83,26 @@ std::string write_temporary(const std::string& path, const fs::path& target, con
   return temporary;
 }
 
+// While the files are written and renamed, an interrupt (SIGINT, SIGTERM,
+// SIGHUP) waits on this thread: taken between the temporary's creation and
+// its rename or removal it would leave the temporary behind. It is delivered
+// as the writing ends, with every file in place or none.
+class InterruptsHeld {
+ public:
+  InterruptsHeld() {
+    sigset_t held;
+    sigemptyset(&held);
+    for (int signal : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&held, signal);
+    pthread_sigmask(SIG_BLOCK, &held, &before_);
+  }
+  ~InterruptsHeld() { pthread_sigmask(SIG_SETMASK, &before_, nullptr); }
+  InterruptsHeld(const InterruptsHeld&) = delete;
+  InterruptsHeld& operator=(const InterruptsHeld&) = delete;
+
+ private:
+  sigset_t before_;
+};
+
 }  // namespace
 
 void require_writable_outputs(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs) {
@@ -110,6 +132,7 @@ void write_files_atomically(const std::vector<OutputText>& files) {
     fs::path target;
   };
   std::vector<Pending> pending;
+  const InterruptsHeld held;
   try {
     for (const auto& [path, text] : files) {
       if (path.empty()) throw InputError("", 0, "", "an output file name is empty");
