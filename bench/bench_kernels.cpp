@@ -9,9 +9,12 @@
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/planning/steering.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
+#include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 
 #include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
 
 #include <random>
 
@@ -320,6 +323,35 @@ BENCHMARK(BM_TreeNearest)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(bench
 // ceiling of a plan on two threads, measured in the same run. On the 2-core
 // VMs of session 24 it ranged from 1.4x to 1.99x within an hour, as one
 // core ran at times a third slower than the other (docs/BENCHMARKS.md).
+// Reading a trajectory file of N samples (a simulated pendulum's, at one
+// sample per step): linear in N (the complexity fit says so).
+void BM_ReadTrajectory(benchmark::State& state) {
+  const Model model = load_model(KINOATLAS_SOURCE_DIR "/models/pendulum.yaml");
+  SimulationRequest request;
+  request.q0 = VecX::Constant(1, 1.0);
+  request.v0 = VecX::Zero(1);
+  request.u = VecX::Zero(1);
+  request.step = 1e-3;
+  request.duration = 1e-3 * static_cast<double>(state.range(0));
+  const std::string text = simulation_json(simulate(model, request));
+  for (auto _ : state) benchmark::DoNotOptimize(parse_trajectory_file(text, "t.json"));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_ReadTrajectory)->RangeMultiplier(4)->Range(1 << 12, 1 << 18)->Complexity()->Unit(benchmark::kMillisecond);
+
+// The peer: nlohmann's parser with a callback (the way to see every key
+// before the reader's own DOM builder), whose end of each object scans the
+// enclosing array: quadratic.
+void BM_ParseWithNlohmannsCallback(benchmark::State& state) {
+  nlohmann::json doc = {{"samples", nlohmann::json::array()}};
+  for (int i = 0; i < state.range(0); ++i) doc["samples"].push_back({{"t", 1e-3 * i}, {"q", {1.0}}, {"v", {0.0}}});
+  const std::string text = doc.dump();
+  const nlohmann::json::parser_callback_t keep = [](int, nlohmann::json::parse_event_t, nlohmann::json&) { return true; };
+  for (auto _ : state) benchmark::DoNotOptimize(nlohmann::json::parse(text, keep));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_ParseWithNlohmannsCallback)->RangeMultiplier(4)->Range(1 << 12, 1 << 16)->Complexity()->Unit(benchmark::kMillisecond);
+
 void BM_PlanThrow(benchmark::State& state) {
   Problem problem = load_problem(KINOATLAS_SOURCE_DIR "/problems/five_bar_throw.yaml");
   problem.planner.threads = static_cast<int>(state.range(0));

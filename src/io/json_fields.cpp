@@ -148,23 +148,46 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
   return stats;
 }
 
+namespace {
+
+// nlohmann's DOM builder, refusing a second key in one object (nlohmann
+// keeps the last of them silently). Its parser with a callback would see
+// the keys too, but its end of every object scans the enclosing array:
+// reading 10^6 samples took minutes.
+class DomWithoutDuplicateKeys : public nlohmann::detail::json_sax_dom_parser<json> {
+ public:
+  DomWithoutDuplicateKeys(json& result, const std::string& name)
+      : json_sax_dom_parser(result, true), name_(name) {}
+  bool start_object(std::size_t elements) {
+    keys_.emplace_back();
+    return json_sax_dom_parser::start_object(elements);
+  }
+  bool end_object() {
+    keys_.pop_back();
+    return json_sax_dom_parser::end_object();
+  }
+  bool key(std::string& key) {
+    if (!keys_.back().insert(key).second) throw InputError(name_, 0, key, "duplicate key");
+    return json_sax_dom_parser::key(key);
+  }
+
+ private:
+  const std::string& name_;
+  std::vector<std::set<std::string>> keys_;
+};
+
+}  // namespace
+
 json parse_json_text(const std::string& text, const std::string& name) {
   require_utf8(text, name);
-  // nlohmann keeps the last of duplicate keys silently; the callback sees
-  // every key and refuses a second one in the same object.
-  std::vector<std::set<std::string>> keys;
-  const json::parser_callback_t refuse_duplicates = [&](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) keys.emplace_back();
-    if (event == json::parse_event_t::object_end) keys.pop_back();
-    if (event == json::parse_event_t::key && !keys.back().insert(parsed.get<std::string>()).second)
-      throw InputError(name, 0, parsed.get<std::string>(), "duplicate key");
-    return true;
-  };
+  json result;
+  DomWithoutDuplicateKeys dom(result, name);
   try {
-    return json::parse(text, refuse_duplicates);
+    json::sax_parse(text, &dom);
   } catch (const json::exception& e) {
     throw InputError(name, 0, "(syntax)", e.what());
   }
+  return result;
 }
 
 }  // namespace kinoatlas::detail
