@@ -346,11 +346,17 @@ void BM_ParseWithNlohmannsCallback(benchmark::State& state) {
   nlohmann::json doc = {{"samples", nlohmann::json::array()}};
   for (int i = 0; i < state.range(0); ++i) doc["samples"].push_back({{"t", 1e-3 * i}, {"q", {1.0}}, {"v", {0.0}}});
   const std::string text = doc.dump();
-  const nlohmann::json::parser_callback_t keep = [](int, nlohmann::json::parse_event_t, nlohmann::json&) { return true; };
+  const nlohmann::json::parser_callback_t keep = [](int, nlohmann::json::parse_event_t, nlohmann::json&) {
+    return true;
+  };
   for (auto _ : state) benchmark::DoNotOptimize(nlohmann::json::parse(text, keep));
   state.SetComplexityN(state.range(0));
 }
-BENCHMARK(BM_ParseWithNlohmannsCallback)->RangeMultiplier(4)->Range(1 << 12, 1 << 16)->Complexity()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseWithNlohmannsCallback)
+    ->RangeMultiplier(4)
+    ->Range(1 << 12, 1 << 16)
+    ->Complexity()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_PlanThrow(benchmark::State& state) {
   Problem problem = load_problem(KINOATLAS_SOURCE_DIR "/problems/five_bar_throw.yaml");

@@ -163,7 +163,8 @@ TEST(BenchmarkRecordFile, RefusesRunsThatAreNotTheShards) {
             std::string::npos);
   EXPECT_NE(message(replaced("kinoatlas.bench.v1", "kinoatlas.trajectory.v1")).find("format"), std::string::npos);
   // Times, counts and durations are never negative.
-  EXPECT_NE(message(replaced("\"planning_time_s\": ", "\"planning_time_s\": -")).find("planning_time_s: must be at least 0"),
+  EXPECT_NE(message(replaced("\"planning_time_s\": ", "\"planning_time_s\": -"))
+                .find("planning_time_s: must be at least 0"),
             std::string::npos);
   EXPECT_NE(message(replaced("\"nodes\": ", "\"nodes\": -")).find("nodes: must be at least 0"), std::string::npos);
   EXPECT_NE(message(replaced("\"duration_s\": ", "\"duration_s\": -")).find("duration_s: must be at least 0"),
@@ -185,7 +186,8 @@ TEST(BenchmarkDatabase, ReplacesOnlyItsOwnDatabases) {
   EXPECT_NO_THROW(require_replaceable_database(file("ours.db", ours)));
   std::string foreign = ours;
   foreign.replace(68, 4, std::string(4, '\0'));
-  for (const std::string& path : {file("foreign.db", foreign), file("text.db", "not a database\n"), file("empty.db", "")}) {
+  for (const std::string& path :
+       {file("foreign.db", foreign), file("text.db", "not a database\n"), file("empty.db", "")}) {
     try {
       require_replaceable_database(path);
       ADD_FAILURE() << "would replace " << path;

@@ -169,7 +169,8 @@ TEST(HostileInput, AnInterruptWhileWritingLeavesNoTemporary) {
   }
   const auto temporaries = [&] {
     int n = 0;
-    for (const auto& entry : fs::directory_iterator(dir)) n += entry.path().filename().string().rfind(".out.json.", 0) == 0;
+    for (const auto& entry : fs::directory_iterator(dir))
+      n += entry.path().filename().string().rfind(".out.json.", 0) == 0;
     return n;
   };
   for (int i = 0; i < 20000 && temporaries() == 0; ++i) usleep(100);

@@ -539,7 +539,8 @@ bool reports(const CheckReport& r, const std::string& failure) {
 TEST(CheckLimits, ASampleBeyondAPositionLimitFails) {
   Swing s = swing(0.0, 2.0, 1.0);
   ASSERT_GT(s.peak_q, 0.3);
-  EXPECT_TRUE(check_trajectory(s.problem, s.all).passed()) << format_report(check_trajectory(s.problem, s.all), s.problem);
+  const CheckReport within = check_trajectory(s.problem, s.all);
+  EXPECT_TRUE(within.passed()) << format_report(within, s.problem);
   s.problem.model.joints[0].upper = 0.5 * s.peak_q;
   const CheckReport r = check_trajectory(s.problem, s.all);
   EXPECT_TRUE(reports(r, "a sample is outside theta's position limits")) << format_report(r, s.problem);
