@@ -179,7 +179,9 @@ TEST(HostileInput, AnInterruptWhileWritingLeavesNoTemporary) {
   waitpid(child, &status, 0);
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
   EXPECT_EQ(temporaries(), 0);
-  if (fs::exists(dir + "/out.json")) EXPECT_EQ(fs::file_size(dir + "/out.json"), text.size());
+  if (fs::exists(dir + "/out.json")) {
+    EXPECT_EQ(fs::file_size(dir + "/out.json"), text.size());
+  }
   fs::remove_all(dir);
 }
 

@@ -125,9 +125,7 @@ struct CollisionChecker::Impl {
   }
 
   int entity_count() const { return static_cast<int>(model.links.size() + obstacles.size()); }
-  std::uint64_t key(int a, int b) const {
-    return static_cast<std::uint64_t>(a) * static_cast<std::uint64_t>(entity_count()) + static_cast<std::uint64_t>(b);
-  }
+  std::uint64_t key(int a, int b) const { return entity_pair_key(a, b, entity_count()); }
 
   const Model& model;
   const std::vector<Obstacle>& obstacles;

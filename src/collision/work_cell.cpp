@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstdint>
 #include <string_view>
 #include <unordered_map>
 #include <unordered_set>
@@ -92,9 +91,7 @@ std::vector<EntityPair> checked_pairs(const Model& model, const std::vector<Obst
   }
   // Each pair once, in the order first named, less the ignored ones: sets
   // of keys, linear in the pairs (a work cell may have 10^5 obstacles).
-  const auto key = [&](const EntityPair& p) {
-    return static_cast<std::uint64_t>(p.a) * (links + obstacles.size()) + static_cast<std::uint64_t>(p.b);
-  };
+  const auto key = [&](const EntityPair& p) { return entity_pair_key(p.a, p.b, links + obstacles.size()); };
   std::unordered_set<std::uint64_t> skip;
   for (const NamePair& n : settings.ignore)
     skip.insert(key(ordered(entity(n[0]), entity(n[1]))));

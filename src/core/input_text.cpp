@@ -16,12 +16,15 @@
 
 namespace kinoatlas::detail {
 
+void require_no_nul(const std::string& path) {
+  const std::size_t nul = path.find('\0');
+  if (nul != std::string::npos)
+    throw InputError(path.substr(0, nul) + "\\0...", 0, "", "a file name may not contain a NUL character");
+}
+
 std::string read_input_file(const std::string& path) {
   namespace fs = std::filesystem;
-  // A C string ends at a NUL: "x.yaml\0junk" would open x.yaml.
-  if (path.find('\0') != std::string::npos)
-    throw InputError(path.substr(0, path.find('\0')) + "\\0...", 0, "",
-                     "a file name may not contain a NUL character");
+  require_no_nul(path);
   std::error_code ec;  // every query with an error code: a name too long is an input error, not a throw
   const fs::file_status status = fs::status(path, ec);
   if (ec || !fs::exists(status))

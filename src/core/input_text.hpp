@@ -16,6 +16,10 @@ inline constexpr std::size_t kMaxInputBytes = std::size_t{256} << 20;
 // The whole file as text.
 std::string read_input_file(const std::string& path);
 
+// Throws InputError when a file name holds a NUL: a C string ends there, so
+// "x.yaml\0junk" would open x.yaml (Python's strings may hold one).
+void require_no_nul(const std::string& path);
+
 // Throws InputError naming `name` and the line of the first byte that is
 // not part of valid UTF-8.
 void require_utf8(const std::string& text, const std::string& name);

@@ -1,6 +1,8 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/core/output_file.hpp>
 
+#include "core/input_text.hpp"
+
 #include <fmt/format.h>
 
 #include <cerrno>
@@ -136,9 +138,7 @@ void write_files_atomically(const std::vector<OutputText>& files) {
   try {
     for (const auto& [path, text] : files) {
       if (path.empty()) throw InputError("", 0, "", "an output file name is empty");
-      if (path.find('\0') != std::string::npos)
-        throw InputError(path.substr(0, path.find('\0')) + "\\0...", 0, "",
-                         "a file name may not contain a NUL character");
+      detail::require_no_nul(path);
       const fs::path target = target_of(path);
       std::error_code ec;
       if (fs::is_directory(target, ec)) throw InputError(path, 0, "", "is a directory, not a file");

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <set>
-#include <string_view>
 
 namespace kinoatlas::detail {
 
@@ -106,11 +105,14 @@ json stats_json(const PlannerStats& s) {
 
 PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::string& field) {
   PlannerStats stats;
-  // Times, counts and distances are never negative (heap_bytes is a
-  // difference and may be).
+  // Times, counts and distances are never negative; heap_bytes is a
+  // difference of the heap in use and may be.
+  auto difference = [&](const json& obj, const char* key, const std::string& at) {
+    return obj.contains(key) ? in.number(obj, key, at + "." + key) : 0.0;
+  };
   auto number = [&](const json& obj, const char* key, const std::string& at) {
-    const double value = obj.contains(key) ? in.number(obj, key, at + "." + key) : 0.0;
-    if (value < 0.0 && std::string_view(key) != "heap_bytes") in.fail(at + "." + key, "must be at least 0");
+    const double value = difference(obj, key, at);
+    if (value < 0.0) in.fail(at + "." + key, "must be at least 0");
     return value;
   };
   auto integer = [&](const json& obj, const char* key, const std::string& at) {
@@ -136,14 +138,14 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
   stats.best_gap = number(s, "best_gap", field);
   stats.repeated_motions = integer(s, "repeated_motions", field);
   stats.nearest_time_s = number(s, "nearest_time_s", field);
-  stats.heap_bytes = number(s, "heap_bytes", field);
+  stats.heap_bytes = difference(s, "heap_bytes", field);
   if (!s.contains("growth")) return stats;
   const json& growth = in.array(s, "growth", field + ".growth");
   for (std::size_t i = 0; i < growth.size(); ++i) {
     const std::string at = fmt::format("{}.growth[{}]", field, i);
     stats.growth.push_back({integer(growth[i], "nodes", at), integer(growth[i], "iterations", at),
                             number(growth[i], "time_s", at), number(growth[i], "nearest_time_s", at),
-                            number(growth[i], "heap_bytes", at)});
+                            difference(growth[i], "heap_bytes", at)});
   }
   return stats;
 }

@@ -110,14 +110,16 @@ StepStatus state_limits_between(const StateManifold& manifold, const VecX& x0, c
   return StepStatus::ok;
 }
 
+void LocalIntegrator::field_at_end(const VecX& u) {
+  end_valid_ = false;
+  manifold_->vector_field(x_next_, u, end_field_);
+  end_x_ = x_next_;
+  end_u_ = u;
+  end_valid_ = true;
+}
+
 StepStatus LocalIntegrator::limits_between(const VecX& u, double h) {
-  if (!(end_valid_ && end_x_ == x_next_ && end_u_ == u)) {  // not yet computed by the error control
-    end_valid_ = false;
-    manifold_->vector_field(x_next_, u, end_field_);
-    end_x_ = x_next_;
-    end_u_ = u;
-    end_valid_ = true;
-  }
+  if (!(end_valid_ && end_x_ == x_next_ && end_u_ == u)) field_at_end(u);  // not yet by the error control
   return state_limits_between(*manifold_, x_start_, x_next_, dx_start_, end_field_.dx, h);
 }
 
@@ -326,11 +328,7 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
 
 bool LocalIntegrator::accurate(const VecX& u, double h) {
   if (!(settings_.local_error > 0.0)) return true;
-  end_valid_ = false;
-  manifold_->vector_field(x_next_, u, end_field_);
-  end_x_ = x_next_;
-  end_u_ = u;
-  end_valid_ = true;
+  field_at_end(u);
   const double error =
       (std::abs(h) / 6.0) * manifold_->scale().cwiseProduct(end_field_.dx - k_[3]).cwiseAbs().maxCoeff();
   if (error > settings_.local_error) return false;

@@ -6,6 +6,7 @@
 #include <kinoatlas/model/model.hpp>
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -36,6 +37,11 @@ inline constexpr std::size_t kMaxObstacles = 100000;
 struct EntityPair {
   int a = 0, b = 0;
 };
+// A key for the pair (a, b) of a scene of `entities` entities, in the
+// pairs' count rather than the square of the entities.
+inline std::uint64_t entity_pair_key(int a, int b, std::size_t entities) {
+  return static_cast<std::uint64_t>(a) * entities + static_cast<std::uint64_t>(b);
+}
 
 // Why `pair` cannot be listed (in `check` when `checked`, else in
 // `ignore`), or "" when it can: unknown names, a pair of an entity with

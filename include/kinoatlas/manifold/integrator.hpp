@@ -162,6 +162,9 @@ class LocalIntegrator {
   // k_[3]) keeps its error estimate within settings_.local_error; leaves
   // g(x_next_, u) in end_field_ for the next step.
   bool accurate(const VecX& u, double h);
+  // g(x_next_, u) into end_field_: the next step's first stage when that
+  // step is accepted.
+  void field_at_end(const VecX& u);
   // state_limits_between for the step of h from x_start_ (rates in
   // dx_start_) to x_next_; leaves g(x_next_, u) in end_field_.
   StepStatus limits_between(const VecX& u, double h);
