@@ -190,6 +190,15 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfigVers
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/kinoatlasConfigVersion.cmake
         DESTINATION ${KINOATLAS_CMAKE_DIR})
 
+# The API reference (Doxygen, from the public headers' /// comments):
+# `make docs`; with the tests, the api_reference test builds it too.
+find_program(KINOATLAS_DOXYGEN doxygen)
+if(KINOATLAS_DOXYGEN)
+  configure_file(docs/api/Doxyfile.in ${CMAKE_BINARY_DIR}/docs/Doxyfile @ONLY)
+  add_custom_target(docs COMMAND ${KINOATLAS_DOXYGEN} ${CMAKE_BINARY_DIR}/docs/Doxyfile
+                    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} COMMENT "API reference in docs/api/html" VERBATIM)
+endif()
+
 if(KINOATLAS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -9,7 +9,7 @@ PYTHON ?= /usr/bin/python3
 
 DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
-                  libbenchmark-dev chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
+                  libbenchmark-dev doxygen chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
                   pybind11-dev python3-dev python3-numpy python3-pytest \
                   libmujoco-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
@@ -17,7 +17,7 @@ DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-de
 # The sanitizer build's compiler and runtimes.
 SANITIZE_PACKAGES = clang libclang-rt-14-dev
 
-.PHONY: deps configure build demo test test-minimal test-sanitize bench clean
+.PHONY: deps configure build docs demo test test-minimal test-sanitize bench clean
 
 deps:
 	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
@@ -27,6 +27,10 @@ configure: deps
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
+
+# The API reference from the public headers: build/docs/api/html/index.html.
+docs: configure
+	cmake --build $(BUILD) --target docs
 
 demo: build
 	./scripts/demo.sh $(BUILD)

@@ -72,6 +72,13 @@ if(KINOATLAS_WITH_PYTHON)
   set_tests_properties(python_example PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()
 
+# The API reference builds without a warning (make deps installs doxygen).
+if(NOT KINOATLAS_DOXYGEN)
+  message(FATAL_ERROR "the tests need doxygen for the api_reference test (Debian: doxygen)")
+endif()
+add_test(NAME api_reference COMMAND ${KINOATLAS_DOXYGEN} ${PROJECT_BINARY_DIR}/docs/Doxyfile
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # Hostile input: the mutation fuzzer of every command's files and options
 # (standard-library Python), and libFuzzer on the readers when built with clang.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

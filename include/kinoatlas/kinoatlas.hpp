@@ -1,6 +1,7 @@
 #pragma once
-// Everything of kinoatlas's public API, in pipeline order (docs/DESIGN.md):
-// load a model, build a problem, plan it, check the plan, execute it, draw it.
+/// @file
+/// Everything of kinoatlas's public API, in pipeline order (docs/DESIGN.md):
+/// load a model, build a problem, plan it, check the plan, execute it, draw it.
 
 #include <kinoatlas/core/box_quadratic.hpp>
 #include <kinoatlas/core/error.hpp>

@@ -1,7 +1,8 @@
 #pragma once
-// A growing set of points with nearest-neighbour and radius queries under
-// the Euclidean distance: nanoflann's dynamic k-d tree over a flat array.
-// Insertion is amortised O(log n) rebuilds; queries are sub-linear.
+/// @file
+/// A growing set of points with nearest-neighbour and radius queries under
+/// the Euclidean distance: nanoflann's dynamic k-d tree over a flat array.
+/// Insertion is amortised O(log n) rebuilds; queries are sub-linear.
 
 #include <kinoatlas/model/model.hpp>
 
@@ -21,13 +22,13 @@ class PointIndex {
   int dim() const { return dim_; }
   int size() const;
 
-  // Adds a point; its index is the number of points added before it.
+  /// Adds a point; its index is the number of points added before it.
   int add(const double* point);
   int add(const VecX& point) { return add(point.data()); }
 
-  // The k nearest points to `query`, nearest first, into `out` (cleared first).
+  /// The k nearest points to `query`, nearest first, into `out` (cleared first).
   void nearest(const double* query, int k, std::vector<int>& out) const;
-  // All points within `radius` of `query`, into `out` (cleared first).
+  /// All points within `radius` of `query`, into `out` (cleared first).
   void within(const double* query, double radius, std::vector<int>& out) const;
 
   const double* point(int index) const;

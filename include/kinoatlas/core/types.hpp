@@ -1,7 +1,8 @@
 #pragma once
-// The numeric types every part of kinoatlas speaks: Eigen vectors and
-// matrices of doubles, and the one random-number engine (seeded by the
-// planner's seed, so that plans are reproducible).
+/// @file
+/// The numeric types every part of kinoatlas speaks: Eigen vectors and
+/// matrices of doubles, and the one random-number engine (seeded by the
+/// planner's seed, so that plans are reproducible).
 
 #include <Eigen/Core>
 

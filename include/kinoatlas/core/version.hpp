@@ -1,9 +1,10 @@
 #pragma once
-// The library's version (the project's in CMakeLists.txt), as benchmark
-// records and logs state it.
+/// @file
+/// The library's version (the project's in CMakeLists.txt), as benchmark
+/// records and logs state it.
 
 namespace kinoatlas {
 
-const char* library_version();  // "0.2.0"
+const char* library_version();  ///< "0.2.0"
 
 }  // namespace kinoatlas

@@ -1,18 +1,19 @@
 #pragma once
-// The immutable description of a closed-chain mechanism, planar or spatial.
-//
-// A Model is built once (usually by load_model) and never changes; every
-// algorithm takes it by const reference together with a data struct that
-// holds the scratch memory (ClosureData, DynamicsData, ...). Coordinates q are the joint
-// variables in the order the joints are listed in the file; the paper's
-// partition q = (a, r) is kept as two index lists (actuated, unactuated).
-//
-// Geometry is stored in 3-D for both kinds. A planar model lies in z = 0:
-// its points have z = 0, its revolute axes are +z or -z, its slide
-// directions and gravity are in the plane, and only the inertias' zz entry
-// counts. Every link frame has the base's orientation at q = 0; a joint
-// turns (or slides) its child frame about (along) its axis, given in the
-// parent frame.
+/// @file
+/// The immutable description of a closed-chain mechanism, planar or spatial.
+///
+/// A Model is built once (usually by load_model) and never changes; every
+/// algorithm takes it by const reference together with a data struct that
+/// holds the scratch memory (ClosureData, DynamicsData, ...). Coordinates q are the joint
+/// variables in the order the joints are listed in the file; the paper's
+/// partition q = (a, r) is kept as two index lists (actuated, unactuated).
+///
+/// Geometry is stored in 3-D for both kinds. A planar model lies in z = 0:
+/// its points have z = 0, its revolute axes are +z or -z, its slide
+/// directions and gravity are in the plane, and only the inertias' zz entry
+/// counts. Every link frame has the base's orientation at q = 0; a joint
+/// turns (or slides) its child frame about (along) its axis, given in the
+/// parent frame.
 
 #include <kinoatlas/core/angle.hpp>
 #include <kinoatlas/core/types.hpp>
@@ -25,56 +26,56 @@
 
 namespace kinoatlas {
 
-// A universal joint of the file becomes two revolute joints through one
-// point with a massless cross link between them (as MuJoCo models it), so
-// that every joint owns exactly one coordinate.
+/// A universal joint of the file becomes two revolute joints through one
+/// point with a massless cross link between them (as MuJoCo models it), so
+/// that every joint owns exactly one coordinate.
 enum class JointType { revolute, prismatic };
 
 struct Link {
   std::string name;
-  double mass = 0.0;                 // kg
-  Vec3 com = Vec3::Zero();           // centre of mass in the link frame, m
-  Mat3 inertia = Mat3::Zero();       // about the centre of mass, kg m^2
-  std::vector<Shape> shapes;  // collision geometry in the link frame (may be empty)
+  double mass = 0.0;                 ///< kg
+  Vec3 com = Vec3::Zero();           ///< centre of mass in the link frame, m
+  Mat3 inertia = Mat3::Zero();       ///< about the centre of mass, kg m^2
+  std::vector<Shape> shapes;  ///< collision geometry in the link frame (may be empty)
 };
 
-// A rigid mass element fixed on a link: every link's own mass and every load.
-// Dynamics sums over bodies, so a load is just one more body.
+/// A rigid mass element fixed on a link: every link's own mass and every load.
+/// Dynamics sums over bodies, so a load is just one more body.
 struct Body {
   std::string name;
   int link = 0;
   double mass = 0.0;
-  Vec3 com = Vec3::Zero();       // in the link frame
-  Mat3 inertia = Mat3::Zero();   // about its own centre of mass, link axes
+  Vec3 com = Vec3::Zero();       ///< in the link frame
+  Mat3 inertia = Mat3::Zero();   ///< about its own centre of mass, link axes
 };
 
 struct Joint {
-  std::string name;  // also the name of its coordinate
+  std::string name;  ///< also the name of its coordinate
   JointType type = JointType::revolute;
-  int parent = 0;    // link index; 0 is the fixed base
+  int parent = 0;    ///< link index; 0 is the fixed base
   int child = 0;
-  Vec3 parent_point = Vec3::Zero();  // joint location in the parent frame
-  Vec3 child_point = Vec3::Zero();   // joint location in the child frame
-  // Unit vector in the parent frame: the rotation axis of a revolute joint
-  // (positive q turns the child counter-clockwise about it), the slide
-  // direction of a prismatic one (the child keeps the parent's orientation).
-  // Planar revolute joints: +z or -z, so axis.z() is the turning sign.
+  Vec3 parent_point = Vec3::Zero();  ///< joint location in the parent frame
+  Vec3 child_point = Vec3::Zero();   ///< joint location in the child frame
+  /// Unit vector in the parent frame: the rotation axis of a revolute joint
+  /// (positive q turns the child counter-clockwise about it), the slide
+  /// direction of a prismatic one (the child keeps the parent's orientation).
+  /// Planar revolute joints: +z or -z, so axis.z() is the turning sign.
   Vec3 axis = Vec3::UnitZ();
-  double damping = 0.0;                // viscous, N m s (or N s/m)
-  double velocity_limit = 0.0;         // |dq/dt| bound, > 0
-  std::optional<double> lower, upper;  // optional position limits
+  double damping = 0.0;                ///< viscous, N m s (or N s/m)
+  double velocity_limit = 0.0;         ///< |dq/dt| bound, > 0
+  std::optional<double> lower, upper;  ///< optional position limits
   bool actuated = false;
-  double effort_limit = 0.0;           // |u| bound when actuated
+  double effort_limit = 0.0;           ///< |u| bound when actuated
 };
 
-// A joint coordinate (or a difference of two) as an angle means it: wrapped
-// to [-pi, pi] for a revolute joint, unchanged for a prismatic one.
+/// A joint coordinate (or a difference of two) as an angle means it: wrapped
+/// to [-pi, pi] for a revolute joint, unchanged for a prismatic one.
 inline double wrapped(const Joint& joint, double value) {
   return joint.type == JointType::revolute ? wrap_angle(value) : value;
 }
 
-// One step along a kinematic path: cross `joint` from its parent to its child
-// (direction = +1) or from its child to its parent (direction = -1).
+/// One step along a kinematic path: cross `joint` from its parent to its child
+/// (direction = +1) or from its child to its parent (direction = -1).
 struct PathStep {
   int joint = 0;
   int direction = 1;
@@ -83,36 +84,36 @@ using Path = std::vector<PathStep>;
 
 struct EndEffector {
   int link = 0;
-  Vec3 point = Vec3::Zero();  // in the link frame
+  Vec3 point = Vec3::Zero();  ///< in the link frame
 };
 
 struct Model {
   std::string name;
-  std::string source;  // file it was read from ("" when built in code)
-  bool spatial = false;  // planar models keep to z = 0 (see above)
+  std::string source;  ///< file it was read from ("" when built in code)
+  bool spatial = false;  ///< planar models keep to z = 0 (see above)
   Vec3 gravity{0.0, -9.80665, 0.0};
 
-  std::vector<Link> links;    // links[0] is the fixed base
-  std::vector<Joint> joints;  // joints[i] owns coordinate q[i]
+  std::vector<Link> links;    ///< links[0] is the fixed base
+  std::vector<Joint> joints;  ///< joints[i] owns coordinate q[i]
   std::vector<Body> bodies;
 
-  // Each loop walks a cycle of joints and returns to the link it started
-  // from; its closure equations say that walking it is the identity motion:
-  // 3 rows per loop in the plane (x, y, angle), 6 in space (position,
-  // rotation), of which a spatial model keeps the independent ones.
+  /// Each loop walks a cycle of joints and returns to the link it started
+  /// from; its closure equations say that walking it is the identity motion:
+  /// 3 rows per loop in the plane (x, y, angle), 6 in space (position,
+  /// rotation), of which a spatial model keeps the independent ones.
   std::vector<Path> loops;
-  // Spatial models: the rows of the 6 per loop (loop l's row i is 6 l + i)
-  // that Phi keeps, in order; chosen at load (model/closure_rows.hpp).
+  /// Spatial models: the rows of the 6 per loop (loop l's row i is 6 l + i)
+  /// that Phi keeps, in order; chosen at load (model/closure_rows.hpp).
   std::vector<int> closure_rows;
-  // The spanning-tree path from the base to every link (empty for the base).
+  /// The spanning-tree path from the base to every link (empty for the base).
   std::vector<Path> link_paths;
 
-  std::vector<int> actuated;    // coordinate indices of a, in the order of u
-  std::vector<int> unactuated;  // coordinate indices of r
+  std::vector<int> actuated;    ///< coordinate indices of a, in the order of u
+  std::vector<int> unactuated;  ///< coordinate indices of r
   std::optional<EndEffector> end_effector;
-  // Coordinates whose signs (angles wrapped to (-pi, pi]) name the working
-  // mode, the inverse-kinematics branch (five-bar: the elbows q2, q4).
-  // Empty: the whole configuration space is one mode.
+  /// Coordinates whose signs (angles wrapped to (-pi, pi]) name the working
+  /// mode, the inverse-kinematics branch (five-bar: the elbows q2, q4).
+  /// Empty: the whole configuration space is one mode.
   std::vector<int> working_mode;
 
   int nq() const { return static_cast<int>(joints.size()); }
@@ -126,16 +127,16 @@ struct Model {
 
   std::vector<std::string> coordinate_names() const;
   std::vector<std::string> actuated_names() const;
-  int link_index(const std::string& name) const;   // -1 when absent
-  int joint_index(const std::string& name) const;  // -1 when absent
+  int link_index(const std::string& name) const;   ///< -1 when absent
+  int joint_index(const std::string& name) const;  ///< -1 when absent
 };
 
-// InputError (the model file's `space`) unless the model is planar: for the
-// stages that do not handle spatial models yet (the workspace). `stage`
-// names the stage.
+/// InputError (the model file's `space`) unless the model is planar: for the
+/// stages that do not handle spatial models yet (the workspace). `stage`
+/// names the stage.
 void require_planar(const Model& model, const std::string& stage);
 
-// The effort limits of the actuated coordinates, in the order of u.
+/// The effort limits of the actuated coordinates, in the order of u.
 inline VecX effort_limits(const Model& model) {
   VecX limits(model.na());
   for (int a = 0; a < model.na(); ++a) limits[a] = model.joints[model.actuated[a]].effort_limit;

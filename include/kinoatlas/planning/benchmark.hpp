@@ -1,5 +1,6 @@
 #pragma once
-// Running the planner over many seeds and summarising it (kinoatlas bench).
+/// @file
+/// Running the planner over many seeds and summarising it (kinoatlas bench).
 
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/plan_result.hpp>
@@ -16,45 +17,45 @@ struct BenchmarkRun {
   PlanStatus status = PlanStatus::limit_reached;
   bool solved = false;
   bool check_passed = false;
-  bool crosses_singularity = false;  // det(Phi_r) changes sign along the plan
+  bool crosses_singularity = false;  ///< det(Phi_r) changes sign along the plan
   PlannerStats stats;
-  double duration = 0.0;       // s of motion
-  double junction_gap = 0.0;    // after gap closing, when it ran
-  double gap_before = 0.0;      // the raw gap
-  bool gap_closed = false;     // no open junction: closed, or ended in the goal region without one
-  double gap_closing_time_s = 0.0;  // part of stats.planning_time_s
-  std::optional<double> goal_error; // metric, the plan's end to the goal (solved)
-  PlanResult plan;                  // as the planner returned it (empty when read from a file)
+  double duration = 0.0;       ///< s of motion
+  double junction_gap = 0.0;    ///< after gap closing, when it ran
+  double gap_before = 0.0;      ///< the raw gap
+  bool gap_closed = false;     ///< no open junction: closed, or ended in the goal region without one
+  double gap_closing_time_s = 0.0;  ///< part of stats.planning_time_s
+  std::optional<double> goal_error; ///< metric, the plan's end to the goal (solved)
+  PlanResult plan;                  ///< as the planner returned it (empty when read from a file)
 };
 
-// Runs per planner name, in the order they were asked for.
+/// Runs per planner name, in the order they were asked for.
 using PlannerRuns = std::vector<std::pair<std::string, std::vector<BenchmarkRun>>>;
 
 inline constexpr int kMaxBenchmarkJobs = 64;
 
-// Plans `problem` once per seed on `jobs` threads (clamped to [1, 64] and to
-// the number of seeds; fewer when the system refuses a thread), each run
-// single-threaded with its own atlas, checks every plan, and calls `on_run`
-// as runs finish.
-// Throws InputError when the problem is not valid (validate_problem); an
-// exception of a run or of on_run stops the others from starting new runs
-// and is rethrown here once all threads have finished.
+/// Plans `problem` once per seed on `jobs` threads (clamped to [1, 64] and to
+/// the number of seeds; fewer when the system refuses a thread), each run
+/// single-threaded with its own atlas, checks every plan, and calls `on_run`
+/// as runs finish.
+/// Throws InputError when the problem is not valid (validate_problem); an
+/// exception of a run or of on_run stops the others from starting new runs
+/// and is rethrown here once all threads have finished.
 std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
                                         const std::vector<std::uint64_t>& seeds, int jobs,
                                         const std::function<void(const BenchmarkRun&)>& on_run = {},
                                         PlannerKind planner = PlannerKind::atlas_rrt);
 
-// One line per planner: success, planning time and trajectory duration
-// (medians over solved runs, min and max), from runs of the same seeds.
+/// One line per planner: success, planning time and trajectory duration
+/// (medians over solved runs, min and max), from runs of the same seeds.
 std::string planner_comparison_table(const PlannerRuns& planners);
 
-// A Markdown table: one line per seed, then the summary (success rate,
-// median / min / max planning time, nodes, charts, duration).
+/// A Markdown table: one line per seed, then the summary (success rate,
+/// median / min / max planning time, nodes, charts, duration).
 std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title);
-// How the cost grows with the trees: per node count reached (1000, 2000,
-// 5000, ...), medians over the runs that reached it of the time per
-// iteration since the previous count, the part of it in nearest-neighbour
-// queries, and the heap per 100k nodes (meaningful with one job).
+/// How the cost grows with the trees: per node count reached (1000, 2000,
+/// 5000, ...), medians over the runs that reached it of the time per
+/// iteration since the previous count, the part of it in nearest-neighbour
+/// queries, and the heap per 100k nodes (meaningful with one job).
 std::string growth_table(const std::vector<BenchmarkRun>& runs);
 
 }  // namespace kinoatlas
