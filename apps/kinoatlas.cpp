@@ -4,6 +4,8 @@
 
 #include "cli_common.hpp"
 
+#include <kinoatlas/core/version.hpp>
+
 #include <algorithm>
 #include <iostream>
 #include <new>
@@ -14,6 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"kinoatlas: dynamic motion planning for closed-chain robots that never crosses a "
                "forward singularity.\nExit codes: 0 success, 1 task not achieved, 2 bad input, "
                "3 internal error."};
+  app.set_version_flag("--version", std::string("kinoatlas ") + kinoatlas::library_version());
   app.require_subcommand(1);
   const Command commands[] = {add_simulate(app), add_plan(app), add_check(app), add_bench(app),
                               add_render(app), add_workspace(app), add_track(app),
@@ -21,7 +24,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     // CLI11's message in the one-line form of every other input error.
     std::string message = e.what();
     std::replace(message.begin(), message.end(), '\n', ' ');  // CLI11's own line breaks

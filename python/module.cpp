@@ -3,6 +3,7 @@
 #include "bindings.hpp"
 
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/core/version.hpp>
 
 namespace py = pybind11;
 
@@ -42,6 +43,7 @@ void bind_errors(py::module_& m) {
 
 PYBIND11_MODULE(kinoatlas, m) {
   m.doc() = "Dynamic motion planning for closed-chain robots that never crosses a forward singularity.";
+  m.attr("__version__") = kinoatlas::library_version();  // the project version in CMakeLists.txt
   using namespace kinoatlas::python;
   bind_errors(m);
   bind_model(m);

@@ -1,6 +1,8 @@
 // plan, check and bench as a user runs them: exit codes and output files.
 #include "test_support.hpp"
 
+#include <kinoatlas/core/version.hpp>
+
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -9,6 +11,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+
+#include <unistd.h>
 
 namespace kinoatlas {
 namespace {
@@ -314,6 +318,19 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
   EXPECT_NE(err.find("--kp"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --step 0", &err), 2);
   EXPECT_NE(err.find("--step"), std::string::npos) << err;
+}
+
+// One version everywhere: the program's, the library's and the changelog's
+// newest entry (the Python module's: tests/python).
+TEST(VersionOption, PrintsTheLibraryVersionTheChangelogNames) {
+  const std::string out = ::testing::TempDir() + "/kinoatlas_version_" + std::to_string(::getpid()) + ".txt";
+  ASSERT_EQ(testing::run_cli("--version > " + out), 0);
+  EXPECT_EQ(testing::read_text(out), std::string("kinoatlas ") + library_version() + "\n");
+  std::remove(out.c_str());
+  const std::string changelog = testing::read_text(testing::source_path("CHANGELOG.md"));
+  const std::size_t entry = changelog.find("\n## ");
+  ASSERT_NE(entry, std::string::npos) << "no version entry in CHANGELOG.md";
+  EXPECT_EQ(changelog.substr(entry + 4, changelog.find('\n', entry + 4) - entry - 4), library_version());
 }
 
 }  // namespace

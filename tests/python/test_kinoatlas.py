@@ -29,6 +29,12 @@ def lift_plan(lift):
     return ka.plan(lift, seed=2)
 
 
+def test_version_is_the_command_lines():
+    out = subprocess.run([os.environ["KINOATLAS_CLI"], "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout == f"kinoatlas {ka.__version__}\n"
+    assert ka.__version__.count(".") == 2
+
+
 def total_energy(model, q, v):
     return ka.kinetic_energy(model, q, v) + ka.potential_energy(model, q)
 
