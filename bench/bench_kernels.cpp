@@ -320,9 +320,9 @@ BENCHMARK(BM_TreeNearest)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(bench
 // range(0); the one-thread plans also by two benchmark threads at once,
 // each planning on its own. Their plans per second against one thread's
 // are what the machine's second core adds to the planner's work: the
-// ceiling of a plan on two threads, measured in the same run. On the 2-core
-// VMs of session 24 it ranged from 1.4x to 1.99x within an hour, as one
-// core ran at times a third slower than the other (docs/BENCHMARKS.md).
+// ceiling of a plan on two threads, measured in the same run. On 2-core
+// virtual machines it ranged from 1.4x to 1.99x within an hour, as one
+// core ran at times a third slower than the other.
 // Reading a trajectory file of N samples (a simulated pendulum's, at one
 // sample per step): linear in N (the complexity fit says so).
 void BM_ReadTrajectory(benchmark::State& state) {

@@ -211,7 +211,7 @@ TEST(Delta, SingularityFunctionIsAMultipleOfTheForearmDeterminant) {
 #ifndef KINOATLAS_TEST_SANITIZED  // a plan takes minutes under the sanitizers
 TEST(Delta, PickAndPlaceIsPlannedOverTheWallsAndPassesTheCheck) {
   Problem p = pick_and_place();
-  p.planner.seed = 4;          // 25 nodes, 0.2 s (docs/BENCHMARKS.md, session 13)
+  p.planner.seed = 4;          // a plan of about 25 nodes
   p.planner.time_limit = 1e4;  // deterministic: the search's outcome, not the build's speed
   const PlanResult result = plan(p);
   ASSERT_EQ(result.status, PlanStatus::solved) << result.message;

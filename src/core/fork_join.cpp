@@ -10,8 +10,8 @@ namespace {
 // (to the thread waited for, where there are more threads than cores),
 // then asleep. On the virtual machines this runs on, a thread woken from
 // sleep is slow to start (the paired search's meeting checks took 1.6x as
-// long with 0.2 ms of spinning as with 2 ms, docs/BENCHMARKS.md "Session
-// 23"), and the closing steps it waits for are 20-500 us apart.
+// long with 0.2 ms of spinning as with 2 ms), and the closing steps it
+// waits for are 20-500 us apart.
 constexpr auto kSpin = std::chrono::milliseconds(2);
 constexpr int kBusyPolls = 64;
 

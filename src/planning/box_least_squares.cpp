@@ -10,7 +10,7 @@ namespace kinoatlas {
 
 namespace {
 
-// Tuning (chosen on the throw and the lift's gap closing, session 3).
+// Tuning (chosen on the gap closing of the throw and the lift).
 constexpr double kDifferenceStep = 1e-6;  // forward differences, in the parameters' units
 constexpr double kInitialDamping = 1e-3;
 constexpr double kDampingDecrease = 3.0;  // after a successful step
@@ -22,7 +22,7 @@ constexpr double kMinDamping = 1e-9, kMaxDamping = 1e8;
 constexpr int kStallWindow = 20;
 constexpr double kStallRatio = 0.9;
 // A solve that has not cut |r| to a third within its first ten steps is
-// given up: on the throw (seeds 1-20, session 14) each of the 13 16-action
+// given up: on the throw (seeds 1-20) each of the 13 16-action
 // gap closings that succeeded was below that by then, and 56 of the 67 that
 // failed were above it, after which they took about 14 fresh Jacobians (48
 // simulations each) on average to fail.
@@ -50,10 +50,8 @@ bool forward_differences(const Residual& residual, const VecX& p, const VecX& r,
 // damping, the Jacobian updated with the failed trial's secant as well,
 // before a fresh Jacobian is taken: a retry costs one evaluation, a fresh
 // Jacobian one per parameter (48 for the gap closer's 16 actions). On the
-// throw (seeds 1-20, session 18) 4 retries cut the time spent closing gaps
-// from 8.8 s to 5.2 s in all (2 retries: 6.2 s, 8: 5.7 s). With exact box
-// steps (session 22, seeds 1-80) 2 retries take 0.85x the time of 4 and
-// close as many; none, 1.2x the time of 2.
+// throw (seeds 1-80) 2 retries take 0.85x the time of 4 and close as many;
+// none, 1.2x the time of 2.
 BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo, const VecX& hi, int rows,
                                         const BoxLeastSquaresSettings& settings, const Termination& termination,
                                         VecX& p, const Jacobian& jacobian_of) {
@@ -99,8 +97,8 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
     // The damped step within the box, solved as the box-constrained
     // quadratic it is: a step taken without the bounds and clipped to them
     // is not a descent direction, and most of a bang-bang plan's forces
-    // start at their limits (on the throw's seeds 1-40, session 21: 13
-    // meetings given up instead of 115).
+    // start at their limits (on the throw's seeds 1-40: 13 meetings given
+    // up instead of 115).
     normal.noalias() = jacobian.transpose() * jacobian;
     gradient.noalias() = jacobian.transpose() * r;
     system = normal;

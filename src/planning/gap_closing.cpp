@@ -70,7 +70,7 @@ class alignas(64) Side {  // aligned: the two sides run on two threads
     // with them), and no step longer than kStep; the check at the solution
     // (refine) adds steps where that was not enough. Twice the planner's
     // steps at 4 ms cost 1.5x the time for as many closings (throw, seeds
-    // 1-40, session 22).
+    // 1-40).
     for (Segment& s : segments_)
       s.steps = std::max(s.last - s.first, static_cast<int>(std::ceil(s.duration / kStep)));
     const int nq = m.nq();

@@ -1,10 +1,11 @@
 #pragma once
 // A thread's own copy of a problem, and the manifold and metric made from
-// it, built on the thread that reads it. The paired search's goal tree grew
-// up to 1.19x slower on its thread than on the calling one while it read
-// the caller's copy, which nothing writes, and as fast with its own
-// (docs/BENCHMARKS.md, "Session 24"). Why is not known; the copy lies in
-// its thread's part of the heap, away from what the other thread allocates.
+// it, built on the thread that reads it, so that it lies in that thread's
+// part of the heap, away from what the other thread allocates: reading the
+// caller's copy, which nothing writes, the paired search's goal tree grew up
+// to 1.19x slower on its thread than on the calling one, and with its own
+// copy as fast (the cause, presumably lines shared with the other thread's
+// writes, was not pinned down).
 
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/manifold/metric.hpp>

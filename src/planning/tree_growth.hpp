@@ -47,7 +47,7 @@ class TreeGrower {
   // map evaluation (psi, once per integration step) and 5 per extension
   // (its steering and nearest-node query). On the throw a step costs about
   // 7.5 us and an extension 12.5 us besides (a fit over 4,754 batches of
-  // the paired search, session 23; it explains half the batches' variance).
+  // the paired search; it explains half the batches' variance).
   long work() const { return 3 * integrator_.workspace().psi_calls + 5 * extensions_; }
 
   // One extension of `tree`: draws a target, extends the nearest node

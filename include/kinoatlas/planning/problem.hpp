@@ -31,7 +31,7 @@ struct GapClosingSettings {
   /// How many actions around the junction are adjusted (half before it, half
   /// after): tried in turn until one count closes the gap. Most throws close
   /// with 4 or 8; {4, 16} took 1.3x the time closing 40 raw throws and
-  /// closed one fewer (session 22, docs/BENCHMARKS.md).
+  /// closed one fewer.
   std::vector<int> segments = {4, 8, 12, 16};
   int max_iterations = 200;        ///< Gauss-Newton steps per attempt
   double tolerance = 1e-9;         ///< metric: the iteration stops below it
