@@ -474,6 +474,29 @@ TEST(OmplAdapter, KpieceThroughTheLibraryPlansWhatCheckAccepts) {
   EXPECT_FALSE(result.trajectory.junction);  // one tree
 }
 
+// The progress callback is called while OMPL plans, and false from it
+// cancels the plan at once (Python's Ctrl-C arrives so).
+TEST(OmplAdapter, AProgressCallbackThatSaysStopCancelsThePlan) {
+  Problem p = pendulum_for_ompl();
+  p.goal_tolerance = 1e-9;  // never reached: only the callback ends the plan
+  p.planner.time_limit = 60.0;
+  PlanControl control;
+  control.progress_interval = 0.05;
+  int calls = 0;
+  double last_time = -1.0;
+  control.progress = [&](const PlannerStats& s) {
+    EXPECT_GT(s.planning_time_s, last_time);
+    EXPECT_GT(s.nodes, 0);
+    EXPECT_GT(s.best_gap, p.goal_tolerance);
+    last_time = s.planning_time_s;
+    return ++calls < 3;
+  };
+  const PlanResult result = plan_with(p, PlannerKind::ompl_kpiece_ambient, control);
+  EXPECT_EQ(result.status, PlanStatus::cancelled) << result.message;
+  EXPECT_EQ(calls, 3);
+  EXPECT_LT(result.stats.planning_time_s, 30.0);  // not the time limit (a bound for slow builds, not a timing)
+}
+
 TEST(OmplAdapter, RunsOnOneThreadOnly) {
   Problem p = pendulum_for_ompl();
   p.planner.threads = 2;

@@ -20,8 +20,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <numbers>
 
@@ -149,17 +151,22 @@ class MetricGoal : public ob::GoalRegion {
     return metric_.distance(space_.as_vector(s), goal_);
   }
   bool isSatisfied(const ob::State* s, double* distance) const override {
-    const bool satisfied = ob::GoalRegion::isSatisfied(s, distance);
+    double d = 0.0;
+    const bool satisfied = ob::GoalRegion::isSatisfied(s, &d);
+    if (distance) *distance = d;
     reached_ = reached_ || satisfied;
+    closest_ = std::min(closest_, d);
     return satisfied;
   }
   bool reached() const { return reached_; }
+  double closest() const { return closest_; }  ///< of the states tested so far
 
  private:
   const ManifoldStateSpace& space_;
   const StateMetric& metric_;
   VecX goal_;
   mutable bool reached_ = false;
+  mutable double closest_ = std::numeric_limits<double>::infinity();
 };
 
 // Where OMPL samples states (its "random targets"): a turn either way of
@@ -304,6 +311,41 @@ Trajectory resimulate_path(OmplProblem& o, const Problem& problem, bool ambient)
   return trajectory;
 }
 
+int node_count(const OmplProblem& o) {
+  ob::PlannerData data(o.setup->getSpaceInformation());
+  o.setup->getPlannerData(data);
+  return static_cast<int>(data.numVertices());
+}
+
+// The caller's progress callback, at its interval, with the statistics
+// `fill` gives: false from the callback cancels the plan.
+class ProgressReports {
+ public:
+  ProgressReports(const PlanControl& control, std::uint64_t seed)
+      : control_(control), next_(control.progress_interval) {
+    stats_.seed = stats_.search_seed = seed;
+  }
+  bool cancelled() const { return cancelled_; }
+  template <class Fill>
+  bool stopped(const Fill& fill) {
+    if (cancelled_ || !control_.progress) return cancelled_;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (elapsed < next_) return false;
+    stats_.planning_time_s = stats_.cpu_time_s = elapsed;
+    fill(stats_);
+    cancelled_ = !control_.progress(stats_);
+    next_ = elapsed + control_.progress_interval;
+    return cancelled_;
+  }
+
+ private:
+  const PlanControl& control_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double next_;
+  PlannerStats stats_;
+  bool cancelled_ = false;
+};
+
 }  // namespace
 
 PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const PlanControl& control) {
@@ -318,11 +360,20 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const P
   OmplProblem o(problem, kind);
 
   // Stop at the first plan within the tolerance (planning time means time to
-  // a plan, as for atlas-rrt), at the time limit, or when asked to.
+  // a plan, as for atlas-rrt), at the time limit, or when asked to: by the
+  // stop token or by the progress callback, called at its interval as
+  // atlas-rrt's monitor calls it (OMPL's planners evaluate the condition
+  // every iteration; Python's Ctrl-C arrives through the callback).
   const Termination termination(problem.planner.time_limit, control.stop);
+  ProgressReports reports(control, problem.planner.seed);
+  const auto fill = [&](PlannerStats& s) {
+    s.nodes = s.start_tree_nodes = node_count(o);  // O(nodes), at the callback's interval
+    s.charts = o.atlas.size();
+    s.best_gap = o.goal->closest();
+  };
   const ob::PlannerStatus status = o.setup->solve(ob::plannerOrTerminationCondition(
       ob::exactSolnPlannerTerminationCondition(o.setup->getProblemDefinition()),
-      ob::PlannerTerminationCondition([&] { return termination() || o.goal->reached(); })));
+      ob::PlannerTerminationCondition([&] { return termination() || o.goal->reached() || reports.stopped(fill); })));
   const bool solved = status == ob::PlannerStatus::EXACT_SOLUTION;
 
   PlanResult result;
@@ -335,16 +386,14 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const P
     const Sample& last = result.trajectory.samples.back();
     result.goal_error = o.metric.distance(last.q, last.v, problem.goal_q, problem.goal_v);
   } else {
-    const bool cancelled = termination.cancelled();
+    const bool cancelled = termination.cancelled() || reports.cancelled();
     result = unsolved_result(
         problem.model, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
         cancelled ? kCancelledMessage
                   : fmt::format("no plan within the limits ({} could not reach the goal tolerance)", to_string(kind)),
         kind, problem.avoidance.enabled, problem.planner.seed);
   }
-  ob::PlannerData data(o.setup->getSpaceInformation());
-  o.setup->getPlannerData(data);
-  result.stats.nodes = result.stats.start_tree_nodes = static_cast<int>(data.numVertices());
+  result.stats.nodes = result.stats.start_tree_nodes = node_count(o);
   result.stats.charts = o.atlas.size();
   result.stats.planning_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -177,14 +177,20 @@ def test_settings_are_attributes(lift):
     assert error.value.field == "planner.simulated_actions"
 
 
-def test_ctrl_c_stops_a_plan():
+@pytest.mark.parametrize("planner", ["atlas-rrt", "ompl-kpiece-ambient"])
+def test_ctrl_c_stops_a_plan(planner):
     throw = ka.load_problem(THROW)
     throw.goal_tolerance = 1e-9  # the trees never meet: the search runs to its limit
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        ka.plan(throw, seed=9, time_limit=60)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ka.plan(throw, seed=9, time_limit=60, planner=planner)
+    except ka.InputError as error:  # a build without OMPL
+        timer.cancel()
+        assert planner != "atlas-rrt" and error.field == "planner"
+        pytest.skip(str(error))
     assert time.monotonic() - start < 5.0
 
 
