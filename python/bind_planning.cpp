@@ -11,8 +11,12 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <optional>
+#include <stop_token>
 #include <string>
+#include <thread>
 
 namespace py = pybind11;
 
@@ -89,6 +93,23 @@ py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
   return d;
 }
 
+// Plans running with the GIL released, and the stop every plan listens to
+// at interpreter exit. Python runs its atexit functions before it finalises,
+// while threads may still take the GIL; a plan in a daemon thread that
+// took it after finalisation began would kill the process. So at exit the
+// running plans are stopped and awaited (they stop within about 0.1 s).
+std::atomic<int> running_plans{0};
+std::stop_source exit_stop;
+constexpr auto kExitWait = std::chrono::seconds(10);  // a bound, should a plan not stop
+
+void stop_plans_at_exit() {
+  exit_stop.request_stop();
+  py::gil_scoped_release release;  // the plans' threads take the GIL to return
+  const auto until = std::chrono::steady_clock::now() + kExitWait;
+  while (running_plans.load() > 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
 PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed,
                             std::optional<double> time_limit, std::optional<int> threads,
                             const std::string& planner) {
@@ -102,22 +123,29 @@ PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t>
   bool interrupted = false;
   PlanControl control;
   control.progress_interval = 0.1;
+  control.stop = exit_stop.get_token();
   control.progress = [&interrupted](const PlannerStats&) {
-    if (interrupted) return false;
+    if (interrupted || exit_stop.stop_requested()) return false;
     py::gil_scoped_acquire gil;
     interrupted = PyErr_CheckSignals() != 0;  // Ctrl-C: KeyboardInterrupt once plan returns
     return !interrupted;
   };
   PlanResult result;
-  {
+  ++running_plans;  // with the GIL held: the exit function sees it
+  try {
     py::gil_scoped_release release;
     result = plan_with(p, kind, control);
+  } catch (...) {
+    --running_plans;  // the GIL is held again
+    throw;
   }
+  --running_plans;
   if (interrupted) throw py::error_already_set();
   return result;
 }
 
 void bind_plan(py::module_& m) {
+  py::module_::import("atexit").attr("register")(py::cpp_function(&stop_plans_at_exit));
   py::class_<PlanResult>(m, "PlanResult", "What plan returns: status, message, trajectory, stats.")
       .def_property_readonly("status", [](const PlanResult& r) { return std::string(to_string(r.status)); })
       .def_property_readonly("solved", &PlanResult::solved)

@@ -7,6 +7,7 @@ import math
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -181,6 +182,7 @@ def test_settings_are_attributes(lift):
 def test_ctrl_c_stops_a_plan(planner):
     throw = ka.load_problem(THROW)
     throw.goal_tolerance = 1e-9  # the trees never meet: the search runs to its limit
+    throw.goal_bias = throw.connect_bias = 0.0  # (steering towards the other tree would converge)
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
@@ -192,6 +194,36 @@ def test_ctrl_c_stops_a_plan(planner):
         assert planner != "atlas-rrt" and error.field == "planner"
         pytest.skip(str(error))
     assert time.monotonic() - start < 5.0
+
+
+EXIT_DURING_PLAN = """
+import sys, threading, time
+import kinoatlas as ka
+throw = ka.load_problem(sys.argv[1])
+throw.goal_tolerance = 1e-9  # never met: the plan runs until stopped (no target
+throw.goal_bias = throw.connect_bias = 0.0  # the other tree: steering would converge on it)
+def plan():
+    result = ka.plan(throw, seed=9, time_limit=60, threads=int(sys.argv[2]))
+    sys.stdout.write(result.status + "\\n")  # one write: the exit may take the GIL between two
+    sys.stdout.flush()
+threading.Thread(target=plan, daemon=True).start()
+time.sleep(float(sys.argv[3]))
+print("exiting", flush=True)
+"""
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_the_interpreter_exits_cleanly_while_a_daemon_thread_plans(threads):
+    # At exit the running plan is stopped and awaited, so it never takes the
+    # GIL of a finalising interpreter (that killed the process by SIGABRT):
+    # it returns as cancelled, and its thread says so before the exit.
+    for delay in (0.2, 0.55, 0.9):
+        start = time.monotonic()
+        out = subprocess.run([sys.executable, "-c", EXIT_DURING_PLAN, THROW, str(threads), str(delay)],
+                             capture_output=True, text=True, timeout=60)
+        assert out.returncode == 0, out.stderr
+        assert out.stdout == "exiting\ncancelled\n" and "terminate" not in out.stderr
+        assert time.monotonic() - start < 30.0  # not the plan's 60 s limit
 
 
 def test_simulate_stays_on_the_manifold(lift):
