@@ -61,12 +61,18 @@ struct CollisionChecker::Impl {
       }
       if (e > 0 && e < links) moving.push_back(e);
     }
-    // All at once: FCL then builds a balanced tree (inserted one by one,
-    // 60,000 obstacles in a row took 30 s).
-    std::vector<fcl::CollisionObjectd*> objects;
-    for (ShapeObject& s : shapes) objects.push_back(s.object.get());
-    manager.registerObjects(objects);
-    manager.setup();
+    // The links' shapes and the obstacles' in trees of their own: a query
+    // refits only the links' and never visits a pair of obstacles (with one
+    // tree for all, 10,000 obstacles made a query cost milliseconds). All at
+    // once: FCL then builds a balanced tree (inserted one by one, 60,000
+    // obstacles in a row took 30 s).
+    std::vector<fcl::CollisionObjectd*> link_objects, obstacle_objects;
+    for (ShapeObject& s : shapes) (s.entity < links ? link_objects : obstacle_objects).push_back(s.object.get());
+    for (auto [manager, objects] : {std::pair{&link_manager, &link_objects}, {&obstacle_manager, &obstacle_objects}})
+      if (!objects->empty()) {
+        manager->registerObjects(*objects);
+        manager->setup();
+      }
   }
 
   // The frame of a link at q, in the world (the same walks as the dynamics).
@@ -102,7 +108,7 @@ struct CollisionChecker::Impl {
       s.object->setTransform(link_frame(s.entity, q) * s.local);
       s.object->computeAABB();
     }
-    manager.update();
+    link_manager.update();
   }
 
   static int entity_of(const fcl::CollisionObjectd* o) {
@@ -119,8 +125,8 @@ struct CollisionChecker::Impl {
     if (d < impl.best.distance) {
       impl.best.distance = d;
       impl.best.pair = a < b ? EntityPair{a, b} : EntityPair{b, a};
-      dist = d;
     }
+    dist = std::min(dist, impl.best.distance);  // the closest of both trees' queries bounds the search
     return d <= 0.0;  // nothing is closer than an overlap
   }
 
@@ -135,7 +141,7 @@ struct CollisionChecker::Impl {
   std::vector<double> reach, speed;  // per entity
   std::vector<int> moving;           // links in a pair, other than the base
   std::vector<ShapeObject> shapes;
-  fcl::DynamicAABBTreeCollisionManagerd manager;
+  fcl::DynamicAABBTreeCollisionManagerd link_manager, obstacle_manager;
   PathKinematics walk;
   SpatialPathKinematics spatial_walk;
   // Exact GJK (libccd's is off by about 1e-4 m on a capsule and a box).
@@ -159,7 +165,9 @@ Clearance CollisionChecker::distance(const VecX& q) {
   impl.best = Clearance{};
   if (!active()) return impl.best;
   impl.place(q);
-  impl.manager.distance(&impl, Impl::closest_pair);
+  impl.link_manager.distance(&impl, Impl::closest_pair);  // link against link
+  if (impl.best.distance > 0.0 && !impl.obstacle_manager.empty() && !impl.link_manager.empty())
+    impl.link_manager.distance(&impl.obstacle_manager, &impl, Impl::closest_pair);  // link against obstacle
   return impl.best;
 }
 
