@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <numbers>
 #include <random>
@@ -87,6 +88,36 @@ TEST(PointIndex, NearestAndWithinAgreeWithBruteForce) {
   }
 }
 
+// An approximate search finds points within sqrt(1 + eps) of the true k
+// nearest's distances (nanoflann's eps is on squared distances), and looks
+// at fewer cells for it: far queries, as a planner's targets are.
+TEST(PointIndex, ApproximateNearestIsWithinItsBoundOfBruteForce) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  const int dim = 6, n = 20000;
+  PointIndex index(dim);
+  std::vector<VecX> points;
+  for (int i = 0; i < n; ++i) {
+    points.push_back(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
+    index.add(points.back());
+  }
+  std::vector<int> found;
+  int differs = 0;
+  for (const double eps : {0.5, 1.0, 3.0}) {
+    for (int k = 0; k < 100; ++k) {
+      const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return 4.0 * normal(rng); });
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const VecX& point : points) nearest = std::min(nearest, (point - query).norm());
+      index.nearest(query.data(), 1, found, eps);
+      ASSERT_EQ(found.size(), 1u);
+      const double d = (points[found[0]] - query).norm();
+      EXPECT_LE(d, std::sqrt(1.0 + eps) * nearest * (1.0 + 1e-6)) << eps;
+      differs += d > nearest;
+    }
+  }
+  EXPECT_GT(differs, 0) << "never approximate: the bound above would test nothing";
+}
+
 // The throw's manifold and metric, for motion trees built by hand.
 struct ThrowSpace {
   ThrowSpace() = default;
@@ -126,6 +157,31 @@ TEST(MotionTree, NearestIsTheMetricsNearestNode) {
     }
   }
   EXPECT_LE(misses, 4) << "nearest differs from brute force in " << misses << " of 200 queries";
+}
+
+// Past 10,000 nodes the search is approximate: the node found is within
+// sqrt 2 of the nearest's distance, up to what the chord embedding distorts.
+TEST(MotionTree, NearestInABigTreeIsWithinTheApproximationsBound) {
+  const ThrowSpace space;
+  const auto& [p, manifold, metric] = space;
+  MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
+  std::mt19937 rng(13);
+  std::vector<VecX> states;
+  const VecX no_action = VecX::Zero(p.model.na());
+  for (int i = 0; i < 12000; ++i) {
+    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 1.5);
+    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 8.0);
+    states.push_back(manifold.compose(q, v, 1.0));
+    tree.add(states.back(), -1, i == 0 ? -1 : 0, no_action, 0.0);
+  }
+  for (int k = 0; k < 100; ++k) {
+    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 3.0);
+    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 16.0);
+    const VecX target = manifold.compose(q, v, 1.0);
+    double best = std::numeric_limits<double>::infinity();
+    for (const VecX& s : states) best = std::min(best, metric.distance(s, target));
+    EXPECT_LE(metric.distance(states[tree.nearest(target)], target), std::sqrt(2.0) * 1.05 * best) << k;
+  }
 }
 
 // has_child_near against brute force over all nodes with that parent.

@@ -9,6 +9,15 @@ namespace {
 // of angles agrees with wrapped differences to second order, so the true
 // nearest node is among the first few.
 constexpr int kCandidates = 8;
+// A target far from the tree (most are) makes an exact k-d tree search visit
+// most of the tree: at 20,000 nodes of the throw at 8 N m its queries took
+// half of an iteration, and their cost grew as the tree. Past kExactNodes
+// the search is approximate (nanoflann's eps = 1: the node found lies
+// within sqrt 2 of the nearest's embedded distance): at 50,000 nodes a query
+// costs a third, and the 8 N m throw was solved 1.5x sooner at the median.
+// Smaller trees, the plans of the easier tasks among them, stay exact.
+constexpr int kExactNodes = 10000;
+constexpr double kApproximation = 1.0;
 }  // namespace
 
 MotionTree::MotionTree(const StateMetric& metric, int direction, int state_dim, int action_dim)
@@ -35,7 +44,7 @@ int MotionTree::add(const VecX& x, int chart, int parent, const VecX& action, do
 
 int MotionTree::nearest(Eigen::Ref<const VecX> target) const {
   metric_->embed(target, embedded_);
-  index_.nearest(embedded_.data(), kCandidates, candidates_);
+  index_.nearest(embedded_.data(), kCandidates, candidates_, size() < kExactNodes ? 0.0 : kApproximation);
   int best = -1;
   double best_distance = 0.0;
   for (int c : candidates_) {

@@ -24,8 +24,10 @@ class MotionTree {
   /// for `duration` seconds (in the tree's direction). Returns its index.
   int add(const VecX& x, int chart, int parent, const VecX& action, double duration);
 
-  /// The node nearest to `target` in the planner metric (exact, re-ranked
-  /// from the k-d tree's Euclidean candidates).
+  /// The node nearest to `target` in the planner metric, re-ranked from the
+  /// k-d tree's Euclidean candidates; in a tree of 10,000 nodes or more the
+  /// k-d tree's search is approximate (a node within sqrt 2 of the nearest's
+  /// Euclidean distance), so that a query's cost stays low as the tree grows.
   int nearest(Eigen::Ref<const VecX> target) const;
 
   Eigen::Map<const VecX> state(int node) const;
