@@ -87,6 +87,7 @@ py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
   d["iterations"] = g->iterations;
   d["time_s"] = g->time_s;
   d["rejected_meetings"] = g->rejected_meetings;
+  d["skipped_meetings"] = g->skipped_meetings;
   d["rejected_time_s"] = g->rejected_time_s;
   d["goal_region"] = g->goal_region;
   d["message"] = g->message;

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <stop_token>
@@ -276,6 +277,23 @@ TEST(GapClosing, AMeetingThatCannotBeClosedIsNoPlan) {
   EXPECT_NE(r.message.find("no closed plan within the limits"), std::string::npos) << r.message;
   EXPECT_EQ(r.message.find("(1 meetings"), std::string::npos) << r.message;  // it went on after the first
   EXPECT_TRUE(r.trajectory.samples.empty());
+}
+
+// Where no gap closes, the trees meet in the same places again and again:
+// a node whose meetings failed two closings takes part in no more, and the
+// message counts those meetings apart from the ones tried (a node cap: the
+// same search on any build).
+TEST(GapClosing, ANodeThatFailedTwoClosingsTakesPartInNoMore) {
+  const Problem problem = unclosable_lift(300);
+  const PlanResult r = plan(problem);
+  ASSERT_EQ(r.status, PlanStatus::limit_reached) << r.message;
+  int tried = 0, skipped = 0;
+  ASSERT_EQ(std::sscanf(r.message.c_str(), "no closed plan within the limits (%d meetings", &tried), 1) << r.message;
+  const std::size_t more = r.message.find("s spent closing; ");
+  ASSERT_NE(more, std::string::npos) << r.message;
+  ASSERT_EQ(std::sscanf(r.message.c_str() + more, "s spent closing; %d more not tried", &skipped), 1) << r.message;
+  EXPECT_GT(tried, 2);
+  EXPECT_GT(skipped, 0) << r.message;
 }
 
 // A start tree that reaches the goal region needs no junction: with no

@@ -48,7 +48,7 @@ json motion_json(const Trajectory& t, bool success, bool with_junction) {
 json gap_closing_json(const GapClosingResult& r) {
   json j = {{"closed", r.closed},         {"gap_before", r.gap_before}, {"gap_after", r.gap_after},
             {"segments", r.segments},     {"iterations", r.iterations}, {"time_s", r.time_s},
-            {"rejected_meetings", r.rejected_meetings}, {"rejected_time_s", r.rejected_time_s},
+            {"rejected_meetings", r.rejected_meetings}, {"skipped_meetings", r.skipped_meetings}, {"rejected_time_s", r.rejected_time_s},
             {"goal_region", r.goal_region}};
   if (!r.message.empty()) j["message"] = r.message;
   return j;

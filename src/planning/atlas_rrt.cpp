@@ -53,7 +53,20 @@ std::pair<int, double> AtlasRrt::connect(Eigen::Ref<const VecX> x, const MotionT
 }
 
 bool AtlasRrt::accept(Meeting m, long at) {
-  trajectory_ = extract(m.first, settings_.bidirectional ? std::optional<int>(m.second) : std::nullopt);
+  const bool junction = settings_.bidirectional;  // one tree: a meeting is its node at the goal
+  // Where the trees meet in a region whose gaps do not close, they meet
+  // there again and again: on the throw at 8 N m one start node met 49 goal
+  // nodes, and 741 of 897 failed closings were of start nodes that had
+  // failed twice already. A node that has failed kMaxFailedClosings times
+  // takes part in no more closings (docs/PLANNER.md).
+  if (junction && settings_.close_gap && hopeless(m)) {
+    ++skipped_;
+    if (!in_goal_region(m.first)) return false;
+    trajectory_ = extract(m.first, std::nullopt);
+    closing_.emplace();
+    return end_in_goal_region();
+  }
+  trajectory_ = extract(m.first, junction ? std::optional<int>(m.second) : std::nullopt);
   if (!settings_.close_gap || !trajectory_.junction) return true;
   closing_ = close_gap(problem_, trajectory_, settings_.gap_closing,
                        race_ ? termination_->or_stopped_by(race_->closing(at, index_)) : *termination_, fork_join_);
@@ -62,16 +75,40 @@ bool AtlasRrt::accept(Meeting m, long at) {
   // branch alone is a plan, as one tree's is. Where the effort limits are
   // low the trees meet moving fast with their forces saturated, and no
   // local adjustment closes those gaps (docs/PLANNER.md).
-  if (metric_.distance(start_tree().state(m.first), goal_) < problem_.goal_tolerance) {
+  if (in_goal_region(m.first)) {
     trajectory_ = extract(m.first, std::nullopt);
-    closing_->goal_region = true;
-    closing_->message += "; the start tree's end lies within the goal tolerance: the plan ends there";
-    return true;
+    return end_in_goal_region();
   }
   ++rejected_;
   rejected_time_ += closing_->time_s;
   rejected_gap_ = closing_->gap_before;
+  record_failure(m);
   return false;
+}
+
+bool AtlasRrt::in_goal_region(int start_node) const {
+  return metric_.distance(start_tree().state(start_node), goal_) < problem_.goal_tolerance;
+}
+
+bool AtlasRrt::end_in_goal_region() {
+  closing_->goal_region = true;
+  closing_->message += std::string(closing_->message.empty() ? "" : "; ") +
+                       "the start tree's end lies within the goal tolerance: the plan ends there";
+  return true;
+}
+
+bool AtlasRrt::hopeless(Meeting m) const {
+  const auto failed = [](const std::vector<std::uint8_t>& failures, int node) {
+    return node < static_cast<int>(failures.size()) && failures[node] >= kMaxFailedClosings;
+  };
+  return failed(start_failures_, m.first) || failed(goal_failures_, m.second);
+}
+
+void AtlasRrt::record_failure(Meeting m) {
+  for (auto [failures, node] : {std::pair{&start_failures_, m.first}, {&goal_failures_, m.second}}) {
+    if (node >= static_cast<int>(failures->size())) failures->resize(node + 1, 0);
+    if ((*failures)[node] < kMaxFailedClosings) ++(*failures)[node];
+  }
 }
 
 bool AtlasRrt::may_go_on(SearchMonitor& monitor) const {
@@ -176,8 +213,9 @@ PlanResult AtlasRrt::result(std::optional<Meeting> meeting, SearchMonitor& monit
         model_, cancelled ? PlanStatus::cancelled : PlanStatus::limit_reached,
         cancelled   ? kCancelledMessage
         : rejected_ ? fmt::format("no closed plan within the limits ({} meetings of the trees, none of their "
-                                  "gaps closed; the last was {:.4f}; {:.1f} s spent closing)",
-                                  rejected_, rejected_gap_, rejected_time_)
+                                  "gaps closed; the last was {:.4f}; {:.1f} s spent closing; {} more not tried: "
+                                  "a node of theirs had failed {} closings)",
+                                  rejected_, rejected_gap_, rejected_time_, skipped_, kMaxFailedClosings)
                     : fmt::format("no plan within the limits (closest approach {:.4f} > tolerance {:.4f})",
                                   monitor.counts.best_gap, problem_.goal_tolerance),
         PlannerKind::atlas_rrt, problem_.avoidance.enabled, settings_.seed);
@@ -192,6 +230,7 @@ PlanResult AtlasRrt::result(std::optional<Meeting> meeting, SearchMonitor& monit
   if (closing_) {
     closing_->rejected_meetings = rejected_;
     closing_->rejected_time_s = rejected_time_;
+    closing_->skipped_meetings = skipped_;
     result.gap_closing = closing_;
   }
   const Sample& last = result.trajectory.samples.back();

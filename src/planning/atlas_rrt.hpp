@@ -17,6 +17,7 @@
 #include "tree_growth.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -89,6 +90,11 @@ class AtlasRrt {
   // Extracts the plan of a meeting found after `at` iterations and closes
   // its gap; false when the gap stays open (the search goes on).
   bool accept(Meeting m, long at);
+  bool in_goal_region(int start_node) const;
+  bool end_in_goal_region();  // closing_ says why the plan has no junction
+  // Whether a node of the meeting has failed kMaxFailedClosings closings.
+  bool hopeless(Meeting m) const;
+  void record_failure(Meeting m);
   bool may_go_on(SearchMonitor& monitor) const;
   Trajectory extract(int start_node, std::optional<int> goal_node);
   PlanResult result(std::optional<Meeting> meeting, SearchMonitor& monitor);
@@ -135,8 +141,11 @@ class AtlasRrt {
   int index_ = 0;
   Trajectory trajectory_;
   std::optional<GapClosingResult> closing_;
-  int rejected_ = 0;
+  int rejected_ = 0, skipped_ = 0;
   double rejected_time_ = 0.0, rejected_gap_ = 0.0;
+  // Failed closings per node of each tree (indexed by node, grown as needed).
+  static constexpr std::uint8_t kMaxFailedClosings = 2;
+  std::vector<std::uint8_t> start_failures_, goal_failures_;
   // The paired search's lanes, and while they run: where the run ends (a
   // logical time), and whether it was cut short (time, cancel, race).
   Lane lanes_[2];

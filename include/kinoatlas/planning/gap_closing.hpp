@@ -41,6 +41,9 @@ struct GapClosingResult {
   /// not close (the search went on for another), and the time spent on them.
   int rejected_meetings = 0;
   double rejected_time_s = 0.0;
+  /// Set by the planner: meetings not tried, as a node of theirs had failed
+  /// two closings already (docs/PLANNER.md).
+  int skipped_meetings = 0;
   /// Set by the planner: this gap stayed open, but the start tree's node lay
   /// within the goal tolerance of the goal itself, so the plan is the start
   /// tree's branch alone and ends in the goal region, as a plan of one tree
