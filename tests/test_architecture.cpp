@@ -260,7 +260,7 @@ TEST(TrajectoryFile, PlanRoundTripKeepsEveryNumberAndTheJunction) {
   p.planner.close_gap = false;
   const PlanResult planned = plan(p);
   ASSERT_TRUE(planned.solved());
-  const std::string path = ::testing::TempDir() + "/round_trip.json";
+  const std::string path = testing::test_dir() + "/round_trip.json";
   write_plan(planned, path);
   const TrajectoryFile file = read_trajectory_file(path);
   EXPECT_TRUE(file.success);
@@ -374,7 +374,7 @@ TEST(Problems, ParsedFromTextAsFromAFile) {
 
 TEST(OutputFile, WritesWholeFollowsLinksAndLeavesDevicesAndNothingBehind) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(::testing::TempDir()) / "output_file_test";
+  const fs::path dir = fs::path(testing::test_dir()) / "output_file_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string file = (dir / "plan.json").string();

@@ -176,7 +176,7 @@ TEST(BenchmarkRecordFile, RefusesRunsThatAreNotTheShards) {
 // application id) is refused, naming it.
 TEST(BenchmarkDatabase, ReplacesOnlyItsOwnDatabases) {
   const std::string ours = benchmark_database(fake_record(small_grid(), {1, 1}));
-  const std::string dir = ::testing::TempDir() + "/kinoatlas_db_" + std::to_string(::getpid());
+  const std::string dir = testing::test_dir() + "/kinoatlas_db_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const auto file = [&](const std::string& name, const std::string& bytes) {
     std::ofstream(dir + "/" + name, std::ios::binary) << bytes;

@@ -25,7 +25,7 @@ std::string problem_path(const std::string& name) {
 }
 
 TEST(PlanCommand, SolvesAndWritesTheAnnotatedTrajectory) {
-  const std::string out = ::testing::TempDir() + "/swing_up.json";
+  const std::string out = testing::test_dir() + "/swing_up.json";
   std::string err;
   ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 3 --out " + out, &err), 0) << err;
   EXPECT_NE(err.find("solved in"), std::string::npos) << err;
@@ -46,7 +46,7 @@ TEST(PlanCommand, ExitsOneAtTheLimitWithStatistics) {
   // The throw with a goal tolerance the trees never meet within: the search
   // runs to its limit however fast the machine (the throw itself is solved
   // in under a second).
-  const std::string problem = ::testing::TempDir() + "/throw_unreachable.yaml";
+  const std::string problem = testing::test_dir() + "/throw_unreachable.yaml";
   std::string text = testing::read_text(problem_path("five_bar_throw"));
   const auto replace = [&](const std::string& from, const std::string& to) {
     const std::size_t at = text.find(from);
@@ -56,7 +56,7 @@ TEST(PlanCommand, ExitsOneAtTheLimitWithStatistics) {
   replace("model: ../models/", "model: " + testing::source_path("models") + "/");
   replace("goal_tolerance: 0.31622776601683794", "goal_tolerance: 1e-6");
   std::ofstream(problem) << text;
-  const std::string out = ::testing::TempDir() + "/throw_limit.json";
+  const std::string out = testing::test_dir() + "/throw_limit.json";
   std::string err;
   EXPECT_EQ(testing::run_cli("plan " + problem + " --time-limit 0.3 --out " + out, &err), 1);
   EXPECT_NE(err.find("no plan within the limits"), std::string::npos) << err;
@@ -75,7 +75,7 @@ TEST(PlanCommand, RejectsANegativeSeedOrTimeLimit) {
 }
 
 TEST(CheckCommand, FailsOnATamperedPlan) {
-  const std::string out = ::testing::TempDir() + "/swing_up_tampered.json";
+  const std::string out = testing::test_dir() + "/swing_up_tampered.json";
   std::string err;
   ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --out " + out, &err), 0) << err;
   nlohmann::json doc;
@@ -87,8 +87,8 @@ TEST(CheckCommand, FailsOnATamperedPlan) {
 
 #ifdef KINOATLAS_TEST_OMPL
 TEST(BenchCommand, PrintsOneTableOverSeeds) {
-  const std::string json = ::testing::TempDir() + "/bench.json";
-  const std::string table = ::testing::TempDir() + "/bench.md";
+  const std::string json = testing::test_dir() + "/bench.json";
+  const std::string table = testing::test_dir() + "/bench.md";
   std::string err;
   ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 2 --out " +
                                  json + " --planners atlas-rrt,ompl-kpiece > " + table, &err), 0) << err;
@@ -114,7 +114,7 @@ TEST(BenchCommand, ThreadsAreForAtlasRrtOnly) {
 #endif
 
 TEST(PlanCommand, ThreadsSayHowTheyAreSpentAndWhichSearchWon) {
-  const std::string out = ::testing::TempDir() + "/swing_up_threads.json";
+  const std::string out = testing::test_dir() + "/swing_up_threads.json";
   std::string err;
   ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 2 --threads 4 --out " + out, &err),
             0) << err;
@@ -129,14 +129,14 @@ TEST(PlanCommand, ThreadsSayHowTheyAreSpentAndWhichSearchWon) {
   EXPECT_NE(err.find("seed 2; 2 threads, a tree on each"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --threads 0 --out " + out, &err), 2);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;
-  const std::string table = ::testing::TempDir() + "/bench_threads.md";
+  const std::string table = testing::test_dir() + "/bench_threads.md";
   ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1 --jobs 1 --threads 2 > " + table,
                              &err), 0) << err;
   EXPECT_NE(testing::read_text(table).find("1 job(s), 2 threads per run"), std::string::npos);
 }
 
 TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
-  const std::string dir = ::testing::TempDir() + "/bench_files";
+  const std::string dir = testing::test_dir() + "/bench_files";
   std::filesystem::remove_all(dir);
   for (const char* d : {"", "/s1", "/s2"}) std::filesystem::create_directories(dir + d);
   const std::string bench = "bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 1 --max-nodes 3000";
@@ -175,7 +175,7 @@ TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
 }
 
 TEST(BenchCommand, ShowsProgressOnATerminalOnly) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::test_dir();
   const std::string bench = std::string(KINOATLAS_CLI) + " bench " + problem_path("pendulum_swing_up") +
                             " --seeds 1-3 --jobs 1 --max-nodes 3000";
   std::string err;
@@ -191,7 +191,7 @@ TEST(BenchCommand, ShowsProgressOnATerminalOnly) {
 }
 
 TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
-  const std::string table = ::testing::TempDir() + "/bench_growth.md";
+  const std::string table = testing::test_dir() + "/bench_growth.md";
   std::string err;
   ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") +
                                  " --seeds 1-2 --jobs 1 --goal-tolerance 1e-300 --max-nodes 2100 --growth > " + table,
@@ -219,7 +219,7 @@ TEST(PlanCommand, SaysWhenOmplIsNotBuiltIn) {
 }
 #else
 TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
-  const std::string out = ::testing::TempDir() + "/swing_up_ompl.json";
+  const std::string out = testing::test_dir() + "/swing_up_ompl.json";
   std::string err;
   for (const char* planner : {"ompl-kpiece", "ompl-sst", "ompl-rrt"}) {
     ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner " + planner +
@@ -240,7 +240,7 @@ TEST(BenchCommand, RejectsBadSeeds) {
 }
 
 TEST(RenderCommand, WritesPageStripAndPlotsAndRejectsBadOutputs) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::test_dir();
   const std::string motion = dir + "/render_motion.json";
   const std::string lift = problem_path("four_bar_lift");
   std::string err;
@@ -259,7 +259,7 @@ TEST(RenderCommand, WritesPageStripAndPlotsAndRejectsBadOutputs) {
 }
 
 TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::test_dir();
   std::string err;
   ASSERT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/pendulum_ws.svg --samples 2000", &err), 0) << err;
   EXPECT_NE(testing::read_text(dir + "/pendulum_ws.svg").find("<svg"), std::string::npos);
@@ -275,7 +275,7 @@ TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
 }
 
 TEST(WorkspaceCommand, DrawsTheObstaclesOfAProblem) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::test_dir();
   const std::string five_bar = testing::source_path("models/five_bar.yaml");
   std::string err;
   ASSERT_EQ(testing::run_cli("workspace " + five_bar + " --out " + dir + "/cell.svg --samples 2000 --obstacles " +
@@ -287,7 +287,7 @@ TEST(WorkspaceCommand, DrawsTheObstaclesOfAProblem) {
 }
 
 TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::test_dir();
   const std::string plan = dir + "/track_plan.json", out = dir + "/tracked.json";
   const std::string lift = problem_path("four_bar_lift");
   std::string err;
@@ -323,7 +323,7 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
 // One version everywhere: the program's, the library's and the changelog's
 // newest entry (the Python module's: tests/python).
 TEST(VersionOption, PrintsTheLibraryVersionTheChangelogNames) {
-  const std::string out = ::testing::TempDir() + "/kinoatlas_version_" + std::to_string(::getpid()) + ".txt";
+  const std::string out = testing::test_dir() + "/kinoatlas_version_" + std::to_string(::getpid()) + ".txt";
   ASSERT_EQ(testing::run_cli("--version > " + out), 0);
   EXPECT_EQ(testing::read_text(out), std::string("kinoatlas ") + library_version() + "\n");
   std::remove(out.c_str());

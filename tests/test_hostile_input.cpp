@@ -25,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string scratch(const std::string& name) { return ::testing::TempDir() + "/hostile_" + name; }
+std::string scratch(const std::string& name) { return testing::test_dir() + "/hostile_" + name; }
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
@@ -114,10 +114,10 @@ TEST(HostileInput, LibraryExceptionsBecomeInputErrors) {
   doc["junction"] = {{"index", 3}};
   EXPECT_NE(input_error([&] { parse_trajectory_file(doc.dump(), "t.json"); }).find("junction.gap: missing"),
             std::string::npos);
-  EXPECT_NE(input_error([&] { read_trajectory_file(::testing::TempDir()); }).find("not a regular file"), std::string::npos);
+  EXPECT_NE(input_error([&] { read_trajectory_file(testing::test_dir()); }).find("not a regular file"), std::string::npos);
   std::string err;
   EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/pendulum_swing_up.yaml") + " " +
-                             ::testing::TempDir(), &err), 2);
+                             testing::test_dir(), &err), 2);
   one_line(err);
 }
 
@@ -344,7 +344,7 @@ TEST(HostileInput, OutputsNeverDestroyInputs) {
                              " --csv /dev/full", &err), 2);
   EXPECT_NE(one_line(err).find("/dev/full: cannot write the file"), std::string::npos) << err;
   for (const char* left : {"page.html", "torques.svg", "s.json"}) EXPECT_FALSE(fs::exists(scratch(left))) << left;
-  for (const auto& entry : fs::directory_iterator(::testing::TempDir()))
+  for (const auto& entry : fs::directory_iterator(testing::test_dir()))
     EXPECT_NE(entry.path().filename().string().rfind(".hostile_s.json.", 0), 0u) << "temporary left: " << entry.path();
 }
 

@@ -244,7 +244,7 @@ TEST(LocalIntegration, IntegrateWhileStopsAfterTheRefusedStep) {
 }
 
 TEST(SimulateCommand, StopsAtTheMarginWithAClearMessage) {
-  const std::string out = ::testing::TempDir() + "/margin.json";
+  const std::string out = testing::test_dir() + "/margin.json";
   std::string err;
   const int code = testing::run_cli(
       "simulate " + testing::source_path("models/five_bar.yaml") +

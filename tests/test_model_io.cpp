@@ -27,7 +27,7 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 // Writes a variant of the five-bar file and returns its path.
 std::string five_bar_variant(const std::string& name, const std::string& from,
                              const std::string& to) {
-  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  const std::string path = testing::test_dir() + "/" + name + ".yaml";
   std::ofstream(path) << replace_once(testing::read_text(source_path("models/five_bar.yaml")), from, to);
   return path;
 }
@@ -40,7 +40,7 @@ const std::string kStart = "--q 1.4883902277104415,0.4671745577216398,2.36530517
 void expect_rejected(const std::string& path, int line, const std::string& field,
                      const std::string& problem) {
   std::string err;
-  const std::string out = ::testing::TempDir() + "/rejected.json";
+  const std::string out = testing::test_dir() + "/rejected.json";
   const int code = run_cli("simulate " + path + " " + kStart + " --duration 0.1 --out " + out, &err);
   EXPECT_EQ(code, 2) << err;
   EXPECT_NE(err.find(path + ":" + std::to_string(line) + ": " + field), std::string::npos) << err;
@@ -127,7 +127,7 @@ TEST(ModelFiles, LoopThatDoesNotCloseAtTheGivenState) {
   const int code = run_cli("simulate " + source_path("models/five_bar.yaml") +
                                " --q 1.5,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
                                "1.6232703534308268 --duration 0.1 --out " +
-                               ::testing::TempDir() + "/x.json",
+                               testing::test_dir() + "/x.json",
                            &err);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("command line: --q: the loops do not close"), std::string::npos) << err;
@@ -136,7 +136,7 @@ TEST(ModelFiles, LoopThatDoesNotCloseAtTheGivenState) {
 TEST(ModelFiles, WrongStateLength) {
   std::string err;
   const int code = run_cli("simulate " + source_path("models/five_bar.yaml") +
-                               " --q 1,2,3 --duration 0.1 --out " + ::testing::TempDir() + "/x.json",
+                               " --q 1,2,3 --duration 0.1 --out " + testing::test_dir() + "/x.json",
                            &err);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--q: expected 5 positions"), std::string::npos) << err;
@@ -145,7 +145,7 @@ TEST(ModelFiles, WrongStateLength) {
 TEST(ModelFiles, NaNOnTheCommandLine) {
   std::string err;
   const int code = run_cli("simulate " + source_path("models/five_bar.yaml") + " " + kStart +
-                               " --u nan,0 --duration 0.1 --out " + ::testing::TempDir() + "/x.json",
+                               " --u nan,0 --duration 0.1 --out " + testing::test_dir() + "/x.json",
                            &err);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--u: 'nan' is not a finite number"), std::string::npos) << err;

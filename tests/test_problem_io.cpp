@@ -25,7 +25,7 @@ struct ProblemVariant {
     const auto at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     if (at != std::string::npos) text.replace(at, from.size(), to);
-    path = ::testing::TempDir() + "/" + name + ".yaml";
+    path = testing::test_dir() + "/" + name + ".yaml";
     // The model path is relative to the problem file: make it absolute.
     const std::string model = "model: ../models/four_bar.yaml";
     const auto m = text.find(model);
@@ -40,7 +40,7 @@ struct ProblemVariant {
 
 void expect_plan_rejects(const ProblemVariant& v, const std::string& field, const std::string& problem) {
   std::string err;
-  const int code = testing::run_cli("plan " + v.path + " --out " + ::testing::TempDir() + "/never.json", &err);
+  const int code = testing::run_cli("plan " + v.path + " --out " + testing::test_dir() + "/never.json", &err);
   EXPECT_EQ(code, 2) << err;
   EXPECT_NE(err.find(v.path + ":"), std::string::npos) << err;
   EXPECT_NE(err.find(field), std::string::npos) << err;
@@ -141,7 +141,7 @@ TEST(ProblemFiles, ThreadsAreOneToSixtyFour) {
 
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
-  const std::string swing = ::testing::TempDir() + "/pendulum_swing.json";
+  const std::string swing = testing::test_dir() + "/pendulum_swing.json";
   ASSERT_EQ(testing::run_cli("simulate " + testing::source_path("models/pendulum.yaml") +
                                  " --q 0.5 --duration 0.2 --out " + swing, &err), 0) << err;
   EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/four_bar_lift.yaml") + " " + swing, &err), 2);

@@ -11,8 +11,8 @@ namespace kinoatlas {
 namespace {
 
 TEST(SimulateCommand, WritesAVersionOneTrajectoryOnTheManifold) {
-  const std::string out = ::testing::TempDir() + "/swing.json";
-  const std::string csv = ::testing::TempDir() + "/swing.csv";
+  const std::string out = testing::test_dir() + "/swing.json";
+  const std::string csv = testing::test_dir() + "/swing.csv";
   std::string err;
   const int code = testing::run_cli(
       "simulate " + testing::source_path("models/five_bar.yaml") +

@@ -152,10 +152,10 @@ TEST(SpatialModelInput, OtherSpatialMistakes) {
 
 // The command line: exit 2 and one line naming the file, line and field.
 TEST(SpatialModelInput, CommandLineExitsWithTwo) {
-  const std::string path = ::testing::TempDir() + "/delta_zero_axis.yaml";
+  const std::string path = testing::test_dir() + "/delta_zero_axis.yaml";
   std::ofstream(path) << delta_variant("axis: [1.0, 0.0, 0.0]", "axis: [0.0, 0.0, 0.0]");
   std::string err;
-  const std::string out = ::testing::TempDir() + "/delta_zero_axis.json";
+  const std::string out = testing::test_dir() + "/delta_zero_axis.json";
   const std::string q(" --q 0,0,0,0,0,0,0,0,0,0,0,0,0,0,0");
   EXPECT_EQ(testing::run_cli("simulate " + path + q + " --duration 0.1 --out " + out, &err), 2) << err;
   EXPECT_NE(err.find(path + ":"), std::string::npos) << err;
@@ -179,7 +179,7 @@ TEST(SpatialModelInput, PlanarOnlyStagesSaySo) {
 TEST(SpatialModelInput, WorkspaceRefusesSpatialModels) {
   const std::string model = testing::source_path("models/delta.yaml");
   std::string err;
-  EXPECT_EQ(testing::run_cli("workspace " + model + " --out " + ::testing::TempDir() + "/delta.svg", &err), 2);
+  EXPECT_EQ(testing::run_cli("workspace " + model + " --out " + testing::test_dir() + "/delta.svg", &err), 2);
   EXPECT_NE(err.find(model + ": space: "), std::string::npos) << err;
   EXPECT_NE(err.find("model 'delta' is spatial"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;

@@ -8,14 +8,53 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace kinoatlas::testing {
+
+namespace {
+
+std::string current_test_dir;  // the running test's, once made
+
+void remove_test_dir() {
+  if (current_test_dir.empty()) return;
+  std::error_code ignored;
+  std::filesystem::remove_all(current_test_dir, ignored);
+  current_test_dir.clear();
+}
+
+class TestDirRemover : public ::testing::EmptyTestEventListener {
+  void OnTestEnd(const ::testing::TestInfo&) override { remove_test_dir(); }
+};
+
+// Registered before gtest's main runs the tests; gtest owns the listener.
+const bool test_dir_remover = [] {
+  ::testing::UnitTest::GetInstance()->listeners().Append(new TestDirRemover);
+  return true;
+}();
+
+}  // namespace
+
+std::string test_dir() {
+  if (!current_test_dir.empty()) return current_test_dir;
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "outside_a_test";
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.') c = '_';
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("kinoatlas_" + std::to_string(::getpid()) + "_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  current_test_dir = dir.string();
+  return current_test_dir;
+}
 
 std::string source_path(const std::string& relative) {
   return std::string(KINOATLAS_SOURCE_DIR) + "/" + relative;
@@ -140,7 +179,7 @@ std::string read_text(const std::string& path) {
 int run_cli(const std::string& arguments, std::string* stderr_text) {
   // One file per call and process: ctest runs test programs in parallel.
   static int calls = 0;
-  const std::string err_file = ::testing::TempDir() + "/kinoatlas_cli_stderr_" +
+  const std::string err_file = test_dir() + "/kinoatlas_cli_stderr_" +
                                std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt";
   // Standard output goes nowhere unless the arguments redirect it.
   const bool redirected = arguments.find('>') != std::string::npos;

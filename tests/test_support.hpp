@@ -45,6 +45,13 @@ VecX seed_configuration(const Model& model);
 // The whole content of a text file.
 std::string read_text(const std::string& path);
 
+// The running test's own directory for the files it writes: made fresh at
+// the first call in a test, removed with everything in it when the test
+// ends. Test programs run in parallel (ctest -j), and a fixed name in the
+// system's temporary folder would be shared by them, by other builds and
+// by the machine's users.
+std::string test_dir();
+
 // Runs the command-line program; returns its exit code and fills stderr text.
 int run_cli(const std::string& arguments, std::string* stderr_text = nullptr);
 

@@ -24,7 +24,7 @@ std::string numbers(const VecX& x) {
 
 // Writes `text` as a problem beside the shipped ones' models and returns its path.
 std::string write_problem(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  const std::string path = testing::test_dir() + "/" + name + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
@@ -61,7 +61,7 @@ TEST(TaskSpaceStates, FiveBarThrowFromTheWeightsPositionAndVelocity) {
 
 TEST(TaskSpaceStates, PrintedStatesLoadBackAsTheSame) {
   const std::string path = testing::source_path("problems/delta_pick_place.yaml");
-  const std::string out = ::testing::TempDir() + "/delta_states.txt";
+  const std::string out = testing::test_dir() + "/delta_states.txt";
   ASSERT_EQ(testing::run_cli("problem " + path + " --print-states > " + out), 0);
   std::string printed = testing::read_text(out);
   printed = printed.substr(printed.find("start:"));
