@@ -123,7 +123,7 @@ std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
   TreeGrower& grower = *start_grower_;
   const auto grow = [&](MotionTree& tree, const MotionTree& other) -> std::optional<Meeting> {
     OtherTree targets{other.state(0), other.state(other.size() - 1)};  // its root and newest node
-    const int added = grower.grow(tree, targets, monitor.counts);
+    const int added = grower.grow(tree, targets, monitor.counts, *termination_);
     if (added < 0) return std::nullopt;
     const auto [partner, gap] = connect(tree.state(added), other, monitor.counts);
     monitor.counts.best_gap = std::min(monitor.counts.best_gap, gap);

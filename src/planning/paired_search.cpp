@@ -107,7 +107,7 @@ void AtlasRrt::extend(Lane& self, const Lane& other) {
                     target_left ? std::span<const VecX>(&other.published[self.next_target % kRing].target, 1)
                                 : std::span<const VecX>(),
                     seen ? seen->charts : 0};
-  const int added = self.grower->grow(*self.tree, targets, self.counts);
+  const int added = self.grower->grow(*self.tree, targets, self.counts, *termination_);
   self.next_target += static_cast<long>(targets.used);
 
   const long mine = self.count.load(std::memory_order_relaxed);

@@ -80,13 +80,14 @@ int TreeGrower::draw_candidates(const MotionTree& tree, int from, const VecX& ta
   return simulated;
 }
 
-bool TreeGrower::extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated) {
+bool TreeGrower::extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated,
+                        const Termination& termination) {
   const double time = tree.direction() * problem_.planner.action_time;
   const int simulated = draw_candidates(tree, from, target);
   const double start_distance = metric_.distance(tree.state(from), target);
   best.distance = start_distance;
   bool found = false, whole = false, first = true;
-  for (int i = 0; i < simulated; ++i) {
+  for (int i = 0; i < simulated && !termination(); ++i) {
     const VecX& u = candidate_u_[order_[i]];
     // The same action from the same node runs the same motion (a saturated
     // steering action repeats whatever the target; only where it is cut
@@ -113,7 +114,7 @@ bool TreeGrower::extend(const MotionTree& tree, int from, const VecX& target, Mo
         best.distance = d;
         found = true;
       }
-      return !(found && d > start_distance);
+      return !(found && d > start_distance) && !termination();
     };
     const StepStatus status = integrator_.integrate_while(candidate_, u, time, elapsed, closest);
     // The best-predicted action that was simulated ran whole.
@@ -136,11 +137,11 @@ bool TreeGrower::extend(const MotionTree& tree, int from, const VecX& target, Mo
   return found;
 }
 
-int TreeGrower::grow(MotionTree& tree, OtherTree& other, SearchCounts& counts) {
+int TreeGrower::grow(MotionTree& tree, OtherTree& other, SearchCounts& counts, const Termination& termination) {
   ++extensions_;
   const VecX target = draw_target(other);
   const int near = counts.timed_nearest(tree, target);
-  if (!extend(tree, near, target, motion_, counts.repeated_motions)) return -1;
+  if (!extend(tree, near, target, motion_, counts.repeated_motions, termination)) return -1;
   // The same action from the same node ends in the same state (a saturated
   // steering action repeats whatever the target): a copy of a sibling would
   // add nothing but a second meeting as hopeless as the first.

@@ -7,6 +7,7 @@
 // each tree its own grower, on its own thread (docs/PLANNER.md, "Threads").
 
 #include <kinoatlas/collision/collision_checker.hpp>
+#include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/manifold/atlas.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/metric.hpp>
@@ -52,8 +53,10 @@ class TreeGrower {
 
   // One extension of `tree`: draws a target, extends the nearest node
   // towards it and adds the motion's end. Returns the new node, or -1 when
-  // none was added.
-  int grow(MotionTree& tree, OtherTree& other, SearchCounts& counts);
+  // none was added. `termination` is polled at every integration step: an
+  // extension of a large model (or among many obstacles) can take longer
+  // than the time left; once it says stop, the extension keeps what it has.
+  int grow(MotionTree& tree, OtherTree& other, SearchCounts& counts, const Termination& termination);
   // A target drawn from this grower's atlas for the other tree's grower.
   void draw_atlas_target(VecX& target) { target = atlas_.sample_target(rng_); }
 
@@ -81,7 +84,8 @@ class TreeGrower {
   // Simulates the candidates from node `from` and keeps the best motion in
   // `best`; false when none is added. Counts in `repeated` the candidates
   // not simulated because a child of the node was reached by that action.
-  bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated);
+  bool extend(const MotionTree& tree, int from, const VecX& target, Motion& best, long& repeated,
+              const Termination& termination);
 
   const Problem& problem_;
   const Model& model_;
