@@ -139,6 +139,42 @@ TEST(ProblemFiles, ThreadsAreOneToSixtyFour) {
   expect_plan_rejects(bad, "planner.threads", "must be an integer in [1, 64]");
 }
 
+// A chain of n actuated links, as a model file, and a problem from rest to
+// rest a little further on.
+std::string chain_problem(int n) {
+  std::string model = "name: chain\ngravity: [0.0, -9.80665]\nlinks:\n";
+  for (int i = 0; i < n; ++i)
+    model += "  - {name: l" + std::to_string(i) +
+             ", mass: 0.1, com: [0.05, 0.0], inertia: 0.0001, points: {a: [0.0, 0.0], b: [0.1, 0.0]}}\n";
+  model += "joints:\n";
+  for (int i = 0; i < n; ++i)
+    model += "  - {name: j" + std::to_string(i) + ", type: revolute, axis: +z, parent: " +
+             (i == 0 ? std::string("base, parent_point: [0.0, 0.0]") : "l" + std::to_string(i - 1) + ", parent_point: b") +
+             ", child: l" + std::to_string(i) +
+             ", child_point: a, damping: 0.1, velocity_limit: 10, actuated: true, effort_limit: 5}\n";
+  const std::string model_path = testing::test_dir() + "/chain.yaml";
+  std::ofstream(model_path) << model;
+  std::string rest, on;
+  for (int i = 0; i < n; ++i) rest += (i ? ", 0" : "0"), on += (i ? ", 0.1" : "0.1");
+  const std::string path = testing::test_dir() + "/chain_problem.yaml";
+  std::ofstream(path) << "model: " << model_path << "\nstart: {q: [" << rest << "], v: [" << rest << "]}\ngoal: {q: [" << on
+                      << "], v: [" << rest << "]}\ngoal_tolerance: 0.1\n";
+  return path;
+}
+
+// Every extension costs O(nq^3): a model too large to plan in any budget is
+// refused up front, naming the model and the bound; one at the bound loads.
+TEST(ProblemFiles, AModelTooLargeToPlanIsRefusedWithItsBound) {
+  EXPECT_NO_THROW(load_problem(chain_problem(kMaxPlanningJoints)));
+  try {
+    load_problem(chain_problem(kMaxPlanningJoints + 1));
+    ADD_FAILURE() << "a chain of " << kMaxPlanningJoints + 1 << " joints was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "model");
+    EXPECT_NE(std::string(e.what()).find(std::to_string(kMaxPlanningJoints)), std::string::npos) << e.what();
+  }
+}
+
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
   const std::string swing = testing::test_dir() + "/pendulum_swing.json";

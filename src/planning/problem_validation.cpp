@@ -128,6 +128,10 @@ void validate_problem(const Problem& p, const FieldLines& lines) {
   c.in_range(a.chart_error, 0.0, 10.0, "atlas.chart_error", true);
   c.in_range(a.chart_angle, 0.0, std::numbers::pi / 2, "atlas.chart_angle", true);
   c.int_range(a.max_charts, 2, 100000000, "atlas.max_charts");
+  if (p.model.nq() > kMaxPlanningJoints)
+    c.fail("model", fmt::format("{} joint coordinates, more than the {} a planned model may have (each extension "
+                                "costs O(n^3): docs/PROBLEM_FORMAT.md)",
+                                p.model.nq(), kMaxPlanningJoints));
   c.work_cell();
   c.state(p.start_q, p.start_v, "start");
   c.state(p.goal_q, p.goal_v, "goal");

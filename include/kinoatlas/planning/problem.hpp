@@ -41,6 +41,11 @@ struct GapClosingSettings {
 
 /// The most threads one plan may use (planner.threads).
 inline constexpr int kMaxPlannerThreads = 64;
+/// The most joint coordinates (nq) a planned model may have: every
+/// extension linearises the dynamics and solves a box-constrained quadratic
+/// in the actions, O(nq^3); a chain of 200 joints took about 4 s an
+/// extension, so that no budget would plan it (validate_problem, "model").
+inline constexpr int kMaxPlanningJoints = 128;
 
 struct PlannerSettings {
   bool bidirectional = true;
