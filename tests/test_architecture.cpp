@@ -11,8 +11,11 @@
 #include <cmath>
 #include <limits>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
+#include <regex>
 #include <stop_token>
 #include <type_traits>
 
@@ -56,6 +59,40 @@ TEST(Metric, IsTheReferencesWeightedWrappedDistance) {
   VecX q = testing::five_bar_start_q(), v = VecX::Zero(5), q_turned = q;
   q_turned[0] += 2.0 * std::numbers::pi;
   EXPECT_NEAR(metric.distance(q, v, q_turned, v), 0.0, 1e-12);
+}
+
+// Each layer includes only itself and the layers below it (docs/DESIGN.md:
+// core <- model <- collision <- manifold <- trajectory <- planning,
+// execution <- io <- view), in the public headers and in the sources.
+TEST(Layers, NoLayerIncludesOneAboveIt) {
+  namespace fs = std::filesystem;
+  const std::map<std::string, int> rank{{"core", 0},     {"model", 1},     {"collision", 2},
+                                        {"manifold", 3}, {"trajectory", 4}, {"planning", 5},
+                                        {"execution", 5}, {"io", 6},        {"view", 7}};
+  // <kinoatlas/X/...>, "X/...", "../X/...": the layer X included.
+  const std::regex include(R"(^\s*#\s*include\s*[<"](?:kinoatlas/)?(?:\.\./)*([a-z_]+)/)");
+  int files = 0;
+  for (const char* root : {"include/kinoatlas", "src"})
+    for (const auto& [layer, level] : rank) {
+      const fs::path dir = fs::path(testing::source_path(root)) / layer;
+      if (!fs::exists(dir)) continue;
+      for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+        const std::string ext = entry.path().extension().string();
+        if (!entry.is_regular_file() || (ext != ".hpp" && ext != ".cpp")) continue;
+        ++files;
+        std::ifstream in(entry.path());
+        std::string line;
+        for (int n = 1; std::getline(in, line); ++n) {
+          std::smatch m;
+          if (!std::regex_search(line, m, include)) continue;
+          const auto included = rank.find(m[1].str());
+          if (included == rank.end()) continue;
+          EXPECT_TRUE(included->second < level || included->first == layer)
+              << entry.path().string() << ":" << n << ": " << layer << " includes " << included->first;
+        }
+      }
+    }
+  EXPECT_GT(files, 100);  // the folders were found
 }
 
 TEST(PointIndex, NearestAndWithinAgreeWithBruteForce) {

@@ -3,7 +3,7 @@
 // Internal to the library: model and problem loaders share it.
 
 #include <kinoatlas/core/error.hpp>
-#include <kinoatlas/model/model.hpp>
+#include <kinoatlas/core/types.hpp>
 
 #include <yaml-cpp/yaml.h>
 

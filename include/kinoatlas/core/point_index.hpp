@@ -4,7 +4,7 @@
 /// the Euclidean distance: nanoflann's dynamic k-d tree over a flat array.
 /// Insertion is amortised O(log n) rebuilds; queries are sub-linear.
 
-#include <kinoatlas/model/model.hpp>
+#include <kinoatlas/core/types.hpp>
 
 #include <memory>
 #include <utility>
