@@ -9,7 +9,7 @@ PYTHON ?= /usr/bin/python3
 
 DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
-                  libbenchmark-dev doxygen chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
+                  libbenchmark-dev doxygen clang-format chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
                   pybind11-dev python3-dev python3-numpy python3-pytest \
                   libmujoco-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev

@@ -122,10 +122,14 @@ std::string one_line(const std::string& message) {
   out.reserve(message.size());
   for (const char c : message) {
     const auto byte = static_cast<unsigned char>(c);
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (byte < 0x20 || byte == 0x7f) out += fmt::format("\\x{:02x}", byte);
-    else out += c;
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\t')
+      out += "\\t";
+    else if (byte < 0x20 || byte == 0x7f)
+      out += fmt::format("\\x{:02x}", byte);
+    else
+      out += c;
   }
   return out;
 }
@@ -133,8 +137,7 @@ std::string one_line(const std::string& message) {
 PlannerKind planner_option(const std::string& name, const char* option) {
   PlannerKind kind;
   if (!parse_planner_kind(name, kind))
-    throw InputError("command line", 0, option,
-                     "unknown planner '" + name + "' (" + planner_kind_names() + ")");
+    throw InputError("command line", 0, option, "unknown planner '" + name + "' (" + planner_kind_names() + ")");
   try {
     require_planner_available(kind);
   } catch (const InputError& e) {

@@ -20,7 +20,7 @@ namespace kinoatlas::cli {
 
 // Exit codes (docs/CLI.md).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailed = 1;    // task not achieved
+inline constexpr int kExitFailed = 1;  // task not achieved
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitInternal = 3;
 
@@ -51,8 +51,7 @@ using OptionFields = std::vector<std::pair<std::string, std::string>>;  // field
 // The library's InputError about one of its settings (from `file`, "" for
 // settings not read from a file; a field listed in `options`) again, naming
 // the command-line option instead; any other error unchanged.
-[[noreturn]] void rethrow_as_option(const InputError& error, const OptionFields& options,
-                                    const std::string& file = "");
+[[noreturn]] void rethrow_as_option(const InputError& error, const OptionFields& options, const std::string& file = "");
 
 // validate_problem after the command line's overrides: a value out of its
 // range names the option that set it (`overrides`: the options given).

@@ -54,7 +54,8 @@ std::string saved_plan_path(const std::string& dir, const std::string& problem, 
 
 // The record beside the plans: DIR/bench.json, or DIR/bench_shard-K-of-N.json.
 std::string saved_record_path(const std::string& dir, BenchmarkShard shard) {
-  return shard.count == 1 ? dir + "/bench.json" : fmt::format("{}/bench_shard-{}-of-{}.json", dir, shard.index, shard.count);
+  return shard.count == 1 ? dir + "/bench.json"
+                          : fmt::format("{}/bench_shard-{}-of-{}.json", dir, shard.index, shard.count);
 }
 
 // The options that change the problem, applied and validated (naming the option).
@@ -73,8 +74,8 @@ void apply_overrides(Problem& problem, const BenchOptions& o) {
   if (o.margin) {
     problem.avoidance.margin = *o.margin;
     // The margin also decides whether the states are outside it.
-    overrides.insert(overrides.end(), {{"singularity_avoidance.margin", "--margin"}, {"start.q", "--margin"},
-                                       {"goal.q", "--margin"}});
+    overrides.insert(overrides.end(),
+                     {{"singularity_avoidance.margin", "--margin"}, {"start.q", "--margin"}, {"goal.q", "--margin"}});
   }
   if (o.max_nodes) {
     problem.planner.max_nodes = *o.max_nodes;
@@ -105,8 +106,8 @@ class Progress {
                              r.solved ? fmt::format(", {:.2f} s motion, check {}", r.duration,
                                                     r.check_passed ? "passed" : "FAILED")
                                       : "")
-              << fmt::format("[{}/{} runs, {} solved, {:.0f} s elapsed, about {:.0f} s left]", done_, total_,
-                             solved_, elapsed, left)
+              << fmt::format("[{}/{} runs, {} solved, {:.0f} s elapsed, about {:.0f} s left]", done_, total_, solved_,
+                             elapsed, left)
               << std::flush;
     if (done_ == total_) std::cerr << '\n';
   }
@@ -153,11 +154,13 @@ void require_distinct_names(const std::vector<std::string>& problems) {
       if (problem_name(problems[i]) == problem_name(problems[j]))
         throw InputError("command line", 0, "problem",
                          fmt::format("{} and {} have the same name; plans, logs and database rows are named "
-                                     "by it", problems[j], problems[i]));
+                                     "by it",
+                                     problems[j], problems[i]));
 }
 
 int run_bench(const BenchOptions& o) {
-  if (o.problems.empty()) throw InputError("command line", 0, "problem", "bench needs a problem file (or: bench merge DIR...)");
+  if (o.problems.empty())
+    throw InputError("command line", 0, "problem", "bench needs a problem file (or: bench merge DIR...)");
   const BenchmarkGrid grid{o.problems, planner_list(o.planners), parse_seeds(o.seeds, "--seeds")};
   const BenchmarkShard shard = parse_shard(o.shard, "--shard");
   require_distinct_names(grid.problems);
@@ -222,14 +225,17 @@ int run_merge(const MergeOptions& o) {
   if (!o.db.empty()) require_replaceable_database(o.db);
   const std::string tables = record_tables(merged);
   std::vector<OutputText> files = record_files(merged, o.json, o.db, o.ompl_log);
-  if (o.out.empty()) std::cout << tables;
-  else files.push_back({o.out, tables});
+  if (o.out.empty())
+    std::cout << tables;
+  else
+    files.push_back({o.out, tables});
   write_files_atomically(files);
   return kExitOk;
 }
 
 void add_merge(CLI::App& bench, MergeOptions& o) {
-  CLI::App* merge = bench.add_subcommand("merge", "Merge the records of bench --shard runs into one table and database.");
+  CLI::App* merge =
+      bench.add_subcommand("merge", "Merge the records of bench --shard runs into one table and database.");
   merge->add_option("dirs", o.dirs, "Directories of bench --save DIR (each with its bench*.json)")
       ->required()
       ->check(CLI::ExistingDirectory);
@@ -248,8 +254,7 @@ Command add_bench(CLI::App& app) {
   sub->add_option("problem", o->problems, "Problem files (YAML)");
   sub->add_option("--seeds", o->seeds, "Seeds: a range 1-20, a list 1,4,7, or both (default 1-20)");
   sub->add_option("--planners", o->planners,
-                  "Comma-separated planners to compare on the same seeds (default atlas-rrt): " +
-                      planner_kind_names());
+                  "Comma-separated planners to compare on the same seeds (default atlas-rrt): " + planner_kind_names());
   sub->add_option("--jobs", o->jobs, "Runs in parallel, 1 to 64 (default: the number of cores)")
       ->check(whole_number_in(1, kMaxBenchmarkJobs));
   sub->add_option("--time-limit", o->time_limit, "Wall-time limit per run in seconds, (0, 1e6]")
@@ -263,13 +268,11 @@ Command add_bench(CLI::App& app) {
                   "(DIR must exist)")
       ->check(CLI::ExistingDirectory);
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance, "Plan without singularity avoidance");
-  sub->add_option("--effort-limit", o->effort_limit,
-                  "Override every actuator's effort limit (a harder task), (0, 1e6]")
+  sub->add_option("--effort-limit", o->effort_limit, "Override every actuator's effort limit (a harder task), (0, 1e6]")
       ->check(positive_up_to(1e6));
   sub->add_option("--goal-tolerance", o->goal_tolerance, "Override the goal tolerance (metric units), (0, 1000]")
       ->check(positive_up_to(1e3));
-  sub->add_option("--margin", o->margin, "Override the singularity margin, [1e-6, 1000]")
-      ->check(number_in(1e-6, 1e3));
+  sub->add_option("--margin", o->margin, "Override the singularity margin, [1e-6, 1000]")->check(number_in(1e-6, 1e3));
   sub->add_option("--threads", o->threads,
                   fmt::format("Threads per atlas-rrt run (planner.threads), 1 to {}: 2 grow a search's two "
                               "trees at once, more race several searches; a run then takes this many cores "
@@ -278,8 +281,7 @@ Command add_bench(CLI::App& app) {
       ->check(whole_number_in(1, kMaxPlannerThreads));
   sub->add_option("--max-nodes", o->max_nodes, "Cap on the nodes of both trees together, 2 to 1e8")
       ->check(whole_number_in(2, 100000000));
-  sub->add_flag("--growth", o->growth,
-                "Also print how the time per iteration and the heap grow with the trees");
+  sub->add_flag("--growth", o->growth, "Also print how the time per iteration and the heap grow with the trees");
   add_merge(*sub, *m);
   CLI::App* merge = sub->get_subcommand("merge");
   return {sub, [o, m, merge] { return merge->parsed() ? run_merge(*m) : run_bench(*o); }};

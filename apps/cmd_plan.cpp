@@ -26,8 +26,8 @@ struct PlanOptions {
 };
 
 std::string progress_line(const PlannerStats& s) {
-  return fmt::format("{:7.1f} s  nodes {} + {}  charts {}  closest {:.4f}", s.planning_time_s,
-                     s.start_tree_nodes, s.goal_tree_nodes, s.charts, s.best_gap);
+  return fmt::format("{:7.1f} s  nodes {} + {}  charts {}  closest {:.4f}", s.planning_time_s, s.start_tree_nodes,
+                     s.goal_tree_nodes, s.charts, s.best_gap);
 }
 
 int run_plan(const PlanOptions& o) {
@@ -70,28 +70,27 @@ int run_plan(const PlanOptions& o) {
   write_plan(result, o.out);
 
   if (result.status != PlanStatus::solved) {
-    std::cerr << fmt::format("kinoatlas plan: {} [{}]; statistics in {}\n", result.message,
-                             progress_line(result.stats), o.out);
+    std::cerr << fmt::format("kinoatlas plan: {} [{}]; statistics in {}\n", result.message, progress_line(result.stats),
+                             o.out);
     return kExitFailed;
   }
   const Trajectory& t = result.trajectory;
   if (result.gap_closing && result.gap_closing->rejected_meetings > 0)
-    std::cerr << fmt::format("kinoatlas plan: the gaps of {} earlier meetings of the trees could not be closed "
-                             "({:.2f} s); the search went on\n",
-                             result.gap_closing->rejected_meetings, result.gap_closing->rejected_time_s);
+    std::cerr << fmt::format(
+        "kinoatlas plan: the gaps of {} earlier meetings of the trees could not be closed "
+        "({:.2f} s); the search went on\n",
+        result.gap_closing->rejected_meetings, result.gap_closing->rejected_time_s);
   const PlannerStats& s = result.stats;
   const int searches = search_count(problem.planner);
-  const std::string seed =
-      searches > 1   ? fmt::format("seed {}; {} threads, {} searches, the winner's seed {}", s.seed, s.threads,
-                                   searches, s.search_seed)
-      : s.threads > 1 ? fmt::format("seed {}; {} threads, a tree on each", s.seed, s.threads)
-                      : fmt::format("seed {}", s.seed);
-  std::cerr << fmt::format("kinoatlas plan: solved in {:.2f} s ({}): {:.2f} s motion, {} samples, "
-                           "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
-                           result.stats.planning_time_s, seed, t.samples.back().t,
-                           t.samples.size(), result.stats.nodes, result.stats.charts,
-                           t.junction ? t.junction->gap : 0.0,
-                           o.out);
+  const std::string seed = searches > 1 ? fmt::format("seed {}; {} threads, {} searches, the winner's seed {}", s.seed,
+                                                      s.threads, searches, s.search_seed)
+                           : s.threads > 1 ? fmt::format("seed {}; {} threads, a tree on each", s.seed, s.threads)
+                                           : fmt::format("seed {}", s.seed);
+  std::cerr << fmt::format(
+      "kinoatlas plan: solved in {:.2f} s ({}): {:.2f} s motion, {} samples, "
+      "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
+      result.stats.planning_time_s, seed, t.samples.back().t, t.samples.size(), result.stats.nodes, result.stats.charts,
+      t.junction ? t.junction->gap : 0.0, o.out);
   return kExitOk;
 }
 

@@ -25,10 +25,12 @@ std::string numbers(const VecX& x) {
 // they can be pasted back (task-space states become q and v).
 void print_states(const Problem& p) {
   std::cout << fmt::format("# {} coordinates: {}\n", p.model.name, fmt::join(p.model.coordinate_names(), ", "));
-  const struct { const char* key; const VecX& q; const VecX& v; } states[] = {
-      {"start", p.start_q, p.start_v}, {"goal", p.goal_q, p.goal_v}};
-  for (const auto& s : states)
-    std::cout << s.key << ":\n  q: " << numbers(s.q) << "\n  v: " << numbers(s.v) << "\n";
+  const struct {
+    const char* key;
+    const VecX& q;
+    const VecX& v;
+  } states[] = {{"start", p.start_q, p.start_v}, {"goal", p.goal_q, p.goal_v}};
+  for (const auto& s : states) std::cout << s.key << ":\n  q: " << numbers(s.q) << "\n  v: " << numbers(s.v) << "\n";
 }
 
 int run_problem(const ProblemOptions& o) {
@@ -37,8 +39,8 @@ int run_problem(const ProblemOptions& o) {
   std::cout << fmt::format(
       "kinoatlas problem {}: model '{}' ({}, {} coordinates, {} loop(s): {} of {} closure rows "
       "independent, {} degree(s) of freedom, {} actuated)\n",
-      o.problem, p.model.name, p.model.spatial ? "spatial" : "planar", p.model.nq(),
-      p.model.loops.size(), p.model.ne(), rows, p.model.dof(), p.model.na());
+      o.problem, p.model.name, p.model.spatial ? "spatial" : "planar", p.model.nq(), p.model.loops.size(), p.model.ne(),
+      rows, p.model.dof(), p.model.na());
   if (o.print_states) print_states(p);
   return kExitOk;
 }

@@ -25,13 +25,9 @@ struct RenderOptions {
   int samples = ReachableRegionSettings{}.configuration_samples;
 };
 
-std::string extension_of(const std::string& path) {
-  return std::filesystem::path(path).extension().string();
-}
+std::string extension_of(const std::string& path) { return std::filesystem::path(path).extension().string(); }
 
-void wrote(const std::string& what, const std::string& path) {
-  std::cout << what << ": " << path << '\n';
-}
+void wrote(const std::string& what, const std::string& path) { std::cout << what << ": " << path << '\n'; }
 
 // --plot KIND or KIND=FILE: the kind and the file it is written to.
 std::pair<std::string, std::string> plot_output(const std::string& plot, const std::string& out) {
@@ -59,8 +55,8 @@ int run_render(const RenderOptions& o) {
   const Trajectory& trajectory = file.trajectory;
   std::vector<OutputText> outputs;
   try {
-    outputs.push_back({o.out, render_figure(problem, trajectory, file.stats ? &*file.stats : nullptr, ext,
-                                            {o.frames, o.samples})});
+    outputs.push_back(
+        {o.out, render_figure(problem, trajectory, file.stats ? &*file.stats : nullptr, ext, {o.frames, o.samples})});
   } catch (const InputError& e) {
     rethrow_as_option(e, {{"frames", "--frames"}, {"samples", "--samples"}});
   }
@@ -90,8 +86,9 @@ int run_workspace(const WorkspaceOptions& o) {
   if (!o.obstacles.empty()) {
     const Problem cell = load_problem(o.obstacles);
     if (cell.model.name != model.name)
-      throw InputError("command line", 0, "--obstacles",
-                       fmt::format("'{}' is a problem for model '{}', not '{}'", o.obstacles, cell.model.name, model.name));
+      throw InputError(
+          "command line", 0, "--obstacles",
+          fmt::format("'{}' is a problem for model '{}', not '{}'", o.obstacles, cell.model.name, model.name));
     obstacles = cell.obstacles;
     inputs = problem_inputs(cell);
     inputs.push_back(model.source);
@@ -103,9 +100,7 @@ int run_workspace(const WorkspaceOptions& o) {
   write_file_atomically(o.out, render_workspace_svg(model, workspace, obstacles));
   std::size_t points = 0;
   for (const SingularityLocus& locus : workspace.loci) points += locus.points.size();
-  wrote(fmt::format("workspace ({} singular points in {} working mode(s))", points,
-                    workspace.loci.size()),
-        o.out);
+  wrote(fmt::format("workspace ({} singular points in {} working mode(s))", points, workspace.loci.size()), o.out);
   return kExitOk;
 }
 
@@ -113,8 +108,8 @@ int run_workspace(const WorkspaceOptions& o) {
 
 Command add_render(CLI::App& app) {
   auto o = std::make_shared<RenderOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "render", "Draw a trajectory: a self-contained page (.html) or a strip of snapshots (.svg).");
+  CLI::App* sub =
+      app.add_subcommand("render", "Draw a trajectory: a self-contained page (.html) or a strip of snapshots (.svg).");
   sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
   sub->add_option("trajectory", o->trajectory, "Trajectory file (JSON)")->required();
   sub->add_option("--out", o->out, "Output: .html for the page, .svg for the strip")->required();
@@ -131,8 +126,8 @@ Command add_render(CLI::App& app) {
 
 Command add_workspace(CLI::App& app) {
   auto o = std::make_shared<WorkspaceOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "workspace", "Draw a model's end-effector workspace and forward-singularity loci (.svg).");
+  CLI::App* sub =
+      app.add_subcommand("workspace", "Draw a model's end-effector workspace and forward-singularity loci (.svg).");
   sub->add_option("model", o->model, "Mechanism file (YAML)")->required();
   sub->add_option("--out", o->out, "Output figure (.svg)")->required();
   sub->add_option("--obstacles", o->obstacles, "Also draw the obstacles of this problem file (of the same model)");

@@ -54,12 +54,12 @@ int run_simulate(const SimulateOptions& o) {
   write_files_atomically(outputs);
   const double t_end = trajectory.samples.back().t;
   if (!result.completed) {
-    std::cerr << fmt::format("kinoatlas simulate: stopped at t = {:.3f} s: {} (trajectory so far in {})\n",
-                             t_end, result.message, o.out);
+    std::cerr << fmt::format("kinoatlas simulate: stopped at t = {:.3f} s: {} (trajectory so far in {})\n", t_end,
+                             result.message, o.out);
     return kExitFailed;
   }
-  std::cerr << fmt::format("kinoatlas simulate: {} samples over {:.3f} s written to {}\n",
-                           trajectory.samples.size(), t_end, o.out);
+  std::cerr << fmt::format("kinoatlas simulate: {} samples over {:.3f} s written to {}\n", trajectory.samples.size(),
+                           t_end, o.out);
   return kExitOk;
 }
 
@@ -67,16 +67,15 @@ int run_simulate(const SimulateOptions& o) {
 
 Command add_simulate(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "simulate", "Simulate the mechanism under constant actuator forces from a given state.");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "Simulate the mechanism under constant actuator forces from a given state.");
   sub->add_option("model", o->model, "Mechanism file (YAML)")->required();
   sub->add_option("--q", o->q, "Initial joint positions, comma-separated, in joint order")->required();
   sub->add_option("--v", o->v, "Initial joint velocities, comma-separated (default 0)");
   sub->add_option("--u", o->u,
                   "Constant actuator forces/torques, comma-separated, in the order of the "
                   "actuated joints (default 0)");
-  sub->add_option("--duration", o->duration, "Simulated time in seconds, (0, 1e4]")
-      ->required();
+  sub->add_option("--duration", o->duration, "Simulated time in seconds, (0, 1e4]")->required();
   sub->add_option("--step", o->step, "Integration step in seconds, [1e-5, 0.05] (default 0.01)");
 
   sub->add_option("--out", o->out, "Trajectory output (JSON, kinoatlas.trajectory.v1)")->required();
@@ -90,8 +89,7 @@ Command add_simulate(CLI::App& app) {
       ->check(number_in(1e-6, 1e3));
   sub->add_flag("--no-singularity-avoidance", o->no_avoidance,
                 "Simulate on (q, v) without the b det(Phi_r) = 1 equation");
-  sub->add_flag("--project", o->force_projection,
-                "Project a state that is off the manifold instead of rejecting it");
+  sub->add_flag("--project", o->force_projection, "Project a state that is off the manifold instead of rejecting it");
   return {sub, [o] { return run_simulate(*o); }};
 }
 

@@ -35,8 +35,12 @@ int run_track(const TrackOptions& o, bool feedback) {
                                  problem.collisions);
     result = track(problem.model, plan, *robot, settings);
   } catch (const InputError& e) {
-    rethrow_as_option(e, {{"engine", "--engine"}, {"initial_error", "--initial-error"}, {"step", "--step"},
-                          {"kp", "--kp"}, {"kd", "--kd"}, {"sensor_noise", "--sensor-noise"}});
+    rethrow_as_option(e, {{"engine", "--engine"},
+                          {"initial_error", "--initial-error"},
+                          {"step", "--step"},
+                          {"kp", "--kp"},
+                          {"kd", "--kd"},
+                          {"sensor_noise", "--sensor-noise"}});
   }
   write_tracking(result, o.out);
   const TrackingReport& r = result.report;
@@ -44,8 +48,8 @@ int run_track(const TrackOptions& o, bool feedback) {
       "kinoatlas {} on {} ({} steps, mass error {:+.0f}%): max error {:.3g} rad (rms {:.3g}, final "
       "{:.3g}), all joints {:.3g} rad, rates {:.3g} rad/s; max |u|/limit {:.2f}, saturated {:.1f}% of "
       "steps; min |det(Phi_r)| {:.4f}; loop residual <= {:.2g} m; written to {}\n",
-      feedback ? "track" : "replay", robot->name(), r.steps, 100 * o.mass_error, r.max_error,
-      r.rms_error, r.final_error, r.max_full_error, r.max_velocity_error, r.max_effort_ratio,
+      feedback ? "track" : "replay", robot->name(), r.steps, 100 * o.mass_error, r.max_error, r.rms_error,
+      r.final_error, r.max_full_error, r.max_velocity_error, r.max_effort_ratio,
       r.steps > 0 ? 100.0 * r.saturated_steps / r.steps : 0.0, r.min_abs_det, r.max_loop_residual, o.out);
   if (!r.message.empty()) {
     std::cerr << "kinoatlas " << (feedback ? "track" : "replay") << ": " << r.message << '\n';
@@ -56,10 +60,10 @@ int run_track(const TrackOptions& o, bool feedback) {
 
 Command add_execution(CLI::App& app, bool feedback) {
   auto o = std::make_shared<TrackOptions>();
-  CLI::App* sub = app.add_subcommand(
-      feedback ? "track" : "replay",
-      feedback ? "Execute a plan with computed-torque control, sensing only the actuated joints."
-               : "Apply a plan's actions open loop to a simulated robot.");
+  CLI::App* sub =
+      app.add_subcommand(feedback ? "track" : "replay",
+                         feedback ? "Execute a plan with computed-torque control, sensing only the actuated joints."
+                                  : "Apply a plan's actions open loop to a simulated robot.");
   sub->add_option("problem", o->problem, "Problem file (YAML)")->required();
   sub->add_option("trajectory", o->trajectory, "Plan (JSON)")->required();
   sub->add_option("--out", o->out, "Executed trajectory (JSON)")->required();
@@ -67,8 +71,7 @@ Command add_execution(CLI::App& app, bool feedback) {
   sub->add_option("--mass-error", o->mass_error,
                   "Scale every mass and inertia of the simulated robot by 1 + this (e.g. 0.1), [-0.9, 10]")
       ->check(number_in(kMinMassError, kMaxMassError));
-  sub->add_option("--step", o->settings.step,
-                  "Simulation (and control) step in seconds, [1e-5, 0.01] (default 0.001)");
+  sub->add_option("--step", o->settings.step, "Simulation (and control) step in seconds, [1e-5, 0.01] (default 0.001)");
 
   sub->add_option("--initial-error", o->settings.initial_error,
                   "Offset of every actuated joint at the start, rad or m, [-1, 1] (default 0)");

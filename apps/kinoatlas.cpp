@@ -13,14 +13,14 @@
 
 int main(int argc, char** argv) {
   using namespace kinoatlas::cli;
-  CLI::App app{"kinoatlas: dynamic motion planning for closed-chain robots that never crosses a "
-               "forward singularity.\nExit codes: 0 success, 1 task not achieved, 2 bad input, "
-               "3 internal error."};
+  CLI::App app{
+      "kinoatlas: dynamic motion planning for closed-chain robots that never crosses a "
+      "forward singularity.\nExit codes: 0 success, 1 task not achieved, 2 bad input, "
+      "3 internal error."};
   app.set_version_flag("--version", std::string("kinoatlas ") + kinoatlas::library_version());
   app.require_subcommand(1);
-  const Command commands[] = {add_simulate(app), add_plan(app), add_check(app), add_bench(app),
-                              add_render(app), add_workspace(app), add_track(app),
-                              add_replay(app), add_problem(app)};
+  const Command commands[] = {add_simulate(app),  add_plan(app),  add_check(app),  add_bench(app),  add_render(app),
+                              add_workspace(app), add_track(app), add_replay(app), add_problem(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -24,10 +24,11 @@ using namespace kinoatlas;
 
 struct FiveBar {
   Model model = load_model(KINOATLAS_SOURCE_DIR "/models/five_bar.yaml");
-  VecX q = (VecX(5) << -2.2003289671234887, 0.9766878207847952, 2.3840215553861461,
-            1.0078742071966940, -2.1682546162441461).finished();
-  VecX v = (VecX(5) << -1.430612088309548, -8.236934400988266, 4.818671465738205,
-            -0.984895566039733, 5.833770589599342).finished();
+  VecX q =
+      (VecX(5) << -2.2003289671234887, 0.9766878207847952, 2.3840215553861461, 1.0078742071966940, -2.1682546162441461)
+          .finished();
+  VecX v = (VecX(5) << -1.430612088309548, -8.236934400988266, 4.818671465738205, -0.984895566039733, 5.833770589599342)
+               .finished();
   VecX u = (VecX(2) << 3.0, -4.0).finished();
 };
 
@@ -62,16 +63,16 @@ BENCHMARK(BM_ForwardDynamicsThreeRrr);
 // walked in SE(3).
 void BM_ForwardDynamicsDelta(benchmark::State& state) {
   static const Model model = load_model(KINOATLAS_SOURCE_DIR "/models/delta.yaml");
-  const VecX q = (VecX(15) << 0.7357582625527479, -0.094486162220787429, -0.30469265401539741,
-                  0.30469265401539741, -0.64127210033196047, 1.0171624825371453,
-                  -0.19742214298923055, 0.150568272776686, -0.150568272776686,
-                  -0.8197403395479147, 0.40265893676495357, 0.014082842004297658,
-                  0.15056827277668602, -0.15056827277668602, -0.41674177876925123).finished();
-  const VecX v = (VecX(15) << -0.60089559744680443, 0.21059633174003164, 0.0, 0.0,
-                  0.3902992657067727, 0.23873121153261675, -0.089856719304171037,
-                  -0.43796787185523817, 0.43796787185523817, -0.14887449222844573,
-                  0.33381508728336229, -0.10021855419428681, 0.43796787185523817,
-                  -0.43796787185523817, -0.23359653308907544).finished();
+  const VecX q = (VecX(15) << 0.7357582625527479, -0.094486162220787429, -0.30469265401539741, 0.30469265401539741,
+                  -0.64127210033196047, 1.0171624825371453, -0.19742214298923055, 0.150568272776686, -0.150568272776686,
+                  -0.8197403395479147, 0.40265893676495357, 0.014082842004297658, 0.15056827277668602,
+                  -0.15056827277668602, -0.41674177876925123)
+                     .finished();
+  const VecX v =
+      (VecX(15) << -0.60089559744680443, 0.21059633174003164, 0.0, 0.0, 0.3902992657067727, 0.23873121153261675,
+       -0.089856719304171037, -0.43796787185523817, 0.43796787185523817, -0.14887449222844573, 0.33381508728336229,
+       -0.10021855419428681, 0.43796787185523817, -0.43796787185523817, -0.23359653308907544)
+          .finished();
   const VecX u = (VecX(3) << 1.0, -2.0, 3.0).finished();
   DynamicsData data(model);
   for (auto _ : state) benchmark::DoNotOptimize(forward_dynamics(model, q, v, u, data).data());
@@ -156,8 +157,8 @@ void BM_LinearisedSteering(benchmark::State& state) {
   const StateMetric metric(m.manifold);
   LinearisedSteering steering(m.f.model, metric);
   const VecX target = m.manifold.compose(
-      (VecX(5) << 1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651,
-       1.6232703534308268).finished(),
+      (VecX(5) << 1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651, 1.6232703534308268)
+          .finished(),
       VecX::Zero(5), 0.0);
   VecX u;
   for (auto _ : state) {
@@ -215,7 +216,6 @@ void BM_ApproachSpeed(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cell.checker.approach_speed(cell.f.q, cell.f.v));
 }
 BENCHMARK(BM_ApproachSpeed);
-
 
 // One 0.1 s action with the default step (0.01 s), as the planner does it;
 // the second argument 0 turns the local error control off (its peer).
@@ -302,8 +302,7 @@ void BM_TreeNearest(benchmark::State& state) {
   const MatX angle_map = MatX::Random(5, 2), rate_map = 10.0 * MatX::Random(5, 2);
   auto random_state = [&] {
     VecX x(11);
-    x << 3.0 * angle_map * Eigen::Vector2d(unit(rng), unit(rng)),
-        rate_map * Eigen::Vector2d(unit(rng), unit(rng)), 1.0;
+    x << 3.0 * angle_map * Eigen::Vector2d(unit(rng), unit(rng)), rate_map * Eigen::Vector2d(unit(rng), unit(rng)), 1.0;
     return x;
   };
   MotionTree tree(metric, +1, 11, 2);

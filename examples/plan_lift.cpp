@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
     }
     const Trajectory& t = result.trajectory;
     fmt::print("solved in {:.2f} s: {} nodes, {} charts, a {:.2f} s motion in {} samples\n",
-               result.stats.planning_time_s, result.stats.nodes, result.stats.charts,
-               t.samples.back().t, t.samples.size());
+               result.stats.planning_time_s, result.stats.nodes, result.stats.charts, t.samples.back().t,
+               t.samples.size());
     const CheckReport report = check_trajectory(problem, t);
     fmt::print("{}", format_report(report, problem));
     write_plan(result, "lift.json");

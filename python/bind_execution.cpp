@@ -60,8 +60,9 @@ void bind_results(py::module_& m) {
       .def_readonly("completed", &SimulationResult::completed)
       .def_readonly("message", &SimulationResult::message)
       .def_readonly("charts", &SimulationResult::charts)
-      .def("save", [](const SimulationResult& r, const std::string& path) { write_simulation(r, path); },
-           py::arg("path"));
+      .def(
+          "save", [](const SimulationResult& r, const std::string& path) { write_simulation(r, path); },
+          py::arg("path"));
   py::class_<TrackingReport>(m, "TrackingReport", "Errors of the executed motion against the plan.")
       .def_readonly("steps", &TrackingReport::steps)
       .def_readonly("saturated_steps", &TrackingReport::saturated_steps)
@@ -80,8 +81,8 @@ void bind_results(py::module_& m) {
       .def_readonly("report", &TrackingResult::report)
       .def_readonly("engine", &TrackingResult::engine)
       .def_property_readonly("completed", &TrackingResult::completed)
-      .def("save", [](const TrackingResult& r, const std::string& path) { write_tracking(r, path); },
-           py::arg("path"));
+      .def(
+          "save", [](const TrackingResult& r, const std::string& path) { write_tracking(r, path); }, py::arg("path"));
 }
 
 }  // namespace
@@ -89,38 +90,39 @@ void bind_results(py::module_& m) {
 void bind_execution(py::module_& m) {
   bind_results(m);
   const SingularityAvoidance avoidance;
-  m.def("simulate", &simulate_from_python, py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("u"),
-        py::kw_only(), py::arg("duration") = 1.0, py::arg("step") = 0.01, py::arg("method") = "rk4",
+  m.def("simulate", &simulate_from_python, py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("u"), py::kw_only(),
+        py::arg("duration") = 1.0, py::arg("step") = 0.01, py::arg("method") = "rk4",
         py::arg("singularity_avoidance") = avoidance.enabled, py::arg("margin") = avoidance.margin,
         py::arg("force_projection") = false,
         "(q0, v0) must lie on the manifold (InputError otherwise, unless force_projection). "
         "Forward dynamics under a constant action on the state manifold, one sample per step.");
   const TrackingSettings tracking;
   for (const bool feedback : {true, false}) {
-    m.def(feedback ? "track" : "replay",
-          [feedback](const Problem& problem, const Trajectory& plan, const std::string& engine, double mass_error,
-                     double kp, double kd, double step, double initial_error, double sensor_noise,
-                     std::uint64_t seed) {
-            return execute(problem, plan, feedback, engine, mass_error,
-                           {feedback, kp, kd, step, initial_error, sensor_noise, seed});
-          },
-          py::arg("problem"), py::arg("plan"), py::kw_only(), py::arg("engine") = "kinoatlas",
-          py::arg("mass_error") = 0.0, py::arg("kp") = tracking.kp, py::arg("kd") = tracking.kd,
-          py::arg("step") = tracking.step, py::arg("initial_error") = tracking.initial_error,
-          py::arg("sensor_noise") = tracking.sensor_noise, py::arg("seed") = tracking.seed,
-          feedback ? "Executes the plan with computed-torque feedback on a simulated robot (kinoatlas or mujoco)."
-                   : "Replays the plan's actions open loop on a simulated robot (kinoatlas or mujoco).");
+    m.def(
+        feedback ? "track" : "replay",
+        [feedback](const Problem& problem, const Trajectory& plan, const std::string& engine, double mass_error,
+                   double kp, double kd, double step, double initial_error, double sensor_noise, std::uint64_t seed) {
+          return execute(problem, plan, feedback, engine, mass_error,
+                         {feedback, kp, kd, step, initial_error, sensor_noise, seed});
+        },
+        py::arg("problem"), py::arg("plan"), py::kw_only(), py::arg("engine") = "kinoatlas",
+        py::arg("mass_error") = 0.0, py::arg("kp") = tracking.kp, py::arg("kd") = tracking.kd,
+        py::arg("step") = tracking.step, py::arg("initial_error") = tracking.initial_error,
+        py::arg("sensor_noise") = tracking.sensor_noise, py::arg("seed") = tracking.seed,
+        feedback ? "Executes the plan with computed-torque feedback on a simulated robot (kinoatlas or mujoco)."
+                 : "Replays the plan's actions open loop on a simulated robot (kinoatlas or mujoco).");
   }
   m.def("engine_available", &engine_available, py::arg("engine"), "Whether this build has the simulated robot.");
-  m.def("render",
-        [](const Problem& problem, const Trajectory& trajectory, const std::string& path, int frames, int samples) {
-          py::gil_scoped_release release;
-          const std::string extension = std::filesystem::path(path).extension().string();
-          write_file_atomically(path, render_figure(problem, trajectory, nullptr, extension, {frames, samples}));
-        },
-        py::arg("problem"), py::arg("trajectory"), py::arg("path"), py::kw_only(), py::arg("frames") = 8,
-        py::arg("samples") = RenderSettings{}.samples,
-        "Writes the page (.html) or the strip of snapshots (.svg) of a trajectory, as `kinoatlas render`.");
+  m.def(
+      "render",
+      [](const Problem& problem, const Trajectory& trajectory, const std::string& path, int frames, int samples) {
+        py::gil_scoped_release release;
+        const std::string extension = std::filesystem::path(path).extension().string();
+        write_file_atomically(path, render_figure(problem, trajectory, nullptr, extension, {frames, samples}));
+      },
+      py::arg("problem"), py::arg("trajectory"), py::arg("path"), py::kw_only(), py::arg("frames") = 8,
+      py::arg("samples") = RenderSettings{}.samples,
+      "Writes the page (.html) or the strip of snapshots (.svg) of a trajectory, as `kinoatlas render`.");
 }
 
 }  // namespace kinoatlas::python

@@ -43,44 +43,62 @@ void bind_model(py::module_& m) {
   m.def("parse_model", &parse_model, py::arg("text"), py::arg("name") = "<string>",
         "A model from YAML text; `name` is the file name errors give.");
 
-  m.def("forward_dynamics", [](const Model& model, const VecX& q, const VecX& v, const VecX& u) {
+  m.def(
+      "forward_dynamics",
+      [](const Model& model, const VecX& q, const VecX& v, const VecX& u) {
         require_size(q, model.nq(), "q");
         require_size(v, model.nq(), "v");
         require_size(u, model.na(), "u");
         DynamicsData data(model);
         return VecX(forward_dynamics(model, q, v, u, data));
-      }, py::arg("model"), py::arg("q"), py::arg("v"), py::arg("u"),
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("u"),
       "ddq = f(q, v, u) of the constrained system (NumericalError where it is singular).");
-  m.def("inverse_dynamics", [](const Model& model, const VecX& q, const VecX& v, const VecX& ddq) {
+  m.def(
+      "inverse_dynamics",
+      [](const Model& model, const VecX& q, const VecX& v, const VecX& ddq) {
         require_size(q, model.nq(), "q");
         require_size(v, model.nq(), "v");
         require_size(ddq, model.nq(), "ddq");
         DynamicsData data(model);
         return VecX(inverse_dynamics(model, q, v, ddq, data));
-      }, py::arg("model"), py::arg("q"), py::arg("v"), py::arg("ddq"),
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("ddq"),
       "The actions u that give (q, v) the (consistent) acceleration ddq.");
-  m.def("closure", [](const Model& model, const VecX& q) {
+  m.def(
+      "closure",
+      [](const Model& model, const VecX& q) {
         require_size(q, model.nq(), "q");
         ClosureData data(model);
         compute_closure(model, q, nullptr, ClosureOrder::residual, data);
         return VecX(data.phi);
-      }, py::arg("model"), py::arg("q"), "The loop-closure residual Phi(q) (3 rows per loop).");
-  m.def("singularity_function", [](const Model& model, const VecX& q) {
+      },
+      py::arg("model"), py::arg("q"), "The loop-closure residual Phi(q) (3 rows per loop).");
+  m.def(
+      "singularity_function",
+      [](const Model& model, const VecX& q) {
         require_size(q, model.nq(), "q");
         DynamicsData data(model);
         return singularity_function(model, q, data);
-      }, py::arg("model"), py::arg("q"), "det(Phi_r(q)); zero at a forward singularity.");
-  m.def("kinetic_energy", [](const Model& model, const VecX& q, const VecX& v) {
+      },
+      py::arg("model"), py::arg("q"), "det(Phi_r(q)); zero at a forward singularity.");
+  m.def(
+      "kinetic_energy",
+      [](const Model& model, const VecX& q, const VecX& v) {
         require_size(q, model.nq(), "q");
         require_size(v, model.nq(), "v");
         DynamicsData data(model);
         return kinetic_energy(model, q, v, data);
-      }, py::arg("model"), py::arg("q"), py::arg("v"));
-  m.def("potential_energy", [](const Model& model, const VecX& q) {
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"));
+  m.def(
+      "potential_energy",
+      [](const Model& model, const VecX& q) {
         require_size(q, model.nq(), "q");
         DynamicsData data(model);
         return potential_energy(model, q, data);
-      }, py::arg("model"), py::arg("q"));
+      },
+      py::arg("model"), py::arg("q"));
 }
 
 }  // namespace kinoatlas::python

@@ -45,34 +45,51 @@ void bind_problem(py::module_& m) {
         for (const Obstacle& o : p.obstacles) names.push_back(o.name);
         return names;
       });
-  setting<std::uint64_t>(c, "seed", [](Problem& p) -> std::uint64_t& { return p.planner.seed; }, "planner.seed");
-  setting<double>(c, "time_limit", [](Problem& p) -> double& { return p.planner.time_limit; }, "planner.time_limit, s");
-  setting<int>(c, "max_nodes", [](Problem& p) -> int& { return p.planner.max_nodes; }, "planner.max_nodes");
-  setting<int>(c, "threads", [](Problem& p) -> int& { return p.planner.threads; },
-               "planner.threads, threads for one plan (2: a tree on each; more: several searches race)");
-  setting<double>(c, "action_time", [](Problem& p) -> double& { return p.planner.action_time; }, "planner.action_time, s");
-  setting<int>(c, "simulated_actions", [](Problem& p) -> int& { return p.planner.simulated_actions; },
-               "planner.simulated_actions: steered candidates simulated per extension, 0 all");
-  setting<bool>(c, "always_extend", [](Problem& p) -> bool& { return p.planner.always_extend; },
-                "planner.always_extend: an extension coming no closer still adds its action's end state");
-  setting<double>(c, "effort_reserve", [](Problem& p) -> double& { return p.planner.effort_reserve; },
-                  "planner.effort_reserve, share of every effort limit left unused");
-  setting<double>(c, "goal_bias", [](Problem& p) -> double& { return p.planner.goal_bias; }, "planner.goal_bias");
-  setting<double>(c, "connect_bias", [](Problem& p) -> double& { return p.planner.connect_bias; }, "planner.connect_bias");
-  setting<bool>(c, "bidirectional", [](Problem& p) -> bool& { return p.planner.bidirectional; }, "planner.bidirectional");
-  setting<bool>(c, "close_gap", [](Problem& p) -> bool& { return p.planner.close_gap; }, "planner.close_gap");
-  setting<double>(c, "step", [](Problem& p) -> double& { return p.planner.integration.step; }, "planner.step, s");
-  setting<double>(c, "goal_tolerance", [](Problem& p) -> double& { return p.goal_tolerance; }, "goal.tolerance (metric)");
-  setting<bool>(c, "singularity_avoidance", [](Problem& p) -> bool& { return p.avoidance.enabled; },
-                "singularity_avoidance.enabled");
-  setting<double>(c, "margin", [](Problem& p) -> double& { return p.avoidance.margin; },
-                  "singularity_avoidance.margin: |det(Phi_r)| kept above it");
-  setting<double>(c, "clearance", [](Problem& p) -> double& { return p.collisions.clearance; }, "collisions.clearance, m");
+  setting<std::uint64_t>(
+      c, "seed", [](Problem& p) -> std::uint64_t& { return p.planner.seed; }, "planner.seed");
+  setting<double>(
+      c, "time_limit", [](Problem& p) -> double& { return p.planner.time_limit; }, "planner.time_limit, s");
+  setting<int>(
+      c, "max_nodes", [](Problem& p) -> int& { return p.planner.max_nodes; }, "planner.max_nodes");
+  setting<int>(
+      c, "threads", [](Problem& p) -> int& { return p.planner.threads; },
+      "planner.threads, threads for one plan (2: a tree on each; more: several searches race)");
+  setting<double>(
+      c, "action_time", [](Problem& p) -> double& { return p.planner.action_time; }, "planner.action_time, s");
+  setting<int>(
+      c, "simulated_actions", [](Problem& p) -> int& { return p.planner.simulated_actions; },
+      "planner.simulated_actions: steered candidates simulated per extension, 0 all");
+  setting<bool>(
+      c, "always_extend", [](Problem& p) -> bool& { return p.planner.always_extend; },
+      "planner.always_extend: an extension coming no closer still adds its action's end state");
+  setting<double>(
+      c, "effort_reserve", [](Problem& p) -> double& { return p.planner.effort_reserve; },
+      "planner.effort_reserve, share of every effort limit left unused");
+  setting<double>(
+      c, "goal_bias", [](Problem& p) -> double& { return p.planner.goal_bias; }, "planner.goal_bias");
+  setting<double>(
+      c, "connect_bias", [](Problem& p) -> double& { return p.planner.connect_bias; }, "planner.connect_bias");
+  setting<bool>(
+      c, "bidirectional", [](Problem& p) -> bool& { return p.planner.bidirectional; }, "planner.bidirectional");
+  setting<bool>(
+      c, "close_gap", [](Problem& p) -> bool& { return p.planner.close_gap; }, "planner.close_gap");
+  setting<double>(
+      c, "step", [](Problem& p) -> double& { return p.planner.integration.step; }, "planner.step, s");
+  setting<double>(
+      c, "goal_tolerance", [](Problem& p) -> double& { return p.goal_tolerance; }, "goal.tolerance (metric)");
+  setting<bool>(
+      c, "singularity_avoidance", [](Problem& p) -> bool& { return p.avoidance.enabled; },
+      "singularity_avoidance.enabled");
+  setting<double>(
+      c, "margin", [](Problem& p) -> double& { return p.avoidance.margin; },
+      "singularity_avoidance.margin: |det(Phi_r)| kept above it");
+  setting<double>(
+      c, "clearance", [](Problem& p) -> double& { return p.collisions.clearance; }, "collisions.clearance, m");
   c.def("validate", &validate_problem, "Checks every setting's range (InputError naming the field).");
   m.def("load_problem", &load_problem, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
         "Reads a problem file (YAML, docs/PROBLEM_FORMAT.md) and its model.");
-  m.def("parse_problem", &parse_problem, py::arg("text"), py::arg("name") = "<string>",
-        py::arg("base_directory") = ".", "A problem from YAML text; its model path is relative to base_directory.");
+  m.def("parse_problem", &parse_problem, py::arg("text"), py::arg("name") = "<string>", py::arg("base_directory") = ".",
+        "A problem from YAML text; its model path is relative to base_directory.");
 }
 
 py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
@@ -111,9 +128,8 @@ void stop_plans_at_exit() {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
-PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed,
-                            std::optional<double> time_limit, std::optional<int> threads,
-                            const std::string& planner) {
+PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed, std::optional<double> time_limit,
+                            std::optional<int> threads, const std::string& planner) {
   Problem p = problem;
   if (seed) p.planner.seed = *seed;
   if (time_limit) p.planner.time_limit = *time_limit;
@@ -156,8 +172,9 @@ void bind_plan(py::module_& m) {
       .def_property_readonly("stats", [](const PlanResult& r) { return stats_dict(r.stats); })
       .def_readonly("goal_error", &PlanResult::goal_error)
       .def_property_readonly("gap_closing", [](const PlanResult& r) { return gap_closing_dict(r.gap_closing); })
-      .def("save", [](const PlanResult& r, const std::string& path) { write_plan(r, path); }, py::arg("path"),
-           "Writes the plan file (kinoatlas.trajectory.v1), atomically.");
+      .def(
+          "save", [](const PlanResult& r, const std::string& path) { write_plan(r, path); }, py::arg("path"),
+          "Writes the plan file (kinoatlas.trajectory.v1), atomically.");
   m.def(
       "search_count",
       [](const Problem& problem, std::optional<int> threads) {
@@ -172,10 +189,10 @@ void bind_plan(py::module_& m) {
       "How many searches plan() runs with `threads` (default: the problem's): two trees take two threads "
       "per search, an odd one left runs a search of its own.");
   m.def("plan", &plan_from_python, py::arg("problem"), py::kw_only(), py::arg("seed") = py::none(),
-        py::arg("time_limit") = py::none(), py::arg("threads") = py::none(),
-        py::arg("planner") = "atlas-rrt",
+        py::arg("time_limit") = py::none(), py::arg("threads") = py::none(), py::arg("planner") = "atlas-rrt",
         "Plans from the problem's start to its goal. seed, time_limit and threads (1 to 64: 2 grow the "
-        "trees at once, more race several searches) override the problem's. The GIL is released; Ctrl-C stops the search.");
+        "trees at once, more race several searches) override the problem's. The GIL is released; Ctrl-C stops the "
+        "search.");
 }
 
 void bind_check(py::module_& m) {
@@ -220,7 +237,9 @@ void bind_check(py::module_& m) {
       .def_readonly("min_clearance_samples", &CheckReport::min_clearance_samples)
       .def_readonly("min_clearance_resimulated", &CheckReport::min_clearance_resimulated)
       .def_readonly("closest_pair", &CheckReport::closest_pair);
-  m.def("check", [](const Problem& problem, const Trajectory& trajectory, const CheckTolerances& tolerances) {
+  m.def(
+      "check",
+      [](const Problem& problem, const Trajectory& trajectory, const CheckTolerances& tolerances) {
         CheckReport report;
         {
           py::gil_scoped_release release;
@@ -229,7 +248,8 @@ void bind_check(py::module_& m) {
         py::object r = py::cast(report);
         r.attr("text") = format_report(report, problem);
         return r;
-      }, py::arg("problem"), py::arg("trajectory"), py::arg("tolerances") = CheckTolerances{},
+      },
+      py::arg("problem"), py::arg("trajectory"), py::arg("tolerances") = CheckTolerances{},
       "Verifies a trajectory against the problem by an independent fine re-simulation.");
 }
 

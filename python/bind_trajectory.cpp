@@ -16,7 +16,8 @@ namespace kinoatlas::python {
 py::array_t<double> sample_array(const Trajectory& trajectory, SampleField field) {
   const auto n = static_cast<py::ssize_t>(trajectory.samples.size());
   auto width = [&]() -> py::ssize_t {
-    if (field == SampleField::q || field == SampleField::v) return static_cast<py::ssize_t>(trajectory.coordinates.size());
+    if (field == SampleField::q || field == SampleField::v)
+      return static_cast<py::ssize_t>(trajectory.coordinates.size());
     if (field == SampleField::u) return static_cast<py::ssize_t>(trajectory.actuated.size());
     return 0;  // a vector
   }();
@@ -24,11 +25,21 @@ py::array_t<double> sample_array(const Trajectory& trajectory, SampleField field
   double* out = array.mutable_data();
   for (const Sample& s : trajectory.samples) {
     switch (field) {
-      case SampleField::t: *out++ = s.t; break;
-      case SampleField::b: *out++ = s.b ? *s.b : std::numeric_limits<double>::quiet_NaN(); break;
-      case SampleField::q: out = std::copy(s.q.data(), s.q.data() + width, out); break;
-      case SampleField::v: out = std::copy(s.v.data(), s.v.data() + width, out); break;
-      case SampleField::u: out = std::copy(s.u.data(), s.u.data() + width, out); break;
+      case SampleField::t:
+        *out++ = s.t;
+        break;
+      case SampleField::b:
+        *out++ = s.b ? *s.b : std::numeric_limits<double>::quiet_NaN();
+        break;
+      case SampleField::q:
+        out = std::copy(s.q.data(), s.q.data() + width, out);
+        break;
+      case SampleField::v:
+        out = std::copy(s.v.data(), s.v.data() + width, out);
+        break;
+      case SampleField::u:
+        out = std::copy(s.u.data(), s.u.data() + width, out);
+        break;
     }
   }
   return array;
@@ -88,10 +99,12 @@ void bind_trajectory(py::module_& m) {
       .def_property_readonly("t", [](const Trajectory& t) { return sample_array(t, SampleField::t); })
       .def_property_readonly("q", [](const Trajectory& t) { return sample_array(t, SampleField::q); })
       .def_property_readonly("v", [](const Trajectory& t) { return sample_array(t, SampleField::v); })
-      .def_property_readonly("u", [](const Trajectory& t) { return sample_array(t, SampleField::u); },
-                             "u[i] is applied from t[i] to t[i + 1]")
-      .def_property_readonly("b", [](const Trajectory& t) { return sample_array(t, SampleField::b); },
-                             "b = 1/det(Phi_r) where recorded, NaN elsewhere")
+      .def_property_readonly(
+          "u", [](const Trajectory& t) { return sample_array(t, SampleField::u); },
+          "u[i] is applied from t[i] to t[i + 1]")
+      .def_property_readonly(
+          "b", [](const Trajectory& t) { return sample_array(t, SampleField::b); },
+          "b = 1/det(Phi_r) where recorded, NaN elsewhere")
       .def_property_readonly("junction", &junction_dict, "Where the two trees met: index, gap, gap_before")
       .def("__len__", [](const Trajectory& t) { return t.samples.size(); })
       .def("__repr__", [](const Trajectory& t) {

@@ -79,6 +79,9 @@ endif()
 add_test(NAME api_reference COMMAND ${KINOATLAS_DOXYGEN} ${PROJECT_BINARY_DIR}/docs/Doxyfile
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# Every C++ file in the style of .clang-format (make deps installs clang-format).
+add_test(NAME format_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${PROJECT_SOURCE_DIR})
+
 # Hostile input: the mutation fuzzer of every command's files and options
 # (standard-library Python), and libFuzzer on the readers when built with clang.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

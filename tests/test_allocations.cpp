@@ -70,8 +70,8 @@ TEST_P(KernelAllocations, DynamicsAndClosureAllocateNothing) {
 // integration loop's common case: its stages, psi at its end or the
 // projection, the error control and the coverage test) allocates nothing.
 // A very short step, so that it stays.
-void expect_a_step_within_its_chart_allocates_nothing(const StateManifold& manifold, const VecX& x0,
-                                                      const VecX& u, IntegrationMethod method) {
+void expect_a_step_within_its_chart_allocates_nothing(const StateManifold& manifold, const VecX& x0, const VecX& u,
+                                                      IntegrationMethod method) {
   Atlas atlas(manifold, {});
   LocalIntegrator integrator(atlas, {method, 1e-4});
   ManifoldState start{x0};

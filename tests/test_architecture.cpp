@@ -66,9 +66,9 @@ TEST(Metric, IsTheReferencesWeightedWrappedDistance) {
 // execution <- io <- view), in the public headers and in the sources.
 TEST(Layers, NoLayerIncludesOneAboveIt) {
   namespace fs = std::filesystem;
-  const std::map<std::string, int> rank{{"core", 0},     {"model", 1},     {"collision", 2},
-                                        {"manifold", 3}, {"trajectory", 4}, {"planning", 5},
-                                        {"execution", 5}, {"io", 6},        {"view", 7}};
+  const std::map<std::string, int> rank{{"core", 0},      {"model", 1},      {"collision", 2},
+                                        {"manifold", 3},  {"trajectory", 4}, {"planning", 5},
+                                        {"execution", 5}, {"io", 6},         {"view", 7}};
   // <kinoatlas/X/...>, "X/...", "../X/...": the layer X included.
   const std::regex include(R"(^\s*#\s*include\s*[<"](?:kinoatlas/)?(?:\.\./)*([a-z_]+)/)");
   int files = 0;
@@ -311,8 +311,8 @@ TEST(TrajectoryFile, PlanRoundTripKeepsEveryNumberAndTheJunction) {
   EXPECT_EQ(file.stats->seed, planned.stats.seed);
   // The keys readers of kinoatlas.trajectory.v1 know.
   const nlohmann::json doc = nlohmann::json::parse(testing::read_text(path));
-  for (const char* key : {"format", "success", "model", "coordinates", "actuated", "samples", "junction",
-                          "goal_error", "singularity_avoidance", "stats", "planner"})
+  for (const char* key : {"format", "success", "model", "coordinates", "actuated", "samples", "junction", "goal_error",
+                          "singularity_avoidance", "stats", "planner"})
     EXPECT_TRUE(doc.contains(key)) << key;
 }
 
@@ -335,13 +335,12 @@ TEST(TrajectoryFile, FieldsOfTheWrongKindAreInputErrorsNamingThem) {
   rejects([](nlohmann::json& d) { d["stats"]["nodes"] = "many"; }, "stats.nodes");
   rejects([](nlohmann::json& d) { d["samples"][1]["q"] = 7; }, "samples[1].q");
   rejects([](nlohmann::json& d) { d["format"] = 1; }, "format");
-  EXPECT_THROW(parse_trajectory_file("{\"format\": \"kinoatlas.trajectory.v1\", \"t\": 1e400}", "x.json"),
-               InputError);
+  EXPECT_THROW(parse_trajectory_file("{\"format\": \"kinoatlas.trajectory.v1\", \"t\": 1e400}", "x.json"), InputError);
 }
 
 TEST(PlanControl, AProgressCallbackOrAStopTokenCancelsThePlan) {
   Problem p = shipped_problem("five_bar_throw");
-  p.goal_tolerance = 1e-9;  // never reached
+  p.goal_tolerance = 1e-9;         // never reached
   for (int threads : {1, 2, 3}) {  // one search; its trees on two threads; two searches
     p.planner.threads = threads;
     PlanControl control;

@@ -20,9 +20,7 @@ struct FiveBarManifold : ::testing::Test {
   ChartWorkspace work{manifold};
 
   VecX start() { return testing::on_manifold(manifold, testing::five_bar_start_q(), VecX::Zero(5)); }
-  VecX goal() {
-    return testing::on_manifold(manifold, testing::five_bar_goal_q(), testing::five_bar_goal_v());
-  }
+  VecX goal() { return testing::on_manifold(manifold, testing::five_bar_goal_q(), testing::five_bar_goal_v()); }
 };
 
 TEST_F(FiveBarManifold, TangentBasisIsOrthonormalNullSpace) {

@@ -39,7 +39,8 @@ BenchmarkRun fake_run(std::uint64_t seed, std::size_t problem, std::size_t plann
 
 // What a shard of small_grid() would record.
 BenchmarkRecord fake_record(const BenchmarkGrid& grid, BenchmarkShard shard) {
-  BenchmarkRecord record{grid, shard, 2, fmt::format("host{}", shard.index), "2026-12-16 10:00:0" + std::to_string(shard.index), 3.0, {}};
+  BenchmarkRecord record{
+      grid, shard, 2, fmt::format("host{}", shard.index), "2026-12-16 10:00:0" + std::to_string(shard.index), 3.0, {}};
   for (std::size_t p = 0; p < grid.problems.size(); ++p) {
     BenchmarkExperiment& e = record.experiments.emplace_back();
     e.problem = grid.problems[p];
@@ -97,7 +98,8 @@ TEST(BenchmarkShards, MergeGivesTheRecordOfOneProcess) {
   const BenchmarkRecord whole = fake_record(grid, {1, 1});
   const std::vector<std::string> sources = {"s1", "s2", "s3"};
   // Shards in any order.
-  const std::vector<BenchmarkRecord> shards = {fake_record(grid, {3, 3}), fake_record(grid, {1, 3}), fake_record(grid, {2, 3})};
+  const std::vector<BenchmarkRecord> shards = {fake_record(grid, {3, 3}), fake_record(grid, {1, 3}),
+                                               fake_record(grid, {2, 3})};
   const BenchmarkRecord merged = merge_shards(shards, sources);
   EXPECT_EQ(merged.host, "host1,host2,host3");
   EXPECT_EQ(merged.started, "2026-12-16 10:00:01");
@@ -120,8 +122,10 @@ TEST(BenchmarkShards, MergeRefusesWhatIsNotOneGrid) {
     }
     return std::string("merged");
   };
-  EXPECT_NE(message({fake_record(grid, {1, 3}), fake_record(grid, {3, 3})}).find("shard 2/3 is missing"), std::string::npos);
-  EXPECT_NE(message({fake_record(grid, {1, 2}), fake_record(grid, {1, 2})}).find("shard 1/2 is also s1"), std::string::npos);
+  EXPECT_NE(message({fake_record(grid, {1, 3}), fake_record(grid, {3, 3})}).find("shard 2/3 is missing"),
+            std::string::npos);
+  EXPECT_NE(message({fake_record(grid, {1, 2}), fake_record(grid, {1, 2})}).find("shard 1/2 is also s1"),
+            std::string::npos);
   BenchmarkGrid other = grid;
   other.seeds.pop_back();
   EXPECT_NE(message({fake_record(grid, {1, 2}), fake_record(other, {2, 2})}).find("s2: grid.seeds"), std::string::npos);
@@ -163,9 +167,9 @@ TEST(BenchmarkRecordFile, RefusesRunsThatAreNotTheShards) {
             std::string::npos);
   EXPECT_NE(message(replaced("kinoatlas.bench.v1", "kinoatlas.trajectory.v1")).find("format"), std::string::npos);
   // Times, counts and durations are never negative.
-  EXPECT_NE(message(replaced("\"planning_time_s\": ", "\"planning_time_s\": -"))
-                .find("planning_time_s: must be at least 0"),
-            std::string::npos);
+  EXPECT_NE(
+      message(replaced("\"planning_time_s\": ", "\"planning_time_s\": -")).find("planning_time_s: must be at least 0"),
+      std::string::npos);
   EXPECT_NE(message(replaced("\"nodes\": ", "\"nodes\": -")).find("nodes: must be at least 0"), std::string::npos);
   EXPECT_NE(message(replaced("\"duration_s\": ", "\"duration_s\": -")).find("duration_s: must be at least 0"),
             std::string::npos);
@@ -193,7 +197,8 @@ TEST(BenchmarkDatabase, ReplacesOnlyItsOwnDatabases) {
       ADD_FAILURE() << "would replace " << path;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(path + ": exists and is not a kinoatlas benchmark database"),
-                std::string::npos) << e.what();
+                std::string::npos)
+          << e.what();
     }
   }
   std::filesystem::remove_all(dir);
@@ -438,7 +443,8 @@ TEST(BenchmarkDatabase, HasOmplsSchemaAndEveryRun) {
   const BenchmarkRecord record = fake_record(small_grid(), {1, 1});
   const Database db(benchmark_database(record));
   std::set<std::string> tables;
-  for (const auto& row : db.rows("SELECT name FROM sqlite_master WHERE type IN ('table', 'view')")) tables.insert(row[0]);
+  for (const auto& row : db.rows("SELECT name FROM sqlite_master WHERE type IN ('table', 'view')"))
+    tables.insert(row[0]);
   for (const char* t : {"experiments", "plannerConfigs", "enums", "runs", "progress", "bestPlannerConfigsPerExperiment",
                         "bestPlannerConfigs"})
     EXPECT_TRUE(tables.count(t)) << t;
@@ -522,11 +528,12 @@ TEST(BenchmarkGrid, OneJobRunsThePlannersInTurnSeedBySeed) {
   const BenchmarkGrid grid{{file}, {"atlas-rrt", "ompl-kpiece-ambient"}, {1, 2, 3}};
   std::vector<std::pair<std::string, std::uint64_t>> order;
   const BenchmarkRecord record = run_benchmark_grid(
-      grid, {problem}, {1, 1}, 1,
-      [&](const std::string&, const std::string& planner, const BenchmarkRun& r) { order.emplace_back(planner, r.seed); });
-  const std::vector<std::pair<std::string, std::uint64_t>> turns = {
-      {"atlas-rrt", 1}, {"ompl-kpiece-ambient", 1}, {"atlas-rrt", 2},
-      {"ompl-kpiece-ambient", 2}, {"atlas-rrt", 3}, {"ompl-kpiece-ambient", 3}};
+      grid, {problem}, {1, 1}, 1, [&](const std::string&, const std::string& planner, const BenchmarkRun& r) {
+        order.emplace_back(planner, r.seed);
+      });
+  const std::vector<std::pair<std::string, std::uint64_t>> turns = {{"atlas-rrt", 1}, {"ompl-kpiece-ambient", 1},
+                                                                    {"atlas-rrt", 2}, {"ompl-kpiece-ambient", 2},
+                                                                    {"atlas-rrt", 3}, {"ompl-kpiece-ambient", 3}};
   EXPECT_EQ(order, turns);
   const std::vector<BenchmarkRun> alone = run_benchmark(problem, {1, 2, 3}, 1, {}, PlannerKind::atlas_rrt);
   const std::vector<BenchmarkRun>& taken = record.experiments.at(0).planners.at(0).second;

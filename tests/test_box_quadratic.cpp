@@ -26,8 +26,10 @@ double brute_force_minimum(const MatX& h, const VecX& g, const VecX& lo, const V
     VecX x = VecX::Zero(n);
     std::vector<int> free;
     for (int i = 0, c = code; i < n; ++i, c /= 3) {
-      if (c % 3 == 0) free.push_back(i);
-      else x[i] = c % 3 == 1 ? lo[i] : hi[i];
+      if (c % 3 == 0)
+        free.push_back(i);
+      else
+        x[i] = c % 3 == 1 ? lo[i] : hi[i];
     }
     const int m = static_cast<int>(free.size());
     MatX hf(m, m);

@@ -183,7 +183,8 @@ TEST(CollisionChecker, ApproachSpeedBoundsHowFastDistancesChange) {
     double fastest = 0.0;
     for (double s = 0.0; s <= 1.0; s += 0.05) {
       const Vec2 local(1.14 * s, 0.0);
-      const Vec2 rate5 = (world_point(m, "link5", local, q + h * v) - world_point(m, "link5", local, q - h * v)) / (2 * h);
+      const Vec2 rate5 =
+          (world_point(m, "link5", local, q + h * v) - world_point(m, "link5", local, q - h * v)) / (2 * h);
       fastest = std::max(fastest, rate5.norm() + 0.02 * std::abs(v.sum() - v[4]));
     }
     EXPECT_LE(fastest, bound * (1 + 1e-6));
@@ -197,7 +198,8 @@ struct Swing {
     Link& rod = model.links[model.link_index("rod")];
     rod.shapes = {capsule(Vec3(0, 0, 0), Vec3(0, -1, 0), 0.01), sphere(Vec3(0, -1, 0), 0.05)};
     // The bob passes (-sin 40deg, -cos 40deg) on its way up the left side.
-    obstacles = {{"post", cylinder(Vec3(-std::sin(0.7), -std::cos(0.7), 0), Vec3::UnitZ(), 0.01, 1.0)}};  // thinner than a long step
+    obstacles = {{"post", cylinder(Vec3(-std::sin(0.7), -std::cos(0.7), 0), Vec3::UnitZ(), 0.01,
+                                   1.0)}};  // thinner than a long step
     settings.clearance = 0.01;
   }
   Model model;
@@ -310,7 +312,8 @@ TEST_F(CollisionInput, UnknownPointInAShape) {
 }
 
 TEST_F(CollisionInput, UnknownShapeOrKey) {
-  expect_model_error(kWeight, "{shape: cone, center: Q, radius: 0.2}", "links[1].shapes[1].shape", "unknown shape 'cone'");
+  expect_model_error(kWeight, "{shape: cone, center: Q, radius: 0.2}", "links[1].shapes[1].shape",
+                     "unknown shape 'cone'");
   expect_model_error(kWeight, "{shape: sphere, center: Q, radius: 0.2, size: 1}", "links[1].shapes[1]", "size");
 }
 
@@ -338,8 +341,8 @@ TEST_F(CollisionInput, PairsThatAreNeverChecked) {
 }
 
 TEST_F(CollisionInput, ObstacleNamesAreTheirOwn) {
-  expect_problem_error(kCrate, "{name: link2, shape: box, center: [-1.2, -1.0], size: [0.2, 0.2]}",
-                       "obstacles[0].name", "name of a link");
+  expect_problem_error(kCrate, "{name: link2, shape: box, center: [-1.2, -1.0], size: [0.2, 0.2]}", "obstacles[0].name",
+                       "name of a link");
   expect_problem_error(kCrate, kCrate + "\n  - {name: crate, shape: sphere, center: [2, 2], radius: 0.1}",
                        "obstacles[1].name", "duplicate obstacle name", "center: [2, 2]");
 }
@@ -353,9 +356,10 @@ TEST_F(CollisionInput, NegativeClearance) {
 TEST_F(CollisionInput, StartInCollision) {
   const Model m = testing::shipped_model("five_bar");
   const Vec2 weight = five_bar_points(m, testing::five_bar_start_q())[2];
-  expect_problem_error(kCrate, fmt::format("{{name: crate, shape: box, center: [{}, {}], size: [0.2, 0.2]}}", weight.x(),
-                                           weight.y() + 0.25),
-                       "start.q", "in collision: link 'link3' and obstacle 'crate' are 0 m apart", "  q: [1.488");
+  expect_problem_error(
+      kCrate,
+      fmt::format("{{name: crate, shape: box, center: [{}, {}], size: [0.2, 0.2]}}", weight.x(), weight.y() + 0.25),
+      "start.q", "in collision: link 'link3' and obstacle 'crate' are 0 m apart", "  q: [1.488");
 }
 
 }  // namespace

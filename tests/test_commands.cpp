@@ -20,9 +20,7 @@ namespace {
 // A written file as the JSON a reader of the format sees.
 nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(testing::read_text(path)); }
 
-std::string problem_path(const std::string& name) {
-  return testing::source_path("problems/" + name + ".yaml");
-}
+std::string problem_path(const std::string& name) { return testing::source_path("problems/" + name + ".yaml"); }
 
 TEST(PlanCommand, SolvesAndWritesTheAnnotatedTrajectory) {
   const std::string out = testing::test_dir() + "/swing_up.json";
@@ -90,8 +88,11 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
   const std::string json = testing::test_dir() + "/bench.json";
   const std::string table = testing::test_dir() + "/bench.md";
   std::string err;
-  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 2 --out " +
-                                 json + " --planners atlas-rrt,ompl-kpiece > " + table, &err), 0) << err;
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 2 --out " + json +
+                                 " --planners atlas-rrt,ompl-kpiece > " + table,
+                             &err),
+            0)
+      << err;
   const std::string text = testing::read_text(table);
   EXPECT_NE(text.find("solved 3/3 (check passed 3"), std::string::npos) << text;
   EXPECT_NE(text.find("### Planners side by side"), std::string::npos) << text;
@@ -108,7 +109,9 @@ TEST(BenchCommand, PrintsOneTableOverSeeds) {
 TEST(BenchCommand, ThreadsAreForAtlasRrtOnly) {
   std::string err;
   EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") +
-                                 " --seeds 1 --planners atlas-rrt,ompl-kpiece --threads 2", &err), 2);
+                                 " --seeds 1 --planners atlas-rrt,ompl-kpiece --threads 2",
+                             &err),
+            2);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;
 }
 #endif
@@ -117,21 +120,26 @@ TEST(PlanCommand, ThreadsSayHowTheyAreSpentAndWhichSearchWon) {
   const std::string out = testing::test_dir() + "/swing_up_threads.json";
   std::string err;
   ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 2 --threads 4 --out " + out, &err),
-            0) << err;
+            0)
+      << err;
   EXPECT_NE(err.find("seed 2; 4 threads, 2 searches, the winner's seed " + std::to_string(search_seed(2, 1))),
-            std::string::npos) << err;  // search 1 meets first for seed 2
+            std::string::npos)
+      << err;  // search 1 meets first for seed 2
   nlohmann::json doc;
   std::ifstream(out) >> doc;
   EXPECT_EQ(doc["stats"]["threads"], 4);
   EXPECT_EQ(doc["stats"]["search_seed"], search_seed(2, 1));
   ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --seed 2 --threads 2 --out " + out, &err),
-            0) << err;
+            0)
+      << err;
   EXPECT_NE(err.find("seed 2; 2 threads, a tree on each"), std::string::npos) << err;
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --threads 0 --out " + out, &err), 2);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;
   const std::string table = testing::test_dir() + "/bench_threads.md";
-  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1 --jobs 1 --threads 2 > " + table,
-                             &err), 0) << err;
+  ASSERT_EQ(testing::run_cli(
+                "bench " + problem_path("pendulum_swing_up") + " --seeds 1 --jobs 1 --threads 2 > " + table, &err),
+            0)
+      << err;
   EXPECT_NE(testing::read_text(table).find("1 job(s), 2 threads per run"), std::string::npos);
 }
 
@@ -141,13 +149,16 @@ TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
   for (const char* d : {"", "/s1", "/s2"}) std::filesystem::create_directories(dir + d);
   const std::string bench = "bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 1 --max-nodes 3000";
   std::string err;
-  ASSERT_EQ(testing::run_cli(bench + " --db " + dir + "/runs.db --ompl-log " + dir + "/runs.log > " + dir + "/t.md", &err),
-            0) << err;
+  ASSERT_EQ(
+      testing::run_cli(bench + " --db " + dir + "/runs.db --ompl-log " + dir + "/runs.log > " + dir + "/t.md", &err), 0)
+      << err;
   EXPECT_TRUE(testing::read_text(dir + "/runs.log").starts_with("kinoatlas version "));
   EXPECT_TRUE(testing::read_text(dir + "/runs.db").starts_with(std::string("SQLite format 3\0", 16)));
   for (const char* shard : {"1/2", "2/2"})
-    ASSERT_EQ(testing::run_cli(bench + " --shard " + shard + " --save " + dir + "/s" + shard[0] + " > " + dir + "/t.md", &err),
-              0) << err;
+    ASSERT_EQ(testing::run_cli(bench + " --shard " + shard + " --save " + dir + "/s" + shard[0] + " > " + dir + "/t.md",
+                               &err),
+              0)
+        << err;
   EXPECT_TRUE(std::filesystem::exists(dir + "/s1/bench_shard-1-of-2.json"));
   ASSERT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --out " + dir + "/merged.md", &err), 0) << err;
   EXPECT_NE(testing::read_text(dir + "/merged.md").find("| 3 |"), std::string::npos);
@@ -163,7 +174,9 @@ TEST(BenchCommand, WritesOmplsLogAndDatabaseAndMergesShards) {
   EXPECT_EQ(testing::run_cli("bench --seeds 1-2", &err), 2);
   EXPECT_NE(err.find("needs a problem file"), std::string::npos) << err;
   // Outputs are never an input: the merge's database over a shard's record.
-  EXPECT_EQ(testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --db " + dir + "/s1/bench_shard-1-of-2.json", &err), 2);
+  EXPECT_EQ(
+      testing::run_cli("bench merge " + dir + "/s1 " + dir + "/s2 --db " + dir + "/s1/bench_shard-1-of-2.json", &err),
+      2);
   EXPECT_NE(err.find("--db"), std::string::npos) << err;
   // Nor a file that is not a kinoatlas database: refused before any work, kept.
   std::ofstream(dir + "/notes.db") << "my notes\n";
@@ -179,8 +192,10 @@ TEST(BenchCommand, ShowsProgressOnATerminalOnly) {
   const std::string bench = std::string(KINOATLAS_CLI) + " bench " + problem_path("pendulum_swing_up") +
                             " --seeds 1-3 --jobs 1 --max-nodes 3000";
   std::string err;
-  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-3 --jobs 1 --max-nodes 3000 > " +
-                             dir + "/quiet.md", &err), 0);
+  ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") +
+                                 " --seeds 1-3 --jobs 1 --max-nodes 3000 > " + dir + "/quiet.md",
+                             &err),
+            0);
   EXPECT_EQ(err, "");  // into a file: the tables, nothing else
   // util-linux's script(1) gives the program a terminal.
   ASSERT_EQ(std::system(("script -qec '" + bench + " > /dev/null' " + dir + "/terminal.txt > /dev/null").c_str()), 0);
@@ -195,7 +210,9 @@ TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
   std::string err;
   ASSERT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") +
                                  " --seeds 1-2 --jobs 1 --goal-tolerance 1e-300 --max-nodes 2100 --growth > " + table,
-                             &err), 0) << err;
+                             &err),
+            0)
+      << err;
   const std::string text = testing::read_text(table);
   EXPECT_NE(text.find("solved 0/2"), std::string::npos) << text;
   EXPECT_NE(text.find("#### How the cost grows"), std::string::npos) << text;
@@ -206,8 +223,9 @@ TEST(BenchCommand, HarderTasksAndGrowthFromTheCommandLine) {
     EXPECT_NE(err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << err;
   }
   // Beyond the field's documented range: refused, naming the option, before any worker thread starts.
-  EXPECT_EQ(testing::run_cli("bench " + problem_path("pendulum_swing_up") + " --seeds 1-2 --jobs 2 --goal-tolerance 5000",
-                             &err), 2);
+  EXPECT_EQ(testing::run_cli(
+                "bench " + problem_path("pendulum_swing_up") + " --seeds 1-2 --jobs 2 --goal-tolerance 5000", &err),
+            2);
   EXPECT_NE(err.find("--goal-tolerance: 5000 is outside (0, 1000]"), std::string::npos) << err;
 }
 
@@ -223,10 +241,14 @@ TEST(PlanCommand, OmplPlannersSolveTheSwingUpOnOurManifold) {
   std::string err;
   for (const char* planner : {"ompl-kpiece", "ompl-sst", "ompl-rrt"}) {
     ASSERT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner " + planner +
-                               " --time-limit 20 --out " + out, &err), 0) << planner << ": " << err;
+                                   " --time-limit 20 --out " + out,
+                               &err),
+              0)
+        << planner << ": " << err;
     const nlohmann::json t = read_json(out);
     EXPECT_EQ(t["planner"], planner);
-    EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 0) << planner << ": " << err;
+    EXPECT_EQ(testing::run_cli("check " + problem_path("pendulum_swing_up") + " " + out, &err), 0)
+        << planner << ": " << err;
   }
   EXPECT_EQ(testing::run_cli("plan " + problem_path("pendulum_swing_up") + " --planner prm --out " + out, &err), 2);
   EXPECT_NE(err.find("unknown planner 'prm'"), std::string::npos) << err;
@@ -245,26 +267,45 @@ TEST(RenderCommand, WritesPageStripAndPlotsAndRejectsBadOutputs) {
   const std::string lift = problem_path("four_bar_lift");
   std::string err;
   ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 2 --quiet --out " + motion, &err), 0) << err;
-  ASSERT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.html --samples 5000 --plot energy", &err), 0) << err;
+  ASSERT_EQ(testing::run_cli(
+                "render " + lift + " " + motion + " --out " + dir + "/lift.html --samples 5000 --plot energy", &err),
+            0)
+      << err;
   EXPECT_NE(testing::read_text(dir + "/lift.html").find("kinoatlas check"), std::string::npos);
   EXPECT_NE(testing::read_text(dir + "/energy.svg").find("kinetic"), std::string::npos);
-  ASSERT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.svg --frames 3 --samples 5000", &err), 0) << err;
+  ASSERT_EQ(
+      testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.svg --frames 3 --samples 5000", &err),
+      0)
+      << err;
 
   EXPECT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/lift.png", &err), 2);
   EXPECT_NE(err.find("--out"), std::string::npos) << err;
-  EXPECT_EQ(testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/x.svg --samples 5000 --plot power", &err), 2);
+  EXPECT_EQ(
+      testing::run_cli("render " + lift + " " + motion + " --out " + dir + "/x.svg --samples 5000 --plot power", &err),
+      2);
   EXPECT_NE(err.find("unknown plot 'power'"), std::string::npos) << err;
-  EXPECT_EQ(testing::run_cli("render " + problem_path("five_bar_throw") + " " + motion + " --out " + dir + "/x.html", &err), 2);
+  EXPECT_EQ(
+      testing::run_cli("render " + problem_path("five_bar_throw") + " " + motion + " --out " + dir + "/x.html", &err),
+      2);
   EXPECT_NE(err.find("trajectory is for 'four_bar'"), std::string::npos) << err;
 }
 
 TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {
   const std::string dir = testing::test_dir();
   std::string err;
-  ASSERT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/pendulum_ws.svg --samples 2000", &err), 0) << err;
+  ASSERT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir +
+                                 "/pendulum_ws.svg --samples 2000",
+                             &err),
+            0)
+      << err;
   EXPECT_NE(testing::read_text(dir + "/pendulum_ws.svg").find("<svg"), std::string::npos);
-  EXPECT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.txt", &err), 2);
-  EXPECT_EQ(testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.svg --seed -1", &err), 2);
+  EXPECT_EQ(
+      testing::run_cli("workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.txt", &err),
+      2);
+  EXPECT_EQ(
+      testing::run_cli(
+          "workspace " + testing::source_path("models/pendulum.yaml") + " --out " + dir + "/ws.svg --seed -1", &err),
+      2);
   EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   const std::string no_ee = dir + "/no_ee.yaml";
   std::string text = testing::read_text(testing::source_path("models/pendulum.yaml"));
@@ -279,10 +320,15 @@ TEST(WorkspaceCommand, DrawsTheObstaclesOfAProblem) {
   const std::string five_bar = testing::source_path("models/five_bar.yaml");
   std::string err;
   ASSERT_EQ(testing::run_cli("workspace " + five_bar + " --out " + dir + "/cell.svg --samples 2000 --obstacles " +
-                             problem_path("five_bar_throw_obstacle"), &err), 0) << err;
+                                 problem_path("five_bar_throw_obstacle"),
+                             &err),
+            0)
+      << err;
   EXPECT_NE(testing::read_text(dir + "/cell.svg").find("<title>crate</title>"), std::string::npos);
   EXPECT_EQ(testing::run_cli("workspace " + five_bar + " --out " + dir + "/cell.svg --samples 2000 --obstacles " +
-                             problem_path("four_bar_lift"), &err), 2);
+                                 problem_path("four_bar_lift"),
+                             &err),
+            2);
   EXPECT_NE(err.find("--obstacles"), std::string::npos) << err;
 }
 
@@ -304,11 +350,15 @@ TEST(TrackCommand, TracksAndReplaysWithBothEngines) {
 #endif
   for (const std::string& engine : engines) {
     ASSERT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine " + engine +
-                               " --mass-error 0.1 --initial-error 0.01", &err), 0) << err;
+                                   " --mass-error 0.1 --initial-error 0.01",
+                               &err),
+              0)
+        << err;
     const nlohmann::json t = read_json(out);
     EXPECT_EQ(t["engine"], engine);
     EXPECT_LE(t["tracking"]["max_error"].get<double>(), 0.0101);
-    ASSERT_EQ(testing::run_cli("replay " + lift + " " + plan + " --out " + out + " --engine " + engine, &err), 0) << err;
+    ASSERT_EQ(testing::run_cli("replay " + lift + " " + plan + " --out " + out + " --engine " + engine, &err), 0)
+        << err;
   }
   EXPECT_EQ(testing::run_cli("track " + lift + " " + plan + " --out " + out + " --engine bullet", &err), 2);
   EXPECT_NE(err.find("unknown engine 'bullet'"), std::string::npos) << err;

@@ -31,15 +31,21 @@ struct ReferenceState {
   std::array<double, 3> holding;
 };
 
-const ReferenceState kStart{testing::delta_start_position(), testing::delta_start_velocity(),
+const ReferenceState kStart{testing::delta_start_position(),
+                            testing::delta_start_velocity(),
                             {0.735758263, 1.017162483, 0.402658937},
                             {-0.600895597, 0.238731212, 0.333815087},
-                            -0.686992, 0.144288, -13.343730,
+                            -0.686992,
+                            0.144288,
+                            -13.343730,
                             {-2.656396, -0.703285, -4.259947}};
-const ReferenceState kGoal{testing::delta_goal_position(), Vec3::Zero(),
+const ReferenceState kGoal{testing::delta_goal_position(),
+                           Vec3::Zero(),
                            {0.739367293, 0.468334147, 0.975212175},
                            {0.0, 0.0, 0.0},
-                           -0.687165, 0.0, -13.588605,
+                           -0.687165,
+                           0.0,
+                           -13.588605,
                            {-2.649129, -4.014053, -1.037869}};
 
 Vec3 outward(int k) {
@@ -70,14 +76,12 @@ double forearm_determinant(const VecX& q) {
 
 Vec3 platform_centre(const VecX& q) { return elbow(q, 0) + forearm(q, 0) - 0.1 * outward(0); }
 
-Problem pick_and_place() {
-  return load_problem(testing::source_path("problems/delta_pick_place.yaml"));
-}
+Problem pick_and_place() { return load_problem(testing::source_path("problems/delta_pick_place.yaml")); }
 
 TEST(Delta, HasTwoLoopsOfSixIndependentRowsAndThreeFreedoms) {
   Model model = testing::shipped_model("delta");
   EXPECT_TRUE(model.spatial);
-  EXPECT_EQ(model.nq(), 15);  // 3 motors, 6 universal joints of 2 coordinates
+  EXPECT_EQ(model.nq(), 15);           // 3 motors, 6 universal joints of 2 coordinates
   EXPECT_EQ(model.links.size(), 14u);  // base, 7 links, 6 crosses
   EXPECT_EQ(model.loops.size(), 2u);
   const ClosureRank rank = select_closure_rows(model, delta_configuration(kStart.p));
@@ -116,8 +120,7 @@ TEST(Delta, EveryLegPutsThePlatformAtTheInverseKinematicsPosition) {
   SpatialPathKinematics walk(model);
   const int platform = model.link_index("platform");
   const Vec3 p(0.1, -0.2, -1.2);
-  walk_spatial_path(model, model.link_paths[platform], Vec3::Zero(), delta_configuration(p),
-                    nullptr, walk);
+  walk_spatial_path(model, model.link_paths[platform], Vec3::Zero(), delta_configuration(p), nullptr, walk);
   EXPECT_LT((walk.point - p).norm(), 1e-12);
   EXPECT_LT((walk.rotation - Mat3::Identity()).norm(), 1e-12);  // it only translates
 }

@@ -24,8 +24,7 @@ TEST(FiveBarReference, Energies) {
   DynamicsData data(model);
   const VecX zero = VecX::Zero(5);
   EXPECT_NEAR(total_energy(model, testing::five_bar_start_q(), zero, data), -40.136398, 1e-5);
-  EXPECT_NEAR(total_energy(model, testing::five_bar_goal_q(), testing::five_bar_goal_v(), data),
-              112.399515, 1e-5);
+  EXPECT_NEAR(total_energy(model, testing::five_bar_goal_q(), testing::five_bar_goal_v(), data), 112.399515, 1e-5);
 }
 
 TEST(FourBarReference, Energies) {
@@ -121,9 +120,9 @@ TEST_P(ShippedModel, PowerBalanceAtRandomStates) {
   const double eps = 1e-6;
   at_random_states(model, 21, 10, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
     const VecX ddq = forward_dynamics(model, q, v, u, data);
-    const double rate =
-        (total_energy(model, q + eps * v, v + eps * ddq, data) -
-         total_energy(model, q - eps * v, v - eps * ddq, data)) / (2 * eps);
+    const double rate = (total_energy(model, q + eps * v, v + eps * ddq, data) -
+                         total_energy(model, q - eps * v, v - eps * ddq, data)) /
+                        (2 * eps);
     double power = 0.0;
     for (int i = 0; i < model.na(); ++i) power += u[i] * v[model.actuated[i]];
     for (int i = 0; i < model.nq(); ++i) power -= model.joints[i].damping * v[i] * v[i];
@@ -158,11 +157,9 @@ TEST_P(ShippedModel, VelocityProductsAreTheMassMatrixDerivatives) {
       qp[k] += eps;
       qm[k] -= eps;
       // kinetic energy as a function of the coordinates, at fixed v
-      dT_dq[k] = (kinetic_energy(model, qp, v, data) - kinetic_energy(model, qm, v, data)) /
-                 (2 * eps);
+      dT_dq[k] = (kinetic_energy(model, qp, v, data) - kinetic_energy(model, qm, v, data)) / (2 * eps);
     }
-    EXPECT_LT((velocity_products - (m_dot_v - dT_dq)).norm(),
-              1e-6 * (1 + velocity_products.norm()))
+    EXPECT_LT((velocity_products - (m_dot_v - dT_dq)).norm(), 1e-6 * (1 + velocity_products.norm()))
         << "trial " << trial;
   }
 }
@@ -251,7 +248,8 @@ TEST_P(ShippedModel, LogRateOfTheSingularityFunctionIsJacobisFormula) {
     const double det = singularity_gradient(model, q, reference);
     const double expected = reference.det_gradient.dot(v) / det;
     const double fd = (std::log(std::abs(singularity_function(model, q + eps * v, reference))) -
-                       std::log(std::abs(singularity_function(model, q - eps * v, reference)))) / (2 * eps);
+                       std::log(std::abs(singularity_function(model, q - eps * v, reference)))) /
+                      (2 * eps);
     EXPECT_NEAR(expected, fd, 1e-6 * (1 + std::abs(fd))) << "trial " << trial;
     for (const bool solved : {false, true}) {
       compute_mass_and_bias(model, q, v, data, ClosureOrder::jacobian_rate);

@@ -49,8 +49,8 @@ TEST(Sketch, FiveBarDrawsEveryJointLoadAndTheEndEffector) {
   const Model model = testing::shipped_model("five_bar");
   const MechanismSketch sketch = sketch_mechanism(model);
   EXPECT_EQ(sketch.joints.size(), 5u);
-  EXPECT_EQ(sketch.loads.size(), 1u);   // the weight at Q
-  ASSERT_EQ(sketch.links.size(), 5u);   // base and four links
+  EXPECT_EQ(sketch.loads.size(), 1u);     // the weight at Q
+  ASSERT_EQ(sketch.links.size(), 5u);     // base and four links
   EXPECT_EQ(sketch.links[0].size(), 2u);  // J1, J5
   for (std::size_t l = 1; l < 5; ++l) EXPECT_EQ(sketch.links[l].size(), 2u) << l;
   EXPECT_EQ(sketch.loads[0], sketch.end_effector);  // the load sits at Q
@@ -102,12 +102,13 @@ TEST(Page, SelfContainedWithEveryMovingPartAndLocus) {
   const MotionFigures m = describe_motion(f.problem, f.trajectory);
   const CheckReport check = check_trajectory(f.problem, f.trajectory);
   const std::string page = render_page_html(f.problem, f.trajectory, nullptr, m, f.workspace, check);
-  EXPECT_EQ(page.find("http"), std::string::npos);  // nothing to fetch
+  EXPECT_EQ(page.find("http"), std::string::npos);            // nothing to fetch
   EXPECT_EQ(page.find("<!--KINOATLAS:"), std::string::npos);  // every slot filled
-  EXPECT_EQ(count(page, "<script"), 3u);  // error counter, data, script: none external
+  EXPECT_EQ(count(page, "<script"), 3u);                      // error counter, data, script: none external
   for (int l = 1; l <= 4; ++l) EXPECT_NE(page.find("id=\"pose-link-" + std::to_string(l) + "\""), std::string::npos);
   for (int j = 0; j < 5; ++j) EXPECT_NE(page.find("id=\"pose-joint-" + std::to_string(j) + "\""), std::string::npos);
-  for (int mode = 0; mode < 4; ++mode) EXPECT_NE(page.find("id=\"locus-" + std::to_string(mode) + "\""), std::string::npos);
+  for (int mode = 0; mode < 4; ++mode)
+    EXPECT_NE(page.find("id=\"locus-" + std::to_string(mode) + "\""), std::string::npos);
   for (const TimePlot& plot : m.plots) EXPECT_NE(page.find("id=\"cursor-" + plot.kind + "\""), std::string::npos);
   EXPECT_EQ(page.find("id=\"cursor-clearance\""), std::string::npos);
   EXPECT_NE(page.find("kinoatlas check"), std::string::npos);
@@ -232,7 +233,7 @@ TEST(SpatialFigures, PageInlinesThreeAndItsDataFollowTheSamples) {
   const MotionFigures m = describe_motion(f.problem, f.trajectory);
   const std::string page = render_figure(f.problem, f.trajectory, nullptr, ".html");
   EXPECT_EQ(page.find("<!--KINOATLAS:"), std::string::npos);  // every slot filled
-  EXPECT_EQ(count(page, "<script"), 3u);  // error counter, data, scripts: none external
+  EXPECT_EQ(count(page, "<script"), 3u);                      // error counter, data, scripts: none external
   EXPECT_NE(page.find("OrbitControls"), std::string::npos);
   EXPECT_NE(page.find("id=\"scene3d\""), std::string::npos);
   for (const TimePlot& plot : m.plots) EXPECT_NE(page.find("id=\"cursor-" + plot.kind + "\""), std::string::npos);
@@ -251,8 +252,9 @@ TEST(SpatialFigures, PageInlinesThreeAndItsDataFollowTheSamples) {
   EXPECT_EQ(data["shapes"][2]["colour"], "#888888");
   // The platform's shapes in the colour the strip gives them.
   const std::string platform_colour = data["shapes"][0]["colour"];
-  EXPECT_NE(render_figure(f.problem, f.trajectory, nullptr, ".svg", {1, 200000}).find("fill=\"" + platform_colour + "\""),
-            std::string::npos);
+  EXPECT_NE(
+      render_figure(f.problem, f.trajectory, nullptr, ".svg", {1, 200000}).find("fill=\"" + platform_colour + "\""),
+      std::string::npos);
   const Vec3 last = m.spatial->poses[n - 1][m.sketch.end_effector];
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(data["frames"]["points"][n - 1][3 * m.sketch.end_effector + i].get<double>(), last[i], 1e-4);

@@ -42,8 +42,15 @@ TEST(ForkJoin, WithoutAHelperRunsBothHereInOrder) {
   EXPECT_FALSE(fork_join.concurrent());
   const std::thread::id caller = std::this_thread::get_id();
   std::string order;
-  fork_join.run([&] { order += "here "; EXPECT_EQ(std::this_thread::get_id(), caller); },
-                [&] { order += "there"; EXPECT_EQ(std::this_thread::get_id(), caller); });
+  fork_join.run(
+      [&] {
+        order += "here ";
+        EXPECT_EQ(std::this_thread::get_id(), caller);
+      },
+      [&] {
+        order += "there";
+        EXPECT_EQ(std::this_thread::get_id(), caller);
+      });
   EXPECT_EQ(order, "here there");
 }
 

@@ -107,8 +107,8 @@ double scaled_step_error(const Problem& problem, const Sample& a, const Sample& 
   for (int k = 0; k < n; ++k) rk4.step(problem.model, q, v, a.u, h);
   double error = 0.0;
   for (int i = 0; i < nq; ++i)
-    error = std::max({error, manifold.scale()[i] * std::abs(q[i] - b.q[i]),
-                      manifold.scale()[nq + i] * std::abs(v[i] - b.v[i])});
+    error = std::max(
+        {error, manifold.scale()[i] * std::abs(q[i] - b.q[i]), manifold.scale()[nq + i] * std::abs(v[i] - b.v[i])});
   return error;
 }
 
@@ -334,8 +334,10 @@ TEST(GapClosing, TheSearchGoesOnUntilAMeetingCloses) {
     const PlanResult r = plan(problem);
     ASSERT_EQ(r.status, PlanStatus::solved) << r.message;
     ASSERT_TRUE(r.gap_closing && (r.gap_closing->closed || r.gap_closing->goal_region)) << seed;
-    if (r.gap_closing->closed) EXPECT_LE(r.trajectory.junction->gap, 1e-6);
-    else EXPECT_FALSE(r.trajectory.junction) << seed;
+    if (r.gap_closing->closed)
+      EXPECT_LE(r.trajectory.junction->gap, 1e-6);
+    else
+      EXPECT_FALSE(r.trajectory.junction) << seed;
     const CheckReport report = check_trajectory(problem, r.trajectory);
     EXPECT_TRUE(report.passed()) << format_report(report, problem);
     went_on = r.gap_closing->rejected_meetings >= 1;
@@ -401,9 +403,8 @@ TEST(BoxLeastSquares, RetriesAStaleJacobianBeforeTakingAFreshOne) {
     for (int i = 0; i < n; i += 2) p.segment<2>(i) << -1.2, 1.0;
     BoxLeastSquaresSettings settings{400, 1e-10};
     settings.stale_retries = retries;
-    const BoxLeastSquaresResult result =
-        box_least_squares(extended_rosenbrock, VecX::Constant(n, -3.0), VecX::Constant(n, 3.0), n, settings,
-                          Termination(), p);
+    const BoxLeastSquaresResult result = box_least_squares(extended_rosenbrock, VecX::Constant(n, -3.0),
+                                                           VecX::Constant(n, 3.0), n, settings, Termination(), p);
     EXPECT_LE(result.norm, 1e-10) << retries << " retries";
     EXPECT_LT((p - VecX::Ones(n)).norm(), 1e-8) << retries << " retries";
     return result;
@@ -424,8 +425,8 @@ TEST(BoxLeastSquares, StopsWhenTheTerminationSaysSoWithoutAnotherEvaluation) {
     };
     VecX p(2);
     p << -1.2, 1.0;
-    const BoxLeastSquaresResult result = box_least_squares(residual, VecX::Constant(2, -2.0), VecX::Constant(2, 2.0),
-                                                           2, {}, Termination(1e9, stop.get_token()), p);
+    const BoxLeastSquaresResult result = box_least_squares(residual, VecX::Constant(2, -2.0), VecX::Constant(2, 2.0), 2,
+                                                           {}, Termination(1e9, stop.get_token()), p);
     EXPECT_EQ(result.evaluations, stop_after);
     EXPECT_EQ(calls, stop_after);
     EXPECT_TRUE(std::isfinite(result.norm));
@@ -472,9 +473,9 @@ TEST(BoxLeastSquares, AJacobianInPartsIsTheJacobian) {
 
 TEST(BoxLeastSquares, AnUndefinedResidualAtTheStartIsInfinite) {
   VecX p = VecX::Zero(2);
-  const BoxLeastSquaresResult result = box_least_squares([](const VecX&, VecX&) { return false; },
-                                                         VecX::Constant(2, -1.0), VecX::Constant(2, 1.0), 2, {},
-                                                         Termination(), p);
+  const BoxLeastSquaresResult result =
+      box_least_squares([](const VecX&, VecX&) { return false; }, VecX::Constant(2, -1.0), VecX::Constant(2, 1.0), 2,
+                        {}, Termination(), p);
   EXPECT_EQ(result.norm, std::numeric_limits<double>::infinity());
   EXPECT_EQ(result.evaluations, 1);
   EXPECT_EQ(p, VecX::Zero(2));

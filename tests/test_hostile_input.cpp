@@ -62,8 +62,10 @@ const std::string& pendulum_plan() {
   static const std::string path = [] {
     const std::string out = scratch("pendulum_plan.json");
     std::string err;
-    EXPECT_EQ(testing::run_cli("plan " + testing::source_path("problems/pendulum_swing_up.yaml") +
-                                   " --quiet --out " + out, &err), 0) << err;
+    EXPECT_EQ(testing::run_cli(
+                  "plan " + testing::source_path("problems/pendulum_swing_up.yaml") + " --quiet --out " + out, &err),
+              0)
+        << err;
     return out;
   }();
   return path;
@@ -79,9 +81,12 @@ std::string one_line(const std::string& err) {
 // 1. What the libraries underneath throw on odd input reaches the user as an InputError.
 TEST(HostileInput, LibraryExceptionsBecomeInputErrors) {
   const std::string model = testing::read_text(testing::source_path("models/pendulum.yaml"));
-  EXPECT_NE(input_error([&] { parse_model("{[1, 2]: [0, 0]}", "m.yaml"); }).find("m.yaml:1: (syntax): a key must be a name"),
-            std::string::npos);
-  EXPECT_NE(input_error([&] { parse_model("name: p\n\xff\xfe: 1\n", "m.yaml"); }).find("m.yaml:2: (encoding): not valid UTF-8"),
+  EXPECT_NE(
+      input_error([&] { parse_model("{[1, 2]: [0, 0]}", "m.yaml"); }).find("m.yaml:1: (syntax): a key must be a name"),
+      std::string::npos);
+  EXPECT_NE(input_error([&] {
+              parse_model("name: p\n\xff\xfe: 1\n", "m.yaml");
+            }).find("m.yaml:2: (encoding): not valid UTF-8"),
             std::string::npos);
   EXPECT_NE(input_error([&] { parse_model(std::string(3000, '[') + std::string(3000, ']'), "m.yaml"); }).find("m.yaml"),
             std::string::npos);
@@ -92,15 +97,19 @@ TEST(HostileInput, LibraryExceptionsBecomeInputErrors) {
   write(scratch("degenerate.yaml"), degenerate);
   text = with(text, testing::source_path("models/five_bar.yaml"), scratch("degenerate.yaml"));
   EXPECT_NE(input_error([&] { parse_problem(text, "p.yaml", "."); }).find("p.yaml:7: start."), std::string::npos);
-  EXPECT_NE(input_error([&] { parse_problem(with(problem_text("pendulum_swing_up"), "goal_tolerance: 0.1",
-                                                 "model2: x\ngoal_tolerance: 0.1"), "p.yaml", "."); })
-                .find("unknown field"), std::string::npos);
-  EXPECT_NE(input_error([&] { parse_problem("model: " + std::string(5000, 'a') + "\n", "p.yaml", "."); })
-                .find("p.yaml:1: model: model file"), std::string::npos);
+  EXPECT_NE(input_error([&] {
+              parse_problem(
+                  with(problem_text("pendulum_swing_up"), "goal_tolerance: 0.1", "model2: x\ngoal_tolerance: 0.1"),
+                  "p.yaml", ".");
+            }).find("unknown field"),
+            std::string::npos);
+  EXPECT_NE(input_error([&] {
+              parse_problem("model: " + std::string(5000, 'a') + "\n", "p.yaml", ".");
+            }).find("p.yaml:1: model: model file"),
+            std::string::npos);
   // Trajectory files: numbers beyond double, wrong types, missing parts, a directory.
   const std::string plan = testing::read_text(pendulum_plan());
-  for (const auto& [from, to, field] :
-       std::vector<std::tuple<std::string, std::string, std::string>>{
+  for (const auto& [from, to, field] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"\"t\": 0.0", "\"t\": 1e400", "(syntax)"},
            {"\"format\": \"kinoatlas.trajectory.v1\"", "\"format\": 1", "format"},
            {"\"planning_time_s\": ", "\"planning_time_s\": \"soon\", \"x\": ", "stats.planning_time_s"}}) {
@@ -110,14 +119,17 @@ TEST(HostileInput, LibraryExceptionsBecomeInputErrors) {
   }
   json doc = plan_json_doc();
   doc["junction"] = {{"index", "3"}, {"gap", 0.0}};
-  EXPECT_NE(input_error([&] { parse_trajectory_file(doc.dump(), "t.json"); }).find("junction.index"), std::string::npos);
+  EXPECT_NE(input_error([&] { parse_trajectory_file(doc.dump(), "t.json"); }).find("junction.index"),
+            std::string::npos);
   doc["junction"] = {{"index", 3}};
   EXPECT_NE(input_error([&] { parse_trajectory_file(doc.dump(), "t.json"); }).find("junction.gap: missing"),
             std::string::npos);
-  EXPECT_NE(input_error([&] { read_trajectory_file(testing::test_dir()); }).find("not a regular file"), std::string::npos);
+  EXPECT_NE(input_error([&] { read_trajectory_file(testing::test_dir()); }).find("not a regular file"),
+            std::string::npos);
   std::string err;
-  EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/pendulum_swing_up.yaml") + " " +
-                             testing::test_dir(), &err), 2);
+  EXPECT_EQ(testing::run_cli(
+                "check " + testing::source_path("problems/pendulum_swing_up.yaml") + " " + testing::test_dir(), &err),
+            2);
   one_line(err);
 }
 
@@ -129,8 +141,9 @@ TEST(HostileInput, AFileWhoseReadFailsIsNamedWithTheSystemsReason) {
   EXPECT_NE(error.find("/proc/self/mem: cannot read the file (Input/output error)"), std::string::npos) << error;
   EXPECT_NE(input_error([] { read_trajectory_file("/proc/self/mem"); }).find("/proc/self/mem"), std::string::npos);
   std::string err;
-  EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/pendulum_swing_up.yaml") + " /proc/self/mem",
-                             &err), 2);
+  EXPECT_EQ(
+      testing::run_cli("check " + testing::source_path("problems/pendulum_swing_up.yaml") + " /proc/self/mem", &err),
+      2);
   EXPECT_NE(one_line(err).find("/proc/self/mem"), std::string::npos);
 }
 
@@ -143,8 +156,10 @@ TEST(HostileInput, ControlCharactersInNamesAndMessages) {
   const std::string error = input_error([&] { parse_problem(obstacle, "p.yaml", "."); });
   EXPECT_NE(error.find("obstacles[0].name: contains the control character U+0001"), std::string::npos) << error;
   const std::string model = testing::read_text(testing::source_path("models/pendulum.yaml"));
-  EXPECT_NE(input_error([&] { parse_model(with(model, "name: rod", "name: \"r\\nod\""), "m.yaml"); })
-                .find("control character U+000A"), std::string::npos);
+  EXPECT_NE(input_error([&] {
+              parse_model(with(model, "name: rod", "name: \"r\\nod\""), "m.yaml");
+            }).find("control character U+000A"),
+            std::string::npos);
   write(scratch("key.yaml"), with(problem_text("pendulum_swing_up"), "goal_tolerance: 0.1",
                                   "\"x\\nkinoatlas: error: forged\": 1\ngoal_tolerance: 0.1"));
   std::string err;
@@ -191,8 +206,10 @@ TEST(HostileInput, AFileNameWithANulIsRefused) {
   const std::string lift = testing::source_path("problems/four_bar_lift.yaml");
   const std::string error = input_error([&] { load_problem(lift + std::string("\0junk", 5)); });
   EXPECT_NE(error.find("a file name may not contain a NUL character"), std::string::npos) << error;
-  EXPECT_NE(input_error([&] { write_files_atomically({{scratch("out.json") + std::string("\0x", 2), "{}"}}); })
-                .find("NUL"), std::string::npos);
+  EXPECT_NE(input_error([&] {
+              write_files_atomically({{scratch("out.json") + std::string("\0x", 2), "{}"}});
+            }).find("NUL"),
+            std::string::npos);
   EXPECT_FALSE(fs::exists(scratch("out.json")));
 }
 
@@ -202,10 +219,12 @@ TEST(HostileInput, AnOverridingOptionIsBlamedAsTheOption) {
   if (!planner_available(PlannerKind::ompl_kpiece)) GTEST_SKIP() << "built without OMPL";
   std::string err;
   EXPECT_EQ(testing::run_cli("plan " + testing::source_path("problems/pendulum_swing_up.yaml") +
-                                 " --threads 2 --planner ompl-kpiece --out " + scratch("ompl_threads.json"), &err),
+                                 " --threads 2 --planner ompl-kpiece --out " + scratch("ompl_threads.json"),
+                             &err),
             2);
   EXPECT_NE(one_line(err).find("kinoatlas: error: command line: --threads: ompl-kpiece runs on one thread"),
-            std::string::npos) << err;
+            std::string::npos)
+      << err;
   EXPECT_FALSE(fs::exists(scratch("ompl_threads.json")));
 }
 
@@ -220,8 +239,10 @@ TEST(HostileInput, DuplicateKeysAndSecondDocuments) {
   // yaml-cpp's LoadAll never returns on this (libFuzzer found it).
   EXPECT_NE(input_error([&] { parse_model(",h$:# ", "m.yaml"); }).find("m.yaml:1: (syntax)"), std::string::npos);
   const std::string plan = testing::read_text(pendulum_plan());
-  EXPECT_NE(input_error([&] { parse_trajectory_file(with(plan, "\"success\"", "\"model\": \"x\", \"success\""), "t.json"); })
-                .find("t.json: model: duplicate key"), std::string::npos);
+  EXPECT_NE(input_error([&] {
+              parse_trajectory_file(with(plan, "\"success\"", "\"model\": \"x\", \"success\""), "t.json");
+            }).find("t.json: model: duplicate key"),
+            std::string::npos);
   // Aliases may not multiply the document (a "billion laughs").
   std::string laughs = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
   for (char c = 'b'; c <= 'j'; ++c)
@@ -269,7 +290,9 @@ TEST(HostileInput, UnboundedWorkIsRefused) {
   std::string err;
   for (const char* option : {"--frames 1000000", "--samples 100000000"}) {
     EXPECT_EQ(testing::run_cli("render " + testing::source_path("problems/pendulum_swing_up.yaml") + " " +
-                               pendulum_plan() + " --out " + scratch("never.svg") + " " + option, &err), 2);
+                                   pendulum_plan() + " --out " + scratch("never.svg") + " " + option,
+                               &err),
+              2);
     EXPECT_NE(one_line(err).find(std::string(option).substr(0, std::string(option).find(' '))), std::string::npos);
   }
   EXPECT_FALSE(fs::exists(scratch("never.svg")));
@@ -283,7 +306,8 @@ TEST(HostileInput, CheckFailsAJumpWithoutTime) {
   Trajectory repeated = t;
   repeated.samples.insert(repeated.samples.begin() + 5, repeated.samples[5]);
   repeated.samples[6].t = repeated.samples[5].t;
-  EXPECT_TRUE(check_trajectory(problem, repeated, {.junction = 1.0}).passed()) << format_report(check_trajectory(problem, repeated), problem);
+  EXPECT_TRUE(check_trajectory(problem, repeated, {.junction = 1.0}).passed())
+      << format_report(check_trajectory(problem, repeated), problem);
   Trajectory instant = t;
   for (Sample& s : instant.samples) s.t = 0.0;
   const CheckReport r = check_trajectory(problem, instant);
@@ -323,12 +347,12 @@ TEST(HostileInput, OutputsNeverDestroyInputs) {
   const std::string model_text = testing::read_text(model), problem_text_before = testing::read_text(problem),
                     plan_text = testing::read_text(plan);
   std::string err;
-  for (const std::string& command : {
-           "plan " + problem + " --out " + problem, "plan " + problem + " --out " + model,
-           "simulate " + model + " --q 0 --duration 0.1 --out " + model,
-           "track " + problem + " " + plan + " --out " + plan,
-           "render " + problem + " " + plan + " --out " + scratch("page.html") + " --plot torques=" + plan,
-           "simulate " + model + " --q 0 --duration 0.1 --out " + scratch("s.json") + " --csv " + scratch("s.json")}) {
+  for (const std::string& command :
+       {"plan " + problem + " --out " + problem, "plan " + problem + " --out " + model,
+        "simulate " + model + " --q 0 --duration 0.1 --out " + model,
+        "track " + problem + " " + plan + " --out " + plan,
+        "render " + problem + " " + plan + " --out " + scratch("page.html") + " --plot torques=" + plan,
+        "simulate " + model + " --q 0 --duration 0.1 --out " + scratch("s.json") + " --csv " + scratch("s.json")}) {
     EXPECT_EQ(testing::run_cli(command, &err), 2) << command;
     EXPECT_NE(one_line(err).find("command line: --"), std::string::npos) << err;
   }
@@ -336,12 +360,16 @@ TEST(HostileInput, OutputsNeverDestroyInputs) {
   EXPECT_EQ(testing::read_text(problem), problem_text_before);
   EXPECT_EQ(testing::read_text(plan), plan_text);
   // A failure leaves nothing: an unknown plot, a CSV into a missing folder, a full disk.
-  EXPECT_EQ(testing::run_cli("render " + problem + " " + plan + " --out " + scratch("page.html") + " --plot magic", &err), 2);
+  EXPECT_EQ(
+      testing::run_cli("render " + problem + " " + plan + " --out " + scratch("page.html") + " --plot magic", &err), 2);
   EXPECT_EQ(testing::run_cli("simulate " + model + " --q 0 --duration 0.1 --out " + scratch("s.json") + " --csv " +
-                             scratch("nodir/s.csv"), &err), 2);
+                                 scratch("nodir/s.csv"),
+                             &err),
+            2);
   EXPECT_NE(err.find("--csv"), std::string::npos) << err;
-  EXPECT_EQ(testing::run_cli("simulate " + model + " --q 0 --duration 0.1 --out " + scratch("s.json") +
-                             " --csv /dev/full", &err), 2);
+  EXPECT_EQ(testing::run_cli(
+                "simulate " + model + " --q 0 --duration 0.1 --out " + scratch("s.json") + " --csv /dev/full", &err),
+            2);
   EXPECT_NE(one_line(err).find("/dev/full: cannot write the file"), std::string::npos) << err;
   for (const char* left : {"page.html", "torques.svg", "s.json"}) EXPECT_FALSE(fs::exists(scratch(left))) << left;
   for (const auto& entry : fs::directory_iterator(testing::test_dir()))
@@ -359,11 +387,17 @@ TEST(HostileInput, PageShowsFileTextAsText) {
   json doc = json::parse(testing::read_text(pendulum_plan()));
   std::string err;
   const std::string motion = scratch("named_motion.json");
-  ASSERT_EQ(testing::run_cli("simulate " + model + " --q " +
-                             "1.266103673046205,1.875488980166699,1.875488980763652,1.266103673203655 --duration 0.2 "
-                             "--out " + motion, &err), 0) << err;
+  ASSERT_EQ(
+      testing::run_cli("simulate " + model + " --q " +
+                           "1.266103673046205,1.875488980166699,1.875488980763652,1.266103673203655 --duration 0.2 "
+                           "--out " +
+                           motion,
+                       &err),
+      0)
+      << err;
   const std::string page = scratch("named.html");
-  ASSERT_EQ(testing::run_cli("render " + problem + " " + motion + " --out " + page + " --samples 2000", &err), 0) << err;
+  ASSERT_EQ(testing::run_cli("render " + problem + " " + motion + " --out " + page + " --samples 2000", &err), 0)
+      << err;
   const std::string html = testing::read_text(page);
   EXPECT_EQ(html.find("<script>alert"), std::string::npos);
   EXPECT_NE(html.find("&lt;/script&gt;&lt;script&gt;alert(1)"), std::string::npos);  // the title, as text
@@ -371,7 +405,9 @@ TEST(HostileInput, PageShowsFileTextAsText) {
   doc["stats"]["seed"] = "</td><script>alert(1)</script>";
   write(scratch("stats.json"), doc.dump());
   EXPECT_EQ(testing::run_cli("render " + testing::source_path("problems/pendulum_swing_up.yaml") + " " +
-                             scratch("stats.json") + " --out " + scratch("stats.html"), &err), 2);
+                                 scratch("stats.json") + " --out " + scratch("stats.html"),
+                             &err),
+            2);
   EXPECT_NE(one_line(err).find("stats.seed"), std::string::npos);
 }
 
@@ -389,8 +425,8 @@ TEST(HostileInput, BenchmarkJobsAreBounded) {
 
 // 9. What the documentation allows is accepted.
 TEST(HostileInput, DocumentedValuesAreAccepted) {
-  const Problem p = parse_problem(with(problem_text("five_bar_throw"), "  actions_per_extension: 4", "  actions_per_extension: 0"),
-                                  "p.yaml", ".");
+  const Problem p = parse_problem(
+      with(problem_text("five_bar_throw"), "  actions_per_extension: 4", "  actions_per_extension: 0"), "p.yaml", ".");
   EXPECT_EQ(p.planner.actions_per_extension, 0);  // 2 n_a (docs/PROBLEM_FORMAT.md)
   std::string text = problem_text("pendulum_swing_up");
   text = with(text, "goal:  {q: [3.141592653589793], v: [0.0]}", "goal:  {q: [0.0], v: [0.0]}");

@@ -49,8 +49,8 @@ SwingResult undamped_swing(IntegrationMethod method, double duration) {
   const double e0 = energy(model, manifold.q(state.x), manifold.v(state.x));
   SwingResult result;
   double elapsed = 0.0;
-  const StepStatus status = integrator.integrate(
-      state, VecX::Zero(2), duration, elapsed, [&](double, const ManifoldState& s) {
+  const StepStatus status =
+      integrator.integrate(state, VecX::Zero(2), duration, elapsed, [&](double, const ManifoldState& s) {
         manifold.residual(s.x, data);
         result.worst_residual = std::max(result.worst_residual, data.f.norm());
         const double e = energy(model, manifold.q(s.x), manifold.v(s.x));
@@ -68,10 +68,9 @@ TEST(LocalIntegration, TenSecondSwingStaysOnTheManifold) {
     EXPECT_LE(r.worst_residual, 1e-9) << to_string(method);
     EXPECT_LE(r.energy_drift, 1e-3) << to_string(method);
     EXPECT_GT(r.charts, 1) << to_string(method);
-    ::testing::Test::RecordProperty(std::string("energy_drift_") + to_string(method),
-                                    std::to_string(r.energy_drift));
-    std::printf("%s: max ||F|| = %.2e, relative energy drift = %.2e, charts = %d\n",
-                to_string(method), r.worst_residual, r.energy_drift, r.charts);
+    ::testing::Test::RecordProperty(std::string("energy_drift_") + to_string(method), std::to_string(r.energy_drift));
+    std::printf("%s: max ||F|| = %.2e, relative energy drift = %.2e, charts = %d\n", to_string(method),
+                r.worst_residual, r.energy_drift, r.charts);
   }
   const SwingResult ambient = undamped_swing(IntegrationMethod::ambient_rk4, 10.0);
   std::printf("ambient-rk4: max ||F|| = %.2e\n", ambient.worst_residual);
@@ -246,11 +245,12 @@ TEST(LocalIntegration, IntegrateWhileStopsAfterTheRefusedStep) {
 TEST(SimulateCommand, StopsAtTheMarginWithAClearMessage) {
   const std::string out = testing::test_dir() + "/margin.json";
   std::string err;
-  const int code = testing::run_cli(
-      "simulate " + testing::source_path("models/five_bar.yaml") +
-          " --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
-          "1.6232703534308268 --u 15,-15 --duration 5 --out " + out,
-      &err);
+  const int code =
+      testing::run_cli("simulate " + testing::source_path("models/five_bar.yaml") +
+                           " --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
+                           "1.6232703534308268 --u 15,-15 --duration 5 --out " +
+                           out,
+                       &err);
   EXPECT_EQ(code, 1);
   EXPECT_NE(err.find("singularity margin"), std::string::npos) << err;
   const TrajectoryFile file = read_trajectory_file(out);
@@ -327,7 +327,8 @@ TEST(Integrator, ErrorControlKeepsFastStepsWithinTheCheckTolerance) {
     const VecX q0 = testing::random_configuration(model, testing::five_bar_start_q(), rng, 1.0);
     const VecX x0 = testing::on_manifold(manifold, q0, testing::random_tangent_velocity(model, q0, rng, 12.0));
     if (!manifold.within_margin(x0)) continue;
-    const double error = step_rate_error(manifold, x0, testing::random_action(model, rng), IntegratorSettings{}.local_error);
+    const double error =
+        step_rate_error(manifold, x0, testing::random_action(model, rng), IntegratorSettings{}.local_error);
     if (error < 0.0) continue;  // a limit or the margin within the step
     ++cases;
     worst = std::max(worst, error);
@@ -392,7 +393,6 @@ TEST(Integrator, EstimatesNearTheToleranceAreConfirmedByStepDoubling) {
   EXPECT_LE(scaled_step_error(manifold, x0, state.x, u, h), tolerance);
 }
 
-
 // The range of a step's cubic Hermite interpolant, against the cubic
 // sampled finely, and against sin t over steps where it peaks inside: off
 // by O(h^4), and exact at the ends when the quantity is monotone.
@@ -406,8 +406,8 @@ TEST(CubicHermiteRange, IsTheRangeOfTheInterpolantAndFollowsASmoothMotion) {
     double lo = std::min(p0, p1), hi = std::max(p0, p1);
     for (int k = 1; k < 10000; ++k) {
       const double s = k / 10000.0, s2 = s * s, s3 = s2 * s;
-      const double p = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * p1 +
-                       (s3 - s2) * h * d1;
+      const double p =
+          (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * d1;
       lo = std::min(lo, p), hi = std::max(hi, p);
     }
     EXPECT_NEAR(r.min, lo, 1e-6) << trial;

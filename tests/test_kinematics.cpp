@@ -180,8 +180,7 @@ TEST_P(ClosedChainModel, ClosureHessianAndVelocityTermMatchFiniteDifferences) {
       compute_closure(model, qm, nullptr, ClosureOrder::jacobian, probe);
       const MatX djac = (jp - probe.phi_q) / (2 * eps);  // d Phi_q / d q_k
       for (int j = 0; j < nq; ++j)
-        EXPECT_LT((djac.col(j) - data.phi_qq.col(j * nq + k)).norm(), 1e-7)
-            << "d col " << j << " / d q" << k;
+        EXPECT_LT((djac.col(j) - data.phi_qq.col(j * nq + k)).norm(), 1e-7) << "d col " << j << " / d q" << k;
     }
     // d/dt(Phi_q) v = d/ds [Phi_q(q + s v)] v at s = 0.
     compute_closure(model, VecX(q + eps * v), nullptr, ClosureOrder::jacobian, probe);
@@ -205,9 +204,7 @@ TEST_P(ClosedChainModel, SingularityGradientMatchesFiniteDifferences) {
       VecX qp = q, qm = q;
       qp[k] += eps;
       qm[k] -= eps;
-      const double fd =
-          (singularity_function(model, qp, data) - singularity_function(model, qm, data)) /
-          (2 * eps);
+      const double fd = (singularity_function(model, qp, data) - singularity_function(model, qm, data)) / (2 * eps);
       EXPECT_NEAR(gradient[k], fd, 1e-8) << "coordinate " << k;
     }
   }

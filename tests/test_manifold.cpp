@@ -74,32 +74,30 @@ TEST_P(ManifoldCase, StatesSatisfyFAndTheFieldIsTangent) {
 // db/dt of Eq. (6) is the rate of 1 / det(Phi_r) along the motion.
 TEST(VectorField, RateOfBMatchesFiniteDifferences) {
   for (const std::string name : {"five_bar", "four_bar", "three_rrr", "delta"}) {
-  const Model model = testing::shipped_model(name);
-  const StateManifold manifold(model, {true, 0.054});
-  ManifoldData data(manifold);
-  std::mt19937 rng(33);
-  const double eps = 1e-6;
-  for (int trial = 0; trial < 10; ++trial) {
-    const VecX x = random_state(model, manifold, rng);
-    const VecX q = manifold.q(x), v = manifold.v(x);
-    manifold.vector_field(x, testing::random_action(model, rng), data);
-    const double db = data.dx[x.size() - 1];
-    const double fd = (manifold.b_of(q + eps * v, data.dynamics) -
-                       manifold.b_of(q - eps * v, data.dynamics)) / (2 * eps);
-    EXPECT_NEAR(db, fd, 1e-6 * (1 + std::abs(fd))) << "trial " << trial;
-    EXPECT_EQ(data.dx.head(model.nq()), v);
-  }
+    const Model model = testing::shipped_model(name);
+    const StateManifold manifold(model, {true, 0.054});
+    ManifoldData data(manifold);
+    std::mt19937 rng(33);
+    const double eps = 1e-6;
+    for (int trial = 0; trial < 10; ++trial) {
+      const VecX x = random_state(model, manifold, rng);
+      const VecX q = manifold.q(x), v = manifold.v(x);
+      manifold.vector_field(x, testing::random_action(model, rng), data);
+      const double db = data.dx[x.size() - 1];
+      const double fd =
+          (manifold.b_of(q + eps * v, data.dynamics) - manifold.b_of(q - eps * v, data.dynamics)) / (2 * eps);
+      EXPECT_NEAR(db, fd, 1e-6 * (1 + std::abs(fd))) << "trial " << trial;
+      EXPECT_EQ(data.dx.head(model.nq()), v);
+    }
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedLoops, ManifoldCase,
-                         ::testing::Values(Case{"five_bar", true}, Case{"five_bar", false},
-                                           Case{"four_bar", true}, Case{"four_bar", false},
-                                           Case{"three_rrr", true}, Case{"three_rrr", false},
+                         ::testing::Values(Case{"five_bar", true}, Case{"five_bar", false}, Case{"four_bar", true},
+                                           Case{"four_bar", false}, Case{"three_rrr", true}, Case{"three_rrr", false},
                                            Case{"delta", true}, Case{"delta", false}),
                          [](const auto& info) {
-                           return info.param.model +
-                                  (info.param.avoidance ? "_avoidance" : "_plain");
+                           return info.param.model + (info.param.avoidance ? "_avoidance" : "_plain");
                          });
 
 }  // namespace

@@ -25,20 +25,19 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 }
 
 // Writes a variant of the five-bar file and returns its path.
-std::string five_bar_variant(const std::string& name, const std::string& from,
-                             const std::string& to) {
+std::string five_bar_variant(const std::string& name, const std::string& from, const std::string& to) {
   const std::string path = testing::test_dir() + "/" + name + ".yaml";
   std::ofstream(path) << replace_once(testing::read_text(source_path("models/five_bar.yaml")), from, to);
   return path;
 }
 
-const std::string kStart = "--q 1.4883902277104415,0.4671745577216398,2.3653051746204135,"
-                           "0.3390449936962651,1.6232703534308268";
+const std::string kStart =
+    "--q 1.4883902277104415,0.4671745577216398,2.3653051746204135,"
+    "0.3390449936962651,1.6232703534308268";
 
 // Expects `kinoatlas simulate` on the file to exit 2 with a message that
 // names the file, the line and the field.
-void expect_rejected(const std::string& path, int line, const std::string& field,
-                     const std::string& problem) {
+void expect_rejected(const std::string& path, int line, const std::string& field, const std::string& problem) {
   std::string err;
   const std::string out = testing::test_dir() + "/rejected.json";
   const int code = run_cli("simulate " + path + " " + kStart + " --duration 0.1 --out " + out, &err);
@@ -71,26 +70,24 @@ TEST(ModelFiles, MissingField) {
 }
 
 TEST(ModelFiles, WrongType) {
-  const std::string path = five_bar_variant("wrong_type", "velocity_limit: 25, actuated: true",
-                                            "velocity_limit: fast, actuated: true");
+  const std::string path =
+      five_bar_variant("wrong_type", "velocity_limit: 25, actuated: true", "velocity_limit: fast, actuated: true");
   expect_rejected(path, 47, "joints[0].velocity_limit", "expected a number");
 }
 
 TEST(ModelFiles, NegativeMass) {
-  const std::string path = five_bar_variant("negative_mass", "    mass: 0.5\n    com: [0.57",
-                                            "    mass: -0.5\n    com: [0.57");
+  const std::string path =
+      five_bar_variant("negative_mass", "    mass: 0.5\n    com: [0.57", "    mass: -0.5\n    com: [0.57");
   expect_rejected(path, 16, "links[0].mass", "must not be negative");
 }
 
 TEST(ModelFiles, WrongVectorLength) {
-  const std::string path =
-      five_bar_variant("wrong_length", "com: [0.45, 0.0]", "com: [0.45, 0.0, 1.0]");
+  const std::string path = five_bar_variant("wrong_length", "com: [0.45, 0.0]", "com: [0.45, 0.0, 1.0]");
   expect_rejected(path, 24, "links[1].com", "expected 2 numbers, got 3");
 }
 
 TEST(ModelFiles, NotANumber) {
-  const std::string path =
-      five_bar_variant("nan_inertia", "inertia: 0.03375", "inertia: .nan");
+  const std::string path = five_bar_variant("nan_inertia", "inertia: 0.03375", "inertia: .nan");
   expect_rejected(path, 25, "links[1].inertia", "must be a finite number");
 }
 
@@ -101,8 +98,7 @@ TEST(ModelFiles, UnknownLink) {
 }
 
 TEST(ModelFiles, LoopThatIsNotACycle) {
-  const std::string path =
-      five_bar_variant("bad_loop", "[q1, q2, q3, q4, q5]", "[q1, q3, q2, q4, q5]");
+  const std::string path = five_bar_variant("bad_loop", "[q1, q2, q3, q4, q5]", "[q1, q3, q2, q4, q5]");
   expect_rejected(path, 59, "loops[0][1]", "does not touch link");
 }
 
@@ -135,8 +131,8 @@ TEST(ModelFiles, LoopThatDoesNotCloseAtTheGivenState) {
 
 TEST(ModelFiles, WrongStateLength) {
   std::string err;
-  const int code = run_cli("simulate " + source_path("models/five_bar.yaml") +
-                               " --q 1,2,3 --duration 0.1 --out " + testing::test_dir() + "/x.json",
+  const int code = run_cli("simulate " + source_path("models/five_bar.yaml") + " --q 1,2,3 --duration 0.1 --out " +
+                               testing::test_dir() + "/x.json",
                            &err);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--q: expected 5 positions"), std::string::npos) << err;

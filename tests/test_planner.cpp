@@ -50,12 +50,10 @@ TEST_P(SmallProblem, IsPlannedAndPassesTheCheck) {
   ASSERT_TRUE(t.junction);
   EXPECT_LT(t.junction->gap, p.goal_tolerance);
   EXPECT_EQ(result.stats.seed, p.planner.seed);
-  for (std::size_t i = 1; i < t.samples.size(); ++i)
-    EXPECT_LE(t.samples[i].t - t.samples[i - 1].t, 0.05 + 1e-12);
+  for (std::size_t i = 1; i < t.samples.size(); ++i) EXPECT_LE(t.samples[i].t - t.samples[i - 1].t, 0.05 + 1e-12);
 }
 
-INSTANTIATE_TEST_SUITE_P(Shipped, SmallProblem,
-                         ::testing::Values("four_bar_lift", "pendulum_swing_up"));
+INSTANTIATE_TEST_SUITE_P(Shipped, SmallProblem, ::testing::Values("four_bar_lift", "pendulum_swing_up"));
 
 TEST(Planner, SameSeedGivesTheSamePlan) {
   const Problem p = problem("four_bar_lift");
@@ -74,7 +72,8 @@ TEST(Planner, DifferentSeedsGiveDifferentPlans) {
   p.planner.seed = 2;
   const PlanResult other = plan(p);
   ASSERT_EQ(other.status, PlanStatus::solved);
-  EXPECT_NE(testing::trajectory_values(other.trajectory), testing::trajectory_values(planned("four_bar_lift").trajectory));
+  EXPECT_NE(testing::trajectory_values(other.trajectory),
+            testing::trajectory_values(planned("four_bar_lift").trajectory));
 }
 
 TEST(Planner, SingleTreeAlsoSolvesTheLift) {
@@ -146,7 +145,7 @@ TEST(Planner, RecordsHowTheCostGrows) {
     EXPECT_EQ(growth[i].nodes, marks[i]);  // one tree: one node per iteration at most
     EXPECT_GT(growth[i].nearest_time_s, 0.0);
     EXPECT_LT(growth[i].nearest_time_s, growth[i].time_s);
-#ifndef KINOATLAS_TEST_SANITIZED  // AddressSanitizer's allocator is not malloc's: no heap figures
+#ifndef KINOATLAS_TEST_SANITIZED           // AddressSanitizer's allocator is not malloc's: no heap figures
     EXPECT_GT(growth[i].heap_bytes, 0.0);  // nodes and charts take memory
     if (i > 0) {
       EXPECT_GT(growth[i].heap_bytes, growth[i - 1].heap_bytes);
@@ -270,9 +269,9 @@ TEST(SearchRace, AClosingThatCanNoLongerWinIsStopped) {
   const std::stop_token tie_lower = race.closing(40, 0);
   EXPECT_FALSE(late.stop_requested());
   race.finished(40, 1);
-  EXPECT_TRUE(late.stop_requested());        // 50 > 40
-  EXPECT_FALSE(early.stop_requested());      // 30 < 40: it may still win
-  EXPECT_FALSE(tie_lower.stop_requested());  // a tie at 40, and 0 < 1
+  EXPECT_TRUE(late.stop_requested());                 // 50 > 40
+  EXPECT_FALSE(early.stop_requested());               // 30 < 40: it may still win
+  EXPECT_FALSE(tie_lower.stop_requested());           // a tie at 40, and 0 < 1
   EXPECT_TRUE(race.closing(45, 4).stop_requested());  // begun after the finish: stopped at once
   race.finished(30, 3);
   EXPECT_TRUE(tie_lower.stop_requested());
@@ -308,7 +307,7 @@ TEST(SearchRace, SeedsOfTheSearches) {
 // would let it); a search of its own, not the one of the alternating loop.
 TEST(Threads, TwoGrowATreeEachAsOneThreadWould) {
   std::vector<std::string> names = {"five_bar_throw", "pendulum_swing_up"};
-#ifndef KINOATLAS_TEST_SANITIZED  // the Delta's plans take minutes under the sanitizers
+#ifndef KINOATLAS_TEST_SANITIZED        // the Delta's plans take minutes under the sanitizers
   names.push_back("delta_pick_place");  // seed 1: one lane's extensions far cheaper than the other's
 #endif
   for (const std::string& name : names) {
@@ -494,7 +493,6 @@ TEST(CheckSingularity, CrossingIsCaught) {
   p.avoidance.enabled = false;
   EXPECT_TRUE(check_trajectory(p, t).passed()) << format_report(check_trajectory(p, t), p);
 }
-
 
 // The pendulum released from rest at q0 and let swing for `duration`: a
 // motion whose velocity peaks between its ends (or whose angle does, when

@@ -29,8 +29,7 @@ struct ProblemVariant {
     // The model path is relative to the problem file: make it absolute.
     const std::string model = "model: ../models/four_bar.yaml";
     const auto m = text.find(model);
-    if (m != std::string::npos)
-      text.replace(m, model.size(), "model: " + testing::source_path("models/four_bar.yaml"));
+    if (m != std::string::npos) text.replace(m, model.size(), "model: " + testing::source_path("models/four_bar.yaml"));
     std::ofstream(path) << text;
   }
   ~ProblemVariant() { std::remove(path.c_str()); }
@@ -148,17 +147,18 @@ std::string chain_problem(int n) {
              ", mass: 0.1, com: [0.05, 0.0], inertia: 0.0001, points: {a: [0.0, 0.0], b: [0.1, 0.0]}}\n";
   model += "joints:\n";
   for (int i = 0; i < n; ++i)
-    model += "  - {name: j" + std::to_string(i) + ", type: revolute, axis: +z, parent: " +
-             (i == 0 ? std::string("base, parent_point: [0.0, 0.0]") : "l" + std::to_string(i - 1) + ", parent_point: b") +
-             ", child: l" + std::to_string(i) +
-             ", child_point: a, damping: 0.1, velocity_limit: 10, actuated: true, effort_limit: 5}\n";
+    model +=
+        "  - {name: j" + std::to_string(i) + ", type: revolute, axis: +z, parent: " +
+        (i == 0 ? std::string("base, parent_point: [0.0, 0.0]") : "l" + std::to_string(i - 1) + ", parent_point: b") +
+        ", child: l" + std::to_string(i) +
+        ", child_point: a, damping: 0.1, velocity_limit: 10, actuated: true, effort_limit: 5}\n";
   const std::string model_path = testing::test_dir() + "/chain.yaml";
   std::ofstream(model_path) << model;
   std::string rest, on;
   for (int i = 0; i < n; ++i) rest += (i ? ", 0" : "0"), on += (i ? ", 0.1" : "0.1");
   const std::string path = testing::test_dir() + "/chain_problem.yaml";
-  std::ofstream(path) << "model: " << model_path << "\nstart: {q: [" << rest << "], v: [" << rest << "]}\ngoal: {q: [" << on
-                      << "], v: [" << rest << "]}\ngoal_tolerance: 0.1\n";
+  std::ofstream(path) << "model: " << model_path << "\nstart: {q: [" << rest << "], v: [" << rest << "]}\ngoal: {q: ["
+                      << on << "], v: [" << rest << "]}\ngoal_tolerance: 0.1\n";
   return path;
 }
 
@@ -178,8 +178,11 @@ TEST(ProblemFiles, AModelTooLargeToPlanIsRefusedWithItsBound) {
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
   const std::string swing = testing::test_dir() + "/pendulum_swing.json";
-  ASSERT_EQ(testing::run_cli("simulate " + testing::source_path("models/pendulum.yaml") +
-                                 " --q 0.5 --duration 0.2 --out " + swing, &err), 0) << err;
+  ASSERT_EQ(
+      testing::run_cli(
+          "simulate " + testing::source_path("models/pendulum.yaml") + " --q 0.5 --duration 0.2 --out " + swing, &err),
+      0)
+      << err;
   EXPECT_EQ(testing::run_cli("check " + testing::source_path("problems/four_bar_lift.yaml") + " " + swing, &err), 2);
   EXPECT_NE(err.find("trajectory is for 'pendulum'"), std::string::npos) << err;
 }

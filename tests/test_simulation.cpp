@@ -14,11 +14,12 @@ TEST(SimulateCommand, WritesAVersionOneTrajectoryOnTheManifold) {
   const std::string out = testing::test_dir() + "/swing.json";
   const std::string csv = testing::test_dir() + "/swing.csv";
   std::string err;
-  const int code = testing::run_cli(
-      "simulate " + testing::source_path("models/five_bar.yaml") +
-          " --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
-          "1.6232703534308268 --u 1,-1 --duration 1.5 --out " + out + " --csv " + csv,
-      &err);
+  const int code =
+      testing::run_cli("simulate " + testing::source_path("models/five_bar.yaml") +
+                           " --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,"
+                           "1.6232703534308268 --u 1,-1 --duration 1.5 --out " +
+                           out + " --csv " + csv,
+                       &err);
   ASSERT_EQ(code, 0) << err;
   const TrajectoryFile file = read_trajectory_file(out);
   const Trajectory& t = file.trajectory;

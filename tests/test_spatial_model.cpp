@@ -47,14 +47,10 @@ TEST(SpatialModel, PlanarFourBarInSpaceKeepsThreeRowsAndTheSameDynamics) {
     const VecX v = testing::random_tangent_velocity(planar, q, rng);
     const VecX u = testing::random_action(planar, rng);
     const VecX ddq = forward_dynamics(planar, q, v, u, planar_data);
-    EXPECT_LT((forward_dynamics(spatial, q, v, u, spatial_data) - ddq).norm(),
-              1e-9 * (1 + ddq.norm()));
-    EXPECT_NEAR(singularity_function(spatial, q, spatial_data),
-                singularity_function(planar, q, planar_data), 1e-12);
-    EXPECT_NEAR(kinetic_energy(spatial, q, v, spatial_data),
-                kinetic_energy(planar, q, v, planar_data), 1e-12);
-    EXPECT_NEAR(potential_energy(spatial, q, spatial_data),
-                potential_energy(planar, q, planar_data), 1e-12);
+    EXPECT_LT((forward_dynamics(spatial, q, v, u, spatial_data) - ddq).norm(), 1e-9 * (1 + ddq.norm()));
+    EXPECT_NEAR(singularity_function(spatial, q, spatial_data), singularity_function(planar, q, planar_data), 1e-12);
+    EXPECT_NEAR(kinetic_energy(spatial, q, v, spatial_data), kinetic_energy(planar, q, v, planar_data), 1e-12);
+    EXPECT_NEAR(potential_energy(spatial, q, spatial_data), potential_energy(planar, q, planar_data), 1e-12);
   }
 }
 
@@ -107,14 +103,14 @@ TEST(SpatialModelInput, JointAxisOfZeroLength) {
 }
 
 TEST(SpatialModelInput, UniversalJointWhoseAxesAreNotOrthogonal) {
-  const std::string text = delta_variant("axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]",
-                                         "axes: [[1.0, 0.0, 0.0], [0.1, -1.0, 0.0]]");
+  const std::string text =
+      delta_variant("axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]", "axes: [[1.0, 0.0, 0.0], [0.1, -1.0, 0.0]]");
   expect_rejected(text, "axes: [[1.0, 0.0, 0.0], [0.1", "joints[1].axes", "must be orthogonal");
 }
 
 TEST(SpatialModelInput, UniversalJointAxisOfZeroLength) {
-  const std::string text = delta_variant("axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]",
-                                         "axes: [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]");
+  const std::string text =
+      delta_variant("axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]", "axes: [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]");
   expect_rejected(text, "[0.0, 0.0, 0.0]]", "joints[1].axes[1]", "must not be the zero vector");
 }
 
@@ -127,15 +123,14 @@ TEST(SpatialModelInput, UniversalJointWithTheSameNameForBothCoordinates) {
 TEST(SpatialModelInput, OtherSpatialMistakes) {
   expect_rejected(delta_variant("space: spatial", "space: curved"), "space: curved", "space",
                   "expected planar or spatial");
-  expect_rejected(delta_variant("B0: [0.0, -0.3, 0.0]", "B0: [0.0, -0.3]"), "B0: [0.0, -0.3]",
-                  "base.points.B0", "expected 3 numbers, got 2");
+  expect_rejected(delta_variant("B0: [0.0, -0.3, 0.0]", "B0: [0.0, -0.3]"), "B0: [0.0, -0.3]", "base.points.B0",
+                  "expected 3 numbers, got 2");
   expect_rejected(delta_variant("velocity_limit: 25}\n  - {name: wrist0",
                                 "velocity_limit: 25, actuated: true, effort_limit: 1}\n  - {name: wrist0"),
                   "actuated: true, effort_limit: 1}", "joints[1].actuated", "cannot be actuated");
   expect_rejected(delta_variant("axes: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]", "axes: [[1.0, 0.0, 0.0]]"),
                   "axes: [[1.0, 0.0, 0.0]]", "joints[1].axes", "expected two axes");
-  expect_rejected(delta_variant("axis: [1.0, 0.0, 0.0]", "axis: w"), "axis: w", "joints[0].axis",
-                  "expected [x, y, z]");
+  expect_rejected(delta_variant("axis: [1.0, 0.0, 0.0]", "axis: w"), "axis: w", "joints[0].axis", "expected [x, y, z]");
   expect_rejected(delta_variant("inertia: [0.0, 0.0, 0.0]      # it never turns",
                                 "inertia: [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]"),
                   "inertia: [[1.0, 0.5", "links[6].inertia", "must be symmetric");
@@ -145,8 +140,7 @@ TEST(SpatialModelInput, OtherSpatialMistakes) {
   // A universal joint in a planar model.
   std::string planar = testing::read_text(testing::source_path("models/five_bar.yaml"));
   const std::string revolute = "type: revolute, axis: -z, parent: link2";
-  planar.replace(planar.find(revolute), revolute.size(),
-                 "type: universal, axes: [x, y], parent: link2");
+  planar.replace(planar.find(revolute), revolute.size(), "type: universal, axes: [x, y], parent: link2");
   expect_rejected(planar, "type: universal", "joints[1].type", "needs a spatial model");
 }
 

@@ -56,13 +56,9 @@ std::string test_dir() {
   return current_test_dir;
 }
 
-std::string source_path(const std::string& relative) {
-  return std::string(KINOATLAS_SOURCE_DIR) + "/" + relative;
-}
+std::string source_path(const std::string& relative) { return std::string(KINOATLAS_SOURCE_DIR) + "/" + relative; }
 
-Model shipped_model(const std::string& name) {
-  return load_model(source_path("models/" + name + ".yaml"));
-}
+Model shipped_model(const std::string& name) { return load_model(source_path("models/" + name + ".yaml")); }
 
 namespace {
 VecX vec(std::initializer_list<double> values) {
@@ -74,23 +70,16 @@ VecX vec(std::initializer_list<double> values) {
 }  // namespace
 
 VecX five_bar_start_q() {
-  return vec({1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651,
-              1.6232703534308268});
+  return vec({1.4883902277104415, 0.4671745577216398, 2.3653051746204135, 0.3390449936962651, 1.6232703534308268});
 }
 VecX five_bar_goal_q() {
-  return vec({-2.2003289671234887, 0.9766878207847952, 2.3840215553861461, 1.0078742071966940,
-              -2.1682546162441461});
+  return vec({-2.2003289671234887, 0.9766878207847952, 2.3840215553861461, 1.0078742071966940, -2.1682546162441461});
 }
 VecX five_bar_goal_v() {
-  return vec({-1.430612088309548, -8.236934400988266, 4.818671465738205, -0.984895566039733,
-              5.833770589599342});
+  return vec({-1.430612088309548, -8.236934400988266, 4.818671465738205, -0.984895566039733, 5.833770589599342});
 }
-VecX four_bar_start_q() {
-  return vec({1.266103673046205, 1.875488980166699, 1.875488980763652, 1.266103673203655});
-}
-VecX four_bar_goal_q() {
-  return vec({-2.498091546180760, 2.498091544128014, 2.498091545489701, -2.498091543436972});
-}
+VecX four_bar_start_q() { return vec({1.266103673046205, 1.875488980166699, 1.875488980763652, 1.266103673203655}); }
+VecX four_bar_goal_q() { return vec({-2.498091546180760, 2.498091544128014, 2.498091545489701, -2.498091543436972}); }
 
 VecX delta_configuration(const Vec3& p) {
   // Leg k (alpha = -90, 30, 150 degrees): outward u, motor axis a = z x u,
@@ -127,13 +116,11 @@ VecX seed_configuration(const Model& model) {
   if (model.name == "delta") return delta_configuration(delta_start_position());
   if (model.name == "five_bar") return five_bar_start_q();
   if (model.name == "four_bar") return four_bar_start_q();
-  if (model.name == "three_rrr")
-    return load_problem(source_path("problems/three_rrr_move.yaml")).start_q;
+  if (model.name == "three_rrr") return load_problem(source_path("problems/three_rrr_move.yaml")).start_q;
   return VecX::Constant(model.nq(), 0.3);
 }
 
-VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng,
-                          double spread) {
+VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng, double spread) {
   std::uniform_real_distribution<double> noise(-spread, spread);
   ClosureData data(model);
   // Newton from far off may meet a configuration where the loops lose rank
@@ -150,8 +137,7 @@ VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& 
   }
 }
 
-VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng,
-                             double speed) {
+VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng, double speed) {
   std::normal_distribution<double> normal(0.0, 1.0);
   VecX v(model.nq());
   for (int i = 0; i < v.size(); ++i) v[i] = normal(rng);
@@ -179,12 +165,12 @@ std::string read_text(const std::string& path) {
 int run_cli(const std::string& arguments, std::string* stderr_text) {
   // One file per call and process: ctest runs test programs in parallel.
   static int calls = 0;
-  const std::string err_file = test_dir() + "/kinoatlas_cli_stderr_" +
-                               std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt";
+  const std::string err_file =
+      test_dir() + "/kinoatlas_cli_stderr_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt";
   // Standard output goes nowhere unless the arguments redirect it.
   const bool redirected = arguments.find('>') != std::string::npos;
-  const std::string command = std::string(KINOATLAS_CLI) + " " + arguments +
-                              (redirected ? "" : " >/dev/null") + " 2>" + err_file;
+  const std::string command =
+      std::string(KINOATLAS_CLI) + " " + arguments + (redirected ? "" : " >/dev/null") + " 2>" + err_file;
   const int status = std::system(command.c_str());
   if (stderr_text) *stderr_text = read_text(err_file);
   std::remove(err_file.c_str());  // thousands of runs: leave nothing behind

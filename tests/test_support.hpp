@@ -10,7 +10,7 @@
 namespace kinoatlas::testing {
 
 std::string source_path(const std::string& relative);  // inside the source tree
-Model shipped_model(const std::string& name);            // models/NAME.yaml
+Model shipped_model(const std::string& name);          // models/NAME.yaml
 
 // shared/reference/five_bar_throw.md
 VecX five_bar_start_q();
@@ -34,10 +34,8 @@ VecX delta_rates(const Vec3& p, const Vec3& velocity);
 
 // A configuration near `seed_q` moved onto Phi = 0, and a random velocity
 // tangent to the constraints, scaled to about `speed` rad/s.
-VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng,
-                          double spread = 0.3);
-VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng,
-                             double speed = 3.0);
+VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng, double spread = 0.3);
+VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng, double speed = 3.0);
 VecX random_action(const Model& model, std::mt19937& rng);
 // A generic starting configuration for each shipped model.
 VecX seed_configuration(const Model& model);

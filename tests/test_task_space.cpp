@@ -49,9 +49,9 @@ TEST(TaskSpaceStates, FiveBarThrowFromTheWeightsPositionAndVelocity) {
   const VecX q = testing::five_bar_goal_q(), v = testing::five_bar_goal_v();
   const Vec2 position = five_bar_q_point(q);
   const VecX guess = q + VecX::Constant(5, 0.05);
-  const std::string start = fmt::format(
-      "start:\n  end_effector: {{position: [{:.17g}, {:.17g}], velocity: [-9.5, 2.0]}}\n  q: {}\n",
-      position.x(), position.y(), numbers(guess));
+  const std::string start =
+      fmt::format("start:\n  end_effector: {{position: [{:.17g}, {:.17g}], velocity: [-9.5, 2.0]}}\n  q: {}\n",
+                  position.x(), position.y(), numbers(guess));
   const Problem p = load_problem(write_problem("five_bar_task_space", with_start("five_bar_throw", start)));
   // The reference's angles close the loop to about 4e-9 (kStateTolerance's
   // note), the task-space solution to 1e-12.
@@ -94,7 +94,8 @@ void expect_refused(const std::string& problem, const std::string& start, const 
 
 TEST(TaskSpaceStates, OutOfReachIsRefusedWithTheResidual) {
   expect_refused("delta_pick_place", "start:\n  end_effector: {position: [0.0, 0.0, -3.0]}\n",
-                 "start.end_effector.position", "out of reach: the loops and the end effector's position leave a residual of");
+                 "start.end_effector.position",
+                 "out of reach: the loops and the end effector's position leave a residual of");
 }
 
 TEST(TaskSpaceStates, OutsideTheJointLimitsIsRefused) {
@@ -105,8 +106,8 @@ TEST(TaskSpaceStates, OutsideTheJointLimitsIsRefused) {
 
 TEST(TaskSpaceStates, APositionThatLeavesFreedomIsRefused) {
   // The 3-RRR's platform position leaves its angle free.
-  expect_refused("three_rrr_move", "start:\n  end_effector: {position: [-0.15, 0.0]}\n",
-                 "start.end_effector.position", "leaves 1 of model 'three_rrr''s 9 coordinates free");
+  expect_refused("three_rrr_move", "start:\n  end_effector: {position: [-0.15, 0.0]}\n", "start.end_effector.position",
+                 "leaves 1 of model 'three_rrr''s 9 coordinates free");
 }
 
 // In joint space, a Delta start that does not close the loops.
@@ -117,17 +118,16 @@ TEST(TaskSpaceStates, AJointStateOffTheLoopsIsRefused) {
 }
 
 TEST(TaskSpaceStates, OtherMistakes) {
-  expect_refused("delta_pick_place", "start:\n  end_effector: {position: [0.0, -1.1]}\n",
-                 "start.end_effector.position", "expected 3 numbers, got 2");
-  expect_refused("delta_pick_place", "start:\n  end_effector: {where: [0.0, 0.0, -1.1]}\n",
-                 "start.end_effector.where", "unknown field");
+  expect_refused("delta_pick_place", "start:\n  end_effector: {position: [0.0, -1.1]}\n", "start.end_effector.position",
+                 "expected 3 numbers, got 2");
+  expect_refused("delta_pick_place", "start:\n  end_effector: {where: [0.0, 0.0, -1.1]}\n", "start.end_effector.where",
+                 "unknown field");
 }
 
 TEST(TaskSpaceStates, ModelWithoutEndEffectorSaysSo) {
   Model model = testing::shipped_model("delta");
   model.end_effector.reset();
-  const TaskSpaceState s = solve_task_space_state(model, Vec3(0.0, 0.0, -1.1), Vec3::Zero(),
-                                                  VecX::Zero(15));
+  const TaskSpaceState s = solve_task_space_state(model, Vec3(0.0, 0.0, -1.1), Vec3::Zero(), VecX::Zero(15));
   EXPECT_EQ(s.status, TaskSpaceStatus::no_end_effector);
   EXPECT_NE(s.message.find("has no end_effector"), std::string::npos);
 }

@@ -47,7 +47,7 @@ VecX inverse_kinematics(const Vec2& centre, double angle) {
     const Vec2 reach = corner - anchor;
     const double r = reach.norm();
     const double proximal = std::atan2(reach.y(), reach.x()) +
-        std::acos((kProximal * kProximal + r * r - kDistal * kDistal) / (2 * kProximal * r));
+                            std::acos((kProximal * kProximal + r * r - kDistal * kDistal) / (2 * kProximal * r));
     const Vec2 distal = corner - anchor - kProximal * direction(proximal);
     const double distal_angle = std::atan2(distal.y(), distal.x());
     q.segment<3>(3 * i) << proximal, distal_angle - proximal, angle - distal_angle;
@@ -80,8 +80,7 @@ TEST(ThreeRrr, ProblemStatesAreTheDocumentedPlatformPoses) {
     EXPECT_LT((inverse_kinematics(pose.centre, pose.angle) - pose.q).norm(), 1e-9);
     for (int i = 0; i < 3; ++i) {
       const Leg l = leg(pose.q, i);
-      const Vec2 corner =
-          pose.centre + kPlatformRadius * direction(pose.angle + kCornerAngle[i]);
+      const Vec2 corner = pose.centre + kPlatformRadius * direction(pose.angle + kCornerAngle[i]);
       EXPECT_LT((l.corner - corner).norm(), 1e-9) << "leg " << i;
       EXPECT_NEAR(std::remainder(l.platform_angle - pose.angle, 2 * std::numbers::pi), 0.0, 1e-9);
       EXPECT_LT(pose.q[3 * i + 1], 0.0);  // the working mode: every elbow negative
@@ -136,14 +135,13 @@ TEST(ThreeRrr, HoldingTorquesDoTheVirtualWorkOfGravity) {
     for (int trial = 0; trial < 5; ++trial) {
       const VecX v = testing::random_tangent_velocity(model, q, rng);
       const double eps = 1e-6;
-      const double dv = (potential_energy(model, q + eps * v, data) -
-                         potential_energy(model, q - eps * v, data)) / (2 * eps);
+      const double dv =
+          (potential_energy(model, q + eps * v, data) - potential_energy(model, q - eps * v, data)) / (2 * eps);
       double work = 0.0;
       for (int k = 0; k < model.na(); ++k) work += u[k] * v[model.actuated[k]];
       EXPECT_NEAR(work, dv, 1e-6 * (1 + std::abs(dv)));
     }
-    for (int k = 0; k < model.na(); ++k)
-      EXPECT_LT(std::abs(u[k]), model.joints[model.actuated[k]].effort_limit);
+    for (int k = 0; k < model.na(); ++k) EXPECT_LT(std::abs(u[k]), model.joints[model.actuated[k]].effort_limit);
   }
 }
 

@@ -14,10 +14,14 @@ namespace {
 
 std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const Shape& s) {
   switch (s.kind) {
-    case ShapeKind::capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
-    case ShapeKind::box: return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
-    case ShapeKind::sphere: return std::make_shared<fcl::Sphered>(s.radius);
-    case ShapeKind::cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+    case ShapeKind::capsule:
+      return std::make_shared<fcl::Capsuled>(s.radius, s.length);
+    case ShapeKind::box:
+      return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+    case ShapeKind::sphere:
+      return std::make_shared<fcl::Sphered>(s.radius);
+    case ShapeKind::cylinder:
+      return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
   }
   return nullptr;
 }
@@ -34,8 +38,12 @@ struct ShapeObject {
 
 struct CollisionChecker::Impl {
   Impl(const Model& m, const std::vector<Obstacle>& o, const CollisionSettings& settings)
-      : model(m), obstacles(o), clearance(settings.clearance), pairs(checked_pairs(m, o, settings)),
-        walk(m), spatial_walk(m) {
+      : model(m),
+        obstacles(o),
+        clearance(settings.clearance),
+        pairs(checked_pairs(m, o, settings)),
+        walk(m),
+        spatial_walk(m) {
     const int links = static_cast<int>(m.links.size());
     const int entities = links + static_cast<int>(o.size());
     // The checked pairs as sorted keys: memory in the pairs, not in the
@@ -127,7 +135,7 @@ struct CollisionChecker::Impl {
       impl.best.pair = a < b ? EntityPair{a, b} : EntityPair{b, a};
     }
     dist = std::min(dist, impl.best.distance);  // the closest of both trees' queries bounds the search
-    return d <= 0.0;  // nothing is closer than an overlap
+    return d <= 0.0;                            // nothing is closer than an overlap
   }
 
   int entity_count() const { return static_cast<int>(model.links.size() + obstacles.size()); }
@@ -138,8 +146,8 @@ struct CollisionChecker::Impl {
   double clearance;
   std::vector<EntityPair> pairs;
   std::vector<std::uint64_t> checked;  // key(a, b) of each checked pair, both ways, sorted
-  std::vector<double> reach, speed;  // per entity
-  std::vector<int> moving;           // links in a pair, other than the base
+  std::vector<double> reach, speed;    // per entity
+  std::vector<int> moving;             // links in a pair, other than the base
   std::vector<ShapeObject> shapes;
   fcl::DynamicAABBTreeCollisionManagerd link_manager, obstacle_manager;
   PathKinematics walk;

@@ -61,8 +61,8 @@ std::string pair_problem(const Model& model, const std::vector<Obstacle>& obstac
   if (e[0] < links && e[1] < links) {
     const int joint = joint_between(model, e[0], e[1]);
     if (joint >= 0)
-      return fmt::format("links '{}' and '{}' are jointed neighbours (joint '{}'), which are never checked",
-                         pair[0], pair[1], model.joints[joint].name);
+      return fmt::format("links '{}' and '{}' are jointed neighbours (joint '{}'), which are never checked", pair[0],
+                         pair[1], model.joints[joint].name);
   }
   return "";
 }
@@ -93,8 +93,7 @@ std::vector<EntityPair> checked_pairs(const Model& model, const std::vector<Obst
   // of keys, linear in the pairs (a work cell may have 10^5 obstacles).
   const auto key = [&](const EntityPair& p) { return entity_pair_key(p.a, p.b, links + obstacles.size()); };
   std::unordered_set<std::uint64_t> skip;
-  for (const NamePair& n : settings.ignore)
-    skip.insert(key(ordered(entity(n[0]), entity(n[1]))));
+  for (const NamePair& n : settings.ignore) skip.insert(key(ordered(entity(n[0]), entity(n[1]))));
   std::vector<EntityPair> kept;
   for (const EntityPair& p : pairs)
     if (skip.insert(key(p)).second) kept.push_back(p);

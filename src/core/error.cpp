@@ -3,8 +3,7 @@
 namespace kinoatlas {
 
 namespace {
-std::string compose(const std::string& file, int line, const std::string& field,
-                    const std::string& problem) {
+std::string compose(const std::string& file, int line, const std::string& field, const std::string& problem) {
   std::string text;
   if (!file.empty()) {
     text.append(file);

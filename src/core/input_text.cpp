@@ -32,8 +32,9 @@ std::string read_input_file(const std::string& path) {
   if (!fs::is_regular_file(status)) throw InputError(path, 0, "", "cannot open file (not a regular file)");
   const std::uintmax_t size = fs::file_size(path, ec);
   if (!ec && size > kMaxInputBytes)
-    throw InputError(path, 0, "", fmt::format("file of {} bytes is larger than the {} MiB an input may be",
-                                              size, kMaxInputBytes >> 20));
+    throw InputError(
+        path, 0, "",
+        fmt::format("file of {} bytes is larger than the {} MiB an input may be", size, kMaxInputBytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", std::string("cannot open file (") + std::strerror(errno) + ")");
   // A read the system refuses (an I/O error; /proc/self/mem is a regular
@@ -59,13 +60,13 @@ void require_utf8(const std::string& text, const std::string& name) {
   while (in_left > 0) {
     char* out = buffer;
     std::size_t out_left = sizeof buffer;
-    if (iconv(cd.get(), &in, &in_left, &out, &out_left) != static_cast<std::size_t>(-1) || errno == E2BIG)
-      continue;
+    if (iconv(cd.get(), &in, &in_left, &out, &out_left) != static_cast<std::size_t>(-1) || errno == E2BIG) continue;
     const std::size_t at = static_cast<std::size_t>(in - text.data());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
-    throw InputError(name, line, "(encoding)",
-                     fmt::format("not valid UTF-8 (byte 0x{:02X} at offset {})",
-                                 static_cast<unsigned char>(text[at]), at));
+    const int line =
+        1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+    throw InputError(
+        name, line, "(encoding)",
+        fmt::format("not valid UTF-8 (byte 0x{:02X} at offset {})", static_cast<unsigned char>(text[at]), at));
   }
 }
 

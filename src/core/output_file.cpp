@@ -74,8 +74,8 @@ std::string write_temporary(const std::string& path, const fs::path& target, con
   umask(mask);
   fchmod(fd, 0666 & ~mask);
   std::FILE* out = fdopen(fd, "w");
-  const bool written = out && std::fwrite(text.data(), 1, text.size(), out) == text.size() &&
-                       std::fflush(out) == 0 && fsync(fd) == 0;
+  const bool written =
+      out && std::fwrite(text.data(), 1, text.size(), out) == text.size() && std::fflush(out) == 0 && fsync(fd) == 0;
   const int saved = errno;
   const bool closed = out ? std::fclose(out) == 0 : close(fd) == 0;
   if (!written || !closed) {

@@ -13,19 +13,20 @@ struct FlatPoints {
   std::size_t kdtree_get_point_count() const { return coords->size() / dim; }
   double kdtree_get_pt(std::size_t index, std::size_t d) const { return (*coords)[index * dim + d]; }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
 
-using DynamicTree = nanoflann::KDTreeSingleIndexDynamicAdaptor<
-    nanoflann::L2_Simple_Adaptor<double, FlatPoints>, FlatPoints, -1, int>;
+using DynamicTree =
+    nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, FlatPoints>, FlatPoints, -1, int>;
 
 }  // namespace
 
 // Lives on the heap, so the dataset pointer into it stays valid when a
 // PointIndex is moved.
 struct PointIndex::Tree {
-  explicit Tree(int dim)
-      : points{&coords, dim}, index(dim, points, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
+  explicit Tree(int dim) : points{&coords, dim}, index(dim, points, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
   std::vector<double> coords;
   FlatPoints points;
   DynamicTree index;

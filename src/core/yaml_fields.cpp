@@ -18,13 +18,11 @@ int line_of(const YAML::Node& node) {
 }
 }  // namespace
 
-void YamlFields::fail(const YAML::Node& node, const std::string& field,
-                      const std::string& problem) const {
+void YamlFields::fail(const YAML::Node& node, const std::string& field, const std::string& problem) const {
   throw InputError(file_, line_of(node), field, problem);
 }
 
-YAML::Node YamlFields::require(const YAML::Node& node, const std::string& key,
-                               const std::string& field) const {
+YAML::Node YamlFields::require(const YAML::Node& node, const std::string& key, const std::string& field) const {
   require_map(node, field);
   YAML::Node value = node[key];
   if (!value) fail(node, sub_field(field, key), "missing required field");
@@ -82,15 +80,13 @@ std::string YamlFields::text(const YAML::Node& node, const std::string& field) c
 
 bool YamlFields::boolean(const YAML::Node& node, const std::string& field) const {
   bool value = false;
-  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value))
-    fail(node, field, "expected true or false");
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) fail(node, field, "expected true or false");
   return value;
 }
 
 int YamlFields::integer(const YAML::Node& node, const std::string& field) const {
   long long value = 0;
-  if (!node.IsScalar() || !YAML::convert<long long>::decode(node, value))
-    fail(node, field, "expected a whole number");
+  if (!node.IsScalar() || !YAML::convert<long long>::decode(node, value)) fail(node, field, "expected a whole number");
   if (value < -2147483647LL || value > 2147483647LL) fail(node, field, "number out of range");
   return static_cast<int>(value);
 }
@@ -100,12 +96,10 @@ Vec2 YamlFields::vec2(const YAML::Node& node, const std::string& field) const {
   return Vec2(v[0], v[1]);
 }
 
-VecX YamlFields::vector(const YAML::Node& node, const std::string& field,
-                        int expected_size) const {
+VecX YamlFields::vector(const YAML::Node& node, const std::string& field, int expected_size) const {
   if (!node.IsSequence()) fail(node, field, "expected a list of numbers");
   if (expected_size >= 0 && static_cast<int>(node.size()) != expected_size)
-    fail(node, field,
-         fmt::format("expected {} numbers, got {}", expected_size, node.size()));
+    fail(node, field, fmt::format("expected {} numbers, got {}", expected_size, node.size()));
   VecX v(node.size());
   for (std::size_t i = 0; i < node.size(); ++i)
     v[static_cast<Eigen::Index>(i)] = number(node[i], index_field(field, i));

@@ -24,18 +24,15 @@ class YamlFields {
  public:
   explicit YamlFields(std::string file) : file_(std::move(file)) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
-                         const std::string& problem) const;
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& problem) const;
 
   // The entry `key` of map `node`; fails when it is missing.
-  YAML::Node require(const YAML::Node& node, const std::string& key,
-                     const std::string& field) const;
+  YAML::Node require(const YAML::Node& node, const std::string& key, const std::string& field) const;
   void require_map(const YAML::Node& node, const std::string& field) const;
   void require_sequence(const YAML::Node& node, const std::string& field) const;
   // Fails on keys not in `known`: a misspelt optional field should not be
   // silently ignored.
-  void allow_only(const YAML::Node& map, const std::vector<std::string>& known,
-                  const std::string& field) const;
+  void allow_only(const YAML::Node& map, const std::vector<std::string>& known, const std::string& field) const;
 
   double number(const YAML::Node& node, const std::string& field) const;
   double positive(const YAML::Node& node, const std::string& field) const;
@@ -52,9 +49,7 @@ class YamlFields {
   std::string file_;
 };
 
-inline std::string index_field(const std::string& base, std::size_t i) {
-  return base + "[" + std::to_string(i) + "]";
-}
+inline std::string index_field(const std::string& base, std::size_t i) { return base + "[" + std::to_string(i) + "]"; }
 inline std::string sub_field(const std::string& base, const std::string& key) {
   return base.empty() ? key : base + "." + key;
 }

@@ -5,9 +5,18 @@
 namespace kinoatlas {
 
 ComputedTorque::ComputedTorque(const Model& model, double kp, double kd)
-    : model_(&model), kp_(kp), kd_(kd), limit_(effort_limits(model)), dynamics_(model),
-      phi_r_(model.ne(), model.unactuated.size()), phi_r_lu_(static_cast<Eigen::Index>(model.unactuated.size())),
-      ddq_ref_(model.nq()), ddq_(model.nq()), rhs_(model.ne()), ddq_r_(model.unactuated.size()), u_(model.na()) {}
+    : model_(&model),
+      kp_(kp),
+      kd_(kd),
+      limit_(effort_limits(model)),
+      dynamics_(model),
+      phi_r_(model.ne(), model.unactuated.size()),
+      phi_r_lu_(static_cast<Eigen::Index>(model.unactuated.size())),
+      ddq_ref_(model.nq()),
+      ddq_(model.nq()),
+      rhs_(model.ne()),
+      ddq_r_(model.unactuated.size()),
+      u_(model.na()) {}
 
 // ddq* into ddq_: the reference acceleration corrected on the actuated
 // joints, the unactuated ones from the constraints at (q, v).

@@ -70,7 +70,8 @@ Tree spanning_tree(const Model& model) {
     if (joint.actuated || joint.type != JointType::revolute)
       throw InputError(model.source, 0, "joints",
                        fmt::format("the MuJoCo engine closes loops at passive revolute joints; "
-                                   "joint '{}' would have to be cut", joint.name));
+                                   "joint '{}' would have to be cut",
+                                   joint.name));
   }
   return tree;
 }
@@ -85,14 +86,23 @@ std::string geom_xml(const Shape& s, const std::string& name, const std::string&
   const Vec3 c = s.center();
   std::string size;
   switch (s.kind) {
-    case ShapeKind::capsule: size = fmt::format("{:.17g} {:.17g}", s.radius, 0.5 * s.length); break;
-    case ShapeKind::box: size = fmt::format("{:.17g} {:.17g} {:.17g}", 0.5 * s.size.x(), 0.5 * s.size.y(), 0.5 * s.size.z()); break;
-    case ShapeKind::sphere: size = fmt::format("{:.17g}", s.radius); break;
-    case ShapeKind::cylinder: size = fmt::format("{:.17g} {:.17g}", s.radius, 0.5 * s.length); break;
+    case ShapeKind::capsule:
+      size = fmt::format("{:.17g} {:.17g}", s.radius, 0.5 * s.length);
+      break;
+    case ShapeKind::box:
+      size = fmt::format("{:.17g} {:.17g} {:.17g}", 0.5 * s.size.x(), 0.5 * s.size.y(), 0.5 * s.size.z());
+      break;
+    case ShapeKind::sphere:
+      size = fmt::format("{:.17g}", s.radius);
+      break;
+    case ShapeKind::cylinder:
+      size = fmt::format("{:.17g} {:.17g}", s.radius, 0.5 * s.length);
+      break;
   }
-  return fmt::format("{}<geom name=\"{}\" type=\"{}\" size=\"{}\" pos=\"{:.17g} {:.17g} {:.17g}\" "
-                     "quat=\"{:.17g} {:.17g} {:.17g} {:.17g}\" contype=\"0\" conaffinity=\"0\"/>\n",
-                     pad, name, to_string(s.kind), size, c.x(), c.y(), c.z(), r.w(), r.x(), r.y(), r.z());
+  return fmt::format(
+      "{}<geom name=\"{}\" type=\"{}\" size=\"{}\" pos=\"{:.17g} {:.17g} {:.17g}\" "
+      "quat=\"{:.17g} {:.17g} {:.17g} {:.17g}\" contype=\"0\" conaffinity=\"0\"/>\n",
+      pad, name, to_string(s.kind), size, c.x(), c.y(), c.z(), r.w(), r.x(), r.y(), r.z());
 }
 
 std::string geoms_xml(const std::vector<Shape>& shapes, int entity, const std::string& pad) {
@@ -138,8 +148,7 @@ Inertial link_inertial(const Model& model, int link) {
 
 std::string vec_xml(const Vec3& v) { return fmt::format("{:.17g} {:.17g} {:.17g}", v.x(), v.y(), v.z()); }
 
-void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml,
-                int depth) {
+void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml, int depth) {
   const std::string pad(2 * depth, ' ');
   if (from_joint >= 0) {
     const Joint& j = model.joints[from_joint];
@@ -156,8 +165,9 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
     xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\" damping=\"{:.17g}\"/>\n", pad,
                        joint_name(from_joint), j.type == JointType::revolute ? "hinge" : "slide", vec_xml(anchor),
                        vec_xml(axis), j.damping);
-    xml += fmt::format("{}  <inertial pos=\"{}\" mass=\"{:.17g}\" fullinertia=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\"/>\n",
-                       pad, vec_xml(in.com), in.mass, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
+    xml += fmt::format(
+        "{}  <inertial pos=\"{}\" mass=\"{:.17g}\" fullinertia=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\"/>\n",
+        pad, vec_xml(in.com), in.mass, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
     xml += geoms_xml(model.links[link].shapes, link, pad + "  ");
   }
   for (int k = 0; k < model.nq(); ++k) {
@@ -194,34 +204,38 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
                    const std::vector<EntityPair>& pairs) {
   std::string xml = "<mujoco model=\"kinoatlas\">\n";
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-  xml += fmt::format("  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
-                     "  </option>\n",
-                     kMaxTimestep, vec_xml(model.gravity));
+  xml += fmt::format(
+      "  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
+      "  </option>\n",
+      kMaxTimestep, vec_xml(model.gravity));
   xml += "  <worldbody>\n";
   xml += geoms_xml(model.links[0].shapes, 0, "    ");
   const int links = static_cast<int>(model.links.size());
-  for (std::size_t o = 0; o < obstacles.size(); ++o) xml += geoms_xml({obstacles[o].shape}, links + static_cast<int>(o), "    ");
+  for (std::size_t o = 0; o < obstacles.size(); ++o)
+    xml += geoms_xml({obstacles[o].shape}, links + static_cast<int>(o), "    ");
   write_body(model, tree, 0, -1, xml, 1);
   xml += "  </worldbody>\n  <contact>\n";
   for (const EntityPair& p : pairs) {
-    const std::size_t na = entity_shapes(model, obstacles, p.a).size(), nb = entity_shapes(model, obstacles, p.b).size();
+    const std::size_t na = entity_shapes(model, obstacles, p.a).size(),
+                      nb = entity_shapes(model, obstacles, p.b).size();
     for (std::size_t i = 0; i < na; ++i)
       for (std::size_t k = 0; k < nb; ++k)
         xml += fmt::format("    <pair geom1=\"{}\" geom2=\"{}\"/>\n", geom_name(p.a, i), geom_name(p.b, k));
   }
   xml += "  </contact>\n  <equality>\n";
   for (const Connect& c : connects(model, tree))
-    xml += fmt::format("    <connect body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
-                       "solref=\"{}\" solimp=\"{}\"/>\n",
-                       body_name(c.parent), body_name(c.child), vec_xml(c.parent_anchor),
-                       kSolref, kSolimp);
+    xml += fmt::format(
+        "    <connect body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
+        "solref=\"{}\" solimp=\"{}\"/>\n",
+        body_name(c.parent), body_name(c.child), vec_xml(c.parent_anchor), kSolref, kSolimp);
   xml += "  </equality>\n</mujoco>\n";
   return xml;
 }
 
 class MujocoRobot final : public SimulatedRobot {
  public:
-  MujocoRobot(const Model& model, Tree tree, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions)
+  MujocoRobot(const Model& model, Tree tree, const std::vector<Obstacle>& obstacles,
+              const CollisionSettings& collisions)
       : model_(model), tree_(std::move(tree)), obstacles_(obstacles), closure_(model) {
     const std::string xml = xml_of(model_, tree_, obstacles_, checked_pairs(model_, obstacles_, collisions));
     // MuJoCo 2.2 loads models from files: write the MJCF to a temporary one.
@@ -366,7 +380,8 @@ std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std:
   return std::make_unique<MujocoRobot>(model, spanning_tree(model), obstacles, collisions);
 }
 
-std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions) {
+std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles,
+                       const CollisionSettings& collisions) {
   return xml_of(model, spanning_tree(model), obstacles, checked_pairs(model, obstacles, collisions));
 }
 

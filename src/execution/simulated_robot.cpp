@@ -16,7 +16,11 @@ namespace {
 class ProjectedRk4Robot final : public SimulatedRobot {
  public:
   ProjectedRk4Robot(const Model& model, const std::vector<Obstacle>& obstacles, const CollisionSettings& collisions)
-      : model_(model), obstacles_(obstacles), rk4_(model_), closure_(model_), collisions_(model_, obstacles_, collisions) {}
+      : model_(model),
+        obstacles_(obstacles),
+        rk4_(model_),
+        closure_(model_),
+        collisions_(model_, obstacles_, collisions) {}
   std::string name() const override { return "kinoatlas"; }
   void reset(const VecX& q, const VecX& v) override {
     q_ = q;

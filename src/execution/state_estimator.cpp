@@ -6,17 +6,24 @@ namespace kinoatlas {
 
 const char* to_string(EstimateStatus status) {
   switch (status) {
-    case EstimateStatus::ok: return "ok";
-    case EstimateStatus::near_singularity: return "near a forward singularity";
-    case EstimateStatus::not_converged: return "forward kinematics did not converge";
+    case EstimateStatus::ok:
+      return "ok";
+    case EstimateStatus::near_singularity:
+      return "near a forward singularity";
+    case EstimateStatus::not_converged:
+      return "forward kinematics did not converge";
   }
   return "?";
 }
 
 ActuatorStateEstimator::ActuatorStateEstimator(const Model& model, double min_abs_det)
-    : model_(&model), min_abs_det_(min_abs_det), closure_(model),
-      phi_r_(model.ne(), model.unactuated.size()), phi_a_(model.ne(), model.na()),
-      q_(VecX::Zero(model.nq())), v_(VecX::Zero(model.nq())) {}
+    : model_(&model),
+      min_abs_det_(min_abs_det),
+      closure_(model),
+      phi_r_(model.ne(), model.unactuated.size()),
+      phi_a_(model.ne(), model.na()),
+      q_(VecX::Zero(model.nq())),
+      v_(VecX::Zero(model.nq())) {}
 
 void ActuatorStateEstimator::reset(const VecX& q) { q_ = q; }
 

@@ -36,9 +36,19 @@ void perturbed_start(const Model& model, const Sample& first, double error, VecX
 class TrackingRun {
  public:
   TrackingRun(const Model& model, SimulatedRobot& robot, const TrackingSettings& settings, TrackingResult& result)
-      : model_(model), robot_(robot), settings_(settings), result_(result), report_(result.report),
-        controller_(model, settings.kp, settings.kd), reference_(model), estimator_(model), dynamics_(model),
-        rng_(settings.seed), limit_(effort_limits(model)), qa_(model.na()), va_(model.na()) {}
+      : model_(model),
+        robot_(robot),
+        settings_(settings),
+        result_(result),
+        report_(result.report),
+        controller_(model, settings.kp, settings.kd),
+        reference_(model),
+        estimator_(model),
+        dynamics_(model),
+        rng_(settings.seed),
+        limit_(effort_limits(model)),
+        qa_(model.na()),
+        va_(model.na()) {}
 
   void start(const Sample& first) {
     t_ = first.t;
@@ -154,15 +164,18 @@ bool TrackingRun::interval(const Sample& s, double dt) {
 namespace {
 
 void require_in_range(const TrackingSettings& s, const Trajectory& plan) {
-  for (const auto& [value, lo, hi, field] :
-       {std::tuple{s.kp, 0.0, 1e6, "kp"}, {s.kd, 0.0, 1e4, "kd"}, {s.step, 1e-5, 0.01, "step"},
-        {s.initial_error, -1.0, 1.0, "initial_error"}, {s.sensor_noise, 0.0, 1.0, "sensor_noise"}})
+  for (const auto& [value, lo, hi, field] : {std::tuple{s.kp, 0.0, 1e6, "kp"},
+                                             {s.kd, 0.0, 1e4, "kd"},
+                                             {s.step, 1e-5, 0.01, "step"},
+                                             {s.initial_error, -1.0, 1.0, "initial_error"},
+                                             {s.sensor_noise, 0.0, 1.0, "sensor_noise"}})
     if (!(value >= lo && value <= hi)) throw InputError("", 0, field, fmt::format("must be in [{:g}, {:g}]", lo, hi));
   const double steps = plan.duration() / s.step;
   if (steps > kMaxTrackingSteps)
     throw InputError(source_name(plan), 0, "samples",
                      fmt::format("the plan lasts {:.4g} s: {:.3g} steps of {:g} s, more than the {:.0e} an execution "
-                                 "may take", plan.duration(), steps, s.step, kMaxTrackingSteps));
+                                 "may take",
+                                 plan.duration(), steps, s.step, kMaxTrackingSteps));
 }
 
 }  // namespace

@@ -86,9 +86,12 @@ Statement prepare(sqlite3* db, const std::string& sql) {
 }
 
 void bind_value(sqlite3_stmt* s, int at, const detail::PropertyValue& value) {
-  if (const auto* d = std::get_if<double>(&value)) sqlite3_bind_double(s, at, *d);
-  else if (const auto* n = std::get_if<std::int64_t>(&value)) sqlite3_bind_int64(s, at, *n);
-  else sqlite3_bind_null(s, at);
+  if (const auto* d = std::get_if<double>(&value))
+    sqlite3_bind_double(s, at, *d);
+  else if (const auto* n = std::get_if<std::int64_t>(&value))
+    sqlite3_bind_int64(s, at, *n);
+  else
+    sqlite3_bind_null(s, at);
 }
 void bind_text(sqlite3_stmt* s, int at, const std::string& text) {
   sqlite3_bind_text(s, at, text.c_str(), static_cast<int>(text.size()), SQLITE_TRANSIENT);
@@ -215,8 +218,7 @@ std::string benchmark_database(const BenchmarkRecord& record) {
     const sqlite3_int64 experiment = insert_experiment(raw, record, e);
     std::string settings;
     for (const std::string& line : detail::common_properties(e)) settings += line + '\n' + ';';
-    for (const auto& [name, runs] : e.planners)
-      insert_runs(raw, experiment, planner_config(raw, name, settings), runs);
+    for (const auto& [name, runs] : e.planners) insert_runs(raw, experiment, planner_config(raw, name, settings), runs);
   }
   execute(raw, kViews);
   execute(raw, "COMMIT");

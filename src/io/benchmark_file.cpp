@@ -130,8 +130,8 @@ class BenchmarkReader {
       const json& runs = in_.array(planners[k], "runs", pat + ".runs");
       const std::vector<std::uint64_t> seeds = shard_seeds(r.grid, r.shard, e, k);
       if (runs.size() != seeds.size())
-        in_.fail(pat + ".runs", fmt::format("expected the {} runs of shard {}/{}", seeds.size(), r.shard.index,
-                                            r.shard.count));
+        in_.fail(pat + ".runs",
+                 fmt::format("expected the {} runs of shard {}/{}", seeds.size(), r.shard.index, r.shard.count));
       std::vector<BenchmarkRun> read;
       for (std::size_t i = 0; i < runs.size(); ++i) {
         read.push_back(read_run(runs[i], fmt::format("{}.runs[{}]", pat, i)));
@@ -160,8 +160,10 @@ class BenchmarkReader {
     if (!j.contains("stats") || !j["stats"].is_object()) in_.fail(at + ".stats", "expected an object");
     run.stats = detail::read_stats_json(in_, j["stats"], at + ".stats");
     const PlannerStats& s = run.stats;
-    for (const auto& [value, key] : {std::pair{s.planning_time_s, "planning_time_s"}, {s.cpu_time_s, "cpu_time_s"},
-                                     {s.best_gap, "best_gap"}, {s.nearest_time_s, "nearest_time_s"},
+    for (const auto& [value, key] : {std::pair{s.planning_time_s, "planning_time_s"},
+                                     {s.cpu_time_s, "cpu_time_s"},
+                                     {s.best_gap, "best_gap"},
+                                     {s.nearest_time_s, "nearest_time_s"},
                                      {s.heap_bytes, "heap_bytes"}})
       bounded(value, at + ".stats." + key);
     for (std::size_t i = 0; i < s.growth.size(); ++i)
@@ -182,8 +184,8 @@ class BenchmarkReader {
   }
 
   PlanStatus read_status(const std::string& text, const std::string& field) const {
-    for (PlanStatus s : {PlanStatus::solved, PlanStatus::limit_reached, PlanStatus::no_solution_exists,
-                         PlanStatus::cancelled})
+    for (PlanStatus s :
+         {PlanStatus::solved, PlanStatus::limit_reached, PlanStatus::no_solution_exists, PlanStatus::cancelled})
       if (text == to_string(s)) return s;
     in_.fail(field, fmt::format("unknown status '{}'", text));
   }

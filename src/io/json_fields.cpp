@@ -91,16 +91,26 @@ VecX JsonFields::vector(const json& obj, const std::string& key, const std::stri
 json stats_json(const PlannerStats& s) {
   json growth = json::array();
   for (const GrowthPoint& g : s.growth)
-    growth.push_back({{"nodes", g.nodes}, {"iterations", g.iterations}, {"time_s", g.time_s},
-                      {"nearest_time_s", g.nearest_time_s}, {"heap_bytes", g.heap_bytes}});
-  return {{"planning_time_s", s.planning_time_s}, {"cpu_time_s", s.cpu_time_s},
-          {"nodes", s.nodes},                     {"start_tree_nodes", s.start_tree_nodes},
-          {"goal_tree_nodes", s.goal_tree_nodes}, {"charts", s.charts},
-          {"iterations", s.iterations},           {"seed", s.seed},
-          {"threads", s.threads},                 {"search_seed", s.search_seed},
-          {"best_gap", s.best_gap},               {"repeated_motions", s.repeated_motions},
+    growth.push_back({{"nodes", g.nodes},
+                      {"iterations", g.iterations},
+                      {"time_s", g.time_s},
+                      {"nearest_time_s", g.nearest_time_s},
+                      {"heap_bytes", g.heap_bytes}});
+  return {{"planning_time_s", s.planning_time_s},
+          {"cpu_time_s", s.cpu_time_s},
+          {"nodes", s.nodes},
+          {"start_tree_nodes", s.start_tree_nodes},
+          {"goal_tree_nodes", s.goal_tree_nodes},
+          {"charts", s.charts},
+          {"iterations", s.iterations},
+          {"seed", s.seed},
+          {"threads", s.threads},
+          {"search_seed", s.search_seed},
+          {"best_gap", s.best_gap},
+          {"repeated_motions", s.repeated_motions},
           {"nearest_time_s", s.nearest_time_s},
-          {"heap_bytes", s.heap_bytes},           {"growth", growth}};
+          {"heap_bytes", s.heap_bytes},
+          {"growth", growth}};
 }
 
 PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::string& field) {
@@ -128,8 +138,8 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
   stats.charts = integer(s, "charts", field);
   stats.iterations = integer(s, "iterations", field);
   if (s.contains("seed")) stats.seed = in.unsigned_integer(s, "seed", field + ".seed");
-  stats.search_seed = s.contains("search_seed") ? in.unsigned_integer(s, "search_seed", field + ".search_seed")
-                                                : stats.seed;
+  stats.search_seed =
+      s.contains("search_seed") ? in.unsigned_integer(s, "search_seed", field + ".search_seed") : stats.seed;
   if (s.contains("threads")) {
     stats.threads = integer(s, "threads", field);
     if (stats.threads < 1 || stats.threads > kMaxPlannerThreads)
@@ -158,8 +168,7 @@ namespace {
 // reading 10^6 samples took minutes.
 class DomWithoutDuplicateKeys : public nlohmann::detail::json_sax_dom_parser<json> {
  public:
-  DomWithoutDuplicateKeys(json& result, const std::string& name)
-      : json_sax_dom_parser(result, true), name_(name) {}
+  DomWithoutDuplicateKeys(json& result, const std::string& name) : json_sax_dom_parser(result, true), name_(name) {}
   bool start_object(std::size_t elements) {
     keys_.emplace_back();
     return json_sax_dom_parser::start_object(elements);

@@ -43,7 +43,8 @@ std::string progress_block(const std::vector<BenchmarkRun>& runs) {
   return out;
 }
 
-std::string planner_block(const BenchmarkExperiment& e, const std::string& name, const std::vector<BenchmarkRun>& runs) {
+std::string planner_block(const BenchmarkExperiment& e, const std::string& name,
+                          const std::vector<BenchmarkRun>& runs) {
   const std::vector<std::string> common = detail::common_properties(e);
   std::string out = fmt::format("{}\n{} common properties\n", name, common.size());
   for (const std::string& line : common) out += line + '\n';

@@ -21,10 +21,14 @@ PropertyValue if_solved(const BenchmarkRun& r, double value) {
 
 int ompl_status(PlanStatus status) {
   switch (status) {
-    case PlanStatus::solved: return 6;              // Exact solution
-    case PlanStatus::limit_reached: return 4;       // Timeout
-    case PlanStatus::cancelled: return 8;           // Abort
-    case PlanStatus::no_solution_exists: return 9;  // Infeasible
+    case PlanStatus::solved:
+      return 6;  // Exact solution
+    case PlanStatus::limit_reached:
+      return 4;  // Timeout
+    case PlanStatus::cancelled:
+      return 8;  // Abort
+    case PlanStatus::no_solution_exists:
+      return 9;  // Infeasible
   }
   return 0;
 }
@@ -69,7 +73,8 @@ bool has_progress(const std::vector<BenchmarkRun>& runs) {
 }
 
 std::string one_line(std::string text) {
-  std::replace_if(text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  std::replace_if(
+      text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
   return text;
 }
 

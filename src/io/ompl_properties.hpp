@@ -28,9 +28,11 @@ const std::vector<RunProperty>& run_properties();
 // OMPL's status enum (ompl::base::PlannerStatus, 1.6's list: 1.5's and
 // "Infeasible"), so that our runs and OMPL's share the enums table; and the
 // value each PlanStatus maps to.
-inline constexpr std::array<const char*, 10> kOmplStatusNames = {
-    "Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type", "Timeout",
-    "Approximate solution", "Exact solution", "Crash", "Abort", "Infeasible"};
+inline constexpr std::array<const char*, 10> kOmplStatusNames = {"Unknown status", "Invalid start",
+                                                                 "Invalid goal",   "Unrecognized goal type",
+                                                                 "Timeout",        "Approximate solution",
+                                                                 "Exact solution", "Crash",
+                                                                 "Abort",          "Infeasible"};
 int ompl_status(PlanStatus status);
 
 // Progress properties, from the growth points (atlas-rrt records them as the

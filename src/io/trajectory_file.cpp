@@ -46,9 +46,15 @@ json motion_json(const Trajectory& t, bool success, bool with_junction) {
 }
 
 json gap_closing_json(const GapClosingResult& r) {
-  json j = {{"closed", r.closed},         {"gap_before", r.gap_before}, {"gap_after", r.gap_after},
-            {"segments", r.segments},     {"iterations", r.iterations}, {"time_s", r.time_s},
-            {"rejected_meetings", r.rejected_meetings}, {"skipped_meetings", r.skipped_meetings}, {"rejected_time_s", r.rejected_time_s},
+  json j = {{"closed", r.closed},
+            {"gap_before", r.gap_before},
+            {"gap_after", r.gap_after},
+            {"segments", r.segments},
+            {"iterations", r.iterations},
+            {"time_s", r.time_s},
+            {"rejected_meetings", r.rejected_meetings},
+            {"skipped_meetings", r.skipped_meetings},
+            {"rejected_time_s", r.rejected_time_s},
             {"goal_region", r.goal_region}};
   if (!r.message.empty()) j["message"] = r.message;
   return j;
@@ -107,9 +113,7 @@ void write_plan(const PlanResult& r, const std::string& path) { write_file_atomi
 void write_simulation(const SimulationResult& r, const std::string& path) {
   write_file_atomically(path, simulation_json(r));
 }
-void write_tracking(const TrackingResult& r, const std::string& path) {
-  write_file_atomically(path, tracking_json(r));
-}
+void write_tracking(const TrackingResult& r, const std::string& path) { write_file_atomically(path, tracking_json(r)); }
 
 std::string trajectory_csv(const Trajectory& trajectory) {
   std::ostringstream out;
@@ -155,7 +159,8 @@ class TrajectoryReader {
     read_samples(t);
     read_junction(t);
     if (doc_.contains("message") && !doc_["message"].is_null()) file.message = in_.text(doc_, "message", "message");
-    if (doc_.contains("stats") && doc_["stats"].is_object()) file.stats = detail::read_stats_json(in_, doc_["stats"], "stats");
+    if (doc_.contains("stats") && doc_["stats"].is_object())
+      file.stats = detail::read_stats_json(in_, doc_["stats"], "stats");
     return file;
   }
 
@@ -205,7 +210,6 @@ void TrajectoryReader::read_junction(Trajectory& t) const {
     in_.fail("junction.index", "outside the samples");
   t.junction = junction;
 }
-
 
 }  // namespace
 

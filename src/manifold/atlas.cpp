@@ -76,8 +76,7 @@ int Atlas::switch_chart(int current, const VecX& x, ChartWorkspace& work) {
   VecX y;
   Chart& left = charts_[current];
   left.phi(x, y);
-  if (y.norm() <= left.radius() && tangent_error(left, x, y) > settings_.chart_error)
-    left.shrink_radius(y.norm());
+  if (y.norm() <= left.radius() && tangent_error(left, x, y) > settings_.chart_error) left.shrink_radius(y.norm());
   MatX basis;
   tangent_basis(*manifold_, x, work, basis);
   // The neighbour across the half-plane x is furthest beyond usually takes

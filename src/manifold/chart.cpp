@@ -23,8 +23,7 @@ ChartWorkspace::ChartWorkspace(const StateManifold& manifold)
       y(VecX::Zero(manifold.dim())),
       lu(manifold.ambient_dim()) {}
 
-void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace& work,
-                   MatX& basis) {
+void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace& work, MatX& basis) {
   manifold.jacobian(x, work.manifold);
   const int nx = manifold.ambient_dim(), nf = manifold.equations();
   if (nf == 0) {  // an open chain without b: X is the whole state space (Eigen's QR of no rows crashes)
@@ -34,8 +33,7 @@ void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace&
   // The last nx - nf columns of Q in (F_x S^-1)^T = Q R span the null space.
   const MatX scaled_jacobian = work.manifold.f_x * manifold.scale().cwiseInverse().asDiagonal();
   const Eigen::ColPivHouseholderQR<MatX> qr(scaled_jacobian.transpose());
-  if (qr.rank() < nf)
-    throw NumericalError(fmt::format("F_x has rank {} < {}: no tangent space here", qr.rank(), nf));
+  if (qr.rank() < nf) throw NumericalError(fmt::format("F_x has rank {} < {}: no tangent space here", qr.rank(), nf));
   const MatX q = qr.householderQ();
   basis = q.rightCols(nx - nf);
 }
@@ -104,8 +102,7 @@ bool Chart::psi(const StateManifold& manifold, const VecX& y, VecX& x, ChartWork
     if (!work.rhs.allFinite()) return false;
     // Converged, or stalled at the rounding level just above the tolerance.
     const double residual = work.rhs.norm();
-    if (residual <= newton.tolerance ||
-        (residual <= 100 * newton.tolerance && residual > 0.5 * previous)) {
+    if (residual <= newton.tolerance || (residual <= 100 * newton.tolerance && residual > 0.5 * previous)) {
       work.last_iterations = it;
       work.newton_iterations += it;
       return true;

@@ -12,18 +12,21 @@ namespace kinoatlas {
 
 const char* to_string(IntegrationMethod method) {
   switch (method) {
-    case IntegrationMethod::trapezoid: return "trapezoid";
-    case IntegrationMethod::rk4: return "rk4";
-    case IntegrationMethod::projected_rk4: return "projected-rk4";
-    case IntegrationMethod::ambient_rk4: return "ambient-rk4";
+    case IntegrationMethod::trapezoid:
+      return "trapezoid";
+    case IntegrationMethod::rk4:
+      return "rk4";
+    case IntegrationMethod::projected_rk4:
+      return "projected-rk4";
+    case IntegrationMethod::ambient_rk4:
+      return "ambient-rk4";
   }
   return "?";
 }
 
 bool parse_integration_method(const std::string& name, IntegrationMethod& method) {
-  for (IntegrationMethod m :
-       {IntegrationMethod::trapezoid, IntegrationMethod::rk4, IntegrationMethod::projected_rk4,
-        IntegrationMethod::ambient_rk4}) {
+  for (IntegrationMethod m : {IntegrationMethod::trapezoid, IntegrationMethod::rk4, IntegrationMethod::projected_rk4,
+                              IntegrationMethod::ambient_rk4}) {
     if (name == to_string(m)) {
       method = m;
       return true;
@@ -34,18 +37,30 @@ bool parse_integration_method(const std::string& name, IntegrationMethod& method
 
 const char* to_string(StepStatus status) {
   switch (status) {
-    case StepStatus::ok: return "ok";
-    case StepStatus::newton_failed: return "chart map psi did not converge";
-    case StepStatus::implicit_failed: return "implicit trapezoidal step did not converge";
-    case StepStatus::singularity_margin: return "motion would cross the singularity margin";
-    case StepStatus::velocity_limit: return "joint velocity limit reached";
-    case StepStatus::position_limit: return "joint position limit reached";
-    case StepStatus::not_finite: return "state is not finite";
-    case StepStatus::dynamics_failed: return "constrained dynamics are singular";
-    case StepStatus::atlas_full: return "a new chart was needed and the atlas is full (atlas.max_charts)";
-    case StepStatus::chart_failed: return "no chart could be made at the new state (F_x lost rank)";
-    case StepStatus::collision: return "a checked pair would come closer than the clearance";
-    case StepStatus::inaccurate: return "the step's error estimate stayed above the integrator's local_error";
+    case StepStatus::ok:
+      return "ok";
+    case StepStatus::newton_failed:
+      return "chart map psi did not converge";
+    case StepStatus::implicit_failed:
+      return "implicit trapezoidal step did not converge";
+    case StepStatus::singularity_margin:
+      return "motion would cross the singularity margin";
+    case StepStatus::velocity_limit:
+      return "joint velocity limit reached";
+    case StepStatus::position_limit:
+      return "joint position limit reached";
+    case StepStatus::not_finite:
+      return "state is not finite";
+    case StepStatus::dynamics_failed:
+      return "constrained dynamics are singular";
+    case StepStatus::atlas_full:
+      return "a new chart was needed and the atlas is full (atlas.max_charts)";
+    case StepStatus::chart_failed:
+      return "no chart could be made at the new state (F_x lost rank)";
+    case StepStatus::collision:
+      return "a checked pair would come closer than the clearance";
+    case StepStatus::inaccurate:
+      return "the step's error estimate stayed above the integrator's local_error";
   }
   return "?";
 }
@@ -81,8 +96,7 @@ StepStatus state_limits(const StateManifold& manifold, Eigen::Ref<const VecX> x)
   for (int i = 0; i < nq; ++i) {
     const Joint& j = model.joints[i];
     if (std::abs(x[nq + i]) > j.velocity_limit) return StepStatus::velocity_limit;
-    if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper))
-      return StepStatus::position_limit;
+    if ((j.lower && x[i] < *j.lower) || (j.upper && x[i] > *j.upper)) return StepStatus::position_limit;
   }
   if (!manifold.within_margin(x)) return StepStatus::singularity_margin;
   return StepStatus::ok;
@@ -183,8 +197,7 @@ StepStatus LocalIntegrator::step_rk4(const Chart& c, const VecX& u, double h) {
   // error (1-4 chord iterations on the throw).
   ambient_rk4(x_start_, u, h, x_ambient_);
   c.phi(x_ambient_, y1_);
-  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_ambient_))
-    return StepStatus::newton_failed;
+  if (!c.psi(*manifold_, y1_, x_next_, work_, atlas_->settings().newton, &x_ambient_)) return StepStatus::newton_failed;
   return StepStatus::ok;
 }
 
@@ -298,8 +311,7 @@ StepStatus LocalIntegrator::advance(ManifoldState& state, const VecX& u, double 
                                                                                  : step_projected(state.x, u, h);
     // A step that would cross det(Phi_r) = 0 has no solution on X, so psi
     // fails; when b is heading past its bound that is the margin speaking.
-    if (status == StepStatus::newton_failed &&
-        !manifold_->b_within_margin(manifold_->b(state.x) + h * b_rate))
+    if (status == StepStatus::newton_failed && !manifold_->b_within_margin(manifold_->b(state.x) + h * b_rate))
       return StepStatus::singularity_margin;
     if (status != StepStatus::ok) return status;
     const StepStatus limits = check_limits(x_next_);
@@ -372,8 +384,7 @@ double LocalIntegrator::step_length(const VecX& x, const VecX& u) {
   return h;
 }
 
-StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, double duration,
-                                      double& elapsed,
+StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, double duration, double& elapsed,
                                       const std::function<void(double, const ManifoldState&)>& on_step) {
   return integrate_while(state, u, duration, elapsed, [&](double t, const ManifoldState& s) {
     if (on_step) on_step(t, s);
@@ -381,8 +392,7 @@ StepStatus LocalIntegrator::integrate(ManifoldState& state, const VecX& u, doubl
   });
 }
 
-StepStatus LocalIntegrator::integrate_while(ManifoldState& state, const VecX& u, double duration,
-                                            double& elapsed,
+StepStatus LocalIntegrator::integrate_while(ManifoldState& state, const VecX& u, double duration, double& elapsed,
                                             const std::function<bool(double, const ManifoldState&)>& go_on) {
   elapsed = 0.0;
   const double direction = duration < 0 ? -1.0 : 1.0;

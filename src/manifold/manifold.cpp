@@ -77,8 +77,7 @@ void StateManifold::jacobian(const VecX& x, ManifoldData& data) const {
     data.f.segment(ne, ne).noalias() = c.phi_q * data.v;
     data.f_x.block(0, 0, ne, nq) = c.phi_q;
     // d(Phi_q v)/dq_k = sum_j v_j d^2 Phi / dq_j dq_k
-    for (int j = 0; j < nq; ++j)
-      data.f_x.block(ne, 0, ne, nq) += data.v[j] * c.phi_qq.middleCols(j * nq, nq);
+    for (int j = 0; j < nq; ++j) data.f_x.block(ne, 0, ne, nq) += data.v[j] * c.phi_qq.middleCols(j * nq, nq);
     data.f_x.block(ne, nq, ne, nq) = c.phi_q;
   }
   if (has_b()) {
@@ -96,7 +95,7 @@ void StateManifold::vector_field(const VecX& x, const VecX& u, ManifoldData& dat
   data.dx.head(nq) = data.v;
   // One closure evaluation serves the dynamics and db/dt: with d/dt(Phi_q)
   // on planar models (and the dynamics' Phi_r^-1), with Phi_qq on spatial ones.
-  const ClosureOrder order = !has_b()        ? ClosureOrder::velocity
+  const ClosureOrder order = !has_b()          ? ClosureOrder::velocity
                              : model_->spatial ? ClosureOrder::hessian
                                                : ClosureOrder::jacobian_rate;
   compute_mass_and_bias(*model_, data.q, data.v, data.dynamics, order);
@@ -110,8 +109,8 @@ void StateManifold::vector_field(const VecX& x, const VecX& u, ManifoldData& dat
   }
 }
 
-void require_outside_margin(const Model& model, const VecX& q,
-                            const SingularityAvoidance& avoidance, const StateOrigin& origin) {
+void require_outside_margin(const Model& model, const VecX& q, const SingularityAvoidance& avoidance,
+                            const StateOrigin& origin) {
   if (!avoidance.enabled) return;
   DynamicsData data(model);
   const double det = singularity_function(model, q, data);

@@ -13,8 +13,7 @@ StateMetric::StateMetric(const StateManifold& manifold)
   for (bool w : wraps_) embedding_dim_ += w ? 1 : 0;
 }
 
-double StateMetric::weighted_difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b,
-                                        int i) const {
+double StateMetric::weighted_difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b, int i) const {
   double d = a[i] - b[i];
   if (i < model_->nq() && wraps_[i]) d = wrap_angle(d);
   return weight_[i] * d;
@@ -29,13 +28,11 @@ double StateMetric::distance(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b)
   return std::sqrt(sum);
 }
 
-void StateMetric::difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b,
-                             Eigen::Ref<VecX> out) const {
+void StateMetric::difference(Eigen::Ref<const VecX> a, Eigen::Ref<const VecX> b, Eigen::Ref<VecX> out) const {
   for (int i = 0; i < 2 * model_->nq(); ++i) out[i] = weighted_difference(a, b, i);
 }
 
-double StateMetric::distance(const VecX& qa, const VecX& va, const VecX& qb,
-                             const VecX& vb) const {
+double StateMetric::distance(const VecX& qa, const VecX& va, const VecX& qb, const VecX& vb) const {
   const int nq = model_->nq();
   VecX a(2 * nq), b(2 * nq);
   a << qa, va;

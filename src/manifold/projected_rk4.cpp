@@ -5,16 +5,14 @@
 
 namespace kinoatlas {
 
-ProjectedRk4::ProjectedRk4(const Model& model)
-    : dynamics(model), q_stage(model.nq()), v_stage(model.nq()) {
+ProjectedRk4::ProjectedRk4(const Model& model) : dynamics(model), q_stage(model.nq()), v_stage(model.nq()) {
   for (int i = 0; i < 4; ++i) {
     kq[i] = VecX::Zero(model.nq());
     kv[i] = VecX::Zero(model.nq());
   }
 }
 
-void ProjectedRk4::step_unprojected(const Model& model, VecX& q, VecX& v, const VecX& u,
-                                    double h) {
+void ProjectedRk4::step_unprojected(const Model& model, VecX& q, VecX& v, const VecX& u, double h) {
   static constexpr double stage_weight[4] = {0.0, 0.5, 0.5, 1.0};
   for (int s = 0; s < 4; ++s) {
     q_stage = q;

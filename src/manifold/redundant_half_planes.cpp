@@ -17,8 +17,8 @@ namespace kinoatlas {
 // |y_j| <= r is the polar of the cross-polytope conv(+-e_j / r): adding its
 // 2 dim vertices to the hull clips the polytope to the box (and keeps the
 // hull full-dimensional, which Qhull needs).
-std::vector<bool> bounding_half_planes(const double* normals, long stride, const std::vector<double>& offsets,
-                                       int dim, double box) {
+std::vector<bool> bounding_half_planes(const double* normals, long stride, const std::vector<double>& offsets, int dim,
+                                       double box) {
   const int n = static_cast<int>(offsets.size());
   std::vector<bool> needed(n, true);
   if (dim < 2 || dim > 8 || n == 0) return needed;  // Qhull's cost grows fast with the dimension

@@ -14,7 +14,7 @@ namespace kinoatlas {
 // the polytope within the box unchanged. Conservative: when the test cannot
 // be made (Qhull fails, an offset not > 0, a dimension outside 2..8) every
 // one is needed.
-std::vector<bool> bounding_half_planes(const double* normals, long stride, const std::vector<double>& offsets,
-                                       int dim, double box);
+std::vector<bool> bounding_half_planes(const double* normals, long stride, const std::vector<double>& offsets, int dim,
+                                       double box);
 
 }  // namespace kinoatlas

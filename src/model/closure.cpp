@@ -33,9 +33,7 @@ double loop_angle_sign(const Model& model, const Path& loop) {
 }
 
 // vee(skew(M)) = (M32 - M23, M13 - M31, M21 - M12) / 2.
-Vec3 skew_part(const Mat3& m) {
-  return 0.5 * Vec3(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1));
-}
+Vec3 skew_part(const Mat3& m) { return 0.5 * Vec3(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1)); }
 
 Mat3 cross_matrix(const Vec3& a) {
   Mat3 m;
@@ -44,13 +42,11 @@ Mat3 cross_matrix(const Vec3& a) {
 }
 
 // d vee(skew(R)) for dR = [w] R is (tr(R) I - R) w / 2.
-Mat3 skew_part_rate(const Mat3& rotation) {
-  return 0.5 * (rotation.trace() * Mat3::Identity() - rotation);
-}
+Mat3 skew_part_rate(const Mat3& rotation) { return 0.5 * (rotation.trace() * Mat3::Identity() - rotation); }
 
 // One loop's six rows (data.loop_*): the walk's position and vee(skew(R)).
-void spatial_loop_rows(const Model& model, const Path& loop, const VecX& q, const VecX* v,
-                       ClosureOrder order, ClosureData& data) {
+void spatial_loop_rows(const Model& model, const Path& loop, const VecX& q, const VecX* v, ClosureOrder order,
+                       ClosureData& data) {
   SpatialPathKinematics& walk = data.spatial_walk;
   walk_spatial_path(model, loop, Vec3::Zero(), q, v, walk);
   const Mat3& rotation = walk.rotation;
@@ -62,8 +58,7 @@ void spatial_loop_rows(const Model& model, const Path& loop, const VecX& q, cons
   if (v) {
     const Mat3 rotation_rate = cross_matrix(walk.angular_rate) * rotation;
     data.loop_rate << walk.jacobian_rate_times_v.head<3>(),
-        skew_part_rate(rotation_rate) * walk.angular_rate +
-            turn * walk.jacobian_rate_times_v.tail<3>();
+        skew_part_rate(rotation_rate) * walk.angular_rate + turn * walk.jacobian_rate_times_v.tail<3>();
   }
   if (order != ClosureOrder::hessian) return;
   const int nq = model.nq();
@@ -75,14 +70,12 @@ void spatial_loop_rows(const Model& model, const Path& loop, const VecX& q, cons
     const Mat3 turn_change = skew_part_rate(cross_matrix(axis_k) * rotation);
     for (int j = 0; j < nq; ++j) {
       data.loop_hessian.col(j * nq + k).tail<3>() =
-          turn_change * walk.jacobian.col(j).tail<3>() +
-          turn * data.jacobian_derivative.col(j * nq + k).tail<3>();
+          turn_change * walk.jacobian.col(j).tail<3>() + turn * data.jacobian_derivative.col(j * nq + k).tail<3>();
     }
   }
 }
 
-void compute_spatial_closure(const Model& model, const VecX& q, const VecX* v,
-                             ClosureOrder order, ClosureData& data) {
+void compute_spatial_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order, ClosureData& data) {
   const bool want_rates = v && order >= ClosureOrder::velocity;
   std::size_t next = 0;  // closure_rows is sorted: the kept rows loop by loop
   for (std::size_t l = 0; l < model.loops.size(); ++l) {
@@ -102,8 +95,7 @@ void compute_spatial_closure(const Model& model, const VecX& q, const VecX* v,
 
 }  // namespace
 
-void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& phi,
-                                      MatX& phi_q, ClosureData& data) {
+void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& phi, MatX& phi_q, ClosureData& data) {
   const int rows = 6 * static_cast<int>(model.loops.size());
   phi.resize(rows);
   phi_q.resize(rows, model.nq());
@@ -114,8 +106,7 @@ void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& p
   }
 }
 
-void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order,
-                     ClosureData& data) {
+void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order, ClosureData& data) {
   if (model.spatial) return compute_spatial_closure(model, q, v, order, data);
   const bool want_rates = v && order >= ClosureOrder::velocity;
   for (std::size_t l = 0; l < model.loops.size(); ++l) {

@@ -32,8 +32,7 @@ void project_velocity_with_closure(VecX& v, ClosureData& data) {
 
 }  // namespace
 
-int project_position(const Model& model, VecX& q, ClosureData& data,
-                     const ProjectionSettings& settings) {
+int project_position(const Model& model, VecX& q, ClosureData& data, const ProjectionSettings& settings) {
   if (model.ne() == 0) return 0;
   for (int it = 0; it <= settings.max_iterations; ++it) {
     compute_closure(model, q, nullptr, ClosureOrder::jacobian, data);
@@ -43,9 +42,10 @@ int project_position(const Model& model, VecX& q, ClosureData& data,
     minimum_norm_correction(data);
     q -= data.correction;
   }
-  throw NumericalError(fmt::format("projection: Newton did not close the loops in {} iterations "
-                                   "(residual {:.3g})",
-                                   settings.max_iterations, data.phi.norm()));
+  throw NumericalError(
+      fmt::format("projection: Newton did not close the loops in {} iterations "
+                  "(residual {:.3g})",
+                  settings.max_iterations, data.phi.norm()));
 }
 
 void project_velocity(const Model& model, const VecX& q, VecX& v, ClosureData& data) {
@@ -54,8 +54,7 @@ void project_velocity(const Model& model, const VecX& q, VecX& v, ClosureData& d
   project_velocity_with_closure(v, data);
 }
 
-int project_state(const Model& model, VecX& q, VecX& v, ClosureData& data,
-                  const ProjectionSettings& settings) {
+int project_state(const Model& model, VecX& q, VecX& v, ClosureData& data, const ProjectionSettings& settings) {
   if (model.ne() == 0) return 0;
   const int iterations = project_position(model, q, data, settings);
   project_velocity_with_closure(v, data);  // its last iteration's Phi_q is at q

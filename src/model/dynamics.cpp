@@ -68,8 +68,7 @@ void add_spatial_bodies(const Model& model, const VecX& q, const VecX& v, Dynami
     const Mat3 inertia = walk.rotation * body.inertia * walk.rotation.transpose();
     const Vec3& omega = walk.angular_rate;
     const Vec3 force = body.mass * (walk.jacobian_rate_times_v.head<3>() - model.gravity);
-    const Vec3 torque = inertia * walk.jacobian_rate_times_v.tail<3>() +
-                        omega.cross(inertia * omega);
+    const Vec3 torque = inertia * walk.jacobian_rate_times_v.tail<3>() + omega.cross(inertia * omega);
     for (const PathStep& a : path) {
       const auto column = walk.jacobian.col(a.joint);
       const Vec3 linear = body.mass * column.head<3>();
@@ -149,9 +148,7 @@ bool solve_partitioned(const Model& model, const VecX& u, DynamicsData& data) {
   data.offset.setZero();
   if (ne > 0) {
     const double det = invert_phi_r(model, data);
-    if (!(det != 0.0) ||
-        !(norm_1(data.phi_r) * norm_1(data.phi_r_inverse) * kPartitionedRcond <= 1.0))
-      return false;
+    if (!(det != 0.0) || !(norm_1(data.phi_r) * norm_1(data.phi_r_inverse) * kPartitionedRcond <= 1.0)) return false;
     for (int i = 0; i < na; ++i) data.phi_a.col(i) = data.closure.phi_q.col(model.actuated[i]);
     data.tangent_rows.noalias() = -data.phi_r_inverse * data.phi_a;
     data.offset_rows.noalias() = -data.phi_r_inverse * data.closure.phi_q_rate_v;
@@ -182,8 +179,7 @@ bool solve_partitioned(const Model& model, const VecX& u, DynamicsData& data) {
 
 }  // namespace
 
-const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u,
-                             DynamicsData& data) {
+const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u, DynamicsData& data) {
   compute_mass_and_bias(model, q, v, data);
   return solve_forward_dynamics(model, u, data);
 }
@@ -211,8 +207,7 @@ const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsDa
   return data.ddq;
 }
 
-const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq,
-                             DynamicsData& data) {
+const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq, DynamicsData& data) {
   compute_mass_and_bias(model, q, v, data);
   const int nq = model.nq(), ne = model.ne(), na = model.na();
   // [B  -Phi_q^T] [u; lambda] = M ddq + h: square when the model is not
@@ -259,12 +254,11 @@ double potential_energy(const Model& model, const VecX& q, DynamicsData& data) {
   double energy = 0.0;
   for (const Body& body : model.bodies) {
     if (model.spatial) {
-      walk_spatial_path(model, model.link_paths[body.link], body.com, q, nullptr,
-                        data.spatial_body_walk);
+      walk_spatial_path(model, model.link_paths[body.link], body.com, q, nullptr, data.spatial_body_walk);
       energy -= body.mass * model.gravity.dot(data.spatial_body_walk.point);
     } else {
-      energy -= body.mass * model.gravity.head<2>().dot(
-                                link_point_position(model, body.link, body.com, q, data.closure.walk));
+      energy -= body.mass *
+                model.gravity.head<2>().dot(link_point_position(model, body.link, body.com, q, data.closure.walk));
     }
   }
   return energy;
@@ -302,8 +296,7 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
     double trace = 0.0;
     for (int a = 0; a < nr; ++a) {
       const int col = model.unactuated[a];  // column a of Phi_r is coordinate col
-      for (int b = 0; b < model.ne(); ++b)
-        trace += data.phi_r_inverse(a, b) * data.closure.phi_qq(b, col * nq + k);
+      for (int b = 0; b < model.ne(); ++b) trace += data.phi_r_inverse(a, b) * data.closure.phi_qq(b, col * nq + k);
     }
     data.det_gradient[k] = det * trace;
   }

@@ -11,7 +11,6 @@ namespace kinoatlas {
 
 namespace {
 
-
 // Rotation of the link entered relative to the link left, per unit of q
 // (a planar revolute axis is +z or -z).
 double turn_rate(const Joint& joint, int direction) {
@@ -33,8 +32,7 @@ Vec2 jacobian_rate_column(const Model& model, const PathStep& step, std::size_t 
 
 }  // namespace
 
-PathKinematics::PathKinematics(const Model& model)
-    : jacobian(Mat3X::Zero(3, model.nq())) {
+PathKinematics::PathKinematics(const Model& model) : jacobian(Mat3X::Zero(3, model.nq())) {
   const int n = detail::longest_path(model);
   joint_point.resize(n);
   joint_point_rate.resize(n);
@@ -44,8 +42,8 @@ PathKinematics::PathKinematics(const Model& model)
   step_rotation.assign(n, Mat2::Identity());
 }
 
-void walk_path(const Model& model, const Path& path, const Vec3& local_point,
-               const VecX& q, const VecX* v, PathKinematics& out) {
+void walk_path(const Model& model, const Path& path, const Vec3& local_point, const VecX& q, const VecX* v,
+               PathKinematics& out) {
   Vec2 origin(0.0, 0.0), origin_rate(0.0, 0.0);
   double angle = 0.0, omega = 0.0;
   Mat2 rotation = Mat2::Identity();  // of the link being left, then entered
@@ -127,10 +125,10 @@ void path_hessian(const Model& model, const Path& path, const PathKinematics& wa
         // column k evaluated at x, minus at o_j when k comes before j
         Vec2 dx = walk.jacobian.col(k).head<2>();
         if (b < a) {
-          const Vec2 dxo = jb.type == JointType::revolute
-                               ? Vec2(turn_rate(jb, path[b].direction) *
-                                      perp(walk.joint_point[a] - walk.joint_point[b]))
-                               : Vec2(path[b].direction * walk.slide_axis[b]);
+          const Vec2 dxo =
+              jb.type == JointType::revolute
+                  ? Vec2(turn_rate(jb, path[b].direction) * perp(walk.joint_point[a] - walk.joint_point[b]))
+                  : Vec2(path[b].direction * walk.slide_axis[b]);
           dx -= dxo;
         }
         d = turn_rate(ja, path[a].direction) * perp(dx);
@@ -143,8 +141,8 @@ void path_hessian(const Model& model, const Path& path, const PathKinematics& wa
   }
 }
 
-Vec2 link_point_position(const Model& model, int link, const Vec3& local_point,
-                         const VecX& q, PathKinematics& scratch) {
+Vec2 link_point_position(const Model& model, int link, const Vec3& local_point, const VecX& q,
+                         PathKinematics& scratch) {
   walk_path(model, model.link_paths[link], local_point, q, nullptr, scratch);
   return scratch.point;
 }

@@ -40,8 +40,7 @@ int Model::joint_index(const std::string& name) const {
 void require_planar(const Model& model, const std::string& stage) {
   if (!model.spatial) return;
   throw InputError(model.source, 0, "space",
-                   fmt::format("{} handles planar models only, and model '{}' is spatial",
-                               stage, model.name));
+                   fmt::format("{} handles planar models only, and model '{}' is spatial", stage, model.name));
 }
 
 namespace {
@@ -68,9 +67,9 @@ class ModelReader {
   ModelReader(const YAML::Node& root, const std::string& file) : root_(root), in_(file) {}
 
   Model read() {
-    in_.allow_only(root_, {"name", "space", "gravity", "base", "links", "joints", "loops",
-                           "loads", "end_effector", "working_mode"},
-                   "");
+    in_.allow_only(
+        root_,
+        {"name", "space", "gravity", "base", "links", "joints", "loops", "loads", "end_effector", "working_mode"}, "");
     model_.name = in_.text(in_.require(root_, "name", ""), "name");
     model_.source = in_.file();
     read_space();
@@ -129,9 +128,7 @@ class ModelReader {
       in_.fail(node, field, "an inertia matrix must be symmetric");
     const double least = Eigen::SelfAdjointEigenSolver<Mat3>(inertia).eigenvalues()[0];
     if (least < -1e-9 * (1.0 + inertia.norm()))
-      in_.fail(node, field,
-               fmt::format("an inertia matrix must be positive semi-definite (eigenvalue {:.3g})",
-                           least));
+      in_.fail(node, field, fmt::format("an inertia matrix must be positive semi-definite (eigenvalue {:.3g})", least));
     return inertia;
   }
 
@@ -171,20 +168,17 @@ class ModelReader {
       Link link;
       link.name = in_.text(in_.require(node, "name", field), sub_field(field, "name"));
       if (model_.link_index(link.name) >= 0)
-        in_.fail(node["name"], sub_field(field, "name"),
-                 fmt::format("duplicate link name '{}'", link.name));
+        in_.fail(node["name"], sub_field(field, "name"), fmt::format("duplicate link name '{}'", link.name));
       link.mass = in_.non_negative(in_.require(node, "mass", field), sub_field(field, "mass"));
       link.inertia = inertia(in_.require(node, "inertia", field), sub_field(field, "inertia"));
       model_.links.push_back(link);
       points_.emplace_back();
       read_points(node, static_cast<int>(model_.links.size()) - 1, field);
       model_.links.back().com =
-          point(in_.require(node, "com", field), static_cast<int>(model_.links.size()) - 1,
-                sub_field(field, "com"));
+          point(in_.require(node, "com", field), static_cast<int>(model_.links.size()) - 1, sub_field(field, "com"));
       read_shapes(node, static_cast<int>(model_.links.size()) - 1, field);
       const Link& l = model_.links.back();
-      model_.bodies.push_back({l.name, static_cast<int>(model_.links.size()) - 1, l.mass, l.com,
-                               l.inertia});
+      model_.bodies.push_back({l.name, static_cast<int>(model_.links.size()) - 1, l.mass, l.com, l.inertia});
     }
   }
 
@@ -193,9 +187,7 @@ class ModelReader {
     if (node.IsScalar()) {
       const auto found = points_[link].find(node.Scalar());
       if (found == points_[link].end())
-        in_.fail(node, field,
-                 fmt::format("link '{}' has no point named '{}'", model_.links[link].name,
-                             node.Scalar()));
+        in_.fail(node, field, fmt::format("link '{}' has no point named '{}'", model_.links[link].name, node.Scalar()));
       return found->second;
     }
     return vector3(node, field);
@@ -226,8 +218,7 @@ class ModelReader {
   Vec3 direction(const YAML::Node& node, const std::string& field) const {
     if (node.IsScalar()) {
       const std::string name = in_.text(node, field);
-      const std::string bare = (name.size() == 2 && (name[0] == '+' || name[0] == '-'))
-                                   ? name.substr(1) : name;
+      const std::string bare = (name.size() == 2 && (name[0] == '+' || name[0] == '-')) ? name.substr(1) : name;
       const double sign = name[0] == '-' ? -1.0 : 1.0;
       if (bare == "x") return sign * Vec3::UnitX();
       if (bare == "y") return sign * Vec3::UnitY();
@@ -250,54 +241,46 @@ class ModelReader {
   }
 
   // The joint's kind and its axis (revolute) or slide direction (prismatic).
-  void read_joint_type(const YAML::Node& node, const std::string& field, const std::string& type,
-                       Joint& joint) {
+  void read_joint_type(const YAML::Node& node, const std::string& field, const std::string& type, Joint& joint) {
     if (type == "revolute") {
       joint.type = JointType::revolute;
       if (node["direction"])
-        in_.fail(node["direction"], sub_field(field, "direction"),
-                 "a revolute joint has an axis, not a direction");
+        in_.fail(node["direction"], sub_field(field, "direction"), "a revolute joint has an axis, not a direction");
       joint.axis = revolute_axis(node["axis"], sub_field(field, "axis"));
     } else if (type == "prismatic") {
       joint.type = JointType::prismatic;
       const YAML::Node dir = in_.require(node, "direction", field);
       const Vec3 d = vector3(dir, sub_field(field, "direction"));
-      if (d.norm() < 1e-12)
-        in_.fail(dir, sub_field(field, "direction"), "must not be the zero vector");
+      if (d.norm() < 1e-12) in_.fail(dir, sub_field(field, "direction"), "must not be the zero vector");
       joint.axis = d.normalized();
     } else {
-      in_.fail(node["type"], sub_field(field, "type"),
-               fmt::format("unknown joint type '{}' (revolute, prismatic{})", type,
-                           model_.spatial ? " or universal" : ""));
+      in_.fail(
+          node["type"], sub_field(field, "type"),
+          fmt::format("unknown joint type '{}' (revolute, prismatic{})", type, model_.spatial ? " or universal" : ""));
     }
   }
 
   // Fields every coordinate of a joint has: damping, limits, actuation.
   void read_coordinate(const YAML::Node& node, const std::string& field, Joint& joint) {
-    if (node["damping"])
-      joint.damping = in_.non_negative(node["damping"], sub_field(field, "damping"));
-    joint.velocity_limit = in_.positive(in_.require(node, "velocity_limit", field),
-                                        sub_field(field, "velocity_limit"));
+    if (node["damping"]) joint.damping = in_.non_negative(node["damping"], sub_field(field, "damping"));
+    joint.velocity_limit = in_.positive(in_.require(node, "velocity_limit", field), sub_field(field, "velocity_limit"));
     if (const YAML::Node limits = node["position_limits"]) {
       const Vec2 range = in_.vec2(limits, sub_field(field, "position_limits"));
       if (range[0] >= range[1])
-        in_.fail(limits, sub_field(field, "position_limits"),
-                 "lower limit must be below the upper one");
+        in_.fail(limits, sub_field(field, "position_limits"), "lower limit must be below the upper one");
       joint.lower = range[0];
       joint.upper = range[1];
     }
     if (node["actuated"]) joint.actuated = in_.boolean(node["actuated"], sub_field(field, "actuated"));
     if (joint.actuated) {
-      joint.effort_limit = in_.positive(in_.require(node, "effort_limit", field),
-                                        sub_field(field, "effort_limit"));
+      joint.effort_limit = in_.positive(in_.require(node, "effort_limit", field), sub_field(field, "effort_limit"));
     } else if (node["effort_limit"]) {
       in_.fail(node["effort_limit"], sub_field(field, "effort_limit"),
                "only an actuated joint has an effort limit (add 'actuated: true')");
     }
   }
 
-  void require_new_joint_name(const YAML::Node& node, const std::string& field,
-                              const std::string& name) const {
+  void require_new_joint_name(const YAML::Node& node, const std::string& field, const std::string& name) const {
     bool taken = model_.joint_index(name) >= 0;
     for (const UniversalJoint& u : universals_) taken = taken || u.name == name;
     if (taken) in_.fail(node, field, fmt::format("duplicate joint name '{}'", name));
@@ -315,15 +298,13 @@ class ModelReader {
   void add_universal_joint(const YAML::Node& node, const std::string& field, Joint joint) {
     const std::string name = joint.name;
     if (!model_.spatial)
-      in_.fail(node["type"], sub_field(field, "type"),
-               "a universal joint needs a spatial model (space: spatial)");
+      in_.fail(node["type"], sub_field(field, "type"), "a universal joint needs a spatial model (space: spatial)");
     if (joint.actuated)
       in_.fail(node["actuated"], sub_field(field, "actuated"),
                "a universal joint cannot be actuated (model its motor as a revolute joint)");
     const YAML::Node axes = in_.require(node, "axes", field);
     const std::string axes_field = sub_field(field, "axes");
-    if (!axes.IsSequence() || axes.size() != 2)
-      in_.fail(axes, axes_field, "expected two axes [first, second]");
+    if (!axes.IsSequence() || axes.size() != 2) in_.fail(axes, axes_field, "expected two axes [first, second]");
     const Vec3 first = direction(axes[0], index_field(axes_field, 0));
     const Vec3 second = direction(axes[1], index_field(axes_field, 1));
     if (std::abs(first.dot(second)) > kOrthogonalityTolerance)
@@ -337,8 +318,7 @@ class ModelReader {
       if (!given.IsSequence() || given.size() != 2) in_.fail(given, f, "expected two names");
       for (std::size_t i = 0; i < 2; ++i) names[i] = in_.text(given[i], index_field(f, i));
     }
-    for (std::size_t i = 0; i < 2; ++i)
-      require_new_joint_name(node, sub_field(field, "coordinates"), names[i]);
+    for (std::size_t i = 0; i < 2; ++i) require_new_joint_name(node, sub_field(field, "coordinates"), names[i]);
     if (names[0] == names[1])
       in_.fail(node["coordinates"], sub_field(field, "coordinates"),
                fmt::format("duplicate joint name '{}'", names[0]));
@@ -374,12 +354,11 @@ class ModelReader {
       const YAML::Node node = joints[i];
       const std::string field = index_field("joints", i);
       in_.require_map(node, field);
-      const std::string type =
-          in_.text(in_.require(node, "type", field), sub_field(field, "type"));
+      const std::string type = in_.text(in_.require(node, "type", field), sub_field(field, "type"));
       const bool universal = type == "universal";
-      std::vector<std::string> keys{"name", "type", "parent", "parent_point", "child",
-                                    "child_point", "damping", "velocity_limit",
-                                    "position_limits", "actuated", "effort_limit"};
+      std::vector<std::string> keys{"name",        "type",    "parent",         "parent_point",    "child",
+                                    "child_point", "damping", "velocity_limit", "position_limits", "actuated",
+                                    "effort_limit"};
       keys.emplace_back(universal ? "axes" : "axis");
       keys.emplace_back(universal ? "coordinates" : "direction");
       in_.allow_only(node, keys, field);
@@ -390,12 +369,10 @@ class ModelReader {
       joint.parent = link_ref(in_.require(node, "parent", field), sub_field(field, "parent"));
       joint.child = link_ref(in_.require(node, "child", field), sub_field(field, "child"));
       if (joint.parent == joint.child)
-        in_.fail(node["child"], sub_field(field, "child"),
-                 "a joint must connect two different links");
-      joint.parent_point = point(in_.require(node, "parent_point", field), joint.parent,
-                                 sub_field(field, "parent_point"));
-      joint.child_point = point(in_.require(node, "child_point", field), joint.child,
-                                sub_field(field, "child_point"));
+        in_.fail(node["child"], sub_field(field, "child"), "a joint must connect two different links");
+      joint.parent_point =
+          point(in_.require(node, "parent_point", field), joint.parent, sub_field(field, "parent_point"));
+      joint.child_point = point(in_.require(node, "child_point", field), joint.child, sub_field(field, "child_point"));
       read_coordinate(node, field, joint);
       if (universal) {
         add_universal_joint(node, field, joint);
@@ -416,11 +393,9 @@ class ModelReader {
       in_.require_map(node, field);
       in_.allow_only(node, {"name", "link", "mass", "com", "inertia"}, field);
       Body body;
-      body.name = node["name"] ? in_.text(node["name"], sub_field(field, "name"))
-                               : fmt::format("load{}", i);
+      body.name = node["name"] ? in_.text(node["name"], sub_field(field, "name")) : fmt::format("load{}", i);
       body.link = link_ref(in_.require(node, "link", field), sub_field(field, "link"));
-      if (body.link == 0)
-        in_.fail(node["link"], sub_field(field, "link"), "a load on the fixed base has no effect");
+      if (body.link == 0) in_.fail(node["link"], sub_field(field, "link"), "a load on the fixed base has no effect");
       body.mass = in_.non_negative(in_.require(node, "mass", field), sub_field(field, "mass"));
       body.com = point(in_.require(node, "com", field), body.link, sub_field(field, "com"));
       if (node["inertia"]) body.inertia = inertia(node["inertia"], sub_field(field, "inertia"));
@@ -453,13 +428,11 @@ class ModelReader {
     for (std::size_t l = 1; l < n; ++l)
       if (!reached[l])
         in_.fail(root_["links"][l - 1], index_field("links", l - 1),
-                 fmt::format("link '{}' is not connected to the base by joints",
-                             model_.links[l].name));
+                 fmt::format("link '{}' is not connected to the base by joints", model_.links[l].name));
   }
 
   void read_loops() {
-    const int cycles = static_cast<int>(model_.joints.size()) -
-                       (static_cast<int>(model_.links.size()) - 1);
+    const int cycles = static_cast<int>(model_.joints.size()) - (static_cast<int>(model_.links.size()) - 1);
     const YAML::Node loops = root_["loops"];
     if (!loops) {
       if (cycles > 0)
@@ -472,10 +445,8 @@ class ModelReader {
     in_.require_sequence(loops, "loops");
     if (static_cast<int>(loops.size()) != cycles)
       in_.fail(loops, "loops",
-               fmt::format("{} loop(s) listed, but the joints form {} independent loop(s)",
-                           loops.size(), cycles));
-    for (std::size_t l = 0; l < loops.size(); ++l)
-      model_.loops.push_back(read_loop(loops[l], index_field("loops", l)));
+               fmt::format("{} loop(s) listed, but the joints form {} independent loop(s)", loops.size(), cycles));
+    for (std::size_t l = 0; l < loops.size(); ++l) model_.loops.push_back(read_loop(loops[l], index_field("loops", l)));
   }
 
   // A joint as a loop lists it: one joint, or the two a universal joint
@@ -488,8 +459,7 @@ class ModelReader {
   LoopJoint loop_joint(const YAML::Node& node, const std::string& field) const {
     const std::string name = in_.text(node, field);
     for (const UniversalJoint& u : universals_)
-      if (u.name == name)
-        return {{u.first, u.second}, model_.joints[u.first].parent, model_.joints[u.second].child};
+      if (u.name == name) return {{u.first, u.second}, model_.joints[u.first].parent, model_.joints[u.second].child};
     const int j = model_.joint_index(name);
     if (j < 0) in_.fail(node, field, fmt::format("unknown joint '{}'", name));
     return {{j}, model_.joints[j].parent, model_.joints[j].child};
@@ -523,14 +493,14 @@ class ModelReader {
         at = joint.parent;
       } else {
         in_.fail(node[i], index_field(field, i),
-                 fmt::format("joint '{}' does not touch link '{}', where the loop has arrived",
-                             node[i].Scalar(), model_.links[at].name));
+                 fmt::format("joint '{}' does not touch link '{}', where the loop has arrived", node[i].Scalar(),
+                             model_.links[at].name));
       }
     }
     if (at != start)
       in_.fail(node, field,
-               fmt::format("the loop ends at link '{}' instead of returning to '{}'",
-                           model_.links[at].name, model_.links[start].name));
+               fmt::format("the loop ends at link '{}' instead of returning to '{}'", model_.links[at].name,
+                           model_.links[start].name));
     return path;
   }
 
@@ -558,8 +528,7 @@ class ModelReader {
         if (seen == j) in_.fail(node[i], field, fmt::format("joint '{}' is listed twice", name));
       model_.working_mode.push_back(j);
     }
-    if (model_.working_mode.size() > 8)
-      in_.fail(node, "working_mode", "at most 8 coordinates (256 working modes)");
+    if (model_.working_mode.size() > 8) in_.fail(node, "working_mode", "at most 8 coordinates (256 working modes)");
   }
 
   void check_actuation() {
@@ -570,8 +539,7 @@ class ModelReader {
       std::iota(model_.closure_rows.begin(), model_.closure_rows.end(), 0);
       if (model_.na() < model_.dof())
         in_.fail(root_["joints"], "joints",
-                 fmt::format("{} actuated joint(s) for at least {} degree(s) of freedom",
-                             model_.na(), model_.dof()));
+                 fmt::format("{} actuated joint(s) for at least {} degree(s) of freedom", model_.na(), model_.dof()));
       return;
     }
     if (model_.na() != model_.dof())
@@ -594,8 +562,6 @@ Model parse_model(const std::string& yaml_text, const std::string& name) {
   return ModelReader(detail::parse_yaml_text(yaml_text, name), name).read();
 }
 
-Model load_model(const std::string& path) {
-  return ModelReader(detail::parse_yaml_file(path), path).read();
-}
+Model load_model(const std::string& path) { return ModelReader(detail::parse_yaml_file(path), path).read(); }
 
 }  // namespace kinoatlas

@@ -109,8 +109,7 @@ Vec2 end_effector_position(const Model& model, const VecX& q, PathKinematics& sc
   return link_point_position(model, ee.link, ee.point, q, scratch);
 }
 
-Vec2 end_effector_velocity(const Model& model, const VecX& q, const VecX& v,
-                           PathKinematics& scratch) {
+Vec2 end_effector_velocity(const Model& model, const VecX& q, const VecX& v, PathKinematics& scratch) {
   const EndEffector& ee = require_end_effector(model);
   walk_path(model, model.link_paths[ee.link], ee.point, q, &v, scratch);
   return scratch.point_rate;
@@ -163,8 +162,8 @@ ReachableRegion compute_reachable_region(const Model& model, const ReachableRegi
   std::vector<std::uint8_t> filled = ws.reached;
   for (int row = 1; row + 1 < ws.rows; ++row)
     for (int col = 1; col + 1 < ws.columns; ++col)
-      if (ws.reached_at(col - 1, row) && ws.reached_at(col + 1, row) &&
-          ws.reached_at(col, row - 1) && ws.reached_at(col, row + 1))
+      if (ws.reached_at(col - 1, row) && ws.reached_at(col + 1, row) && ws.reached_at(col, row - 1) &&
+          ws.reached_at(col, row + 1))
         filled[static_cast<std::size_t>(row) * ws.columns + col] = 1;
   ws.reached = std::move(filled);
 
@@ -184,8 +183,7 @@ ReachableRegion compute_reachable_region(const Model& model, const ReachableRegi
     if (!project_to_singularity(model, q, data) || !within_limits(model, q)) continue;
     const Vec2 p = end_effector_position(model, q, walk);
     const int m = working_mode(model, q);
-    const std::pair<long, long> key{std::lround(std::floor(p.x() / fine)),
-                                    std::lround(std::floor(p.y() / fine))};
+    const std::pair<long, long> key{std::lround(std::floor(p.x() / fine)), std::lround(std::floor(p.y() / fine))};
     if (!taken[m].insert(key).second) continue;
     ws.loci[m].points.push_back(p);
     ws.loci[m].configurations.push_back(q);

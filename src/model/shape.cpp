@@ -6,10 +6,14 @@ namespace kinoatlas {
 
 const char* to_string(ShapeKind kind) {
   switch (kind) {
-    case ShapeKind::capsule: return "capsule";
-    case ShapeKind::box: return "box";
-    case ShapeKind::sphere: return "sphere";
-    case ShapeKind::cylinder: return "cylinder";
+    case ShapeKind::capsule:
+      return "capsule";
+    case ShapeKind::box:
+      return "box";
+    case ShapeKind::sphere:
+      return "sphere";
+    case ShapeKind::cylinder:
+      return "cylinder";
   }
   return "?";
 }
@@ -17,10 +21,14 @@ const char* to_string(ShapeKind kind) {
 double Shape::reach() const {
   const double centre = center().norm();
   switch (kind) {
-    case ShapeKind::capsule: return centre + 0.5 * length + radius;
-    case ShapeKind::box: return centre + 0.5 * size.norm();
-    case ShapeKind::sphere: return centre + radius;
-    case ShapeKind::cylinder: return centre + std::hypot(0.5 * length, radius);
+    case ShapeKind::capsule:
+      return centre + 0.5 * length + radius;
+    case ShapeKind::box:
+      return centre + 0.5 * size.norm();
+    case ShapeKind::sphere:
+      return centre + radius;
+    case ShapeKind::cylinder:
+      return centre + std::hypot(0.5 * length, radius);
   }
   return centre;
 }
@@ -36,7 +44,8 @@ std::string shape_problem(const Shape& s) {
     case ShapeKind::box:
       if (!(positive(s.size.x()) && positive(s.size.y()) && positive(s.size.z()))) return "size must be positive";
       return "";
-    case ShapeKind::sphere: return positive(s.radius) ? "" : "radius must be positive";
+    case ShapeKind::sphere:
+      return positive(s.radius) ? "" : "radius must be positive";
     case ShapeKind::cylinder:
       if (!positive(s.radius)) return "radius must be positive";
       return positive(s.length) ? "" : "length must be positive";

@@ -23,8 +23,7 @@ std::vector<std::string> keys(std::vector<std::string> own, const std::vector<st
 // A box's edge lengths: [sx, sy] (planar, z extent kPlanarBoxThickness) or [sx, sy, sz].
 Vec3 read_size(const YamlFields& in, const YAML::Node& node, const std::string& field) {
   in.require_sequence(node, field);
-  if (node.size() != 2 && node.size() != 3)
-    in.fail(node, field, "expected 2 edge lengths [sx, sy] or 3 [sx, sy, sz]");
+  if (node.size() != 2 && node.size() != 3) in.fail(node, field, "expected 2 edge lengths [sx, sy] or 3 [sx, sy, sz]");
   Vec3 size(0.0, 0.0, kPlanarBoxThickness);
   for (std::size_t i = 0; i < node.size(); ++i) size[i] = in.positive(node[i], index_field(field, i));
   return size;
@@ -32,8 +31,8 @@ Vec3 read_size(const YamlFields& in, const YAML::Node& node, const std::string& 
 
 }  // namespace
 
-Shape read_shape(const YamlFields& in, const YAML::Node& node, const std::string& field,
-                 const PointReader& point, const std::vector<std::string>& extra_keys) {
+Shape read_shape(const YamlFields& in, const YAML::Node& node, const std::string& field, const PointReader& point,
+                 const std::vector<std::string>& extra_keys) {
   in.require_map(node, field);
   const std::string kind = in.text(in.require(node, "shape", field), sub_field(field, "shape"));
   auto positive = [&](const char* key) { return in.positive(in.require(node, key, field), sub_field(field, key)); };

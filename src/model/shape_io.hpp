@@ -23,7 +23,7 @@ Vec3 read_vec3(const YamlFields& in, const YAML::Node& node, const std::string& 
 // The shape described by map `node` ({shape: capsule | box | sphere |
 // cylinder, ...}); `extra_keys` are the owner's own keys in the same map
 // (an obstacle's name).
-Shape read_shape(const YamlFields& in, const YAML::Node& node, const std::string& field,
-                 const PointReader& point, const std::vector<std::string>& extra_keys = {});
+Shape read_shape(const YamlFields& in, const YAML::Node& node, const std::string& field, const PointReader& point,
+                 const std::vector<std::string>& extra_keys = {});
 
 }  // namespace kinoatlas::detail

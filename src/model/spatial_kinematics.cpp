@@ -8,8 +8,7 @@
 
 namespace kinoatlas {
 
-SpatialPathKinematics::SpatialPathKinematics(const Model& model)
-    : jacobian(Mat6X::Zero(6, model.nq())) {
+SpatialPathKinematics::SpatialPathKinematics(const Model& model) : jacobian(Mat6X::Zero(6, model.nq())) {
   const std::size_t n = static_cast<std::size_t>(detail::longest_path(model));
   joint_point.resize(n);
   joint_point_rate.resize(n);
@@ -17,8 +16,8 @@ SpatialPathKinematics::SpatialPathKinematics(const Model& model)
   leaving_angular_rate.resize(n);
 }
 
-void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_point,
-                       const VecX& q, const VecX* v, SpatialPathKinematics& out) {
+void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_point, const VecX& q, const VecX* v,
+                       SpatialPathKinematics& out) {
   Vec3 origin = Vec3::Zero(), origin_rate = Vec3::Zero(), omega = Vec3::Zero();
   Mat3 rotation = Mat3::Identity();  // of the link being left, then entered
   for (std::size_t i = 0; i < path.size(); ++i) {
@@ -69,8 +68,7 @@ void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_p
       out.jacobian.col(j) << axis.cross(lever), axis;
       if (v) {
         const Vec3 lever_rate = out.point_rate - out.joint_point_rate[i];
-        out.jacobian_rate_times_v.head<3>() +=
-            (*v)[j] * (axis_rate.cross(lever) + axis.cross(lever_rate));
+        out.jacobian_rate_times_v.head<3>() += (*v)[j] * (axis_rate.cross(lever) + axis.cross(lever_rate));
         out.jacobian_rate_times_v.tail<3>() += (*v)[j] * axis_rate;
       }
     } else {
@@ -80,10 +78,8 @@ void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_p
   }
 }
 
-void spatial_jacobian_derivative(const Model& model, const Path& path,
-                                 const SpatialPathKinematics& walk,
-                                 Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>>
-                                     jacobian_derivative) {
+void spatial_jacobian_derivative(const Model& model, const Path& path, const SpatialPathKinematics& walk,
+                                 Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> jacobian_derivative) {
   const int nq = model.nq();
   jacobian_derivative.setZero();
   // Column j is (a_j x (x - o_j), a_j) for a revolute joint, (a_j, 0) for a
@@ -105,11 +101,9 @@ void spatial_jacobian_derivative(const Model& model, const Path& path,
       }
       Vec3 lever_change = walk.jacobian.col(k).head<3>();
       if (b < a) {
-        lever_change -= k_turns ? Vec3(axis_k.cross(walk.joint_point[a] - walk.joint_point[b]))
-                                : axis_k;
+        lever_change -= k_turns ? Vec3(axis_k.cross(walk.joint_point[a] - walk.joint_point[b])) : axis_k;
       }
-      column.head<3>() = axis_change.cross(walk.point - walk.joint_point[a]) +
-                         axis.cross(lever_change);
+      column.head<3>() = axis_change.cross(walk.point - walk.joint_point[a]) + axis.cross(lever_change);
       column.tail<3>() = axis_change;
     }
   }

@@ -27,17 +27,16 @@ void require_within_velocity_limits(const Model& model, const VecX& v, const Sta
                                    model.joints[i].velocity_limit));
 }
 
-void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origin,
-                  bool force_projection) {
+void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origin, bool force_projection) {
   auto fail = [&](const std::string& field, const std::string& problem) {
     throw InputError(origin.file, origin.line, field, problem);
   };
   if (q.size() != model.nq())
-    fail(origin.q_field, fmt::format("expected {} positions (one per joint of '{}'), got {}",
-                                     model.nq(), model.name, q.size()));
+    fail(origin.q_field,
+         fmt::format("expected {} positions (one per joint of '{}'), got {}", model.nq(), model.name, q.size()));
   if (v.size() != model.nq())
-    fail(origin.v_field, fmt::format("expected {} velocities (one per joint of '{}'), got {}",
-                                     model.nq(), model.name, v.size()));
+    fail(origin.v_field,
+         fmt::format("expected {} velocities (one per joint of '{}'), got {}", model.nq(), model.name, v.size()));
   for (int i = 0; i < q.size(); ++i)
     if (!(std::abs(q[i]) <= kMaxPosition))  // also NaN
       fail(origin.q_field, fmt::format("positions must be finite, within +-{:g} (got {:.6g} for {}); wind "
@@ -60,8 +59,7 @@ void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origi
   }
   const double velocity_error = velocity_residual(model, q, v, data);
   if (velocity_error > kStateTolerance * std::max(1.0, v.norm()) && !force_projection)
-    fail(origin.v_field, fmt::format("velocities violate the loop constraints (|Phi_q v| = {:.3g})",
-                                     velocity_error));
+    fail(origin.v_field, fmt::format("velocities violate the loop constraints (|Phi_q v| = {:.3g})", velocity_error));
   try {
     project_velocity(model, q, v, data);
   } catch (const NumericalError& e) {

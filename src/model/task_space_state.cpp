@@ -18,8 +18,7 @@ constexpr double kRankTolerance = 1e-9;
 class TaskSpaceSystem {
  public:
   TaskSpaceSystem(const Model& model, const VecX& position)
-      : model_(model), target_(position), closure_(model), planar_walk_(model),
-        spatial_walk_(model) {}
+      : model_(model), target_(position), closure_(model), planar_walk_(model), spatial_walk_(model) {}
 
   int dims() const { return model_.spatial ? 3 : 2; }
 
@@ -52,7 +51,7 @@ class TaskSpaceSystem {
   const Model& model_;
   VecX target_;
   ClosureData closure_;
-  VecX phi_;    // every closure row (all six per loop in space)
+  VecX phi_;  // every closure row (all six per loop in space)
   MatX phi_q_;
   PathKinematics planar_walk_;
   SpatialPathKinematics spatial_walk_;
@@ -69,8 +68,7 @@ int outside_limits(const Model& model, const VecX& q) {
 
 }  // namespace
 
-TaskSpaceState solve_task_space_state(const Model& model, const VecX& position,
-                                      const VecX& velocity, const VecX& guess,
+TaskSpaceState solve_task_space_state(const Model& model, const VecX& position, const VecX& velocity, const VecX& guess,
                                       const TaskSpaceSettings& settings) {
   TaskSpaceState out;
   out.q = guess;
@@ -120,10 +118,9 @@ TaskSpaceState solve_task_space_state(const Model& model, const VecX& position,
   if (out.joint >= 0) {
     const Joint& joint = model.joints[out.joint];
     out.status = TaskSpaceStatus::outside_limits;
-    out.message = fmt::format(
-        "outside the joint limits: {} = {:.6g} is not within [{:.6g}, {:.6g}] (residual {:.3g})",
-        joint.name, out.q[out.joint], joint.lower.value_or(-INFINITY),
-        joint.upper.value_or(INFINITY), out.residual);
+    out.message = fmt::format("outside the joint limits: {} = {:.6g} is not within [{:.6g}, {:.6g}] (residual {:.3g})",
+                              joint.name, out.q[out.joint], joint.lower.value_or(-INFINITY),
+                              joint.upper.value_or(INFINITY), out.residual);
   }
   return out;
 }

@@ -7,10 +7,14 @@
 
 namespace kinoatlas::detail {
 
-AmbientPropagation::AmbientPropagation(const StateManifold& manifold, CollisionChecker* collisions,
-                                       double b_sign)
-    : manifold_(manifold), collisions_(collisions), b_sign_(b_sign), rk4_(manifold.model()),
-      q_(manifold.model().nq()), v_(manifold.model().nq()), next_(manifold.ambient_dim()) {}
+AmbientPropagation::AmbientPropagation(const StateManifold& manifold, CollisionChecker* collisions, double b_sign)
+    : manifold_(manifold),
+      collisions_(collisions),
+      b_sign_(b_sign),
+      rk4_(manifold.model()),
+      q_(manifold.model().nq()),
+      v_(manifold.model().nq()),
+      next_(manifold.ambient_dim()) {}
 
 bool AmbientPropagation::valid(Eigen::Ref<const VecX> x) {
   if (!x.allFinite() || state_limits(manifold_, x) != StepStatus::ok) return false;

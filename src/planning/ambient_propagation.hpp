@@ -27,8 +27,7 @@ class AmbientPropagation {
   // Advances x = (q, v[, b]) by `duration` > 0 seconds under u in equal
   // steps, calling on_step(t, x) after each. Returns false at the first
   // refused step, with x left at the last accepted state.
-  bool propagate(VecX& x, const VecX& u, double duration,
-                 const std::function<void(double, const VecX&)>& on_step = {});
+  bool propagate(VecX& x, const VecX& u, double duration, const std::function<void(double, const VecX&)>& on_step = {});
 
   // Whether x is a state the search may keep (limits, margin, side, clearance).
   bool valid(Eigen::Ref<const VecX> x);

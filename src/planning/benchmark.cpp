@@ -46,10 +46,8 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
 
 }  // namespace
 
-std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
-                                        const std::vector<std::uint64_t>& seeds, int jobs,
-                                        const std::function<void(const BenchmarkRun&)>& on_run,
-                                        PlannerKind planner) {
+std::vector<BenchmarkRun> run_benchmark(const Problem& problem, const std::vector<std::uint64_t>& seeds, int jobs,
+                                        const std::function<void(const BenchmarkRun&)>& on_run, PlannerKind planner) {
   validate_problem(problem);  // here, not first in every worker thread
   std::vector<BenchmarkRun> runs(seeds.size());
   std::atomic<std::size_t> next{0};
@@ -104,19 +102,20 @@ Summary summarise(std::vector<double> values) {
 
 std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title) {
   std::string out = fmt::format("### {}\n\n", title);
-  out += "| seed | solved | check | time (s) | cpu (s) | nodes | charts | duration (s) | raw gap | gap | closing (s) | crosses singularity |\n";
+  out +=
+      "| seed | solved | check | time (s) | cpu (s) | nodes | charts | duration (s) | raw gap | gap | closing (s) | "
+      "crosses singularity |\n";
   out += "|---:|:---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|\n";
   std::vector<double> times, nodes, charts, durations, all_times, closing;
   int solved = 0, checked = 0, crossing = 0, closed = 0;
   for (const BenchmarkRun& r : runs) {
-    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} | {} | {} |\n", r.seed,
-                       r.solved ? "yes" : "no", r.solved ? (r.check_passed ? "pass" : "FAIL") : "-",
-                       r.stats.planning_time_s, r.stats.cpu_time_s, r.stats.nodes, r.stats.charts,
-                       r.solved ? fmt::format("{:.2f}", r.duration) : "-",
-                       r.solved ? fmt::format("{:.4f}", r.gap_before) : "-",
-                       r.solved ? fmt::format("{:.1e}", r.junction_gap) : "-",
-                       r.solved ? fmt::format("{:.2f}", r.gap_closing_time_s) : "-",
-                       r.solved ? (r.crosses_singularity ? "yes" : "no") : "-");
+    out += fmt::format(
+        "| {} | {} | {} | {:.2f} | {:.2f} | {} | {} | {} | {} | {} | {} | {} |\n", r.seed, r.solved ? "yes" : "no",
+        r.solved ? (r.check_passed ? "pass" : "FAIL") : "-", r.stats.planning_time_s, r.stats.cpu_time_s, r.stats.nodes,
+        r.stats.charts, r.solved ? fmt::format("{:.2f}", r.duration) : "-",
+        r.solved ? fmt::format("{:.4f}", r.gap_before) : "-", r.solved ? fmt::format("{:.1e}", r.junction_gap) : "-",
+        r.solved ? fmt::format("{:.2f}", r.gap_closing_time_s) : "-",
+        r.solved ? (r.crosses_singularity ? "yes" : "no") : "-");
     all_times.push_back(r.stats.planning_time_s);
     if (!r.solved) continue;
     ++solved;
@@ -135,9 +134,8 @@ std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::st
       "median {:.2f} s (min {:.2f}, max {:.2f}), nodes median {:.0f}, charts median {:.0f}, "
       "duration median {:.2f} s (min {:.2f}, max {:.2f}); median planning time over all runs "
       "{:.2f} s; junction gap closed in {}/{} (closing time median {:.2f} s, max {:.2f} s)\n",
-      solved, runs.size(), checked, crossing, t.median, t.min, t.max, n.median, c.median, d.median,
-      d.min, d.max, summarise(all_times).median, closed, solved, summarise(closing).median,
-      summarise(closing).max);
+      solved, runs.size(), checked, crossing, t.median, t.min, t.max, n.median, c.median, d.median, d.min, d.max,
+      summarise(all_times).median, closed, solved, summarise(closing).median, summarise(closing).max);
   return out;
 }
 
@@ -168,8 +166,8 @@ std::string growth_table(const std::vector<BenchmarkRun>& runs) {
     for (const GrowthPoint& g : r.stats.growth) {
       const double iterations = std::max(1.0, static_cast<double>(g.iterations - previous.iterations));
       at[detail::growth_mark_of(g.nodes)].push_back({g.time_s, 1e6 * (g.time_s - previous.time_s) / iterations,
-                             1e6 * (g.nearest_time_s - previous.nearest_time_s) / iterations,
-                             g.heap_bytes / g.nodes * 1e5 / 1048576.0});
+                                                     1e6 * (g.nearest_time_s - previous.nearest_time_s) / iterations,
+                                                     g.heap_bytes / g.nodes * 1e5 / 1048576.0});
       previous = g;
     }
   }
@@ -181,8 +179,8 @@ std::string growth_table(const std::vector<BenchmarkRun>& runs) {
     for (const auto& v : values)
       for (int c = 0; c < 4; ++c) columns[c].push_back(v[c]);
     out += fmt::format("| {} | {} | {:.2f} | {:.0f} | {:.1f} | {:.0f} |\n", nodes, values.size(),
-                       summarise(columns[0]).median, summarise(columns[1]).median,
-                       summarise(columns[2]).median, summarise(columns[3]).median);
+                       summarise(columns[0]).median, summarise(columns[1]).median, summarise(columns[2]).median,
+                       summarise(columns[3]).median);
   }
   return out;
 }

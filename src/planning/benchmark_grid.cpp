@@ -45,8 +45,8 @@ BenchmarkShard parse_shard(const std::string& text, const std::string& field) {
   return {index, count};
 }
 
-std::vector<std::uint64_t> shard_seeds(const BenchmarkGrid& grid, BenchmarkShard shard,
-                                       std::size_t problem, std::size_t planner) {
+std::vector<std::uint64_t> shard_seeds(const BenchmarkGrid& grid, BenchmarkShard shard, std::size_t problem,
+                                       std::size_t planner) {
   std::vector<std::uint64_t> seeds;
   for (std::size_t s = 0; s < grid.seeds.size(); ++s)
     if (in_shard(run_number(grid, problem, planner, s), shard)) seeds.push_back(grid.seeds[s]);
@@ -188,8 +188,7 @@ BenchmarkRecord merge_shards(const std::vector<BenchmarkRecord>& shards, const s
   merged.host.clear();
   merged.total_time_s = 0.0;
   for (const BenchmarkRecord* r : by_index) {
-    if (merged.host.find(r->host) == std::string::npos)
-      merged.host += (merged.host.empty() ? "" : ",") + r->host;
+    if (merged.host.find(r->host) == std::string::npos) merged.host += (merged.host.empty() ? "" : ",") + r->host;
     merged.started = std::min(merged.started, r->started);
     merged.total_time_s += r->total_time_s;
     merged.jobs = std::max(merged.jobs, r->jobs);
@@ -205,9 +204,9 @@ BenchmarkRecord merge_shards(const std::vector<BenchmarkRecord>& shards, const s
         const auto& from = by_index[shard]->experiments[e].planners[k].second;
         const std::string source = sources[static_cast<std::size_t>(by_index[shard] - shards.data())];
         if (next[shard] >= from.size() || from[next[shard]].seed != grid.seeds[s])
-          throw InputError(source, 0, fmt::format("experiments[{}].planners[{}]", e, k),
-                           fmt::format("has no run of seed {} where shard {}/{} runs it", grid.seeds[s],
-                                       shard + 1, shards.size()));
+          throw InputError(
+              source, 0, fmt::format("experiments[{}].planners[{}]", e, k),
+              fmt::format("has no run of seed {} where shard {}/{} runs it", grid.seeds[s], shard + 1, shards.size()));
         runs.push_back(from[next[shard]++]);
       }
     }

@@ -32,8 +32,15 @@ namespace {
 class TrajectoryCheck {
  public:
   TrajectoryCheck(const Problem& problem, const Trajectory& t, CheckReport& r)
-      : problem_(problem), model_(problem.model), t_(t), r_(r), manifold_(model_, problem.avoidance),
-        metric_(manifold_), data_(model_), closure_(model_), rk4_(model_),
+      : problem_(problem),
+        model_(problem.model),
+        t_(t),
+        r_(r),
+        manifold_(model_, problem.avoidance),
+        metric_(manifold_),
+        data_(model_),
+        closure_(model_),
+        rk4_(model_),
         collisions_(model_, problem.obstacles, problem.collisions) {
     r_.checks_collisions = collisions_.active();
     r_.clearance = collisions_.clearance();
@@ -57,9 +64,7 @@ class TrajectoryCheck {
   void note_clearance(const VecX& q, double& least, bool name_pair);
   // Steps of the re-simulation of an interval of dt > 0, in double so that
   // a huge interval is counted before anything is cast.
-  double resimulation_steps(double dt) const {
-    return std::max(1.0, std::ceil(dt / r_.tolerances.resimulation_step));
-  }
+  double resimulation_steps(double dt) const { return std::max(1.0, std::ceil(dt / r_.tolerances.resimulation_step)); }
 
   const Problem& problem_;
   const Model& model_;
@@ -123,8 +128,8 @@ void TrajectoryCheck::samples() {
     note_limits(s.q, s.v, false);
     if (i + 1 < r_.samples)  // the last sample's action is never applied
       for (int a = 0; a < model_.na(); ++a)
-        r_.max_effort_ratio = std::max(r_.max_effort_ratio,
-                                       std::abs(s.u[a]) / model_.joints[model_.actuated[a]].effort_limit);
+        r_.max_effort_ratio =
+            std::max(r_.max_effort_ratio, std::abs(s.u[a]) / model_.joints[model_.actuated[a]].effort_limit);
     const double det = singularity_function(model_, s.q, data_);
     if (i == 0) first_det_ = det;
     note_det(det);
@@ -186,8 +191,8 @@ void TrajectoryCheck::intervals() {
     throw InputError(source_name(t_), 0, "samples",
                      fmt::format("re-simulating {:.4g} s of motion takes {:.3g} steps of {:g} s, more than the "
                                  "{:.0e} a check may take",
-                                 t_.samples.back().t - t_.samples.front().t, steps,
-                                 r_.tolerances.resimulation_step, kMaxCheckSteps));
+                                 t_.samples.back().t - t_.samples.front().t, steps, r_.tolerances.resimulation_step,
+                                 kMaxCheckSteps));
   r_.min_abs_det_resimulated = r_.min_abs_det_samples;
   r_.min_clearance_resimulated = r_.min_clearance_samples;
   for (int i = 0; i + 1 < r_.samples; ++i)
@@ -234,9 +239,12 @@ void TrajectoryCheck::verdict() {
 CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const CheckTolerances& tolerances) {
   require_trajectory_matches(problem, t, source_name(t));
   const CheckTolerances& tol = tolerances;
-  for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"}, {tol.resimulation_q, "resimulation_q"},
-                                     {tol.resimulation_v, "resimulation_v"}, {tol.start, "start"},
-                                     {tol.b_consistency, "b_consistency"}, {tol.clearance, "clearance"},
+  for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"},
+                                     {tol.resimulation_q, "resimulation_q"},
+                                     {tol.resimulation_v, "resimulation_v"},
+                                     {tol.start, "start"},
+                                     {tol.b_consistency, "b_consistency"},
+                                     {tol.clearance, "clearance"},
                                      {tol.margin, "margin"}})
     if (!(value >= 0.0 && value <= 1e3)) throw InputError("", 0, field, "a tolerance must be in [0, 1000]");
   for (const auto& [value, field] : {std::pair{tol.goal, "goal"}, {tol.junction, "junction"}})
@@ -263,8 +271,10 @@ std::string format_report(const CheckReport& r, const Problem& problem) {
     out += fmt::format("  {:<40} {:>14}   {}\n", what, value, bound);
   };
   line("samples", std::to_string(r.samples), "");
-  line("max loop-closure residual ||Phi||", fmt::format("{:.3e}", r.max_position_residual), fmt::format("<= {:.1e}", tol.constraint));
-  line("max velocity residual ||Phi_q v||", fmt::format("{:.3e}", r.max_velocity_residual), fmt::format("<= {:.1e}", tol.constraint));
+  line("max loop-closure residual ||Phi||", fmt::format("{:.3e}", r.max_position_residual),
+       fmt::format("<= {:.1e}", tol.constraint));
+  line("max velocity residual ||Phi_q v||", fmt::format("{:.3e}", r.max_velocity_residual),
+       fmt::format("<= {:.1e}", tol.constraint));
   line("max |u| / limit", fmt::format("{:.4f}", r.max_effort_ratio), "<= 1");
   line("max |dq/dt| / limit", fmt::format("{:.4f}", r.max_velocity_ratio), "<= 1");
   line("max |dq/dt| - limit re-simulated", fmt::format("{:.3e}", r.max_velocity_excess_resimulated),
@@ -282,15 +292,18 @@ std::string format_report(const CheckReport& r, const Problem& problem) {
        problem.avoidance.enabled ? fmt::format(">= {:.4f} (margin)", problem.avoidance.margin) : "(avoidance off)");
   line("min |det(Phi_r)| re-simulated", fmt::format("{:.4f}", r.min_abs_det_resimulated),
        problem.avoidance.enabled ? fmt::format(">= {:.4f} (margin less {:g} of it)",
-                                              problem.avoidance.margin * (1.0 - tol.margin), tol.margin)
+                                               problem.avoidance.margin * (1.0 - tol.margin), tol.margin)
                                  : "(avoidance off)");
   line("det(Phi_r) changes sign", r.det_sign_changes ? "yes" : "no",
        problem.avoidance.enabled ? "must be no" : "(avoidance off)");
   line("max |b det(Phi_r) - 1|", fmt::format("{:.3e}", r.max_b_error), fmt::format("<= {:.1e}", tol.b_consistency));
-  line("max re-simulation error, positions", fmt::format("{:.3e}", r.max_resimulation_q), fmt::format("<= {:.1e}", tol.resimulation_q));
-  line("max re-simulation error, rates", fmt::format("{:.3e}", r.max_resimulation_v), fmt::format("<= {:.1e}", tol.resimulation_v));
+  line("max re-simulation error, positions", fmt::format("{:.3e}", r.max_resimulation_q),
+       fmt::format("<= {:.1e}", tol.resimulation_q));
+  line("max re-simulation error, rates", fmt::format("{:.3e}", r.max_resimulation_v),
+       fmt::format("<= {:.1e}", tol.resimulation_v));
   if (r.checks_collisions) {
-    line("min clearance at samples (m)", fmt::format("{:.4f}", r.min_clearance_samples), fmt::format(">= {:g}", r.clearance));
+    line("min clearance at samples (m)", fmt::format("{:.4f}", r.min_clearance_samples),
+         fmt::format(">= {:g}", r.clearance));
     line("min clearance re-simulated (m)", fmt::format("{:.4f}", r.min_clearance_resimulated),
          fmt::format(">= {:g} - {:.0e}", r.clearance, tol.clearance));
     if (!r.closest_pair.empty()) line("  closest pair", "", r.closest_pair);

@@ -38,8 +38,7 @@ struct Segment {
 std::vector<Segment> segments_of(const Trajectory& t, int begin, int end) {
   std::vector<Segment> segments;
   for (int i = begin; i < end; ++i) {
-    if (segments.empty() || !(t.samples[i].u == segments.back().u))
-      segments.push_back({i, i, t.samples[i].u, 0.0, 0});
+    if (segments.empty() || !(t.samples[i].u == segments.back().u)) segments.push_back({i, i, t.samples[i].u, 0.0, 0});
     Segment& s = segments.back();
     s.last = i + 1;
     s.duration = t.samples[i + 1].t - t.samples[s.first].t;
@@ -58,10 +57,17 @@ class alignas(64) Side {  // aligned: the two sides run on two threads
  public:
   Side(const Problem& problem, const StateManifold& manifold, CollisionChecker& collisions,
        std::vector<Segment> segments, int direction, const VecX& x0, bool adjust_durations)
-      : problem_(problem), manifold_(manifold), collisions_(collisions), rk4_(problem.model),
-        q_whole_(problem.model.nq()), v_whole_(problem.model.nq()), q_halves_(problem.model.nq()),
+      : problem_(problem),
+        manifold_(manifold),
+        collisions_(collisions),
+        rk4_(problem.model),
+        q_whole_(problem.model.nq()),
+        v_whole_(problem.model.nq()),
+        q_halves_(problem.model.nq()),
         v_halves_(problem.model.nq()),
-        segments_(std::move(segments)), direction_(direction), x0_(x0),
+        segments_(std::move(segments)),
+        direction_(direction),
+        x0_(x0),
         adjust_durations_(adjust_durations) {
     const Model& m = problem.model;
     if (manifold.has_b()) det_sign_ = singularity_function(m, manifold.q(x0), rk4_.dynamics) > 0.0 ? 1.0 : -1.0;
@@ -71,8 +77,7 @@ class alignas(64) Side {  // aligned: the two sides run on two threads
     // (refine) adds steps where that was not enough. Twice the planner's
     // steps at 4 ms cost 1.5x the time for as many closings (throw, seeds
     // 1-40).
-    for (Segment& s : segments_)
-      s.steps = std::max(s.last - s.first, static_cast<int>(std::ceil(s.duration / kStep)));
+    for (Segment& s : segments_) s.steps = std::max(s.last - s.first, static_cast<int>(std::ceil(s.duration / kStep)));
     const int nq = m.nq();
     checkpoints_.assign(segments_.size(), {VecX(nq), VecX(nq), VecX(x0.size()), 0.0, 0.0, true, 0.0, 0.0});
     last_p_ = VecX::Constant(size(), std::numeric_limits<double>::quiet_NaN());  // nothing simulated yet
@@ -114,8 +119,8 @@ class alignas(64) Side {  // aligned: the two sides run on two threads
   // from the previous call's (kept at every segment's start), with the same
   // arithmetic as a run from x0, so the result is the same to the bit.
   bool simulate(const Eigen::Ref<const VecX>& p, VecX& x_end, double& violation,
-                std::vector<std::pair<double, VecX>>* record = nullptr,
-                std::vector<VecX>* actions = nullptr, std::vector<double>* step_error = nullptr) {
+                std::vector<std::pair<double, VecX>>* record = nullptr, std::vector<VecX>* actions = nullptr,
+                std::vector<double>* step_error = nullptr) {
     const std::size_t n = segments_.size();
     std::size_t j = 0;  // the segment to start from
     if (step_error) step_error->assign(n, 0.0);
@@ -332,8 +337,8 @@ int usable_segments(const Problem& problem, const StateManifold& manifold, Colli
                     const Trajectory& t, const std::vector<Segment>& outwards, int direction, bool adjust_durations) {
   for (std::size_t i = 0; i < outwards.size(); ++i) {
     const Segment& s = outwards[i];
-    Side alone(problem, manifold, collisions, {s}, direction, recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]),
-               adjust_durations);
+    Side alone(problem, manifold, collisions, {s}, direction,
+               recorded_state(manifold, t.samples[direction > 0 ? s.first : s.last]), adjust_durations);
     VecX x_end;
     double violation = 0.0;
     if (!alone.simulate(alone.initial(), x_end, violation) || violation > 0.0) return static_cast<int>(i);
@@ -432,24 +437,30 @@ class GapCloser {
  public:
   GapCloser(const Problem& problem, const Trajectory& t, const GapClosingSettings& settings, ForkJoin& fork_join,
             bool own_jacobian)
-      : problem_(problem), settings_(settings), fork_join_(fork_join), own_jacobian_(own_jacobian),
+      : problem_(problem),
+        settings_(settings),
+        fork_join_(fork_join),
+        own_jacobian_(own_jacobian),
         manifold_(problem.model, problem.avoidance),
-        metric_(manifold_), collisions_f_(problem.model, problem.obstacles, problem.collisions),
-        collisions_b_(problem.model, problem.obstacles, problem.collisions), k_(t.junction->index) {
+        metric_(manifold_),
+        collisions_f_(problem.model, problem.obstacles, problem.collisions),
+        collisions_b_(problem.model, problem.obstacles, problem.collisions),
+        k_(t.junction->index) {
     const int last = static_cast<int>(t.samples.size()) - 1;
     before_ = segments_of(t, 0, k_);
     after_ = segments_of(t, k_ + 1, last);
     const int largest = *std::max_element(settings.segments.begin(), settings.segments.end());
-    const std::vector<Segment> before_outwards(before_.rbegin(), before_.rbegin() + std::min<int>(largest, before_.size()));
+    const std::vector<Segment> before_outwards(before_.rbegin(),
+                                               before_.rbegin() + std::min<int>(largest, before_.size()));
     const std::vector<Segment> after_outwards(after_.begin(), after_.begin() + std::min<int>(largest, after_.size()));
     fork_join.run(
         [&] {
-          usable_before_ = usable_segments(problem, manifold_, collisions_f_, t, before_outwards, +1,
-                                           settings.adjust_durations);
+          usable_before_ =
+              usable_segments(problem, manifold_, collisions_f_, t, before_outwards, +1, settings.adjust_durations);
         },
         [&] {
-          usable_after_ = usable_segments(problem, manifold_, collisions_b_, t, after_outwards, -1,
-                                          settings.adjust_durations);
+          usable_after_ =
+              usable_segments(problem, manifold_, collisions_b_, t, after_outwards, -1, settings.adjust_durations);
         });
   }
 
@@ -572,8 +583,10 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
         Side& side = is_forward ? f : b;
         const Residual moved = [&](const VecX& at, VecX& r_at) {
           if (!side.simulate(is_forward ? at.head(nf) : at.tail(nb), end, e)) return false;
-          if (is_forward) compose(end, e, xb, excess_b, r_at);
-          else compose(xf, excess_f, end, e, r_at);
+          if (is_forward)
+            compose(end, e, xb, excess_b, r_at);
+          else
+            compose(xf, excess_f, end, e, r_at);
           return true;
         };
         if (!forward_differences(moved, params, r, hi, i, i + 1, termination, J, count)) ok = false;
@@ -596,7 +609,8 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   SideMotion fwd, bwd;
   for (int refinement = 0;; ++refinement) {
     result.iterations +=
-        box_least_squares(residual, lo, hi, rows, solver, termination, p, own_jacobian_ ? jacobian : nullptr).iterations;
+        box_least_squares(residual, lo, hi, rows, solver, termination, p, own_jacobian_ ? jacobian : nullptr)
+            .iterations;
     fwd = {}, bwd = {};
     bool ok_f = false, ok_b = false;
     fork_join_.run(
@@ -617,8 +631,7 @@ bool GapCloser::attempt(int m_before, int m_after, Trajectory& t, GapClosingResu
   }
   result.gap_after = std::min(result.gap_after, metric_.distance(xf, xb));
   if (metric_.distance(xf, xb) > settings_.accept || !within_limits(manifold_, x_first, fwd) ||
-      !within_limits(manifold_, x_end, bwd) ||
-      !forward.clear() || !backward.clear())
+      !within_limits(manifold_, x_end, bwd) || !forward.clear() || !backward.clear())
     return false;
   const int junction = splice(manifold_, t, first, end, fwd, bwd);
   result.gap_after = gap(t, junction);

@@ -44,9 +44,7 @@ class ManifoldStateSpace : public ob::RealVectorStateSpace {
   double distance(const ob::State* a, const ob::State* b) const override {
     return metric_.distance(as_vector(a), as_vector(b));
   }
-  Eigen::Map<const VecX> as_vector(const ob::State* s) const {
-    return {s->as<StateType>()->values, dim_};
-  }
+  Eigen::Map<const VecX> as_vector(const ob::State* s) const { return {s->as<StateType>()->values, dim_}; }
   Eigen::Map<VecX> as_vector(ob::State* s) const { return {s->as<StateType>()->values, dim_}; }
 
  private:
@@ -61,8 +59,7 @@ class ActuatedProjection : public ob::ProjectionEvaluator {
       : ob::ProjectionEvaluator(space), model_(model) {
     std::vector<double> cells;
     for (int a = 0; a < model.na(); ++a) cells.push_back(0.25);  // rad (or m)
-    for (int a = 0; a < model.na(); ++a)
-      cells.push_back(2.0 * model.joints[model.actuated[a]].velocity_limit / 25.0);
+    for (int a = 0; a < model.na(); ++a) cells.push_back(2.0 * model.joints[model.actuated[a]].velocity_limit / 25.0);
     setCellSizes(cells);
   }
   unsigned int getDimension() const override { return 2 * model_.na(); }
@@ -83,13 +80,15 @@ class ActuatedProjection : public ob::ProjectionEvaluator {
 // validity checker rejects.
 class ManifoldPropagator : public oc::StatePropagator {
  public:
-  ManifoldPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space,
-                     Atlas& atlas, const IntegratorSettings& settings, CollisionChecker& collisions)
-      : oc::StatePropagator(si), space_(space), atlas_(atlas), integrator_(atlas, settings, &collisions),
+  ManifoldPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space, Atlas& atlas,
+                     const IntegratorSettings& settings, CollisionChecker& collisions)
+      : oc::StatePropagator(si),
+        space_(space),
+        atlas_(atlas),
+        integrator_(atlas, settings, &collisions),
         na_(atlas.manifold().model().na()) {}
 
-  void propagate(const ob::State* from, const oc::Control* control, double duration,
-                 ob::State* result) const override {
+  void propagate(const ob::State* from, const oc::Control* control, double duration, ob::State* result) const override {
     const double* c = control->as<oc::RealVectorControlSpace::ControlType>()->values;
     const VecX u = Eigen::Map<const VecX>(c, na_);
     ManifoldState state{VecX(space_.as_vector(from)), -1};
@@ -118,12 +117,11 @@ class ManifoldPropagator : public oc::StatePropagator {
 // no atlas (ambient_propagation.hpp).
 class AmbientPropagator : public oc::StatePropagator {
  public:
-  AmbientPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space,
-                    AmbientPropagation& propagation, int na)
+  AmbientPropagator(const oc::SpaceInformationPtr& si, const ManifoldStateSpace& space, AmbientPropagation& propagation,
+                    int na)
       : oc::StatePropagator(si), space_(space), propagation_(propagation), u_(na) {}
 
-  void propagate(const ob::State* from, const oc::Control* control, double duration,
-                 ob::State* result) const override {
+  void propagate(const ob::State* from, const oc::Control* control, double duration, ob::State* result) const override {
     u_ = Eigen::Map<const VecX>(control->as<oc::RealVectorControlSpace::ControlType>()->values, u_.size());
     x_ = space_.as_vector(from);
     const bool ok = propagation_.propagate(x_, u_, duration);
@@ -147,9 +145,7 @@ class MetricGoal : public ob::GoalRegion {
       : ob::GoalRegion(si), space_(space), metric_(metric), goal_(goal) {
     setThreshold(tolerance);
   }
-  double distanceGoal(const ob::State* s) const override {
-    return metric_.distance(space_.as_vector(s), goal_);
-  }
+  double distanceGoal(const ob::State* s) const override { return metric_.distance(space_.as_vector(s), goal_); }
   bool isSatisfied(const ob::State* s, double* distance) const override {
     double d = 0.0;
     const bool satisfied = ob::GoalRegion::isSatisfied(s, &d);
@@ -201,7 +197,8 @@ std::shared_ptr<oc::RealVectorControlSpace> control_space(const ob::StateSpacePt
 
 ob::PlannerPtr make_planner(PlannerKind kind, const oc::SpaceInformationPtr& si) {
   switch (kind) {
-    case PlannerKind::ompl_kpiece: return std::make_shared<oc::KPIECE1>(si);
+    case PlannerKind::ompl_kpiece:
+      return std::make_shared<oc::KPIECE1>(si);
     case PlannerKind::ompl_sst: {
       // SST's default radii come from the bounding box's extent, far larger
       // than distances in the planner metric; these are in metric units.
@@ -210,17 +207,24 @@ ob::PlannerPtr make_planner(PlannerKind kind, const oc::SpaceInformationPtr& si)
       sst->setPruningRadius(0.01);
       return sst;
     }
-    case PlannerKind::ompl_kpiece_ambient: return make_planner(PlannerKind::ompl_kpiece, si);
-    case PlannerKind::ompl_sst_ambient: return make_planner(PlannerKind::ompl_sst, si);
-    default: return std::make_shared<oc::RRT>(si);
+    case PlannerKind::ompl_kpiece_ambient:
+      return make_planner(PlannerKind::ompl_kpiece, si);
+    case PlannerKind::ompl_sst_ambient:
+      return make_planner(PlannerKind::ompl_sst, si);
+    default:
+      return std::make_shared<oc::RRT>(si);
   }
 }
 
 // One OMPL set-up of a problem: our state space, propagator, validity and goal.
 struct OmplProblem {
   OmplProblem(const Problem& problem, PlannerKind kind)
-      : manifold(problem.model, problem.avoidance), metric(manifold), atlas(manifold, problem.atlas),
-        dynamics(problem.model), collisions(problem.model, problem.obstacles, problem.collisions), start(manifold.state_of(problem.start_q, problem.start_v, dynamics)),
+      : manifold(problem.model, problem.avoidance),
+        metric(manifold),
+        atlas(manifold, problem.atlas),
+        dynamics(problem.model),
+        collisions(problem.model, problem.obstacles, problem.collisions),
+        start(manifold.state_of(problem.start_q, problem.start_v, dynamics)),
         goal_state(manifold.state_of(problem.goal_q, problem.goal_v, dynamics)),
         space(std::make_shared<ManifoldStateSpace>(manifold, metric)),
         ambient(manifold, &collisions, manifold.b(start) < 0.0 ? -1.0 : 1.0) {
@@ -236,7 +240,8 @@ struct OmplProblem {
     // the holds tried, 0.1 s to 0.5 s, the fastest; docs/BENCHMARKS.md).
     if (ambient_propagation(kind)) {
       si->setPropagationStepSize(kAmbientStep);
-      si->setMinMaxControlDuration(1, std::max(1U, static_cast<unsigned>(std::lround(5.0 * problem.planner.action_time / kAmbientStep))));
+      si->setMinMaxControlDuration(
+          1, std::max(1U, static_cast<unsigned>(std::lround(5.0 * problem.planner.action_time / kAmbientStep))));
       setup->setStatePropagator(std::make_shared<AmbientPropagator>(si, *space, ambient, model.na()));
     } else {
       si->setPropagationStepSize(problem.planner.action_time / 5.0);
@@ -301,8 +306,7 @@ Trajectory resimulate_path(OmplProblem& o, const Problem& problem, bool ambient)
         o.ambient.propagate(state.x, u, step, record);
       } else {
         state.chart = o.atlas.chart_at(state.x, work);
-        integrator.integrate(state, u, step, elapsed,
-                             [&](double time, const ManifoldState& s) { record(time, s.x); });
+        integrator.integrate(state, u, step, elapsed, [&](double time, const ManifoldState& s) { record(time, s.x); });
       }
       t = t0 + step;
     }
@@ -395,8 +399,7 @@ PlanResult plan_with_ompl(const Problem& full_problem, PlannerKind kind, const P
   }
   result.stats.nodes = result.stats.start_tree_nodes = node_count(o);
   result.stats.charts = o.atlas.size();
-  result.stats.planning_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.stats.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.stats.cpu_time_s = result.stats.planning_time_s;
   return result;
 }

@@ -11,22 +11,29 @@ namespace kinoatlas {
 
 const char* to_string(PlannerKind kind) {
   switch (kind) {
-    case PlannerKind::atlas_rrt: return "atlas-rrt";
-    case PlannerKind::ompl_kpiece: return "ompl-kpiece";
-    case PlannerKind::ompl_sst: return "ompl-sst";
-    case PlannerKind::ompl_rrt: return "ompl-rrt";
-    case PlannerKind::ompl_kpiece_ambient: return "ompl-kpiece-ambient";
-    case PlannerKind::ompl_sst_ambient: return "ompl-sst-ambient";
-    case PlannerKind::ompl_rrt_ambient: return "ompl-rrt-ambient";
+    case PlannerKind::atlas_rrt:
+      return "atlas-rrt";
+    case PlannerKind::ompl_kpiece:
+      return "ompl-kpiece";
+    case PlannerKind::ompl_sst:
+      return "ompl-sst";
+    case PlannerKind::ompl_rrt:
+      return "ompl-rrt";
+    case PlannerKind::ompl_kpiece_ambient:
+      return "ompl-kpiece-ambient";
+    case PlannerKind::ompl_sst_ambient:
+      return "ompl-sst-ambient";
+    case PlannerKind::ompl_rrt_ambient:
+      return "ompl-rrt-ambient";
   }
   return "?";
 }
 
 namespace {
-constexpr PlannerKind kPlannerKinds[] = {PlannerKind::atlas_rrt,           PlannerKind::ompl_kpiece,
-                                         PlannerKind::ompl_sst,            PlannerKind::ompl_rrt,
-                                         PlannerKind::ompl_kpiece_ambient, PlannerKind::ompl_sst_ambient,
-                                         PlannerKind::ompl_rrt_ambient};
+constexpr PlannerKind kPlannerKinds[] = {
+    PlannerKind::atlas_rrt,       PlannerKind::ompl_kpiece,         PlannerKind::ompl_sst,
+    PlannerKind::ompl_rrt,        PlannerKind::ompl_kpiece_ambient, PlannerKind::ompl_sst_ambient,
+    PlannerKind::ompl_rrt_ambient};
 }  // namespace
 
 bool parse_planner_kind(const std::string& name, PlannerKind& kind) {
@@ -66,10 +73,14 @@ void require_planner_available(PlannerKind kind) {
 
 const char* to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::solved: return "solved";
-    case PlanStatus::limit_reached: return "limit reached";
-    case PlanStatus::no_solution_exists: return "no solution exists";
-    case PlanStatus::cancelled: return "cancelled";
+    case PlanStatus::solved:
+      return "solved";
+    case PlanStatus::limit_reached:
+      return "limit reached";
+    case PlanStatus::no_solution_exists:
+      return "no solution exists";
+    case PlanStatus::cancelled:
+      return "cancelled";
   }
   return "?";
 }

@@ -29,8 +29,10 @@ class ProblemReader {
 
   Problem read() {
     in_.require_map(root_, "");
-    in_.allow_only(root_, {"model", "start", "goal", "goal_tolerance", "project_states",
-                           "singularity_avoidance", "planner", "atlas", "obstacles", "collisions"}, "");
+    in_.allow_only(root_,
+                   {"model", "start", "goal", "goal_tolerance", "project_states", "singularity_avoidance", "planner",
+                    "atlas", "obstacles", "collisions"},
+                   "");
     read_model();
     read_avoidance();
     read_planner();
@@ -84,7 +86,8 @@ void ProblemReader::read_model() {
   const std::filesystem::path path = base_ / in_.text(node, "model");
   std::error_code ec;  // a name the system refuses (too long) is reported, not thrown
   if (!std::filesystem::is_regular_file(path, ec))
-    in_.fail(node, "model", fmt::format("model file '{}' not found{}", path.string(), ec ? " (" + ec.message() + ")" : ""));
+    in_.fail(node, "model",
+             fmt::format("model file '{}' not found{}", path.string(), ec ? " (" + ec.message() + ")" : ""));
   p_.model = load_model(path.lexically_normal().string());
 }
 
@@ -92,17 +95,17 @@ void ProblemReader::read_avoidance() {
   const std::string f = "singularity_avoidance";
   const YAML::Node node = section(f, {"enabled", "margin"});
   if (!node) return;
-  if (auto n = get(node, "enabled", sub_field(f, "enabled"))) p_.avoidance.enabled = in_.boolean(n, sub_field(f, "enabled"));
-  if (auto n = get(node, "margin", sub_field(f, "margin"))) p_.avoidance.margin = in_.positive(n, sub_field(f, "margin"));
+  if (auto n = get(node, "enabled", sub_field(f, "enabled")))
+    p_.avoidance.enabled = in_.boolean(n, sub_field(f, "enabled"));
+  if (auto n = get(node, "margin", sub_field(f, "margin")))
+    p_.avoidance.margin = in_.positive(n, sub_field(f, "margin"));
 }
 
 void ProblemReader::read_planner() {
   const std::string f = "planner";
-  const YAML::Node node =
-      section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions", "always_extend",
-                  "steering", "effort_reserve",
-                  "goal_bias", "connect_bias", "integrator", "step", "max_nodes", "time_limit", "seed",
-                  "close_gap", "threads"});
+  const YAML::Node node = section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions",
+                                      "always_extend", "steering", "effort_reserve", "goal_bias", "connect_bias",
+                                      "integrator", "step", "max_nodes", "time_limit", "seed", "close_gap", "threads"});
   if (!node) return;
   PlannerSettings& s = p_.planner;
   auto field = [&](const char* key) { return get(node, key, sub_field(f, key)); };
@@ -111,8 +114,7 @@ void ProblemReader::read_planner() {
   if (auto n = field("action_time")) s.action_time = in_.positive(n, sub_field(f, "action_time"));
   if (auto n = field("actions_per_extension"))
     s.actions_per_extension = in_.integer(n, sub_field(f, "actions_per_extension"));
-  if (auto n = field("simulated_actions"))
-    s.simulated_actions = in_.integer(n, sub_field(f, "simulated_actions"));
+  if (auto n = field("simulated_actions")) s.simulated_actions = in_.integer(n, sub_field(f, "simulated_actions"));
   if (auto n = field("always_extend")) s.always_extend = in_.boolean(n, sub_field(f, "always_extend"));
   if (auto n = field("effort_reserve")) s.effort_reserve = in_.non_negative(n, sub_field(f, "effort_reserve"));
   if (auto n = field("goal_bias")) s.goal_bias = in_.non_negative(n, sub_field(f, "goal_bias"));
@@ -143,10 +145,8 @@ void ProblemReader::read_planner_choices(const YAML::Node& node) {
   }
   if (auto n = get(node, "integrator", "planner.integrator")) {
     const std::string name = in_.text(n, "planner.integrator");
-    if (!parse_integration_method(name, s.integration.method) ||
-        s.integration.method == IntegrationMethod::ambient_rk4)
-      in_.fail(n, "planner.integrator",
-               fmt::format("unknown integrator '{}' (rk4, trapezoid or projected-rk4)", name));
+    if (!parse_integration_method(name, s.integration.method) || s.integration.method == IntegrationMethod::ambient_rk4)
+      in_.fail(n, "planner.integrator", fmt::format("unknown integrator '{}' (rk4, trapezoid or projected-rk4)", name));
   }
 }
 
@@ -167,7 +167,9 @@ void ProblemReader::read_obstacles() {
   const YAML::Node list = get(root_, "obstacles", "obstacles");
   if (!list) return;
   in_.require_sequence(list, "obstacles");
-  const detail::PointReader at = [&](const YAML::Node& n, const std::string& f) { return detail::read_vec3(in_, n, f); };
+  const detail::PointReader at = [&](const YAML::Node& n, const std::string& f) {
+    return detail::read_vec3(in_, n, f);
+  };
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string f = detail::index_field("obstacles", i);
     in_.require_map(list[i], f);
@@ -184,7 +186,8 @@ void ProblemReader::read_collisions() {
   const YAML::Node node = section(f, {"clearance", "check", "ignore"});
   if (!node) return;
   CollisionSettings& c = p_.collisions;
-  if (auto n = get(node, "clearance", sub_field(f, "clearance"))) c.clearance = in_.non_negative(n, sub_field(f, "clearance"));
+  if (auto n = get(node, "clearance", sub_field(f, "clearance")))
+    c.clearance = in_.non_negative(n, sub_field(f, "clearance"));
   if (auto n = get(node, "check", sub_field(f, "check"))) {
     if (!(n.IsScalar() && n.Scalar() == "all")) c.check = read_pairs(n, sub_field(f, "check"));
   }
@@ -223,14 +226,12 @@ void ProblemReader::choose_closure_rows(const VecX& q, int line) {
     throw InputError(p_.source, line, "start.q",
                      fmt::format("at this state the loops of model '{}' keep {} of their {} "
                                  "closure rows: {} degree(s) of freedom for {} actuated joint(s)",
-                                 p_.model.name, rank.kept, rank.rows, p_.model.dof(),
-                                 p_.model.na()));
+                                 p_.model.name, rank.kept, rank.rows, p_.model.dof(), p_.model.na()));
 }
 
 // A state given by its end effector's position and velocity; `q`, when
 // given, is Newton's starting guess (else q = 0).
-void ProblemReader::read_task_space_state(const YAML::Node& node, const std::string& key,
-                                          VecX& q, VecX& v) {
+void ProblemReader::read_task_space_state(const YAML::Node& node, const std::string& key, VecX& q, VecX& v) {
   const std::string field = key + ".end_effector";
   const YAML::Node ee = node["end_effector"];
   in_.require_map(ee, field);
@@ -240,8 +241,7 @@ void ProblemReader::read_task_space_state(const YAML::Node& node, const std::str
   const int nq = p_.model.nq(), dims = p_.model.spatial ? 3 : 2;
   const YAML::Node position_node = in_.require(ee, "position", field);
   const VecX position = in_.vector(position_node, field + ".position", dims);
-  const VecX velocity = ee["velocity"] ? in_.vector(ee["velocity"], field + ".velocity", dims)
-                                       : VecX::Zero(dims);
+  const VecX velocity = ee["velocity"] ? in_.vector(ee["velocity"], field + ".velocity", dims) : VecX::Zero(dims);
   const VecX guess = node["q"] ? in_.vector(node["q"], key + ".q", nq) : VecX::Zero(nq);
   const TaskSpaceState state = solve_task_space_state(p_.model, position, velocity, guess);
   if (state.status != TaskSpaceStatus::solved) in_.fail(position_node, field + ".position", state.message);
@@ -280,8 +280,7 @@ Problem parse_problem(const std::string& yaml_text, const std::string& name, con
 
 Problem planning_problem(const Problem& problem) {
   Problem planning = problem;
-  for (int a : planning.model.actuated)
-    planning.model.joints[a].effort_limit *= 1.0 - problem.planner.effort_reserve;
+  for (int a : planning.model.actuated) planning.model.joints[a].effort_limit *= 1.0 - problem.planner.effort_reserve;
   return planning;
 }
 

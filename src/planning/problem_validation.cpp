@@ -26,8 +26,7 @@ class Checks {
   }
   void in_range(double value, double lo, double hi, const std::string& field, bool open_lo = false) const {
     const bool ok = std::isfinite(value) && (open_lo ? value > lo : value >= lo) && value <= hi;
-    if (!ok)
-      fail(field, fmt::format("must be in {}{:g}, {:g}] (got {:g})", open_lo ? "(" : "[", lo, hi, value));
+    if (!ok) fail(field, fmt::format("must be in {}{:g}, {:g}] (got {:g})", open_lo ? "(" : "[", lo, hi, value));
   }
   void int_range(long value, long lo, long hi, const std::string& field) const {
     if (value < lo || value > hi) fail(field, fmt::format("must be an integer in [{}, {}] (got {})", lo, hi, value));
@@ -54,8 +53,8 @@ void Checks::state(const VecX& q, const VecX& v, const std::string& which) const
   ClosureData closure(m);
   const double position_error = position_residual(m, q, closure);
   if (!(position_error <= kStateTolerance))
-    fail(qf, fmt::format("the loops do not close at this state (residual {:.3g} > {:.0e})",
-                         position_error, kStateTolerance));
+    fail(qf, fmt::format("the loops do not close at this state (residual {:.3g} > {:.0e})", position_error,
+                         kStateTolerance));
   const double velocity_error = velocity_residual(m, q, v, closure);
   if (!(velocity_error <= kStateTolerance * std::max(1.0, v.norm())))
     fail(vf, fmt::format("velocities violate the loop constraints (|Phi_q v| = {:.3g})", velocity_error));
@@ -67,8 +66,8 @@ void Checks::work_cell() const {
   const Problem& p = problem_;
   in_range(p.collisions.clearance, 0.0, kMaxClearance, "collisions.clearance");
   if (p.obstacles.size() > kMaxObstacles)
-    fail("obstacles", fmt::format("{} obstacles, more than the {} a work cell may have", p.obstacles.size(),
-                                  kMaxObstacles));
+    fail("obstacles",
+         fmt::format("{} obstacles, more than the {} a work cell may have", p.obstacles.size(), kMaxObstacles));
   std::unordered_set<std::string_view> names;
   for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
     const std::string f = fmt::format("obstacles[{}]", i);

@@ -64,10 +64,13 @@ SearchCounts& SearchCounts::operator+=(const SearchCounts& other) {
   return *this;
 }
 
-SearchMonitor::SearchMonitor(const PlanControl& control, std::uint64_t seed,
-                             std::function<void(PlannerStats&)> count)
-    : control_(control), count_(std::move(count)), wall_start_(Clock::now()),
-      cpu_start_(thread_cpu_seconds()), heap_start_(heap_in_use()), next_report_(control.progress_interval) {
+SearchMonitor::SearchMonitor(const PlanControl& control, std::uint64_t seed, std::function<void(PlannerStats&)> count)
+    : control_(control),
+      count_(std::move(count)),
+      wall_start_(Clock::now()),
+      cpu_start_(thread_cpu_seconds()),
+      heap_start_(heap_in_use()),
+      next_report_(control.progress_interval) {
   stats_.seed = stats_.search_seed = seed;
 }
 
@@ -85,8 +88,8 @@ void SearchMonitor::end_iteration() {
   ++stats_.iterations;
   if (nodes() >= growth_mark_) {
     update();
-    stats_.growth.push_back({stats_.nodes, stats_.iterations, stats_.planning_time_s, stats_.nearest_time_s,
-                             stats_.heap_bytes});
+    stats_.growth.push_back(
+        {stats_.nodes, stats_.iterations, stats_.planning_time_s, stats_.nearest_time_s, stats_.heap_bytes});
     growth_mark_ = next_growth_mark(growth_mark_);
   }
   if (control_.progress && elapsed() >= next_report_) {

@@ -34,10 +34,10 @@ struct SearchCounts {
   }
   SearchCounts& operator+=(const SearchCounts& other);
 
-  double best_gap = 0.0;       // closest approach so far, metric
-  long repeated_motions = 0;   // extensions that would have repeated a sibling
+  double best_gap = 0.0;      // closest approach so far, metric
+  long repeated_motions = 0;  // extensions that would have repeated a sibling
   double nearest_time_s = 0.0;
-  double helper_cpu_s = 0.0;   // CPU time of threads other than the monitor's
+  double helper_cpu_s = 0.0;  // CPU time of threads other than the monitor's
 };
 
 class SearchMonitor {

@@ -13,7 +13,9 @@ void require_in_range(const SimulationRequest& r) {
   if (!(r.duration > 0.0 && r.duration <= 1e4)) throw InputError("", 0, "duration", "must be in (0, 1e4] s");
   if (!(r.step >= 1e-5 && r.step <= 0.05)) throw InputError("", 0, "step", "must be in [1e-5, 0.05] s");
   if (r.duration / r.step > kMaxSimulationSteps)
-    throw InputError("", 0, "duration", fmt::format("{} s at a step of {} s is more than {:.0e} steps", r.duration, r.step, kMaxSimulationSteps));
+    throw InputError(
+        "", 0, "duration",
+        fmt::format("{} s at a step of {} s is more than {:.0e} steps", r.duration, r.step, kMaxSimulationSteps));
   if (!(r.u.array().abs() <= 1e6).all()) throw InputError("", 0, "u", "must be finite, within [-1e6, 1e6]");
 }
 
@@ -38,9 +40,8 @@ SimulationResult simulate(const Model& model, const SimulationRequest& request) 
   ManifoldState state{manifold.state_of(request.q0, request.v0, dynamics), -1};
   record(0.0, state.x);
   double elapsed = 0.0;
-  const StepStatus status = integrator.integrate(
-      state, request.u, request.duration, elapsed,
-      [&](double t, const ManifoldState& s) { record(t, s.x); });
+  const StepStatus status = integrator.integrate(state, request.u, request.duration, elapsed,
+                                                 [&](double t, const ManifoldState& s) { record(t, s.x); });
   if (status != StepStatus::ok) {
     result.completed = false;
     result.message = to_string(status);

@@ -17,8 +17,8 @@ namespace detail {
 
 double scene_scale(const Box& box) { return 0.004 * std::max(box.width(), box.height()); }
 
-void draw_background(Svg& svg, const Model& model, const MotionFigures& motion,
-                     const ReachableRegion& ws, const Box& box, int mode, std::size_t trace_end) {
+void draw_background(Svg& svg, const Model& model, const MotionFigures& motion, const ReachableRegion& ws,
+                     const Box& box, int mode, std::size_t trace_end) {
   const double scale = scene_scale(box);
   svg.open_group("transform=\"scale(1,-1)\"");
   draw_gravity(svg, model, box, scale);
@@ -26,18 +26,15 @@ void draw_background(Svg& svg, const Model& model, const MotionFigures& motion,
   draw_obstacles(svg, motion.obstacles);
   for (const SingularityLocus& locus : ws.loci) {
     if (mode >= 0 && locus.mode != mode) continue;
-    if (mode < 0)
-      svg.open_group(fmt::format("id=\"locus-{}\" display=\"none\"", locus.mode));
+    if (mode < 0) svg.open_group(fmt::format("id=\"locus-{}\" display=\"none\"", locus.mode));
     draw_locus(svg, locus, "#d62728", 1.6 * scale);
     if (mode < 0) svg.close_group();
   }
   const int ee = motion.sketch.end_effector;
   if (ee >= 0) {
     std::vector<Vec2> trace;
-    for (std::size_t k = 0; k < std::min(trace_end, motion.poses.size()); ++k)
-      trace.push_back(motion.poses[k][ee]);
-    svg.polyline(trace, fmt::format("stroke=\"#1f77b4\" stroke-width=\"{:.4f}\" stroke-opacity=\"0.6\"",
-                                    0.6 * scale));
+    for (std::size_t k = 0; k < std::min(trace_end, motion.poses.size()); ++k) trace.push_back(motion.poses[k][ee]);
+    svg.polyline(trace, fmt::format("stroke=\"#1f77b4\" stroke-width=\"{:.4f}\" stroke-opacity=\"0.6\"", 0.6 * scale));
   }
   draw_pose(svg, motion.sketch, motion.start_pose, scale, "#2ca02c", 0.35);
   draw_pose(svg, motion.sketch, motion.goal_pose, scale, "#ff7f0e", 0.35);
@@ -50,8 +47,8 @@ void draw_background(Svg& svg, const Model& model, const MotionFigures& motion,
 
 }  // namespace detail
 
-std::string render_strip_svg(const Problem& problem, const MotionFigures& motion,
-                             const ReachableRegion& ws, int frames) {
+std::string render_strip_svg(const Problem& problem, const MotionFigures& motion, const ReachableRegion& ws,
+                             int frames) {
   if (frames < 1 || frames > 100) throw InputError("", 0, "frames", "must be 1 to 100");
   const Box box = detail::scene_box(motion, ws);
   const double panel = 260.0, caption = 34.0;
@@ -65,8 +62,8 @@ std::string render_strip_svg(const Problem& problem, const MotionFigures& motion
   for (int f = 0; f < frames; ++f) {
     const double t = frames == 1 ? t1 : t0 + (t1 - t0) * f / (frames - 1);
     // The last sample at or before t.
-    const std::size_t k = static_cast<std::size_t>(
-        std::upper_bound(motion.t.begin(), motion.t.end(), t + 1e-12) - motion.t.begin() - 1);
+    const std::size_t k =
+        static_cast<std::size_t>(std::upper_bound(motion.t.begin(), motion.t.end(), t + 1e-12) - motion.t.begin() - 1);
     const double x = (f % columns) * panel, y = (f / columns) * (panel_height + caption);
     svg.open_viewport({x, y}, panel, panel_height, box.view_box());
     detail::draw_background(svg, problem.model, motion, ws, box, motion.modes[k], k + 1);
@@ -77,20 +74,17 @@ std::string render_strip_svg(const Problem& problem, const MotionFigures& motion
     svg.close_viewport();
     svg.text({x + panel / 2, y + panel_height + 14}, fmt::format("t = {:.2f} s", motion.t[k]),
              "font-size=\"12\" text-anchor=\"middle\" fill=\"#222\"");
-    svg.text({x + panel / 2, y + panel_height + 28},
-             "mode " + working_mode_label(problem.model, motion.modes[k]),
+    svg.text({x + panel / 2, y + panel_height + 28}, "mode " + working_mode_label(problem.model, motion.modes[k]),
              "font-size=\"11\" text-anchor=\"middle\" fill=\"#666\"");
   }
   return svg.finish();
 }
 
-std::string render_plot_svg(const MotionFigures& motion, const std::string& kind,
-                            const std::string& field) {
+std::string render_plot_svg(const MotionFigures& motion, const std::string& kind, const std::string& field) {
   for (const TimePlot& plot : motion.plots) {
     if (plot.kind != kind) continue;
     const detail::PlotLayout layout = detail::plot_layout(motion, plot);
-    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height),
-            false);
+    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height), false);
     svg.rect({0, 0}, layout.width, layout.height, "fill=\"white\"");
     detail::draw_plot(svg, motion, plot, layout);
     return svg.finish();
@@ -100,7 +94,8 @@ std::string render_plot_svg(const MotionFigures& motion, const std::string& kind
   throw InputError("command line", 0, field, fmt::format("unknown plot '{}' ({})", kind, fmt::join(kPlotKinds, ", ")));
 }
 
-std::string render_workspace_svg(const Model& model, const ReachableRegion& ws, const std::vector<Obstacle>& obstacles) {
+std::string render_workspace_svg(const Model& model, const ReachableRegion& ws,
+                                 const std::vector<Obstacle>& obstacles) {
   const Box box = detail::workspace_box(ws);
   const double panel = 420.0, header = 28.0, legend = 24.0;
   const double panel_height = panel * box.height() / box.width();
@@ -109,16 +104,14 @@ std::string render_workspace_svg(const Model& model, const ReachableRegion& ws, 
   svg.rect({0, 0}, width, height, "fill=\"white\"");
   const double scale = detail::scene_scale(box);
   for (int p = 0; p < 2; ++p) {
-    svg.text({p * panel + panel / 2, 18},
-             p == 0 ? "Forward singularities" : "Forward singularities by working mode",
+    svg.text({p * panel + panel / 2, 18}, p == 0 ? "Forward singularities" : "Forward singularities by working mode",
              "font-size=\"13\" text-anchor=\"middle\" fill=\"#222\"");
     svg.open_viewport({p * panel, header}, panel, panel_height, box.view_box());
     svg.open_group("transform=\"scale(1,-1)\"");
     detail::draw_region(svg, ws, "#d9d9d9");
     detail::draw_obstacles(svg, obstacles);
     for (const SingularityLocus& locus : ws.loci)
-      detail::draw_locus(svg, locus, p == 0 ? "#d62728" : detail::kPalette[locus.mode % 8],
-                         1.6 * scale);
+      detail::draw_locus(svg, locus, p == 0 ? "#d62728" : detail::kPalette[locus.mode % 8], 1.6 * scale);
     svg.close_group();
     svg.close_viewport();
   }

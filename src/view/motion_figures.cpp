@@ -26,8 +26,7 @@ std::vector<double> symmetric_limits(const std::vector<double>& bounds) {
 }
 
 // The sketch's points and the link frames of every sample, in 3-D.
-SpatialMotion spatial_motion(const Problem& problem, const Trajectory& trajectory,
-                             const MechanismSketch& sketch) {
+SpatialMotion spatial_motion(const Problem& problem, const Trajectory& trajectory, const MechanismSketch& sketch) {
   const Model& model = problem.model;
   SpatialPathKinematics walk(model);
   SpatialMotion m;
@@ -44,8 +43,8 @@ SpatialMotion spatial_motion(const Problem& problem, const Trajectory& trajector
   sketch_positions(model, sketch, problem.start_q, m.start_pose, walk);
   sketch_positions(model, sketch, problem.goal_q, m.goal_pose, walk);
   if (model.end_effector) {
-    walk_spatial_path(model, model.link_paths[model.end_effector->link], model.end_effector->point,
-                      problem.goal_q, &problem.goal_v, walk);
+    walk_spatial_path(model, model.link_paths[model.end_effector->link], model.end_effector->point, problem.goal_q,
+                      &problem.goal_v, walk);
     m.goal_velocity = walk.point_rate;
   }
   return m;
@@ -71,8 +70,13 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   }
   torques.limits = symmetric_limits(effort_bounds);
 
-  TimePlot singularity{"singularity", "Forward-singularity function det(Phi_r)", "", {{"det(Phi_r)", {}}},
-                       {}, problem.avoidance.enabled ? problem.avoidance.margin : 0.0, false};
+  TimePlot singularity{"singularity",
+                       "Forward-singularity function det(Phi_r)",
+                       "",
+                       {{"det(Phi_r)", {}}},
+                       {},
+                       problem.avoidance.enabled ? problem.avoidance.margin : 0.0,
+                       false};
 
   TimePlot velocities{"velocities", "Joint velocities", "rad/s or m/s", {}, {}, 0.0, false};
   std::vector<double> velocity_bounds;
@@ -82,12 +86,12 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   }
   velocities.limits = symmetric_limits(velocity_bounds);
 
-  TimePlot energy{"energy", "Energy", "J", {{"total", {}}, {"kinetic", {}}, {"potential", {}}},
-                  {}, 0.0, false};
+  TimePlot energy{"energy", "Energy", "J", {{"total", {}}, {"kinetic", {}}, {"potential", {}}}, {}, 0.0, false};
 
   CollisionChecker collisions(model, problem.obstacles, problem.collisions);
-  TimePlot clearance{"clearance", "Least distance of the checked pairs", "m", {{"distance", {}}},
-                     {collisions.clearance()}, 0.0, false};
+  TimePlot clearance{
+      "clearance", "Least distance of the checked pairs", "m", {{"distance", {}}}, {collisions.clearance()}, 0.0,
+      false};
   m.obstacles = problem.obstacles;
 
   m.t.reserve(n);
@@ -125,8 +129,7 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   if (model.spatial) return m;
   sketch_positions(model, m.sketch, problem.start_q, m.start_pose, walk);
   sketch_positions(model, m.sketch, problem.goal_q, m.goal_pose, walk);
-  if (model.end_effector)
-    m.goal_velocity = end_effector_velocity(model, problem.goal_q, problem.goal_v, walk);
+  if (model.end_effector) m.goal_velocity = end_effector_velocity(model, problem.goal_q, problem.goal_v, walk);
   return m;
 }
 

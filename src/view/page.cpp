@@ -28,8 +28,7 @@ using detail::replace_all;
 using detail::rounded;
 using detail::Svg;
 
-nlohmann::json page_data(const Problem& problem, const MotionFigures& motion,
-                         const detail::PlotLayout& layout) {
+nlohmann::json page_data(const Problem& problem, const MotionFigures& motion, const detail::PlotLayout& layout) {
   nlohmann::json poses = nlohmann::json::array();
   for (const auto& pose : motion.poses) {
     nlohmann::json flat = nlohmann::json::array();
@@ -40,8 +39,7 @@ nlohmann::json page_data(const Problem& problem, const MotionFigures& motion,
     poses.push_back(std::move(flat));
   }
   nlohmann::json labels = nlohmann::json::array();
-  for (int m = 0; m < working_mode_count(problem.model); ++m)
-    labels.push_back(working_mode_label(problem.model, m));
+  for (int m = 0; m < working_mode_count(problem.model); ++m) labels.push_back(working_mode_label(problem.model, m));
   nlohmann::json links = nlohmann::json::array();
   for (const auto& link : motion.sketch.links) links.push_back(link);
   links[0] = nlohmann::json::array();  // the base does not move
@@ -60,8 +58,8 @@ nlohmann::json page_data(const Problem& problem, const MotionFigures& motion,
     frames.push_back(std::move(flat));
   }
   return {{"frames", {{"t", motion.t}, {"poses", poses}, {"modes", motion.modes}, {"shapes", frames}}},
-          {"sketch", {{"links", links}, {"joints", motion.sketch.joints}, {"loads", motion.sketch.loads},
-                      {"shaped", shaped}}},
+          {"sketch",
+           {{"links", links}, {"joints", motion.sketch.joints}, {"loads", motion.sketch.loads}, {"shaped", shaped}}},
           {"mode_labels", labels},
           {"plots", kinds},
           {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(layout.t1)}}}};
@@ -78,25 +76,21 @@ namespace detail {
 std::string stats_table(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
                         const MotionFigures& motion, const CheckReport& check) {
   std::string rows;
-  rows += row("duration", fmt::format("{:.3f} s ({} samples)", motion.t.back() - motion.t.front(),
-                                      motion.t.size()));
+  rows += row("duration", fmt::format("{:.3f} s ({} samples)", motion.t.back() - motion.t.front(), motion.t.size()));
   if (stats) {
     rows += row("planning time", fmt::format("{:.2f} s", stats->planning_time_s));
     rows += row("nodes", std::to_string(stats->nodes));
     rows += row("charts", std::to_string(stats->charts));
     rows += row("seed", std::to_string(stats->seed));
   }
-  if (trajectory.junction)
-    rows += row("junction gap", fmt::format("{:.3g} (metric)", trajectory.junction->gap));
-  rows += row("goal error", fmt::format("{:.3g} (tolerance {:.3g})", check.goal_error,
-                                        check.tolerances.goal));
-  rows += row("min |det(Phi_r)|", fmt::format("{:.4f}{}", check.min_abs_det_resimulated,
-                                              problem.avoidance.enabled
-                                                  ? fmt::format(" (margin {:g})", problem.avoidance.margin)
-                                                  : std::string(" (no avoidance)")));
+  if (trajectory.junction) rows += row("junction gap", fmt::format("{:.3g} (metric)", trajectory.junction->gap));
+  rows += row("goal error", fmt::format("{:.3g} (tolerance {:.3g})", check.goal_error, check.tolerances.goal));
+  rows += row("min |det(Phi_r)|",
+              fmt::format("{:.4f}{}", check.min_abs_det_resimulated,
+                          problem.avoidance.enabled ? fmt::format(" (margin {:g})", problem.avoidance.margin)
+                                                    : std::string(" (no avoidance)")));
   rows += row("det(Phi_r) changes sign", check.det_sign_changes ? "yes" : "no");
-  std::string verdict = check.passed() ? "<span class=\"pass\">passes</span>"
-                                       : "<span class=\"fail\">fails</span>";
+  std::string verdict = check.passed() ? "<span class=\"pass\">passes</span>" : "<span class=\"fail\">fails</span>";
   for (const std::string& failure : check.failures) verdict += "<br>" + detail::xml_escape(failure);
   rows += row("kinoatlas check", verdict);
   return "<table id=\"stats\">\n" + rows + "</table>";
@@ -106,16 +100,15 @@ std::string plot_svgs(const MotionFigures& motion, PlotLayout& layout) {
   std::string plots;
   for (const TimePlot& plot : motion.plots) {
     layout = plot_layout(motion, plot);
-    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height),
-            true);
+    Svg svg(layout.width, layout.height, fmt::format("0 0 {:g} {:g}", layout.width, layout.height), true);
     draw_plot(svg, motion, plot, layout, "cursor-" + plot.kind);
     plots += svg.finish();
   }
   return plots;
 }
 
-void fill_page(std::string& page, const Problem& problem, const std::string& subtitle,
-               const std::string& stats, std::string json) {
+void fill_page(std::string& page, const Problem& problem, const std::string& subtitle, const std::string& stats,
+               std::string json) {
   const std::string problem_name = std::filesystem::path(problem.source).stem().string();
   replace_all(page, "<!--KINOATLAS:TITLE-->",
               xml_escape("kinoatlas: " + (problem_name.empty() ? problem.model.name : problem_name)));
@@ -130,8 +123,7 @@ void fill_page(std::string& page, const Problem& problem, const std::string& sub
 }  // namespace detail
 
 std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
-                             const MotionFigures& motion, const ReachableRegion& ws,
-                             const CheckReport& check) {
+                             const MotionFigures& motion, const ReachableRegion& ws, const CheckReport& check) {
   const Model& model = problem.model;
   const detail::Box box = detail::scene_box(motion, ws);
   const double height = 600.0, width = height * box.width() / box.height();
@@ -139,8 +131,7 @@ std::string render_page_html(const Problem& problem, const Trajectory& trajector
   detail::draw_background(scene, model, motion, ws, box, -1, motion.poses.size());
   scene.open_group("transform=\"scale(1,-1)\"");
   detail::draw_link_shapes(scene, model, motion.link_frames.front(), "pose-shapes-");
-  detail::draw_pose(scene, motion.sketch, motion.poses.front(), detail::scene_scale(box), "#1f3b73",
-                    1.0, "pose-");
+  detail::draw_pose(scene, motion.sketch, motion.poses.front(), detail::scene_scale(box), "#1f3b73", 1.0, "pose-");
   scene.close_group();
 
   detail::PlotLayout layout;

@@ -8,8 +8,7 @@ std::string render_figure(const Problem& problem, const Trajectory& trajectory, 
                           const std::string& extension, const RenderSettings& settings) {
   if (extension != ".html" && extension != ".svg")
     throw InputError("", 0, "extension", "'" + extension + "': .html (page) or .svg (strip)");
-  if (!(settings.frames >= 1 && settings.frames <= 100))
-    throw InputError("", 0, "frames", "must be 1 to 100");
+  if (!(settings.frames >= 1 && settings.frames <= 100)) throw InputError("", 0, "frames", "must be 1 to 100");
   if (!(settings.samples >= 1000 && settings.samples <= 2000000))
     throw InputError("", 0, "samples", "must be 1000 to 2000000");
   if (!problem.model.end_effector)

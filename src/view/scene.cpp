@@ -47,26 +47,26 @@ void draw_region(Svg& svg, const ReachableRegion& ws, const std::string& fill) {
       const int first = col;
       while (ws.reached_at(col, row)) ++col;
       const Vec2 corner = ws.origin + ws.cell * Vec2(first, row);
-      path += fmt::format("M{:.4f} {:.4f}h{:.4f}v{:.4f}h{:.4f}z", corner.x(), corner.y(),
-                          ws.cell * (col - first), ws.cell, -ws.cell * (col - first));
+      path += fmt::format("M{:.4f} {:.4f}h{:.4f}v{:.4f}h{:.4f}z", corner.x(), corner.y(), ws.cell * (col - first),
+                          ws.cell, -ws.cell * (col - first));
     }
   }
   // A hairline stroke in the fill colour hides the seams between rows.
-  svg.raw(fmt::format("<path d=\"{}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{:.4f}\"/>\n", path,
-                      fill, fill, 0.2 * ws.cell));
+  svg.raw(fmt::format("<path d=\"{}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{:.4f}\"/>\n", path, fill, fill,
+                      0.2 * ws.cell));
 }
 
 void draw_locus(Svg& svg, const SingularityLocus& locus, const std::string& colour, double size) {
   std::string path;
   for (const Vec2& p : locus.points) path += fmt::format("M{:.4f} {:.4f}h0", p.x(), p.y());
-  svg.raw(fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"{:.4f}\" "
-                      "stroke-linecap=\"round\" fill=\"none\"/>\n",
-                      path, colour, size));
+  svg.raw(
+      fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"{:.4f}\" "
+                  "stroke-linecap=\"round\" fill=\"none\"/>\n",
+                  path, colour, size));
 }
 
-void draw_pose(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec2>& pose,
-               double scale, const std::string& colour, double opacity,
-               const std::string& id_prefix) {
+void draw_pose(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec2>& pose, double scale,
+               const std::string& colour, double opacity, const std::string& id_prefix) {
   auto id = [&](const std::string& what, std::size_t i) {
     return id_prefix.empty() ? std::string() : fmt::format("id=\"{}{}-{}\" ", id_prefix, what, i);
   };
@@ -75,32 +75,34 @@ void draw_pose(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec2>&
   std::vector<Vec2> base;
   for (int i : sketch.links[0]) base.push_back(pose[i]);
   if (base.size() > 1)
-    svg.polyline(base, fmt::format("stroke=\"#555\" stroke-width=\"{:.4f}\" stroke-dasharray=\"{:.4f}\"",
-                                   0.6 * scale, 2 * scale));
+    svg.polyline(base, fmt::format("stroke=\"#555\" stroke-width=\"{:.4f}\" stroke-dasharray=\"{:.4f}\"", 0.6 * scale,
+                                   2 * scale));
   for (const Vec2& p : base) {
     const double s = 3.0 * scale;
-    svg.raw(fmt::format("<path d=\"M{:.4f} {:.4f}l{:.4f} {:.4f}h{:.4f}z\" fill=\"#777\"/>\n", p.x(),
-                        p.y(), -s, -1.6 * s, 2 * s));
+    svg.raw(fmt::format("<path d=\"M{:.4f} {:.4f}l{:.4f} {:.4f}h{:.4f}z\" fill=\"#777\"/>\n", p.x(), p.y(), -s,
+                        -1.6 * s, 2 * s));
   }
   for (std::size_t l = 1; l < sketch.links.size(); ++l) {
     std::vector<Vec2> outline;
     for (int i : sketch.links[l]) outline.push_back(pose[i]);
     if (outline.size() > 2) outline.push_back(outline.front());
     if (outline.size() < 2) continue;
-    svg.raw(fmt::format("<polyline {}points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.4f}\" "
-                        "stroke-linecap=\"round\" stroke-linejoin=\"round\"/>\n",
-                        id("link", l), svg_points(outline), colour, 1.6 * scale));
+    svg.raw(
+        fmt::format("<polyline {}points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.4f}\" "
+                    "stroke-linecap=\"round\" stroke-linejoin=\"round\"/>\n",
+                    id("link", l), svg_points(outline), colour, 1.6 * scale));
   }
   for (std::size_t j = 0; j < sketch.joints.size(); ++j) {
     const Vec2 p = pose[sketch.joints[j]];
-    svg.raw(fmt::format("<circle {}cx=\"{:.4f}\" cy=\"{:.4f}\" r=\"{:.4f}\" fill=\"white\" "
-                        "stroke=\"{}\" stroke-width=\"{:.4f}\"/>\n",
-                        id("joint", j), p.x(), p.y(), 1.3 * scale, colour, 0.6 * scale));
+    svg.raw(
+        fmt::format("<circle {}cx=\"{:.4f}\" cy=\"{:.4f}\" r=\"{:.4f}\" fill=\"white\" "
+                    "stroke=\"{}\" stroke-width=\"{:.4f}\"/>\n",
+                    id("joint", j), p.x(), p.y(), 1.3 * scale, colour, 0.6 * scale));
   }
   for (std::size_t k = 0; k < sketch.loads.size(); ++k) {
     const Vec2 p = pose[sketch.loads[k]];
-    svg.raw(fmt::format("<circle {}cx=\"{:.4f}\" cy=\"{:.4f}\" r=\"{:.4f}\" fill=\"#444\"/>\n",
-                        id("load", k), p.x(), p.y(), 3.2 * scale));
+    svg.raw(fmt::format("<circle {}cx=\"{:.4f}\" cy=\"{:.4f}\" r=\"{:.4f}\" fill=\"#444\"/>\n", id("load", k), p.x(),
+                        p.y(), 3.2 * scale));
   }
   svg.close_group();
 }
@@ -112,24 +114,29 @@ std::string shape_outline(const Shape& s, const std::string& style) {
     return fmt::format("<circle cx=\"{:.4f}\" cy=\"{:.4f}\" r=\"{:.4f}\" {}/>\n", c.x(), c.y(), r, style);
   };
   auto rect = [&](double w, double h, double degrees) {
-    return fmt::format("<rect x=\"{:.4f}\" y=\"{:.4f}\" width=\"{:.4f}\" height=\"{:.4f}\" "
-                       "transform=\"rotate({:.3f} {:.4f} {:.4f})\" {}/>\n",
-                       c.x() - 0.5 * w, c.y() - 0.5 * h, w, h, degrees, c.x(), c.y(), style);
+    return fmt::format(
+        "<rect x=\"{:.4f}\" y=\"{:.4f}\" width=\"{:.4f}\" height=\"{:.4f}\" "
+        "transform=\"rotate({:.3f} {:.4f} {:.4f})\" {}/>\n",
+        c.x() - 0.5 * w, c.y() - 0.5 * h, w, h, degrees, c.x(), c.y(), style);
   };
   const double in_plane = std::hypot(axis.x(), axis.y());
   const double axis_degrees = std::atan2(axis.y(), axis.x()) * 180.0 / std::numbers::pi;
   switch (s.kind) {
-    case ShapeKind::sphere: return circle(std::sqrt(std::max(0.0, s.radius * s.radius - c.z() * c.z())));
-    case ShapeKind::box: return rect(s.size.x(), s.size.y(), angle);
+    case ShapeKind::sphere:
+      return circle(std::sqrt(std::max(0.0, s.radius * s.radius - c.z() * c.z())));
+    case ShapeKind::box:
+      return rect(s.size.x(), s.size.y(), angle);
     case ShapeKind::capsule: {  // a stadium: the segment with round caps of the radius
       const Vec3 a = c - 0.5 * s.length * axis, b = c + 0.5 * s.length * axis;
-      return fmt::format("<line x1=\"{:.4f}\" y1=\"{:.4f}\" x2=\"{:.4f}\" y2=\"{:.4f}\" stroke-width=\"{:.4f}\" "
-                         "stroke-linecap=\"round\" {}/>\n",
-                         a.x(), a.y(), b.x(), b.y(), 2.0 * s.radius, style);
+      return fmt::format(
+          "<line x1=\"{:.4f}\" y1=\"{:.4f}\" x2=\"{:.4f}\" y2=\"{:.4f}\" stroke-width=\"{:.4f}\" "
+          "stroke-linecap=\"round\" {}/>\n",
+          a.x(), a.y(), b.x(), b.y(), 2.0 * s.radius, style);
     }
     case ShapeKind::cylinder:  // a post (axis along z) or its side view
-      return in_plane < 1e-6 ? circle(s.radius) : rect(s.length * in_plane + 2.0 * s.radius * std::abs(axis.z()),
-                                                       2.0 * s.radius, axis_degrees);
+      return in_plane < 1e-6
+                 ? circle(s.radius)
+                 : rect(s.length * in_plane + 2.0 * s.radius * std::abs(axis.z()), 2.0 * s.radius, axis_degrees);
   }
   return "";
 }
@@ -151,8 +158,7 @@ void draw_link_shapes(Svg& svg, const Model& model, const std::vector<Vec3>& fra
                                id_prefix.empty() ? "" : fmt::format("id=\"{}{}\" ", id_prefix, l), f.x(), f.y(),
                                f.z() * 180.0 / std::numbers::pi));
     for (const Shape& s : model.links[l].shapes)
-      svg.raw(shape_outline(s, s.kind == ShapeKind::capsule ? "stroke=\"#7f9ccf\" fill=\"none\""
-                                                            : "fill=\"#7f9ccf\""));
+      svg.raw(shape_outline(s, s.kind == ShapeKind::capsule ? "stroke=\"#7f9ccf\" fill=\"none\"" : "fill=\"#7f9ccf\""));
     svg.close_group();
   }
 }
@@ -162,11 +168,10 @@ void draw_arrow(Svg& svg, Vec2 from, Vec2 to, double scale, const std::string& c
   if (d.norm() < 1e-9) return;
   const Vec2 u = d.normalized(), n = perp(u);
   const double head = 4.0 * scale;
-  svg.line(from, to - 0.8 * head * u,
-           fmt::format("stroke=\"{}\" stroke-width=\"{:.4f}\"", colour, 0.8 * scale));
+  svg.line(from, to - 0.8 * head * u, fmt::format("stroke=\"{}\" stroke-width=\"{:.4f}\"", colour, 0.8 * scale));
   const Vec2 a = to - head * u + 0.5 * head * n, b = to - head * u - 0.5 * head * n;
-  svg.raw(fmt::format("<path d=\"M{:.4f} {:.4f}L{:.4f} {:.4f}L{:.4f} {:.4f}z\" fill=\"{}\"/>\n",
-                      to.x(), to.y(), a.x(), a.y(), b.x(), b.y(), colour));
+  svg.raw(fmt::format("<path d=\"M{:.4f} {:.4f}L{:.4f} {:.4f}L{:.4f} {:.4f}z\" fill=\"{}\"/>\n", to.x(), to.y(), a.x(),
+                      a.y(), b.x(), b.y(), colour));
 }
 
 void draw_gravity(Svg& svg, const Model& model, const Box& box, double scale) {
@@ -176,9 +181,10 @@ void draw_gravity(Svg& svg, const Model& model, const Box& box, double scale) {
   const Vec2 g = model.gravity.head<2>().normalized();
   draw_arrow(svg, centre - 0.5 * length * g, centre + 0.5 * length * g, scale, "#333");
   const Vec2 label = centre + Vec2(0.04 * box.width(), 0.0);
-  svg.raw(fmt::format("<text x=\"{:.4f}\" y=\"{:.4f}\" font-size=\"{:.4f}\" fill=\"#333\" "
-                      "transform=\"scale(1,-1)\">g</text>\n",
-                      label.x(), -label.y(), 10 * scale));
+  svg.raw(
+      fmt::format("<text x=\"{:.4f}\" y=\"{:.4f}\" font-size=\"{:.4f}\" fill=\"#333\" "
+                  "transform=\"scale(1,-1)\">g</text>\n",
+                  label.x(), -label.y(), 10 * scale));
 }
 
 namespace {
@@ -218,8 +224,8 @@ PlotLayout plot_layout(const MotionFigures& motion, const TimePlot& plot) {
   return layout;
 }
 
-void draw_plot(Svg& svg, const MotionFigures& motion, const TimePlot& plot,
-               const PlotLayout& layout, const std::string& cursor_id) {
+void draw_plot(Svg& svg, const MotionFigures& motion, const TimePlot& plot, const PlotLayout& layout,
+               const std::string& cursor_id) {
   const PlotLayout& L = layout;
   const double right = L.width - L.right, bottom = L.height - L.bottom;
   svg.rect({L.left, L.top}, right - L.left, bottom - L.top, "fill=\"#fafafa\" stroke=\"#bbb\"");
@@ -234,34 +240,31 @@ void draw_plot(Svg& svg, const MotionFigures& motion, const TimePlot& plot,
   }
   const double tt = nice_step(L.t1 - L.t0, 8);
   for (double t = std::ceil(L.t0 / tt) * tt; t <= L.t1 + 1e-9; t += tt)
-    svg.text({L.x(t), bottom + 13}, fmt::format("{:g}", t),
-             "font-size=\"10\" fill=\"#555\" text-anchor=\"middle\"");
+    svg.text({L.x(t), bottom + 13}, fmt::format("{:g}", t), "font-size=\"10\" fill=\"#555\" text-anchor=\"middle\"");
   svg.text({right, bottom + 24}, "t [s]", "font-size=\"10\" fill=\"#555\" text-anchor=\"end\"");
   if (plot.band > 0)
     svg.rect({L.left, L.y(plot.band)}, right - L.left, L.y(-plot.band) - L.y(plot.band),
              "fill=\"#d62728\" fill-opacity=\"0.15\"");
   for (double limit : plot.limits)
-    svg.line({L.left, L.y(limit)}, {right, L.y(limit)},
-             "stroke=\"#d62728\" stroke-dasharray=\"5 3\"");
+    svg.line({L.left, L.y(limit)}, {right, L.y(limit)}, "stroke=\"#d62728\" stroke-dasharray=\"5 3\"");
   for (std::size_t s = 0; s < plot.series.size(); ++s) {
     const TimeSeries& series = plot.series[s];
     std::vector<Vec2> points;
     for (std::size_t k = 0; k < series.values.size(); ++k) {
       points.emplace_back(L.x(motion.t[k]), L.y(series.values[k]));
-      if (plot.steps && k + 1 < series.values.size())
-        points.emplace_back(L.x(motion.t[k + 1]), L.y(series.values[k]));
+      if (plot.steps && k + 1 < series.values.size()) points.emplace_back(L.x(motion.t[k + 1]), L.y(series.values[k]));
     }
     const char* colour = kPalette[s % kPalette.size()];
     svg.polyline(points, fmt::format("stroke=\"{}\" stroke-width=\"1.3\"", colour));
     const double lx = L.left + 8 + 78.0 * s;
-    svg.line({lx, L.top + 9}, {lx + 14, L.top + 9},
-             fmt::format("stroke=\"{}\" stroke-width=\"2\"", colour));
+    svg.line({lx, L.top + 9}, {lx + 14, L.top + 9}, fmt::format("stroke=\"{}\" stroke-width=\"2\"", colour));
     svg.text({lx + 17, L.top + 13}, series.name, "font-size=\"10\" fill=\"#222\"");
   }
   if (!cursor_id.empty())
-    svg.raw(fmt::format("<line id=\"{}\" x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" "
-                        "stroke=\"#000\" stroke-width=\"1\"/>\n",
-                        cursor_id, L.x(L.t0), L.top, L.x(L.t0), bottom));
+    svg.raw(
+        fmt::format("<line id=\"{}\" x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" "
+                    "stroke=\"#000\" stroke-width=\"1\"/>\n",
+                    cursor_id, L.x(L.t0), L.top, L.x(L.t0), bottom));
 }
 
 }  // namespace kinoatlas::detail

@@ -33,15 +33,15 @@ MechanismSketch sketch_mechanism(const Model& model) {
   return sketch;
 }
 
-void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
-                      std::vector<Vec2>& out, PathKinematics& scratch) {
+void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q, std::vector<Vec2>& out,
+                      PathKinematics& scratch) {
   out.resize(sketch.points.size());
   for (std::size_t i = 0; i < sketch.points.size(); ++i)
     out[i] = link_point_position(model, sketch.points[i].link, sketch.points[i].local, q, scratch);
 }
 
-void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
-                      std::vector<Vec3>& out, SpatialPathKinematics& scratch) {
+void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q, std::vector<Vec3>& out,
+                      SpatialPathKinematics& scratch) {
   out.resize(sketch.points.size());
   for (std::size_t i = 0; i < sketch.points.size(); ++i) {
     const MechanismSketch::Point& p = sketch.points[i];

@@ -29,8 +29,14 @@ json vec(const Vec3& v) { return {rounded(v.x()), rounded(v.y()), rounded(v.z())
 // (an obstacle, or the base's), drawn in `colour`.
 json shape_json(const Shape& s, int owner, const std::string& colour) {
   const Eigen::Quaterniond r(s.pose.linear());
-  return {{"owner", owner}, {"colour", colour}, {"kind", to_string(s.kind)}, {"radius", s.radius}, {"length", s.length},
-          {"size", vec(s.size)}, {"center", vec(s.center())}, {"rotation", {r.x(), r.y(), r.z(), r.w()}}};
+  return {{"owner", owner},
+          {"colour", colour},
+          {"kind", to_string(s.kind)},
+          {"radius", s.radius},
+          {"length", s.length},
+          {"size", vec(s.size)},
+          {"center", vec(s.center())},
+          {"rotation", {r.x(), r.y(), r.z(), r.w()}}};
 }
 
 json page_data(const Problem& problem, const MotionFigures& motion, const detail::PlotLayout& layout) {
@@ -59,9 +65,12 @@ json page_data(const Problem& problem, const MotionFigures& motion, const detail
   json kinds = json::array();
   for (const TimePlot& plot : motion.plots) kinds.push_back(plot.kind);
   return {{"frames", {{"t", motion.t}, {"points", points}, {"links", frames}}},
-          {"sketch", {{"links", motion.sketch.links}, {"joints", motion.sketch.joints},
-                      {"loads", motion.sketch.loads}, {"end_effector", motion.sketch.end_effector},
-                      {"shaped", shaped}}},
+          {"sketch",
+           {{"links", motion.sketch.links},
+            {"joints", motion.sketch.joints},
+            {"loads", motion.sketch.loads},
+            {"end_effector", motion.sketch.end_effector},
+            {"shaped", shaped}}},
           {"shapes", shapes},
           {"start", flat(m.start_pose)},
           {"goal", flat(m.goal_pose)},
@@ -73,9 +82,8 @@ json page_data(const Problem& problem, const MotionFigures& motion, const detail
 
 }  // namespace
 
-std::string render_spatial_page_html(const Problem& problem, const Trajectory& trajectory,
-                                     const PlannerStats* stats, const MotionFigures& motion,
-                                     const CheckReport& check) {
+std::string render_spatial_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                                     const MotionFigures& motion, const CheckReport& check) {
   if (!motion.spatial) throw InputError(problem.model.source, 0, "space", "the 3-D page draws spatial models");
   detail::PlotLayout layout;
   const std::string plots = detail::plot_svgs(motion, layout);

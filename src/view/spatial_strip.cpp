@@ -58,7 +58,8 @@ std::vector<Vec3> outline_points(const Shape& s, const Eigen::Isometry3d& owner,
 
 // Andrew's monotone chain.
 std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
-  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(p.begin(), p.end(),
+            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   if (p.size() < 3) return p;
   const auto turn = [](const Vec2& o, const Vec2& a, const Vec2& b) {
     return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
@@ -91,8 +92,8 @@ std::string polygon(const std::vector<Vec2>& outline, const std::string& style, 
 }
 
 // The sketch's links as polylines (closed past two points) at one pose.
-void draw_sketch(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec3>& pose,
-                 const ObliqueCamera& camera, const std::string& style) {
+void draw_sketch(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec3>& pose, const ObliqueCamera& camera,
+                 const std::string& style) {
   for (const std::vector<int>& link : sketch.links) {
     if (link.size() < 2) continue;
     std::vector<Vec2> line;
@@ -144,8 +145,8 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
   const int ee = motion.sketch.end_effector;
   for (int f = 0; f < frames; ++f) {
     const double t = frames == 1 ? t1 : t0 + (t1 - t0) * f / (frames - 1);
-    const std::size_t k = static_cast<std::size_t>(
-        std::upper_bound(motion.t.begin(), motion.t.end(), t + 1e-12) - motion.t.begin() - 1);
+    const std::size_t k =
+        static_cast<std::size_t>(std::upper_bound(motion.t.begin(), motion.t.end(), t + 1e-12) - motion.t.begin() - 1);
     const double x = (f % columns) * panel, y = (f / columns) * (panel_height + caption);
     svg.open_viewport({x, y}, panel, panel_height, view_box);
     svg.raw(obstacles_svg);
@@ -156,7 +157,8 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
     if (ee >= 0) {
       std::vector<Vec2> trace;
       for (std::size_t i = 0; i <= k; ++i) trace.push_back(camera(m.poses[i][ee]));
-      svg.polyline(trace, fmt::format("stroke=\"#1f77b4\" stroke-opacity=\"0.7\" stroke-width=\"{:.4f}\"", 0.8 * scale));
+      svg.polyline(trace,
+                   fmt::format("stroke=\"#1f77b4\" stroke-opacity=\"0.7\" stroke-width=\"{:.4f}\"", 0.8 * scale));
     }
     for (std::size_t l = 0; l < model.links.size(); ++l) {  // the base's shapes too
       Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();

@@ -13,8 +13,7 @@ namespace kinoatlas::detail {
 class Svg {
  public:
   // `inline_in_html`: no XML prolog or namespace (HTML5 knows <svg>).
-  Svg(double width, double height, const std::string& view_box, bool inline_in_html,
-      const std::string& id = "");
+  Svg(double width, double height, const std::string& view_box, bool inline_in_html, const std::string& id = "");
 
   void raw(const std::string& text) { out_ += text; }
   void open_group(const std::string& attributes) { out_ += "<g " + attributes + ">\n"; }

@@ -11,8 +11,8 @@ int main(int argc, char** argv) {
     const kinoatlas::PlanResult result = kinoatlas::plan(problem);
     if (!result.solved()) return 1;
     const kinoatlas::CheckReport report = kinoatlas::check_trajectory(problem, result.trajectory);
-    std::cout << "consumer: " << result.stats.nodes << " nodes, " << result.trajectory.duration()
-              << " s motion, check " << (report.passed() ? "passed" : "failed") << '\n';
+    std::cout << "consumer: " << result.stats.nodes << " nodes, " << result.trajectory.duration() << " s motion, check "
+              << (report.passed() ? "passed" : "failed") << '\n';
     return report.passed() ? 0 : 1;
   } catch (const kinoatlas::InputError& e) {
     std::cerr << e.what() << '\n';

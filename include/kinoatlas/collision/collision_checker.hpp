@@ -33,8 +33,8 @@ class CollisionChecker {
   /// Keeps pointers to model and obstacles: temporaries would dangle.
   CollisionChecker(Model&&, const std::vector<Obstacle>&, const CollisionSettings&) = delete;
 
-  bool active() const;             ///< any pair to check
-  double clearance() const;        ///< the required least distance
+  bool active() const;       ///< any pair to check
+  double clearance() const;  ///< the required least distance
   const std::vector<EntityPair>& pairs() const;
 
   /// The least distance over the checked pairs at configuration q.

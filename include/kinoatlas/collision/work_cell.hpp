@@ -48,8 +48,8 @@ inline std::uint64_t entity_pair_key(int a, int b, std::size_t entities) {
 /// `ignore`), or "" when it can: unknown names, a pair of an entity with
 /// itself; for checked pairs also two obstacles, a link without shapes, two
 /// jointed neighbours and pairs that never move relative to each other.
-std::string pair_problem(const Model& model, const std::vector<Obstacle>& obstacles,
-                         const NamePair& pair, bool checked);
+std::string pair_problem(const Model& model, const std::vector<Obstacle>& obstacles, const NamePair& pair,
+                         bool checked);
 
 /// The pairs to check, each once, in a fixed order. Assumes every listed
 /// pair passed pair_problem.

@@ -20,8 +20,7 @@ struct OutputPath {
 /// not a directory, in a directory that exists, not the same file as one of
 /// `inputs` (after links) nor as another output. InputError naming the
 /// option otherwise.
-void require_writable_outputs(const std::vector<OutputPath>& outputs,
-                              const std::vector<std::string>& inputs);
+void require_writable_outputs(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs);
 
 struct OutputText {
   std::string path, text;

@@ -17,8 +17,7 @@ class Termination {
 
   /// Stops once `seconds` have passed from now (infinity, or beyond a
   /// century: never by time), or when `stop` is requested.
-  explicit Termination(double seconds = std::numeric_limits<double>::infinity(),
-                       std::stop_token stop = {});
+  explicit Termination(double seconds = std::numeric_limits<double>::infinity(), std::stop_token stop = {});
 
   /// The same deadline and stop request, and also `also` (OMPL's
   /// plannerOrTerminationCondition): e.g. a part of a search that another

@@ -26,7 +26,7 @@ class ComputedTorque {
   const VecX& control(const VecX& q, const VecX& v, const VecX& q_ref, const VecX& v_ref, const VecX& u_ref);
 
   const VecX& u() const { return u_; }
-  bool saturated() const { return saturated_; }        // of the last control
+  bool saturated() const { return saturated_; }          // of the last control
   double effort_ratio() const { return effort_ratio_; }  // max |u_i| / limit_i before saturation
 
  private:

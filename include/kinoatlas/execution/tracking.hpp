@@ -33,25 +33,25 @@ struct TrackingSettings {
 
 struct TrackingReport {
   int steps = 0;
-  int saturated_steps = 0;           ///< steps with some actuator at its limit
-  double max_error = 0.0;            ///< max |a - a_ref| over actuated joints, rad (or m)
-  double rms_error = 0.0;            ///< of the same
+  int saturated_steps = 0;  ///< steps with some actuator at its limit
+  double max_error = 0.0;   ///< max |a - a_ref| over actuated joints, rad (or m)
+  double rms_error = 0.0;   ///< of the same
   double final_error = 0.0;
-  double max_full_error = 0.0;       ///< max over all joints, wrapped
-  double max_velocity_error = 0.0;   ///< max |v - v_ref| over all joints
-  double max_effort_ratio = 0.0;     ///< max |u_i| / limit_i commanded
-  double max_loop_residual = 0.0;    ///< m, of the simulated robot
-  double min_abs_det = 0.0;          ///< of the simulated robot's det(Phi_r)
-  bool estimator_failed = false;     ///< forward kinematics failed (near a singularity)
+  double max_full_error = 0.0;      ///< max over all joints, wrapped
+  double max_velocity_error = 0.0;  ///< max |v - v_ref| over all joints
+  double max_effort_ratio = 0.0;    ///< max |u_i| / limit_i commanded
+  double max_loop_residual = 0.0;   ///< m, of the simulated robot
+  double min_abs_det = 0.0;         ///< of the simulated robot's det(Phi_r)
+  bool estimator_failed = false;    ///< forward kinematics failed (near a singularity)
   bool engine_failed = false;
-  bool contact = false;              ///< a checked pair touched (the robot hit something)
+  bool contact = false;  ///< a checked pair touched (the robot hit something)
   std::string message;
 };
 
 struct TrackingResult {
   Trajectory executed;  ///< the simulated robot's motion, one sample per control step
   TrackingReport report;
-  std::string engine;   ///< the simulated robot's name
+  std::string engine;  ///< the simulated robot's name
 
   bool completed() const { return report.message.empty(); }
 };

@@ -21,7 +21,7 @@ struct AtlasSettings {
   double chart_error = 0.1;      ///< epsilon: max distance from tangent space to manifold
   double chart_angle = 0.5;      ///< alpha (rad): max angle between neighbouring tangent spaces
   int max_charts = 1000000;
-  NewtonSettings newton;         ///< for psi
+  NewtonSettings newton;  ///< for psi
 };
 
 class Atlas {

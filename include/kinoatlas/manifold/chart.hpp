@@ -33,7 +33,7 @@ struct ChartWorkspace {
   MatX system;
   VecX rhs, step, y;
   Eigen::PartialPivLU<MatX> lu;
-  long lu_serial = -1;  ///< the chart `lu` was factorised for (see Chart::psi)
+  long lu_serial = -1;      ///< the chart `lu` was factorised for (see Chart::psi)
   int last_iterations = 0;  ///< Newton iterations of the last psi
   /// Since construction, for profiles: psi calls, their Newton iterations
   /// and Jacobian factorisations.
@@ -43,8 +43,7 @@ struct ChartWorkspace {
 /// Basis of the tangent space at x, orthonormal in scaled coordinates (the
 /// null space of F_x(x) S^-1), into `basis` (n_x x dim). Throws
 /// NumericalError when F_x has lost rank.
-void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace& work,
-                   MatX& basis);
+void tangent_basis(const StateManifold& manifold, const VecX& x, ChartWorkspace& work, MatX& basis);
 
 /// Largest principal angle between two tangent spaces (radians).
 double tangent_angle(const MatX& a, const MatX& b);
@@ -60,9 +59,9 @@ class Chart {
   Chart(const StateManifold& manifold, VecX center, MatX basis, double radius);
 
   const VecX& center() const { return center_; }
-  const MatX& basis() const { return basis_; }              // T, scaled coordinates
-  const MatX& to_ambient() const { return to_ambient_; }    // S^-1 T: dx = S^-1 T dy
-  const MatX& to_chart() const { return to_chart_; }        // T^T S: dy = T^T S dx
+  const MatX& basis() const { return basis_; }            // T, scaled coordinates
+  const MatX& to_ambient() const { return to_ambient_; }  // S^-1 T: dx = S^-1 T dy
+  const MatX& to_chart() const { return to_chart_; }      // T^T S: dy = T^T S dx
   int dim() const { return static_cast<int>(basis_.cols()); }
 
   /// y = T^T S (x - x_c), into y.

@@ -35,7 +35,7 @@ bool parse_integration_method(const std::string& name, IntegrationMethod& method
 
 struct IntegratorSettings {
   IntegrationMethod method = IntegrationMethod::rk4;
-  double step = 0.01;                  ///< s, largest step (the sign comes from the duration)
+  double step = 0.01;  ///< s, largest step (the sign comes from the duration)
   /// Steps are also limited so that no state coordinate, scaled as in the
   /// metric (StateManifold::scale()), moves more than this per step at the
   /// rate g(x, u) of the step's start: fast motions get short steps, slow
@@ -52,24 +52,24 @@ struct IntegratorSettings {
   /// kConfirmedEstimate times this is also measured by step doubling and
   /// must pass that too. 0 disables the control.
   double local_error = 3e-4;
-  double implicit_tolerance = 1e-10;   ///< trapezoid: on the chart-coordinate update
+  double implicit_tolerance = 1e-10;  ///< trapezoid: on the chart-coordinate update
   int implicit_iterations = 12;
 };
 
 /// Why a step was refused. Every refusal leaves the state at the last good one.
 enum class StepStatus {
   ok,
-  newton_failed,        ///< psi did not converge
-  implicit_failed,      ///< the trapezoidal equations did not converge
-  singularity_margin,   ///< |b| would exceed 1 / margin
+  newton_failed,       ///< psi did not converge
+  implicit_failed,     ///< the trapezoidal equations did not converge
+  singularity_margin,  ///< |b| would exceed 1 / margin
   velocity_limit,
   position_limit,
   not_finite,
-  dynamics_failed,      ///< constrained dynamics singular
-  atlas_full,           ///< a new chart was needed and the atlas has max_charts
-  chart_failed,         ///< no chart could be made at the new state (F_x lost rank)
-  collision,            ///< a checked pair would come closer than the clearance
-  inaccurate            // the error estimate stayed above local_error down to kMinErrorStep
+  dynamics_failed,  ///< constrained dynamics singular
+  atlas_full,       ///< a new chart was needed and the atlas has max_charts
+  chart_failed,     ///< no chart could be made at the new state (F_x lost rank)
+  collision,        ///< a checked pair would come closer than the clearance
+  inaccurate        // the error estimate stayed above local_error down to kMinErrorStep
 };
 const char* to_string(StepStatus status);
 
@@ -188,7 +188,8 @@ class LocalIntegrator {
   bool end_valid_ = false;
   /// Scratch (sized once).
   VecX dx_start_;  ///< g(x_start_, u): the stages overwrite work_.manifold.dx
-  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, x_ambient_, x_half_, q_next_, v_next_, g0_, g1_, k_[4], residual_, update_;
+  VecX y0_, y1_, y_stage_, x_start_, x_stage_, x_next_, x_ambient_, x_half_, q_next_, v_next_, g0_, g1_, k_[4],
+      residual_, update_;
   MatX jacobian_;
   Eigen::PartialPivLU<MatX> jacobian_lu_;
 };

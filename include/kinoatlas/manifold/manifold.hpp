@@ -46,8 +46,8 @@ class StateManifold {
   const SingularityAvoidance& avoidance() const { return avoidance_; }
   bool has_b() const { return avoidance_.enabled; }
 
-  int ambient_dim() const { return 2 * model_->nq() + (has_b() ? 1 : 0); }   // n_x
-  int equations() const { return 2 * model_->ne() + (has_b() ? 1 : 0); }     // rows of F
+  int ambient_dim() const { return 2 * model_->nq() + (has_b() ? 1 : 0); }  // n_x
+  int equations() const { return 2 * model_->ne() + (has_b() ? 1 : 0); }    // rows of F
   int dim() const { return ambient_dim() - equations(); }                   // 2 d_C
 
   /// x = (q, v[, b]) from parts, and back.
@@ -85,9 +85,7 @@ class StateManifold {
 
   /// Whether b stays within the margin's bound |b| <= 1 / margin.
   bool within_margin(Eigen::Ref<const VecX> x) const { return b_within_margin(b(x)); }
-  bool b_within_margin(double b) const {
-    return !has_b() || std::abs(b) * avoidance_.margin <= 1.0;
-  }
+  bool b_within_margin(double b) const { return !has_b() || std::abs(b) * avoidance_.margin <= 1.0; }
 
  private:
   const Model* model_;
@@ -97,7 +95,7 @@ class StateManifold {
 
 /// Throws InputError (naming `origin.q_field`) when avoidance is on and q is at
 /// or inside the singularity margin, |det(Phi_r(q))| < margin.
-void require_outside_margin(const Model& model, const VecX& q,
-                            const SingularityAvoidance& avoidance, const StateOrigin& origin);
+void require_outside_margin(const Model& model, const VecX& q, const SingularityAvoidance& avoidance,
+                            const StateOrigin& origin);
 
 }  // namespace kinoatlas

@@ -24,11 +24,11 @@ namespace kinoatlas {
 struct ClosureData {
   explicit ClosureData(const Model& model);
 
-  VecX phi;              ///< Phi(q), ne
-  MatX phi_q;            ///< dPhi/dq, ne x nq
-  VecX phi_q_rate_v;     ///< d/dt(Phi_q) v, ne (the acceleration's velocity term)
-  MatX phi_qq;           ///< d^2 Phi / dq_j dq_k in column j*nq + k, ne x nq^2
-  MatX phi_q_rate;       ///< d/dt(Phi_q), ne x nq (planar, ClosureOrder::jacobian_rate)
+  VecX phi;           ///< Phi(q), ne
+  MatX phi_q;         ///< dPhi/dq, ne x nq
+  VecX phi_q_rate_v;  ///< d/dt(Phi_q) v, ne (the acceleration's velocity term)
+  MatX phi_qq;        ///< d^2 Phi / dq_j dq_k in column j*nq + k, ne x nq^2
+  MatX phi_q_rate;    ///< d/dt(Phi_q), ne x nq (planar, ClosureOrder::jacobian_rate)
   PathKinematics walk;
 
   /// Spatial models only (empty otherwise): one loop's six rows before the
@@ -47,20 +47,18 @@ struct ClosureData {
 
 /// Which terms compute_closure fills.
 enum class ClosureOrder {
-  residual,        ///< phi
-  jacobian,        ///< + phi_q
-  velocity,        ///< + phi_q_rate_v (needs v)
-  jacobian_rate,   ///< + phi_q_rate (needs v; planar models only)
-  hessian          // + phi_qq (and phi_q_rate_v when v is given)
+  residual,       ///< phi
+  jacobian,       ///< + phi_q
+  velocity,       ///< + phi_q_rate_v (needs v)
+  jacobian_rate,  ///< + phi_q_rate (needs v; planar models only)
+  hessian         // + phi_qq (and phi_q_rate_v when v is given)
 };
 
-void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order,
-                     ClosureData& data);
+void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order, ClosureData& data);
 
 /// All six rows of every loop of a spatial model (6 x loops rows, whatever
 /// model.closure_rows keeps) and their Jacobian: what the row choice needs.
-void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& phi,
-                                      MatX& phi_q, ClosureData& data);
+void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& phi, MatX& phi_q, ClosureData& data);
 
 /// Phi_r: the columns of phi_q for the unactuated coordinates, in their order.
 void unactuated_columns(const Model& model, const MatX& phi_q, MatX& phi_r);

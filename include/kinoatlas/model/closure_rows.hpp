@@ -14,8 +14,8 @@
 namespace kinoatlas {
 
 struct ClosureRank {
-  int rows = 0;      ///< 6 per loop (3 per loop for a planar model)
-  int kept = 0;      ///< independent rows at the state: the model's ne()
+  int rows = 0;  ///< 6 per loop (3 per loop for a planar model)
+  int kept = 0;  ///< independent rows at the state: the model's ne()
 };
 
 /// Relative tolerance of the rank decision: a row whose pivot is below

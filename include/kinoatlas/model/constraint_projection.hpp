@@ -4,7 +4,6 @@
 
 #include <kinoatlas/model/closure.hpp>
 
-
 namespace kinoatlas {
 
 struct ProjectionSettings {
@@ -16,16 +15,14 @@ struct ProjectionSettings {
 /// Returns the number of iterations; throws NumericalError when it does not
 /// converge or Phi_q loses rank. Leaves `data` (phi, phi_q) at the returned q.
 /// The projections allocate nothing.
-int project_position(const Model& model, VecX& q, ClosureData& data,
-                     const ProjectionSettings& settings = {});
+int project_position(const Model& model, VecX& q, ClosureData& data, const ProjectionSettings& settings = {});
 
 /// Orthogonal projection of v onto the null space of Phi_q(q).
 void project_velocity(const Model& model, const VecX& q, VecX& v, ClosureData& data);
 
 /// project_position, then project_velocity with the Jacobian its last
 /// iteration left (one closure evaluation fewer); `data` is left at q.
-int project_state(const Model& model, VecX& q, VecX& v, ClosureData& data,
-                  const ProjectionSettings& settings = {});
+int project_state(const Model& model, VecX& q, VecX& v, ClosureData& data, const ProjectionSettings& settings = {});
 
 /// ||Phi(q)|| and ||Phi_q(q) v|| (2-norms).
 double position_residual(const Model& model, const VecX& q, ClosureData& data);

@@ -24,11 +24,11 @@ struct DynamicsData {
   /// reuses the rotations of the bodies' (PathKinematics).
   ClosureData closure;
   SpatialPathKinematics spatial_body_walk;  ///< spatial models
-  MatX mass;   ///< M(q), nq x nq
-  VecX bias;   ///< h(q, v), nq
-  VecX ddq;    ///< result of forward_dynamics
-  VecX lambda; ///< constraint multipliers, ne
-  VecX u;      ///< result of inverse_dynamics, na
+  MatX mass;                                ///< M(q), nq x nq
+  VecX bias;                                ///< h(q, v), nq
+  VecX ddq;                                 ///< result of forward_dynamics
+  VecX lambda;                              ///< constraint multipliers, ne
+  VecX u;                                   ///< result of inverse_dynamics, na
 
   /// Scratch of the partitioned solve (solve_forward_dynamics): v = T v_a,
   /// ddq = T ddq_a + offset, with T's unactuated rows G = -Phi_r^-1 Phi_a.
@@ -69,14 +69,12 @@ inline constexpr double kPartitionedRcond = 1e-6;
 
 /// ddq = f(q, v, u) into data.ddq (and lambda). Throws NumericalError when
 /// the constrained system is singular (Phi_q rank deficient) or not finite.
-const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u,
-                             DynamicsData& data);
+const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u, DynamicsData& data);
 
 /// The actuator forces u that make (q, v) accelerate by `ddq` (which must
 /// satisfy Phi_q ddq = -d/dt(Phi_q) v). Valid where Phi_r is invertible;
 /// throws NumericalError at a forward singularity.
-const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq,
-                             DynamicsData& data);
+const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq, DynamicsData& data);
 
 double kinetic_energy(const Model& model, const VecX& q, const VecX& v, DynamicsData& data);
 /// V = -sum m g . x_com (zero at the base origin).

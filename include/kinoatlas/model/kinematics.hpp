@@ -25,11 +25,11 @@ inline Vec2 perp(const Vec2& a) { return Vec2(-a.y(), a.x()); }  // z x a
 struct PathKinematics {
   explicit PathKinematics(const Model& model);
 
-  Vec2 point{0.0, 0.0};      ///< the point at the end of the walk
+  Vec2 point{0.0, 0.0};  ///< the point at the end of the walk
   Vec2 point_rate{0.0, 0.0};
-  double angle = 0.0;        ///< orientation of the last link (counter-clockwise)
+  double angle = 0.0;  ///< orientation of the last link (counter-clockwise)
   double angular_rate = 0.0;
-  Mat3X jacobian;            ///< d(x, y, angle)/dq
+  Mat3X jacobian;                             ///< d(x, y, angle)/dq
   Vec3 jacobian_rate_times_v{0.0, 0.0, 0.0};  ///< d/dt(J) v
 
   /// Per step of the walk: where the joint is, how it moves, the slide axis
@@ -49,8 +49,8 @@ struct PathKinematics {
 /// Walks `path` at (q, v) and ends at `local_point`, given in the frame of the
 /// path's last link (z = 0 in a planar model). Velocity terms (rates, jacobian_rate_times_v) are filled
 /// only when `v` is non-null.
-void walk_path(const Model& model, const Path& path, const Vec3& local_point,
-               const VecX& q, const VecX* v, PathKinematics& out);
+void walk_path(const Model& model, const Path& path, const Vec3& local_point, const VecX& q, const VecX* v,
+               PathKinematics& out);
 
 /// The rate of the walk's (x, y) Jacobian after walk_path at (q, v):
 /// d/dt(J) in `rate` (2 x nq), from the joint points' rates (O(path), where
@@ -65,7 +65,6 @@ void path_hessian(const Model& model, const Path& path, const PathKinematics& wa
                   Eigen::Ref<Eigen::Matrix<double, 2, Eigen::Dynamic>> hessian);
 
 /// World position of a point fixed on a link (tree path from the base).
-Vec2 link_point_position(const Model& model, int link, const Vec3& local_point,
-                         const VecX& q, PathKinematics& scratch);
+Vec2 link_point_position(const Model& model, int link, const Vec3& local_point, const VecX& q, PathKinematics& scratch);
 
 }  // namespace kinoatlas

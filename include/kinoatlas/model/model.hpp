@@ -33,10 +33,10 @@ enum class JointType { revolute, prismatic };
 
 struct Link {
   std::string name;
-  double mass = 0.0;                 ///< kg
-  Vec3 com = Vec3::Zero();           ///< centre of mass in the link frame, m
-  Mat3 inertia = Mat3::Zero();       ///< about the centre of mass, kg m^2
-  std::vector<Shape> shapes;  ///< collision geometry in the link frame (may be empty)
+  double mass = 0.0;            ///< kg
+  Vec3 com = Vec3::Zero();      ///< centre of mass in the link frame, m
+  Mat3 inertia = Mat3::Zero();  ///< about the centre of mass, kg m^2
+  std::vector<Shape> shapes;    ///< collision geometry in the link frame (may be empty)
 };
 
 /// A rigid mass element fixed on a link: every link's own mass and every load.
@@ -45,14 +45,14 @@ struct Body {
   std::string name;
   int link = 0;
   double mass = 0.0;
-  Vec3 com = Vec3::Zero();       ///< in the link frame
-  Mat3 inertia = Mat3::Zero();   ///< about its own centre of mass, link axes
+  Vec3 com = Vec3::Zero();      ///< in the link frame
+  Mat3 inertia = Mat3::Zero();  ///< about its own centre of mass, link axes
 };
 
 struct Joint {
   std::string name;  ///< also the name of its coordinate
   JointType type = JointType::revolute;
-  int parent = 0;    ///< link index; 0 is the fixed base
+  int parent = 0;  ///< link index; 0 is the fixed base
   int child = 0;
   Vec3 parent_point = Vec3::Zero();  ///< joint location in the parent frame
   Vec3 child_point = Vec3::Zero();   ///< joint location in the child frame
@@ -65,7 +65,7 @@ struct Joint {
   double velocity_limit = 0.0;         ///< |dq/dt| bound, > 0
   std::optional<double> lower, upper;  ///< optional position limits
   bool actuated = false;
-  double effort_limit = 0.0;           ///< |u| bound when actuated
+  double effort_limit = 0.0;  ///< |u| bound when actuated
 };
 
 /// A joint coordinate (or a difference of two) as an angle means it: wrapped
@@ -89,7 +89,7 @@ struct EndEffector {
 
 struct Model {
   std::string name;
-  std::string source;  ///< file it was read from ("" when built in code)
+  std::string source;    ///< file it was read from ("" when built in code)
   bool spatial = false;  ///< planar models keep to z = 0 (see above)
   Vec3 gravity{0.0, -9.80665, 0.0};
 
@@ -120,10 +120,9 @@ struct Model {
   int na() const { return static_cast<int>(actuated.size()); }
   int rows_per_loop() const { return spatial ? 6 : 3; }
   int ne() const {  // rows of Phi
-    return spatial ? static_cast<int>(closure_rows.size())
-                   : 3 * static_cast<int>(loops.size());
+    return spatial ? static_cast<int>(closure_rows.size()) : 3 * static_cast<int>(loops.size());
   }
-  int dof() const { return nq() - ne(); }                         // d_C
+  int dof() const { return nq() - ne(); }  // d_C
 
   std::vector<std::string> coordinate_names() const;
   std::vector<std::string> actuated_names() const;

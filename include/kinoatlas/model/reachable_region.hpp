@@ -33,8 +33,7 @@ bool project_to_singularity(const Model& model, VecX& q, DynamicsData& data);
 /// model file) when the model names no end effector.
 Vec2 end_effector_position(const Model& model, const VecX& q, PathKinematics& scratch);
 /// Its velocity J v.
-Vec2 end_effector_velocity(const Model& model, const VecX& q, const VecX& v,
-                           PathKinematics& scratch);
+Vec2 end_effector_velocity(const Model& model, const VecX& q, const VecX& v, PathKinematics& scratch);
 
 struct ReachableRegionSettings {
   int configuration_samples = 200000;  ///< projected onto C, give the reachable region
@@ -50,24 +49,22 @@ ReachableRegionSettings region_settings_for(int configuration_samples);
 struct SingularityLocus {
   int mode = 0;
   std::string label;
-  std::vector<Vec2> points;            ///< end-effector positions, thinned to one per half cell
-  std::vector<VecX> configurations;    ///< the singular configuration of each point
+  std::vector<Vec2> points;          ///< end-effector positions, thinned to one per half cell
+  std::vector<VecX> configurations;  ///< the singular configuration of each point
 };
 
 struct ReachableRegion {
   Vec2 origin{0.0, 0.0};  ///< lower-left corner of cell (0, 0)
   double cell = 0.0;      ///< m
   int columns = 0, rows = 0;
-  std::vector<std::uint8_t> reached;  ///< rows x columns, row-major: 1 where the end effector went
+  std::vector<std::uint8_t> reached;   ///< rows x columns, row-major: 1 where the end effector went
   std::vector<SingularityLocus> loci;  ///< index = working mode
 
   bool reached_at(int column, int row) const {
     return column >= 0 && row >= 0 && column < columns && row < rows &&
            reached[static_cast<std::size_t>(row) * columns + column] != 0;
   }
-  Vec2 cell_centre(int column, int row) const {
-    return origin + cell * Vec2(column + 0.5, row + 0.5);
-  }
+  Vec2 cell_centre(int column, int row) const { return origin + cell * Vec2(column + 0.5, row + 0.5); }
 };
 
 /// Deterministic for a given seed. Throws InputError when the model names no

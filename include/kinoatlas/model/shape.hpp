@@ -25,8 +25,8 @@ inline constexpr double kPlanarBoxThickness = 1.0;
 struct Shape {
   ShapeKind kind = ShapeKind::sphere;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< the shape's frame in its owner's
-  double radius = 0.0;   ///< capsule, sphere, cylinder
-  double length = 0.0;   ///< capsule: between its end centres (>= 0); cylinder: its height
+  double radius = 0.0;                                     ///< capsule, sphere, cylinder
+  double length = 0.0;       ///< capsule: between its end centres (>= 0); cylinder: its height
   Vec3 size{0.0, 0.0, 0.0};  ///< box: edge lengths
 
   Vec3 center() const { return pose.translation(); }

@@ -28,7 +28,7 @@ struct SpatialPathKinematics {
   Vec3 point_rate = Vec3::Zero();
   Mat3 rotation = Mat3::Identity();  ///< of the last link
   Vec3 angular_rate = Vec3::Zero();
-  Mat6X jacobian;  ///< d(point)/dq over the angular Jacobian
+  Mat6X jacobian;                             ///< d(point)/dq over the angular Jacobian
   Vec6 jacobian_rate_times_v = Vec6::Zero();  ///< d/dt(J) v
 
   /// Per step of the walk: where the joint is and how it moves, its axis
@@ -41,16 +41,14 @@ struct SpatialPathKinematics {
 /// Walks `path` at (q, v) and ends at `local_point`, given in the frame of
 /// the path's last link. Velocity terms (rates, jacobian_rate_times_v) are
 /// filled only when `v` is non-null.
-void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_point,
-                       const VecX& q, const VecX* v, SpatialPathKinematics& out);
+void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_point, const VecX& q, const VecX* v,
+                       SpatialPathKinematics& out);
 
 /// After walk_spatial_path: column j*nq + k of `jacobian_derivative`
 /// (6 x nq*nq) is d(column j of the Jacobian)/dq_k. Its top rows are the
 /// point's second derivatives; the bottom rows are the angular Jacobian's
 /// derivatives (not a Hessian: angles in space are not coordinates).
-void spatial_jacobian_derivative(const Model& model, const Path& path,
-                                 const SpatialPathKinematics& walk,
-                                 Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>>
-                                     jacobian_derivative);
+void spatial_jacobian_derivative(const Model& model, const Path& path, const SpatialPathKinematics& walk,
+                                 Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> jacobian_derivative);
 
 }  // namespace kinoatlas

@@ -26,7 +26,6 @@ void require_within_velocity_limits(const Model& model, const VecX& v, const Sta
 /// Checks a user-given state (sizes, finite values, velocity limits, loop
 /// closure, velocity constraint) and projects it onto the manifold. Beyond kStateTolerance it
 /// throws InputError naming the origin, unless `force_projection` is set.
-void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origin,
-                  bool force_projection = false);
+void accept_state(const Model& model, VecX& q, VecX& v, const StateOrigin& origin, bool force_projection = false);
 
 }  // namespace kinoatlas

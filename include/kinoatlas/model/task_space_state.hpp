@@ -38,8 +38,7 @@ struct TaskSpaceState {
 /// end effector (2 numbers each in a planar model, 3 in a spatial one),
 /// starting Newton at `guess` (nq). For a spatial model all six closure rows
 /// of every loop take part; a least-squares Newton step copes with dependent ones.
-TaskSpaceState solve_task_space_state(const Model& model, const VecX& position,
-                                      const VecX& velocity, const VecX& guess,
+TaskSpaceState solve_task_space_state(const Model& model, const VecX& position, const VecX& velocity, const VecX& guess,
                                       const TaskSpaceSettings& settings = {});
 
 }  // namespace kinoatlas

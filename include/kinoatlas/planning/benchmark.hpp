@@ -19,13 +19,13 @@ struct BenchmarkRun {
   bool check_passed = false;
   bool crosses_singularity = false;  ///< det(Phi_r) changes sign along the plan
   PlannerStats stats;
-  double duration = 0.0;       ///< s of motion
-  double junction_gap = 0.0;    ///< after gap closing, when it ran
-  double gap_before = 0.0;      ///< the raw gap
-  bool gap_closed = false;     ///< no open junction: closed, or ended in the goal region without one
-  double gap_closing_time_s = 0.0;  ///< part of stats.planning_time_s
-  std::optional<double> goal_error; ///< metric, the plan's end to the goal (solved)
-  PlanResult plan;                  ///< as the planner returned it (empty when read from a file)
+  double duration = 0.0;             ///< s of motion
+  double junction_gap = 0.0;         ///< after gap closing, when it ran
+  double gap_before = 0.0;           ///< the raw gap
+  bool gap_closed = false;           ///< no open junction: closed, or ended in the goal region without one
+  double gap_closing_time_s = 0.0;   ///< part of stats.planning_time_s
+  std::optional<double> goal_error;  ///< metric, the plan's end to the goal (solved)
+  PlanResult plan;                   ///< as the planner returned it (empty when read from a file)
 };
 
 /// Runs per planner name, in the order they were asked for.
@@ -40,8 +40,7 @@ inline constexpr int kMaxBenchmarkJobs = 64;
 /// Throws InputError when the problem is not valid (validate_problem); an
 /// exception of a run or of on_run stops the others from starting new runs
 /// and is rethrown here once all threads have finished.
-std::vector<BenchmarkRun> run_benchmark(const Problem& problem,
-                                        const std::vector<std::uint64_t>& seeds, int jobs,
+std::vector<BenchmarkRun> run_benchmark(const Problem& problem, const std::vector<std::uint64_t>& seeds, int jobs,
                                         const std::function<void(const BenchmarkRun&)>& on_run = {},
                                         PlannerKind planner = PlannerKind::atlas_rrt);
 

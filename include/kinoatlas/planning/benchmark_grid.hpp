@@ -30,8 +30,8 @@ struct BenchmarkGrid {
 /// numbered problem by problem, planner by planner, seed by seed; shard K of
 /// N takes the runs whose number is K - 1 modulo N, so that every shard gets
 /// a share of each planner's slow and fast runs.
-std::vector<std::uint64_t> shard_seeds(const BenchmarkGrid& grid, BenchmarkShard shard,
-                                       std::size_t problem, std::size_t planner);
+std::vector<std::uint64_t> shard_seeds(const BenchmarkGrid& grid, BenchmarkShard shard, std::size_t problem,
+                                       std::size_t planner);
 
 /// One problem's runs, per planner in the grid's order, with the settings
 /// bench can override (shards merge only when they agree on them).
@@ -54,10 +54,10 @@ bool same_settings(const BenchmarkExperiment& a, const BenchmarkExperiment& b);
 struct BenchmarkRecord {
   BenchmarkGrid grid;
   BenchmarkShard shard;
-  int jobs = 1;                 ///< atlas-rrt runs in parallel (OMPL's run one at a time)
-  std::string host;             ///< where it ran (merged: the shards' hosts)
-  std::string started;          ///< UTC, "2026-12-16 23:36:24" (merged: the earliest)
-  double total_time_s = 0.0;    ///< wall time of the runs (merged: the sum over shards)
+  int jobs = 1;                                  ///< atlas-rrt runs in parallel (OMPL's run one at a time)
+  std::string host;                              ///< where it ran (merged: the shards' hosts)
+  std::string started;                           ///< UTC, "2026-12-16 23:36:24" (merged: the earliest)
+  double total_time_s = 0.0;                     ///< wall time of the runs (merged: the sum over shards)
   std::vector<BenchmarkExperiment> experiments;  ///< one per problem of the grid
 };
 
@@ -72,18 +72,17 @@ std::size_t shard_run_count(const BenchmarkGrid& grid, BenchmarkShard shard);
 /// grid's problems, read (and set up) by the caller. `on_run` as in
 /// run_benchmark, with the problem's file and the planner's name.
 /// InputError for a planner name that is not known or not built in.
-BenchmarkRecord run_benchmark_grid(
-    const BenchmarkGrid& grid, const std::vector<Problem>& problems, BenchmarkShard shard, int jobs,
-    const std::function<void(const std::string& problem, const std::string& planner, const BenchmarkRun&)>& on_run =
-        {});
+BenchmarkRecord run_benchmark_grid(const BenchmarkGrid& grid, const std::vector<Problem>& problems,
+                                   BenchmarkShard shard, int jobs,
+                                   const std::function<void(const std::string& problem, const std::string& planner,
+                                                            const BenchmarkRun&)>& on_run = {});
 
 /// Combines the records of shards 1..N of one grid into the record of the
 /// whole grid, every run where one process would have put it. `sources` name
 /// the records in errors: InputError when they are not shards of one grid
 /// (other problems, planners, seeds, settings), or a shard is missing or
 /// given twice.
-BenchmarkRecord merge_shards(const std::vector<BenchmarkRecord>& shards,
-                             const std::vector<std::string>& sources);
+BenchmarkRecord merge_shards(const std::vector<BenchmarkRecord>& shards, const std::vector<std::string>& sources);
 
 /// The Markdown that bench prints: per problem and planner the table of runs
 /// (benchmark_table), the growth table with `growth`, and planners side by

@@ -23,14 +23,14 @@ namespace kinoatlas {
 inline constexpr double kMaxCheckSteps = 1e7;
 
 struct CheckTolerances {
-  double constraint = 1e-6;        ///< ||Phi(q)|| and ||Phi_q v|| at every sample
-  double resimulation_q = 1e-3;    ///< rad (or m) after re-simulating an interval
-  double resimulation_v = 1e-2;    ///< rad/s (or m/s)
-  double start = 1e-6;             ///< metric distance of the first sample to the start
-  double goal = -1.0;              ///< metric; < 0 means the problem's goal tolerance
-  double junction = -1.0;          ///< metric; < 0 means the problem's goal tolerance
-  double b_consistency = 1e-6;     ///< |b det(Phi_r) - 1| where b is recorded
-  double resimulation_step = 2e-4; ///< s
+  double constraint = 1e-6;         ///< ||Phi(q)|| and ||Phi_q v|| at every sample
+  double resimulation_q = 1e-3;     ///< rad (or m) after re-simulating an interval
+  double resimulation_v = 1e-2;     ///< rad/s (or m/s)
+  double start = 1e-6;              ///< metric distance of the first sample to the start
+  double goal = -1.0;               ///< metric; < 0 means the problem's goal tolerance
+  double junction = -1.0;           ///< metric; < 0 means the problem's goal tolerance
+  double b_consistency = 1e-6;      ///< |b det(Phi_r) - 1| where b is recorded
+  double resimulation_step = 2e-4;  ///< s
   /// m the re-simulated motion may come below the problem's clearance (the
   /// samples themselves must keep it exactly).
   double clearance = 1e-4;
@@ -51,8 +51,8 @@ struct CheckReport {
   double max_velocity_excess_resimulated = 0.0;  ///< max |v_i| - limit_i, rad/s or m/s (<= 0: within)
   /// How far q goes beyond a joint's position limits (0: within them).
   double max_position_excess_samples = 0.0, max_position_excess_resimulated = 0.0;
-  int position_excess_joint = -1;               ///< the joint of the larger excess (-1: none)
-  double max_interval = 0.0;                    ///< s, the longest time between two samples
+  int position_excess_joint = -1;  ///< the joint of the larger excess (-1: none)
+  double max_interval = 0.0;       ///< s, the longest time between two samples
   double start_error = 0.0, goal_error = 0.0;
   double junction_gap = 0.0;
   bool has_junction = false;
@@ -65,7 +65,7 @@ struct CheckReport {
   double clearance = 0.0;          ///< the problem's
   double min_clearance_samples = std::numeric_limits<double>::infinity();
   double min_clearance_resimulated = std::numeric_limits<double>::infinity();
-  std::string closest_pair;        ///< of the least distance re-simulated
+  std::string closest_pair;           ///< of the least distance re-simulated
   std::vector<std::string> failures;  ///< one line per violated tolerance
 
   bool passed() const { return failures.empty(); }
@@ -80,8 +80,7 @@ CheckReport check_trajectory(const Problem& problem, const Trajectory& trajector
 
 /// Throws InputError naming `source` when the trajectory is not one of the
 /// problem's model (name, coordinates, actuators) or has no samples.
-void require_trajectory_matches(const Problem& problem, const Trajectory& trajectory,
-                                const std::string& source);
+void require_trajectory_matches(const Problem& problem, const Trajectory& trajectory, const std::string& source);
 
 /// A human-readable table of the report, one figure per line with its tolerance.
 std::string format_report(const CheckReport& report, const Problem& problem);

@@ -34,8 +34,8 @@ struct GapClosingResult {
   bool stopped = false;    ///< the termination condition ended it
   bool closed = false;
   double gap_before = 0.0, gap_after = 0.0;  ///< metric
-  int segments = 0;        ///< actions adjusted in the successful (or last) attempt
-  int iterations = 0;      ///< Gauss-Newton steps, all attempts
+  int segments = 0;                          ///< actions adjusted in the successful (or last) attempt
+  int iterations = 0;                        ///< Gauss-Newton steps, all attempts
   double time_s = 0.0;
   /// Set by the planner: earlier meetings of the trees whose gaps this could
   /// not close (the search went on for another), and the time spent on them.
@@ -57,8 +57,7 @@ struct GapClosingResult {
 /// trajectory is unchanged. Times after the junction shift by the change of
 /// the adjusted durations. Stops between attempts and iterations once
 /// `termination` says so (the result then says it ran out of time).
-GapClosingResult close_gap(const Problem& problem, Trajectory& trajectory,
-                           const GapClosingSettings& settings = {},
+GapClosingResult close_gap(const Problem& problem, Trajectory& trajectory, const GapClosingSettings& settings = {},
                            const Termination& termination = Termination());
 
 }  // namespace kinoatlas

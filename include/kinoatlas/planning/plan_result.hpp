@@ -60,7 +60,7 @@ struct PlannerStats {
   std::uint64_t seed = 0;
   int threads = 1;                ///< searches run in parallel (planner.threads)
   std::uint64_t search_seed = 0;  ///< seed of the search whose result this is (= seed with one thread)
-  double best_gap = 0.0;  ///< closest the trees (or the tree and the goal) came, metric units
+  double best_gap = 0.0;          ///< closest the trees (or the tree and the goal) came, metric units
   /// Candidate motions not added as repeats of a sibling's: an action a
   /// child of the node already ran (not simulated again), or a motion that
   /// ends where a sibling's does.
@@ -100,8 +100,8 @@ inline constexpr const char* kCancelledMessage = "stopped from outside before a 
 
 /// A result without a plan (the one place failures are built): the model's
 /// empty trajectory, the status and the message.
-PlanResult unsolved_result(const Model& model, PlanStatus status, std::string message,
-                           PlannerKind planner, bool singularity_avoidance, std::uint64_t seed);
+PlanResult unsolved_result(const Model& model, PlanStatus status, std::string message, PlannerKind planner,
+                           bool singularity_avoidance, std::uint64_t seed);
 
 /// How a caller watches and stops a plan.
 struct PlanControl {

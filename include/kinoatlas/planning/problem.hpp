@@ -33,10 +33,10 @@ struct GapClosingSettings {
   /// with 4 or 8; {4, 16} took 1.3x the time closing 40 raw throws and
   /// closed one fewer.
   std::vector<int> segments = {4, 8, 12, 16};
-  int max_iterations = 200;        ///< Gauss-Newton steps per attempt
-  double tolerance = 1e-9;         ///< metric: the iteration stops below it
-  double accept = 1e-6;            ///< metric: a gap at most this is closed
-  bool adjust_durations = true;    ///< also move each action's duration (within 0.5x-1.5x)
+  int max_iterations = 200;      ///< Gauss-Newton steps per attempt
+  double tolerance = 1e-9;       ///< metric: the iteration stops below it
+  double accept = 1e-6;          ///< metric: a gap at most this is closed
+  bool adjust_durations = true;  ///< also move each action's duration (within 0.5x-1.5x)
 };
 
 /// The most threads one plan may use (planner.threads).
@@ -49,7 +49,7 @@ inline constexpr int kMaxPlanningJoints = 128;
 
 struct PlannerSettings {
   bool bidirectional = true;
-  bool close_gap = true;          ///< refine the plan where the trees met (gap_closing.hpp)
+  bool close_gap = true;  ///< refine the plan where the trees met (gap_closing.hpp)
   GapClosingSettings gap_closing;
   double action_time = 0.1;       ///< s, each action is held for up to this long
   int actions_per_extension = 0;  ///< candidate actions per extension, 1-64; 0 means 2 n_a
@@ -66,11 +66,11 @@ struct PlannerSettings {
   /// Share of every effort limit the plan leaves unused, for feedback when it
   /// is executed on a robot that differs from the model (docs/EXECUTION.md).
   double effort_reserve = 0.0;
-  double goal_bias = 0.05;        ///< probability of steering a tree to the other's root
-  double connect_bias = 0.2;      ///< probability of steering to the other tree's newest node
+  double goal_bias = 0.05;    ///< probability of steering a tree to the other's root
+  double connect_bias = 0.2;  ///< probability of steering to the other tree's newest node
   IntegratorSettings integration;
-  int max_nodes = 2000000;        ///< both trees together (per search)
-  double time_limit = 600.0;      ///< s of wall time
+  int max_nodes = 2000000;    ///< both trees together (per search)
+  double time_limit = 600.0;  ///< s of wall time
   std::uint64_t seed = 1;
   /// Threads for one plan, 1 to kMaxPlannerThreads. With two trees, two
   /// grow them at once, each tree with its own atlas; more run several such
@@ -104,9 +104,9 @@ struct Problem {
 /// Checks every field against its documented range (docs/PROBLEM_FORMAT.md)
 /// and the states against the model (sizes, finite, on the manifold within
 /// kStateTolerance, within the velocity limits, outside the singularity
-/// margin, every checked pair at least the clearance apart). Throws InputError naming problem.source and the field as in the
-/// file ("planner.step", "start.q", ...). The loader calls it too, so a
-/// problem built in code meets the same checks as one read from a file.
+/// margin, every checked pair at least the clearance apart). Throws InputError naming problem.source and the field as
+/// in the file ("planner.step", "start.q", ...). The loader calls it too, so a problem built in code meets the same
+/// checks as one read from a file.
 void validate_problem(const Problem& problem);
 
 /// The seed of search `index` (0 to threads - 1) of a plan with `seed`: the

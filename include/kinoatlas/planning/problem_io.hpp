@@ -16,7 +16,6 @@ Problem load_problem(const std::string& path);
 
 /// The same from text in memory; `name` stands for the file in errors, and
 /// the model path is relative to `base_directory`.
-Problem parse_problem(const std::string& yaml_text, const std::string& name,
-                      const std::string& base_directory = ".");
+Problem parse_problem(const std::string& yaml_text, const std::string& name, const std::string& base_directory = ".");
 
 }  // namespace kinoatlas

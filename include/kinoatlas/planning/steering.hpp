@@ -49,8 +49,8 @@ class LinearisedSteering {
   DynamicsData data_;
   VecX q_, v_, limit_, lower_;  ///< lower_ = -limit_
   VecX a0_, predicted_, residual_;
-  MatX effect_;     ///< d ddq / d u, nq x na
-  MatX jacobian_;   ///< d (weighted predicted difference) / d u, 2 nq x na
+  MatX effect_;    ///< d ddq / d u, nq x na
+  MatX jacobian_;  ///< d (weighted predicted difference) / d u, 2 nq x na
   MatX hessian_;
   VecX gradient_;
   VecX unit_;  ///< one actuator's unit force, for A's columns

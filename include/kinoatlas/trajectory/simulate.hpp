@@ -14,9 +14,9 @@ namespace kinoatlas {
 inline constexpr double kMaxSimulationSteps = 1e6;
 
 struct SimulationRequest {
-  VecX q0, v0, u;           ///< (q0, v0) must lie on the manifold (see accept_state)
-  double duration = 1.0;    ///< s, (0, 1e4]
-  double step = 0.01;       ///< s, [1e-5, 0.05] (one sample per step)
+  VecX q0, v0, u;         ///< (q0, v0) must lie on the manifold (see accept_state)
+  double duration = 1.0;  ///< s, (0, 1e4]
+  double step = 0.01;     ///< s, [1e-5, 0.05] (one sample per step)
   IntegrationMethod method = IntegrationMethod::rk4;
   SingularityAvoidance avoidance;
   AtlasSettings atlas;
@@ -28,7 +28,7 @@ struct SimulationResult {
   std::string message;    ///< why it ended early ("" when completed)
   bool singularity_avoidance = true;
   IntegrationMethod method = IntegrationMethod::rk4;
-  int charts = 0;         ///< of the atlas grown along the motion
+  int charts = 0;  ///< of the atlas grown along the motion
 };
 
 /// Throws InputError (field "q0") when the start is inside the singularity

@@ -33,8 +33,7 @@ struct TimePlot {
 };
 /// The plot kinds, in page order; "clearance" only for problems that check
 /// collision pairs.
-inline const std::vector<std::string> kPlotKinds = {"torques", "singularity", "velocities", "energy",
-                                                    "clearance"};
+inline const std::vector<std::string> kPlotKinds = {"torques", "singularity", "velocities", "energy", "clearance"};
 
 /// A spatial model's motion in 3-D (the planar fields of MotionFigures stay
 /// empty for it).
@@ -46,18 +45,18 @@ struct SpatialMotion {
   std::vector<std::vector<Vec3>> poses;         ///< the sketch's points per sample
   std::vector<std::vector<Frame>> link_frames;  ///< per sample, per link
   std::vector<Vec3> start_pose, goal_pose;
-  Vec3 goal_velocity = Vec3::Zero();            ///< of the end effector
+  Vec3 goal_velocity = Vec3::Zero();  ///< of the end effector
 };
 
 /// What a motion looks like, sample by sample.
 struct MotionFigures {
   MechanismSketch sketch;
   std::vector<double> t;
-  std::vector<std::vector<Vec2>> poses;  ///< the sketch's points per sample
+  std::vector<std::vector<Vec2>> poses;        ///< the sketch's points per sample
   std::vector<std::vector<Vec3>> link_frames;  ///< per sample, per link: (x, y, angle) of its frame
   std::vector<Obstacle> obstacles;             ///< the problem's, drawn in the scene
-  std::vector<int> modes;                ///< working mode per sample
-  std::vector<TimePlot> plots;           ///< in kPlotKinds order (those that apply)
+  std::vector<int> modes;                      ///< working mode per sample
+  std::vector<TimePlot> plots;                 ///< in kPlotKinds order (those that apply)
   std::vector<Vec2> start_pose, goal_pose;
   Vec2 goal_velocity{0.0, 0.0};          ///< of the end effector (zero without one)
   std::optional<SpatialMotion> spatial;  ///< a spatial model's poses and frames
@@ -83,25 +82,21 @@ std::string render_figure(const Problem& problem, const Trajectory& trajectory, 
 /// A self-contained page (no network access): animation, loci, plots, and
 /// the plan's statistics when given.
 std::string render_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
-                             const MotionFigures& motion, const ReachableRegion& workspace,
-                             const CheckReport& check);
+                             const MotionFigures& motion, const ReachableRegion& workspace, const CheckReport& check);
 /// The page of a spatial model: a 3-D scene (three.js, inlined) to orbit and
 /// zoom, the plots and the statistics.
-std::string render_spatial_page_html(const Problem& problem, const Trajectory& trajectory,
-                                     const PlannerStats* stats, const MotionFigures& motion,
-                                     const CheckReport& check);
+std::string render_spatial_page_html(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
+                                     const MotionFigures& motion, const CheckReport& check);
 /// `frames` snapshots of a spatial motion seen by a fixed oblique camera.
 std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures& motion, int frames);
 /// `frames` snapshots in a row, each with the current working mode's loci.
-std::string render_strip_svg(const Problem& problem, const MotionFigures& motion,
-                             const ReachableRegion& workspace, int frames);
+std::string render_strip_svg(const Problem& problem, const MotionFigures& motion, const ReachableRegion& workspace,
+                             int frames);
 /// One plot (kind from kPlotKinds); InputError naming `field` for another kind.
-std::string render_plot_svg(const MotionFigures& motion, const std::string& kind,
-                            const std::string& field);
+std::string render_plot_svg(const MotionFigures& motion, const std::string& kind, const std::string& field);
 /// Two panels: every forward singularity, then the loci coloured by working mode.
 /// With `obstacles`, they are drawn too (a work cell's obstacles over the workspace).
 std::string render_workspace_svg(const Model& model, const ReachableRegion& workspace,
                                  const std::vector<Obstacle>& obstacles = {});
-
 
 }  // namespace kinoatlas

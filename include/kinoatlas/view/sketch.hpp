@@ -30,9 +30,9 @@ MechanismSketch sketch_mechanism(const Model& model);
 
 /// World positions of the sketch's points at q, into `out` (resized once):
 /// in the plane (x, y), in space (x, y, z).
-void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
-                      std::vector<Vec2>& out, PathKinematics& scratch);
-void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q,
-                      std::vector<Vec3>& out, SpatialPathKinematics& scratch);
+void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q, std::vector<Vec2>& out,
+                      PathKinematics& scratch);
+void sketch_positions(const Model& model, const MechanismSketch& sketch, const VecX& q, std::vector<Vec3>& out,
+                      SpatialPathKinematics& scratch);
 
 }  // namespace kinoatlas
