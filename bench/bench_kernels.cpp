@@ -58,7 +58,7 @@ void BM_ForwardDynamicsThreeRrr(benchmark::State& state) {
 BENCHMARK(BM_ForwardDynamicsThreeRrr);
 
 // The spatial Delta (models/delta.yaml) at the reference task's start,
-// moving with the belt (shared/reference/delta_pick_place.md; the state from
+// moving with the belt (docs/REFERENCE_TASKS.md, "The Delta pick-and-place"; the state from
 // tests' own inverse kinematics): 15 coordinates, KKT 27 x 27, 9 bodies
 // walked in SE(3).
 void BM_ForwardDynamicsDelta(benchmark::State& state) {

@@ -1,4 +1,4 @@
-# The reference pick-and-place (shared/reference/delta_pick_place.md): pick
+# The reference pick-and-place (docs/REFERENCE_TASKS.md, "The Delta pick-and-place"): pick
 # the loudspeaker from belt 1 on the move, lift it over the box's wall and
 # place it in the box on belt 2, at rest. Start: platform centre
 # (-0.30, 0, -1.10) moving with the belt at (0, -0.5, 0) m/s; goal

@@ -16,7 +16,7 @@ fail() { echo "browser test: $*" >&2; exit 1; }
 command -v chromium > /dev/null || fail "chromium is not installed (make deps installs it)"
 /usr/bin/python3 -c "import PIL" 2> /dev/null || fail "python3-pil is not installed (make deps installs it)"
 
-# A 1.5 s push from the throw's start state (shared/reference/five_bar_throw.md).
+# A 1.5 s push from the throw's start state (docs/REFERENCE_TASKS.md, "The five-bar throw").
 "$cli" simulate "$src/models/five_bar.yaml" \
   --q 1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,1.6232703534308268 \
   --u 4,-3 --duration 1.5 --out "$work/motion.json" 2> /dev/null

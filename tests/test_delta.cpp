@@ -1,5 +1,5 @@
 // The Delta robot (models/delta.yaml) against the derived checks of
-// shared/reference/delta_pick_place.md: the states come from the Delta's
+// docs/REFERENCE_TASKS.md, "The Delta pick-and-place": the states come from the Delta's
 // own inverse kinematics (test_support), the figures from the library's
 // spatial kinematics and dynamics.
 #include "test_support.hpp"

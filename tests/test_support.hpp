@@ -12,15 +12,15 @@ namespace kinoatlas::testing {
 std::string source_path(const std::string& relative);  // inside the source tree
 Model shipped_model(const std::string& name);          // models/NAME.yaml
 
-// shared/reference/five_bar_throw.md
+// docs/REFERENCE_TASKS.md, "The five-bar throw"
 VecX five_bar_start_q();
 VecX five_bar_goal_q();
 VecX five_bar_goal_v();
-// shared/reference/four_bar_lift.md
+// docs/REFERENCE_TASKS.md, "The four-bar lift"
 VecX four_bar_start_q();
 VecX four_bar_goal_q();
 
-// shared/reference/delta_pick_place.md: the joint coordinates of
+// docs/REFERENCE_TASKS.md, "The Delta pick-and-place": the joint coordinates of
 // models/delta.yaml that put the platform centre at p, elbows out, by the
 // Delta's own geometry (independent of the library's kinematics).
 VecX delta_configuration(const Vec3& p);

@@ -46,7 +46,7 @@ NUMBER = re.compile(rb"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?![\w.])")
 
 MODELS = {"pendulum": "pendulum_swing_up", "four_bar": "four_bar_lift", "five_bar": "five_bar_throw"}
 PLAN_LIMIT = "0.5"
-# shared/reference/five_bar_throw.md
+# docs/REFERENCE_TASKS.md, "The five-bar throw"
 FIVE_BAR_START = "1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,1.6232703534308268"
 
 

@@ -41,7 +41,7 @@ def total_energy(model, q, v):
 
 
 def test_five_bar_reference_derived_checks():
-    # shared/reference/five_bar_throw.md, "Derived checks"
+    # docs/REFERENCE_TASKS.md, "The five-bar throw", "Derived checks"
     throw = ka.load_problem(THROW)
     m, zero = throw.model, np.zeros(5)
     assert np.linalg.norm(ka.closure(m, throw.start_q)) < 1e-8
@@ -56,7 +56,7 @@ def test_five_bar_reference_derived_checks():
 
 
 def test_four_bar_reference_derived_checks(lift):
-    # shared/reference/four_bar_lift.md, "Derived checks"
+    # docs/REFERENCE_TASKS.md, "The four-bar lift", "Derived checks"
     m, zero = lift.model, np.zeros(4)
     assert ka.singularity_function(m, lift.start_q) == pytest.approx(1.049333, abs=1e-6)
     assert ka.singularity_function(m, lift.goal_q) == pytest.approx(0.66, abs=1e-6)

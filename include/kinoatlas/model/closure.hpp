@@ -7,7 +7,7 @@
 /// net rotation about the axis of the loop's first joint, wrapped to
 /// (-pi, pi] (smooth wherever the loop nearly closes). For the reference
 /// five-bar this is exactly the (x closure, y closure, angle sum) of
-/// shared/reference/five_bar_throw.md, so det(Phi_r) = -L3 L4 sin(q3).
+/// docs/REFERENCE_TASKS.md, "The five-bar throw", so det(Phi_r) = -L3 L4 sin(q3).
 ///
 /// In space each loop has six: the position reached (3) and vee(skew(R))
 /// of the rotation R reached (3; zero where the loop closes, and with the
