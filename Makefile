@@ -17,7 +17,7 @@ DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-de
 # The sanitizer build's compiler and runtimes.
 SANITIZE_PACKAGES = clang libclang-rt-14-dev
 
-.PHONY: deps configure build docs demo test test-minimal test-sanitize bench clean
+.PHONY: deps configure build docs demo test test-minimal test-sanitize test-threads bench clean
 
 deps:
 	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
@@ -59,6 +59,23 @@ test-sanitize: deps
 	cmake --build $(BUILD)-sanitize -j $(JOBS)
 	cd $(BUILD)-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:abort_on_error=1 ctest --output-on-failure -j $(JOBS) -E consumer_project
+
+# The threaded code under ThreadSanitizer (clang): the fork-join pair, the
+# paired search and the race, the gap closer's columns on two threads, bench
+# workers and a plan on four threads. Not part of `make test` (the build
+# takes about 15 minutes on 2 cores).
+THREAD_TESTS = ForkJoin.*:Threads.*:SearchRace.*:GapClosing.OnTwoThreads*:GapClosing.AStartTreeInTheGoalRegion*
+test-threads: deps
+	@./scripts/install-deps.sh $(SANITIZE_PACKAGES)
+	cmake -S . -B $(BUILD)-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DKINOATLAS_TSAN=ON \
+	      -DKINOATLAS_WITH_OMPL=OFF -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_WITH_PYTHON=OFF
+	cmake --build $(BUILD)-tsan -j $(JOBS) --target test_fork_join test_planner test_gap_closing kinoatlas_cli
+	for t in test_fork_join test_planner test_gap_closing; do \
+	  TSAN_OPTIONS=halt_on_error=1 $(BUILD)-tsan/tests/$$t --gtest_filter='$(THREAD_TESTS)' || exit 1; done
+	TSAN_OPTIONS=halt_on_error=1 $(BUILD)-tsan/kinoatlas bench problems/pendulum_swing_up.yaml --seeds 1-4 --jobs 2 \
+	      --planners atlas-rrt --time-limit 60 >/dev/null
+	TSAN_OPTIONS=halt_on_error=1 $(BUILD)-tsan/kinoatlas plan problems/five_bar_throw.yaml --threads 4 --seed 3 \
+	      --out $(BUILD)-tsan/throw_4_threads.json
 
 bench: build
 	$(BUILD)/bench/bench_kernels
