@@ -333,16 +333,20 @@ class ProgressReports {
   template <class Fill>
   bool stopped(const Fill& fill) {
     if (cancelled_ || !control_.progress) return cancelled_;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double elapsed = seconds();
     if (elapsed < next_) return false;
     stats_.planning_time_s = stats_.cpu_time_s = elapsed;
     fill(stats_);
     cancelled_ = !control_.progress(stats_);
-    next_ = elapsed + control_.progress_interval;
+    // Counting a planner's nodes walks its whole graph: at most a tenth of
+    // the time goes to the reports, however large the graph.
+    const double now = seconds();
+    next_ = now + std::max(control_.progress_interval, 9.0 * (now - elapsed));
     return cancelled_;
   }
 
  private:
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
   const PlanControl& control_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   double next_;
