@@ -162,6 +162,20 @@ struct ThrowSpace {
   const Problem p = shipped_problem("five_bar_throw");
   const StateManifold manifold{p.model, p.avoidance};
   const StateMetric metric{manifold};
+
+  // A state near the start: configuration spread and rate about `speed`.
+  VecX random_state(std::mt19937& rng, double spread, double speed) const {
+    const VecX q = testing::random_configuration(p.model, p.start_q, rng, spread);
+    return manifold.compose(q, testing::random_tangent_velocity(p.model, q, rng, speed), 1.0);
+  }
+  // `tree` filled with n random states (spread 1.5, 8 rad/s), also into `states`.
+  void fill(MotionTree& tree, int n, std::mt19937& rng, std::vector<VecX>& states) const {
+    const VecX no_action = VecX::Zero(p.model.na());
+    for (int i = 0; i < n; ++i) {
+      states.push_back(random_state(rng, 1.5, 8.0));
+      tree.add(states.back(), -1, i == 0 ? -1 : 0, no_action, 0.0);
+    }
+  }
 };
 
 TEST(MotionTree, NearestIsTheMetricsNearestNode) {
@@ -170,18 +184,10 @@ TEST(MotionTree, NearestIsTheMetricsNearestNode) {
   MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
   std::mt19937 rng(11);
   std::vector<VecX> states;
-  const VecX no_action = VecX::Zero(p.model.na());
-  for (int i = 0; i < 1500; ++i) {
-    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 1.5);
-    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 8.0);
-    states.push_back(manifold.compose(q, v, 1.0));
-    tree.add(states.back(), -1, i == 0 ? -1 : 0, no_action, 0.0);
-  }
+  space.fill(tree, 1500, rng, states);
   int misses = 0;
   for (int k = 0; k < 200; ++k) {
-    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 1.5);
-    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 8.0);
-    const VecX target = manifold.compose(q, v, 1.0);
+    const VecX target = space.random_state(rng, 1.5, 8.0);
     int best = 0;
     for (int i = 1; i < static_cast<int>(states.size()); ++i)
       if (metric.distance(states[i], target) < metric.distance(states[best], target)) best = i;
@@ -204,17 +210,9 @@ TEST(MotionTree, NearestInABigTreeIsWithinTheApproximationsBound) {
   MotionTree tree(metric, +1, manifold.ambient_dim(), p.model.na());
   std::mt19937 rng(13);
   std::vector<VecX> states;
-  const VecX no_action = VecX::Zero(p.model.na());
-  for (int i = 0; i < 12000; ++i) {
-    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 1.5);
-    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 8.0);
-    states.push_back(manifold.compose(q, v, 1.0));
-    tree.add(states.back(), -1, i == 0 ? -1 : 0, no_action, 0.0);
-  }
+  space.fill(tree, 12000, rng, states);
   for (int k = 0; k < 100; ++k) {
-    const VecX q = testing::random_configuration(p.model, p.start_q, rng, 3.0);
-    const VecX v = testing::random_tangent_velocity(p.model, q, rng, 16.0);
-    const VecX target = manifold.compose(q, v, 1.0);
+    const VecX target = space.random_state(rng, 3.0, 16.0);
     double best = std::numeric_limits<double>::infinity();
     for (const VecX& s : states) best = std::min(best, metric.distance(s, target));
     EXPECT_LE(metric.distance(states[tree.nearest(target)], target), std::sqrt(2.0) * 1.05 * best) << k;
@@ -237,8 +235,7 @@ TEST(MotionTree, HasChildNearIsThatOfTheParentsOwnChildren) {
     if (i % 5 == 4) {
       x = states[std::uniform_int_distribution<int>(0, i - 1)(rng)];
     } else {
-      const VecX q = testing::random_configuration(p.model, p.start_q, rng, 0.3);
-      x = manifold.compose(q, testing::random_tangent_velocity(p.model, q, rng, 1.0), 1.0);
+      x = space.random_state(rng, 0.3, 1.0);
     }
     states.push_back(x);
     parents.push_back(parent);
