@@ -119,8 +119,17 @@ void bind_trajectory(py::module_& m) {
       .def_property_readonly("stats", [](const TrajectoryFile& f) -> py::object {
         return f.stats ? py::object(stats_dict(*f.stats)) : py::none();
       });
-  m.def("read_trajectory", &read_trajectory_file, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
-        "Reads a plan, simulation or tracking file (kinoatlas.trajectory.v1).");
+  m.def(
+      "read_trajectory",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        // Ctrl-C ends a long read with KeyboardInterrupt.
+        return read_trajectory_file(path, [] {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        });
+      },
+      py::arg("path"), "Reads a plan, simulation or tracking file (kinoatlas.trajectory.v1).");
 }
 
 }  // namespace kinoatlas::python

@@ -335,6 +335,54 @@ TEST(TrajectoryFile, FieldsOfTheWrongKindAreInputErrorsNamingThem) {
   EXPECT_THROW(parse_trajectory_file("{\"format\": \"kinoatlas.trajectory.v1\", \"t\": 1e400}", "x.json"), InputError);
 }
 
+TEST(TrajectoryFile, SamplesAreReadAsTheParserReachesThemInAnyKeyOrder) {
+  const std::string good = plan_json(plan(shipped_problem("pendulum_swing_up")));
+  const TrajectoryFile expected = parse_trajectory_file(good, "good.json");
+  // The samples ahead of the names that give their lengths, and "samples"
+  // keys below the top level (kept in the document, not streamed).
+  nlohmann::json doc = nlohmann::json::parse(good);
+  const nlohmann::json samples = doc["samples"];
+  doc.erase("samples");
+  doc["stats"]["samples"] = nlohmann::json::array({1, 2});
+  const std::string body = doc.dump();
+  const std::string first =
+      "{\"samples\": " + samples.dump() + ", \"extra\": {\"samples\": [[1], {}]}, " + body.substr(1);
+  const TrajectoryFile read = parse_trajectory_file(first, "first.json");
+  EXPECT_EQ(testing::trajectory_values(read.trajectory), testing::trajectory_values(expected.trajectory));
+  ASSERT_TRUE(read.trajectory.junction && expected.trajectory.junction);
+  EXPECT_EQ(read.trajectory.junction->index, expected.trajectory.junction->index);
+
+  auto field_of = [](const std::string& text) {
+    try {
+      parse_trajectory_file(text, "bad.json");
+    } catch (const InputError& e) {
+      return e.field();
+    }
+    return std::string("(accepted)");
+  };
+  nlohmann::json bad = samples;
+  bad[2]["u"].push_back(0.0);  // one action too many, seen once the names are read
+  EXPECT_EQ(field_of("{\"samples\": " + bad.dump() + ", " + body.substr(1)), "samples[2].u");
+  bad = samples;
+  bad[1] = 3;
+  EXPECT_EQ(field_of("{\"samples\": " + bad.dump() + ", " + body.substr(1)), "samples[1]");
+  const std::string twice = "{\"t\": 0, \"t\": 1, \"q\": [0], \"v\": [0], \"u\": [0]}";
+  EXPECT_EQ(field_of("{\"samples\": [" + twice + "], " + body.substr(1)), "t");  // duplicate key
+  EXPECT_EQ(field_of("{\"samples\": [], \"samples\": [], " + body.substr(1)), "samples");
+  EXPECT_EQ(field_of("{\"samples\": 7, " + body.substr(1)), "samples");
+  EXPECT_EQ(field_of("{\"samples\": [[[{\"t\": 1e400}]]], " + body.substr(1)), "(syntax)");
+}
+
+TEST(TrajectoryFile, APollThatThrowsEndsTheRead) {
+  const std::string text = plan_json(plan(shipped_problem("pendulum_swing_up")));
+  const std::size_t samples = parse_trajectory_file(text, "t.json").trajectory.samples.size();
+  int polls = 0;
+  parse_trajectory_file(text, "t.json", [&] { ++polls; });
+  EXPECT_EQ(polls, static_cast<int>((samples + 999) / 1000));  // every thousand samples, from the first
+  struct Stop {};
+  EXPECT_THROW(parse_trajectory_file(text, "t.json", [] { throw Stop{}; }), Stop);
+}
+
 TEST(PlanControl, AProgressCallbackOrAStopTokenCancelsThePlan) {
   Problem p = shipped_problem("five_bar_throw");
   p.goal_tolerance = 1e-9;         // never reached

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 namespace kinoatlas::detail {
@@ -77,8 +78,13 @@ const json& JsonFields::array(const json& obj, const std::string& key, const std
 }
 
 VecX JsonFields::vector(const json& obj, const std::string& key, const std::string& field, std::size_t size) const {
+  if (array(obj, key, field).size() != size) fail(field, fmt::format("expected a list of {} numbers", size));
+  return vector(obj, key, field);
+}
+
+VecX JsonFields::vector(const json& obj, const std::string& key, const std::string& field) const {
   const json& j = array(obj, key, field);
-  if (j.size() != size) fail(field, fmt::format("expected a list of {} numbers", size));
+  const std::size_t size = j.size();
   VecX x(static_cast<Eigen::Index>(size));
   for (std::size_t i = 0; i < size; ++i) {
     if (!j[i].is_number()) fail(field, "expected numbers");
@@ -187,18 +193,148 @@ class DomWithoutDuplicateKeys : public nlohmann::detail::json_sax_dom_parser<jso
   std::vector<std::set<std::string>> keys_;
 };
 
-}  // namespace
+// Routes the parser's events to the document's builder, except inside the
+// top-level array `streamed`: each of its elements is built alone, handed
+// over and dropped, and the document keeps an empty array in its place.
+class StreamingDom {
+ public:
+  StreamingDom(json& result, const std::string& name, std::string_view streamed, const ElementReader& element)
+      : name_(name), streamed_(streamed), element_reader_(element), document_(result, name) {}
 
-json parse_json_text(const std::string& text, const std::string& name) {
+  bool null() {
+    return value([](auto& d) { return d.null(); });
+  }
+  bool boolean(bool v) {
+    return value([&](auto& d) { return d.boolean(v); });
+  }
+  bool number_integer(json::number_integer_t v) {
+    return value([&](auto& d) { return d.number_integer(v); });
+  }
+  bool number_unsigned(json::number_unsigned_t v) {
+    return value([&](auto& d) { return d.number_unsigned(v); });
+  }
+  bool number_float(json::number_float_t v, const std::string& s) {
+    return value([&](auto& d) { return d.number_float(v, s); });
+  }
+  bool string(std::string& v) {
+    return value([&](auto& d) { return d.string(v); });
+  }
+  bool binary(json::binary_t& v) {
+    return value([&](auto& d) { return d.binary(v); });
+  }
+  bool start_object(std::size_t n) {
+    return open([&](auto& d) { return d.start_object(n); });
+  }
+  bool start_array(std::size_t n) {
+    if (!in_stream_ && depth_ == 1 && next_is_streamed_) {  // the streamed array itself
+      next_is_streamed_ = false;
+      in_stream_ = true;
+      ++depth_;
+      return document_.start_array(0);
+    }
+    return open([&](auto& d) { return d.start_array(n); });
+  }
+  bool end_object() {
+    return close([](auto& d) { return d.end_object(); });
+  }
+  bool end_array() {
+    if (in_stream_ && !element_) {  // the streamed array ends
+      in_stream_ = false;
+      --depth_;
+      return document_.end_array();
+    }
+    return close([](auto& d) { return d.end_array(); });
+  }
+  bool key(std::string& k) {
+    if (element_) return element_->key(k);
+    next_is_streamed_ = depth_ == 1 && k == streamed_;
+    return document_.key(k);
+  }
+  template <class Exception>
+  bool parse_error(std::size_t position, const std::string& token, const Exception& e) {
+    return document_.parse_error(position, token, e);  // throws e
+  }
+
+ private:
+  // Events for the current element while one is being built, else for the
+  // document; a scalar element is whole at once.
+  template <class Event>
+  bool value(Event event) {
+    if (!in_stream_) {
+      next_is_streamed_ = false;
+      return event(document_);
+    }
+    if (!element_) begin_element();
+    const bool ok = event(*element_);
+    if (element_depth_ == 0) end_element();
+    return ok;
+  }
+  template <class Event>
+  bool open(Event event) {
+    if (!in_stream_) {
+      next_is_streamed_ = false;
+      ++depth_;
+      return event(document_);
+    }
+    if (!element_) begin_element();
+    ++element_depth_;
+    return event(*element_);
+  }
+  template <class Event>
+  bool close(Event event) {
+    if (!in_stream_) {
+      --depth_;
+      return event(document_);
+    }
+    const bool ok = event(*element_);
+    if (--element_depth_ == 0) end_element();
+    return ok;
+  }
+  void begin_element() {
+    element_value_ = json();
+    element_.emplace(element_value_, name_);
+  }
+  void end_element() {
+    element_.reset();
+    element_reader_(element_value_);
+  }
+
+  const std::string& name_;
+  std::string_view streamed_;
+  const ElementReader& element_reader_;
+  DomWithoutDuplicateKeys document_;
+  int depth_ = 0;                  // of the document's open objects and arrays
+  bool next_is_streamed_ = false;  // the last key read was `streamed`, at the top level
+  bool in_stream_ = false;
+  std::optional<DomWithoutDuplicateKeys> element_;
+  json element_value_;
+  int element_depth_ = 0;
+};
+
+template <class Handler>
+json parse_with(const std::string& text, const std::string& name, Handler& handler, json& result) {
   require_utf8(text, name);
-  json result;
-  DomWithoutDuplicateKeys dom(result, name);
   try {
-    json::sax_parse(text, &dom);
+    json::sax_parse(text, &handler);
   } catch (const json::exception& e) {
     throw InputError(name, 0, "(syntax)", e.what());
   }
-  return result;
+  return std::move(result);
+}
+
+}  // namespace
+
+json parse_json_text(const std::string& text, const std::string& name) {
+  json result;
+  DomWithoutDuplicateKeys dom(result, name);
+  return parse_with(text, name, dom, result);
+}
+
+json parse_json_text(const std::string& text, const std::string& name, std::string_view streamed,
+                     const ElementReader& element) {
+  json result;
+  StreamingDom dom(result, name, streamed, element);
+  return parse_with(text, name, dom, result);
 }
 
 }  // namespace kinoatlas::detail

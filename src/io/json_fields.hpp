@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace kinoatlas::detail {
@@ -28,6 +30,7 @@ class JsonFields {
   std::vector<std::string> names(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
   const nlohmann::json& array(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
   VecX vector(const nlohmann::json& obj, const std::string& key, const std::string& field, std::size_t size) const;
+  VecX vector(const nlohmann::json& obj, const std::string& key, const std::string& field) const;  // any length
 
  private:
   const nlohmann::json& entry(const nlohmann::json& obj, const std::string& key, const std::string& field) const;
@@ -42,5 +45,12 @@ PlannerStats read_stats_json(const JsonFields& in, const nlohmann::json& stats, 
 // Parses JSON; a syntax error, a number beyond double, text that is not
 // UTF-8 or a duplicate key becomes InputError.
 nlohmann::json parse_json_text(const std::string& text, const std::string& name);
+// The same, handing each element of the top-level array `streamed` to
+// `element` as soon as it is parsed and keeping an empty array in its
+// place: a file of a million samples never stands whole in memory as a
+// document. Whatever `element` throws ends the parse.
+using ElementReader = std::function<void(const nlohmann::json&)>;
+nlohmann::json parse_json_text(const std::string& text, const std::string& name, std::string_view streamed,
+                               const ElementReader& element);
 
 }  // namespace kinoatlas::detail

@@ -9,7 +9,9 @@
 
 #include <cmath>
 #include <sstream>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 namespace kinoatlas {
 
@@ -141,66 +143,85 @@ void write_trajectory_csv(const Trajectory& trajectory, const std::string& path)
 
 namespace {
 
-// Reads a parsed document in stages; every field's type is checked.
+// Reads a trajectory document in stages; every field's type is checked.
+// The samples are read one by one as the parser reaches them (the
+// document never holds them all), so their lengths are checked once the
+// names, which may come later in the file, are known.
 class TrajectoryReader {
  public:
-  TrajectoryReader(const json& doc, const std::string& source) : doc_(doc), source_(source), in_(source) {}
+  TrajectoryReader(const std::string& source, const std::function<void()>& poll)
+      : source_(source), in_(source), poll_(poll) {}
 
-  TrajectoryFile read() {
-    if (!doc_.is_object() || !doc_.contains("format") || doc_["format"] != kTrajectoryFormat)
+  TrajectoryFile read(const std::string& text) {
+    const json doc = detail::parse_json_text(text, source_, "samples", [this](const json& js) { read_sample(js); });
+    if (!doc.is_object() || !doc.contains("format") || doc["format"] != kTrajectoryFormat)
       in_.fail("format", fmt::format("not a {} file", kTrajectoryFormat));
     TrajectoryFile file;
     Trajectory& t = file.trajectory;
     t.source = source_;
-    file.success = in_.boolean(doc_, "success", "success");
-    t.model = in_.text(doc_, "model", "model");
-    t.coordinates = in_.names(doc_, "coordinates", "coordinates");
-    t.actuated = in_.names(doc_, "actuated", "actuated");
-    read_samples(t);
-    read_junction(t);
-    if (doc_.contains("message") && !doc_["message"].is_null()) file.message = in_.text(doc_, "message", "message");
-    if (doc_.contains("stats") && doc_["stats"].is_object())
-      file.stats = detail::read_stats_json(in_, doc_["stats"], "stats");
+    file.success = in_.boolean(doc, "success", "success");
+    t.model = in_.text(doc, "model", "model");
+    t.coordinates = in_.names(doc, "coordinates", "coordinates");
+    t.actuated = in_.names(doc, "actuated", "actuated");
+    in_.array(doc, "samples", "samples");
+    check_lengths(t.coordinates.size(), t.actuated.size());
+    t.samples = std::move(samples_);
+    read_junction(doc, t);
+    if (doc.contains("message") && !doc["message"].is_null()) file.message = in_.text(doc, "message", "message");
+    if (doc.contains("stats") && doc["stats"].is_object())
+      file.stats = detail::read_stats_json(in_, doc["stats"], "stats");
     return file;
   }
 
  private:
-  void read_samples(Trajectory& t) const;
-  void read_junction(Trajectory& t) const;
+  void read_sample(const json& js);
+  void check_lengths(std::size_t nq, std::size_t na) const;
+  void read_junction(const json& doc, Trajectory& t) const;
 
-  const json& doc_;
   std::string source_;
   detail::JsonFields in_;
+  const std::function<void()>& poll_;
+  std::vector<Sample> samples_;
 };
 
-void TrajectoryReader::read_samples(Trajectory& t) const {
-  const json& samples = in_.array(doc_, "samples", "samples");
-  const std::size_t nq = t.coordinates.size(), na = t.actuated.size();
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const json& js = samples[i];
-    const std::string field = fmt::format("samples[{}]", i);
-    if (!js.is_object()) in_.fail(field, "expected an object with t, q, v, u");
-    Sample s;
-    s.t = in_.number(js, "t", field + ".t");
-    s.q = in_.vector(js, "q", field + ".q", nq);
-    s.v = in_.vector(js, "v", field + ".v", nq);
-    s.u = in_.vector(js, "u", field + ".u", na);
-    if (js.contains("b")) s.b = in_.number(js, "b", field + ".b");
-    if (s.t < 0.0 || s.t > kMaxTrajectoryTime)
-      in_.fail(field + ".t", fmt::format("must be in [0, {:g}] s", kMaxTrajectoryTime));
-    for (const auto& [values, key] : {std::pair{&s.q, ".q"}, std::pair{&s.v, ".v"}, std::pair{&s.u, ".u"}})
-      if (!(values->array().abs() <= kMaxTrajectoryValue).all())
-        in_.fail(field + key, fmt::format("values must be within +-{:g}", kMaxTrajectoryValue));
-    if (s.b && std::abs(*s.b) > kMaxTrajectoryValue)
-      in_.fail(field + ".b", fmt::format("must be within +-{:g}", kMaxTrajectoryValue));
-    if (!t.samples.empty() && s.t < t.samples.back().t) in_.fail(field + ".t", "times must not decrease");
-    t.samples.push_back(std::move(s));
+// Between polls: a fraction of a millisecond of reading.
+constexpr std::size_t kSamplesPerPoll = 1000;
+
+void TrajectoryReader::read_sample(const json& js) {
+  const std::size_t i = samples_.size();
+  if (poll_ && i % kSamplesPerPoll == 0) poll_();
+  const std::string field = fmt::format("samples[{}]", i);
+  if (!js.is_object()) in_.fail(field, "expected an object with t, q, v, u");
+  Sample s;
+  s.t = in_.number(js, "t", field + ".t");
+  s.q = in_.vector(js, "q", field + ".q");
+  s.v = in_.vector(js, "v", field + ".v");
+  s.u = in_.vector(js, "u", field + ".u");
+  if (js.contains("b")) s.b = in_.number(js, "b", field + ".b");
+  if (s.t < 0.0 || s.t > kMaxTrajectoryTime)
+    in_.fail(field + ".t", fmt::format("must be in [0, {:g}] s", kMaxTrajectoryTime));
+  for (const auto& [values, key] : {std::pair{&s.q, ".q"}, std::pair{&s.v, ".v"}, std::pair{&s.u, ".u"}})
+    if (!(values->array().abs() <= kMaxTrajectoryValue).all())
+      in_.fail(field + key, fmt::format("values must be within +-{:g}", kMaxTrajectoryValue));
+  if (s.b && std::abs(*s.b) > kMaxTrajectoryValue)
+    in_.fail(field + ".b", fmt::format("must be within +-{:g}", kMaxTrajectoryValue));
+  if (!samples_.empty() && s.t < samples_.back().t) in_.fail(field + ".t", "times must not decrease");
+  samples_.push_back(std::move(s));
+}
+
+void TrajectoryReader::check_lengths(std::size_t nq, std::size_t na) const {
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const Sample& s = samples_[i];
+    for (const auto& [values, key, size] :
+         {std::tuple{&s.q, ".q", nq}, std::tuple{&s.v, ".v", nq}, std::tuple{&s.u, ".u", na}})
+      if (static_cast<std::size_t>(values->size()) != size)
+        in_.fail(fmt::format("samples[{}]{}", i, key), fmt::format("expected a list of {} numbers", size));
   }
 }
 
-void TrajectoryReader::read_junction(Trajectory& t) const {
-  if (!doc_.contains("junction") || doc_["junction"].is_null()) return;
-  const json& j = doc_["junction"];
+void TrajectoryReader::read_junction(const json& doc, Trajectory& t) const {
+  if (!doc.contains("junction") || doc["junction"].is_null()) return;
+  const json& j = doc["junction"];
   if (!j.is_object()) in_.fail("junction", "expected an object with index and gap, or null");
   Junction junction;
   junction.index = in_.integer(j, "index", "junction.index");
@@ -213,12 +234,13 @@ void TrajectoryReader::read_junction(Trajectory& t) const {
 
 }  // namespace
 
-TrajectoryFile parse_trajectory_file(const std::string& text, const std::string& name) {
-  return TrajectoryReader(detail::parse_json_text(text, name), name).read();
+TrajectoryFile parse_trajectory_file(const std::string& text, const std::string& name,
+                                     const std::function<void()>& poll) {
+  return TrajectoryReader(name, poll).read(text);
 }
 
-TrajectoryFile read_trajectory_file(const std::string& path) {
-  return parse_trajectory_file(detail::read_input_file(path), path);
+TrajectoryFile read_trajectory_file(const std::string& path, const std::function<void()>& poll) {
+  return parse_trajectory_file(detail::read_input_file(path), path, poll);
 }
 
 }  // namespace kinoatlas

@@ -196,6 +196,24 @@ def test_ctrl_c_stops_a_plan(planner):
     assert time.monotonic() - start < 5.0
 
 
+def test_ctrl_c_stops_a_long_read(tmp_path):
+    # A file of 400,000 samples takes seconds to read; Ctrl-C early in the
+    # read ends it long before it would have returned.
+    path = tmp_path / "long.json"
+    sample = '{"t": 0, "q": [0], "v": [0], "u": [0]}'
+    path.write_text('{"format": "kinoatlas.trajectory.v1", "success": true, "model": "m", "coordinates": ["a"], '
+                    '"actuated": ["a"], "samples": [' + ",".join([sample] * 400000) + "]}")
+    start = time.monotonic()
+    assert len(ka.read_trajectory(str(path)).trajectory) == 400000
+    whole = time.monotonic() - start
+    timer = threading.Timer(whole / 10, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ka.read_trajectory(str(path))
+    assert time.monotonic() - start < whole / 2
+
+
 EXIT_DURING_PLAN = """
 import sys, threading, time
 import kinoatlas as ka

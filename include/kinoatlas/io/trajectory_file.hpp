@@ -10,6 +10,7 @@
 #include <kinoatlas/planning/plan_result.hpp>
 #include <kinoatlas/trajectory/simulate.hpp>
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -45,8 +46,12 @@ std::string trajectory_csv(const Trajectory& trajectory);
 void write_trajectory_csv(const Trajectory& trajectory, const std::string& path);
 
 /// Throws InputError naming the file (and the field) when it cannot be read
-/// or is not a valid v1 trajectory.
-TrajectoryFile read_trajectory_file(const std::string& path);
-TrajectoryFile parse_trajectory_file(const std::string& json_text, const std::string& name);
+/// or is not a valid v1 trajectory. Time and memory are linear in the
+/// file's size (the samples are read as the parser reaches them). `poll`,
+/// when given, is called every thousand samples: whatever it throws ends
+/// the read (Python's Ctrl-C does).
+TrajectoryFile read_trajectory_file(const std::string& path, const std::function<void()>& poll = {});
+TrajectoryFile parse_trajectory_file(const std::string& json_text, const std::string& name,
+                                     const std::function<void()>& poll = {});
 
 }  // namespace kinoatlas
