@@ -175,6 +175,39 @@ TEST(ProblemFiles, AModelTooLargeToPlanIsRefusedWithItsBound) {
   }
 }
 
+TEST(ProblemFiles, ALinkWithMoreShapesThanItsBoundIsRefusedInFilesAndInCode) {
+  // The pendulum's link with n capsules (each pair of one link's shapes is
+  // visited by a clearance query).
+  const std::string model = testing::read_text(testing::source_path("models/pendulum.yaml"));
+  auto with_shapes = [&](int n) {
+    std::string shapes = "\n    shapes:";
+    for (int i = 0; i < n; ++i) shapes += "\n      - {shape: capsule, from: [0, 0], to: [1, 0], radius: 0.01}";
+    const std::string::size_type at = model.find("    inertia:");
+    const std::string::size_type end = model.find('\n', at);
+    return model.substr(0, end) + shapes + model.substr(end);
+  };
+  ASSERT_NE(model.find("    inertia:"), std::string::npos);
+  Model fits = parse_model(with_shapes(kMaxLinkShapes), "m.yaml");
+  try {
+    parse_model(with_shapes(kMaxLinkShapes + 1), "m.yaml");
+    ADD_FAILURE() << "a link of " << kMaxLinkShapes + 1 << " shapes was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.field().find("shapes"), std::string::npos) << e.what();
+    EXPECT_GT(e.line(), 0);
+  }
+  Problem p = load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  p.model = fits;
+  EXPECT_NO_THROW(validate_problem(p));
+  p.model.links.back().shapes.push_back(p.model.links.back().shapes.front());
+  try {
+    validate_problem(p);
+    ADD_FAILURE() << "a link of " << kMaxLinkShapes + 1 << " shapes was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "model");
+    EXPECT_NE(std::string(e.what()).find(std::to_string(kMaxLinkShapes)), std::string::npos) << e.what();
+  }
+}
+
 TEST(ProblemFiles, CheckRejectsATrajectoryOfAnotherModel) {
   std::string err;
   const std::string swing = testing::test_dir() + "/pendulum_swing.json";

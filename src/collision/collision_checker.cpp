@@ -109,11 +109,15 @@ struct CollisionChecker::Impl {
     return walk.point_rate.norm() + std::abs(walk.angular_rate) * reach[link];
   }
 
-  // Link frames at q into the shapes' transforms; the tree refitted.
+  // Link frames at q into the shapes' transforms (one walk a link: a link's
+  // shapes are consecutive); the tree refitted.
   void place(const VecX& q) {
+    int placed = -1;
+    Eigen::Isometry3d frame;
     for (ShapeObject& s : shapes) {
       if (s.entity == 0 || s.entity >= static_cast<int>(model.links.size())) continue;
-      s.object->setTransform(link_frame(s.entity, q) * s.local);
+      if (s.entity != placed) frame = link_frame(placed = s.entity, q);
+      s.object->setTransform(frame * s.local);
       s.object->computeAABB();
     }
     link_manager.update();

@@ -199,6 +199,8 @@ class ModelReader {
     if (!shapes) return;
     const std::string list = sub_field(field, "shapes");
     in_.require_sequence(shapes, list);
+    if (shapes.size() > static_cast<std::size_t>(kMaxLinkShapes))
+      in_.fail(shapes, list, fmt::format("{} shapes, more than the {} a link may have", shapes.size(), kMaxLinkShapes));
     const detail::PointReader at = [&](const YAML::Node& node, const std::string& f) {
       if (node.IsScalar()) return point(node, link, f);
       return detail::read_vec3(in_, node, f);

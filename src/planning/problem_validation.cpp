@@ -131,6 +131,10 @@ void validate_problem(const Problem& p, const FieldLines& lines) {
     c.fail("model", fmt::format("{} joint coordinates, more than the {} a planned model may have (each extension "
                                 "costs O(n^3): docs/PROBLEM_FORMAT.md)",
                                 p.model.nq(), kMaxPlanningJoints));
+  for (const Link& link : p.model.links)
+    if (link.shapes.size() > static_cast<std::size_t>(kMaxLinkShapes))
+      c.fail("model", fmt::format("link '{}' has {} shapes, more than the {} a link may have", link.name,
+                                  link.shapes.size(), kMaxLinkShapes));
   c.work_cell();
   c.state(p.start_q, p.start_v, "start");
   c.state(p.goal_q, p.goal_v, "goal");

@@ -22,10 +22,13 @@ import argparse
 import concurrent.futures
 import hashlib
 import json
+import math
 import os
 import random
 import re
 import shutil
+import signal
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -42,12 +45,22 @@ HOSTILE_OPTIONS = ["0", "-1", "-5", "1e308", "1e-300", "1e-9", "nan", "inf", "-i
                    "18446744073709551616", "9223372036854775808", "1000000000", "1e6", "3,4",
                    "1-", "-", "\xff"]
 NON_FINITE = re.compile(rb"(?<![A-Za-z0-9_])[-+]?(nan|inf|infinity)(?![A-Za-z0-9_])", re.IGNORECASE)
+# Library code a page embeds (the 3-D page: Debian's three.js), whose own
+# words "NaN" and "Infinity" are no output of ours.
+EMBEDDED = [p for p in ("/usr/share/javascript/three/three.min.js",
+                        "/usr/share/javascript/three/examples/js/controls/OrbitControls.js") if os.path.exists(p)]
 NUMBER = re.compile(rb"(?<![\w.])-?\d+(\.\d+)?([eE][-+]?\d+)?(?![\w.])")
 
-MODELS = {"pendulum": "pendulum_swing_up", "four_bar": "four_bar_lift", "five_bar": "five_bar_throw"}
+# Every shipped task and its model: planar and spatial, one with an
+# obstacle, one whose states are given in task space (the Delta's).
+TASKS = {"pendulum_swing_up": "pendulum", "four_bar_lift": "four_bar", "five_bar_throw": "five_bar",
+         "five_bar_throw_obstacle": "five_bar", "three_rrr_move": "three_rrr", "delta_pick_place": "delta"}
+# The tasks whose trajectory is a plan (a junction, statistics), with its
+# seed; the others' is a short motion from the start state, which a slow
+# build (the sanitizers) makes quickly too.
+PLANNED = {"pendulum_swing_up": "1", "four_bar_lift": "2"}
 PLAN_LIMIT = "0.5"
-# docs/REFERENCE_TASKS.md, "The five-bar throw"
-FIVE_BAR_START = "1.4883902277104415,0.4671745577216398,2.3653051746204135,0.3390449936962651,1.6232703534308268"
+SIGNALS = [signal.SIGINT, signal.SIGTERM]
 
 
 @dataclass
@@ -57,6 +70,7 @@ class Case:
     files: dict                      # relative path -> bytes, written into the case directory
     mutated: list                    # the files (or "command line") an error may name
     detail: str = ""
+    signal: tuple = ()               # (signal, seconds after the start) sent to the run
 
 
 # ---- text mutations (YAML and JSON alike) -----------------------------------
@@ -71,7 +85,7 @@ def mutate_text(text, rng):
     content = [i for i, l in enumerate(lines) if l.strip() and not l.strip().startswith(b"#")]
     kind = rng.choice(["delete", "duplicate", "number", "number", "number", "structure", "key_seq",
                        "utf8", "noise", "truncate", "document", "alias", "swap", "indent", "rename",
-                       "huge_list", "deep"])
+                       "huge_list", "deep", "many_items"])
     i = rng.choice(content) if content else 0
     if kind == "delete":
         del lines[i]
@@ -129,6 +143,15 @@ def mutate_text(text, rng):
         line = lines[i]
         if b":" in line:
             lines[i] = line.split(b":", 1)[0] + b": [" + b", ".join([b"1"] * 200000) + b"]"
+    elif kind == "many_items":
+        # A list item (an obstacle, a link, a collision pair) repeated, its
+        # name made unique: large work cells and models, and beyond the bounds.
+        items = [j for j in content if lines[j].lstrip().startswith(b"- ")] or [i]
+        i = rng.choice(items)
+        count = rng.choice([2, 300, 3000, 100001])
+        lines[i:i + 1] = [re.sub(rb"name: *([A-Za-z0-9_]+)", lambda m: m.group(0) + b"_%d" % j, lines[i])
+                          for j in range(count)]
+        return b"\n".join(lines), f"line {i + 1} repeated {count} times"
     elif kind == "deep":
         line = lines[i]
         if b":" in line:
@@ -171,7 +194,7 @@ def mutate_json(doc, rng):
         parent[key] = "@@RAW@@"
     elif kind == "samples" and "samples" in doc and doc["samples"]:
         samples = doc["samples"]
-        op = rng.choice(["empty", "one", "reverse", "repeat", "zero_time", "far"])
+        op = rng.choice(["empty", "one", "reverse", "repeat", "zero_time", "far", "dense"])
         if op == "empty":
             doc["samples"] = []
         elif op == "one":
@@ -185,6 +208,10 @@ def mutate_json(doc, rng):
                 s["t"] = 0.0
         elif op == "far":
             samples[-1]["t"] = rng.choice([4e5, 1e9, 1e300])
+        elif op == "dense":  # a long file: 50,000 samples over the same motion
+            k = max(1, 50000 // len(samples))
+            doc["samples"] = [dict(a, t=a["t"] + (b["t"] - a["t"]) * j / k)
+                              for a, b in zip(samples, samples[1:]) for j in range(k)] + samples[-1:]
         kind = "samples " + op
     elif kind == "junction":
         doc["junction"] = rng.choice([{"index": "3"}, {"index": 0}, {"index": -1, "gap": 0},
@@ -211,7 +238,7 @@ def mutate_json(doc, rng):
 # ---- the cases ---------------------------------------------------------------
 
 class Corpus:
-    """The shipped inputs and a planned trajectory for each problem."""
+    """The shipped inputs, a trajectory and bench records of each task."""
 
     def __init__(self, cli, source, scratch):
         self.cli = cli
@@ -220,46 +247,53 @@ class Corpus:
             for name in sorted(os.listdir(os.path.join(source, sub))):
                 with open(os.path.join(source, sub, name), "rb") as f:
                     self.files[f"{sub}/{name}"] = f.read()
-        # A plan of the pendulum and of the four-bar (junction, statistics)
-        # and a short motion of the five-bar, which a slow build (the
-        # sanitizers) makes quickly too.
-        self.plans = {}
-        for model, problem in MODELS.items():
-            out = os.path.join(scratch, f"{problem}.json")
-            if model == "five_bar":
-                command = ["simulate", os.path.join(source, "models", "five_bar.yaml"), "--q", FIVE_BAR_START,
-                           "--u", "4,-3", "--duration", "1", "--out", out]
+        self.plans, self.starts, self.margins = {}, {}, {}
+        for task, model in TASKS.items():
+            problem = os.path.join(source, "problems", task + ".yaml")
+            states = run_cli(cli, ["problem", problem, "--print-states"]).decode()
+            q, v = (re.search(rf"^start:\n  q: \[(.*)\]\n  v: \[(.*)\]", states, re.M).group(g) for g in (1, 2))
+            self.starts[task] = q.replace(" ", "")
+            margin = re.search(rb"^  margin: *([0-9.e-]+)", self.files[f"problems/{task}.yaml"], re.M)
+            self.margins[task] = margin.group(1).decode() if margin else "0.054"  # simulate's default
+            out = os.path.join(scratch, f"{task}.json")
+            if task in PLANNED:
+                run_cli(cli, ["plan", problem, "--quiet", "--out", out, "--seed", PLANNED[task]])
             else:
-                command = ["plan", os.path.join(source, "problems", problem + ".yaml"), "--quiet", "--out", out,
-                           "--seed", "2" if model == "four_bar" else "1"]
-            subprocess.run([cli] + command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                           timeout=600)
+                run_cli(cli, ["simulate", os.path.join(source, "models", model + ".yaml"), "--q", self.starts[task],
+                              "--v", v.replace(" ", ""), "--margin", self.margins[task], "--duration", "0.5",
+                              "--out", out])
             with open(out, "rb") as f:
-                self.plans[model] = f.read()
-            self.files[f"plans/{problem}.json"] = self.plans[model]
+                self.plans[task] = f.read()
+            self.files[f"plans/{task}.json"] = self.plans[task]
             # A bench record, what bench merge reads.
-            records = os.path.join(scratch, "records_" + problem)
+            records = os.path.join(scratch, "records_" + task)
             os.makedirs(records, exist_ok=True)
-            subprocess.run([cli, "bench", os.path.join(source, "problems", problem + ".yaml"), "--seeds", "1-2",
-                            "--time-limit", "0.3", "--jobs", "1", "--save", records], check=True,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=600)
+            run_cli(cli, ["bench", problem, "--seeds", "1-2", "--time-limit", "0.3", "--jobs", "1", "--save", records])
             with open(os.path.join(records, "bench.json"), "rb") as f:
-                self.files[f"records/{problem}/bench.json"] = f.read()
-
-    def start_q(self, model):
-        return ",".join(repr(x) for x in json.loads(self.plans[model])["samples"][0]["q"])
+                self.files[f"records/{task}/bench.json"] = f.read()
 
 
-def commands(corpus, model):
-    """Every command run on the files of one model's task; outputs go to out/."""
-    problem = f"problems/{MODELS[model]}.yaml"
-    plan = f"plans/{MODELS[model]}.json"
+def run_cli(cli, argv):
+    """stdout of a run that exits 0, or 1 (a motion stopped at the margin is written too)."""
+    proc = subprocess.run([cli] + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=600)
+    if proc.returncode not in (0, 1):
+        raise RuntimeError(f"kinoatlas {' '.join(argv)}: {proc.stderr.decode(errors='replace')}")
+    return proc.stdout
+
+
+def commands(corpus, task):
+    """Every command run on the files of one task; outputs go to out/."""
+    model = TASKS[task]
+    problem = f"problems/{task}.yaml"
+    plan = f"plans/{task}.json"
     return [
+        ["problem", problem, "--print-states"],
         ["plan", problem, "--time-limit", PLAN_LIMIT, "--out", "out/plan.json", "--quiet"],
         ["check", problem, plan],
         ["render", problem, plan, "--out", "out/page.html", "--plot", "torques", "--samples", "2000"],
         ["render", problem, plan, "--out", "out/strip.svg", "--frames", "3", "--samples", "2000"],
-        ["simulate", f"models/{model}.yaml", "--q", corpus.start_q(model), "--duration", "0.2",
+        ["simulate", f"models/{model}.yaml", "--q", corpus.starts[task], "--margin", corpus.margins[task],
+         "--duration", "0.2",
          "--out", "out/sim.json", "--csv", "out/sim.csv"],
         ["workspace", f"models/{model}.yaml", "--samples", "2000", "--out", "out/ws.svg"],
         ["track", problem, plan, "--out", "out/track.json"],
@@ -267,7 +301,7 @@ def commands(corpus, model):
         ["bench", problem, "--seeds", "1-2", "--time-limit", "0.3", "--jobs", "1", "--out", "out/bench.json"],
         ["bench", problem, "--seeds", "1-3", "--time-limit", "0.3", "--jobs", "1", "--shard", "2/2",
          "--db", "out/bench.db", "--ompl-log", "out/bench.log"],
-        ["bench", "merge", f"records/{MODELS[model]}", "--out", "out/merged.md", "--db", "out/merged.db"],
+        ["bench", "merge", f"records/{task}", "--out", "out/merged.md", "--db", "out/merged.db"],
     ]
 
 
@@ -277,16 +311,16 @@ def uses(argv, path):
 
 
 def file_case(corpus, rng, n):
-    model = rng.choice(list(MODELS))
+    task = rng.choice(list(TASKS))
     kind = rng.choice(["models", "problems", "plans", "records"])
-    path = {"models": f"models/{model}.yaml", "problems": f"problems/{MODELS[model]}.yaml",
-            "plans": f"plans/{MODELS[model]}.json", "records": f"records/{MODELS[model]}/bench.json"}[kind]
+    path = {"models": f"models/{TASKS[task]}.yaml", "problems": f"problems/{task}.yaml",
+            "plans": f"plans/{task}.json", "records": f"records/{task}/bench.json"}[kind]
     original = corpus.files[path]
     if kind in ("plans", "records") and rng.random() < 0.7:
         text, detail = mutate_json(json.loads(original), rng)
     else:
         text, detail = mutate_text(original, rng)
-    argv = rng.choice([c for c in commands(corpus, model) if uses(c, path)])
+    argv = rng.choice([c for c in commands(corpus, task) if uses(c, path)])
     files = dict(corpus.files)
     files[path] = text
     # A model's error may also surface in the problem that uses it (a start
@@ -296,8 +330,8 @@ def file_case(corpus, rng, n):
 
 
 def option_case(corpus, rng, n):
-    model = rng.choice(list(MODELS))
-    argv = list(rng.choice(commands(corpus, model)))
+    task = rng.choice(list(TASKS))
+    argv = list(rng.choice(commands(corpus, task)))
     options = [i for i, a in enumerate(argv) if a.startswith("--") and i + 1 < len(argv)
                and not argv[i + 1].startswith("--")]
     kind = rng.choice(["value", "value", "value", "out_is_input", "out_nodir", "drop", "unknown", "extra"])
@@ -343,6 +377,58 @@ def option_case(corpus, rng, n):
     return Case(f"case{n}", argv, dict(corpus.files), named, detail)
 
 
+def signal_case(corpus, rng, n):
+    """A command on unmutated files, interrupted at a random moment: it dies
+    by the signal or finishes, and leaves either the file that was there
+    before or a whole new one, never a part or a temporary."""
+    task = rng.choice(list(TASKS))
+    argv = list(rng.choice([c for c in commands(corpus, task) if "--out" in c]))
+    if argv[0] == "plan":
+        argv[argv.index("--time-limit") + 1] = "3"
+    elif argv[0] == "simulate":
+        argv[argv.index("--duration") + 1] = "20"
+    files = dict(corpus.files)
+    for out in outputs(argv):
+        if out.endswith(".json"):
+            files[out] = OLD_OUTPUT
+    sig = rng.choice(SIGNALS)
+    delay = round(math.exp(rng.uniform(math.log(0.002), math.log(1.0))), 4)  # as likely early as late
+    return Case(f"case{n}", argv, files, ["command line"], f"{signal.Signals(sig).name} after {delay} s",
+                (sig, delay))
+
+
+OLD_OUTPUT = b"{\"old\": true}\n"
+OUTPUT_OPTIONS = ("--out", "--csv", "--db", "--ompl-log")
+
+
+def outputs(argv):
+    named = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a in OUTPUT_OPTIONS]
+    # render --plot KIND writes KIND.svg beside the page
+    return named + [os.path.join(os.path.dirname(argv[argv.index("--out") + 1]), argv[i + 1] + ".svg")
+                    for i, a in enumerate(argv[:-1]) if a == "--plot" and "=" not in argv[i + 1]]
+
+
+def whole(path):
+    """Whether an output file is complete (as its writer ends it)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if path.endswith(".json"):
+        try:
+            json.loads(data)
+            return True
+        except ValueError:
+            return False
+    if path.endswith((".html", ".svg")):
+        return data.rstrip().endswith((b"</html>", b"</svg>"))
+    if path.endswith(".db"):
+        try:
+            with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
+                return db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        except sqlite3.Error:
+            return False
+    return data.endswith(b"\n") or not data
+
+
 # ---- running and judging -----------------------------------------------------
 
 def digest(root):
@@ -364,10 +450,18 @@ def run_case(cli, case, scratch, bound, keep):
             f.write(data)
     inputs_before = {k: v for k, v in digest(root).items() if not k.startswith("out/")}
     began = time.monotonic()
+    proc = subprocess.Popen([cli] + case.argv, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
-        proc = subprocess.run([cli] + case.argv, cwd=root, capture_output=True, timeout=bound)
-        rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
+        if case.signal:
+            try:
+                proc.wait(timeout=case.signal[1])
+            except subprocess.TimeoutExpired:
+                proc.send_signal(case.signal[0])
+        stdout, stderr = proc.communicate(timeout=bound)
+        rc = proc.returncode
     except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
         rc, stdout, stderr = "timeout", b"", b""
     elapsed = time.monotonic() - began
     problems = judge(case, rc, stdout, stderr, root, inputs_before)
@@ -377,10 +471,26 @@ def run_case(cli, case, scratch, bound, keep):
     return rc, elapsed, problems, stderr
 
 
+def without_embedded(data):
+    for path in EMBEDDED:
+        with open(path, "rb") as f:
+            data = data.replace(f.read(), b"")
+    return data
+
+
 def judge(case, rc, stdout, stderr, root, inputs_before):
     problems = []
-    if rc not in (0, 1, 2):
+    if rc not in (0, 1, 2) and not (case.signal and rc == -case.signal[0]):
         problems.append(f"exit {rc}")
+    if case.signal:
+        named = set(outputs(case.argv))
+        for base, _, names in os.walk(os.path.join(root, "out")):
+            for name in names:
+                rel = os.path.relpath(os.path.join(base, name), root)
+                if rel not in named:
+                    problems.append(f"left {rel} behind")
+                elif not whole(os.path.join(root, rel)):
+                    problems.append(f"{rel} is not whole")
     if b"Sanitizer" in stderr or b"runtime error:" in stderr:  # the sanitizer build's findings
         problems.append("sanitizer report: " + stderr.decode(errors="replace")[:600])
     if rc == 2:
@@ -397,7 +507,7 @@ def judge(case, rc, stdout, stderr, root, inputs_before):
             p = os.path.join(base, name)
             left.append(os.path.relpath(p, root))
             with open(p, "rb") as f:
-                if NON_FINITE.search(f.read()):
+                if NON_FINITE.search(without_embedded(f.read())):
                     problems.append(f"non-finite number in {os.path.relpath(p, root)}")
     if rc in (2, 3) and left:
         problems.append(f"exit {rc} left {left}")
@@ -426,8 +536,11 @@ def main():
     try:
         corpus = Corpus(os.path.abspath(args.cli), args.source, scratch)
         rng = random.Random(args.seed)
-        cases = [option_case(corpus, rng, n) if rng.random() < 0.25 else file_case(corpus, rng, n)
-                 for n in range(args.cases)]
+        cases = []
+        for n in range(args.cases):
+            r = rng.random()
+            cases.append(signal_case(corpus, rng, n) if r < 0.1 else option_case(corpus, rng, n) if r < 0.3
+                         else file_case(corpus, rng, n))
         counts, failures, slowest = {}, [], (0.0, "")
         with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
             futures = {pool.submit(run_case, corpus.cli, c, scratch, args.bound, args.keep): c for c in cases}

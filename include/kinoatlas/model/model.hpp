@@ -31,6 +31,11 @@ namespace kinoatlas {
 /// that every joint owns exactly one coordinate.
 enum class JointType { revolute, prismatic };
 
+/// The most collision shapes one link may have: a clearance query visits
+/// every pair of one link's shapes whose boxes overlap (100,000 capsules on
+/// one link took minutes a query), so that a model is refused beyond it.
+inline constexpr int kMaxLinkShapes = 64;
+
 struct Link {
   std::string name;
   double mass = 0.0;            ///< kg
