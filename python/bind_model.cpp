@@ -2,10 +2,12 @@
 #include "bindings.hpp"
 
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/io/trajectory_file.hpp>
 #include <kinoatlas/model/closure.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/model_io.hpp>
 
+#include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -20,7 +22,9 @@ namespace {
 void require_size(const VecX& x, int n, const char* field) {
   if (x.size() != n)
     throw InputError("", 0, field, "has " + std::to_string(x.size()) + " values, the model needs " + std::to_string(n));
-  if (!x.allFinite()) throw InputError("", 0, field, "must be finite");
+  // As a file's values (docs/TRAJECTORY_FORMAT.md): every figure of them finite.
+  if (!(x.array().abs() <= kMaxTrajectoryValue).all())
+    throw InputError("", 0, field, fmt::format("must be finite, within +-{:g}", kMaxTrajectoryValue));
 }
 
 }  // namespace

@@ -116,4 +116,16 @@ if(KINOATLAS_FUZZ)
     set_tests_properties(libfuzzer_${reader} PROPERTIES TIMEOUT 300)
     math(EXPR index "${index} + 1")
   endforeach()
+  # The trajectory reader at large sizes: a seed of 20,000 samples (about
+  # 1.5 MB) and inputs of up to 4 MB.
+  set(long_seed ${CMAKE_CURRENT_BINARY_DIR}/long_motion.json)
+  add_custom_command(OUTPUT ${long_seed}
+                     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/long_trajectory.py
+                             ${fuzz_seeds_trajectory} ${long_seed} 20000
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/long_trajectory.py ${fuzz_seeds_trajectory})
+  add_custom_target(fuzz_long_seed ALL DEPENDS ${long_seed})
+  add_test(NAME libfuzzer_trajectory_long
+           COMMAND env FUZZ_MAX_LEN=4194304 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_libfuzzer.sh
+                   $<TARGET_FILE:fuzz_trajectory> 300 ${long_seed})
+  set_tests_properties(libfuzzer_trajectory_long PROPERTIES TIMEOUT 300)
 endif()

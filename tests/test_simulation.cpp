@@ -3,6 +3,8 @@
 
 #include <kinoatlas/model/closure.hpp>
 #include <kinoatlas/model/model_io.hpp>
+#include <kinoatlas/planning/problem_io.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/trajectory/trajectory.hpp>
 
 #include <gtest/gtest.h>
@@ -50,6 +52,24 @@ TEST(SimulateCommand, HelpExplainsTheOptions) {
   EXPECT_EQ(testing::run_cli("simulate --help", &err), 0);
   EXPECT_EQ(testing::run_cli("--help", &err), 0);
   EXPECT_EQ(testing::run_cli("no-such-command", &err), 2);
+}
+
+TEST(Simulate, StatesAndActionsOfTheWrongSizeAreInputErrorsNamingThem) {
+  const Problem lift = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  for (const std::string field : {"q0", "v0", "u"}) {
+    SimulationRequest request;
+    request.q0 = lift.start_q;
+    request.v0 = lift.start_v;
+    request.u = VecX::Zero(lift.model.na());
+    VecX& wrong = field == "q0" ? request.q0 : field == "v0" ? request.v0 : request.u;
+    wrong = VecX::Zero(wrong.size() + 1);
+    try {
+      simulate(lift.model, request);
+      ADD_FAILURE() << field << " of the wrong size was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -5,11 +5,17 @@
 
 #include <fmt/format.h>
 
+#include <tuple>
+
 namespace kinoatlas {
 
 namespace {
 
-void require_in_range(const SimulationRequest& r) {
+void require_in_range(const Model& model, const SimulationRequest& r) {
+  for (const auto& [x, field, n] :
+       {std::tuple{&r.q0, "q0", model.nq()}, std::tuple{&r.v0, "v0", model.nq()}, std::tuple{&r.u, "u", model.na()}})
+    if (x->size() != n)
+      throw InputError("", 0, field, fmt::format("has {} values, model '{}' needs {}", x->size(), model.name, n));
   if (!(r.duration > 0.0 && r.duration <= 1e4)) throw InputError("", 0, "duration", "must be in (0, 1e4] s");
   if (!(r.step >= 1e-5 && r.step <= 0.05)) throw InputError("", 0, "step", "must be in [1e-5, 0.05] s");
   if (r.duration / r.step > kMaxSimulationSteps)
@@ -22,7 +28,7 @@ void require_in_range(const SimulationRequest& r) {
 }  // namespace
 
 SimulationResult simulate(const Model& model, const SimulationRequest& request) {
-  require_in_range(request);
+  require_in_range(model, request);
   const StateManifold manifold(model, request.avoidance);
   require_outside_margin(model, request.q0, request.avoidance, {"", 0, "q0", "v0"});
   DynamicsData dynamics(model);
