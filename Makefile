@@ -81,4 +81,4 @@ bench: build
 	$(BUILD)/bench/bench_kernels
 
 clean:
-	rm -rf $(BUILD) $(BUILD)-minimal $(BUILD)-sanitize
+	rm -rf $(BUILD) $(BUILD)-minimal $(BUILD)-sanitize $(BUILD)-tsan
