@@ -113,7 +113,7 @@ set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.c
 set(KINOATLAS_PLANNING src/planning/problem_io.cpp src/planning/problem_validation.cpp
     src/planning/motion_tree.cpp src/planning/steering.cpp src/planning/search_monitor.cpp
     src/planning/planner.cpp src/planning/atlas_rrt.cpp src/planning/paired_search.cpp
-    src/planning/tree_growth.cpp src/planning/plan_result.cpp src/planning/gap_closing.cpp
+    src/planning/tree_growth.cpp src/planning/plan_result.cpp src/planning/gap_closing.cpp src/planning/gap_closing_side.cpp
     src/planning/check.cpp src/planning/benchmark.cpp src/planning/benchmark_grid.cpp
     src/planning/ambient_propagation.cpp src/planning/box_least_squares.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
