@@ -118,8 +118,14 @@ class AtlasRrt {
   void run_lanes_in_turn(SearchMonitor& monitor);
   void end_start_step(SearchMonitor& monitor);
   void post_event(Lane& lane, Event event);
-  // The run's events in order: the first meeting closed, or none.
-  std::optional<std::optional<Meeting>> settle(SearchMonitor& monitor);
+  // What a run of the lanes settles: the search goes on, or it ends met
+  // (the first meeting whose gap closed) or unmet (a limit came first).
+  struct Settled {
+    enum class Outcome { go_on, met, unmet } outcome = Outcome::go_on;
+    std::optional<Meeting> meeting;  // when met
+  };
+  // The run's events in order.
+  Settled settle(SearchMonitor& monitor);
 
   const Problem& problem_;
   const PlannerSettings& settings_;

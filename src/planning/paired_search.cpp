@@ -201,7 +201,7 @@ void AtlasRrt::run_lanes_in_turn(SearchMonitor& monitor) {
   }
 }
 
-std::optional<std::optional<Meeting>> AtlasRrt::settle(SearchMonitor& monitor) {
+AtlasRrt::Settled AtlasRrt::settle(SearchMonitor& monitor) {
   std::vector<Event> events;
   for (Lane& lane : lanes_) {
     events.insert(events.end(), lane.events.begin(), lane.events.end());
@@ -210,18 +210,18 @@ std::optional<std::optional<Meeting>> AtlasRrt::settle(SearchMonitor& monitor) {
   std::stable_sort(events.begin(), events.end(),
                    [](const Event& a, const Event& b) { return std::tie(a.at, a.lane) < std::tie(b.at, b.lane); });
   for (const Event& event : events) {
-    if (!event.meeting) return std::optional<Meeting>();  // a limit: the search ends unmet
-    if (accept(*event.meeting, monitor.iterations())) return event.meeting;
+    if (!event.meeting) return {Settled::Outcome::unmet, std::nullopt};  // a limit
+    if (accept(*event.meeting, monitor.iterations())) return {Settled::Outcome::met, event.meeting};
   }
-  return std::nullopt;  // go on
+  return {};
 }
 
 std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
   // Each lane set up on its thread (as the growers, atlas_rrt.cpp).
   fork_join_.run([&] { set_up(lanes_[0], true); }, [&] { set_up(lanes_[1], false); });
   for (Lane& lane : lanes_) lane.counts.best_gap = monitor.counts.best_gap;
-  std::optional<std::optional<Meeting>> settled;
-  while (!settled) {
+  Settled settled;
+  while (settled.outcome == Settled::Outcome::go_on) {
     stop_at_ = kNever;
     lanes_running_ = true;
     if (fork_join_.concurrent())
@@ -239,7 +239,7 @@ std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
     monitor.counts += lane.counts;
     monitor.counts.best_gap = std::min(monitor.counts.best_gap, lane.counts.best_gap);
   }
-  return settled ? *settled : std::nullopt;
+  return settled.meeting;
 }
 
 }  // namespace kinoatlas::detail
