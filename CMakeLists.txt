@@ -110,28 +110,29 @@ set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_chec
 set(KINOATLAS_MANIFOLD src/manifold/manifold.cpp src/manifold/metric.cpp src/manifold/chart.cpp
     src/manifold/atlas.cpp src/manifold/redundant_half_planes.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
 set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.cpp)
-set(KINOATLAS_PLANNING src/planning/problem_io.cpp src/planning/problem_validation.cpp
-    src/planning/motion_tree.cpp src/planning/steering.cpp src/planning/search_monitor.cpp
-    src/planning/planner.cpp src/planning/atlas_rrt.cpp src/planning/paired_search.cpp
-    src/planning/tree_growth.cpp src/planning/plan_result.cpp src/planning/gap_closing.cpp src/planning/gap_closing_side.cpp
-    src/planning/check.cpp src/planning/benchmark.cpp src/planning/benchmark_grid.cpp
-    src/planning/ambient_propagation.cpp src/planning/box_least_squares.cpp)
+set(KINOATLAS_PLANNING src/planning/problem/problem_io.cpp src/planning/problem/problem_validation.cpp
+    src/planning/search/motion_tree.cpp src/planning/search/steering.cpp src/planning/search/search_monitor.cpp
+    src/planning/search/tree_growth.cpp src/planning/search/atlas_rrt.cpp src/planning/search/paired_search.cpp
+    src/planning/gap_closing/gap_closing.cpp src/planning/gap_closing/gap_closing_side.cpp
+    src/planning/gap_closing/box_least_squares.cpp src/planning/ompl/ambient_propagation.cpp
+    src/planning/planner.cpp src/planning/plan_result.cpp src/planning/check.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
     src/execution/computed_torque.cpp src/execution/tracking.cpp)
-set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/benchmark_file.cpp
-    src/io/ompl_properties.cpp src/io/ompl_benchmark_log.cpp src/io/benchmark_database.cpp)
+set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp)
+set(KINOATLAS_BENCHMARK src/benchmark/benchmark.cpp src/benchmark/benchmark_grid.cpp src/benchmark/benchmark_file.cpp
+    src/benchmark/ompl_properties.cpp src/benchmark/ompl_benchmark_log.cpp src/benchmark/benchmark_database.cpp)
 set(KINOATLAS_VIEW src/view/sketch.cpp src/view/motion_figures.cpp src/view/svg.cpp src/view/scene.cpp
     src/view/figures_svg.cpp src/view/page.cpp src/view/spatial_page.cpp src/view/spatial_strip.cpp
     src/view/render.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp)
 if(KINOATLAS_WITH_OMPL)
-  list(APPEND KINOATLAS_PLANNING src/planning/ompl_planner.cpp)
+  list(APPEND KINOATLAS_PLANNING src/planning/ompl/ompl_planner.cpp)
 endif()
 if(KINOATLAS_WITH_MUJOCO)
   list(APPEND KINOATLAS_EXECUTION src/execution/mujoco_robot.cpp)
 endif()
 
 add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_COLLISION} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
-            ${KINOATLAS_PLANNING} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_VIEW})
+            ${KINOATLAS_PLANNING} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_BENCHMARK} ${KINOATLAS_VIEW})
 add_library(kinoatlas::kinoatlas ALIAS kinoatlas)
 if(KINOATLAS_WITH_PYTHON)
   set_target_properties(kinoatlas PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the module

@@ -2,9 +2,9 @@
 // and `bench merge` (docs/CLUSTER.md).
 #include "cli_common.hpp"
 
-#include <kinoatlas/io/benchmark_database.hpp>
-#include <kinoatlas/io/benchmark_file.hpp>
-#include <kinoatlas/io/ompl_benchmark_log.hpp>
+#include <kinoatlas/benchmark/benchmark_database.hpp>
+#include <kinoatlas/benchmark/benchmark_file.hpp>
+#include <kinoatlas/benchmark/ompl_benchmark_log.hpp>
 
 #include <fmt/format.h>
 #include <unistd.h>

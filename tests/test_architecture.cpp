@@ -2,7 +2,7 @@
 // against brute force, the trajectory file's round trip, cancellation,
 // validation of problems built in code, and objects that cannot dangle.
 #include "test_support.hpp"
-#include "../src/planning/ambient_propagation.hpp"
+#include "../src/planning/ompl/ambient_propagation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -63,12 +63,13 @@ TEST(Metric, IsTheReferencesWeightedWrappedDistance) {
 
 // Each layer includes only itself and the layers below it (docs/DESIGN.md:
 // core <- model <- collision <- manifold <- trajectory <- planning,
-// execution <- io <- view), in the public headers and in the sources.
+// execution <- io <- benchmark, view), in the public headers and in the
+// sources.
 TEST(Layers, NoLayerIncludesOneAboveIt) {
   namespace fs = std::filesystem;
-  const std::map<std::string, int> rank{{"core", 0},      {"model", 1},      {"collision", 2},
-                                        {"manifold", 3},  {"trajectory", 4}, {"planning", 5},
-                                        {"execution", 5}, {"io", 6},         {"view", 7}};
+  const std::map<std::string, int> rank{{"core", 0},       {"model", 1},    {"collision", 2}, {"manifold", 3},
+                                        {"trajectory", 4}, {"planning", 5}, {"execution", 5}, {"io", 6},
+                                        {"benchmark", 7},  {"view", 7}};
   // <kinoatlas/X/...>, "X/...", "../X/...": the layer X included.
   const std::regex include(R"(^\s*#\s*include\s*[<"](?:kinoatlas/)?(?:\.\./)*([a-z_]+)/)");
   int files = 0;

@@ -36,8 +36,8 @@
 #include <kinoatlas/trajectory/simulate.hpp>
 #include <kinoatlas/trajectory/trajectory.hpp>
 
-#include <kinoatlas/planning/benchmark.hpp>
-#include <kinoatlas/planning/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark.hpp>
+#include <kinoatlas/benchmark/benchmark_grid.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/gap_closing.hpp>
 #include <kinoatlas/planning/motion_tree.hpp>
@@ -52,9 +52,9 @@
 #include <kinoatlas/execution/state_estimator.hpp>
 #include <kinoatlas/execution/tracking.hpp>
 
-#include <kinoatlas/io/benchmark_database.hpp>
-#include <kinoatlas/io/benchmark_file.hpp>
-#include <kinoatlas/io/ompl_benchmark_log.hpp>
+#include <kinoatlas/benchmark/benchmark_database.hpp>
+#include <kinoatlas/benchmark/benchmark_file.hpp>
+#include <kinoatlas/benchmark/ompl_benchmark_log.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 
 #include <kinoatlas/view/figures.hpp>

@@ -4,7 +4,7 @@
 #include <fmt/format.h>
 
 #ifdef KINOATLAS_WITH_OMPL
-#include "ompl_planner.hpp"
+#include "planning/ompl/ompl_planner.hpp"
 #endif
 
 namespace kinoatlas {

@@ -1,8 +1,8 @@
 #include <kinoatlas/planning/planner.hpp>
 
-#include "atlas_rrt.hpp"
-#include "search_race.hpp"
-#include "search_schedule.hpp"
+#include "planning/search/atlas_rrt.hpp"
+#include "planning/search/search_race.hpp"
+#include "planning/search/search_schedule.hpp"
 
 #include <fmt/format.h>
 

@@ -2,7 +2,7 @@
 
 #include <kinoatlas/planning/gap_closing.hpp>
 
-#include "planning/parallel_gap_closing.hpp"
+#include "planning/gap_closing/parallel_gap_closing.hpp"
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 #include <kinoatlas/core/error.hpp>
-#include <kinoatlas/planning/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <fmt/format.h>
 

@@ -5,7 +5,7 @@
 /// grid, the shard, where and when, and per problem, planner and seed what
 /// run_benchmark measured, with each plan's statistics as in a trajectory file.
 
-#include <kinoatlas/planning/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <string>
 

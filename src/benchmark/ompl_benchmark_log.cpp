@@ -1,5 +1,5 @@
 #include <kinoatlas/core/version.hpp>
-#include <kinoatlas/io/ompl_benchmark_log.hpp>
+#include <kinoatlas/benchmark/ompl_benchmark_log.hpp>
 
 #include "ompl_properties.hpp"
 

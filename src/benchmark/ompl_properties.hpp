@@ -3,7 +3,7 @@
 // both (ompl_benchmark_log, benchmark_database): each property's name, its
 // SQL type as OMPL writes it, and its value. Internal to io/.
 
-#include <kinoatlas/planning/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <array>
 #include <cstdint>

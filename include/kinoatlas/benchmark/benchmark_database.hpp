@@ -6,7 +6,7 @@
 /// bestPlannerConfigsPerExperiment and bestPlannerConfigs, so that Planner
 /// Arena and OMPL's scripts open it. One experiment per problem.
 
-#include <kinoatlas/planning/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <string>
 

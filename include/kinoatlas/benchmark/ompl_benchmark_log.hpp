@@ -6,7 +6,7 @@
 /// "OMPL's formats"): one experiment per log, one block per planner.
 
 #include <kinoatlas/core/output_file.hpp>
-#include <kinoatlas/planning/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <string>
 #include <vector>

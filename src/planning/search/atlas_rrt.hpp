@@ -9,8 +9,8 @@
 #include <kinoatlas/planning/motion_tree.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
-#include "../core/fork_join.hpp"
-#include "problem_copy.hpp"
+#include "../../core/fork_join.hpp"
+#include "../problem/problem_copy.hpp"
 #include "search_monitor.hpp"
 #include "search_race.hpp"
 #include "search_schedule.hpp"

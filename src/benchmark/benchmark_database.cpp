@@ -1,6 +1,6 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/core/version.hpp>
-#include <kinoatlas/io/benchmark_database.hpp>
+#include <kinoatlas/benchmark/benchmark_database.hpp>
 
 #include "ompl_properties.hpp"
 

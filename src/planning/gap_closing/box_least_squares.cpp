@@ -1,4 +1,4 @@
-#include "planning/box_least_squares.hpp"
+#include "box_least_squares.hpp"
 
 #include <kinoatlas/core/box_quadratic.hpp>
 

@@ -5,7 +5,7 @@
 
 #include <kinoatlas/planning/gap_closing.hpp>
 
-#include "../core/fork_join.hpp"
+#include "../../core/fork_join.hpp"
 
 namespace kinoatlas::detail {
 

@@ -4,7 +4,7 @@
 /// (disjoint shares that run on different machines) and the record one
 /// process makes, which the shards' records merge into (docs/CLUSTER.md).
 
-#include <kinoatlas/planning/benchmark.hpp>
+#include <kinoatlas/benchmark/benchmark.hpp>
 
 #include <cstdint>
 #include <string>

@@ -7,9 +7,9 @@
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
 #include "core/fork_join.hpp"
-#include "planning/box_least_squares.hpp"
-#include "planning/gap_closing_side.hpp"
-#include "planning/parallel_gap_closing.hpp"
+#include "box_least_squares.hpp"
+#include "gap_closing_side.hpp"
+#include "parallel_gap_closing.hpp"
 
 #include <fmt/format.h>
 

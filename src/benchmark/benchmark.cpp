@@ -1,7 +1,7 @@
-#include <kinoatlas/planning/benchmark.hpp>
+#include <kinoatlas/benchmark/benchmark.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
-#include "search_monitor.hpp"
+#include "planning/search/search_monitor.hpp"
 
 #include <fmt/format.h>
 

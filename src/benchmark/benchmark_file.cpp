@@ -1,8 +1,8 @@
 #include <kinoatlas/core/output_file.hpp>
-#include <kinoatlas/io/benchmark_file.hpp>
+#include <kinoatlas/benchmark/benchmark_file.hpp>
 
 #include "core/input_text.hpp"
-#include "json_fields.hpp"
+#include "io/json_fields.hpp"
 
 #include <fmt/format.h>
 
