@@ -1,36 +1,29 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The suite mirrors the library's layers (src/), with the robots' and the
+# command line's tests in folders of their own.
 set(KINOATLAS_TESTS
-  test_model_io
-  test_kinematics
-  test_dynamics
-  test_simulation
-  test_manifold
-  test_atlas
-  test_integrator
-  test_planner
-  test_problem_io
-  test_commands
-  test_reachable_region
-  test_figures
-  test_gap_closing
-  test_steering
-  test_box_quadratic
-  test_execution
-  test_architecture
-  test_hostile_input
-  test_collisions
-  test_benchmark_records
-  test_three_rrr
-  test_delta
-  test_spatial_model
-  test_task_space
-  test_allocations
-  test_fork_join
+  core/test_box_quadratic core/test_fork_join core/test_point_index core/test_output_file
+  model/test_model_io model/test_kinematics model/test_dynamics model/test_spatial_model model/test_task_space
+  model/test_reachable_region
+  collision/test_collisions
+  manifold/test_manifold manifold/test_metric manifold/test_atlas manifold/test_integrator
+  trajectory/test_simulation
+  planning/test_planner planning/test_problem_io planning/test_gap_closing planning/test_steering
+  planning/test_motion_tree planning/test_planning_api planning/test_ompl_adapter
+  execution/test_execution
+  io/test_trajectory_file
+  benchmark/test_benchmark_records
+  view/test_figures
+  robots/test_three_rrr robots/test_delta
+  cli/test_commands cli/test_hostile_input
+  architecture/test_layers architecture/test_allocations
 )
-foreach(name ${KINOATLAS_TESTS})
-  add_executable(${name} ${name}.cpp test_support.cpp)
+foreach(path ${KINOATLAS_TESTS})
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE kinoatlas GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     KINOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

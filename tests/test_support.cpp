@@ -59,6 +59,7 @@ std::string test_dir() {
 std::string source_path(const std::string& relative) { return std::string(KINOATLAS_SOURCE_DIR) + "/" + relative; }
 
 Model shipped_model(const std::string& name) { return load_model(source_path("models/" + name + ".yaml")); }
+Problem shipped_problem(const std::string& name) { return load_problem(source_path("problems/" + name + ".yaml")); }
 
 namespace {
 VecX vec(std::initializer_list<double> values) {

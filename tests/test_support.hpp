@@ -11,6 +11,7 @@ namespace kinoatlas::testing {
 
 std::string source_path(const std::string& relative);  // inside the source tree
 Model shipped_model(const std::string& name);          // models/NAME.yaml
+Problem shipped_problem(const std::string& name);      // problems/NAME.yaml
 
 // docs/REFERENCE_TASKS.md, "The five-bar throw"
 VecX five_bar_start_q();

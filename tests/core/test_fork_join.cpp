@@ -1,6 +1,6 @@
 // The fork-join of the paired search and the gap closer (src/core/fork_join.hpp).
 
-#include "../src/core/fork_join.hpp"
+#include "../../src/core/fork_join.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Charts and the atlas: tangent bases, psi/phi round trips, sampling on X.
 #include "test_support.hpp"
-#include "../src/manifold/redundant_half_planes.hpp"
+#include "../../src/manifold/redundant_half_planes.hpp"
 
 #include <kinoatlas/manifold/atlas.hpp>
 

@@ -7,9 +7,9 @@
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
-#include "../src/planning/search/search_monitor.hpp"
-#include "../src/planning/search/search_race.hpp"
-#include "../src/planning/search/search_schedule.hpp"
+#include "../../src/planning/search/search_monitor.hpp"
+#include "../../src/planning/search/search_race.hpp"
+#include "../../src/planning/search/search_schedule.hpp"
 
 #include <gtest/gtest.h>
 

@@ -7,8 +7,8 @@
 #include <kinoatlas/planning/planner.hpp>
 
 #include "test_support.hpp"
-#include "../src/planning/gap_closing/box_least_squares.hpp"
-#include "../src/planning/gap_closing/parallel_gap_closing.hpp"
+#include "../../src/planning/gap_closing/box_least_squares.hpp"
+#include "../../src/planning/gap_closing/parallel_gap_closing.hpp"
 
 #include <gtest/gtest.h>
 
