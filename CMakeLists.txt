@@ -110,7 +110,7 @@ set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_chec
 set(KINOATLAS_MANIFOLD src/manifold/manifold.cpp src/manifold/metric.cpp src/manifold/chart.cpp
     src/manifold/atlas.cpp src/manifold/redundant_half_planes.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
 set(KINOATLAS_TRAJECTORY src/trajectory/trajectory.cpp src/trajectory/simulate.cpp)
-set(KINOATLAS_PLANNING src/planning/problem/problem_io.cpp src/planning/problem/problem_validation.cpp
+set(KINOATLAS_PLANNING src/planning/problem/problem.cpp src/planning/problem/problem_io.cpp src/planning/problem/problem_validation.cpp
     src/planning/search/motion_tree.cpp src/planning/search/steering.cpp src/planning/search/search_monitor.cpp
     src/planning/search/tree_growth.cpp src/planning/search/atlas_rrt.cpp src/planning/search/paired_search.cpp
     src/planning/gap_closing/gap_closing.cpp src/planning/gap_closing/gap_closing_side.cpp

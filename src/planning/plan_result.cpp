@@ -3,10 +3,6 @@
 
 #include <fmt/format.h>
 
-#ifdef KINOATLAS_WITH_OMPL
-#include "planning/ompl/ompl_planner.hpp"
-#endif
-
 namespace kinoatlas {
 
 const char* to_string(PlannerKind kind) {
@@ -95,24 +91,6 @@ PlanResult unsolved_result(const Model& model, PlanStatus status, std::string me
   result.trajectory = make_trajectory(model);
   result.stats.seed = result.stats.search_seed = seed;
   return result;
-}
-
-void require_planner_settings(const Problem& problem, PlannerKind kind) {
-  if (kind != PlannerKind::atlas_rrt && problem.planner.threads > 1)
-    throw InputError(problem.source, 0, "planner.threads",
-                     fmt::format("{} runs on one thread: planner.threads must be 1 (it is {})", to_string(kind),
-                                 problem.planner.threads));
-}
-
-PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
-  require_planner_available(kind);
-  require_planner_settings(problem, kind);
-  if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
-#ifdef KINOATLAS_WITH_OMPL
-  return detail::plan_with_ompl(problem, kind, control);
-#else
-  return {};
-#endif
 }
 
 }  // namespace kinoatlas

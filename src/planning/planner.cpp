@@ -1,5 +1,7 @@
+#include <kinoatlas/core/error.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
+#include "planning/ompl/ompl_planner.hpp"
 #include "planning/search/atlas_rrt.hpp"
 #include "planning/search/search_race.hpp"
 #include "planning/search/search_schedule.hpp"
@@ -74,16 +76,13 @@ int search_count(const PlannerSettings& settings) {
   return settings.bidirectional ? settings.threads / 2 + settings.threads % 2 : settings.threads;
 }
 
-std::uint64_t search_seed(std::uint64_t seed, int index) {
-  if (index == 0) return seed;
-  // SplitMix64's finaliser of the pair: well spread for neighbouring seeds.
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(index);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return (z ^ (z >> 31)) >> 1;  // within the seeds' range, [0, 2^63)
-}
-
 PlanResult plan(const Problem& full_problem, const PlanControl& control) {
+  // Validated here although a problem file is validated as it is read: a
+  // problem also comes from code, and the command line and Python change
+  // a read one (their overrides, validated there to blame the option).
+  // Validation costs a closure check and two clearance queries, nothing
+  // beside a plan. The copy is the problem with the effort reserve taken
+  // off, the one the search reads; check reads the full one.
   validate_problem(full_problem);
   const Problem problem = planning_problem(full_problem);
   if (problem.avoidance.enabled) {
@@ -103,6 +102,24 @@ PlanResult plan(const Problem& full_problem, const PlanControl& control) {
   // and the time limit holds for both together.
   if (problem.planner.threads > 1) return race_searches(problem, control);
   return detail::AtlasRrt(problem, detail::Schedule::alternating).solve(control);
+}
+
+void require_planner_settings(const Problem& problem, PlannerKind kind) {
+  if (kind != PlannerKind::atlas_rrt && problem.planner.threads > 1)
+    throw InputError(problem.source, 0, "planner.threads",
+                     fmt::format("{} runs on one thread: planner.threads must be 1 (it is {})", to_string(kind),
+                                 problem.planner.threads));
+}
+
+PlanResult plan_with(const Problem& problem, PlannerKind kind, const PlanControl& control) {
+  require_planner_available(kind);
+  require_planner_settings(problem, kind);
+  if (kind == PlannerKind::atlas_rrt) return plan(problem, control);
+#ifdef KINOATLAS_WITH_OMPL
+  return detail::plan_with_ompl(problem, kind, control);
+#else
+  return {};
+#endif
 }
 
 PlanResult detail::search(const Problem& problem, const PlanControl& control, Schedule schedule) {

@@ -278,10 +278,4 @@ Problem parse_problem(const std::string& yaml_text, const std::string& name, con
   return ProblemReader(detail::parse_yaml_text(yaml_text, name), name, base_directory).read();
 }
 
-Problem planning_problem(const Problem& problem) {
-  Problem planning = problem;
-  for (int a : planning.model.actuated) planning.model.joints[a].effort_limit *= 1.0 - problem.planner.effort_reserve;
-  return planning;
-}
-
 }  // namespace kinoatlas
