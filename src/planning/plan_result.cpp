@@ -1,7 +1,6 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
-#include <fmt/format.h>
 
 namespace kinoatlas {
 
