@@ -1,7 +1,6 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
-
 namespace kinoatlas {
 
 const char* to_string(PlannerKind kind) {

@@ -1,4 +1,5 @@
 #include "atlas_rrt.hpp"
+#include "paired_search.hpp"
 
 #include <kinoatlas/planning/gap_closing.hpp>
 
@@ -44,6 +45,13 @@ AtlasRrt::AtlasRrt(const Problem& problem, Schedule schedule)
                                                     search_seed(settings_.seed, kMaxPlannerThreads));
         goal_tree_ = std::make_unique<MotionTree>(own.metric, -1, nx, na);
       });
+}
+
+AtlasRrt::~AtlasRrt() = default;
+
+std::pair<int, int> AtlasRrt::goal_sizes() const {
+  if (paired_ && paired_->running()) return paired_->published_goal_sizes();
+  return {goal_tree().size(), goal_grower_ ? goal_grower_->charts() : 0};
 }
 
 std::pair<int, double> AtlasRrt::connect(Eigen::Ref<const VecX> x, const MotionTree& other, SearchCounts& counts) {
@@ -200,7 +208,7 @@ PlanResult AtlasRrt::solve(const PlanControl& control, SearchRace* race, int ind
   else if (schedule_ == Schedule::alternating)
     meeting = search_alternating(monitor);
   else
-    meeting = search_paired(monitor);
+    meeting = (paired_ = std::make_unique<PairedSearch>(*this))->run(monitor);
   // The helper's CPU time, read on it (it has run only this search's tasks).
   if (fork_join_.concurrent()) fork_join_.run([] {}, [&] { monitor.counts.helper_cpu_s = thread_cpu_seconds(); });
   return result(meeting, monitor);

@@ -1,22 +1,6 @@
-// The paired schedule of one search (planner.threads >= 2): each tree is
-// grown by its own grower, on its own thread, and the threads never wait
-// for each other at a barrier. Each lane keeps a logical time, its grower's
-// work count (TreeGrower::work), and reads of the other lane only what that
-// lane had published by kLag work units earlier: its newest node (a connect
-// target), a target from its atlas, its new nodes to check for meetings.
-// Where that is not yet published, the lane waits. What a lane reads thus
-// depends on the two lanes' work counts only, never on how the threads run:
-// the plan is that of the same steps in turn on one thread (tested).
-//
-// A lane that finds a meeting (or the node or chart limit) at logical time
-// t posts it; both lanes stop at their first step at or after t + kLag.
-// A lane steps past logical time s only once the other has passed s -
-// kLag, so by then every event posted before s - kLag is known: both lanes
-// stop at the same points on every run. The events are then settled in
-// order on the calling thread (closing a meeting's gap with both threads);
-// if none ends the search, the lanes run on from where they stopped.
-
-#include "atlas_rrt.hpp"
+// The paired schedule: its lanes, their ring and their stop logic
+// (paired_search.hpp).
+#include "paired_search.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -54,8 +38,9 @@ void lower(std::atomic<long>& value, long to) {
 
 }  // namespace
 
-std::pair<int, int> AtlasRrt::goal_sizes() const {
-  if (!lanes_running_) return {goal_tree().size(), goal_grower_ ? goal_grower_->charts() : 0};
+PairedSearch::PairedSearch(AtlasRrt& search) : search_(search) {}
+
+std::pair<int, int> PairedSearch::published_goal_sizes() const {
   const Lane& lane = lanes_[1];
   const long n = lane.count.load(std::memory_order_acquire);
   if (n == 0) return {1, 1};  // its root, in its root's chart
@@ -63,17 +48,17 @@ std::pair<int, int> AtlasRrt::goal_sizes() const {
   return {e.nodes, e.charts};
 }
 
-void AtlasRrt::set_up(Lane& lane, bool start) {
-  lane.tree = start ? &start_tree() : &goal_tree();
-  lane.grower = &grower_of(*lane.tree);
-  lane.other_root = start ? goal_ : start_;
+void PairedSearch::set_up(Lane& lane, bool start) {
+  lane.tree = start ? &search_.start_tree() : &search_.goal_tree();
+  lane.grower = &search_.grower_of(*lane.tree);
+  lane.other_root = start ? search_.goal_ : search_.start_;
   lane.base = lane.grower->work();
-  const int nx = manifold_.ambient_dim();
+  const int nx = search_.manifold_.ambient_dim();
   lane.published.assign(kRing, Extension{0, -1, VecX(nx), VecX(nx), 0, 0});
   lane.events.reserve(8);
 }
 
-void AtlasRrt::post_event(Lane& lane, Event event) {
+void PairedSearch::post_event(Lane& lane, Event event) {
   lower(stop_at_, event.at + kLag);
   lane.events.push_back(std::move(event));
 }
@@ -81,15 +66,15 @@ void AtlasRrt::post_event(Lane& lane, Event event) {
 // The other lane's extensions published up to the lag before this lane's
 // time, against this lane's tree as it is now; the latest of them is what
 // the lane's next extension reads.
-void AtlasRrt::check_meetings(Lane& self, const Lane& other, long published, int index) {
+void PairedSearch::check_meetings(Lane& self, const Lane& other, long published, int index) {
   const long seen_until = self.work - kLag;
   for (; self.checked < published; ++self.checked) {
     const Extension& e = other.published[self.checked % kRing];
     if (e.work_end > seen_until) break;
     if (e.added < 0) continue;
-    const auto [partner, gap] = connect(e.newest, *self.tree, self.counts);
+    const auto [partner, gap] = search_.connect(e.newest, *self.tree, self.counts);
     self.counts.best_gap = std::min(self.counts.best_gap, gap);
-    if (gap >= problem_.goal_tolerance) continue;
+    if (gap >= search_.problem_.goal_tolerance) continue;
     const Meeting m = index == 0 ? Meeting{partner, e.added} : Meeting{e.added, partner};
     post_event(self, {self.work, index, m});
   }
@@ -99,7 +84,7 @@ void AtlasRrt::check_meetings(Lane& self, const Lane& other, long published, int
   self.released.store(std::min(self.read - kTargets + 1, self.checked), std::memory_order_release);
 }
 
-void AtlasRrt::extend(Lane& self, const Lane& other) {
+void PairedSearch::extend(Lane& self, const Lane& other) {
   const Extension* seen = self.read >= 0 ? &other.published[self.read % kRing] : nullptr;
   const bool target_left = seen && self.next_target <= self.read;
   const VecX& newest = seen ? seen->newest : self.other_root;
@@ -107,7 +92,7 @@ void AtlasRrt::extend(Lane& self, const Lane& other) {
                     target_left ? std::span<const VecX>(&other.published[self.next_target % kRing].target, 1)
                                 : std::span<const VecX>(),
                     seen ? seen->charts : 0};
-  const int added = self.grower->grow(*self.tree, targets, self.counts, *termination_);
+  const int added = self.grower->grow(*self.tree, targets, self.counts, *search_.termination_);
   self.next_target += static_cast<long>(targets.used);
 
   const long mine = self.count.load(std::memory_order_relaxed);
@@ -121,7 +106,7 @@ void AtlasRrt::extend(Lane& self, const Lane& other) {
   self.count.store(mine + 1, std::memory_order_release);
 }
 
-AtlasRrt::Step AtlasRrt::step(Lane& self, Lane& other, int index) {
+PairedSearch::Step PairedSearch::step(Lane& self, Lane& other, int index) {
   // The run's end only comes sooner as events are posted: past it, the
   // lane stops without waiting (the checks at this time are finished once
   // both lanes have stopped, search_paired).
@@ -142,7 +127,7 @@ AtlasRrt::Step AtlasRrt::step(Lane& self, Lane& other, int index) {
     const Extension* seen = self.read >= 0 ? &other.published[self.read % kRing] : nullptr;
     const int nodes = self.tree->size() + (seen ? seen->nodes : 1);
     const int charts = self.grower->charts() + (seen ? seen->charts : 1);
-    if ((nodes >= settings_.max_nodes || charts >= problem_.atlas.max_charts) &&
+    if ((nodes >= search_.settings_.max_nodes || charts >= search_.problem_.atlas.max_charts) &&
         (self.events.empty() || self.events.back().meeting))
       post_event(self, {self.work, index, std::nullopt});
   }
@@ -153,15 +138,16 @@ AtlasRrt::Step AtlasRrt::step(Lane& self, Lane& other, int index) {
 
 // After each extension of the start lane, on the calling thread: progress,
 // and the limits that end a search whatever its state (time, cancel, race).
-void AtlasRrt::end_start_step(SearchMonitor& monitor) {
+void PairedSearch::end_start_step(SearchMonitor& monitor) {
   monitor.counts.best_gap = std::min(monitor.counts.best_gap, lanes_[0].counts.best_gap);
   monitor.end_iteration();
-  if ((*termination_)() || monitor.cancelled() || (race_ && race_->lost(monitor.iterations(), index_)))
+  if ((*search_.termination_)() || monitor.cancelled() ||
+      (search_.race_ && search_.race_->lost(monitor.iterations(), search_.index_)))
     abort_.store(true);
 }
 
 // A lane on its own thread: it waits by polling, then yielding its core.
-void AtlasRrt::run_lane(Lane& self, Lane& other, int index, SearchMonitor& monitor) {
+void PairedSearch::run_lane(Lane& self, Lane& other, int index, SearchMonitor& monitor) {
   try {
     for (int waits = 0; !abort_.load(std::memory_order_relaxed);) {
       const Step s = step(self, other, index);
@@ -171,7 +157,7 @@ void AtlasRrt::run_lane(Lane& self, Lane& other, int index, SearchMonitor& monit
         if (index == 0) end_start_step(monitor);
       } else if (++waits >= 64) {
         std::this_thread::yield();  // to the other lane, if it has no core
-        if (index == 0 && (*termination_)()) abort_.store(true);
+        if (index == 0 && (*search_.termination_)()) abort_.store(true);
       }
     }
   } catch (...) {
@@ -182,9 +168,9 @@ void AtlasRrt::run_lane(Lane& self, Lane& other, int index, SearchMonitor& monit
 
 // The same steps on one thread: each lane in turn for one step, or (for
 // tests) for up to eight, a fixed random number, while it can step.
-void AtlasRrt::run_lanes_in_turn(SearchMonitor& monitor) {
+void PairedSearch::run_lanes_in_turn(SearchMonitor& monitor) {
   std::minstd_rand turns(7);
-  const bool random = schedule_ == Schedule::paired_in_random_turns;
+  const bool random = search_.schedule_ == Schedule::paired_in_random_turns;
   bool stopped[2] = {false, false};
   while (!abort_ && !(stopped[0] && stopped[1])) {
     bool moved = false;
@@ -201,7 +187,7 @@ void AtlasRrt::run_lanes_in_turn(SearchMonitor& monitor) {
   }
 }
 
-AtlasRrt::Settled AtlasRrt::settle(SearchMonitor& monitor) {
+PairedSearch::Settled PairedSearch::settle(SearchMonitor& monitor) {
   std::vector<Event> events;
   for (Lane& lane : lanes_) {
     events.insert(events.end(), lane.events.begin(), lane.events.end());
@@ -211,25 +197,25 @@ AtlasRrt::Settled AtlasRrt::settle(SearchMonitor& monitor) {
                    [](const Event& a, const Event& b) { return std::tie(a.at, a.lane) < std::tie(b.at, b.lane); });
   for (const Event& event : events) {
     if (!event.meeting) return {Settled::Outcome::unmet, std::nullopt};  // a limit
-    if (accept(*event.meeting, monitor.iterations())) return {Settled::Outcome::met, event.meeting};
+    if (search_.accept(*event.meeting, monitor.iterations())) return {Settled::Outcome::met, event.meeting};
   }
   return {};
 }
 
-std::optional<Meeting> AtlasRrt::search_paired(SearchMonitor& monitor) {
+std::optional<Meeting> PairedSearch::run(SearchMonitor& monitor) {
   // Each lane set up on its thread (as the growers, atlas_rrt.cpp).
-  fork_join_.run([&] { set_up(lanes_[0], true); }, [&] { set_up(lanes_[1], false); });
+  search_.fork_join_.run([&] { set_up(lanes_[0], true); }, [&] { set_up(lanes_[1], false); });
   for (Lane& lane : lanes_) lane.counts.best_gap = monitor.counts.best_gap;
   Settled settled;
   while (settled.outcome == Settled::Outcome::go_on) {
     stop_at_ = kNever;
-    lanes_running_ = true;
-    if (fork_join_.concurrent())
-      fork_join_.run([&] { run_lane(lanes_[0], lanes_[1], 0, monitor); },
-                     [&] { run_lane(lanes_[1], lanes_[0], 1, monitor); });
+    running_ = true;
+    if (search_.fork_join_.concurrent())
+      search_.fork_join_.run([&] { run_lane(lanes_[0], lanes_[1], 0, monitor); },
+                             [&] { run_lane(lanes_[1], lanes_[0], 1, monitor); });
     else
       run_lanes_in_turn(monitor);
-    lanes_running_ = false;
+    running_ = false;
     if (abort_) break;
     // The checks at each lane's last time, with all the other has published.
     for (int i = 0; i < 2; ++i) check_meetings(lanes_[i], lanes_[1 - i], lanes_[1 - i].count.load(), i);
