@@ -50,17 +50,13 @@ SpatialMotion spatial_motion(const Problem& problem, const Trajectory& trajector
   return m;
 }
 
-}  // namespace
+// The plots of a motion in the order they are drawn, their series empty.
+struct MotionPlots {
+  TimePlot torques, singularity, velocities, energy, clearance;
+};
 
-MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory) {
-  require_trajectory_matches(problem, trajectory, source_name(trajectory));
+MotionPlots empty_plots(const Problem& problem, const CollisionChecker& collisions) {
   const Model& model = problem.model;
-  const std::size_t n = trajectory.samples.size();
-  MotionFigures m;
-  m.sketch = sketch_mechanism(model);
-  PathKinematics walk(model);
-  DynamicsData data(model);
-
   TimePlot torques{"torques", "Actuator forces", "N m or N", {}, {}, 0.0, true};
   std::vector<double> effort_bounds;
   for (int a = 0; a < model.na(); ++a) {
@@ -88,10 +84,26 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
 
   TimePlot energy{"energy", "Energy", "J", {{"total", {}}, {"kinetic", {}}, {"potential", {}}}, {}, 0.0, false};
 
-  CollisionChecker collisions(model, problem.obstacles, problem.collisions);
   TimePlot clearance{
       "clearance", "Least distance of the checked pairs", "m", {{"distance", {}}}, {collisions.clearance()}, 0.0,
       false};
+  return {torques, singularity, velocities, energy, clearance};
+}
+
+}  // namespace
+
+MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory) {
+  require_trajectory_matches(problem, trajectory, source_name(trajectory));
+  const Model& model = problem.model;
+  const std::size_t n = trajectory.samples.size();
+  MotionFigures m;
+  m.sketch = sketch_mechanism(model);
+  PathKinematics walk(model);
+  DynamicsData data(model);
+
+  CollisionChecker collisions(model, problem.obstacles, problem.collisions);
+  MotionPlots plots = empty_plots(problem, collisions);
+  auto& [torques, singularity, velocities, energy, clearance] = plots;
   m.obstacles = problem.obstacles;
 
   m.t.reserve(n);
