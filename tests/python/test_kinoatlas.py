@@ -234,13 +234,16 @@ print("exiting", flush=True)
 def test_the_interpreter_exits_cleanly_while_a_daemon_thread_plans(threads):
     # At exit the running plan is stopped and awaited, so it never takes the
     # GIL of a finalising interpreter (that killed the process by SIGABRT):
-    # it returns as cancelled, and its thread says so before the exit.
+    # it returns as cancelled. Its thread then says so, unless the
+    # finalising interpreter takes the GIL first (a loaded machine) and the
+    # daemon thread ends before its write.
     for delay in (0.2, 0.55, 0.9):
         start = time.monotonic()
         out = subprocess.run([sys.executable, "-c", EXIT_DURING_PLAN, THROW, str(threads), str(delay)],
                              capture_output=True, text=True, timeout=60)
         assert out.returncode == 0, out.stderr
-        assert out.stdout == "exiting\ncancelled\n" and "terminate" not in out.stderr
+        assert out.stdout in ("exiting\ncancelled\n", "exiting\n"), out.stdout
+        assert "terminate" not in out.stderr and "Fatal" not in out.stderr, out.stderr
         assert time.monotonic() - start < 30.0  # not the plan's 60 s limit
 
 
