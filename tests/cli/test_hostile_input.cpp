@@ -278,7 +278,7 @@ TEST(HostileInput, UnboundedWorkIsRefused) {
   request.step = 1e-5;  // in range, but 1e7 samples
   EXPECT_NE(input_error([&] { simulate(pendulum, request); }).find("more than 1e+06 steps"), std::string::npos);
   // check: two samples 4e5 s apart are 2e9 steps of re-simulation.
-  const Problem problem = load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  const Problem problem = testing::shipped_problem("pendulum_swing_up");
   Trajectory far = read_trajectory_file(pendulum_plan()).trajectory;
   far.samples.back().t = 4e5;
   EXPECT_NE(input_error([&] { check_trajectory(problem, far); }).find("more than the 1e+07 a check may take"),
@@ -300,7 +300,7 @@ TEST(HostileInput, UnboundedWorkIsRefused) {
 
 // 4. A state jump without time is never a pass; a repeated sample is harmless.
 TEST(HostileInput, CheckFailsAJumpWithoutTime) {
-  const Problem problem = load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  const Problem problem = testing::shipped_problem("pendulum_swing_up");
   Trajectory t = read_trajectory_file(pendulum_plan()).trajectory;
   t.junction.reset();  // the plan's own zero-length junction is checked elsewhere
   Trajectory repeated = t;
@@ -413,7 +413,7 @@ TEST(HostileInput, PageShowsFileTextAsText) {
 
 // 8. Threads the system refuses are not a crash; the runs do not depend on them.
 TEST(HostileInput, BenchmarkJobsAreBounded) {
-  const Problem problem = load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  const Problem problem = testing::shipped_problem("pendulum_swing_up");
   const auto one = run_benchmark(problem, {1, 2}, 1);
   const auto many = run_benchmark(problem, {1, 2}, 300);  // clamped to the two seeds
   ASSERT_EQ(one.size(), many.size());
@@ -444,7 +444,7 @@ TEST(HostileInput, NoNonFiniteOutput) {
   doc["samples"][3]["t"] = -1e308;
   EXPECT_NE(input_error([&] { parse_trajectory_file(doc.dump(), "t.json"); }).find("samples[3].t"), std::string::npos);
   const std::regex non_finite(R"((^|[^A-Za-z0-9_])[-+]?(nan|inf)([^A-Za-z0-9_]|$))", std::regex::icase);
-  const Problem problem = load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  const Problem problem = testing::shipped_problem("pendulum_swing_up");
   Trajectory still = read_trajectory_file(pendulum_plan()).trajectory;
   still.samples.resize(1);
   still.junction.reset();

@@ -122,7 +122,7 @@ TEST(CollisionChecker, ManyObstaclesKeepTheirPairsWithoutASquareTable) {
   EXPECT_EQ(checker.distance(q).distance, near);
   EXPECT_EQ(checker.pairs().size(), one.pairs().size() + 60000 * (one.pairs().size()));
 
-  Problem p = load_problem(testing::source_path("problems/five_bar_throw_obstacle.yaml"));
+  Problem p = testing::shipped_problem("five_bar_throw_obstacle");
   p.obstacles.resize(kMaxObstacles + 1, p.obstacles.front());
   try {
     validate_problem(p);

@@ -57,7 +57,7 @@ TEST(StateEstimator, ReportsFailureAtASingularity) {
 }
 
 struct LiftPlan {
-  Problem problem = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  Problem problem = testing::shipped_problem("four_bar_lift");
   Trajectory plan;
   LiftPlan() {
     problem.planner.seed = 3;

@@ -22,7 +22,7 @@ namespace kinoatlas {
 namespace {
 
 Problem lift() {
-  Problem p = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  Problem p = testing::shipped_problem("four_bar_lift");
   p.planner.close_gap = false;
   p.planner.seed = 4;  // a junction gap of 0.25, closed with 4 actions
   // The search these cases were chosen in (every candidate simulated, as
@@ -133,7 +133,7 @@ double closing_step_error(const Problem& problem, const Trajectory& raw, const T
 
 TEST(GapClosing, ClosingStepsAreRefinedToTheIntegratorsLocalError) {
   // The throw (the lift's motions are too slow for its 4 ms steps to err).
-  Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  Problem throw_problem = testing::shipped_problem("five_bar_throw");
   throw_problem.planner.close_gap = false;
   const double accuracy = 1e-6;
   // The first seed whose unchecked closing needs refining (many close

@@ -22,7 +22,7 @@ namespace {
 // their outcome does not depend on the build's speed (the sanitizer build is
 // about 50 times slower than the release build).
 Problem problem(const std::string& name) {
-  Problem p = load_problem(testing::source_path("problems/" + name + ".yaml"));
+  Problem p = testing::shipped_problem(name);
   p.planner.time_limit = 1e4;
   return p;
 }

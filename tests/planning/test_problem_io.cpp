@@ -47,20 +47,20 @@ void expect_plan_rejects(const ProblemVariant& v, const std::string& field, cons
 }
 
 TEST(ProblemFiles, ShippedProblemsLoad) {
-  const Problem throw_problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  const Problem throw_problem = testing::shipped_problem("five_bar_throw");
   EXPECT_EQ(throw_problem.model.name, "five_bar");
   EXPECT_NEAR(throw_problem.goal_tolerance, 0.1 * std::sqrt(10.0), 1e-15);
   EXPECT_TRUE(throw_problem.avoidance.enabled);
   EXPECT_DOUBLE_EQ(throw_problem.avoidance.margin, 0.054);
   EXPECT_EQ(throw_problem.planner.candidates(throw_problem.model), 4);
   EXPECT_DOUBLE_EQ(throw_problem.planner.action_time, 0.1);
-  const Problem lift = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  const Problem lift = testing::shipped_problem("four_bar_lift");
   EXPECT_NEAR(lift.goal_tolerance, 0.1 * std::sqrt(8.0), 1e-15);
-  load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  testing::shipped_problem("pendulum_swing_up");
 }
 
 TEST(ProblemFiles, ReferenceStatesAreProjectedSilently) {
-  const Problem p = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  const Problem p = testing::shipped_problem("five_bar_throw");
   // Projected: moved by about the rounding of the reference values.
   EXPECT_LT((p.start_q - testing::five_bar_start_q()).norm(), 1e-7);
   EXPECT_GT((p.start_q - testing::five_bar_start_q()).norm(), 0.0);
@@ -195,7 +195,7 @@ TEST(ProblemFiles, ALinkWithMoreShapesThanItsBoundIsRefusedInFilesAndInCode) {
     EXPECT_NE(e.field().find("shapes"), std::string::npos) << e.what();
     EXPECT_GT(e.line(), 0);
   }
-  Problem p = load_problem(testing::source_path("problems/pendulum_swing_up.yaml"));
+  Problem p = testing::shipped_problem("pendulum_swing_up");
   p.model = fits;
   EXPECT_NO_THROW(validate_problem(p));
   p.model.links.back().shapes.push_back(p.model.links.back().shapes.front());

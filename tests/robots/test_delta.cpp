@@ -76,7 +76,7 @@ double forearm_determinant(const VecX& q) {
 
 Vec3 platform_centre(const VecX& q) { return elbow(q, 0) + forearm(q, 0) - 0.1 * outward(0); }
 
-Problem pick_and_place() { return load_problem(testing::source_path("problems/delta_pick_place.yaml")); }
+Problem pick_and_place() { return testing::shipped_problem("delta_pick_place"); }
 
 TEST(Delta, HasTwoLoopsOfSixIndependentRowsAndThreeFreedoms) {
   Model model = testing::shipped_model("delta");

@@ -56,7 +56,7 @@ VecX inverse_kinematics(const Vec2& centre, double angle) {
   return q;
 }
 
-Problem move() { return load_problem(testing::source_path("problems/three_rrr_move.yaml")); }
+Problem move() { return testing::shipped_problem("three_rrr_move"); }
 
 TEST(ThreeRrr, HasTwoLoopsAndThreeDegreesOfFreedom) {
   const Model model = testing::shipped_model("three_rrr");

@@ -55,7 +55,7 @@ TEST(SimulateCommand, HelpExplainsTheOptions) {
 }
 
 TEST(Simulate, StatesAndActionsOfTheWrongSizeAreInputErrorsNamingThem) {
-  const Problem lift = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  const Problem lift = testing::shipped_problem("four_bar_lift");
   for (const std::string field : {"q0", "v0", "u"}) {
     SimulationRequest request;
     request.q0 = lift.start_q;

@@ -17,7 +17,7 @@ namespace kinoatlas {
 namespace {
 
 struct Fixture {
-  Problem problem = load_problem(testing::source_path("problems/five_bar_throw.yaml"));
+  Problem problem = testing::shipped_problem("five_bar_throw");
   Trajectory trajectory;
   ReachableRegion workspace;
   Fixture() {
@@ -93,7 +93,7 @@ TEST(MotionFigures, PlotsFollowTheSamples) {
 
 TEST(MotionFigures, TrajectoryOfAnotherModelIsAnInputError) {
   const Fixture& f = fixture();
-  const Problem lift = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  const Problem lift = testing::shipped_problem("four_bar_lift");
   EXPECT_THROW(describe_motion(lift, f.trajectory), InputError);
 }
 
@@ -182,7 +182,7 @@ namespace {
 
 // The Delta pushed from its start for 0.25 s: its 3-D figures.
 struct SpatialFixture {
-  Problem problem = load_problem(testing::source_path("problems/delta_pick_place.yaml"));
+  Problem problem = testing::shipped_problem("delta_pick_place");
   Trajectory trajectory;
   SpatialFixture() {
     SimulationRequest request;
