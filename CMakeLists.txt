@@ -120,6 +120,7 @@ set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_es
     src/execution/computed_torque.cpp src/execution/tracking.cpp)
 set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp)
 set(KINOATLAS_BENCHMARK src/benchmark/benchmark.cpp src/benchmark/benchmark_grid.cpp src/benchmark/benchmark_file.cpp
+    src/benchmark/benchmark_summary.cpp
     src/benchmark/ompl_properties.cpp src/benchmark/ompl_benchmark_log.cpp src/benchmark/benchmark_database.cpp)
 set(KINOATLAS_VIEW src/view/sketch.cpp src/view/motion_figures.cpp src/view/svg.cpp src/view/scene.cpp
     src/view/figures_svg.cpp src/view/page.cpp src/view/spatial_page.cpp src/view/spatial_strip.cpp
@@ -144,7 +145,15 @@ target_include_directories(kinoatlas SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 # Public headers need Eigen alone; the rest stays inside the library.
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen Threads::Threads
                       PRIVATE yaml-cpp fmt::fmt fcl Qhull::qhull_r SQLite::SQLite3 $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
-set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS KINOATLAS_VERSION="${PROJECT_VERSION}")
+# The build a benchmark record names: version, commit, compiler, build type.
+add_custom_target(kinoatlas_build_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/BuildCommit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.hpp VERBATIM)
+add_dependencies(kinoatlas kinoatlas_build_commit)
+set_source_files_properties(src/core/version.cpp PROPERTIES
+  COMPILE_DEFINITIONS "KINOATLAS_VERSION=\"${PROJECT_VERSION}\";KINOATLAS_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";KINOATLAS_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\""
+  INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated)
 if(KINOATLAS_WITH_OMPL)
   target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_OMPL)
   target_link_libraries(kinoatlas PRIVATE ${OMPL_LIBRARIES})

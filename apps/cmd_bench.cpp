@@ -4,6 +4,7 @@
 
 #include <kinoatlas/benchmark/benchmark_database.hpp>
 #include <kinoatlas/benchmark/benchmark_file.hpp>
+#include <kinoatlas/benchmark/benchmark_summary.hpp>
 #include <kinoatlas/benchmark/ompl_benchmark_log.hpp>
 
 #include <fmt/format.h>
@@ -33,6 +34,43 @@ struct MergeOptions {
   std::vector<std::string> dirs;
   std::string out, db, ompl_log, json;
 };
+
+struct SummaryOptions {
+  std::vector<std::string> records;
+  std::string out;
+  bool growth = false;
+};
+
+// A word of a command line as a POSIX shell reads it back.
+std::string shell_word(const std::string& word) {
+  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                              "_-+=.,/:@%") == std::string::npos)
+    return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// The command that makes these runs again, every option that shapes them
+// spelled out (the outputs left out): what a record states it was made by.
+std::string bench_command(const BenchOptions& o) {
+  std::string command = "kinoatlas bench";
+  for (const std::string& p : o.problems) command += ' ' + shell_word(p);
+  command += fmt::format(" --seeds {} --planners {} --jobs {}", shell_word(o.seeds), shell_word(o.planners), o.jobs);
+  auto add = [&](const char* option, const auto& value) {
+    if (value) command += fmt::format(" {} {}", option, *value);
+  };
+  add("--time-limit", o.time_limit);
+  add("--effort-limit", o.effort_limit);
+  add("--goal-tolerance", o.goal_tolerance);
+  add("--margin", o.margin);
+  add("--max-nodes", o.max_nodes);
+  add("--threads", o.threads);
+  if (o.shard != "1/1") command += " --shard " + shell_word(o.shard);
+  if (o.no_avoidance) command += " --no-singularity-avoidance";
+  if (o.growth) command += " --growth";
+  return command;
+}
 
 // --planners a,b,c as names, in order.
 std::vector<std::string> planner_list(const std::string& names) {
@@ -191,7 +229,8 @@ int run_bench(const BenchOptions& o) {
     if (!o.save.empty() && r.solved) write_plan(r.plan, saved_plan_path(o.save, problem, planner, r.seed));
     progress.run_done(planner, r);
   };
-  const BenchmarkRecord record = run_benchmark_grid(grid, problems, shard, o.jobs, on_run);
+  BenchmarkRecord record = run_benchmark_grid(grid, problems, shard, o.jobs, on_run);
+  record.command = bench_command(o);
   std::cout << record_tables(record, o.growth);
   std::vector<OutputText> files = record_files(record, o.out, o.db, o.ompl_log);
   if (!o.save.empty()) files.push_back({saved_record_path(o.save, shard), benchmark_json(record)});
@@ -233,6 +272,36 @@ int run_merge(const MergeOptions& o) {
   return kExitOk;
 }
 
+int run_summary(const SummaryOptions& o) {
+  std::vector<BenchmarkRecord> records;
+  for (const std::string& path : o.records) records.push_back(read_benchmark_file(path));
+  std::string tables = summary_table(records, o.records);
+  if (o.growth)
+    for (const BenchmarkRecord& r : records)
+      for (const BenchmarkExperiment& e : r.experiments)
+        for (const auto& [name, runs] : e.planners)
+          if (name == to_string(PlannerKind::atlas_rrt))
+            tables += fmt::format("\nHow the cost grows ({}, effort limit {:g}):\n\n{}", e.problem,
+                                  e.effort_limits.empty() ? 0.0 : e.effort_limits.front(), growth_table(runs));
+  if (o.out.empty()) {
+    std::cout << tables;
+    return kExitOk;
+  }
+  require_writable_outputs({{"--out", o.out}}, o.records);
+  write_files_atomically({{o.out, tables}});
+  return kExitOk;
+}
+
+void add_summary(CLI::App& bench, SummaryOptions& o) {
+  CLI::App* summary = bench.add_subcommand(
+      "summary", "One Markdown table over bench records (--out JSON): a row per problem and effort limit.");
+  summary->add_option("records", o.records, "Records of bench --out (kinoatlas.bench.v1), one row each")
+      ->required()
+      ->check(CLI::ExistingFile);
+  summary->add_option("--out", o.out, "Write the Markdown here (default: print it)");
+  summary->add_flag("--growth", o.growth, "Also the growth table of each record's atlas-rrt runs (bench --growth)");
+}
+
 void add_merge(CLI::App& bench, MergeOptions& o) {
   CLI::App* merge =
       bench.add_subcommand("merge", "Merge the records of bench --shard runs into one table and database.");
@@ -250,6 +319,7 @@ void add_merge(CLI::App& bench, MergeOptions& o) {
 Command add_bench(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   auto m = std::make_shared<MergeOptions>();
+  auto s = std::make_shared<SummaryOptions>();
   CLI::App* sub = app.add_subcommand("bench", "Run planners over problems and seeds and print one table.");
   sub->add_option("problem", o->problems, "Problem files (YAML)");
   sub->add_option("--seeds", o->seeds, "Seeds: a range 1-20, a list 1,4,7, or both (default 1-20)");
@@ -283,8 +353,13 @@ Command add_bench(CLI::App& app) {
       ->check(whole_number_in(2, 100000000));
   sub->add_flag("--growth", o->growth, "Also print how the time per iteration and the heap grow with the trees");
   add_merge(*sub, *m);
+  add_summary(*sub, *s);
   CLI::App* merge = sub->get_subcommand("merge");
-  return {sub, [o, m, merge] { return merge->parsed() ? run_merge(*m) : run_bench(*o); }};
+  CLI::App* summary = sub->get_subcommand("summary");
+  return {sub, [o, m, s, merge, summary] {
+            if (summary->parsed()) return run_summary(*s);
+            return merge->parsed() ? run_merge(*m) : run_bench(*o);
+          }};
 }
 
 }  // namespace kinoatlas::cli

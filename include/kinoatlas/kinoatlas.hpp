@@ -38,6 +38,7 @@
 
 #include <kinoatlas/benchmark/benchmark.hpp>
 #include <kinoatlas/benchmark/benchmark_grid.hpp>
+#include <kinoatlas/benchmark/benchmark_summary.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/gap_closing.hpp>
 #include <kinoatlas/planning/motion_tree.hpp>

@@ -60,6 +60,8 @@ std::string benchmark_json(const BenchmarkRecord& record) {
       {"host", record.host},
       {"started", record.started},
       {"total_time_s", record.total_time_s},
+      {"build", record.build},
+      {"command", record.command},
       {"experiments", std::move(experiments)}};
   return doc.dump(1, ' ', false, json::error_handler_t::replace) + '\n';
 }
@@ -86,6 +88,8 @@ class BenchmarkReader {
     r.host = in_.text(doc_, "host", "host");
     r.started = in_.text(doc_, "started", "started");
     r.total_time_s = figure(doc_, "total_time_s", "total_time_s");
+    if (doc_.contains("build")) r.build = line(doc_, "build");
+    if (doc_.contains("command")) r.command = line(doc_, "command");
     const json& experiments = in_.array(doc_, "experiments", "experiments");
     if (experiments.size() != r.grid.problems.size())
       in_.fail("experiments", fmt::format("expected one per problem of the grid ({})", r.grid.problems.size()));
@@ -170,6 +174,14 @@ class BenchmarkReader {
       for (double value : {s.growth[i].time_s, s.growth[i].nearest_time_s, s.growth[i].heap_bytes})
         bounded(value, fmt::format("{}.stats.growth[{}]", at, i));
     return run;
+  }
+
+  // A line of text that tables print: no control characters.
+  std::string line(const json& obj, const char* key) const {
+    std::string text = in_.text(obj, key, key);
+    for (char c : text)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) in_.fail(key, "contains a control character");
+    return text;
   }
 
   // Durations, gaps and times: at least 0.

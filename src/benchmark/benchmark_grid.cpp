@@ -1,4 +1,5 @@
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/core/version.hpp>
 #include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <fmt/format.h>
@@ -111,7 +112,7 @@ BenchmarkRecord run_benchmark_grid(
     throw std::invalid_argument("run_benchmark_grid: one problem per grid.problems entry");
   std::vector<PlannerKind> kinds;
   for (const std::string& name : grid.planners) kinds.push_back(known_planner(name));
-  BenchmarkRecord record{grid, shard, jobs, host_name(), utc_now(), 0.0, {}};
+  BenchmarkRecord record{grid, shard, jobs, host_name(), utc_now(), 0.0, {}, build_description(), {}};
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t p = 0; p < problems.size(); ++p) {
     BenchmarkExperiment& e = record.experiments.emplace_back(experiment_of(grid.problems[p], problems[p]));
@@ -186,9 +187,14 @@ BenchmarkRecord merge_shards(const std::vector<BenchmarkRecord>& shards, const s
   BenchmarkRecord merged = shards.front();
   merged.shard = {1, 1};
   merged.host.clear();
+  merged.build.clear();
   merged.total_time_s = 0.0;
+  auto add_distinct = [](std::string& list, const std::string& item, const char* separator) {
+    if (list.find(item) == std::string::npos) list += (list.empty() ? "" : separator) + item;
+  };
   for (const BenchmarkRecord* r : by_index) {
-    if (merged.host.find(r->host) == std::string::npos) merged.host += (merged.host.empty() ? "" : ",") + r->host;
+    add_distinct(merged.host, r->host, ",");
+    add_distinct(merged.build, r->build, "; ");
     merged.started = std::min(merged.started, r->started);
     merged.total_time_s += r->total_time_s;
     merged.jobs = std::max(merged.jobs, r->jobs);

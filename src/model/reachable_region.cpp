@@ -115,19 +115,15 @@ Vec2 end_effector_velocity(const Model& model, const VecX& q, const VecX& v, Pat
   return scratch.point_rate;
 }
 
-ReachableRegion compute_reachable_region(const Model& model, const ReachableRegionSettings& settings) {
-  require_planar(model, "the workspace");
-  require_end_effector(model);
-  std::mt19937_64 rng(settings.seed);
-  DynamicsData data(model);
-  ClosureData& closure = data.closure;
-  PathKinematics walk(model);
-  VecX q(model.nq());
+namespace {
 
-  // Configurations on C and where they put the end effector.
+// Configurations on C drawn at random, and where they put the end effector.
+std::vector<Vec2> reached_points(const Model& model, int samples, std::mt19937_64& rng, ClosureData& closure,
+                                 PathKinematics& walk) {
+  VecX q(model.nq());
   std::vector<Vec2> reached;
-  reached.reserve(settings.configuration_samples);
-  for (int s = 0; s < settings.configuration_samples; ++s) {
+  reached.reserve(samples);
+  for (int s = 0; s < samples; ++s) {
     random_joints(model, rng, q);
     try {
       project_position(model, q, closure);
@@ -138,17 +134,19 @@ ReachableRegion compute_reachable_region(const Model& model, const ReachableRegi
   }
   if (reached.empty())
     throw InputError(model.source, 0, "loops",
-                     fmt::format("none of {} random configurations closes the loops within the joint limits",
-                                 settings.configuration_samples));
+                     fmt::format("none of {} random configurations closes the loops within the joint limits", samples));
+  return reached;
+}
 
-  ReachableRegion ws;
+// The grid of cells over the points, marked where a point fell.
+void mark_cells(const std::vector<Vec2>& reached, int grid_cells, ReachableRegion& ws) {
   Vec2 lo = reached.front(), hi = reached.front();
   for (const Vec2& p : reached) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
   const double extent = std::max((hi - lo).maxCoeff(), 1e-3);
-  ws.cell = extent / settings.grid_cells;
+  ws.cell = extent / grid_cells;
   ws.origin = lo - Vec2::Constant(ws.cell);
   ws.columns = static_cast<int>(std::ceil((hi.x() - ws.origin.x()) / ws.cell)) + 1;
   ws.rows = static_cast<int>(std::ceil((hi.y() - ws.origin.y()) / ws.cell)) + 1;
@@ -166,17 +164,22 @@ ReachableRegion compute_reachable_region(const Model& model, const ReachableRegi
           ws.reached_at(col, row + 1))
         filled[static_cast<std::size_t>(row) * ws.columns + col] = 1;
   ws.reached = std::move(filled);
+}
 
-  // The singularity set, one locus per working mode, thinned on a finer grid.
+// The singularity set, one locus per working mode, thinned on a grid of
+// half the cells' size.
+void add_singularity_loci(const Model& model, int samples, std::mt19937_64& rng, DynamicsData& data,
+                          PathKinematics& walk, ReachableRegion& ws) {
   const int modes = working_mode_count(model);
   for (int m = 0; m < modes; ++m) ws.loci.push_back({m, working_mode_label(model, m), {}, {}});
-  if (model.ne() == 0) return ws;
+  if (model.ne() == 0) return;
   const double fine = 0.5 * ws.cell;
   std::set<std::pair<long, long>> taken[256];
-  for (int s = 0; s < settings.singularity_samples; ++s) {
+  VecX q(model.nq());
+  for (int s = 0; s < samples; ++s) {
     random_joints(model, rng, q);
     try {
-      project_position(model, q, closure);
+      project_position(model, q, data.closure);
     } catch (const NumericalError&) {
       continue;
     }
@@ -188,6 +191,19 @@ ReachableRegion compute_reachable_region(const Model& model, const ReachableRegi
     ws.loci[m].points.push_back(p);
     ws.loci[m].configurations.push_back(q);
   }
+}
+
+}  // namespace
+
+ReachableRegion compute_reachable_region(const Model& model, const ReachableRegionSettings& settings) {
+  require_planar(model, "the workspace");
+  require_end_effector(model);
+  std::mt19937_64 rng(settings.seed);  // one stream: the configurations, then the singular ones
+  DynamicsData data(model);
+  PathKinematics walk(model);
+  ReachableRegion ws;
+  mark_cells(reached_points(model, settings.configuration_samples, rng, data.closure, walk), settings.grid_cells, ws);
+  add_singularity_loci(model, settings.singularity_samples, rng, data, walk, ws);
   return ws;
 }
 

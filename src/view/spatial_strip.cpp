@@ -103,6 +103,34 @@ void draw_sketch(Svg& svg, const MechanismSketch& sketch, const std::vector<Vec3
   }
 }
 
+// The start and goal poses faint, the end effector's trace up to sample k,
+// the links' shapes and the sketch at sample k; `scale` sets the strokes.
+void draw_pose(Svg& svg, const Model& model, const MotionFigures& motion, const ObliqueCamera& camera, std::size_t k,
+               double scale) {
+  const SpatialMotion& m = *motion.spatial;
+  draw_sketch(svg, motion.sketch, m.start_pose, camera,
+              fmt::format("stroke=\"#2ca02c\" stroke-opacity=\"0.5\" stroke-width=\"{:.4f}\"", scale));
+  draw_sketch(svg, motion.sketch, m.goal_pose, camera,
+              fmt::format("stroke=\"#ff7f0e\" stroke-opacity=\"0.5\" stroke-width=\"{:.4f}\"", scale));
+  if (const int ee = motion.sketch.end_effector; ee >= 0) {
+    std::vector<Vec2> trace;
+    for (std::size_t i = 0; i <= k; ++i) trace.push_back(camera(m.poses[i][ee]));
+    svg.polyline(trace, fmt::format("stroke=\"#1f77b4\" stroke-opacity=\"0.7\" stroke-width=\"{:.4f}\"", 0.8 * scale));
+  }
+  for (std::size_t l = 0; l < model.links.size(); ++l) {  // the base's shapes too
+    Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+    frame.translation() = m.link_frames[k][l].position;
+    frame.linear() = m.link_frames[k][l].rotation.toRotationMatrix();
+    for (const Shape& s : model.links[l].shapes)
+      svg.raw(polygon(outline(s, frame, camera),
+                      fmt::format("fill=\"{}\" fill-opacity=\"0.45\" stroke=\"{}\" stroke-width=\"{:.4f}\"",
+                                  detail::link_colour(l), detail::link_colour(l), 0.5 * scale)));
+  }
+  draw_sketch(svg, motion.sketch, m.poses[k], camera,
+              fmt::format("stroke=\"#1f3b73\" stroke-width=\"{:.4f}\" stroke-linejoin=\"round\"", 2.0 * scale));
+  for (int j : motion.sketch.joints) svg.circle(camera(m.poses[k][j]), 1.8 * scale, "fill=\"#1f3b73\"");
+}
+
 }  // namespace
 
 std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures& motion, int frames) {
@@ -142,7 +170,6 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
   svg.rect({0, 0}, width, height, "fill=\"white\"");
   const std::string view_box = fmt::format("{:.4f} {:.4f} {:.4f} {:.4f}", lo.x(), lo.y(), size.x(), size.y());
   const double t0 = motion.t.front(), t1 = motion.t.back();
-  const int ee = motion.sketch.end_effector;
   for (int f = 0; f < frames; ++f) {
     const double t = frames == 1 ? t1 : t0 + (t1 - t0) * f / (frames - 1);
     const std::size_t k =
@@ -150,28 +177,7 @@ std::string render_spatial_strip_svg(const Problem& problem, const MotionFigures
     const double x = (f % columns) * panel, y = (f / columns) * (panel_height + caption);
     svg.open_viewport({x, y}, panel, panel_height, view_box);
     svg.raw(obstacles_svg);
-    draw_sketch(svg, motion.sketch, m.start_pose, camera,
-                fmt::format("stroke=\"#2ca02c\" stroke-opacity=\"0.5\" stroke-width=\"{:.4f}\"", scale));
-    draw_sketch(svg, motion.sketch, m.goal_pose, camera,
-                fmt::format("stroke=\"#ff7f0e\" stroke-opacity=\"0.5\" stroke-width=\"{:.4f}\"", scale));
-    if (ee >= 0) {
-      std::vector<Vec2> trace;
-      for (std::size_t i = 0; i <= k; ++i) trace.push_back(camera(m.poses[i][ee]));
-      svg.polyline(trace,
-                   fmt::format("stroke=\"#1f77b4\" stroke-opacity=\"0.7\" stroke-width=\"{:.4f}\"", 0.8 * scale));
-    }
-    for (std::size_t l = 0; l < model.links.size(); ++l) {  // the base's shapes too
-      Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
-      frame.translation() = m.link_frames[k][l].position;
-      frame.linear() = m.link_frames[k][l].rotation.toRotationMatrix();
-      for (const Shape& s : model.links[l].shapes)
-        svg.raw(polygon(outline(s, frame, camera),
-                        fmt::format("fill=\"{}\" fill-opacity=\"0.45\" stroke=\"{}\" stroke-width=\"{:.4f}\"",
-                                    detail::link_colour(l), detail::link_colour(l), 0.5 * scale)));
-    }
-    draw_sketch(svg, motion.sketch, m.poses[k], camera,
-                fmt::format("stroke=\"#1f3b73\" stroke-width=\"{:.4f}\" stroke-linejoin=\"round\"", 2.0 * scale));
-    for (int j : motion.sketch.joints) svg.circle(camera(m.poses[k][j]), 1.8 * scale, "fill=\"#1f3b73\"");
+    draw_pose(svg, model, motion, camera, k, scale);
     svg.close_viewport();
     svg.text({x + panel / 2, y + panel_height + 14}, fmt::format("t = {:.2f} s", motion.t[k]),
              "font-size=\"12\" text-anchor=\"middle\" fill=\"#222\"");

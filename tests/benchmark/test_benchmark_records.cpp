@@ -39,8 +39,15 @@ BenchmarkRun fake_run(std::uint64_t seed, std::size_t problem, std::size_t plann
 
 // What a shard of small_grid() would record.
 BenchmarkRecord fake_record(const BenchmarkGrid& grid, BenchmarkShard shard) {
-  BenchmarkRecord record{
-      grid, shard, 2, fmt::format("host{}", shard.index), "2026-12-16 10:00:0" + std::to_string(shard.index), 3.0, {}};
+  BenchmarkRecord record{grid,
+                         shard,
+                         2,
+                         fmt::format("host{}", shard.index),
+                         "2026-12-16 10:00:0" + std::to_string(shard.index),
+                         3.0,
+                         {},
+                         "kinoatlas 0.0.0 (test), GNU 12, Release",
+                         "kinoatlas bench a.yaml"};
   for (std::size_t p = 0; p < grid.problems.size(); ++p) {
     BenchmarkExperiment& e = record.experiments.emplace_back();
     e.problem = grid.problems[p];
@@ -142,6 +149,49 @@ TEST(BenchmarkRecordFile, ReadsBackWhatItWrote) {
   EXPECT_EQ(benchmark_json(back), text);
   ASSERT_EQ(back.experiments[0].planners[0].second.size(), 2u);  // runs 1 and 4 of the cell: seeds 2, 5
   EXPECT_EQ(back.experiments[0].planners[0].second[0].stats.growth.size(), 2u);
+}
+
+TEST(BenchmarkRecordFile, StatesItsBuildAndCommand) {
+  BenchmarkRecord record = fake_record(small_grid(), {1, 1});
+  const BenchmarkRecord back = parse_benchmark(benchmark_json(record), "record.json");
+  EXPECT_EQ(back.build, "kinoatlas 0.0.0 (test), GNU 12, Release");
+  EXPECT_EQ(back.command, "kinoatlas bench a.yaml");
+  record.command = "kinoatlas bench a.yaml\n| forged | row |";
+  try {
+    parse_benchmark(benchmark_json(record), "record.json");
+    ADD_FAILURE() << "a command with a line break was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("record.json: command: contains a control character"), std::string::npos)
+        << e.what();
+  }
+  // The build a program names is this library's.
+  EXPECT_EQ(std::string(build_description()).rfind(fmt::format("kinoatlas {} (", library_version()), 0), 0u)
+      << build_description();
+}
+
+TEST(BenchmarkSummary, OneRowPerExperimentWithThePlannersSideBySide) {
+  const BenchmarkRecord record = fake_record(small_grid(), {1, 1});
+  const std::string table = summary_table({record}, {"r.json"});
+  // fake_run: planner 0 solves seeds 1, 2, 4, 5 of problem 0 in 0.01 s per
+  // seed (median over all 0.03 s), motions 1.1 to 1.5 s (median 1.3);
+  // planner 1 seeds 1, 3, 4 in 1 s more (median 1.03 s), motions median 1.3.
+  EXPECT_NE(table.find("| one | - | 1-5 | 120 | 4/5 | 4 | 4 | 0.03 | 1.3 | 3/5 | 3 | 3 | 1.03 | 1.3 | 0.03 |"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| two | - | 1-5 | 120 | 4/5 | 4 | 4 | 10 | 1.3 | 3/5 | 3 | 3 | 11 | 1.3 | 0.91 |"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("```sh\nkinoatlas bench a.yaml\n```"), std::string::npos) << table;
+  EXPECT_NE(table.find("Build: kinoatlas 0.0.0 (test), GNU 12, Release on host1."), std::string::npos) << table;
+  BenchmarkRecord other = record;
+  other.grid.planners = {"atlas-rrt"};
+  try {
+    summary_table({record, other}, {"r.json", "s.json"});
+    ADD_FAILURE() << "records of other planners were summarised together";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.json: grid.planners: must be the planners of r.json"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(BenchmarkRecordFile, RefusesRunsThatAreNotTheShards) {

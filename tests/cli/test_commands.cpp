@@ -116,6 +116,45 @@ TEST(BenchCommand, ThreadsAreForAtlasRrtOnly) {
 }
 #endif
 
+// A record names the command that made it; that command makes the same
+// runs again, and `bench summary` tables the record.
+TEST(BenchCommand, TheRecordsCommandMakesItAgainAndTheSummaryTablesIt) {
+  const std::string dir = testing::test_dir();
+  const std::string problem = problem_path("pendulum_swing_up");
+  std::string err;
+  ASSERT_EQ(testing::run_cli("bench " + problem + " --seeds 1-2 --jobs 1 --effort-limit 2 --out " + dir + "/a.json > " +
+                                 dir + "/a.md",
+                             &err),
+            0)
+      << err;
+  const BenchmarkRecord a = read_benchmark_file(dir + "/a.json");
+  EXPECT_EQ(a.command, "kinoatlas bench " + problem + " --seeds 1-2 --planners atlas-rrt --jobs 1 --effort-limit 2");
+  EXPECT_EQ(a.build, build_description());
+  ASSERT_EQ(
+      testing::run_cli(
+          a.command.substr(std::string("kinoatlas ").size()) + " --out " + dir + "/b.json > " + dir + "/b.md", &err),
+      0)
+      << err;
+  const BenchmarkRecord b = read_benchmark_file(dir + "/b.json");
+  ASSERT_EQ(b.command, a.command);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const BenchmarkRun &ra = a.experiments[0].planners[0].second[i], &rb = b.experiments[0].planners[0].second[i];
+    EXPECT_TRUE(ra.solved) << i;
+    EXPECT_EQ(ra.stats.nodes, rb.stats.nodes) << i;
+    EXPECT_EQ(ra.duration, rb.duration) << i;
+  }
+  ASSERT_EQ(testing::run_cli("bench summary " + dir + "/a.json " + dir + "/b.json --out " + dir + "/s.md", &err), 0)
+      << err;
+  const std::string summary = testing::read_text(dir + "/s.md");
+  EXPECT_NE(summary.find("| pendulum_swing_up | 2 | 1-2 | "), std::string::npos) << summary;
+  EXPECT_NE(summary.find(" | 2/2 | 2 | 2 | "), std::string::npos) << summary;
+  EXPECT_NE(summary.find(a.command + "\n" + a.command + "\n```"), std::string::npos) << summary;
+  EXPECT_EQ(testing::run_cli("bench summary " + dir + "/a.md", &err), 2);
+  EXPECT_NE(err.find("a.md"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("bench summary " + dir + "/a.json --out " + dir + "/a.json", &err), 2);
+  EXPECT_NE(err.find("--out"), std::string::npos) << err;
+}
+
 TEST(PlanCommand, ThreadsSayHowTheyAreSpentAndWhichSearchWon) {
   const std::string out = testing::test_dir() + "/swing_up_threads.json";
   std::string err;

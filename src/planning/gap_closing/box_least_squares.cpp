@@ -46,6 +46,46 @@ bool forward_differences(const Residual& residual, const VecX& p, const VecX& r,
   return true;
 }
 
+namespace {
+
+// The damped step within the box, solved as the box-constrained quadratic it
+// is: a step taken without the bounds and clipped to them is not a descent
+// direction, and most of a bang-bang plan's forces start at their limits (on
+// the throw's seeds 1-40: 13 meetings given up instead of 115).
+class DampedBoxStep {
+ public:
+  explicit DampedBoxStep(int n) : normal_(n, n), system_(n, n), gradient_(n), step_(n), lo_(n), hi_(n), box_(n) {}
+
+  // The trial point: p plus the step that minimises the damped model of
+  // |r + J step|^2 with p + step inside [lo, hi].
+  void trial(const MatX& jacobian, const VecX& r, double damping, const VecX& lo, const VecX& hi, const VecX& p,
+             VecX& out) {
+    normal_.noalias() = jacobian.transpose() * jacobian;
+    gradient_.noalias() = jacobian.transpose() * r;
+    system_ = normal_;
+    system_.diagonal().array() += damping * (1.0 + normal_.diagonal().array());
+    lo_ = lo - p;
+    hi_ = hi - p;
+    step_.setZero();
+    box_.minimise(system_, gradient_, lo_, hi_, step_);
+    out = (p + step_).cwiseMax(lo).cwiseMin(hi);
+  }
+
+ private:
+  MatX normal_, system_;
+  VecX gradient_, step_, lo_, hi_;
+  BoxQuadratic box_;
+};
+
+// A solve that stalls, or starts too slowly, is given up (kStallWindow, kEarlySteps).
+bool hopeless(const std::vector<double>& history) {
+  const int it = static_cast<int>(history.size()) - 1;
+  if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) return true;
+  return it == kEarlySteps && history[it] > kEarlyRatio * history[0];
+}
+
+}  // namespace
+
 // A step that fails with a Broyden-updated Jacobian is retried with more
 // damping, the Jacobian updated with the failed trial's secant as well,
 // before a fresh Jacobian is taken: a retry costs one evaluation, a fresh
@@ -57,10 +97,9 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
                                         VecX& p, const Jacobian& jacobian_of) {
   BoxLeastSquaresResult result;
   const int n = static_cast<int>(p.size());
-  VecX r(rows), r_trial(rows);
-  MatX jacobian(rows, n), normal(n, n), system(n, n);
-  VecX gradient(n), step(n), step_lo(n), step_hi(n), trial(n);
-  BoxQuadratic box(n);
+  VecX r(rows), r_trial(rows), trial(n);
+  MatX jacobian(rows, n);
+  DampedBoxStep damped_step(n);
   auto evaluate = [&](const VecX& at, VecX& out) {
     ++result.evaluations;
     return residual(at, out);
@@ -91,23 +130,9 @@ BoxLeastSquaresResult box_least_squares(const Residual& residual, const VecX& lo
   std::vector<double> history;
   for (int it = 0; it < settings.max_iterations && r.norm() > settings.tolerance && !termination(); ++it) {
     history.push_back(r.norm());
-    if (it >= kStallWindow && history[it] > kStallRatio * history[it - kStallWindow]) break;
-    if (it == kEarlySteps && history[it] > kEarlyRatio * history[0]) break;
+    if (hopeless(history)) break;
     ++result.iterations;
-    // The damped step within the box, solved as the box-constrained
-    // quadratic it is: a step taken without the bounds and clipped to them
-    // is not a descent direction, and most of a bang-bang plan's forces
-    // start at their limits (on the throw's seeds 1-40: 13 meetings given
-    // up instead of 115).
-    normal.noalias() = jacobian.transpose() * jacobian;
-    gradient.noalias() = jacobian.transpose() * r;
-    system = normal;
-    system.diagonal().array() += damping * (1.0 + normal.diagonal().array());
-    step_lo = lo - p;
-    step_hi = hi - p;
-    step.setZero();
-    box.minimise(system, gradient, step_lo, step_hi, step);
-    trial = (p + step).cwiseMax(lo).cwiseMin(hi);
+    damped_step.trial(jacobian, r, damping, lo, hi, p, trial);
     const bool defined = evaluate(trial, r_trial);
     if (defined && r_trial.norm() < r.norm()) {
       secant_update(trial - p);

@@ -1,0 +1,120 @@
+#include <kinoatlas/benchmark/benchmark_summary.hpp>
+#include <kinoatlas/core/error.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+
+namespace kinoatlas {
+
+namespace {
+
+// A junction closed to this (the gap closer's tolerance) is closed.
+constexpr double kClosedGap = 1e-6;
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+// "8" when every actuator has the same limit, else "8, 6".
+std::string effort_text(const std::vector<double>& limits) {
+  if (limits.empty()) return "-";
+  if (std::all_of(limits.begin(), limits.end(), [&](double e) { return e == limits.front(); }))
+    return fmt::format("{:g}", limits.front());
+  std::string out;
+  for (double e : limits) out += fmt::format("{}{:g}", out.empty() ? "" : ", ", e);
+  return out;
+}
+
+// "1-20" for consecutive seeds, else their count.
+std::string seeds_text(const std::vector<std::uint64_t>& seeds) {
+  if (seeds.empty()) return "-";
+  for (std::size_t i = 1; i < seeds.size(); ++i)
+    if (seeds[i] != seeds[0] + i) return fmt::format("{} seeds", seeds.size());
+  return seeds.size() == 1 ? fmt::format("{}", seeds[0]) : fmt::format("{}-{}", seeds.front(), seeds.back());
+}
+
+struct PlannerFigures {
+  std::string cells;       // the planner's columns of a row
+  double median_time = 0;  // over all runs
+};
+
+PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
+  std::vector<double> times, motions;
+  int solved = 0, checked = 0, closed = 0;
+  for (const BenchmarkRun& r : runs) {
+    times.push_back(r.stats.planning_time_s);
+    if (!r.solved) continue;
+    ++solved;
+    checked += r.check_passed;
+    closed += r.junction_gap <= kClosedGap;
+    motions.push_back(r.duration);
+  }
+  const double time = median(times);
+  return {fmt::format(" {}/{} | {} | {} | {:.3g} | {} |", solved, runs.size(), checked, closed, time,
+                      motions.empty() ? "-" : fmt::format("{:.3g}", median(motions))),
+          time};
+}
+
+std::string header(const std::vector<std::string>& planners) {
+  std::string names = "| problem | effort limit | seeds | time limit (s) |";
+  std::string rule = "|---|---:|---:|---:|";
+  for (const std::string& p : planners) {
+    names += fmt::format(" {0} solved | check | closed | median time (s) | median motion (s) |", p);
+    rule += "---:|---:|---:|---:|---:|";
+  }
+  if (planners.size() == 2) {
+    names += " time ratio |";
+    rule += "---:|";
+  }
+  return names + '\n' + rule + '\n';
+}
+
+std::string sources_text(const std::vector<BenchmarkRecord>& records) {
+  std::string out = "\n```sh\n";
+  for (const BenchmarkRecord& r : records) out += (r.command.empty() ? "# (no command recorded)" : r.command) + '\n';
+  out += "```\n\n";
+  std::vector<std::string> builds;
+  for (const BenchmarkRecord& r : records) {
+    const std::string where = fmt::format("{} on {}", r.build.empty() ? "build not recorded" : r.build, r.host);
+    if (std::find(builds.begin(), builds.end(), where) == builds.end()) builds.push_back(where);
+  }
+  out += fmt::format("Build{}: ", builds.size() > 1 ? "s" : "");
+  for (std::size_t i = 0; i < builds.size(); ++i) out += (i ? "; " : "") + builds[i];
+  out += fmt::format(". Started {}", records.front().started);
+  if (records.size() > 1) out += fmt::format(" to {}", records.back().started);
+  return out + " (UTC).\n";
+}
+
+}  // namespace
+
+std::string summary_table(const std::vector<BenchmarkRecord>& records, const std::vector<std::string>& sources) {
+  if (records.empty()) throw InputError("command line", 0, "summary", "no records to summarise");
+  const std::vector<std::string>& planners = records.front().grid.planners;
+  std::string out = header(planners);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const BenchmarkRecord& record = records[i];
+    if (record.grid.planners != planners)
+      throw InputError(sources[i], 0, "grid.planners",
+                       fmt::format("must be the planners of {}: one table compares one set", sources.front()));
+    for (const BenchmarkExperiment& e : record.experiments) {
+      out += fmt::format("| {} | {} | {} | {:g} |", std::filesystem::path(e.problem).stem().string(),
+                         effort_text(e.effort_limits), seeds_text(record.grid.seeds), e.time_limit_s);
+      std::vector<double> times;
+      for (const auto& [name, runs] : e.planners) {
+        const PlannerFigures f = planner_figures(runs);
+        out += f.cells;
+        times.push_back(f.median_time);
+      }
+      if (times.size() == 2) out += times[1] > 0 ? fmt::format(" {:.2f} |", times[0] / times[1]) : " - |";
+      out += '\n';
+    }
+  }
+  return out + sources_text(records);
+}
+
+}  // namespace kinoatlas
