@@ -1,6 +1,7 @@
 // Google Benchmark programs for the kernels on the five-bar at its reference
 // goal state (a fast, generic state).
 #include <kinoatlas/collision/collision_checker.hpp>
+#include <kinoatlas/core/version.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/planning/motion_tree.hpp>
@@ -373,4 +374,13 @@ BENCHMARK(BM_PlanThrow)->Arg(2)->Iterations(40)->UseRealTime()->Unit(benchmark::
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// BENCHMARK_MAIN, with the build in the record's context (docs/RESULTS.md
+// names the build of every table).
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::AddCustomContext("kinoatlas_build", kinoatlas::build_description());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -3,8 +3,8 @@
 # weight through. Of the obstacle-free plans of seeds 1-20 (`kinoatlas
 # bench problems/five_bar_throw.yaml --seeds 1-20 --time-limit 120 --save
 # DIR`: 19 solved, seed 9 not), 15 hit it (`kinoatlas check` of each against
-# this problem: least distance 0); docs/BENCHMARKS.md has the table of the
-# plans around it.
+# this problem: least distance 0); docs/RESULTS.md has the plans around it
+# ("Every shipped problem").
 model: ../models/five_bar.yaml
 
 start:

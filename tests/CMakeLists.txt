@@ -75,9 +75,15 @@ add_test(NAME api_reference COMMAND ${KINOATLAS_DOXYGEN} ${PROJECT_BINARY_DIR}/d
 # Every C++ file in the style of .clang-format (make deps installs clang-format).
 add_test(NAME format_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${PROJECT_SOURCE_DIR})
 
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+
+# docs/RESULTS.md is what its records in docs/results/ give (scripts/results.py).
+add_test(NAME results_doc
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/results.py --check
+                 --kinoatlas $<TARGET_FILE:kinoatlas_cli> --doc ${PROJECT_SOURCE_DIR}/docs/RESULTS.md)
+
 # Hostile input: the mutation fuzzer of every command's files and options
 # (standard-library Python), and libFuzzer on the readers when built with clang.
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME input_fuzz
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/mutate_inputs.py
                  --cli $<TARGET_FILE:kinoatlas_cli> --source ${PROJECT_SOURCE_DIR}

@@ -20,7 +20,7 @@ namespace kinoatlas {
 /// limits and goal; the -ambient kinds are the same planners with the
 /// propagator a user would write without an atlas (fixed-step RK4 on (q, v)
 /// projected back onto the loop closure, the margin an invalid state): the
-/// baseline of docs/BENCHMARKS.md.
+/// baseline of docs/RESULTS.md.
 enum class PlannerKind {
   atlas_rrt,
   ompl_kpiece,

@@ -1,6 +1,6 @@
 #pragma once
 // The propagation of the OMPL set-up a user would write without an atlas
-// (the planner kinds ompl-*-ambient, the baseline of docs/BENCHMARKS.md):
+// (the planner kinds ompl-*-ambient, the baseline of docs/RESULTS.md):
 // classical RK4 on (q, v) in fixed steps of at most kAmbientStep, each
 // followed by the projection back onto Phi = 0, Phi_q v = 0 (ProjectedRk4)
 // and b = 1 / det(Phi_r) recomputed. A state is refused when it leaves the

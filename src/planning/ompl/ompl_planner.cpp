@@ -237,7 +237,7 @@ struct OmplProblem {
     // time. The ambient kinds' propagation step is one RK4 step, so that OMPL
     // checks validity and the goal after each, as a hand-written set-up
     // would, and actions last up to 5 action times (0.5 s on the throw: of
-    // the holds tried, 0.1 s to 0.5 s, the fastest; docs/BENCHMARKS.md).
+    // the holds tried, 0.1 s to 0.5 s, the fastest).
     if (ambient_propagation(kind)) {
       si->setPropagationStepSize(kAmbientStep);
       si->setMinMaxControlDuration(
