@@ -148,7 +148,7 @@ TEST(ThreeRrr, HoldingTorquesDoTheVirtualWorkOfGravity) {
 #ifndef KINOATLAS_TEST_SANITIZED  // one plan takes minutes under the sanitizers
 TEST(ThreeRrr, MoveIsPlannedAndPassesTheCheck) {
   Problem p = move();
-  p.planner.seed = 9;          // the quickest of seeds 1-10 (docs/BENCHMARKS.md)
+  p.planner.seed = 9;          // among the quickest of seeds 1-10
   p.planner.time_limit = 1e4;  // deterministic: the search's outcome, not the build's speed
   const PlanResult result = plan(p);
   ASSERT_EQ(result.status, PlanStatus::solved) << result.message;
