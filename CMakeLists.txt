@@ -10,6 +10,7 @@ endif()
 
 option(KINOATLAS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KINOATLAS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(KINOATLAS_REQUIRE_PYTHON_TESTS "Fail to configure when the Python tests cannot run (the Makefile sets it)" OFF)
 option(KINOATLAS_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 option(KINOATLAS_TSAN "Build everything with ThreadSanitizer (the threaded code's tests: make test-threads)" OFF)
 option(KINOATLAS_FUZZ "Build libFuzzer targets of the input readers (clang only)" OFF)

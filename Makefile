@@ -10,20 +10,21 @@ PYTHON ?= /usr/bin/python3
 DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
                   libbenchmark-dev doxygen clang-format chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
-                  pybind11-dev python3-dev python3-numpy python3-pytest \
+                  pybind11-dev python3-dev python3-numpy python3-pytest python3-mypy \
+                  python3-venv python3-pip python3-setuptools python3-wheel \
                   libmujoco-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 
 # The sanitizer build's compiler and runtimes.
 SANITIZE_PACKAGES = clang libclang-rt-14-dev
 
-.PHONY: deps configure build docs demo test test-minimal test-sanitize test-threads bench clean
+.PHONY: deps configure build docs demo test test-minimal test-sanitize test-threads test-package bench clean
 
 deps:
 	@./scripts/install-deps.sh $(DEBIAN_PACKAGES)
 
 configure: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON) -DKINOATLAS_REQUIRE_PYTHON_TESTS=ON
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -76,6 +77,11 @@ test-threads: deps
 	      --planners atlas-rrt --time-limit 60 >/dev/null
 	TSAN_OPTIONS=halt_on_error=1 $(BUILD)-tsan/kinoatlas plan problems/five_bar_throw.yaml --threads 4 --seed 3 \
 	      --out $(BUILD)-tsan/throw_4_threads.json
+
+# pip install of the Python package from this tree, offline, into a fresh
+# virtual environment (docs/PYTHON.md); it builds its own copy of the library.
+test-package: deps
+	./tests/package_test.sh . $(PYTHON)
 
 bench: build
 	$(BUILD)/bench/bench_kernels

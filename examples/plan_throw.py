@@ -12,7 +12,7 @@ import numpy as np
 import kinoatlas as ka
 
 
-def main():
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problem", default="problems/five_bar_throw.yaml")
     parser.add_argument("--seed", type=int, default=3)
@@ -26,7 +26,7 @@ def main():
         print(f"not solved ({result.status}): {result.message}")
         return 1
     t = result.trajectory
-    print(f"solved in {result.stats['planning_time_s']:.2f} s: {result.stats['nodes']} nodes, "
+    print(f"solved in {result.stats.planning_time_s:.2f} s: {result.stats.nodes} nodes, "
           f"a {t.duration:.2f} s motion in {len(t)} samples")
     print(f"peak |u| = {np.abs(t.u).max(axis=0)} N m, peak |v| = {np.abs(t.v).max():.1f} rad/s, "
           f"least |det(Phi_r)| = {np.min(1 / np.abs(t.b)):.3f}")

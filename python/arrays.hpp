@@ -1,5 +1,5 @@
 #pragma once
-// Trajectories as NumPy arrays and statistics as dicts (shared by the binders).
+// Trajectories as NumPy arrays (shared by the binders).
 #include <kinoatlas/planning/plan_result.hpp>
 
 #include <pybind11/numpy.h>
@@ -11,7 +11,5 @@ namespace kinoatlas::python {
 // vector with NaN where a sample has none).
 enum class SampleField { t, q, v, u, b };
 pybind11::array_t<double> sample_array(const Trajectory& trajectory, SampleField field);
-
-pybind11::dict stats_dict(const PlannerStats& stats);
 
 }  // namespace kinoatlas::python

@@ -27,26 +27,8 @@ void require_size(const VecX& x, int n, const char* field) {
     throw InputError("", 0, field, fmt::format("must be finite, within +-{:g}", kMaxTrajectoryValue));
 }
 
-}  // namespace
-
-void bind_model(py::module_& m) {
-  py::class_<Model>(m, "Model", "A mechanism: links, joints, loops, actuators (immutable here).")
-      .def_readonly("name", &Model::name)
-      .def_readonly("source", &Model::source)
-      .def_property_readonly("nq", &Model::nq, "Joint coordinates")
-      .def_property_readonly("na", &Model::na, "Actuated coordinates (the size of u)")
-      .def_property_readonly("ne", &Model::ne, "Loop-closure equations")
-      .def_property_readonly("coordinates", &Model::coordinate_names)
-      .def_property_readonly("actuated", &Model::actuated_names)
-      .def("__repr__", [](const Model& model) {
-        return "<kinoatlas.Model '" + model.name + "': " + std::to_string(model.nq()) + " coordinates, " +
-               std::to_string(model.na()) + " actuated>";
-      });
-  m.def("load_model", &load_model, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
-        "Reads a model file (YAML, docs/MODEL_FORMAT.md).");
-  m.def("parse_model", &parse_model, py::arg("text"), py::arg("name") = "<string>",
-        "A model from YAML text; `name` is the file name errors give.");
-
+// The model's physics at a state: dynamics, closure, singularity, energies.
+void bind_dynamics(py::module_& m) {
   m.def(
       "forward_dynamics",
       [](const Model& model, const VecX& q, const VecX& v, const VecX& u) {
@@ -103,6 +85,28 @@ void bind_model(py::module_& m) {
         return potential_energy(model, q, data);
       },
       py::arg("model"), py::arg("q"));
+}
+
+}  // namespace
+
+void bind_model(py::module_& m) {
+  py::class_<Model>(m, "Model", "A mechanism: links, joints, loops, actuators (immutable here).")
+      .def_readonly("name", &Model::name)
+      .def_readonly("source", &Model::source)
+      .def_property_readonly("nq", &Model::nq, "Joint coordinates")
+      .def_property_readonly("na", &Model::na, "Actuated coordinates (the size of u)")
+      .def_property_readonly("ne", &Model::ne, "Loop-closure equations")
+      .def_property_readonly("coordinates", &Model::coordinate_names)
+      .def_property_readonly("actuated", &Model::actuated_names)
+      .def("__repr__", [](const Model& model) {
+        return "<kinoatlas.Model '" + model.name + "': " + std::to_string(model.nq()) + " coordinates, " +
+               std::to_string(model.na()) + " actuated>";
+      });
+  m.def("load_model", &load_model, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+        "Reads a model file (YAML, docs/MODEL_FORMAT.md).");
+  m.def("parse_model", &parse_model, py::arg("text"), py::arg("name") = "<string>",
+        "A model from YAML text; `name` is the file name errors give.");
+  bind_dynamics(m);
 }
 
 }  // namespace kinoatlas::python

@@ -92,25 +92,6 @@ void bind_problem(py::module_& m) {
         "A problem from YAML text; its model path is relative to base_directory.");
 }
 
-py::object gap_closing_dict(const std::optional<GapClosingResult>& g) {
-  if (!g) return py::none();
-  py::dict d;
-  d["attempted"] = g->attempted;
-  d["closed"] = g->closed;
-  d["stopped"] = g->stopped;
-  d["gap_before"] = g->gap_before;
-  d["gap_after"] = g->gap_after;
-  d["segments"] = g->segments;
-  d["iterations"] = g->iterations;
-  d["time_s"] = g->time_s;
-  d["rejected_meetings"] = g->rejected_meetings;
-  d["skipped_meetings"] = g->skipped_meetings;
-  d["rejected_time_s"] = g->rejected_time_s;
-  d["goal_region"] = g->goal_region;
-  d["message"] = g->message;
-  return d;
-}
-
 // Plans running with the GIL released, and the stop every plan listens to
 // at interpreter exit. Python runs its atexit functions before it finalises,
 // while threads may still take the GIL; a plan in a daemon thread that
@@ -163,15 +144,29 @@ PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t>
 
 void bind_plan(py::module_& m) {
   py::module_::import("atexit").attr("register")(py::cpp_function(&stop_plans_at_exit));
+  py::class_<GapClosingResult>(m, "GapClosing", "How the junction's gap was closed (docs/PLANNER.md).")
+      .def_readonly("attempted", &GapClosingResult::attempted, "False without a junction")
+      .def_readonly("closed", &GapClosingResult::closed)
+      .def_readonly("stopped", &GapClosingResult::stopped, "The time limit or a stop ended it")
+      .def_readonly("gap_before", &GapClosingResult::gap_before)
+      .def_readonly("gap_after", &GapClosingResult::gap_after)
+      .def_readonly("segments", &GapClosingResult::segments, "Actions adjusted")
+      .def_readonly("iterations", &GapClosingResult::iterations, "Gauss-Newton steps, all attempts")
+      .def_readonly("time_s", &GapClosingResult::time_s)
+      .def_readonly("rejected_meetings", &GapClosingResult::rejected_meetings)
+      .def_readonly("skipped_meetings", &GapClosingResult::skipped_meetings)
+      .def_readonly("rejected_time_s", &GapClosingResult::rejected_time_s)
+      .def_readonly("goal_region", &GapClosingResult::goal_region, "The plan ends in the goal region, no junction")
+      .def_readonly("message", &GapClosingResult::message);
   py::class_<PlanResult>(m, "PlanResult", "What plan returns: status, message, trajectory, stats.")
       .def_property_readonly("status", [](const PlanResult& r) { return std::string(to_string(r.status)); })
       .def_property_readonly("solved", &PlanResult::solved)
       .def_readonly("message", &PlanResult::message)
       .def_property_readonly("planner", [](const PlanResult& r) { return std::string(to_string(r.planner)); })
       .def_readonly("trajectory", &PlanResult::trajectory)
-      .def_property_readonly("stats", [](const PlanResult& r) { return stats_dict(r.stats); })
+      .def_readonly("stats", &PlanResult::stats)
       .def_readonly("goal_error", &PlanResult::goal_error)
-      .def_property_readonly("gap_closing", [](const PlanResult& r) { return gap_closing_dict(r.gap_closing); })
+      .def_readonly("gap_closing", &PlanResult::gap_closing, "A GapClosing, or None without a junction")
       .def(
           "save", [](const PlanResult& r, const std::string& path) { write_plan(r, path); }, py::arg("path"),
           "Writes the plan file (kinoatlas.trajectory.v1), atomically.");
@@ -196,7 +191,7 @@ void bind_plan(py::module_& m) {
 }
 
 void bind_check(py::module_& m) {
-  py::class_<CheckTolerances>(m, "CheckTolerances", "What check allows (docs/CHECK.md).")
+  py::class_<CheckTolerances>(m, "CheckTolerances", "What check allows (docs/PLANNER.md, \"Verification\").")
       .def(py::init<>())
       .def_readwrite("constraint", &CheckTolerances::constraint)
       .def_readwrite("resimulation_q", &CheckTolerances::resimulation_q)

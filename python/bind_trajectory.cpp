@@ -45,50 +45,46 @@ py::array_t<double> sample_array(const Trajectory& trajectory, SampleField field
   return array;
 }
 
-py::dict stats_dict(const PlannerStats& s) {
-  py::dict d;
-  d["planning_time_s"] = s.planning_time_s;
-  d["cpu_time_s"] = s.cpu_time_s;
-  d["nodes"] = s.nodes;
-  d["start_tree_nodes"] = s.start_tree_nodes;
-  d["goal_tree_nodes"] = s.goal_tree_nodes;
-  d["charts"] = s.charts;
-  d["iterations"] = s.iterations;
-  d["seed"] = s.seed;
-  d["threads"] = s.threads;
-  d["search_seed"] = s.search_seed;
-  d["best_gap"] = s.best_gap;
-  d["repeated_motions"] = s.repeated_motions;
-  d["nearest_time_s"] = s.nearest_time_s;
-  d["heap_bytes"] = s.heap_bytes;
-  py::list growth;
-  for (const GrowthPoint& g : s.growth) {
-    py::dict p;
-    p["nodes"] = g.nodes;
-    p["iterations"] = g.iterations;
-    p["time_s"] = g.time_s;
-    p["nearest_time_s"] = g.nearest_time_s;
-    p["heap_bytes"] = g.heap_bytes;
-    growth.append(p);
-  }
-  d["growth"] = growth;
-  return d;
-}
-
 namespace {
 
-py::object junction_dict(const Trajectory& t) {
-  if (!t.junction) return py::none();
-  py::dict d;
-  d["index"] = t.junction->index;
-  d["gap"] = t.junction->gap;
-  d["gap_before"] = t.junction->gap_before ? py::cast(*t.junction->gap_before) : py::none();
-  return d;
+// The planner's statistics as typed, read-only objects (a plan's, a file's).
+void bind_stats(py::module_& m) {
+  py::class_<GrowthPoint>(m, "GrowthPoint", "The search as the trees passed `nodes` nodes (bench --growth).")
+      .def_readonly("nodes", &GrowthPoint::nodes)
+      .def_readonly("iterations", &GrowthPoint::iterations)
+      .def_readonly("time_s", &GrowthPoint::time_s, "Wall time from the start of the search")
+      .def_readonly("nearest_time_s", &GrowthPoint::nearest_time_s, "Of it, in nearest-neighbour queries")
+      .def_readonly("heap_bytes", &GrowthPoint::heap_bytes, "Heap in use beyond the start's");
+  py::class_<PlannerStats>(m, "PlannerStats", "What a search counted and measured.")
+      .def_readonly("planning_time_s", &PlannerStats::planning_time_s, "Wall time, search and gap closing")
+      .def_readonly("cpu_time_s", &PlannerStats::cpu_time_s)
+      .def_readonly("nodes", &PlannerStats::nodes, "Both trees together")
+      .def_readonly("start_tree_nodes", &PlannerStats::start_tree_nodes)
+      .def_readonly("goal_tree_nodes", &PlannerStats::goal_tree_nodes)
+      .def_readonly("charts", &PlannerStats::charts)
+      .def_readonly("iterations", &PlannerStats::iterations)
+      .def_readonly("seed", &PlannerStats::seed)
+      .def_readonly("threads", &PlannerStats::threads)
+      .def_readonly("search_seed", &PlannerStats::search_seed, "The seed of the search whose result this is")
+      .def_readonly("best_gap", &PlannerStats::best_gap, "Closest the trees (or tree and goal) came, metric")
+      .def_readonly("repeated_motions", &PlannerStats::repeated_motions)
+      .def_readonly("nearest_time_s", &PlannerStats::nearest_time_s)
+      .def_readonly("heap_bytes", &PlannerStats::heap_bytes)
+      .def_readonly("growth", &PlannerStats::growth, "As the trees passed 1000, 2000, 5000, ... nodes")
+      .def("__repr__", [](const PlannerStats& s) {
+        return "<kinoatlas.PlannerStats: " + std::to_string(s.nodes) + " nodes, " + std::to_string(s.charts) +
+               " charts, " + std::to_string(s.planning_time_s) + " s>";
+      });
+  py::class_<Junction>(m, "Junction", "Where the two trees met: the sample index and the gap (metric).")
+      .def_readonly("index", &Junction::index)
+      .def_readonly("gap", &Junction::gap)
+      .def_readonly("gap_before", &Junction::gap_before, "The raw plan's gap, when the gap was closed");
 }
 
 }  // namespace
 
 void bind_trajectory(py::module_& m) {
+  bind_stats(m);
   py::class_<Trajectory>(m, "Trajectory",
                          "Samples of a motion; t, q, v, u, b are NumPy arrays (N, N x nq, N x nq, N x na, N).")
       .def_readonly("model", &Trajectory::model)
@@ -105,7 +101,7 @@ void bind_trajectory(py::module_& m) {
       .def_property_readonly(
           "b", [](const Trajectory& t) { return sample_array(t, SampleField::b); },
           "b = 1/det(Phi_r) where recorded, NaN elsewhere")
-      .def_property_readonly("junction", &junction_dict, "Where the two trees met: index, gap, gap_before")
+      .def_readonly("junction", &Trajectory::junction, "Where the two trees met (a Junction), or None")
       .def("__len__", [](const Trajectory& t) { return t.samples.size(); })
       .def("__repr__", [](const Trajectory& t) {
         return "<kinoatlas.Trajectory of '" + t.model + "': " + std::to_string(t.samples.size()) + " samples, " +
@@ -116,9 +112,7 @@ void bind_trajectory(py::module_& m) {
       .def_readonly("trajectory", &TrajectoryFile::trajectory)
       .def_readonly("success", &TrajectoryFile::success)
       .def_readonly("message", &TrajectoryFile::message)
-      .def_property_readonly("stats", [](const TrajectoryFile& f) -> py::object {
-        return f.stats ? py::object(stats_dict(*f.stats)) : py::none();
-      });
+      .def_readonly("stats", &TrajectoryFile::stats, "The planner's PlannerStats, or None");
   m.def(
       "read_trajectory",
       [](const std::string& path) {

@@ -1,5 +1,6 @@
-// import kinoatlas: the C++ API's load / plan / check / execute / render
-// functions on NumPy arrays (docs/PYTHON.md).
+// kinoatlas._core, the extension under the kinoatlas package
+// (python/kinoatlas/__init__.py): the C++ API's load / plan / check /
+// execute / render functions on NumPy arrays (docs/PYTHON.md).
 #include "bindings.hpp"
 
 #include <kinoatlas/core/error.hpp>
@@ -41,7 +42,7 @@ void bind_errors(py::module_& m) {
 
 }  // namespace kinoatlas::python
 
-PYBIND11_MODULE(kinoatlas, m) {
+PYBIND11_MODULE(_core, m) {
   m.doc() = "Dynamic motion planning for closed-chain robots that never crosses a forward singularity.";
   m.attr("__version__") = kinoatlas::library_version();  // the project version in CMakeLists.txt
   using namespace kinoatlas::python;

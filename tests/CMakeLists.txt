@@ -50,10 +50,23 @@ set_tests_properties(browser_test PROPERTIES TIMEOUT 300)
 # An outside project builds against the installed package (cmake --install).
 add_test(NAME consumer_project
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(consumer_project PROPERTIES TIMEOUT 300)
+set_tests_properties(consumer_project PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHON=${Python3_EXECUTABLE}")
 
-# The Python module with pytest (make deps installs python3-pytest and python3-numpy).
+# The Python package with pytest (make deps installs python3-pytest and
+# python3-numpy); skipped, saying why, with an interpreter that lacks them,
+# unless KINOATLAS_REQUIRE_PYTHON_TESTS (the Makefile's builds).
 if(KINOATLAS_WITH_PYTHON)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy, pytest" RESULT_VARIABLE kinoatlas_python_test_deps
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(NOT kinoatlas_python_test_deps EQUAL 0 AND KINOATLAS_REQUIRE_PYTHON_TESTS)
+    message(FATAL_ERROR "${Python3_EXECUTABLE} cannot import numpy and pytest, and the Python tests are required "
+                        "(Debian: python3-numpy python3-pytest)")
+  elseif(NOT kinoatlas_python_test_deps EQUAL 0)
+    message(STATUS "kinoatlas: Python tests skipped: ${Python3_EXECUTABLE} cannot import numpy and pytest "
+                   "(Debian: python3-numpy python3-pytest, and -DPython3_EXECUTABLE=/usr/bin/python3)")
+  endif()
+endif()
+if(KINOATLAS_WITH_PYTHON AND kinoatlas_python_test_deps EQUAL 0)
   add_test(NAME python_tests
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -76,6 +89,9 @@ add_test(NAME api_reference COMMAND ${KINOATLAS_DOXYGEN} ${PROJECT_BINARY_DIR}/d
 add_test(NAME format_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${PROJECT_SOURCE_DIR})
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
+
+# No function over 70 lines (docs/DESIGN.md: functions that fit on a screen).
+add_test(NAME function_length COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/function_length.py ${PROJECT_SOURCE_DIR})
 
 # docs/RESULTS.md is what its records in docs/results/ give (scripts/results.py).
 add_test(NAME results_doc

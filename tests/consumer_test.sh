@@ -12,10 +12,12 @@ cmake --build "$scratch/build" > /dev/null
 test -f "$scratch/prefix/include/kinoatlas/kinoatlas.hpp"
 test -f "$scratch/prefix/lib/cmake/kinoatlas/kinoatlasConfig.cmake" || test -f "$scratch/prefix/lib"*/cmake/kinoatlas/kinoatlasConfig.cmake
 "$scratch/build/consumer" "$source/problems/pendulum_swing_up.yaml"
-# The Python module, when built, lands in the prefix's site-packages.
-if ls "$build"/python/kinoatlas*.so > /dev/null 2>&1; then
-  site=$(dirname "$(find "$scratch/prefix" -name 'kinoatlas*.so' | head -1)")
-  case "$site" in */site-packages|*/dist-packages) ;; *) echo "module not in a site path: $site"; exit 1;; esac
+# The Python package, when built, lands in the prefix's site-packages.
+if ls "$build"/python/kinoatlas/_core*.so > /dev/null 2>&1; then
+  package=$(dirname "$(find "$scratch/prefix" -name '_core*.so' | head -1)")
+  site=$(dirname "$package")
+  case "$site" in */site-packages|*/dist-packages) ;; *) echo "package not in a site path: $site"; exit 1;; esac
+  for file in __init__.py _core.pyi py.typed; do test -f "$package/$file"; done
   PYTHONPATH="$site" "${PYTHON:-/usr/bin/python3}" -c \
     "import kinoatlas; p = kinoatlas.load_problem('$source/problems/pendulum_swing_up.yaml'); print('python:', kinoatlas.plan(p).status)"
 fi

@@ -74,7 +74,7 @@ def test_lift_plan_passes_check(lift, lift_plan):
     assert not report.det_sign_changes
     assert "check passed" in report.text
     stats = lift_plan.stats
-    assert stats["seed"] == 2 and stats["nodes"] == stats["start_tree_nodes"] + stats["goal_tree_nodes"]
+    assert stats.seed == 2 and stats.nodes == stats.start_tree_nodes + stats.goal_tree_nodes
 
 
 def test_trajectory_arrays_have_numpy_shapes_and_dtypes(lift_plan):
@@ -98,10 +98,10 @@ def test_plan_equals_the_command_lines(lift, tmp_path):
                    check=True, capture_output=True)
     cli = ka.read_trajectory(str(out))
     mine = ka.plan(lift, seed=4)
-    assert cli.success and cli.stats["seed"] == 4
+    assert cli.success and cli.stats.seed == 4
     for name in ["t", "q", "v", "u", "b"]:
         np.testing.assert_array_equal(getattr(cli.trajectory, name), getattr(mine.trajectory, name))
-    assert cli.stats["nodes"] == mine.stats["nodes"]
+    assert cli.stats.nodes == mine.stats.nodes
 
 
 def test_save_and_read_round_trip(lift_plan, tmp_path):
@@ -109,8 +109,27 @@ def test_save_and_read_round_trip(lift_plan, tmp_path):
     lift_plan.save(str(path))
     again = ka.read_trajectory(str(path))
     np.testing.assert_array_equal(again.trajectory.q, lift_plan.trajectory.q)
-    assert again.stats["nodes"] == lift_plan.stats["nodes"]
-    assert again.trajectory.junction == lift_plan.trajectory.junction
+    assert again.stats.nodes == lift_plan.stats.nodes
+    mine, back = lift_plan.trajectory.junction, again.trajectory.junction
+    assert (mine is None) == (back is None)
+    if mine is not None:
+        assert (back.index, back.gap, back.gap_before) == (mine.index, mine.gap, mine.gap_before)
+
+
+def test_results_are_typed_objects(lift_plan):
+    stats = lift_plan.stats
+    assert isinstance(stats, ka.PlannerStats) and "nodes" in repr(stats)
+    assert isinstance(stats.nodes, int) and isinstance(stats.planning_time_s, float)
+    assert stats.planning_time_s >= 0 and stats.charts > 0 and stats.iterations > 0
+    assert all(isinstance(g, ka.GrowthPoint) and g.nodes <= stats.nodes for g in stats.growth)
+    g = lift_plan.gap_closing
+    junction = lift_plan.trajectory.junction
+    if junction is not None:  # the gap closer ran and closed it
+        assert isinstance(g, ka.GapClosing) and isinstance(junction, ka.Junction)
+        assert g.attempted and g.closed and g.gap_after <= 1e-6 and junction.gap == pytest.approx(g.gap_after)
+        assert junction.gap_before == pytest.approx(g.gap_before)
+    with pytest.raises(AttributeError):
+        stats.nodes = 3  # read-only, as the C++ result
 
 
 def test_bad_input_raises_input_error_with_file_line_and_field(tmp_path):
@@ -147,11 +166,11 @@ def test_threads_race_searches_to_one_plan():
     assert error.value.field == "planner.threads"
     raced = ka.plan(p, seed=2, threads=4)  # two searches, each tree on a thread of its own
     again = ka.plan(p, seed=2, threads=4)
-    assert raced.solved and raced.stats["threads"] == 4 and raced.stats["seed"] == 2
-    assert raced.stats["search_seed"] != 2  # search 1 won
+    assert raced.solved and raced.stats.threads == 4 and raced.stats.seed == 2
+    assert raced.stats.search_seed != 2  # search 1 won
     assert np.array_equal(raced.trajectory.q, again.trajectory.q)
     # The winner's seed, planned alone on two threads, is the same plan.
-    alone = ka.plan(p, seed=raced.stats["search_seed"], threads=2)
+    alone = ka.plan(p, seed=raced.stats.search_seed, threads=2)
     assert np.array_equal(raced.trajectory.q, alone.trajectory.q)
     assert ka.check(p, raced.trajectory).passed
 
