@@ -61,10 +61,11 @@ def kernel_table(path):
         if b.get("aggregate_name", "median") != "median":
             continue
         name = b.get("run_name", b["name"])
-        rows.append(f"| `{name}` | {time_text(b['real_time'] * UNITS[b['time_unit']])} |")
+        label = b.get("label", "").replace("|", "/")
+        rows.append(f"| `{name}` | {label} | {time_text(b['real_time'] * UNITS[b['time_unit']])} |")
     context = record["context"]
     build = context.get("kinoatlas_build", "build not recorded")
-    lines = ["| kernel | median time |", "|---|---:|", *rows, ""]
+    lines = ["| kernel | label | median time |", "|---|---|---:|", *rows, ""]
     lines.append(f"Build: {build} on {context['host_name']} ({context['num_cpus']} cores). "
                  f"Started {context['date']}.")
     return "\n".join(lines) + "\n"

@@ -1,4 +1,4 @@
-// Hostile input (issue 13): one test per class of failure the mutation
+// Hostile input: one test per class of failure the mutation
 // fuzzer found. Each input must get an InputError (exit 2 and one line
 // naming file, line and field), never an internal error, a hang, a
 // non-finite number, a wrong verdict or a destroyed file.

@@ -1,4 +1,4 @@
-// Collision geometry (issue 14): FCL's distances against closed forms, the
+// Collision geometry: FCL's distances against closed forms, the
 // approach-speed bound against finite differences and brute force, the
 // integrator's continuous safety against a fine independent re-simulation,
 // the pairs' rules, and an obstacle the planner must go around.
