@@ -38,6 +38,14 @@ std::string seeds_text(const std::vector<std::uint64_t>& seeds) {
   return seeds.size() == 1 ? fmt::format("{}", seeds[0]) : fmt::format("{}-{}", seeds.front(), seeds.back());
 }
 
+// ", 2 threads" when the runs planned with more than one (planner.threads).
+std::string threads_text(const BenchmarkExperiment& e) {
+  int threads = 1;
+  for (const auto& [name, runs] : e.planners)
+    for (const BenchmarkRun& r : runs) threads = std::max(threads, r.stats.threads);
+  return threads > 1 ? fmt::format(", {} threads", threads) : "";
+}
+
 struct PlannerFigures {
   std::string cells;       // the planner's columns of a row
   double median_time = 0;  // over all runs
@@ -102,7 +110,7 @@ std::string summary_table(const std::vector<BenchmarkRecord>& records, const std
       throw InputError(sources[i], 0, "grid.planners",
                        fmt::format("must be the planners of {}: one table compares one set", sources.front()));
     for (const BenchmarkExperiment& e : record.experiments) {
-      out += fmt::format("| {} | {} | {} | {:g} |", std::filesystem::path(e.problem).stem().string(),
+      out += fmt::format("| {}{} | {} | {} | {:g} |", std::filesystem::path(e.problem).stem().string(), threads_text(e),
                          effort_text(e.effort_limits), seeds_text(record.grid.seeds), e.time_limit_s);
       std::vector<double> times;
       for (const auto& [name, runs] : e.planners) {

@@ -182,6 +182,10 @@ TEST(BenchmarkSummary, OneRowPerExperimentWithThePlannersSideBySide) {
             std::string::npos)
       << table;
   EXPECT_NE(table.find("```sh\nkinoatlas bench a.yaml\n```"), std::string::npos) << table;
+  BenchmarkRecord threaded = record;
+  for (auto& [name, runs] : threaded.experiments[1].planners)
+    for (BenchmarkRun& r : runs) r.stats.threads = 2;
+  EXPECT_NE(summary_table({threaded}, {"r.json"}).find("| two, 2 threads | - | 1-5 |"), std::string::npos);
   EXPECT_NE(table.find("Build: kinoatlas 0.0.0 (test), GNU 12, Release on host1."), std::string::npos) << table;
   BenchmarkRecord other = record;
   other.grid.planners = {"atlas-rrt"};

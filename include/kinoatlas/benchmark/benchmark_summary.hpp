@@ -11,8 +11,9 @@
 
 namespace kinoatlas {
 
-/// One row per experiment of every record, in order: the problem's name, its
-/// effort limits, seeds and time limit, then per planner the seeds solved,
+/// One row per experiment of every record, in order: the problem's name
+/// (with the threads per run when more than one), its effort limits, seeds
+/// and time limit, then per planner the seeds solved,
 /// the plans passing `check`, the plans whose junction is closed to 1e-6,
 /// the median planning time over all runs, the median motion of the solved
 /// runs, and with two planners the first's median time over the second's.
