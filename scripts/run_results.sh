@@ -5,7 +5,7 @@
 # parts at once, one on each core (each run uses one):
 #
 #   scripts/run_results.sh sweep &   # the throw from 15 to 6 N m, about an hour
-#   scripts/run_results.sh rest      # the other tasks, growth, kernels: about 45 min
+#   scripts/run_results.sh rest      # the other tasks, growth, kernels: about 30 min
 #   scripts/run_results.sh threads   # after both: two threads against one (two cores)
 #   /usr/bin/python3 scripts/results.py
 set -euo pipefail
