@@ -146,15 +146,23 @@ target_include_directories(kinoatlas SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 # Public headers need Eigen alone; the rest stays inside the library.
 target_link_libraries(kinoatlas PUBLIC Eigen3::Eigen Threads::Threads
                       PRIVATE yaml-cpp fmt::fmt fcl Qhull::qhull_r SQLite::SQLite3 $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
-# The build a benchmark record names: version, commit, compiler, build type.
+set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS KINOATLAS_VERSION="${PROJECT_VERSION}")
+
+# The build a program names in its benchmark records: version, commit,
+# compiler, build type. The commit is read at every build, so it lives in
+# a small library of its own that only the programs link: an edit that
+# changes it relinks them, not the library and its tests.
 add_custom_target(kinoatlas_build_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/BuildCommit.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.hpp VERBATIM)
-add_dependencies(kinoatlas kinoatlas_build_commit)
-set_source_files_properties(src/core/version.cpp PROPERTIES
-  COMPILE_DEFINITIONS "KINOATLAS_VERSION=\"${PROJECT_VERSION}\";KINOATLAS_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";KINOATLAS_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\""
-  INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_library(kinoatlas_build_info STATIC apps/build_info.cpp)
+add_dependencies(kinoatlas_build_info kinoatlas_build_commit)
+target_include_directories(kinoatlas_build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(kinoatlas_build_info PRIVATE kinoatlas)
+target_compile_definitions(kinoatlas_build_info PRIVATE
+  KINOATLAS_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}" KINOATLAS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 if(KINOATLAS_WITH_OMPL)
   target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_OMPL)
   target_link_libraries(kinoatlas PRIVATE ${OMPL_LIBRARIES})
@@ -175,7 +183,7 @@ add_executable(kinoatlas_cli
   apps/cmd_render.cpp
   apps/cmd_track.cpp
   apps/cmd_problem.cpp)
-target_link_libraries(kinoatlas_cli PRIVATE kinoatlas CLI11::CLI11 fmt::fmt)
+target_link_libraries(kinoatlas_cli PRIVATE kinoatlas kinoatlas_build_info CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,5 +1,6 @@
 // kinoatlas bench: planners over problems and seeds, one table; its shards
 // and `bench merge` (docs/CLUSTER.md).
+#include "build_info.hpp"
 #include "cli_common.hpp"
 
 #include <kinoatlas/benchmark/benchmark_database.hpp>
@@ -231,6 +232,7 @@ int run_bench(const BenchOptions& o) {
   };
   BenchmarkRecord record = run_benchmark_grid(grid, problems, shard, o.jobs, on_run);
   record.command = bench_command(o);
+  record.build = build_description();
   std::cout << record_tables(record, o.growth);
   std::vector<OutputText> files = record_files(record, o.out, o.db, o.ompl_log);
   if (!o.save.empty()) files.push_back({saved_record_path(o.save, shard), benchmark_json(record)});

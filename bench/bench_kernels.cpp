@@ -1,7 +1,8 @@
 // Google Benchmark programs for the kernels on the five-bar at its reference
 // goal state (a fast, generic state).
+#include "build_info.hpp"
+
 #include <kinoatlas/collision/collision_checker.hpp>
-#include <kinoatlas/core/version.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/planning/motion_tree.hpp>

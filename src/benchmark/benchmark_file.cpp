@@ -85,7 +85,7 @@ class BenchmarkReader {
     BenchmarkRecord r;
     read_grid(r);
     r.jobs = in_.integer(doc_, "jobs", "jobs");
-    r.host = in_.text(doc_, "host", "host");
+    r.host = line(doc_, "host");
     r.started = in_.text(doc_, "started", "started");
     r.total_time_s = figure(doc_, "total_time_s", "total_time_s");
     if (doc_.contains("build")) r.build = line(doc_, "build");

@@ -1,5 +1,4 @@
 #include <kinoatlas/core/error.hpp>
-#include <kinoatlas/core/version.hpp>
 #include <kinoatlas/benchmark/benchmark_grid.hpp>
 
 #include <fmt/format.h>
@@ -112,7 +111,7 @@ BenchmarkRecord run_benchmark_grid(
     throw std::invalid_argument("run_benchmark_grid: one problem per grid.problems entry");
   std::vector<PlannerKind> kinds;
   for (const std::string& name : grid.planners) kinds.push_back(known_planner(name));
-  BenchmarkRecord record{grid, shard, jobs, host_name(), utc_now(), 0.0, {}, build_description(), {}};
+  BenchmarkRecord record{grid, shard, jobs, host_name(), utc_now(), 0.0, {}, {}, {}};
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t p = 0; p < problems.size(); ++p) {
     BenchmarkExperiment& e = record.experiments.emplace_back(experiment_of(grid.problems[p], problems[p]));

@@ -13,6 +13,13 @@ namespace {
 // A junction closed to this (the gap closer's tolerance) is closed.
 constexpr double kClosedGap = 1e-6;
 
+// Text from a record in a table cell: a `|` would end the cell.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
 double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -72,7 +79,7 @@ std::string header(const std::vector<std::string>& planners) {
   std::string names = "| problem | effort limit | seeds | time limit (s) |";
   std::string rule = "|---|---:|---:|---:|";
   for (const std::string& p : planners) {
-    names += fmt::format(" {0} solved | check | closed | median time (s) | median motion (s) |", p);
+    names += fmt::format(" {0} solved | check | closed | median time (s) | median motion (s) |", cell(p));
     rule += "---:|---:|---:|---:|---:|";
   }
   if (planners.size() == 2) {
@@ -110,8 +117,8 @@ std::string summary_table(const std::vector<BenchmarkRecord>& records, const std
       throw InputError(sources[i], 0, "grid.planners",
                        fmt::format("must be the planners of {}: one table compares one set", sources.front()));
     for (const BenchmarkExperiment& e : record.experiments) {
-      out += fmt::format("| {}{} | {} | {} | {:g} |", std::filesystem::path(e.problem).stem().string(), threads_text(e),
-                         effort_text(e.effort_limits), seeds_text(record.grid.seeds), e.time_limit_s);
+      out += fmt::format("| {}{} | {} | {} | {:g} |", cell(std::filesystem::path(e.problem).stem().string()),
+                         threads_text(e), effort_text(e.effort_limits), seeds_text(record.grid.seeds), e.time_limit_s);
       std::vector<double> times;
       for (const auto& [name, runs] : e.planners) {
         const PlannerFigures f = planner_figures(runs);

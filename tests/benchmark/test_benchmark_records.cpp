@@ -164,9 +164,6 @@ TEST(BenchmarkRecordFile, StatesItsBuildAndCommand) {
     EXPECT_NE(std::string(e.what()).find("record.json: command: contains a control character"), std::string::npos)
         << e.what();
   }
-  // The build a program names is this library's.
-  EXPECT_EQ(std::string(build_description()).rfind(fmt::format("kinoatlas {} (", library_version()), 0), 0u)
-      << build_description();
 }
 
 TEST(BenchmarkSummary, OneRowPerExperimentWithThePlannersSideBySide) {
@@ -186,6 +183,9 @@ TEST(BenchmarkSummary, OneRowPerExperimentWithThePlannersSideBySide) {
   for (auto& [name, runs] : threaded.experiments[1].planners)
     for (BenchmarkRun& r : runs) r.stats.threads = 2;
   EXPECT_NE(summary_table({threaded}, {"r.json"}).find("| two, 2 threads | - | 1-5 |"), std::string::npos);
+  BenchmarkRecord piped = record;
+  piped.experiments[0].problem = "a/one|two.yaml";
+  EXPECT_NE(summary_table({piped}, {"r.json"}).find("| one\\|two | - |"), std::string::npos);
   EXPECT_NE(table.find("Build: kinoatlas 0.0.0 (test), GNU 12, Release on host1."), std::string::npos) << table;
   BenchmarkRecord other = record;
   other.grid.planners = {"atlas-rrt"};

@@ -129,7 +129,9 @@ TEST(BenchCommand, TheRecordsCommandMakesItAgainAndTheSummaryTablesIt) {
       << err;
   const BenchmarkRecord a = read_benchmark_file(dir + "/a.json");
   EXPECT_EQ(a.command, "kinoatlas bench " + problem + " --seeds 1-2 --planners atlas-rrt --jobs 1 --effort-limit 2");
-  EXPECT_EQ(a.build, build_description());
+  // The program's build: this library's version, a commit, the compiler.
+  EXPECT_EQ(a.build.rfind("kinoatlas " + std::string(library_version()) + " (", 0), 0u) << a.build;
+  EXPECT_NE(a.build.find("), "), std::string::npos) << a.build;
   ASSERT_EQ(
       testing::run_cli(
           a.command.substr(std::string("kinoatlas ").size()) + " --out " + dir + "/b.json > " + dir + "/b.md", &err),

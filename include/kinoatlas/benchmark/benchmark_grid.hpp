@@ -59,7 +59,7 @@ struct BenchmarkRecord {
   std::string started;                           ///< UTC, "2026-12-16 23:36:24" (merged: the earliest)
   double total_time_s = 0.0;                     ///< wall time of the runs (merged: the sum over shards)
   std::vector<BenchmarkExperiment> experiments;  ///< one per problem of the grid
-  std::string build;    ///< build_description() of the program that ran it (merged: the shards' builds)
+  std::string build;                             ///< the program that ran it, set by it (merged: the shards' builds)
   std::string command;  ///< the command that made it, when a command did (merged: the first shard's)
 };
 
