@@ -277,14 +277,7 @@ int run_merge(const MergeOptions& o) {
 int run_summary(const SummaryOptions& o) {
   std::vector<BenchmarkRecord> records;
   for (const std::string& path : o.records) records.push_back(read_benchmark_file(path));
-  std::string tables = summary_table(records, o.records);
-  if (o.growth)
-    for (const BenchmarkRecord& r : records)
-      for (const BenchmarkExperiment& e : r.experiments)
-        for (const auto& [name, runs] : e.planners)
-          if (name == to_string(PlannerKind::atlas_rrt))
-            tables += fmt::format("\nHow the cost grows ({}, effort limit {:g}):\n\n{}", e.problem,
-                                  e.effort_limits.empty() ? 0.0 : e.effort_limits.front(), growth_table(runs));
+  const std::string tables = summary_table(records, o.records, o.growth);
   if (o.out.empty()) {
     std::cout << tables;
     return kExitOk;

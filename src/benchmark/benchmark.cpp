@@ -1,6 +1,7 @@
 #include <kinoatlas/benchmark/benchmark.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
+#include "benchmark/summary_statistics.hpp"
 #include "planning/search/search_monitor.hpp"
 
 #include <fmt/format.h>
@@ -84,21 +85,8 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem, const std::vecto
   return runs;
 }
 
-namespace {
-
-struct Summary {
-  double median = 0, min = 0, max = 0;
-};
-
-Summary summarise(std::vector<double> values) {
-  if (values.empty()) return {};
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  const double median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-  return {median, values.front(), values.back()};
-}
-
-}  // namespace
+using detail::summarise;
+using detail::Summary;
 
 std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title) {
   std::string out = fmt::format("### {}\n\n", title);

@@ -179,8 +179,8 @@ class BenchmarkReader {
   // A line of text that tables print: no control characters.
   std::string line(const json& obj, const char* key) const {
     std::string text = in_.text(obj, key, key);
-    for (char c : text)
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) in_.fail(key, "contains a control character");
+    if (const int c = detail::first_control_character(text); c >= 0)
+      in_.fail(key, fmt::format("contains the control character U+{:04X}", c));
     return text;
   }
 

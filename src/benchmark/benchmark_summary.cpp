@@ -1,5 +1,8 @@
 #include <kinoatlas/benchmark/benchmark_summary.hpp>
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/planning/problem.hpp>
+
+#include "benchmark/summary_statistics.hpp"
 
 #include <fmt/format.h>
 
@@ -10,21 +13,11 @@ namespace kinoatlas {
 
 namespace {
 
-// A junction closed to this (the gap closer's tolerance) is closed.
-constexpr double kClosedGap = 1e-6;
-
 // Text from a record in a table cell: a `|` would end the cell.
 std::string cell(const std::string& text) {
   std::string out;
   for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
-}
-
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 // "8" when every actuator has the same limit, else "8, 6".
@@ -59,6 +52,7 @@ struct PlannerFigures {
 };
 
 PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
+  const double closed_gap = GapClosingSettings().accept;  // a junction this close is closed
   std::vector<double> times, motions;
   int solved = 0, checked = 0, closed = 0;
   for (const BenchmarkRun& r : runs) {
@@ -66,12 +60,12 @@ PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
     if (!r.solved) continue;
     ++solved;
     checked += r.check_passed;
-    closed += r.junction_gap <= kClosedGap;
+    closed += r.junction_gap <= closed_gap;
     motions.push_back(r.duration);
   }
-  const double time = median(times);
+  const double time = detail::summarise(times).median;
   return {fmt::format(" {}/{} | {} | {} | {:.3g} | {} |", solved, runs.size(), checked, closed, time,
-                      motions.empty() ? "-" : fmt::format("{:.3g}", median(motions))),
+                      motions.empty() ? "-" : fmt::format("{:.3g}", detail::summarise(motions).median)),
           time};
 }
 
@@ -105,9 +99,22 @@ std::string sources_text(const std::vector<BenchmarkRecord>& records) {
   return out + " (UTC).\n";
 }
 
+// Each record's atlas-rrt growth table (bench --growth).
+std::string growth_tables(const std::vector<BenchmarkRecord>& records) {
+  std::string out;
+  for (const BenchmarkRecord& r : records)
+    for (const BenchmarkExperiment& e : r.experiments)
+      for (const auto& [name, runs] : e.planners)
+        if (name == to_string(PlannerKind::atlas_rrt))
+          out += fmt::format("\nHow the cost grows ({}, effort limit {}):\n\n{}", e.problem,
+                             effort_text(e.effort_limits), growth_table(runs));
+  return out;
+}
+
 }  // namespace
 
-std::string summary_table(const std::vector<BenchmarkRecord>& records, const std::vector<std::string>& sources) {
+std::string summary_table(const std::vector<BenchmarkRecord>& records, const std::vector<std::string>& sources,
+                          bool growth) {
   if (records.empty()) throw InputError("command line", 0, "summary", "no records to summarise");
   const std::vector<std::string>& planners = records.front().grid.planners;
   std::string out = header(planners);
@@ -129,7 +136,7 @@ std::string summary_table(const std::vector<BenchmarkRecord>& records, const std
       out += '\n';
     }
   }
-  return out + sources_text(records);
+  return out + sources_text(records) + (growth ? growth_tables(records) : "");
 }
 
 }  // namespace kinoatlas

@@ -48,6 +48,12 @@ std::string read_input_file(const std::string& path) {
   }
 }
 
+int first_control_character(std::string_view text) {
+  for (const char c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return static_cast<unsigned char>(c);
+  return -1;
+}
+
 void require_utf8(const std::string& text, const std::string& name) {
   // glibc's iconv validates: converting UTF-8 to itself stops at the first
   // byte that is not valid UTF-8 (EILSEQ) or at a sequence cut short (EINVAL).

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace kinoatlas::detail {
 
@@ -19,6 +20,10 @@ std::string read_input_file(const std::string& path);
 // Throws InputError when a file name holds a NUL: a C string ends there, so
 // "x.yaml\0junk" would open x.yaml (Python's strings may hold one).
 void require_no_nul(const std::string& path);
+
+// The first control character (below U+0020, or U+007F) of `text`, or -1:
+// names and one-line texts that reach pages, tables and messages hold none.
+int first_control_character(std::string_view text);
 
 // Throws InputError naming `name` and the line of the first byte that is
 // not part of valid UTF-8.

@@ -72,9 +72,8 @@ double YamlFields::non_negative(const YAML::Node& node, const std::string& field
 std::string YamlFields::text(const YAML::Node& node, const std::string& field) const {
   if (!node.IsScalar()) fail(node, field, "expected a name");
   // Names reach pages, drawings and one-line messages: no control characters.
-  for (const char c : node.Scalar())
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
-      fail(node, field, fmt::format("contains the control character U+{:04X}", static_cast<unsigned char>(c)));
+  if (const int c = first_control_character(node.Scalar()); c >= 0)
+    fail(node, field, fmt::format("contains the control character U+{:04X}", c));
   return node.Scalar();
 }
 

@@ -161,7 +161,8 @@ TEST(BenchmarkRecordFile, StatesItsBuildAndCommand) {
     parse_benchmark(benchmark_json(record), "record.json");
     ADD_FAILURE() << "a command with a line break was read";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("record.json: command: contains a control character"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("record.json: command: contains the control character U+000A"),
+              std::string::npos)
         << e.what();
   }
 }

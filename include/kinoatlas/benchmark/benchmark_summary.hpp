@@ -17,8 +17,10 @@ namespace kinoatlas {
 /// the plans passing `check`, the plans whose junction is closed to 1e-6,
 /// the median planning time over all runs, the median motion of the solved
 /// runs, and with two planners the first's median time over the second's.
-/// `sources` name the records in errors: InputError when they do not all
-/// compare the same planners.
-std::string summary_table(const std::vector<BenchmarkRecord>& records, const std::vector<std::string>& sources);
+/// With `growth`, each record's atlas-rrt growth table follows
+/// (growth_table). `sources` name the records in errors: InputError when
+/// they do not all compare the same planners.
+std::string summary_table(const std::vector<BenchmarkRecord>& records, const std::vector<std::string>& sources,
+                          bool growth = false);
 
 }  // namespace kinoatlas

@@ -1,0 +1,22 @@
+#pragma once
+// The median, least and largest of a benchmark's figures (the tables of
+// benchmark.cpp and benchmark_summary.cpp). Internal to the library.
+#include <algorithm>
+#include <vector>
+
+namespace kinoatlas::detail {
+
+struct Summary {
+  double median = 0, min = 0, max = 0;
+};
+
+// All zero for no values.
+inline Summary summarise(std::vector<double> values) {
+  if (values.empty()) return {};
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  const double median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  return {median, values.front(), values.back()};
+}
+
+}  // namespace kinoatlas::detail
