@@ -118,8 +118,8 @@ set(KINOATLAS_PLANNING src/planning/problem/problem.cpp src/planning/problem/pro
     src/planning/gap_closing/box_least_squares.cpp src/planning/ompl/ambient_propagation.cpp
     src/planning/planner.cpp src/planning/plan_result.cpp src/planning/check.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
-    src/execution/computed_torque.cpp src/execution/tracking.cpp)
-set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp)
+    src/execution/computed_torque.cpp src/execution/tracking.cpp src/execution/set_points.cpp)
+set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/set_points_file.cpp)
 set(KINOATLAS_BENCHMARK src/benchmark/benchmark.cpp src/benchmark/benchmark_grid.cpp src/benchmark/benchmark_file.cpp
     src/benchmark/benchmark_summary.cpp
     src/benchmark/ompl_properties.cpp src/benchmark/ompl_benchmark_log.cpp src/benchmark/benchmark_database.cpp)
@@ -182,7 +182,8 @@ add_executable(kinoatlas_cli
   apps/cmd_bench.cpp
   apps/cmd_render.cpp
   apps/cmd_track.cpp
-  apps/cmd_problem.cpp)
+  apps/cmd_problem.cpp
+  apps/cmd_export.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas kinoatlas_build_info CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

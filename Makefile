@@ -11,7 +11,7 @@ DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-de
                   libcli11-dev libfmt-dev libnanoflann-dev libgtest-dev libgmock-dev \
                   libbenchmark-dev doxygen clang-format chromium python3-pil libjs-three libfcl-dev libqhull-dev libsqlite3-dev parallel \
                   pybind11-dev python3-dev python3-numpy python3-pytest python3-mypy \
-                  python3-venv python3-pip python3-setuptools python3-wheel \
+                  python3-venv python3-pip python3-setuptools python3-wheel python3-yaml python3-trajectory-msgs \
                   libmujoco-dev libgl-dev \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 

@@ -80,5 +80,6 @@ Command add_workspace(CLI::App& app);
 Command add_track(CLI::App& app);
 Command add_replay(CLI::App& app);
 Command add_problem(CLI::App& app);
+Command add_export(CLI::App& app);
 
 }  // namespace kinoatlas::cli

@@ -2,8 +2,10 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 
+#include <kinoatlas/io/set_points_file.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 
+#include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include <cmath>
@@ -81,10 +83,33 @@ void bind_stats(py::module_& m) {
       .def_readonly("gap_before", &Junction::gap_before, "The raw plan's gap, when the gap was closed");
 }
 
+// Set-points for a drive (execution/set_points.hpp) and their files.
+void bind_set_points(py::module_& m) {
+  py::class_<SetPoints>(
+      m, "SetPoints", "The actuated joints at a fixed rate: t (N), position, velocity, acceleration, effort (N x na).")
+      .def_readonly("model", &SetPoints::model)
+      .def_readonly("joints", &SetPoints::joints, "The actuated joints, one column each")
+      .def_readonly("rate", &SetPoints::rate, "Hz")
+      .def_readonly("t", &SetPoints::t, "k / rate, s")
+      .def_readonly("position", &SetPoints::position)
+      .def_readonly("velocity", &SetPoints::velocity)
+      .def_readonly("acceleration", &SetPoints::acceleration)
+      .def_readonly("effort", &SetPoints::effort, "Feed-forward: inverse dynamics along the motion")
+      .def("__len__", &SetPoints::size);
+  m.def(
+      "write_set_points",
+      [](const SetPoints& points, const std::string& path, const std::string& format) {
+        write_set_points(points, path, format.empty() ? set_points_format_of(path) : parse_set_points_format(format));
+      },
+      py::arg("points"), py::arg("path"), py::arg("format") = "",
+      "Writes CSV or a JointTrajectory document (yaml, json); the format from the path's extension unless named.");
+}
+
 }  // namespace
 
 void bind_trajectory(py::module_& m) {
   bind_stats(m);
+  bind_set_points(m);
   py::class_<Trajectory>(m, "Trajectory",
                          "Samples of a motion; t, q, v, u, b are NumPy arrays (N, N x nq, N x nq, N x na, N).")
       .def_readonly("model", &Trajectory::model)
@@ -102,6 +127,14 @@ void bind_trajectory(py::module_& m) {
           "b", [](const Trajectory& t) { return sample_array(t, SampleField::b); },
           "b = 1/det(Phi_r) where recorded, NaN elsewhere")
       .def_readonly("junction", &Trajectory::junction, "Where the two trees met (a Junction), or None")
+      .def(
+          "resample",
+          [](const Trajectory& t, double rate, const Model& model) {
+            py::gil_scoped_release release;
+            return resample(model, t, rate);
+          },
+          py::arg("rate"), py::arg("model"),
+          "Set-points at `rate` Hz on the motion re-simulated with `model` (kinoatlas export).")
       .def("__len__", [](const Trajectory& t) { return t.samples.size(); })
       .def("__repr__", [](const Trajectory& t) {
         return "<kinoatlas.Trajectory of '" + t.model + "': " + std::to_string(t.samples.size()) + " samples, " +

@@ -12,7 +12,7 @@ set(KINOATLAS_TESTS
   trajectory/test_simulation
   planning/test_planner planning/test_problem_io planning/test_gap_closing planning/test_steering
   planning/test_motion_tree planning/test_planning_api planning/test_ompl_adapter
-  execution/test_execution
+  execution/test_execution execution/test_set_points
   io/test_trajectory_file
   benchmark/test_benchmark_records
   view/test_figures
@@ -40,6 +40,7 @@ foreach(path ${KINOATLAS_TESTS})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 endforeach()
 add_dependencies(test_model_io kinoatlas_cli)
+target_link_libraries(test_set_points PRIVATE yaml-cpp)  # reads the YAML documents back
 target_link_libraries(test_benchmark_records PRIVATE SQLite::SQLite3)  # opens the databases
 
 # The figures in headless Chromium (make deps installs chromium and python3-pil).
@@ -61,6 +62,14 @@ if(KINOATLAS_WITH_PYTHON)
   if(NOT kinoatlas_python_test_deps EQUAL 0 AND KINOATLAS_REQUIRE_PYTHON_TESTS)
     message(FATAL_ERROR "${Python3_EXECUTABLE} cannot import numpy and pytest, and the Python tests are required "
                         "(Debian: python3-numpy python3-pytest)")
+  elseif(KINOATLAS_REQUIRE_PYTHON_TESTS)
+    # The export's test reads its documents as ROS messages; elsewhere it is skipped.
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import yaml, genpy, trajectory_msgs.msg"
+                    RESULT_VARIABLE kinoatlas_python_ros_deps OUTPUT_QUIET ERROR_QUIET)
+    if(NOT kinoatlas_python_ros_deps EQUAL 0)
+      message(FATAL_ERROR "${Python3_EXECUTABLE} cannot import yaml and trajectory_msgs, and the Python tests are "
+                          "required (Debian: python3-yaml python3-trajectory-msgs)")
+    endif()
   elseif(NOT kinoatlas_python_test_deps EQUAL 0)
     message(STATUS "kinoatlas: Python tests skipped: ${Python3_EXECUTABLE} cannot import numpy and pytest "
                    "(Debian: python3-numpy python3-pytest, and -DPython3_EXECUTABLE=/usr/bin/python3)")

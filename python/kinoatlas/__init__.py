@@ -3,7 +3,7 @@ crosses a forward singularity.
 
 The C++ library's API on NumPy arrays (docs/PYTHON.md): load a model or a
 problem, plan with a time limit (Ctrl-C stops it), check, simulate, track,
-replay and render. Results are typed objects; the extension is
+replay, render, and resample a plan into set-points for a drive. Results are typed objects; the extension is
 kinoatlas._core, and every public name is here.
 """
 
@@ -19,6 +19,7 @@ from ._core import (
     PlannerStats,
     PlanResult,
     Problem,
+    SetPoints,
     SimulationResult,
     TrackingReport,
     TrackingResult,
@@ -44,15 +45,16 @@ from ._core import (
     simulate,
     singularity_function,
     track,
+    write_set_points,
 )
 
 __all__ = [
     "CheckReport", "CheckTolerances", "GapClosing", "GrowthPoint", "InputError", "Junction", "Model",
-    "NumericalError", "PlannerStats", "PlanResult", "Problem", "SimulationResult", "TrackingReport",
+    "NumericalError", "PlannerStats", "PlanResult", "Problem", "SetPoints", "SimulationResult", "TrackingReport",
     "TrackingResult", "Trajectory", "TrajectoryFile", "__version__", "check", "closure", "engine_available",
     "forward_dynamics", "inverse_dynamics", "kinetic_energy", "load_model", "load_problem", "parse_model",
     "parse_problem", "plan", "potential_energy", "read_trajectory", "render", "replay", "search_count",
-    "simulate", "singularity_function", "track",
+    "simulate", "singularity_function", "track", "write_set_points",
 ]
 
 # What the user meets names the package, not its private extension.

@@ -2,6 +2,7 @@
 #include <kinoatlas/core/output_file.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 
+#include "csv_field.hpp"
 #include "json_fields.hpp"
 #include "core/input_text.hpp"
 
@@ -121,9 +122,9 @@ std::string trajectory_csv(const Trajectory& trajectory) {
   std::ostringstream out;
   const bool has_b = !trajectory.samples.empty() && trajectory.samples.front().b.has_value();
   out << "t";
-  for (const auto& c : trajectory.coordinates) out << "," << c;
-  for (const auto& c : trajectory.coordinates) out << ",d" << c;
-  for (const auto& c : trajectory.actuated) out << ",u_" << c;
+  for (const auto& c : trajectory.coordinates) out << "," << detail::csv_field(c);
+  for (const auto& c : trajectory.coordinates) out << "," << detail::csv_field("d" + c);
+  for (const auto& c : trajectory.actuated) out << "," << detail::csv_field("u_" + c);
   if (has_b) out << ",b";
   out << '\n';
   for (const Sample& s : trajectory.samples) {

@@ -15,17 +15,6 @@
 
 namespace kinoatlas {
 
-void require_trajectory_matches(const Problem& problem, const Trajectory& t, const std::string& source) {
-  const Model& m = problem.model;
-  if (t.model != m.name)
-    throw InputError(source, 0, "model", fmt::format("trajectory is for '{}', problem for '{}'", t.model, m.name));
-  if (t.coordinates != m.coordinate_names())
-    throw InputError(source, 0, "coordinates", "do not match the model's joints");
-  if (t.actuated != m.actuated_names())
-    throw InputError(source, 0, "actuated", "do not match the model's actuated joints");
-  if (t.samples.empty()) throw InputError(source, 0, "samples", "the trajectory has no samples");
-}
-
 namespace {
 
 // The stages of a check, each filling its part of the report.
@@ -237,7 +226,7 @@ void TrajectoryCheck::verdict() {
 }  // namespace
 
 CheckReport check_trajectory(const Problem& problem, const Trajectory& t, const CheckTolerances& tolerances) {
-  require_trajectory_matches(problem, t, source_name(t));
+  require_trajectory_of(problem.model, t);
   const CheckTolerances& tol = tolerances;
   for (const auto& [value, field] : {std::pair{tol.constraint, "constraint"},
                                      {tol.resimulation_q, "resimulation_q"},

@@ -93,7 +93,7 @@ MotionPlots empty_plots(const Problem& problem, const CollisionChecker& collisio
 }  // namespace
 
 MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory) {
-  require_trajectory_matches(problem, trajectory, source_name(trajectory));
+  require_trajectory_of(problem.model, trajectory);
   const Model& model = problem.model;
   const std::size_t n = trajectory.samples.size();
   MotionFigures m;

@@ -328,12 +328,17 @@ TEST(HostileInput, OptionsAreChecked) {
            {"plan " + problem + " --seed 18446744073709551616", "--seed"},
            {"plan " + problem + " --out ''", "--out"},
            {"bench " + problem + " --jobs 300", "--jobs"},
+           {"export " + problem + " " + plan + " --out " + scratch("t.csv") + " --rate 0", "--rate"},
+           {"export " + problem + " " + plan + " --out " + scratch("t.csv") + " --rate 1e6", "--rate"},
+           {"export " + problem + " " + plan + " --out " + scratch("t.xml"), "--out"},
+           {"export " + problem + " " + plan + " --out " + scratch("t.csv") + " --format xml", "--format"},
            {"plan " + problem + " --bogus", "The following argument was not expected: --bogus"},
            {"bench " + problem + " --jobs", "--jobs"}}) {
     EXPECT_EQ(testing::run_cli(command, &err), 2) << command;
     EXPECT_NE(one_line(err).find("command line: " + option), std::string::npos) << command << "\n" << err;
   }
   EXPECT_FALSE(fs::exists(scratch("t.json")));
+  EXPECT_FALSE(fs::exists(scratch("t.csv")));
 }
 
 // 6. Outputs: never an input, all or nothing, write errors detected.
@@ -350,7 +355,8 @@ TEST(HostileInput, OutputsNeverDestroyInputs) {
   for (const std::string& command :
        {"plan " + problem + " --out " + problem, "plan " + problem + " --out " + model,
         "simulate " + model + " --q 0 --duration 0.1 --out " + model,
-        "track " + problem + " " + plan + " --out " + plan,
+        "track " + problem + " " + plan + " --out " + plan, "export " + problem + " " + plan + " --out " + plan,
+        "export " + problem + " " + plan + " --out " + model + " --format yaml",
         "render " + problem + " " + plan + " --out " + scratch("page.html") + " --plot torques=" + plan,
         "simulate " + model + " --q 0 --duration 0.1 --out " + scratch("s.json") + " --csv " + scratch("s.json")}) {
     EXPECT_EQ(testing::run_cli(command, &err), 2) << command;
@@ -359,6 +365,11 @@ TEST(HostileInput, OutputsNeverDestroyInputs) {
   EXPECT_EQ(testing::read_text(model), model_text);
   EXPECT_EQ(testing::read_text(problem), problem_text_before);
   EXPECT_EQ(testing::read_text(plan), plan_text);
+  EXPECT_EQ(testing::run_cli("export " + testing::source_path("problems/five_bar_throw.yaml") + " " + plan + " --out " +
+                                 scratch("t.csv"),
+                             &err),
+            2);  // a plan of another model
+  EXPECT_NE(err.find("model: trajectory is for 'pendulum'"), std::string::npos) << err;
   // A failure leaves nothing: an unknown plot, a CSV into a missing folder, a full disk.
   EXPECT_EQ(
       testing::run_cli("render " + problem + " " + plan + " --out " + scratch("page.html") + " --plot magic", &err), 2);

@@ -78,10 +78,6 @@ struct CheckReport {
 CheckReport check_trajectory(const Problem& problem, const Trajectory& trajectory,
                              const CheckTolerances& tolerances = {});
 
-/// Throws InputError naming `source` when the trajectory is not one of the
-/// problem's model (name, coordinates, actuators) or has no samples.
-void require_trajectory_matches(const Problem& problem, const Trajectory& trajectory, const std::string& source);
-
 /// A human-readable table of the report, one figure per line with its tolerance.
 std::string format_report(const CheckReport& report, const Problem& problem);
 

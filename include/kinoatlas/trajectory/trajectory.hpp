@@ -48,6 +48,10 @@ inline std::string source_name(const Trajectory& t) { return t.source.empty() ? 
 /// An empty trajectory that names the model's coordinates.
 Trajectory make_trajectory(const Model& model);
 
+/// Throws InputError naming the trajectory's file when it is not one of
+/// `model` (name, coordinates, actuators) or has no samples.
+void require_trajectory_of(const Model& model, const Trajectory& trajectory);
+
 /// A sample of state x = (q, v[, b]) at time t with action u (b when in use).
 Sample make_sample(const StateManifold& manifold, double t, const VecX& x, const VecX& u);
 
