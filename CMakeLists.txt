@@ -106,7 +106,7 @@ set(KINOATLAS_CORE src/core/box_quadratic.cpp src/core/error.cpp src/core/output
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp
     src/model/spatial_kinematics.cpp src/model/closure_rows.cpp src/model/task_space_state.cpp
     src/model/dynamics.cpp src/model/constraint_projection.cpp src/model/state_input.cpp
-    src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp)
+    src/model/reachable_region.cpp src/model/shape.cpp src/model/shape_io.cpp src/model/mjcf_import.cpp)
 set(KINOATLAS_COLLISION src/collision/work_cell.cpp src/collision/collision_checker.cpp)
 set(KINOATLAS_MANIFOLD src/manifold/manifold.cpp src/manifold/metric.cpp src/manifold/chart.cpp
     src/manifold/atlas.cpp src/manifold/redundant_half_planes.cpp src/manifold/integrator.cpp src/manifold/projected_rk4.cpp)
@@ -183,7 +183,8 @@ add_executable(kinoatlas_cli
   apps/cmd_render.cpp
   apps/cmd_track.cpp
   apps/cmd_problem.cpp
-  apps/cmd_export.cpp)
+  apps/cmd_export.cpp
+  apps/cmd_model.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas kinoatlas_build_info CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

@@ -81,5 +81,6 @@ Command add_track(CLI::App& app);
 Command add_replay(CLI::App& app);
 Command add_problem(CLI::App& app);
 Command add_export(CLI::App& app);
+Command add_model(CLI::App& app);
 
 }  // namespace kinoatlas::cli

@@ -6,7 +6,7 @@ include(GoogleTest)
 set(KINOATLAS_TESTS
   core/test_box_quadratic core/test_fork_join core/test_point_index core/test_output_file
   model/test_model_io model/test_kinematics model/test_dynamics model/test_spatial_model model/test_task_space
-  model/test_reachable_region
+  model/test_reachable_region model/test_mjcf
   collision/test_collisions
   manifold/test_manifold manifold/test_metric manifold/test_atlas manifold/test_integrator
   trajectory/test_simulation
@@ -40,7 +40,10 @@ foreach(path ${KINOATLAS_TESTS})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 endforeach()
 add_dependencies(test_model_io kinoatlas_cli)
-target_link_libraries(test_set_points PRIVATE yaml-cpp)  # reads the YAML documents back
+target_link_libraries(test_set_points PRIVATE yaml-cpp)
+if(KINOATLAS_WITH_MUJOCO)
+  target_link_libraries(test_mjcf PRIVATE mujoco::mujoco)  # simulates the MJCF files themselves
+endif()  # reads the YAML documents back
 target_link_libraries(test_benchmark_records PRIVATE SQLite::SQLite3)  # opens the databases
 
 # The figures in headless Chromium (make deps installs chromium and python3-pil).

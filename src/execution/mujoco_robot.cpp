@@ -44,6 +44,7 @@ constexpr double kInertiaFloor = 1e-10;
 struct Tree {
   std::vector<bool> in_tree;
   std::vector<int> cut;
+  std::vector<int> walked_backwards;  // tree joints whose child is the body nearer the base
 };
 
 Tree spanning_tree(const Model& model) {
@@ -65,6 +66,17 @@ Tree spanning_tree(const Model& model) {
       tree.in_tree[j] = true;
     }
   }
+  // From the base out, as write_body walks it: which joints it crosses from child to parent.
+  std::vector<int> reached{0};
+  std::vector<bool> crossed(model.nq(), false);
+  for (std::size_t i = 0; i < reached.size(); ++i)
+    for (int k = 0; k < model.nq(); ++k) {
+      const Joint& j = model.joints[k];
+      if (!tree.in_tree[k] || crossed[k] || (j.parent != reached[i] && j.child != reached[i])) continue;
+      crossed[k] = true;
+      if (j.child == reached[i]) tree.walked_backwards.push_back(k);
+      reached.push_back(j.child == reached[i] ? j.parent : j.child);
+    }
   for (int j : tree.cut) {
     const Joint& joint = model.joints[j];
     if (joint.actuated || joint.type != JointType::revolute)
@@ -111,10 +123,50 @@ std::string geoms_xml(const std::vector<Shape>& shapes, int entity, const std::s
   return xml;
 }
 
-// MJCF names by index: no text from the model file reaches the XML (any
-// name is then valid, none can clash with MuJoCo's "world").
-std::string body_name(int link) { return link == 0 ? "world" : fmt::format("link_{}", link); }
-std::string joint_name(int joint) { return fmt::format("joint_{}", joint); }
+// How the MJCF names and poses the mechanism: the engine's (names by
+// index, so that no text from the model file reaches the XML; bodies at
+// q = 0, the connects' second anchors set after compiling), or a file for
+// users (the model's names, escaped; bodies at a configuration `pose`
+// that closes the loops, with each joint's ref there, so that MuJoCo's
+// qpos is q and each connect compiles closed).
+struct XmlStyle {
+  const Model* named = nullptr;
+  VecX pose;
+};
+
+std::string escaped(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string body_name(int link, const XmlStyle& style = {}) {
+  if (link == 0) return "world";
+  return style.named ? escaped(style.named->links[link].name) : fmt::format("link_{}", link);
+}
+std::string joint_name(int joint, const XmlStyle& style = {}) {
+  return style.named ? escaped(style.named->joints[joint].name) : fmt::format("joint_{}", joint);
+}
 
 struct Inertial {
   double mass = 0.0;
@@ -124,7 +176,11 @@ struct Inertial {
 
 // Everything fixed on `link`. A planar link turns about z alone: its
 // inertia about z on the diagonal (MuJoCo needs all three positive).
-Inertial link_inertial(const Model& model, int link) {
+// A file for users takes floors of 1e-12 (MuJoCo's eigenvalue test of an
+// inertia passes them), so that its dynamics are the model's to about
+// 1e-11; the engine's larger ones keep its stiff steps stable.
+Inertial link_inertial(const Model& model, int link, bool file = false) {
+  const double min_mass = file ? 1e-12 : kMinMass, floor = file ? 1e-12 : kInertiaFloor;
   Inertial in;
   for (const Body& b : model.bodies)
     if (b.link == link) {
@@ -137,44 +193,72 @@ Inertial link_inertial(const Model& model, int link) {
       const Vec3 d = b.com - in.com;
       in.inertia += b.inertia + b.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
     }
-  if (!model.spatial) in.inertia = std::max(in.inertia(2, 2), 1e-12) * Mat3::Identity();
+  if (!model.spatial) in.inertia = std::max(in.inertia(2, 2), floor) * Mat3::Identity();
   if (in.mass <= 0) {
-    in.mass = kMinMass;
-    in.inertia = 1e-12 * Mat3::Identity();
+    in.mass = min_mass;
+    in.inertia = floor * Mat3::Identity();
   }
-  if (model.spatial) in.inertia += kInertiaFloor * Mat3::Identity();
+  if (model.spatial) in.inertia += floor * Mat3::Identity();
   return in;
 }
 
 std::string vec_xml(const Vec3& v) { return fmt::format("{:.17g} {:.17g} {:.17g}", v.x(), v.y(), v.z()); }
 
-void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml, int depth) {
+// A child body's place in its parent at the style's pose: the joint's
+// transform at q (walked backwards, the inverse one).
+struct BodyPlace {
+  Vec3 pos = Vec3::Zero();
+  Eigen::Quaterniond turn = Eigen::Quaterniond::Identity();
+};
+
+BodyPlace body_place(const Joint& j, bool forward, double q) {
+  const Vec3 from = forward ? j.parent_point : j.child_point, to = forward ? j.child_point : j.parent_point;
+  const double s = forward ? q : -q;
+  if (j.type == JointType::prismatic) return {from + s * j.axis - to, Eigen::Quaterniond::Identity()};
+  const Eigen::Quaterniond turn(Eigen::AngleAxisd(s, j.axis));
+  return {from - (turn * to), turn};
+}
+
+std::string joint_xml(const Model& model, int index, bool forward, const XmlStyle& style) {
+  const Joint& j = model.joints[index];
+  // Walked backwards, the joint turns (slides) the other way.
+  std::string xml =
+      fmt::format("<joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\" damping=\"{:.17g}\"", joint_name(index, style),
+                  j.type == JointType::revolute ? "hinge" : "slide", vec_xml(forward ? j.child_point : j.parent_point),
+                  vec_xml((forward ? 1.0 : -1.0) * j.axis), j.damping);
+  if (style.pose.size() > 0) xml += fmt::format(" ref=\"{:.17g}\"", style.pose[index]);
+  if (style.named && j.lower && j.upper)  // walked backwards about -axis: the same value
+    xml += fmt::format(" limited=\"true\" range=\"{:.17g} {:.17g}\"", *j.lower, *j.upper);
+  return xml + "/>\n";
+}
+
+void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml, int depth,
+                const XmlStyle& style) {
   const std::string pad(2 * depth, ' ');
   if (from_joint >= 0) {
     const Joint& j = model.joints[from_joint];
     const bool forward = j.child == link;  // walked from parent to child
     // Our frames at q = 0: the child's origin is at parent_point - child_point
     // in the parent's frame, with the same orientation (docs/EXECUTION.md).
-    // Walked backwards, the joint turns (slides) the other way.
-    const Vec3 pos = forward ? j.parent_point - j.child_point : j.child_point - j.parent_point;
-    const Vec3 anchor = forward ? j.child_point : j.parent_point;
-    const Vec3 axis = (forward ? 1.0 : -1.0) * j.axis;
-    const Inertial in = link_inertial(model, link);
+    const BodyPlace place = body_place(j, forward, style.pose.size() > 0 ? style.pose[from_joint] : 0.0);
+    const Inertial in = link_inertial(model, link, style.named != nullptr);
     const Mat3& I = in.inertia;
-    xml += fmt::format("{}<body name=\"{}\" pos=\"{}\">\n", pad, body_name(link), vec_xml(pos));
-    xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\" damping=\"{:.17g}\"/>\n", pad,
-                       joint_name(from_joint), j.type == JointType::revolute ? "hinge" : "slide", vec_xml(anchor),
-                       vec_xml(axis), j.damping);
+    xml += fmt::format("{}<body name=\"{}\" pos=\"{}\" quat=\"{:.17g} {:.17g} {:.17g} {:.17g}\">\n", pad,
+                       body_name(link, style), vec_xml(place.pos), place.turn.w(), place.turn.x(), place.turn.y(),
+                       place.turn.z());
+    xml += pad + "  " + joint_xml(model, from_joint, forward, style);
     xml += fmt::format(
         "{}  <inertial pos=\"{}\" mass=\"{:.17g}\" fullinertia=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\"/>\n",
         pad, vec_xml(in.com), in.mass, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
     xml += geoms_xml(model.links[link].shapes, link, pad + "  ");
+    if (style.named && model.end_effector && model.end_effector->link == link)
+      xml += fmt::format("{}  <site name=\"end_effector\" pos=\"{}\"/>\n", pad, vec_xml(model.end_effector->point));
   }
   for (int k = 0; k < model.nq(); ++k) {
     if (!tree.in_tree[k] || k == from_joint) continue;
     const Joint& j = model.joints[k];
-    if (j.parent == link) write_body(model, tree, j.child, k, xml, depth + 1);
-    if (j.child == link) write_body(model, tree, j.parent, k, xml, depth + 1);
+    if (j.parent == link) write_body(model, tree, j.child, k, xml, depth + 1, style);
+    if (j.child == link) write_body(model, tree, j.parent, k, xml, depth + 1, style);
   }
   if (from_joint >= 0) xml += pad + "</body>\n";
 }
@@ -183,6 +267,8 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
 // point of the two links together; in the plane that is a hinge, in space
 // a second one along the axis makes it one.
 struct Connect {
+  int joint;            // the cut joint
+  bool second = false;  // a spatial hinge's connect along its axis
   int parent, child;
   Vec3 parent_anchor, child_anchor;  // in each link's frame
 };
@@ -191,18 +277,58 @@ std::vector<Connect> connects(const Model& model, const Tree& tree) {
   std::vector<Connect> out;
   for (int j : tree.cut) {
     const Joint& joint = model.joints[j];
-    out.push_back({joint.parent, joint.child, joint.parent_point, joint.child_point});
+    out.push_back({j, false, joint.parent, joint.child, joint.parent_point, joint.child_point});
     if (model.spatial) {
       const Vec3 along = kHingeSpan * joint.axis;  // the same in both frames
-      out.push_back({joint.parent, joint.child, joint.parent_point + along, joint.child_point + along});
+      out.push_back({j, true, joint.parent, joint.child, joint.parent_point + along, joint.child_point + along});
     }
   }
   return out;
 }
 
+// A file's motors (u is the joint's force: gear 1, ctrlrange the effort
+// limit) and the settings MJCF has no place for, as kinoatlas: custom
+// fields (docs/MJCF.md).
+std::string motors_and_settings_xml(const Model& model, const Tree& tree) {
+  std::string xml = "  <actuator>\n";
+  for (int j : model.actuated)
+    xml += fmt::format(
+        "    <motor name=\"{0}\" joint=\"{0}\" gear=\"1\" ctrllimited=\"true\" ctrlrange=\"{1:.17g} {2:.17g}\"/>\n",
+        joint_name(j, {&model}), -model.joints[j].effort_limit, model.joints[j].effort_limit);
+  xml += "  </actuator>\n  <custom>\n";
+  auto numeric = [&](const char* setting, int j, const std::string& data) {
+    xml += fmt::format("    <numeric name=\"kinoatlas:{}:{}\" data=\"{}\"/>\n", setting, joint_name(j, {&model}), data);
+  };
+  for (int j = 0; j < model.nq(); ++j)
+    numeric("velocity_limit", j, fmt::format("{:.17g}", model.joints[j].velocity_limit));
+  for (int j : tree.cut) {
+    const Vec3& a = model.joints[j].axis;
+    numeric("axis", j, fmt::format("{:.17g} {:.17g} {:.17g}", a.x(), a.y(), a.z()));
+    numeric("damping", j, fmt::format("{:.17g}", model.joints[j].damping));
+    if (model.joints[j].lower && model.joints[j].upper)
+      numeric("range", j, fmt::format("{:.17g} {:.17g}", *model.joints[j].lower, *model.joints[j].upper));
+  }
+  std::vector<std::string> names, modes, reversed, loops;
+  for (const Joint& j : model.joints) names.push_back(escaped(j.name));
+  for (int j : model.working_mode) modes.push_back(escaped(model.joints[j].name));
+  for (int j : tree.walked_backwards) reversed.push_back(escaped(model.joints[j].name));
+  for (const Path& loop : model.loops) {
+    std::vector<std::string> cycle;
+    for (const PathStep& step : loop) cycle.push_back(escaped(model.joints[step.joint].name));
+    loops.push_back(fmt::format("{}", fmt::join(cycle, " ")));
+  }
+  if (!loops.empty()) xml += fmt::format("    <text name=\"kinoatlas:loops\" data=\"{}\"/>\n", fmt::join(loops, "; "));
+  if (!reversed.empty())
+    xml += fmt::format("    <text name=\"kinoatlas:reversed\" data=\"{}\"/>\n", fmt::join(reversed, " "));
+  xml += fmt::format("    <text name=\"kinoatlas:coordinates\" data=\"{}\"/>\n", fmt::join(names, " "));
+  if (!modes.empty())
+    xml += fmt::format("    <text name=\"kinoatlas:working_mode\" data=\"{}\"/>\n", fmt::join(modes, " "));
+  return xml + "  </custom>\n";
+}
+
 std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obstacle>& obstacles,
-                   const std::vector<EntityPair>& pairs) {
-  std::string xml = "<mujoco model=\"kinoatlas\">\n";
+                   const std::vector<EntityPair>& pairs, const XmlStyle& style = {}) {
+  std::string xml = fmt::format("<mujoco model=\"{}\">\n", style.named ? escaped(model.name) : "kinoatlas");
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
   xml += fmt::format(
       "  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
@@ -213,7 +339,7 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
   const int links = static_cast<int>(model.links.size());
   for (std::size_t o = 0; o < obstacles.size(); ++o)
     xml += geoms_xml({obstacles[o].shape}, links + static_cast<int>(o), "    ");
-  write_body(model, tree, 0, -1, xml, 1);
+  write_body(model, tree, 0, -1, xml, 1, style);
   xml += "  </worldbody>\n  <contact>\n";
   for (const EntityPair& p : pairs) {
     const std::size_t na = entity_shapes(model, obstacles, p.a).size(),
@@ -225,11 +351,13 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
   xml += "  </contact>\n  <equality>\n";
   for (const Connect& c : connects(model, tree))
     xml += fmt::format(
-        "    <connect body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
+        "    <connect{} body1=\"{}\" body2=\"{}\" anchor=\"{}\" "
         "solref=\"{}\" solimp=\"{}\"/>\n",
-        body_name(c.parent), body_name(c.child), vec_xml(c.parent_anchor), kSolref, kSolimp);
-  xml += "  </equality>\n</mujoco>\n";
-  return xml;
+        style.named ? fmt::format(" name=\"{}{}\"", joint_name(c.joint, style), c.second ? ":axis" : "") : "",
+        body_name(c.parent, style), body_name(c.child, style), vec_xml(c.parent_anchor), kSolref, kSolimp);
+  xml += "  </equality>\n";
+  if (style.named) xml += motors_and_settings_xml(model, tree);
+  return xml + "</mujoco>\n";
 }
 
 class MujocoRobot final : public SimulatedRobot {
@@ -378,6 +506,18 @@ class MujocoRobot final : public SimulatedRobot {
 std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std::vector<Obstacle>& obstacles,
                                                   const CollisionSettings& collisions) {
   return std::make_unique<MujocoRobot>(model, spanning_tree(model), obstacles, collisions);
+}
+
+std::string mujoco_model_xml(const Model& model, const VecX& pose) {
+  for (const Link& l : model.links)
+    if (&l != &model.links.front() && l.name == "world")
+      throw InputError(model.source, 0, "links", "a link named 'world' would be MuJoCo's world body");
+  for (const Joint& j : model.joints)
+    if (j.name.find_first_of(" \t") != std::string::npos)
+      throw InputError(model.source, 0, "joints",
+                       fmt::format("'{}': MJCF's lists of names are split at spaces", j.name));
+  XmlStyle style{&model, pose};
+  return xml_of(model, spanning_tree(model), {}, {}, style);
 }
 
 std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles,

@@ -13,7 +13,10 @@ namespace kinoatlas::detail {
 std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std::vector<Obstacle>& obstacles = {},
                                                   const CollisionSettings& collisions = {});
 
-// The MJCF text of the model (for users who want to look at it).
+// The model as an MJCF file for users, posed at `pose` (see model_mjcf).
+std::string mujoco_model_xml(const Model& model, const VecX& pose);
+
+// The MJCF text of the model as the engine simulates it.
 std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles = {},
                        const CollisionSettings& collisions = {});
 

@@ -1,14 +1,29 @@
+#include <kinoatlas/execution/mjcf_export.hpp>
 #include <kinoatlas/execution/simulated_robot.hpp>
 #include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
 
+#include <fmt/format.h>
+
 #ifdef KINOATLAS_WITH_MUJOCO
 #include "mujoco_robot.hpp"
 #endif
 
 namespace kinoatlas {
+
+std::string model_mjcf(const Model& model, const VecX& pose) {
+  if (pose.size() != model.nq()) throw InputError("", 0, "pose", fmt::format("needs {} coordinates", model.nq()));
+  ClosureData closure(model);
+  if (!(loop_position_residual(model, pose, closure) <= 1e-9))
+    throw InputError("", 0, "pose", "does not close the loops: MuJoCo compiles each connect at the pose");
+#ifdef KINOATLAS_WITH_MUJOCO
+  return detail::mujoco_model_xml(model, pose);
+#else
+  throw InputError("", 0, "pose", "MJCF is written by the MuJoCo engine, which this kinoatlas is built without");
+#endif
+}
 
 namespace {
 

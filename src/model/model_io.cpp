@@ -1,5 +1,7 @@
+#include <kinoatlas/model/mjcf_import.hpp>
 #include <kinoatlas/model/model_io.hpp>
 
+#include "core/input_text.hpp"
 #include "core/yaml_fields.hpp"
 #include "model/shape_io.hpp"
 
@@ -7,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <filesystem>
 #include <deque>
 #include <map>
 #include <numeric>
@@ -564,6 +567,30 @@ Model parse_model(const std::string& yaml_text, const std::string& name) {
   return ModelReader(detail::parse_yaml_text(yaml_text, name), name).read();
 }
 
-Model load_model(const std::string& path) { return ModelReader(detail::parse_yaml_file(path), path).read(); }
+bool is_mjcf_path(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext == ".xml" || ext == ".mjcf";
+}
+
+std::string model_file_text(const std::string& path) {
+  if (!is_mjcf_path(path)) return detail::read_input_file(path);
+  detail::read_input_file(path);  // the same checks as a YAML file gets; MuJoCo then reads it
+  return mjcf_model_yaml(path);
+}
+
+Model load_model(const std::string& path) {
+  if (is_mjcf_path(path)) {
+    Model model;
+    try {
+      model = parse_model(model_file_text(path), path);
+    } catch (const InputError& e) {
+      if (e.file() != path || e.line() == 0) throw;
+      throw InputError(path, 0, e.field(), e.problem());  // the line was the imported text's, not the file's
+    }
+    model.source = path;
+    return model;
+  }
+  return ModelReader(detail::parse_yaml_file(path), path).read();
+}
 
 }  // namespace kinoatlas

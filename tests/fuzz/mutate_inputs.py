@@ -245,6 +245,8 @@ class Corpus:
         self.files = {}
         for sub in ("models", "problems"):
             for name in sorted(os.listdir(os.path.join(source, sub))):
+                if not os.path.isfile(os.path.join(source, sub, name)):
+                    continue  # models/mjcf: MJCF, whose parser is MuJoCo's
                 with open(os.path.join(source, sub, name), "rb") as f:
                     self.files[f"{sub}/{name}"] = f.read()
         self.plans, self.starts, self.margins = {}, {}, {}
