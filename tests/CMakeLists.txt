@@ -40,6 +40,7 @@ foreach(path ${KINOATLAS_TESTS})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 endforeach()
 add_dependencies(test_model_io kinoatlas_cli)
+add_dependencies(test_mjcf kinoatlas_cli)
 target_link_libraries(test_set_points PRIVATE yaml-cpp)
 if(KINOATLAS_WITH_MUJOCO)
   target_link_libraries(test_mjcf PRIVATE mujoco::mujoco)  # simulates the MJCF files themselves

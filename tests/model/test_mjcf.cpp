@@ -192,6 +192,28 @@ TEST(MjcfIdiom, AProblemOnAnMjcfModelPlansAndChecks) {
   EXPECT_TRUE(check_trajectory(p, r.trajectory).passed());
 }
 
+// kinoatlas model prints a model as read and writes it in either format.
+TEST(MjcfCommand, ModelPrintsAndWritesBothWays) {
+  const std::string yaml = testing::test_dir() + "/four_bar.yaml", xml = testing::test_dir() + "/five_bar.xml";
+  std::string err;
+  ASSERT_EQ(testing::run_cli("model " + testing::source_path("models/mjcf/four_bar.xml") + " --yaml " + yaml, &err), 0)
+      << err;
+  const Model read = load_model(testing::source_path("models/mjcf/four_bar.xml"));
+  EXPECT_EQ(parse_model(testing::read_text(yaml), "four_bar.yaml").coordinate_names(), read.coordinate_names());
+  EXPECT_EQ(testing::run_cli("model " + testing::source_path("models/five_bar.yaml") + " --mjcf " + xml, &err), 2);
+  EXPECT_NE(err.find("--pose-from"), std::string::npos) << err;
+  ASSERT_EQ(testing::run_cli("model " + testing::source_path("models/five_bar.yaml") + " --mjcf " + xml +
+                                 " --pose-from " + testing::source_path("problems/five_bar_throw.yaml"),
+                             &err),
+            0)
+      << err;
+  EXPECT_EQ(load_model(xml).coordinate_names(), testing::shipped_model("five_bar").coordinate_names());
+  EXPECT_EQ(testing::run_cli("model " + testing::source_path("models/five_bar.yaml") + " --mjcf " + xml +
+                                 " --pose-from " + testing::source_path("problems/four_bar_lift.yaml"),
+                             &err),
+            2);  // another model's problem
+}
+
 INSTANTIATE_TEST_SUITE_P(All, ShippedProblem,
                          ::testing::Values("pendulum_swing_up", "five_bar_throw", "four_bar_lift", "three_rrr_move",
                                            "delta_pick_place"));
