@@ -56,7 +56,8 @@ Tree spanning_tree(const Model& model) {
   };
   std::vector<int> order = model.actuated;
   for (int u : model.unactuated) order.push_back(u);
-  Tree tree{std::vector<bool>(model.nq(), false), {}};
+  Tree tree;
+  tree.in_tree.assign(model.nq(), false);
   for (int j : order) {
     const int a = find(model.joints[j].parent), b = find(model.joints[j].child);
     if (a == b) {
@@ -290,14 +291,15 @@ std::vector<Connect> connects(const Model& model, const Tree& tree) {
 // limit) and the settings MJCF has no place for, as kinoatlas: custom
 // fields (docs/MJCF.md).
 std::string motors_and_settings_xml(const Model& model, const Tree& tree) {
+  const XmlStyle named{&model, VecX()};
   std::string xml = "  <actuator>\n";
   for (int j : model.actuated)
     xml += fmt::format(
         "    <motor name=\"{0}\" joint=\"{0}\" gear=\"1\" ctrllimited=\"true\" ctrlrange=\"{1:.17g} {2:.17g}\"/>\n",
-        joint_name(j, {&model}), -model.joints[j].effort_limit, model.joints[j].effort_limit);
+        joint_name(j, named), -model.joints[j].effort_limit, model.joints[j].effort_limit);
   xml += "  </actuator>\n  <custom>\n";
   auto numeric = [&](const char* setting, int j, const std::string& data) {
-    xml += fmt::format("    <numeric name=\"kinoatlas:{}:{}\" data=\"{}\"/>\n", setting, joint_name(j, {&model}), data);
+    xml += fmt::format("    <numeric name=\"kinoatlas:{}:{}\" data=\"{}\"/>\n", setting, joint_name(j, named), data);
   };
   for (int j = 0; j < model.nq(); ++j)
     numeric("velocity_limit", j, fmt::format("{:.17g}", model.joints[j].velocity_limit));

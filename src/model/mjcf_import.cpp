@@ -241,7 +241,9 @@ void MjcfImport::find_plane() {
 
 void MjcfImport::make_links() {
   const mjModel& m = *m_;
-  links_.push_back({"world"});
+  LinkOut base;
+  base.name = "world";
+  links_.push_back(base);
   body_link_.assign(m.nbody, 0);
   for (int b = 1; b < m.nbody; ++b) {
     const int parent = body_link_[m.body_parentid[b]];
@@ -274,7 +276,9 @@ void MjcfImport::add_body_joints(int b, int parent_link) {
     std::string name = last ? body_name(b) : joint_name(j) + "_link";
     while (names.count(name)) name += "_";
     names.insert(name);
-    LinkOut link{name, vec(d_->xpos + 3 * b)};
+    LinkOut link;
+    link.name = name;
+    link.origin = vec(d_->xpos + 3 * b);
     link.parent = parent_link;
     link.tree_joint = static_cast<int>(joints_.size());
     links_.push_back(link);
