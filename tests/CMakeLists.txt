@@ -16,7 +16,7 @@ set(KINOATLAS_TESTS
   io/test_trajectory_file
   benchmark/test_benchmark_records
   view/test_figures
-  robots/test_three_rrr robots/test_delta
+  robots/test_three_rrr robots/test_delta robots/test_gough_stewart
   cli/test_commands cli/test_hostile_input
   architecture/test_layers architecture/test_allocations
 )

@@ -55,11 +55,11 @@ using detail::YamlFields;
 // Named geometry points of every link, for fields that accept a name.
 using PointTable = std::vector<std::map<std::string, Vec3>>;
 
-// A universal joint of the file: its name and the two revolute joints it
-// became (docs/MODEL_FORMAT.md, "Spatial models").
-struct UniversalJoint {
+// A universal (spherical) joint of the file: its name and the two (three)
+// revolute joints it became (docs/MODEL_FORMAT.md, "Spatial models").
+struct CompositeJoint {
   std::string name;
-  int first = 0, second = 0;  // joint indices: parent -> cross, cross -> child
+  std::vector<int> joints;  // joint indices: parent -> cross, ..., cross -> child
 };
 
 // Two unit axes count as orthogonal when their dot product is below this.
@@ -259,9 +259,9 @@ class ModelReader {
       if (d.norm() < 1e-12) in_.fail(dir, sub_field(field, "direction"), "must not be the zero vector");
       joint.axis = d.normalized();
     } else {
-      in_.fail(
-          node["type"], sub_field(field, "type"),
-          fmt::format("unknown joint type '{}' (revolute, prismatic{})", type, model_.spatial ? " or universal" : ""));
+      in_.fail(node["type"], sub_field(field, "type"),
+               fmt::format("unknown joint type '{}' (revolute, prismatic{})", type,
+                           model_.spatial ? ", universal or spherical" : ""));
     }
   }
 
@@ -287,7 +287,7 @@ class ModelReader {
 
   void require_new_joint_name(const YAML::Node& node, const std::string& field, const std::string& name) const {
     bool taken = model_.joint_index(name) >= 0;
-    for (const UniversalJoint& u : universals_) taken = taken || u.name == name;
+    for (const CompositeJoint& u : composites_) taken = taken || u.name == name;
     if (taken) in_.fail(node, field, fmt::format("duplicate joint name '{}'", name));
   }
 
@@ -297,59 +297,83 @@ class ModelReader {
     (joint.actuated ? model_.actuated : model_.unactuated).push_back(index);
   }
 
-  // Two revolute joints through one point with a massless cross link
-  // between them; the second axis is given, like the first, in the parent's
-  // frame at q = 0 (where every frame has the base's orientation).
-  void add_universal_joint(const YAML::Node& node, const std::string& field, Joint joint) {
-    const std::string name = joint.name;
+  // Two (universal) or three (spherical) revolute joints through one point
+  // with massless cross links between them; every axis is given, like the
+  // first, in the parent's frame at q = 0 (where every frame has the
+  // base's orientation), and they are mutually orthogonal.
+  void add_composite_joint(const YAML::Node& node, const std::string& field, Joint joint, const std::string& kind) {
+    const std::size_t n = kind == "universal" ? 2 : 3;
     if (!model_.spatial)
-      in_.fail(node["type"], sub_field(field, "type"), "a universal joint needs a spatial model (space: spatial)");
+      in_.fail(node["type"], sub_field(field, "type"),
+               fmt::format("a {} joint needs a spatial model (space: spatial)", kind));
     if (joint.actuated)
       in_.fail(node["actuated"], sub_field(field, "actuated"),
-               "a universal joint cannot be actuated (model its motor as a revolute joint)");
+               fmt::format("a {} joint cannot be actuated (model its motor as a revolute joint)", kind));
+    const std::vector<Vec3> axes = composite_axes(node, field, kind, n);
+    const std::vector<std::string> names = composite_coordinates(node, field, joint.name, n);
+    CompositeJoint composite{joint.name, {}};
+    for (std::size_t i = 0; i < n; ++i) {
+      Joint part = joint;
+      part.type = JointType::revolute;
+      part.name = names[i];
+      part.axis = axes[i];
+      if (i > 0) {
+        part.parent = static_cast<int>(model_.links.size()) - 1;
+        part.parent_point = Vec3::Zero();
+      }
+      if (i + 1 < n) {
+        Link cross;
+        cross.name = joint.name + (i == 0 ? "_cross" : fmt::format("_cross{}", i + 1));
+        if (model_.link_index(cross.name) >= 0)
+          in_.fail(node["name"], sub_field(field, "name"),
+                   fmt::format("link name '{}' (the {} joint's cross) is taken", cross.name, kind));
+        model_.links.push_back(cross);
+        points_.emplace_back();
+        part.child = static_cast<int>(model_.links.size()) - 1;
+        part.child_point = Vec3::Zero();
+      }
+      add_joint(part);
+      composite.joints.push_back(model_.nq() - 1);
+    }
+    composites_.push_back(composite);
+  }
+
+  std::vector<Vec3> composite_axes(const YAML::Node& node, const std::string& field, const std::string& kind,
+                                   std::size_t n) const {
     const YAML::Node axes = in_.require(node, "axes", field);
     const std::string axes_field = sub_field(field, "axes");
-    if (!axes.IsSequence() || axes.size() != 2) in_.fail(axes, axes_field, "expected two axes [first, second]");
-    const Vec3 first = direction(axes[0], index_field(axes_field, 0));
-    const Vec3 second = direction(axes[1], index_field(axes_field, 1));
-    if (std::abs(first.dot(second)) > kOrthogonalityTolerance)
+    if (!axes.IsSequence() || axes.size() != n)
       in_.fail(axes, axes_field,
-               fmt::format("the two axes of a universal joint must be orthogonal (their unit "
-                           "vectors' dot product is {:.6g})",
-                           first.dot(second)));
-    std::array<std::string, 2> names{joint.name + "_1", joint.name + "_2"};
+               n == 2 ? "expected two axes [first, second]" : "expected three axes [first, second, third]");
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < n; ++i) out.push_back(direction(axes[i], index_field(axes_field, i)));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = i + 1; k < n; ++k)
+        if (std::abs(out[i].dot(out[k])) > kOrthogonalityTolerance)
+          in_.fail(axes, axes_field,
+                   fmt::format("the axes of a {} joint must be orthogonal (the unit vectors' dot product of axes {} "
+                               "and {} is {:.6g})",
+                               kind, i, k, out[i].dot(out[k])));
+    return out;
+  }
+
+  std::vector<std::string> composite_coordinates(const YAML::Node& node, const std::string& field,
+                                                 const std::string& name, std::size_t n) const {
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < n; ++i) names.push_back(fmt::format("{}_{}", name, i + 1));
     if (const YAML::Node given = node["coordinates"]) {
       const std::string f = sub_field(field, "coordinates");
-      if (!given.IsSequence() || given.size() != 2) in_.fail(given, f, "expected two names");
-      for (std::size_t i = 0; i < 2; ++i) names[i] = in_.text(given[i], index_field(f, i));
+      if (!given.IsSequence() || given.size() != n) in_.fail(given, f, fmt::format("expected {} names", n));
+      for (std::size_t i = 0; i < n; ++i) names[i] = in_.text(given[i], index_field(f, i));
     }
-    for (std::size_t i = 0; i < 2; ++i) require_new_joint_name(node, sub_field(field, "coordinates"), names[i]);
-    if (names[0] == names[1])
-      in_.fail(node["coordinates"], sub_field(field, "coordinates"),
-               fmt::format("duplicate joint name '{}'", names[0]));
-
-    Link cross;
-    cross.name = joint.name + "_cross";
-    if (model_.link_index(cross.name) >= 0)
-      in_.fail(node["name"], sub_field(field, "name"),
-               fmt::format("link name '{}' (the universal joint's cross) is taken", cross.name));
-    model_.links.push_back(cross);
-    points_.emplace_back();
-    const int cross_link = static_cast<int>(model_.links.size()) - 1;
-
-    Joint outer = joint;
-    joint.type = outer.type = JointType::revolute;
-    joint.name = names[0];
-    joint.child = cross_link;
-    joint.child_point = Vec3::Zero();
-    joint.axis = first;
-    outer.name = names[1];
-    outer.parent = cross_link;
-    outer.parent_point = Vec3::Zero();
-    outer.axis = second;
-    add_joint(joint);
-    add_joint(outer);
-    universals_.push_back({name, model_.nq() - 2, model_.nq() - 1});
+    for (std::size_t i = 0; i < n; ++i) {
+      require_new_joint_name(node, sub_field(field, "coordinates"), names[i]);
+      for (std::size_t k = 0; k < i; ++k)
+        if (names[k] == names[i])
+          in_.fail(node["coordinates"], sub_field(field, "coordinates"),
+                   fmt::format("duplicate joint name '{}'", names[i]));
+    }
+    return names;
   }
 
   void read_joints() {
@@ -360,7 +384,7 @@ class ModelReader {
       const std::string field = index_field("joints", i);
       in_.require_map(node, field);
       const std::string type = in_.text(in_.require(node, "type", field), sub_field(field, "type"));
-      const bool universal = type == "universal";
+      const bool universal = type == "universal" || type == "spherical";
       std::vector<std::string> keys{"name",        "type",    "parent",         "parent_point",    "child",
                                     "child_point", "damping", "velocity_limit", "position_limits", "actuated",
                                     "effort_limit"};
@@ -380,7 +404,7 @@ class ModelReader {
       joint.child_point = point(in_.require(node, "child_point", field), joint.child, sub_field(field, "child_point"));
       read_coordinate(node, field, joint);
       if (universal) {
-        add_universal_joint(node, field, joint);
+        add_composite_joint(node, field, joint, type);
       } else {
         add_joint(joint);
       }
@@ -463,8 +487,9 @@ class ModelReader {
 
   LoopJoint loop_joint(const YAML::Node& node, const std::string& field) const {
     const std::string name = in_.text(node, field);
-    for (const UniversalJoint& u : universals_)
-      if (u.name == name) return {{u.first, u.second}, model_.joints[u.first].parent, model_.joints[u.second].child};
+    for (const CompositeJoint& u : composites_)
+      if (u.name == name)
+        return {u.joints, model_.joints[u.joints.front()].parent, model_.joints[u.joints.back()].child};
     const int j = model_.joint_index(name);
     if (j < 0) in_.fail(node, field, fmt::format("unknown joint '{}'", name));
     return {{j}, model_.joints[j].parent, model_.joints[j].child};
@@ -558,7 +583,7 @@ class ModelReader {
   YamlFields in_;
   Model model_;
   PointTable points_;
-  std::vector<UniversalJoint> universals_;
+  std::vector<CompositeJoint> composites_;
 };
 
 }  // namespace

@@ -144,6 +144,33 @@ TEST(SpatialModelInput, OtherSpatialMistakes) {
   expect_rejected(planar, "type: universal", "joints[1].type", "needs a spatial model");
 }
 
+// A spherical joint: three orthogonal axes, three coordinates, two crosses.
+TEST(SpatialModelInput, SphericalJointExpandsAndIsChecked) {
+  const Model model = testing::shipped_model("gough_stewart");
+  EXPECT_GE(model.joint_index("top0_3"), 0);
+  EXPECT_GE(model.link_index("top0_cross2"), 0);
+  const int first = model.joint_index("top0_1"), third = model.joint_index("top0_3");
+  EXPECT_EQ(model.joints[first].parent, model.link_index("piston0"));
+  EXPECT_EQ(model.joints[third].child, model.link_index("platform"));
+  EXPECT_LT((model.joints[third].child_point - Vec3(0.3 * std::cos(-M_PI / 4), 0.3 * std::sin(-M_PI / 4), 0.0)).norm(),
+            1e-15);
+  std::string text = testing::read_text(testing::source_path("models/gough_stewart.yaml"));
+  const std::string axes = "spherical, axes: [[0.292117223797062, -0.9563825215681733, 0.0], [-0.8865821157681323";
+  auto variant = [&](const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(axes), axes.size(), to);
+    return t;
+  };
+  expect_rejected(variant("spherical, axes: [[0.292117223797062, -0.9563825215681733, 0.1], [-0.8865821157681323"),
+                  "axes: [[0.292117223797062, -0.9563825215681733, 0.1]", "joints[2].axes", "must be orthogonal");
+  expect_rejected(variant("spherical, axes: [[-0.8865821157681323"), "spherical, axes: [[-0.8865821157681323",
+                  "joints[2].axes", "expected three axes");
+  const std::string tail = "child: platform, child_point: p0, velocity_limit: 10}";
+  text.replace(text.find(tail), tail.size(),
+               "child: platform, child_point: p0, velocity_limit: 10, actuated: true, effort_limit: 1}");
+  expect_rejected(text, "actuated: true, effort_limit: 1}", "joints[2].actuated", "cannot be actuated");
+}
+
 // The command line: exit 2 and one line naming the file, line and field.
 TEST(SpatialModelInput, CommandLineExitsWithTwo) {
   const std::string path = testing::test_dir() + "/delta_zero_axis.yaml";

@@ -1,0 +1,197 @@
+// The 6-UPS Gough-Stewart platform (models/gough_stewart.yaml) against the
+// derived checks of its reference task (docs/REFERENCE_TASKS.md): leg
+// lengths and rates from the platform's pose and twist in closed form, the
+// joint states from the legs by forward kinematics (the state estimator),
+// the figures from the library's spatial kinematics and dynamics.
+#include "test_support.hpp"
+
+#include <kinoatlas/execution/state_estimator.hpp>
+#include <kinoatlas/model/closure_rows.hpp>
+#include <kinoatlas/model/constraint_projection.hpp>
+#include <kinoatlas/model/dynamics.hpp>
+#include <kinoatlas/model/spatial_kinematics.hpp>
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace kinoatlas {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+struct Pose {
+  Vec3 p, velocity, omega;
+  double roll, pitch, yaw;  // degrees, R = Rz Ry Rx
+  Mat3 rotation() const {
+    return (Eigen::AngleAxisd(yaw * kDeg, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch * kDeg, Vec3::UnitY()) *
+            Eigen::AngleAxisd(roll * kDeg, Vec3::UnitX()))
+        .toRotationMatrix();
+  }
+};
+
+const Pose kHome{{0, 0, 0.70}, Vec3::Zero(), Vec3::Zero(), 0, 0, 0};
+const Pose kGoal{{0.10, 0.05, 0.78}, {0.3, 0, 0.2}, {1.0, 0, 0}, 12, -8, 20};
+
+Vec3 base_joint(int i) {
+  const double b = std::array{-15, 15, 105, 135, 225, 255}[i] * kDeg;
+  return 0.5 * Vec3(std::cos(b), std::sin(b), 0);
+}
+Vec3 platform_joint(int i) {
+  const double a = std::array{-45, 45, 75, 165, 195, 285}[i] * kDeg;
+  return 0.3 * Vec3(std::cos(a), std::sin(a), 0);
+}
+
+// Leg lengths and rates of a pose and twist, in closed form.
+void legs(const Pose& x, VecX& l, VecX& rate) {
+  l.resize(6);
+  rate.resize(6);
+  for (int i = 0; i < 6; ++i) {
+    const Vec3 arm = x.rotation() * platform_joint(i), leg = x.p + arm - base_joint(i);
+    l[i] = leg.norm();
+    rate[i] = leg.normalized().dot(x.velocity + x.omega.cross(arm));
+  }
+}
+
+struct Platform {
+  Model model = testing::shipped_model("gough_stewart");
+  VecX home = VecX::Zero(model.nq());
+  Platform() {
+    VecX l, rate;
+    legs(kHome, l, rate);
+    for (int i = 0; i < 6; ++i) home[model.actuated[i]] = l[i];
+    select_closure_rows(model, home);
+  }
+  // The joint state at a pose and twist: forward kinematics from the legs.
+  void state(const Pose& x, VecX& q, VecX& v) const {
+    VecX l, rate;
+    legs(x, l, rate);
+    ActuatorStateEstimator estimator(model);
+    estimator.reset(home);
+    EXPECT_EQ(estimator.estimate(l, rate), EstimateStatus::ok);
+    q = estimator.q();
+    v = estimator.v();
+  }
+  SpatialPathKinematics platform_pose(const VecX& q, const VecX* v) const {
+    SpatialPathKinematics walk(model);
+    walk_spatial_path(model, model.link_paths[model.link_index("platform")], Vec3::Zero(), q, v, walk);
+    return walk;
+  }
+};
+const Platform& platform() {
+  static const Platform p;
+  return p;
+}
+
+TEST(GoughStewart, HomeIsAssembledAtTheReferenceLegLengths) {
+  const Platform& g = platform();
+  EXPECT_EQ(g.model.nq(), 36);
+  EXPECT_EQ(g.model.ne(), 30);
+  EXPECT_EQ(g.model.actuated_names(), (std::vector<std::string>{"l0", "l1", "l2", "l3", "l4", "l5"}));
+  ClosureData closure(g.model);
+  EXPECT_LT(loop_position_residual(g.model, g.home, closure), 1e-12);
+  for (int a = 0; a < 6; ++a) EXPECT_NEAR(g.home[g.model.actuated[a]], 0.755110839, 1e-9);
+  const SpatialPathKinematics walk = g.platform_pose(g.home, nullptr);
+  EXPECT_LT((walk.point - kHome.p).norm(), 1e-12);
+  EXPECT_LT((walk.rotation - Mat3::Identity()).norm(), 1e-12);
+}
+
+TEST(GoughStewart, EnergiesAtStartAndGoal) {
+  const Platform& g = platform();
+  DynamicsData data(g.model);
+  EXPECT_NEAR(kinetic_energy(g.model, g.home, VecX::Zero(36), data), 0.0, 1e-12);
+  EXPECT_NEAR(potential_energy(g.model, g.home, data), 100.149623, 1e-6);
+  VecX q, v;
+  g.state(kGoal, q, v);
+  const SpatialPathKinematics walk = g.platform_pose(q, &v);
+  EXPECT_LT((walk.point - kGoal.p).norm(), 1e-10);
+  EXPECT_LT((walk.rotation - kGoal.rotation()).norm(), 1e-10);
+  EXPECT_LT((walk.point_rate - kGoal.velocity).norm(), 1e-9);
+  EXPECT_LT((walk.angular_rate - kGoal.omega).norm(), 1e-9);
+  EXPECT_NEAR(kinetic_energy(g.model, q, v, data), 1.000932, 1e-6);
+  EXPECT_NEAR(potential_energy(g.model, q, data), 110.275508, 1e-6);
+  const std::array<double, 6> l{0.775740599, 0.911643054, 0.884614295, 0.839596223, 0.789805692, 0.887291892};
+  const std::array<double, 6> rate{0.036935036, 0.333740763, 0.549036077, 0.201288582, 0.125902255, 0.123080080};
+  for (int a = 0; a < 6; ++a) {
+    EXPECT_NEAR(q[g.model.actuated[a]], l[a], 1e-9);
+    EXPECT_NEAR(v[g.model.actuated[a]], rate[a], 1e-9);
+  }
+}
+
+TEST(GoughStewart, HoldingForcesAtStartAndGoal) {
+  const Platform& g = platform();
+  DynamicsData data(g.model);
+  const VecX zero = VecX::Zero(36);
+  const VecX start = inverse_dynamics(g.model, g.home, zero, zero, data);
+  for (int a = 0; a < 6; ++a) EXPECT_NEAR(start[a], 23.314633, 1e-6);
+  VecX q, v;
+  g.state(kGoal, q, v);
+  const VecX goal = inverse_dynamics(g.model, q, zero, zero, data);
+  const std::array<double, 6> f{57.588966, 13.820615, 20.869377, 23.611094, 35.676802, -17.301097};
+  for (int a = 0; a < 6; ++a) EXPECT_NEAR(goal[a], f[a], 1e-6);
+}
+
+TEST(GoughStewart, AccelerationsAtRest) {
+  const Platform& g = platform();
+  DynamicsData data(g.model);
+  const VecX zero = VecX::Zero(36);
+  VecX u = VecX::Zero(6);
+  const VecX falling = forward_dynamics(g.model, g.home, zero, u, data);
+  // The platform falls straight down at 10.025876 m/s^2: each leg shortens at u_i . a.
+  for (int i = 0; i < 6; ++i) {
+    const Vec3 leg = (kHome.p + platform_joint(i) - base_joint(i)).normalized();
+    EXPECT_NEAR(falling[g.model.actuated[i]], leg.z() * -10.025876, 1e-6);
+  }
+  u[0] = 100;
+  const VecX pushed = forward_dynamics(g.model, g.home, zero, u, data);
+  const std::array<double, 6> ddl{21.551710, -3.214071, -12.583233, -22.732957, -12.583233, 13.660904};
+  for (int a = 0; a < 6; ++a) EXPECT_NEAR(pushed[g.model.actuated[a]], ddl[a], 1e-5 * std::abs(ddl[a]) + 1e-6);
+}
+
+// The reference's s: the determinant of the map from the platform's twist
+// to the leg rates, row i = [u_i, (R p_i x u_i) / 0.3].
+double reference_s(const Pose& x) {
+  Eigen::Matrix<double, 6, 6> m;
+  for (int i = 0; i < 6; ++i) {
+    const Vec3 arm = x.rotation() * platform_joint(i), u = (x.p + arm - base_joint(i)).normalized();
+    m.row(i) << u.transpose(), (arm.cross(u) / 0.3).transpose();
+  }
+  return m.determinant();
+}
+
+// det(Phi_r) = -0.3^3 s prod_i l_i^2 cos(b_i) cos(t_i), with b_i the
+// universal joint's second angle and t_i the spherical joint's second: the
+// legs' transverse freedoms and the gimbals' Jacobians times the
+// reference's s (whose angular columns are divided by 0.3).
+double factor(const Model& model, const VecX& q) {
+  double f = -std::pow(0.3, 3);
+  for (int i = 0; i < 6; ++i) {
+    const std::string leg = std::to_string(i);
+    f *= std::pow(q[model.joint_index("l" + leg)], 2) * std::cos(q[model.joint_index("base" + leg + "_2")]) *
+         std::cos(q[model.joint_index("top" + leg + "_2")]);
+  }
+  return f;
+}
+
+TEST(GoughStewart, SingularityFunctionIsTheReferencesTimesAKnownFactor) {
+  const Platform& g = platform();
+  DynamicsData data(g.model);
+  EXPECT_NEAR(reference_s(kHome), -1.561147, 1e-6);
+  EXPECT_NEAR(reference_s(kGoal), -0.925700, 1e-6);
+  std::vector<Pose> poses{kHome, kGoal};
+  for (double yaw : {20.0, 40.0, 60.0, 80.0, 89.0}) poses.push_back({kHome.p, {}, {}, 0, 0, yaw});
+  poses.push_back({{-0.05, 0.08, 0.62}, {}, {}, -10, 15, -30});
+  for (const Pose& x : poses) {
+    VecX q, v;
+    g.state(x, q, v);
+    const double det = singularity_function(g.model, q, data);
+    EXPECT_NEAR(det, factor(g.model, q) * reference_s(x), 1e-9 * std::abs(det)) << "yaw " << x.yaw;
+  }
+}
+
+}  // namespace
+}  // namespace kinoatlas
