@@ -116,4 +116,12 @@ loops:
   - [base0, l0, top0, top4, l4, base4]
   - [base0, l0, top0, top5, l5, base5]
 
+# det(Phi_r) = -0.3^3 s prod_i l_i^2 cos(base_i_2) cos(top_i_2), s the
+# reference's determinant (docs/GOUGH_STEWART.md): the singularity function,
+# its margin and b are then s itself.
+singularity_factor:
+  constant: -0.027
+  powers: {l0: 2, l1: 2, l2: 2, l3: 2, l4: 2, l5: 2}
+  cosines: [base0_2, top0_2, base1_2, top1_2, base2_2, top2_2, base3_2, top3_2, base4_2, top4_2, base5_2, top5_2]
+
 end_effector: {link: platform, point: [0.0, 0.0, 0.0]}

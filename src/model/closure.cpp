@@ -6,7 +6,9 @@
 namespace kinoatlas {
 
 ClosureData::ClosureData(const Model& model)
-    : phi(VecX::Zero(model.ne())),
+    : q(VecX::Zero(model.nq())),
+      v(VecX::Zero(model.nq())),
+      phi(VecX::Zero(model.ne())),
       phi_q(MatX::Zero(model.ne(), model.nq())),
       phi_q_rate_v(VecX::Zero(model.ne())),
       phi_qq(MatX::Zero(model.ne(), model.nq() * model.nq())),
@@ -107,6 +109,8 @@ void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& p
 }
 
 void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order, ClosureData& data) {
+  data.q = q;  // for the singularity factor (dynamics.hpp); sized once
+  if (v) data.v = *v;
   if (model.spatial) return compute_spatial_closure(model, q, v, order, data);
   const bool want_rates = v && order >= ClosureOrder::velocity;
   for (std::size_t l = 0; l < model.loops.size(); ++l) {

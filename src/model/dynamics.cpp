@@ -264,6 +264,24 @@ double potential_energy(const Model& model, const VecX& q, DynamicsData& data) {
   return energy;
 }
 
+namespace {
+
+// f(q) of the model's singularity factor, and d log|f| / dq into `gradient`.
+double factor_value(const SingularityFactor& f, const VecX& q) {
+  double value = f.constant;
+  for (const auto& [j, p] : f.powers) value *= std::pow(q[j], p);
+  for (int j : f.cosines) value *= std::cos(q[j]);
+  return value;
+}
+double factor_log_rate(const SingularityFactor& f, const VecX& q, const VecX& v) {
+  double rate = 0.0;
+  for (const auto& [j, p] : f.powers) rate += p * v[j] / q[j];
+  for (int j : f.cosines) rate -= std::tan(q[j]) * v[j];
+  return rate;
+}
+
+}  // namespace
+
 double singularity_function(const Model& model, const VecX& q, DynamicsData& data) {
   if (model.ne() == 0) return 1.0;
   compute_closure(model, q, nullptr, ClosureOrder::jacobian, data.closure);
@@ -275,9 +293,11 @@ double singularity_function_from_closure(const Model& model, DynamicsData& data)
   unactuated_columns(model, data.closure.phi_q, data.phi_r);
   // One loop (the common case) gives a 3 x 3 Phi_r: its determinant in
   // closed form is several times cheaper than a dynamic-size LU.
-  if (data.phi_r.rows() == 3) return Eigen::Matrix3d(data.phi_r).determinant();
+  const double scale =
+      model.singularity_factor.identity() ? 1.0 : 1.0 / factor_value(model.singularity_factor, data.closure.q);
+  if (data.phi_r.rows() == 3) return scale * Eigen::Matrix3d(data.phi_r).determinant();
   data.phi_r_lu.compute(data.phi_r);
-  return data.phi_r_lu.determinant();
+  return scale * data.phi_r_lu.determinant();
 }
 
 double singularity_gradient(const Model& model, const VecX& q, DynamicsData& data) {
@@ -300,7 +320,15 @@ double singularity_gradient_from_closure(const Model& model, DynamicsData& data)
     }
     data.det_gradient[k] = det * trace;
   }
-  return det;
+  const SingularityFactor& f = model.singularity_factor;
+  if (f.identity()) return det;
+  // s = det / f: grad s = (grad det - det grad log|f|) / f.
+  const VecX& q = data.closure.q;
+  for (const auto& [j, p] : f.powers) data.det_gradient[j] -= det * p / q[j];
+  for (int j : f.cosines) data.det_gradient[j] += det * std::tan(q[j]);
+  const double value = factor_value(f, q);
+  data.det_gradient /= value;
+  return det / value;
 }
 
 double singularity_log_rate(const Model& model, DynamicsData& data) {
@@ -312,7 +340,8 @@ double singularity_log_rate(const Model& model, DynamicsData& data) {
     const auto inverse_row = data.phi_r_inverse.row(static_cast<Eigen::Index>(a));
     trace += inverse_row.dot(data.closure.phi_q_rate.col(model.unactuated[a]));
   }
-  return trace;
+  if (model.singularity_factor.identity()) return trace;
+  return trace - factor_log_rate(model.singularity_factor, data.closure.q, data.closure.v);
 }
 
 }  // namespace kinoatlas

@@ -70,9 +70,10 @@ class ModelReader {
   ModelReader(const YAML::Node& root, const std::string& file) : root_(root), in_(file) {}
 
   Model read() {
-    in_.allow_only(
-        root_,
-        {"name", "space", "gravity", "base", "links", "joints", "loops", "loads", "end_effector", "working_mode"}, "");
+    in_.allow_only(root_,
+                   {"name", "space", "gravity", "base", "links", "joints", "loops", "loads", "end_effector",
+                    "working_mode", "singularity_factor"},
+                   "");
     model_.name = in_.text(in_.require(root_, "name", ""), "name");
     model_.source = in_.file();
     read_space();
@@ -85,6 +86,7 @@ class ModelReader {
     read_loops();
     read_end_effector();
     read_working_mode();
+    read_singularity_factor();
     check_actuation();
     return model_;
   }
@@ -559,6 +561,50 @@ class ModelReader {
       model_.working_mode.push_back(j);
     }
     if (model_.working_mode.size() > 8) in_.fail(node, "working_mode", "at most 8 coordinates (256 working modes)");
+  }
+
+  // det(Phi_r) = constant prod q_j^p prod cos(q_k) s (model.hpp): powers of
+  // prismatic coordinates whose lower limit is positive, cosines of
+  // revolute ones.
+  void read_singularity_factor() {
+    const YAML::Node node = root_["singularity_factor"];
+    if (!node) return;
+    const std::string field = "singularity_factor";
+    in_.require_map(node, field);
+    in_.allow_only(node, {"constant", "powers", "cosines"}, field);
+    SingularityFactor& f = model_.singularity_factor;
+    if (const YAML::Node c = node["constant"]) {
+      f.constant = in_.number(c, field + ".constant");
+      if (f.constant == 0.0) in_.fail(c, field + ".constant", "must not be 0");
+    }
+    if (const YAML::Node powers = node["powers"]) {
+      in_.require_map(powers, field + ".powers");
+      for (const auto& entry : powers) {
+        const std::string name = entry.first.as<std::string>(), sub = field + ".powers." + name;
+        const int j = factor_coordinate(entry.first, sub, name);
+        const Joint& joint = model_.joints[j];
+        if (joint.type != JointType::prismatic || !joint.lower || *joint.lower <= 0.0)
+          in_.fail(entry.first, sub, "a power needs a prismatic joint whose lower position limit is positive");
+        const double p = in_.number(entry.second, sub);
+        if (!(std::abs(p) <= 12.0)) in_.fail(entry.second, sub, "must be in [-12, 12]");
+        f.powers.emplace_back(j, p);
+      }
+    }
+    if (const YAML::Node cosines = node["cosines"]) {
+      in_.require_sequence(cosines, field + ".cosines");
+      for (std::size_t i = 0; i < cosines.size(); ++i) {
+        const std::string sub = index_field(field + ".cosines", i);
+        const int j = factor_coordinate(cosines[i], sub, in_.text(cosines[i], sub));
+        if (model_.joints[j].type != JointType::revolute) in_.fail(cosines[i], sub, "a cosine needs a revolute joint");
+        f.cosines.push_back(j);
+      }
+    }
+  }
+
+  int factor_coordinate(const YAML::Node& node, const std::string& field, const std::string& name) const {
+    const int j = model_.joint_index(name);
+    if (j < 0) in_.fail(node, field, fmt::format("unknown joint '{}'", name));
+    return j;
   }
 
   void check_actuation() {

@@ -171,6 +171,27 @@ TEST(SpatialModelInput, SphericalJointExpandsAndIsChecked) {
   expect_rejected(text, "actuated: true, effort_limit: 1}", "joints[2].actuated", "cannot be actuated");
 }
 
+// The singularity factor names coordinates of the right kinds.
+TEST(SpatialModelInput, SingularityFactorIsChecked) {
+  const std::string text = testing::read_text(testing::source_path("models/gough_stewart.yaml"));
+  auto variant = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  expect_rejected(variant("constant: -0.027", "constant: 0"), "constant: 0", "singularity_factor.constant",
+                  "must not be 0");
+  expect_rejected(variant("powers: {l0: 2", "powers: {lx: 2"), "powers: {lx: 2", "singularity_factor.powers.lx",
+                  "unknown joint 'lx'");
+  expect_rejected(variant("powers: {l0: 2", "powers: {base0_1: 2"), "powers: {base0_1: 2",
+                  "singularity_factor.powers.base0_1", "prismatic joint whose lower position limit is positive");
+  expect_rejected(variant("powers: {l0: 2", "powers: {l0: 20"), "powers: {l0: 20", "singularity_factor.powers.l0",
+                  "must be in [-12, 12]");
+  expect_rejected(variant("cosines: [base0_2", "cosines: [l0"), "cosines: [l0", "singularity_factor.cosines[0]",
+                  "a cosine needs a revolute joint");
+  expect_rejected(variant("  cosines:", "  sines:"), "  sines:", "singularity_factor.sines", "unknown field");
+}
+
 // The command line: exit 2 and one line naming the file, line and field.
 TEST(SpatialModelInput, CommandLineExitsWithTwo) {
   const std::string path = testing::test_dir() + "/delta_zero_axis.yaml";

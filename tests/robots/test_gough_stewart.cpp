@@ -6,6 +6,7 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/execution/state_estimator.hpp>
+#include <kinoatlas/model/closure.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/model/dynamics.hpp>
@@ -163,33 +164,51 @@ double reference_s(const Pose& x) {
   return m.determinant();
 }
 
-// det(Phi_r) = -0.3^3 s prod_i l_i^2 cos(b_i) cos(t_i), with b_i the
-// universal joint's second angle and t_i the spherical joint's second: the
-// legs' transverse freedoms and the gimbals' Jacobians times the
-// reference's s (whose angular columns are divided by 0.3).
-double factor(const Model& model, const VecX& q) {
-  double f = -std::pow(0.3, 3);
-  for (int i = 0; i < 6; ++i) {
-    const std::string leg = std::to_string(i);
-    f *= std::pow(q[model.joint_index("l" + leg)], 2) * std::cos(q[model.joint_index("base" + leg + "_2")]) *
-         std::cos(q[model.joint_index("top" + leg + "_2")]);
-  }
-  return f;
+// With the model's singularity factor, det(Phi_r) = -0.3^3 s prod_i l_i^2
+// cos(b_i) cos(t_i) (b_i the universal joint's second angle, t_i the
+// spherical joint's), the singularity function is the reference's s.
+std::vector<Pose> test_poses() {
+  std::vector<Pose> poses{kHome, kGoal};
+  for (double yaw : {20.0, 40.0, 60.0, 80.0, 89.0}) poses.push_back({kHome.p, {}, {}, 0, 0, yaw});
+  poses.push_back({{-0.05, 0.08, 0.62}, {}, {}, -10, 15, -30});
+  return poses;
 }
 
-TEST(GoughStewart, SingularityFunctionIsTheReferencesTimesAKnownFactor) {
+TEST(GoughStewart, SingularityFunctionIsTheReferencesS) {
   const Platform& g = platform();
   DynamicsData data(g.model);
   EXPECT_NEAR(reference_s(kHome), -1.561147, 1e-6);
   EXPECT_NEAR(reference_s(kGoal), -0.925700, 1e-6);
-  std::vector<Pose> poses{kHome, kGoal};
-  for (double yaw : {20.0, 40.0, 60.0, 80.0, 89.0}) poses.push_back({kHome.p, {}, {}, 0, 0, yaw});
-  poses.push_back({{-0.05, 0.08, 0.62}, {}, {}, -10, 15, -30});
-  for (const Pose& x : poses) {
+  for (const Pose& x : test_poses()) {
     VecX q, v;
     g.state(x, q, v);
-    const double det = singularity_function(g.model, q, data);
-    EXPECT_NEAR(det, factor(g.model, q) * reference_s(x), 1e-9 * std::abs(det)) << "yaw " << x.yaw;
+    EXPECT_NEAR(singularity_function(g.model, q, data), reference_s(x), 1e-9) << "yaw " << x.yaw;
+    double factor = -std::pow(0.3, 3);
+    for (int i = 0; i < 6; ++i) {
+      const std::string leg = std::to_string(i);
+      factor *= std::pow(q[g.model.joint_index("l" + leg)], 2) * std::cos(q[g.model.joint_index("base" + leg + "_2")]) *
+                std::cos(q[g.model.joint_index("top" + leg + "_2")]);
+    }
+    compute_closure(g.model, q, nullptr, ClosureOrder::jacobian, data.closure);
+    unactuated_columns(g.model, data.closure.phi_q, data.phi_r);
+    EXPECT_NEAR(data.phi_r.determinant(), factor * reference_s(x), 1e-9 * std::abs(factor)) << "yaw " << x.yaw;
+  }
+}
+
+// Its gradient against central differences along the motion: ds/dt = grad s . v.
+TEST(GoughStewart, SingularityGradientIsTheFiniteDifferenceOfS) {
+  const Platform& g = platform();
+  DynamicsData data(g.model);
+  for (const Pose& x : {kGoal, Pose{{-0.05, 0.08, 0.62}, {0.2, -0.1, 0.3}, {0.4, -0.6, 0.9}, -10, 15, -30}}) {
+    VecX q, v;
+    g.state(x, q, v);
+    const double s = singularity_gradient(g.model, q, data);
+    const double rate = data.det_gradient.dot(v);
+    const double h = 1e-6;
+    const VecX qa = q + h * v, qb = q - h * v;
+    const double fd = (singularity_function(g.model, qa, data) - singularity_function(g.model, qb, data)) / (2 * h);
+    EXPECT_NEAR(rate, fd, 1e-6 * (1 + std::abs(fd)));
+    EXPECT_NEAR(s, reference_s(x), 1e-9);
   }
 }
 

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace kinoatlas {
@@ -92,6 +93,18 @@ struct EndEffector {
   Vec3 point = Vec3::Zero();  ///< in the link frame
 };
 
+/// A known factor of det(Phi_r), f(q) = constant prod q_j^p prod cos(q_k),
+/// so that the singularity function, its margin and b bound the measure a
+/// reference states, s = det(Phi_r) / f(q) (models/gough_stewart.yaml:
+/// the platform's twist-to-leg-rate determinant). Powers are of prismatic
+/// coordinates that stay positive, cosines of revolute ones.
+struct SingularityFactor {
+  double constant = 1.0;
+  std::vector<std::pair<int, double>> powers;  ///< (coordinate, exponent)
+  std::vector<int> cosines;                    ///< coordinates
+  bool identity() const { return constant == 1.0 && powers.empty() && cosines.empty(); }
+};
+
 struct Model {
   std::string name;
   std::string source;    ///< file it was read from ("" when built in code)
@@ -120,6 +133,7 @@ struct Model {
   /// mode, the inverse-kinematics branch (five-bar: the elbows q2, q4).
   /// Empty: the whole configuration space is one mode.
   std::vector<int> working_mode;
+  SingularityFactor singularity_factor;  ///< identity unless the file gives one
 
   int nq() const { return static_cast<int>(joints.size()); }
   int na() const { return static_cast<int>(actuated.size()); }
