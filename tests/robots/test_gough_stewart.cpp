@@ -5,12 +5,16 @@
 // the figures from the library's spatial kinematics and dynamics.
 #include "test_support.hpp"
 
+#include <kinoatlas/execution/simulated_robot.hpp>
 #include <kinoatlas/execution/state_estimator.hpp>
+#include <kinoatlas/execution/tracking.hpp>
 #include <kinoatlas/model/closure.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/constraint_projection.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/spatial_kinematics.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/planning/planner.hpp>
 
 #include <gtest/gtest.h>
 
@@ -210,6 +214,28 @@ TEST(GoughStewart, SingularityGradientIsTheFiniteDifferenceOfS) {
     EXPECT_NEAR(rate, fd, 1e-6 * (1 + std::abs(fd)));
     EXPECT_NEAR(s, reference_s(x), 1e-9);
   }
+}
+
+// The reference tilt plans on the 12-dimensional manifold, passes check,
+// and is tracked on MuJoCo (its spherical joints as three hinges).
+TEST(GoughStewart, TiltPlansPassesCheckAndIsTrackedOnMuJoCo) {
+#ifdef KINOATLAS_TEST_SANITIZED
+  GTEST_SKIP() << "seconds of planning in Release, minutes under the sanitizers";
+#endif
+  Problem problem = testing::shipped_problem("gough_stewart_tilt");
+  problem.planner.seed = 8;
+  problem.planner.time_limit = 1e5;  // the same plan in every build
+  const PlanResult r = plan(problem);
+  ASSERT_TRUE(r.solved()) << r.message;
+  const CheckReport report = check_trajectory(problem, r.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, problem);
+  EXPECT_GE(report.min_abs_det_samples, 0.2);  // the reference's |s| >= 0.2
+#ifdef KINOATLAS_TEST_MUJOCO
+  const auto robot = make_simulated_robot("mujoco", problem.model);
+  const TrackingResult tracked = track(problem.model, r.trajectory, *robot, {});
+  ASSERT_TRUE(tracked.completed()) << tracked.report.message;
+  EXPECT_LT(tracked.report.max_error, 1e-5);  // m, every leg
+#endif
 }
 
 }  // namespace
