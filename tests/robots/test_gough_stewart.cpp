@@ -173,8 +173,8 @@ double reference_s(const Pose& x) {
 // spherical joint's), the singularity function is the reference's s.
 std::vector<Pose> test_poses() {
   std::vector<Pose> poses{kHome, kGoal};
-  for (double yaw : {20.0, 40.0, 60.0, 80.0, 89.0}) poses.push_back({kHome.p, {}, {}, 0, 0, yaw});
-  poses.push_back({{-0.05, 0.08, 0.62}, {}, {}, -10, 15, -30});
+  for (double yaw : {20.0, 40.0, 60.0, 80.0, 89.0}) poses.push_back({kHome.p, Vec3::Zero(), Vec3::Zero(), 0, 0, yaw});
+  poses.push_back({{-0.05, 0.08, 0.62}, Vec3::Zero(), Vec3::Zero(), -10, 15, -30});
   return poses;
 }
 
