@@ -24,7 +24,7 @@ int run_export(const ExportOptions& o) {
   require_writable_outputs({{"--out", o.out}}, inputs);
   SetPointsFormat format{};
   try {
-    format = o.format.empty() ? set_points_format_of(o.out) : parse_set_points_format(o.format);
+    format = set_points_format(o.out, o.format);
   } catch (const InputError& e) {
     rethrow_as_option(e, {{"out", "--out"}, {"format", "--format"}});
   }

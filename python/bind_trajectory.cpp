@@ -99,7 +99,7 @@ void bind_set_points(py::module_& m) {
   m.def(
       "write_set_points",
       [](const SetPoints& points, const std::string& path, const std::string& format) {
-        write_set_points(points, path, format.empty() ? set_points_format_of(path) : parse_set_points_format(format));
+        write_set_points(points, path, set_points_format(path, format));
       },
       py::arg("points"), py::arg("path"), py::arg("format") = "",
       "Writes CSV or a JointTrajectory document (yaml, json); the format from the path's extension unless named.");

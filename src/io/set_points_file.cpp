@@ -19,14 +19,23 @@ namespace {
 using nlohmann::json;
 
 // Whole seconds and nanoseconds, as ROS's duration holds a time.
-json duration_json(double t) {
+struct RosDuration {
+  long long secs = 0, nsecs = 0;
+};
+
+RosDuration ros_duration(double t) {
   double secs = std::floor(t);
   double nsecs = std::round((t - secs) * 1e9);
   if (nsecs >= 1e9) {
     secs += 1;
     nsecs -= 1e9;
   }
-  return {{"secs", static_cast<long long>(secs)}, {"nsecs", static_cast<long long>(nsecs)}};
+  return {static_cast<long long>(secs), static_cast<long long>(nsecs)};
+}
+
+json duration_json(double t) {
+  const RosDuration d = ros_duration(t);
+  return {{"secs", d.secs}, {"nsecs", d.nsecs}};
 }
 
 json row_json(const MatX& m, int k) {
@@ -69,7 +78,7 @@ void emit_row(YAML::Emitter& out, const MatX& m, int k) {
 }
 
 void emit_point(YAML::Emitter& out, const SetPoints& p, int k) {
-  const json time = duration_json(p.t[k]);
+  const RosDuration time = ros_duration(p.t[k]);
   out << YAML::BeginMap;
   for (const auto& [key, m] : {std::pair{"positions", &p.position},
                                {"velocities", &p.velocity},
@@ -79,8 +88,7 @@ void emit_point(YAML::Emitter& out, const SetPoints& p, int k) {
     emit_row(out, *m, k);
   }
   out << YAML::Key << "time_from_start" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "secs"
-      << YAML::Value << time["secs"].get<long long>() << YAML::Key << "nsecs" << YAML::Value
-      << time["nsecs"].get<long long>() << YAML::EndMap << YAML::EndMap;
+      << YAML::Value << time.secs << YAML::Key << "nsecs" << YAML::Value << time.nsecs << YAML::EndMap << YAML::EndMap;
 }
 
 }  // namespace
@@ -98,6 +106,10 @@ SetPointsFormat set_points_format_of(const std::string& path) {
   if (ext == ".yaml" || ext == ".yml") return SetPointsFormat::yaml;
   if (ext == ".json") return SetPointsFormat::json;
   throw InputError("", 0, "out", "ends in neither .csv, .yaml, .yml nor .json: name the format");
+}
+
+SetPointsFormat set_points_format(const std::string& path, const std::string& name) {
+  return name.empty() ? set_points_format_of(path) : parse_set_points_format(name);
 }
 
 std::string set_points_csv(const SetPoints& p) {

@@ -109,8 +109,10 @@ void compute_all_spatial_closure_rows(const Model& model, const VecX& q, VecX& p
 }
 
 void compute_closure(const Model& model, const VecX& q, const VecX* v, ClosureOrder order, ClosureData& data) {
-  data.q = q;  // for the singularity factor (dynamics.hpp); sized once
-  if (v) data.v = *v;
+  if (!model.singularity_factor.identity()) {  // its value and rate read them (dynamics.hpp)
+    data.q = q;
+    if (v) data.v = *v;
+  }
   if (model.spatial) return compute_spatial_closure(model, q, v, order, data);
   const bool want_rates = v && order >= ClosureOrder::velocity;
   for (std::size_t l = 0; l < model.loops.size(); ++l) {

@@ -128,7 +128,7 @@ class MjcfImport {
   void make_cut_joints();
   void add_cut_joint(const std::string& name, int b1, int b2, const Vec3& a1, const Vec3& a2, const Vec3& axis);
   void read_actuators();
-  double effort_limit(int i) const;
+  double effort_limit(int i, const std::string& name) const;
   void read_custom();
   void custom_numeric(const std::string& key, const mjtNum* data, int size);
   JointOut& joint_named(const std::string& name, const std::string& element);
@@ -404,13 +404,12 @@ void MjcfImport::read_actuators() {
       fail("actuator", fmt::format("'{}': kinoatlas reads motors on a joint (force = gear x ctrl)", name));
     JointOut& joint = joint_named(joint_name(m.actuator_trnid[2 * i]), "actuator");
     if (joint.effort_limit) fail("actuator", fmt::format("'{}': a second actuator on joint '{}'", name, joint.name));
-    joint.effort_limit = effort_limit(i);
+    joint.effort_limit = effort_limit(i, name);
   }
 }
 
-double MjcfImport::effort_limit(int i) const {
+double MjcfImport::effort_limit(int i, const std::string& name) const {
   const mjModel& m = *m_;
-  const std::string name = name_of(mjOBJ_ACTUATOR, i, fmt::format("actuator{}", i));
   const double scale = std::abs(m.actuator_gear[6 * i] * m.actuator_gainprm[mjNGAIN * i]);
   auto symmetric = [&](const mjtNum* range, const char* what) {
     if (range[0] != -range[1] || range[1] <= 0)

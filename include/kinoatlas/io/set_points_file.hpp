@@ -17,6 +17,8 @@ enum class SetPointsFormat { csv, yaml, json };
 SetPointsFormat set_points_format_of(const std::string& path);
 /// "csv", "yaml" or "json"; InputError (field "format") for another name.
 SetPointsFormat parse_set_points_format(const std::string& name);
+/// The format `name` names, or (when it is empty) the one of `path`'s extension.
+SetPointsFormat set_points_format(const std::string& path, const std::string& name);
 
 /// Columns t, then per joint J: J_position, J_velocity, J_acceleration,
 /// J_effort (17 significant digits; names quoted as RFC 4180 asks).

@@ -24,7 +24,7 @@ namespace kinoatlas {
 struct ClosureData {
   explicit ClosureData(const Model& model);
 
-  VecX q, v;          ///< where the last compute_closure was (v: when given)
+  VecX q, v;          ///< where the last compute_closure was (v: when given), for a model's singularity factor only
   VecX phi;           ///< Phi(q), ne
   MatX phi_q;         ///< dPhi/dq, ne x nq
   VecX phi_q_rate_v;  ///< d/dt(Phi_q) v, ne (the acceleration's velocity term)
