@@ -35,8 +35,16 @@ find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 # still plans, checks and renders (the CLI says which is not built in).
 find_package(ompl QUIET)
 find_package(mujoco QUIET)  # its CMake config needs Qhull and OpenGL's development files
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(ipopt QUIET IMPORTED_TARGET ipopt)  # Debian: coinor-libipopt-dev (MUMPS inside)
+endif()
 option(KINOATLAS_WITH_OMPL "OMPL's control planners (plan --planner ompl-*)" ${ompl_FOUND})
 option(KINOATLAS_WITH_MUJOCO "MuJoCo as a simulated robot (track --engine mujoco)" ${mujoco_FOUND})
+option(KINOATLAS_WITH_IPOPT "Ipopt, the optimizer of kinoatlas optimize" ${ipopt_FOUND})
+if(KINOATLAS_WITH_IPOPT AND NOT ipopt_FOUND)
+  message(FATAL_ERROR "KINOATLAS_WITH_IPOPT is ON but Ipopt was not found (Debian: coinor-libipopt-dev)")
+endif()
 if(KINOATLAS_WITH_OMPL AND NOT ompl_FOUND)
   message(FATAL_ERROR "KINOATLAS_WITH_OMPL is ON but OMPL was not found (Debian: libompl-dev)")
 endif()
@@ -62,7 +70,8 @@ if(KINOATLAS_WITH_PYTHON AND NOT kinoatlas_python_found)
   message(FATAL_ERROR "KINOATLAS_WITH_PYTHON is ON but pybind11 or Python's headers were not found "
                       "(Debian: pybind11-dev python3-dev)")
 endif()
-message(STATUS "kinoatlas: OMPL ${KINOATLAS_WITH_OMPL}, MuJoCo ${KINOATLAS_WITH_MUJOCO}, Python ${KINOATLAS_WITH_PYTHON}")
+message(STATUS "kinoatlas: OMPL ${KINOATLAS_WITH_OMPL}, MuJoCo ${KINOATLAS_WITH_MUJOCO}, Ipopt ${KINOATLAS_WITH_IPOPT}, "
+               "Python ${KINOATLAS_WITH_PYTHON}")
 
 add_compile_options(-Wall -Wextra)
 if(KINOATLAS_SANITIZE)
@@ -117,6 +126,8 @@ set(KINOATLAS_PLANNING src/planning/problem/problem.cpp src/planning/problem/pro
     src/planning/gap_closing/gap_closing.cpp src/planning/gap_closing/gap_closing_side.cpp
     src/planning/gap_closing/box_least_squares.cpp src/planning/ompl/ambient_propagation.cpp
     src/planning/planner.cpp src/planning/plan_result.cpp src/planning/check.cpp)
+set(KINOATLAS_OPTIMIZATION src/optimization/optimize.cpp src/optimization/seed_grid.cpp src/optimization/transcription.cpp
+    src/optimization/mesh_refinement.cpp src/optimization/nlp_solver.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
     src/execution/computed_torque.cpp src/execution/tracking.cpp src/execution/set_points.cpp)
 set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/set_points_file.cpp)
@@ -134,7 +145,7 @@ if(KINOATLAS_WITH_MUJOCO)
 endif()
 
 add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_COLLISION} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
-            ${KINOATLAS_PLANNING} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_BENCHMARK} ${KINOATLAS_VIEW})
+            ${KINOATLAS_PLANNING} ${KINOATLAS_OPTIMIZATION} ${KINOATLAS_EXECUTION} ${KINOATLAS_IO} ${KINOATLAS_BENCHMARK} ${KINOATLAS_VIEW})
 add_library(kinoatlas::kinoatlas ALIAS kinoatlas)
 if(KINOATLAS_WITH_PYTHON)
   set_target_properties(kinoatlas PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the module
@@ -168,6 +179,10 @@ if(KINOATLAS_WITH_OMPL)
   target_link_libraries(kinoatlas PRIVATE ${OMPL_LIBRARIES})
   target_include_directories(kinoatlas SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 endif()
+if(KINOATLAS_WITH_IPOPT)
+  target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_IPOPT)
+  target_link_libraries(kinoatlas PRIVATE PkgConfig::ipopt)
+endif()
 if(KINOATLAS_WITH_MUJOCO)
   target_compile_definitions(kinoatlas PRIVATE KINOATLAS_WITH_MUJOCO)
   target_link_libraries(kinoatlas PRIVATE mujoco::mujoco)
@@ -184,7 +199,8 @@ add_executable(kinoatlas_cli
   apps/cmd_track.cpp
   apps/cmd_problem.cpp
   apps/cmd_export.cpp
-  apps/cmd_model.cpp)
+  apps/cmd_model.cpp
+  apps/cmd_optimize.cpp)
 target_link_libraries(kinoatlas_cli PRIVATE kinoatlas kinoatlas_build_info CLI11::CLI11 fmt::fmt)
 set_target_properties(kinoatlas_cli PROPERTIES
   OUTPUT_NAME kinoatlas

@@ -13,6 +13,7 @@ DEBIAN_PACKAGES = cmake g++ make libeigen3-dev libyaml-cpp-dev nlohmann-json3-de
                   pybind11-dev python3-dev python3-numpy python3-pytest python3-mypy \
                   python3-venv python3-pip python3-setuptools python3-wheel python3-yaml python3-trajectory-msgs \
                   libmujoco-dev libgl-dev \
+                  coinor-libipopt-dev pkg-config \
                   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 
 # The sanitizer build's compiler and runtimes.
@@ -39,11 +40,11 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The library without its optional parts (OMPL, MuJoCo): it still plans,
+# The library without its optional parts (OMPL, MuJoCo, Ipopt): it still plans,
 # checks and renders, and its tests pass.
 test-minimal: deps
 	cmake -S . -B $(BUILD)-minimal -DCMAKE_BUILD_TYPE=Release -DKINOATLAS_WITH_OMPL=OFF \
-	      -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_BUILD_BENCH=OFF \
+	      -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_WITH_IPOPT=OFF -DKINOATLAS_BUILD_BENCH=OFF \
 	      -DKINOATLAS_WITH_PYTHON=OFF
 	cmake --build $(BUILD)-minimal -j $(JOBS)
 	cd $(BUILD)-minimal && ctest --output-on-failure -j $(JOBS)

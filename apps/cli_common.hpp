@@ -82,5 +82,6 @@ Command add_replay(CLI::App& app);
 Command add_problem(CLI::App& app);
 Command add_export(CLI::App& app);
 Command add_model(CLI::App& app);
+Command add_optimize(CLI::App& app);
 
 }  // namespace kinoatlas::cli

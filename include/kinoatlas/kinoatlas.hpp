@@ -48,6 +48,8 @@
 #include <kinoatlas/planning/problem_io.hpp>
 #include <kinoatlas/planning/steering.hpp>
 
+#include <kinoatlas/optimization/optimize.hpp>
+
 #include <kinoatlas/execution/computed_torque.hpp>
 #include <kinoatlas/execution/simulated_robot.hpp>
 #include <kinoatlas/execution/state_estimator.hpp>

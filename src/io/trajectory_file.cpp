@@ -112,6 +112,39 @@ std::string tracking_json(const TrackingResult& r) {
   return text_of(doc);
 }
 
+std::string optimization_json(const OptimizeResult& r) {
+  json doc = motion_json(r.trajectory, r.succeeded(), true);
+  if (!r.message.empty()) doc["message"] = r.message;
+  json rounds = json::array();
+  for (const OptimizeRound& o : r.history)
+    rounds.push_back({{"intervals", o.intervals},
+                      {"iterations", o.iterations},
+                      {"duration", o.duration},
+                      {"max_resimulation_q", o.max_resimulation_q},
+                      {"max_resimulation_v", o.max_resimulation_v},
+                      {"velocity_share", o.velocity_share},
+                      {"passed", o.passed}});
+  doc["optimization"] = {{"objective", to_string(r.objective)},
+                         {"status", to_string(r.status)},
+                         {"intervals", r.intervals},
+                         {"rounds", std::move(rounds)},
+                         {"iterations", r.iterations},
+                         {"objective_before", r.objective_before},
+                         {"objective_after", r.objective_after},
+                         {"duration_before", r.duration_before},
+                         {"duration_after", r.duration_after},
+                         {"effort_before", r.effort_before},
+                         {"effort_after", r.effort_after},
+                         {"solve_time_s", r.solve_time_s},
+                         {"derivative_time_s", r.derivative_time_s},
+                         {"constraint_violation", r.constraint_violation}};
+  return text_of(doc);
+}
+
+void write_optimization(const OptimizeResult& r, const std::string& path) {
+  write_file_atomically(path, optimization_json(r));
+}
+
 void write_plan(const PlanResult& r, const std::string& path) { write_file_atomically(path, plan_json(r)); }
 void write_simulation(const SimulationResult& r, const std::string& path) {
   write_file_atomically(path, simulation_json(r));

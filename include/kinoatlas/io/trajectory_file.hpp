@@ -7,6 +7,7 @@
 /// outputs are written atomically (core/output_file.hpp).
 
 #include <kinoatlas/execution/tracking.hpp>
+#include <kinoatlas/optimization/optimize.hpp>
 #include <kinoatlas/planning/plan_result.hpp>
 #include <kinoatlas/trajectory/simulate.hpp>
 
@@ -37,10 +38,13 @@ struct TrajectoryFile {
 std::string plan_json(const PlanResult& result);
 std::string simulation_json(const SimulationResult& result);
 std::string tracking_json(const TrackingResult& result);
+/// An optimized motion as a plan file, with the optimization's figures under "optimization".
+std::string optimization_json(const OptimizeResult& result);
 
 void write_plan(const PlanResult& result, const std::string& path);
 void write_simulation(const SimulationResult& result, const std::string& path);
 void write_tracking(const TrackingResult& result, const std::string& path);
+void write_optimization(const OptimizeResult& result, const std::string& path);
 /// Columns t, q..., v..., u..., and b when present.
 std::string trajectory_csv(const Trajectory& trajectory);
 void write_trajectory_csv(const Trajectory& trajectory, const std::string& path);

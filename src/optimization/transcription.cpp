@@ -1,0 +1,296 @@
+#include "optimization/transcription.hpp"
+
+#include <kinoatlas/core/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace kinoatlas::detail {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Central-difference steps, relative to max(1, |x|). ddq is affine in u and
+// quadratic in v at a fixed q (M, Phi_q and Phi_r depend on q alone), so
+// their central differences are exact but for rounding, which a large step
+// keeps small; in q the step balances truncation (step^2) against rounding.
+constexpr double kStepQ = 6e-6;
+constexpr double kStepV = 1e-2;
+constexpr double kStepU = 1e-1;
+
+double relative_step(double x, double step) { return step * std::max(1.0, std::abs(x)); }
+
+}  // namespace
+
+Transcription::Transcription(const Problem& problem, const std::vector<double>& mesh, Objective objective, double sign)
+    : model_(problem.model),
+      avoidance_(problem.avoidance),
+      layout_{problem.model.nq(), problem.model.na(), static_cast<int>(mesh.size())},
+      mesh_(mesh),
+      objective_(objective),
+      sign_(sign),
+      data_(problem.model) {
+  const int nq = model_.nq(), na = model_.na();
+  q_.resize(nq);
+  v_.resize(nq);
+  u_.resize(na);
+  ddq_a_.resize(na);
+  plus_.resize(na);
+  minus_.resize(na);
+  for (VecX* f : {&f_node_, &f_mid_, &f_end_}) f->resize(2 * na);
+  for (MatX* m : {&fx_node_, &fx_mid_, &fx_end_}) m->resize(2 * na, 2 * nq);
+  for (MatX* m : {&fu_node_, &fu_mid_, &fu_end_}) m->resize(2 * na, na);
+}
+
+int Transcription::jacobian_entries() const {
+  const int defect_columns = 6 * layout_.nq + layout_.na + 1;
+  const int closure = 2 * model_.ne() * layout_.state() + (has_sign_row() ? layout_.nq : 0);
+  return defect_rows() * defect_columns + points() * closure;
+}
+
+Bounds Transcription::variable_bounds(const VecX& start, const VecX& goal, double t_lower, double t_upper) const {
+  const GridLayout& l = layout_;
+  Bounds b{VecX::Constant(l.variables(), -kInfinity), VecX::Constant(l.variables(), kInfinity)};
+  auto state_limits = [&](int column) {
+    for (int j = 0; j < l.nq; ++j) {
+      const Joint& joint = model_.joints[j];
+      if (joint.lower) b.lower[column + j] = *joint.lower;
+      if (joint.upper) b.upper[column + j] = *joint.upper;
+      b.lower[column + l.nq + j] = -joint.velocity_limit;
+      b.upper[column + l.nq + j] = joint.velocity_limit;
+    }
+  };
+  for (int k = 0; k < l.intervals; ++k) {
+    state_limits(l.node(k));
+    state_limits(l.midpoint(k));
+    for (int a = 0; a < l.na; ++a) {
+      const double limit = model_.joints[model_.actuated[a]].effort_limit;
+      b.lower[l.action(k) + a] = -limit;
+      b.upper[l.action(k) + a] = limit;
+    }
+  }
+  b.lower.segment(l.node(0), l.state()) = b.upper.segment(l.node(0), l.state()) = start;
+  b.lower.segment(l.node(l.intervals), l.state()) = b.upper.segment(l.node(l.intervals), l.state()) = goal;
+  b.lower[l.duration()] = t_lower;
+  b.upper[l.duration()] = t_upper;
+  return b;
+}
+
+Bounds Transcription::constraint_bounds() const {
+  Bounds b{VecX::Zero(constraints()), VecX::Zero(constraints())};
+  if (has_sign_row()) {
+    for (int p = 0; p < points(); ++p) {
+      const int row = defect_rows() + p * point_rows() + point_rows() - 1;
+      b.lower[row] = avoidance_.margin;
+      b.upper[row] = kInfinity;
+    }
+  }
+  return b;
+}
+
+double Transcription::objective_value(const VecX& z) const {
+  const GridLayout& l = layout_;
+  if (objective_ == Objective::time) return z[l.duration()];
+  double sum = 0.0;
+  for (int k = 0; k < l.intervals; ++k) sum += mesh_[k] * z.segment(l.action(k), l.na).squaredNorm();
+  return z[l.duration()] * sum;
+}
+
+void Transcription::objective_gradient(const VecX& z, VecX& gradient) const {
+  const GridLayout& l = layout_;
+  gradient.setZero(l.variables());
+  if (objective_ == Objective::time) {
+    gradient[l.duration()] = 1.0;
+    return;
+  }
+  double sum = 0.0;
+  for (int k = 0; k < l.intervals; ++k) {
+    const auto u = z.segment(l.action(k), l.na);
+    gradient.segment(l.action(k), l.na) = 2.0 * z[l.duration()] * mesh_[k] * u;
+    sum += mesh_[k] * u.squaredNorm();
+  }
+  gradient[l.duration()] = sum;
+}
+
+bool Transcription::accelerations(const VecX& q, const VecX& v, const VecX& u, VecX& ddq_a) {
+  try {
+    const VecX& ddq = forward_dynamics(model_, q, v, u, data_);
+    for (int a = 0; a < layout_.na; ++a) ddq_a[a] = ddq[model_.actuated[a]];
+  } catch (const NumericalError&) {
+    return false;
+  }
+  return ddq_a.allFinite();
+}
+
+bool Transcription::dynamics(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> u, VecX& f, MatX* f_x, MatX* f_u) {
+  const int nq = layout_.nq, na = layout_.na;
+  q_ = x.head(nq);
+  v_ = x.tail(nq);
+  u_ = u;
+  for (int a = 0; a < na; ++a) f[a] = v_[model_.actuated[a]];
+  if (!accelerations(q_, v_, u_, ddq_a_)) return false;
+  f.tail(na) = ddq_a_;
+  if (!f_x) return true;
+  f_x->setZero();
+  f_u->setZero();
+  for (int a = 0; a < na; ++a) (*f_x)(a, nq + model_.actuated[a]) = 1.0;
+  // One central difference per column of (q, v, u), each in its own vector.
+  auto column = [&](VecX& variable, int j, double step, auto out) {
+    const double saved = variable[j];
+    const double e = relative_step(saved, step);
+    variable[j] = saved + e;
+    const bool ok = accelerations(q_, v_, u_, plus_);
+    variable[j] = saved - e;
+    const bool ok2 = ok && accelerations(q_, v_, u_, minus_);
+    variable[j] = saved;
+    if (ok2) out = (plus_ - minus_) / (2.0 * e);
+    return ok2;
+  };
+  for (int j = 0; j < nq; ++j) {
+    if (!column(q_, j, kStepQ, f_x->col(j).tail(na))) return false;
+    if (!column(v_, j, kStepV, f_x->col(nq + j).tail(na))) return false;
+  }
+  for (int j = 0; j < na; ++j)
+    if (!column(u_, j, kStepU, f_u->col(j).tail(na))) return false;
+  return true;
+}
+
+void Transcription::point_values(const VecX& z, int p, Eigen::Ref<VecX> g) {
+  const int ne = model_.ne(), column = point_column(p);
+  q_ = q_at(z, column);
+  v_ = v_at(z, column);
+  if (ne > 0) {
+    compute_closure(model_, q_, &v_, ClosureOrder::jacobian, data_.closure);
+    g.head(ne) = data_.closure.phi;
+    g.segment(ne, ne).noalias() = data_.closure.phi_q * v_;
+  }
+  if (has_sign_row()) g[2 * ne] = sign_ * singularity_function_from_closure(model_, data_);
+}
+
+bool Transcription::constraint_values(const VecX& z, VecX& g) {
+  const GridLayout& l = layout_;
+  const int na = l.na;
+  g.resize(constraints());
+  for (int k = 0; k < l.intervals; ++k) {
+    const auto u = z.segment(l.action(k), na);
+    if (!dynamics(z.segment(l.node(k), l.state()), u, f_node_, nullptr, nullptr) ||
+        !dynamics(z.segment(l.midpoint(k), l.state()), u, f_mid_, nullptr, nullptr) ||
+        !dynamics(z.segment(l.node(k + 1), l.state()), u, f_end_, nullptr, nullptr))
+      return false;
+    const double h = z[l.duration()] * mesh_[k];
+    auto defect = g.segment(4 * na * k, 4 * na);
+    for (int a = 0; a < na; ++a) {
+      const int j = model_.actuated[a];
+      for (int part = 0; part < 2; ++part) {  // q_a, then v_a
+        const int c = part * l.nq + j, r = part * na + a;
+        const double x0 = z[l.node(k) + c], xm = z[l.midpoint(k) + c], x1 = z[l.node(k + 1) + c];
+        defect[r] = xm - 0.5 * (x0 + x1) - h / 8.0 * (f_node_[r] - f_end_[r]);
+        defect[2 * na + r] = x1 - x0 - h / 6.0 * (f_node_[r] + 4.0 * f_mid_[r] + f_end_[r]);
+      }
+    }
+  }
+  for (int p = 0; p < points(); ++p) point_values(z, p, g.segment(defect_rows() + p * point_rows(), point_rows()));
+  return g.allFinite();
+}
+
+void Transcription::jacobian_structure(std::vector<int>& rows, std::vector<int>& columns) const {
+  const GridLayout& l = layout_;
+  rows.clear();
+  columns.clear();
+  const int width = 6 * l.nq + l.na;
+  for (int k = 0; k < l.intervals; ++k) {
+    for (int r = 0; r < 4 * l.na; ++r) {
+      for (int c = 0; c <= width; ++c) {
+        rows.push_back(4 * l.na * k + r);
+        columns.push_back(c < width ? l.node(k) + c : l.duration());
+      }
+    }
+  }
+  const int ne = model_.ne();
+  for (int p = 0; p < points(); ++p) {
+    const int first = defect_rows() + p * point_rows(), column = point_column(p);
+    for (int r = 0; r < 2 * ne; ++r) {
+      for (int c = 0; c < l.state(); ++c) {
+        rows.push_back(first + r);
+        columns.push_back(column + c);
+      }
+    }
+    if (!has_sign_row()) continue;
+    for (int c = 0; c < l.nq; ++c) {
+      rows.push_back(first + 2 * ne);
+      columns.push_back(column + c);
+    }
+  }
+}
+
+void Transcription::point_jacobian(const VecX& z, int p, double* values) {
+  const int nq = layout_.nq, ne = model_.ne(), column = point_column(p);
+  q_ = q_at(z, column);
+  v_ = v_at(z, column);
+  if (ne > 0) compute_closure(model_, q_, &v_, ClosureOrder::hessian, data_.closure);
+  const MatX& phi_q = data_.closure.phi_q;
+  const MatX& phi_qq = data_.closure.phi_qq;
+  for (int r = 0; r < ne; ++r) {  // Phi: [Phi_q, 0]
+    for (int c = 0; c < nq; ++c) *values++ = phi_q(r, c);
+    for (int c = 0; c < nq; ++c) *values++ = 0.0;
+  }
+  for (int r = 0; r < ne; ++r) {  // Phi_q v: [sum_j v_j d^2 Phi / dq_j dq_c, Phi_q]
+    for (int c = 0; c < nq; ++c) {
+      double sum = 0.0;
+      for (int j = 0; j < nq; ++j) sum += v_[j] * phi_qq(r, j * nq + c);
+      *values++ = sum;
+    }
+    for (int c = 0; c < nq; ++c) *values++ = phi_q(r, c);
+  }
+  if (!has_sign_row()) return;
+  singularity_gradient_from_closure(model_, data_);
+  for (int c = 0; c < nq; ++c) *values++ = sign_ * data_.det_gradient[c];
+}
+
+bool Transcription::jacobian_values(const VecX& z, VecX& values) {
+  const GridLayout& l = layout_;
+  const int nq = l.nq, na = l.na, width = 6 * nq + na;
+  values.resize(jacobian_entries());
+  // The selection S of the actuated rows of a state.
+  auto selected = [&](int r) { return (r < na ? 0 : nq) + model_.actuated[r % na]; };
+  double* out = values.data();
+  MatX block(4 * na, width + 1);
+  for (int k = 0; k < l.intervals; ++k) {
+    const auto u = z.segment(l.action(k), na);
+    if (!dynamics(z.segment(l.node(k), l.state()), u, f_node_, &fx_node_, &fu_node_) ||
+        !dynamics(z.segment(l.midpoint(k), l.state()), u, f_mid_, &fx_mid_, &fu_mid_) ||
+        !dynamics(z.segment(l.node(k + 1), l.state()), u, f_end_, &fx_end_, &fu_end_))
+      return false;
+    const double h = z[l.duration()] * mesh_[k], w = mesh_[k];
+    const int x0 = 0, uk = 2 * nq, xm = 2 * nq + na, x1 = 4 * nq + na;
+    block.setZero();
+    auto mid = block.topRows(2 * na);
+    auto simpson = block.bottomRows(2 * na);
+    mid.middleCols(x0, 2 * nq) = -h / 8.0 * fx_node_;
+    mid.middleCols(x1, 2 * nq) = h / 8.0 * fx_end_;
+    mid.middleCols(uk, na) = -h / 8.0 * (fu_node_ - fu_end_);
+    mid.col(width) = -w / 8.0 * (f_node_ - f_end_);
+    simpson.middleCols(x0, 2 * nq) = -h / 6.0 * fx_node_;
+    simpson.middleCols(xm, 2 * nq) = -4.0 * h / 6.0 * fx_mid_;
+    simpson.middleCols(x1, 2 * nq) = -h / 6.0 * fx_end_;
+    simpson.middleCols(uk, na) = -h / 6.0 * (fu_node_ + 4.0 * fu_mid_ + fu_end_);
+    simpson.col(width) = -w / 6.0 * (f_node_ + 4.0 * f_mid_ + f_end_);
+    for (int r = 0; r < 2 * na; ++r) {
+      const int s = selected(r);
+      mid(r, xm + s) += 1.0;
+      mid(r, x0 + s) -= 0.5;
+      mid(r, x1 + s) -= 0.5;
+      simpson(r, x1 + s) += 1.0;
+      simpson(r, x0 + s) -= 1.0;
+    }
+    for (int r = 0; r < 4 * na; ++r)
+      for (int c = 0; c <= width; ++c) *out++ = block(r, c);
+  }
+  const int per_point = 2 * model_.ne() * l.state() + (has_sign_row() ? nq : 0);
+  for (int p = 0; p < points(); ++p, out += per_point) point_jacobian(z, p, out);
+  return values.allFinite();
+}
+
+}  // namespace kinoatlas::detail

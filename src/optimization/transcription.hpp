@@ -1,0 +1,97 @@
+#pragma once
+// The optimizer's nonlinear program (optimize.hpp): variables, bounds,
+// constraints and their sparse Jacobian, independent of the solver.
+//
+// Variables, interval by interval: X_k (2 nq: q, v at node k), U_k (na),
+// M_k (2 nq: the midpoint's state); then X_N and the duration T. Interval
+// k lasts h_k = T w_k, with the mesh's fixed fractions w_k (sum 1).
+//
+// Constraints: for each interval the Hermite-Simpson defects of the
+// actuated rows S x = (q_a, v_a), with F(x, u) = (v_a, ddq_a):
+//   S M_k - (S X_k + S X_k+1) / 2 - h/8 (F(X_k) - F(X_k+1))     = 0  (2 na)
+//   S X_k+1 - S X_k - h/6 (F(X_k) + 4 F(M_k) + F(X_k+1))         = 0  (2 na)
+// all under U_k; then for every midpoint and every inner node the closure
+// Phi(q) = 0, Phi_q v = 0 (2 ne) and, with avoidance, sign * s(q) >= margin.
+
+#include <kinoatlas/manifold/manifold.hpp>
+#include <kinoatlas/optimization/optimize.hpp>
+
+#include <vector>
+
+namespace kinoatlas::detail {
+
+struct GridLayout {
+  int nq = 0, na = 0, intervals = 0;
+
+  int state() const { return 2 * nq; }
+  int block() const { return 4 * nq + na; }  // X_k, U_k, M_k
+  int node(int k) const { return k * block(); }
+  int action(int k) const { return k * block() + state(); }
+  int midpoint(int k) const { return k * block() + state() + na; }
+  int duration() const { return intervals * block() + state(); }
+  int variables() const { return duration() + 1; }
+};
+
+// A lower and an upper bound per entry (infinite where there is none).
+struct Bounds {
+  VecX lower, upper;
+};
+
+class Transcription {
+ public:
+  // `problem` is the planning problem (effort limits with the reserve
+  // applied); `mesh` the intervals' fractions of the duration; `sign` that
+  // of the seed's s(q).
+  Transcription(const Problem& problem, const std::vector<double>& mesh, Objective objective, double sign);
+  Transcription(Problem&&, const std::vector<double>&, Objective, double) = delete;  // would dangle
+
+  const GridLayout& layout() const { return layout_; }
+  const std::vector<double>& mesh() const { return mesh_; }
+  int constraints() const { return defect_rows() + points() * point_rows(); }
+  int jacobian_entries() const;
+  const Objective& objective() const { return objective_; }
+
+  // Bounds of the variables: the start and goal fixed, limits, T within
+  // [t_lower, t_upper] (equal to fix it).
+  Bounds variable_bounds(const VecX& start, const VecX& goal, double t_lower, double t_upper) const;
+  Bounds constraint_bounds() const;
+
+  double objective_value(const VecX& z) const;
+  void objective_gradient(const VecX& z, VecX& gradient) const;
+  // False where the dynamics fail (a singular system, a non-finite result).
+  bool constraint_values(const VecX& z, VecX& g);
+  // Row and column of every Jacobian entry, in the order of the values.
+  void jacobian_structure(std::vector<int>& rows, std::vector<int>& columns) const;
+  bool jacobian_values(const VecX& z, VecX& values);
+
+  // The state of node or midpoint columns, as (q, v).
+  auto q_at(const VecX& z, int column) const { return z.segment(column, layout_.nq); }
+  auto v_at(const VecX& z, int column) const { return z.segment(column + layout_.nq, layout_.nq); }
+
+ private:
+  int defect_rows() const { return 4 * layout_.na * layout_.intervals; }
+  int points() const { return 2 * layout_.intervals - 1; }  // midpoints and inner nodes
+  int point_rows() const { return 2 * model_.ne() + (has_sign_row() ? 1 : 0); }
+  bool has_sign_row() const { return avoidance_.enabled && model_.ne() > 0; }
+  // The state column of point p: midpoint p / 2 (even p), node (p + 1) / 2.
+  int point_column(int p) const { return p % 2 == 0 ? layout_.midpoint(p / 2) : layout_.node((p + 1) / 2); }
+
+  // F(x, u) into f; with `jacobian`, dF/dx (2 na x 2 nq) and dF/du (2 na x na).
+  bool dynamics(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> u, VecX& f, MatX* f_x, MatX* f_u);
+  bool accelerations(const VecX& q, const VecX& v, const VecX& u, VecX& ddq_a);
+  void point_values(const VecX& z, int p, Eigen::Ref<VecX> g);
+  void point_jacobian(const VecX& z, int p, double* values);
+
+  const Model& model_;
+  SingularityAvoidance avoidance_;
+  GridLayout layout_;
+  std::vector<double> mesh_;
+  Objective objective_;
+  double sign_;
+  DynamicsData data_;
+  VecX q_, v_, u_, ddq_a_, plus_, minus_;
+  VecX f_node_, f_mid_, f_end_;
+  MatX fx_node_, fx_mid_, fx_end_, fu_node_, fu_mid_, fu_end_;
+};
+
+}  // namespace kinoatlas::detail
