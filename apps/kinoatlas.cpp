@@ -21,8 +21,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const Command commands[] = {add_simulate(app), add_plan(app),      add_check(app), add_bench(app),
                               add_render(app),   add_workspace(app), add_track(app), add_replay(app),
-                              add_problem(app),  add_export(app),    add_model(app),
-                              add_optimize(app)};
+                              add_problem(app),  add_export(app),    add_model(app), add_optimize(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
