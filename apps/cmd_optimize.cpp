@@ -73,7 +73,7 @@ Command add_optimize(CLI::App& app) {
       ->check(positive_up_to(1e4));
   sub->add_option("--out", o->out, "Optimized trajectory (JSON, default optimized.json)");
   sub->add_option("--interval", o->settings.interval,
-                  "Grid spacing at the seed's duration in seconds, [1e-3, 1] (default 0.02); refined where needed")
+                  "Grid spacing at the seed's duration in seconds, [1e-3, 1] (default 0.01); refined where needed")
       ->check(number_in(1e-3, 1.0));
   sub->add_option("--time-limit", o->settings.time_limit, "Wall-time limit in seconds, (0, 1e6] (default 60)")
       ->check(positive_up_to(1e6));

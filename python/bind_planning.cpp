@@ -1,9 +1,10 @@
-// Problems, plan (GIL released, Ctrl-C stops it) and check.
+// Problems, plan and optimize (GIL released, Ctrl-C stops them) and check.
 #include "arrays.hpp"
 #include "bindings.hpp"
 
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/optimization/optimize.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
@@ -109,6 +110,35 @@ void stop_plans_at_exit() {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
+// Runs `work(control)` with the GIL released; Ctrl-C (or interpreter exit)
+// stops it through the control's progress and stop token, and raises
+// KeyboardInterrupt once it has returned.
+template <typename Work>
+auto run_interruptible(Work&& work) {
+  bool interrupted = false;
+  PlanControl control;
+  control.progress_interval = 0.1;
+  control.stop = exit_stop.get_token();
+  control.progress = [&interrupted](const PlannerStats&) {
+    if (interrupted || exit_stop.stop_requested()) return false;
+    py::gil_scoped_acquire gil;
+    interrupted = PyErr_CheckSignals() != 0;  // Ctrl-C: KeyboardInterrupt once the work returns
+    return !interrupted;
+  };
+  decltype(work(control)) result;
+  ++running_plans;  // with the GIL held: the exit function sees it
+  try {
+    py::gil_scoped_release release;
+    result = work(control);
+  } catch (...) {
+    --running_plans;  // the GIL is held again
+    throw;
+  }
+  --running_plans;
+  if (interrupted) throw py::error_already_set();
+  return result;
+}
+
 PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed, std::optional<double> time_limit,
                             std::optional<int> threads, const std::string& planner) {
   Problem p = problem;
@@ -118,28 +148,51 @@ PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t>
   PlannerKind kind;
   if (!parse_planner_kind(planner, kind))
     throw InputError("", 0, "planner", "'" + planner + "' (" + planner_kind_names() + ")");
-  bool interrupted = false;
-  PlanControl control;
-  control.progress_interval = 0.1;
-  control.stop = exit_stop.get_token();
-  control.progress = [&interrupted](const PlannerStats&) {
-    if (interrupted || exit_stop.stop_requested()) return false;
-    py::gil_scoped_acquire gil;
-    interrupted = PyErr_CheckSignals() != 0;  // Ctrl-C: KeyboardInterrupt once plan returns
-    return !interrupted;
-  };
-  PlanResult result;
-  ++running_plans;  // with the GIL held: the exit function sees it
-  try {
-    py::gil_scoped_release release;
-    result = plan_with(p, kind, control);
-  } catch (...) {
-    --running_plans;  // the GIL is held again
-    throw;
-  }
-  --running_plans;
-  if (interrupted) throw py::error_already_set();
-  return result;
+  return run_interruptible([&](const PlanControl& control) { return plan_with(p, kind, control); });
+}
+
+OptimizeResult optimize_from_python(const Problem& problem, const Trajectory& seed, const std::string& objective,
+                                    std::optional<double> duration, double interval, double time_limit,
+                                    int max_iterations) {
+  OptimizeSettings settings;
+  if (!parse_objective(objective, settings.objective))
+    throw InputError("", 0, "objective", "'" + objective + "' (time or effort)");
+  settings.duration = duration;
+  settings.interval = interval;
+  settings.time_limit = time_limit;
+  settings.max_iterations = max_iterations;
+  return run_interruptible([&](const PlanControl& control) { return optimize(problem, seed, settings, control); });
+}
+
+void bind_optimize(py::module_& m) {
+  py::class_<OptimizeResult>(m, "OptimizeResult",
+                             "What optimize returns: status, message, trajectory and the figures before and after.")
+      .def_property_readonly("status", [](const OptimizeResult& r) { return std::string(to_string(r.status)); })
+      .def_property_readonly("succeeded", &OptimizeResult::succeeded)
+      .def_readonly("message", &OptimizeResult::message)
+      .def_property_readonly("objective", [](const OptimizeResult& r) { return std::string(to_string(r.objective)); })
+      .def_readonly("trajectory", &OptimizeResult::trajectory)
+      .def_readonly("intervals", &OptimizeResult::intervals)
+      .def_readonly("rounds", &OptimizeResult::rounds)
+      .def_readonly("iterations", &OptimizeResult::iterations)
+      .def_readonly("objective_before", &OptimizeResult::objective_before)
+      .def_readonly("objective_after", &OptimizeResult::objective_after)
+      .def_readonly("duration_before", &OptimizeResult::duration_before)
+      .def_readonly("duration_after", &OptimizeResult::duration_after)
+      .def_readonly("effort_before", &OptimizeResult::effort_before)
+      .def_readonly("effort_after", &OptimizeResult::effort_after)
+      .def_readonly("solve_time_s", &OptimizeResult::solve_time_s)
+      .def_readonly("constraint_violation", &OptimizeResult::constraint_violation)
+      .def(
+          "save", [](const OptimizeResult& r, const std::string& path) { write_optimization(r, path); },
+          py::arg("path"), "Writes the optimized plan file (kinoatlas.trajectory.v1), atomically.");
+  m.def("optimize", &optimize_from_python, py::arg("problem"), py::arg("seed"), py::kw_only(),
+        py::arg("objective") = "time", py::arg("duration") = py::none(), py::arg("interval") = 0.01,
+        py::arg("time_limit") = 60.0, py::arg("max_iterations") = 3000,
+        "Optimizes a plan of the problem for 'time' (the least duration) or 'effort' (the least integral of "
+        "u^2 over `duration`, default the seed's), ending at the goal state exactly (docs/OPTIMIZE.md). The GIL "
+        "is released; Ctrl-C stops it.");
+  m.def("optimizer_available", &optimizer_available, "Whether this build has Ipopt (optimize).");
 }
 
 void bind_plan(py::module_& m) {
@@ -253,6 +306,7 @@ void bind_check(py::module_& m) {
 void bind_planning(py::module_& m) {
   bind_problem(m);
   bind_plan(m);
+  bind_optimize(m);
   bind_check(m);
 }
 

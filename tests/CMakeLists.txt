@@ -12,6 +12,7 @@ set(KINOATLAS_TESTS
   trajectory/test_simulation
   planning/test_planner planning/test_problem_io planning/test_gap_closing planning/test_steering
   planning/test_motion_tree planning/test_planning_api planning/test_ompl_adapter
+  optimization/test_optimize
   execution/test_execution execution/test_set_points
   io/test_trajectory_file
   benchmark/test_benchmark_records
@@ -42,6 +43,7 @@ endforeach()
 add_dependencies(test_model_io kinoatlas_cli)
 add_dependencies(test_mjcf kinoatlas_cli)
 target_link_libraries(test_set_points PRIVATE yaml-cpp)
+target_include_directories(test_optimize PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the transcription itself
 if(KINOATLAS_WITH_MUJOCO)
   target_link_libraries(test_mjcf PRIVATE mujoco::mujoco)  # simulates the MJCF files themselves
 endif()  # reads the YAML documents back

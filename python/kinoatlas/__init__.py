@@ -3,7 +3,7 @@ crosses a forward singularity.
 
 The C++ library's API on NumPy arrays (docs/PYTHON.md): load a model or a
 problem, plan with a time limit (Ctrl-C stops it), check, simulate, track,
-replay, render, and resample a plan into set-points for a drive. Results are typed objects; the extension is
+replay, render, optimize a plan (time or effort) and resample it into set-points for a drive. Results are typed objects; the extension is
 kinoatlas._core, and every public name is here.
 """
 
@@ -16,6 +16,7 @@ from ._core import (
     Junction,
     Model,
     NumericalError,
+    OptimizeResult,
     PlannerStats,
     PlanResult,
     Problem,
@@ -34,6 +35,8 @@ from ._core import (
     kinetic_energy,
     load_model,
     load_problem,
+    optimize,
+    optimizer_available,
     parse_model,
     parse_problem,
     plan,
@@ -50,9 +53,9 @@ from ._core import (
 
 __all__ = [
     "CheckReport", "CheckTolerances", "GapClosing", "GrowthPoint", "InputError", "Junction", "Model",
-    "NumericalError", "PlannerStats", "PlanResult", "Problem", "SetPoints", "SimulationResult", "TrackingReport",
+    "NumericalError", "OptimizeResult", "PlannerStats", "PlanResult", "Problem", "SetPoints", "SimulationResult", "TrackingReport",
     "TrackingResult", "Trajectory", "TrajectoryFile", "__version__", "check", "closure", "engine_available",
-    "forward_dynamics", "inverse_dynamics", "kinetic_energy", "load_model", "load_problem", "parse_model",
+    "forward_dynamics", "inverse_dynamics", "kinetic_energy", "load_model", "load_problem", "optimize", "optimizer_available", "parse_model",
     "parse_problem", "plan", "potential_energy", "read_trajectory", "render", "replay", "search_count",
     "simulate", "singularity_function", "track", "write_set_points",
 ]

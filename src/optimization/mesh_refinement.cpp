@@ -11,6 +11,13 @@ namespace kinoatlas::detail {
 
 namespace {
 
+// An interval is split when its error passes this share of the tolerances,
+// into pieces whose error is about kSplitTarget of them: the next round's
+// optimum moves, and the margin keeps most of its intervals within them.
+constexpr double kSplitAbove = 0.25;
+constexpr double kSplitTarget = 0.1;
+constexpr int kNeighbours = 2;
+
 // How far one interval's re-simulation ends from its last sample, relative
 // to the tolerances.
 double interval_error(const Model& model, const Sample& from, const Sample& to, const CheckTolerances& tol,
@@ -31,14 +38,23 @@ double interval_error(const Model& model, const Sample& from, const Sample& to, 
 
 MeshRefinement refine_mesh(const Problem& problem, const Trajectory& motion, const std::vector<double>& mesh,
                            const CheckTolerances& tolerances) {
-  MeshRefinement out;
+  const int n = static_cast<int>(mesh.size());
+  std::vector<int> pieces(n, 1);
   ProjectedRk4 rk4(problem.model);
-  for (std::size_t k = 0; k < mesh.size(); ++k) {
+  for (int k = 0; k < n; ++k) {
     const double error = interval_error(problem.model, motion.samples[k], motion.samples[k + 1], tolerances, rk4);
-    int pieces = 1;
-    if (error > 0.5) pieces = static_cast<int>(std::clamp(std::ceil(std::pow(error / 0.25, 0.25)), 2.0, 8.0));
-    if (pieces > 1) ++out.split;
-    out.mesh.insert(out.mesh.end(), pieces, mesh[k] / pieces);
+    if (error > kSplitAbove)
+      pieces[k] = static_cast<int>(std::clamp(std::ceil(std::pow(error / kSplitTarget, 0.25)), 2.0, 8.0));
+  }
+  // Each interval split as finely as its worst neighbour within kNeighbours:
+  // the next round's optimum moves a fast stretch of motion into coarser
+  // intervals next to it when it can.
+  MeshRefinement out;
+  for (int k = 0; k < n; ++k) {
+    int p = 1;
+    for (int j = std::max(0, k - kNeighbours); j <= std::min(n - 1, k + kNeighbours); ++j) p = std::max(p, pieces[j]);
+    if (p > 1) ++out.split;
+    out.mesh.insert(out.mesh.end(), p, mesh[k] / p);
   }
   return out;
 }

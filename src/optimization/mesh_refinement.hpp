@@ -14,9 +14,9 @@ struct MeshRefinement {
 };
 
 // Splits every interval of `motion` (samples at the mesh's nodes) whose
-// re-simulation from its first sample ends farther from its last than half
-// the check's tolerances, into as many pieces as Hermite-Simpson's h^4
-// error needs to come within a quarter of them (2 to 8).
+// re-simulation from its first sample ends farther from its last than a
+// quarter of the check's tolerances, into as many pieces as
+// Hermite-Simpson's h^4 error needs to come within a tenth of them (2 to 8).
 MeshRefinement refine_mesh(const Problem& problem, const Trajectory& motion, const std::vector<double>& mesh,
                            const CheckTolerances& tolerances = {});
 

@@ -177,6 +177,7 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
     // Ipopt's own check of the constraints' Jacobian at the starting point,
     // printed with its output.
     options.SetStringValue("derivative_test", "first-order");
+    options.SetNumericValue("point_perturbation_radius", 0.0);  // at the seed, not a random point near it
     options.SetIntegerValue("print_level", std::max(settings.solver_output, 4));
   }
   options.SetStringValue("sb", "yes");
@@ -187,8 +188,8 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
   // Ipopt relaxes bounds by 1e-8 relative and then projects the result back
   // into them, which moves a rate at its limit off the velocity closure.
   options.SetNumericValue("bound_relax_factor", 0.0);
-  // MUMPS's automatic choice may order with SCOTCH, whose random seed makes
-  // runs differ; METIS orders the same way every time.
+  // MUMPS's automatic choice may order with SCOTCH, whose random seed made
+  // two runs of one input differ; its own AMF orders the same way every time.
   options.SetIntegerValue("mumps_pivot_order", 2);
   options.SetNumericValue("max_cpu_time", settings.time_limit);
   if (app->Initialize() != Ipopt::Solve_Succeeded) {

@@ -141,9 +141,15 @@ void set_status(OptimizeResult& r, const detail::NlpOutcome& outcome, double vio
 // How far the limits of a round are drawn in from the problem's: the
 // transcription holds them at nodes and midpoints only, and a rate at its
 // limit may bulge past it in between.
+// The rates of the first round are held this share inside their limits.
+constexpr double kInitialVelocityShare = 0.01;
+// The most a round adds to the singularity margin, as a share of it.
+constexpr double kMaxMarginShare = 0.1;
+
 struct Tightening {
   double velocity_share = 0.0;   // of every velocity limit
   double position_margin = 0.0;  // rad or m, inside every position limit
+  double margin_share = 0.0;     // of the singularity margin, added to it
 };
 
 Problem tightened(const Problem& planning, const Tightening& t) {
@@ -153,6 +159,7 @@ Problem tightened(const Problem& planning, const Tightening& t) {
     if (j.lower) *j.lower += t.position_margin;
     if (j.upper) *j.upper -= t.position_margin;
   }
+  p.avoidance.margin *= 1.0 + t.margin_share;
   return p;
 }
 
@@ -180,6 +187,12 @@ bool refine(const Problem& planning, const Trajectory& motion, const CheckReport
   }
   if (report.max_position_excess_resimulated > 0.5 * tol.resimulation_q) {
     t.position_margin += 2.0 * report.max_position_excess_resimulated;
+    changed = true;
+  }
+  const double margin = planning.avoidance.margin;
+  if (planning.avoidance.enabled && report.min_abs_det_resimulated < margin && t.margin_share < kMaxMarginShare) {
+    t.margin_share =
+        std::min(kMaxMarginShare, t.margin_share + 2.0 * (margin - report.min_abs_det_resimulated) / margin);
     changed = true;
   }
   return changed;
@@ -227,7 +240,7 @@ void run_rounds(const Problem& problem, const Trajectory& seed, const OptimizeSe
   Trajectory current = seed;
   double duration = settings.duration.value_or(seed.duration());
   std::vector<double> mesh = initial_mesh(seed, settings);
-  Tightening tightening;
+  Tightening tightening{kInitialVelocityShare, 0.0};
   for (int round = 1;; ++round) {
     const Problem limits = tightened(planning, tightening);
     Round rd =

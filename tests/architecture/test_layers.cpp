@@ -15,13 +15,13 @@ namespace {
 
 // Each layer includes only itself and the layers below it (docs/DESIGN.md:
 // core <- model <- collision <- manifold <- trajectory <- planning,
-// execution <- io <- benchmark, view), in the public headers and in the
+// execution <- optimization <- io <- benchmark, view), in the public headers and in the
 // sources.
 TEST(Layers, NoLayerIncludesOneAboveIt) {
   namespace fs = std::filesystem;
-  const std::map<std::string, int> rank{{"core", 0},       {"model", 1},    {"collision", 2}, {"manifold", 3},
-                                        {"trajectory", 4}, {"planning", 5}, {"execution", 5}, {"io", 6},
-                                        {"benchmark", 7},  {"view", 7}};
+  const std::map<std::string, int> rank{{"core", 0},       {"model", 1},     {"collision", 2}, {"manifold", 3},
+                                        {"trajectory", 4}, {"planning", 5},  {"execution", 5}, {"optimization", 6},
+                                        {"io", 7},         {"benchmark", 8}, {"view", 8}};
   // <kinoatlas/X/...>, "X/...", "../X/...": the layer X included.
   const std::regex include(R"(^\s*#\s*include\s*[<"](?:kinoatlas/)?(?:\.\./)*([a-z_]+)/)");
   int files = 0;

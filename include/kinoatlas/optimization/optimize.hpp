@@ -44,7 +44,7 @@ struct OptimizeSettings {
   std::optional<double> duration;
   /// s, [1e-3, 1]: the grid's spacing at the seed's duration (the number of
   /// intervals is the seed's duration over it, rounded up).
-  double interval = 0.02;
+  double interval = 0.01;
   int max_iterations = 3000;  ///< Ipopt's, [1, 100000]
   double time_limit = 60.0;   ///< s of wall time, (0, 1e6]
   /// Ipopt's tolerance on the scaled optimality error, [1e-12, 1e-2]; the
@@ -57,7 +57,7 @@ struct OptimizeSettings {
 /// Rounds of one optimization at most: after a round whose motion the
 /// check does not pass, the next has more intervals or limits drawn in
 /// (docs/OPTIMIZE.md, "Rounds").
-inline constexpr int kMaxOptimizeRounds = 6;
+inline constexpr int kMaxOptimizeRounds = 8;
 /// The most a round draws the velocity limits in, as a share of them.
 inline constexpr double kMaxVelocityShare = 0.1;
 

@@ -1,0 +1,308 @@
+// The optimizer: the transcription's derivatives against central
+// differences, its defects against true motions, and optimizations end to
+// end, re-checked by the independent check; bad input.
+#include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/manifold/metric.hpp>
+#include <kinoatlas/optimization/optimize.hpp>
+#include <kinoatlas/planning/check.hpp>
+#include <kinoatlas/trajectory/simulate.hpp>
+
+#include "test_support.hpp"
+#include "optimization/mesh_refinement.hpp"
+#include "optimization/seed_grid.hpp"
+#include "optimization/transcription.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace kinoatlas {
+namespace {
+
+using testing::shipped_problem;
+
+static_assert(
+    !std::is_constructible_v<detail::Transcription, Problem&&, const std::vector<double>&, Objective, double>);
+
+// A seed of `problem` that is a true motion: its start held under `u` for
+// `duration`, and the problem's goal moved to where that motion ends.
+Trajectory true_motion(Problem& problem, const VecX& u, double duration) {
+  SimulationRequest request;
+  request.q0 = problem.start_q;
+  request.v0 = problem.start_v;
+  request.u = u;
+  request.duration = duration;
+  request.step = 0.005;
+  request.avoidance = problem.avoidance;
+  SimulationResult sim = simulate(problem.model, request);
+  EXPECT_TRUE(sim.completed) << sim.message;
+  problem.goal_q = sim.trajectory.samples.back().q;
+  problem.goal_v = sim.trajectory.samples.back().v;
+  return sim.trajectory;
+}
+
+std::vector<double> uniform_mesh(int n) { return std::vector<double>(n, 1.0 / n); }
+
+// The transcription's Jacobian, dense, and its central differences.
+void expect_jacobian_matches_differences(const Problem& problem, const Trajectory& seed, Objective objective) {
+  const std::vector<double> mesh = uniform_mesh(6);
+  const detail::SeedGrid grid = detail::seed_grid(problem, seed, mesh, seed.duration());
+  detail::Transcription nlp(problem, mesh, objective, grid.sign);
+  std::vector<int> rows, columns;
+  nlp.jacobian_structure(rows, columns);
+  VecX values;
+  ASSERT_TRUE(nlp.jacobian_values(grid.z, values));
+  ASSERT_EQ(values.size(), static_cast<Eigen::Index>(rows.size()));
+  MatX jacobian = MatX::Zero(nlp.constraints(), nlp.layout().variables());
+  for (std::size_t i = 0; i < rows.size(); ++i) jacobian(rows[i], columns[i]) += values[i];
+  VecX z = grid.z, plus, minus;
+  double worst = 0.0;
+  for (int c = 0; c < z.size(); ++c) {
+    const double e = 1e-6 * std::max(1.0, std::abs(z[c]));
+    z[c] += e;
+    ASSERT_TRUE(nlp.constraint_values(z, plus));
+    z[c] -= 2 * e;
+    ASSERT_TRUE(nlp.constraint_values(z, minus));
+    z[c] += e;
+    const VecX difference = (plus - minus) / (2 * e);
+    for (int r = 0; r < difference.size(); ++r)
+      worst = std::max(worst, std::abs(jacobian(r, c) - difference[r]) / (1.0 + std::abs(difference[r])));
+  }
+  EXPECT_LT(worst, 1e-6) << problem.model.name;
+  // The objective's gradient too.
+  VecX gradient;
+  nlp.objective_gradient(grid.z, gradient);
+  for (int c = 0; c < z.size(); ++c) {
+    const double e = 1e-6 * std::max(1.0, std::abs(z[c]));
+    z[c] += e;
+    const double up = nlp.objective_value(z);
+    z[c] -= 2 * e;
+    const double down = nlp.objective_value(z);
+    z[c] += e;
+    EXPECT_NEAR(gradient[c], (up - down) / (2 * e), 1e-6 * (1.0 + std::abs(gradient[c])));
+  }
+}
+
+TEST(Transcription, JacobianMatchesCentralDifferences) {
+  struct Case {
+    const char* problem;
+    double u, duration;
+  };
+  for (const Case& c : {Case{"five_bar_throw", 3.0, 0.3}, Case{"four_bar_lift", 2.0, 0.3},
+                        Case{"pendulum_swing_up", 1.0, 0.3}, Case{"delta_pick_place", -2.0, 0.1}}) {
+    Problem problem = planning_problem(shipped_problem(c.problem));
+    const Trajectory seed = true_motion(problem, VecX::Constant(problem.model.na(), c.u), c.duration);
+    for (Objective objective : {Objective::time, Objective::effort})
+      expect_jacobian_matches_differences(problem, seed, objective);
+  }
+}
+
+// On a true motion the closure holds at every node and midpoint and the
+// defects are Hermite-Simpson's truncation error: fourth order, so halving
+// the intervals divides them by about 16.
+TEST(Transcription, DefectsOfATrueMotionFallAsTheFourthPowerOfTheStep) {
+  Problem problem = planning_problem(shipped_problem("five_bar_throw"));
+  const Trajectory seed = true_motion(problem, (VecX(2) << 5.0, -4.0).finished(), 0.4);
+  double previous = 0.0;
+  for (int n : {16, 32, 64}) {
+    const detail::SeedGrid grid = detail::seed_grid(problem, seed, uniform_mesh(n), seed.duration());
+    detail::Transcription nlp(problem, uniform_mesh(n), Objective::time, grid.sign);
+    VecX g;
+    ASSERT_TRUE(nlp.constraint_values(grid.z, g));
+    const int defects = 4 * problem.model.na() * n;
+    const int ne = problem.model.ne();
+    const int per_point = 2 * ne + 1;
+    for (int p = 0; p < 2 * n - 1; ++p) {
+      const auto point = g.segment(defects + p * per_point, per_point);
+      EXPECT_LT(point.head(2 * ne).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_GE(point[2 * ne], problem.avoidance.margin);  // sign * s(q) at the margin or beyond
+    }
+    const double defect = g.head(defects).cwiseAbs().maxCoeff();
+    // Towards 16 (10 from 16 to 32 intervals, 16 from 32 to 64); second order would give 4.
+    if (previous > 0.0) EXPECT_GT(previous / defect, n == 64 ? 13.0 : 8.0) << n << " intervals";
+    previous = defect;
+  }
+}
+
+// A mesh whose re-simulation agrees is left alone; a coarse one is split.
+TEST(MeshRefinement, SplitsOnlyTheIntervalsThatDisagree) {
+  Problem problem = planning_problem(shipped_problem("five_bar_throw"));
+  const Trajectory seed = true_motion(problem, (VecX(2) << 5.0, -4.0).finished(), 0.4);
+  // The motion's own samples re-simulate to themselves.
+  const std::vector<double> fine = uniform_mesh(static_cast<int>(seed.samples.size()) - 1);
+  EXPECT_EQ(detail::refine_mesh(problem, seed, fine).split, 0);
+  // Samples two apart with the first's action held are wrong where the action is not what moved them.
+  Trajectory wrong = seed;
+  for (std::size_t i = 0; i < wrong.samples.size(); i += 2) wrong.samples[i].u *= 0.5;
+  const detail::MeshRefinement refined = detail::refine_mesh(problem, wrong, fine);
+  EXPECT_GT(refined.split, 0);
+  EXPECT_GT(refined.mesh.size(), fine.size());
+  double sum = 0.0;
+  for (double w : refined.mesh) sum += w;
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+}
+
+class Optimize : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!optimizer_available()) GTEST_SKIP() << "built without Ipopt";
+  }
+};
+
+// What every optimized motion must be, whatever the objective.
+void expect_valid(const Problem& problem, const OptimizeResult& r) {
+  ASSERT_TRUE(r.succeeded()) << r.message;
+  const CheckReport report = check_trajectory(problem, r.trajectory);
+  EXPECT_TRUE(report.passed()) << format_report(report, problem);
+  const StateManifold manifold(problem.model, problem.avoidance);
+  const StateMetric metric(manifold);
+  const Sample& last = r.trajectory.samples.back();
+  EXPECT_LT(metric.distance(last.q, last.v, problem.goal_q, problem.goal_v), 1e-6);  // the goal exactly
+  EXPECT_LT(r.constraint_violation, 1e-8);
+  const VecX limits = effort_limits(planning_problem(problem).model);
+  for (const Sample& s : r.trajectory.samples)
+    for (int a = 0; a < limits.size(); ++a) EXPECT_LE(std::abs(s.u[a]), limits[a] * (1 + 1e-12));
+}
+
+TEST_F(Optimize, ShortensAndSoftensATrueMotionOfTheThrow) {
+  Problem problem = shipped_problem("five_bar_throw");
+  problem.planner.effort_reserve = 0.2;  // the motion uses 4 and 3 of the 12 N m left
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
+  OptimizeSettings settings;
+  const OptimizeResult fastest = optimize(problem, seed, settings);
+  expect_valid(problem, fastest);
+  EXPECT_LT(fastest.duration_after, 0.9 * seed.duration());
+  settings.objective = Objective::effort;
+  const OptimizeResult softest = optimize(problem, seed, settings);
+  expect_valid(problem, softest);
+  EXPECT_NEAR(softest.duration_after, seed.duration(), 1e-12);
+  EXPECT_LT(softest.effort_after, 0.9 * softest.effort_before);
+  EXPECT_NEAR(softest.effort_before, effort_integral(seed), 1e-12);
+  // Deterministic: the same input, the same motion.
+  const OptimizeResult again = optimize(problem, seed, settings);
+  ASSERT_EQ(again.trajectory.samples.size(), softest.trajectory.samples.size());
+  for (std::size_t i = 0; i < again.trajectory.samples.size(); ++i)
+    EXPECT_EQ(again.trajectory.samples[i].u, softest.trajectory.samples[i].u);
+}
+
+// A longer duration asks for less effort: the optimal integral of u^2 falls.
+TEST_F(Optimize, EffortFallsWithALongerDuration) {
+  Problem problem = shipped_problem("four_bar_lift");
+  const Trajectory seed = true_motion(problem, VecX::Constant(1, 6.0), 0.4);
+  OptimizeSettings settings;
+  settings.objective = Objective::effort;
+  double previous = std::numeric_limits<double>::infinity();
+  for (double duration : {0.4, 0.5, 0.6}) {
+    settings.duration = duration;
+    const OptimizeResult r = optimize(problem, seed, settings);
+    expect_valid(problem, r);
+    EXPECT_NEAR(r.duration_after, duration, 1e-12);
+    EXPECT_LT(r.effort_after, previous);
+    previous = r.effort_after;
+  }
+}
+
+TEST_F(Optimize, RefusesSeedsOfOtherProblemsAndBadSettings) {
+  Problem problem = shipped_problem("five_bar_throw");
+  Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.3);
+  Problem pendulum = shipped_problem("pendulum_swing_up");
+  const Trajectory other = true_motion(pendulum, VecX::Constant(1, 1.0), 0.3);
+  EXPECT_THROW(optimize(problem, other, {}), InputError);
+  Trajectory moved = seed;
+  moved.samples.front().v[0] += 0.1;
+  try {
+    optimize(problem, moved, {});
+    ADD_FAILURE() << "a seed away from the start was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "samples[0]");
+  }
+  const auto refuses = [&](OptimizeSettings s, const char* field) {
+    try {
+      optimize(problem, seed, s);
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field);
+    }
+  };
+  OptimizeSettings s;
+  s.duration = 1.0;  // the time objective chooses its duration
+  refuses(s, "duration");
+  s.objective = Objective::effort;
+  s.duration = -1.0;
+  refuses(s, "duration");
+  s = {};
+  s.interval = 1e-4;
+  refuses(s, "interval");
+  s = {};
+  s.time_limit = 0.0;
+  refuses(s, "time_limit");
+}
+
+// A duration no motion can make within the limits: no trajectory, a reason.
+TEST_F(Optimize, ReportsAnInfeasibleDuration) {
+  Problem problem = shipped_problem("five_bar_throw");
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
+  OptimizeSettings s;
+  s.objective = Objective::effort;
+  s.duration = 0.02;
+  s.time_limit = 20.0;
+  const OptimizeResult r = optimize(problem, seed, s);
+  EXPECT_FALSE(r.succeeded());
+  EXPECT_TRUE(r.trajectory.samples.empty());
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST_F(Optimize, CommandWritesAPlanThatCheckPasses) {
+  Problem problem = shipped_problem("five_bar_throw");
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.4);
+  const std::string dir = testing::test_dir();
+  // The problem with the moved goal, as a file beside its model.
+  std::string text = testing::read_text(testing::source_path("problems/five_bar_throw.yaml"));
+  const auto list = [](const VecX& x) {
+    std::string s = "[";
+    for (int i = 0; i < x.size(); ++i) s += fmt::format("{}{:.17g}", i ? ", " : "", x[i]);
+    return s + "]";
+  };
+  const std::string problem_file = dir + "/throw.yaml";
+  {
+    std::ofstream out(problem_file);
+    out << "model: " << testing::source_path("models/five_bar.yaml") << "\nstart:\n  q: " << list(problem.start_q)
+        << "\n  v: " << list(problem.start_v) << "\ngoal:\n  q: " << list(problem.goal_q)
+        << "\n  v: " << list(problem.goal_v) << "\nsingularity_avoidance: {enabled: true, margin: 0.054}\n";
+  }
+  PlanResult plan;
+  plan.status = PlanStatus::solved;
+  plan.trajectory = seed;
+  write_plan(plan, dir + "/seed.json");
+  std::string err;
+  EXPECT_EQ(
+      testing::run_cli(
+          "optimize " + problem_file + " " + dir + "/seed.json --objective effort --out " + dir + "/opt.json", &err),
+      0)
+      << err;
+  EXPECT_EQ(testing::run_cli("check " + problem_file + " " + dir + "/opt.json", &err), 0) << err;
+  const TrajectoryFile read = read_trajectory_file(dir + "/opt.json");
+  EXPECT_TRUE(read.success);
+  // Bad input: one line, exit 2, nothing written.
+  for (const std::string bad : {"--objective speed", "--duration 0", "--interval 5", "--objective time --duration 1"}) {
+    EXPECT_EQ(testing::run_cli(
+                  "optimize " + problem_file + " " + dir + "/seed.json " + bad + " --out " + dir + "/bad.json", &err),
+              2)
+        << bad;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  // No feasible motion in so short a time: exit 1, nothing written.
+  EXPECT_EQ(testing::run_cli("optimize " + problem_file + " " + dir +
+                                 "/seed.json --objective effort --duration "
+                                 "0.02 --time-limit 20 --out " +
+                                 dir + "/bad.json",
+                             &err),
+            1)
+      << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.json"));
+}
+
+}  // namespace
+}  // namespace kinoatlas
