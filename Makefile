@@ -57,7 +57,7 @@ test-sanitize: deps
 	@./scripts/install-deps.sh $(SANITIZE_PACKAGES)
 	cmake -S . -B $(BUILD)-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
 	      -DKINOATLAS_SANITIZE=ON -DKINOATLAS_FUZZ=ON -DKINOATLAS_WITH_OMPL=OFF -DKINOATLAS_WITH_MUJOCO=OFF \
-	      -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_FUZZ_CASES=150 -DKINOATLAS_FUZZ_BOUND=90
+	      -DKINOATLAS_WITH_IPOPT=OFF -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_FUZZ_CASES=150 -DKINOATLAS_FUZZ_BOUND=90
 	cmake --build $(BUILD)-sanitize -j $(JOBS)
 	cd $(BUILD)-sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:abort_on_error=1 ctest --output-on-failure -j $(JOBS) -E consumer_project
@@ -70,7 +70,8 @@ THREAD_TESTS = ForkJoin.*:Threads.*:SearchRace.*:GapClosing.OnTwoThreads*:GapClo
 test-threads: deps
 	@./scripts/install-deps.sh $(SANITIZE_PACKAGES)
 	cmake -S . -B $(BUILD)-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DKINOATLAS_TSAN=ON \
-	      -DKINOATLAS_WITH_OMPL=OFF -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_BUILD_BENCH=OFF -DKINOATLAS_WITH_PYTHON=OFF
+	      -DKINOATLAS_WITH_OMPL=OFF -DKINOATLAS_WITH_MUJOCO=OFF -DKINOATLAS_WITH_IPOPT=OFF -DKINOATLAS_BUILD_BENCH=OFF \
+	      -DKINOATLAS_WITH_PYTHON=OFF
 	cmake --build $(BUILD)-tsan -j $(JOBS) --target test_fork_join test_planner test_gap_closing kinoatlas_cli
 	for t in test_fork_join test_planner test_gap_closing; do \
 	  TSAN_OPTIONS=halt_on_error=1 $(BUILD)-tsan/tests/$$t --gtest_filter='$(THREAD_TESTS)' || exit 1; done
