@@ -1,11 +1,8 @@
 #include "optimization/mesh_refinement.hpp"
 
-#include <kinoatlas/core/error.hpp>
-#include <kinoatlas/manifold/projected_rk4.hpp>
-
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <stdexcept>
 
 namespace kinoatlas::detail {
 
@@ -18,31 +15,15 @@ constexpr double kSplitAbove = 0.25;
 constexpr double kSplitTarget = 0.1;
 constexpr int kNeighbours = 2;
 
-// How far one interval's re-simulation ends from its last sample, relative
-// to the tolerances.
-double interval_error(const Model& model, const Sample& from, const Sample& to, const CheckTolerances& tol,
-                      ProjectedRk4& rk4) {
-  const double dt = to.t - from.t;
-  const int steps = std::max(1, static_cast<int>(std::ceil(dt / tol.resimulation_step)));
-  VecX q = from.q, v = from.v;
-  try {
-    for (int i = 0; i < steps; ++i) rk4.step(model, q, v, from.u, dt / steps);
-  } catch (const NumericalError&) {
-    return std::numeric_limits<double>::infinity();
-  }
-  return std::max((q - to.q).cwiseAbs().maxCoeff() / tol.resimulation_q,
-                  (v - to.v).cwiseAbs().maxCoeff() / tol.resimulation_v);
-}
-
 }  // namespace
 
-MeshRefinement refine_mesh(const Problem& problem, const Trajectory& motion, const std::vector<double>& mesh,
-                           const CheckTolerances& tolerances) {
+MeshRefinement refine_mesh(const CheckReport& report, const std::vector<double>& mesh) {
   const int n = static_cast<int>(mesh.size());
+  if (report.interval_errors.size() != mesh.size())
+    throw std::invalid_argument("refine_mesh: the report is not of a motion on this mesh");
   std::vector<int> pieces(n, 1);
-  ProjectedRk4 rk4(problem.model);
   for (int k = 0; k < n; ++k) {
-    const double error = interval_error(problem.model, motion.samples[k], motion.samples[k + 1], tolerances, rk4);
+    const double error = report.interval_errors[k];
     if (error > kSplitAbove)
       pieces[k] = static_cast<int>(std::clamp(std::ceil(std::pow(error / kSplitTarget, 0.25)), 2.0, 8.0));
   }

@@ -1,6 +1,6 @@
 #pragma once
-// Where the transcription's motion is not yet the true one: each interval
-// re-simulated as `check` does, and the mesh split where it disagrees.
+// Where the transcription's motion is not yet the true one: the mesh split
+// where `check`'s re-simulation of an interval disagrees with its samples.
 
 #include <kinoatlas/planning/check.hpp>
 
@@ -13,11 +13,10 @@ struct MeshRefinement {
   int split = 0;             // intervals split
 };
 
-// Splits every interval of `motion` (samples at the mesh's nodes) whose
-// re-simulation from its first sample ends farther from its last than a
-// quarter of the check's tolerances, into as many pieces as
+// Splits every interval whose re-simulation (report.interval_errors, of a
+// motion with samples at the mesh's nodes) ends farther from its last
+// sample than a quarter of the check's tolerances, into as many pieces as
 // Hermite-Simpson's h^4 error needs to come within a tenth of them (2 to 8).
-MeshRefinement refine_mesh(const Problem& problem, const Trajectory& motion, const std::vector<double>& mesh,
-                           const CheckTolerances& tolerances = {});
+MeshRefinement refine_mesh(const CheckReport& report, const std::vector<double>& mesh);
 
 }  // namespace kinoatlas::detail

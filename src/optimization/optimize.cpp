@@ -121,15 +121,18 @@ Trajectory trajectory_of(const Problem& problem, const detail::Transcription& nl
   return t;
 }
 
+// An iterate is a motion when its constraints hold to the solver's tolerance
+// (with a little room for the unscaled re-evaluation).
+bool feasible(double violation) { return violation <= 10.0 * kOptimizeConstraintTolerance; }
+
 // The status from how the solve ended and how feasible its iterate is.
 void set_status(OptimizeResult& r, const detail::NlpOutcome& outcome, double violation, bool cancelled) {
-  const bool feasible = violation <= 10.0 * kOptimizeConstraintTolerance;
   r.message.clear();
-  if (outcome.end == detail::NlpOutcome::End::converged && feasible) {
+  if (outcome.end == detail::NlpOutcome::End::converged && feasible(violation)) {
     r.status = OptimizeStatus::optimal;
     return;
   }
-  if (feasible && outcome.end == detail::NlpOutcome::End::stopped) {
+  if (feasible(violation) && outcome.end == detail::NlpOutcome::End::stopped) {
     r.status = OptimizeStatus::feasible;
   } else {
     r.status = cancelled ? OptimizeStatus::cancelled : OptimizeStatus::infeasible;
@@ -138,14 +141,14 @@ void set_status(OptimizeResult& r, const detail::NlpOutcome& outcome, double vio
       fmt::format("{} after {} iterations (constraint violation {:.2g})", outcome.reason, r.iterations, violation);
 }
 
-// How far the limits of a round are drawn in from the problem's: the
-// transcription holds them at nodes and midpoints only, and a rate at its
-// limit may bulge past it in between.
 // The rates of the first round are held this share inside their limits.
 constexpr double kInitialVelocityShare = 0.01;
 // The most a round adds to the singularity margin, as a share of it.
 constexpr double kMaxMarginShare = 0.1;
 
+// How far the limits of a round are drawn in from the problem's: the
+// transcription holds them at nodes and midpoints only, and a rate at its
+// limit may bulge past it in between.
 struct Tightening {
   double velocity_share = 0.0;   // of every velocity limit
   double position_margin = 0.0;  // rad or m, inside every position limit
@@ -163,14 +166,13 @@ Problem tightened(const Problem& planning, const Tightening& t) {
   return p;
 }
 
-// What the next round changes after the check failed `motion`: the mesh
+// What the next round changes after the check failed a round's motion: the mesh
 // split where the re-simulation disagrees (mesh_refinement.hpp), limits
 // drawn in where the motion between samples passes them. False when
 // nothing would change.
-bool refine(const Problem& planning, const Trajectory& motion, const CheckReport& report, std::vector<double>& mesh,
-            Tightening& t) {
+bool refine(const Problem& planning, const CheckReport& report, std::vector<double>& mesh, Tightening& t) {
   const CheckTolerances& tol = report.tolerances;
-  detail::MeshRefinement refined = detail::refine_mesh(planning, motion, mesh, tol);
+  detail::MeshRefinement refined = detail::refine_mesh(report, mesh);
   bool changed = false;
   if (refined.split > 0 && refined.mesh.size() <= static_cast<std::size_t>(kMaxOptimizeIntervals)) {
     mesh = std::move(refined.mesh);
@@ -216,8 +218,7 @@ Round solve_round(const Problem& problem, const Problem& limits, const Trajector
   Round round;
   round.outcome = detail::solve_nlp(nlp, variables, grid.z, s, termination, progress, progress_interval);
   round.violation = violation(nlp, variables, round.outcome.z);
-  if (round.violation <= 10.0 * kOptimizeConstraintTolerance)
-    round.trajectory = trajectory_of(problem, nlp, round.outcome.z);
+  if (feasible(round.violation)) round.trajectory = trajectory_of(problem, nlp, round.outcome.z);
   return round;
 }
 
@@ -259,7 +260,7 @@ void run_rounds(const Problem& problem, const Trajectory& seed, const OptimizeSe
       r.trajectory = std::move(rd.trajectory);
       return;
     }
-    if (round >= kMaxOptimizeRounds || termination() || !refine(planning, rd.trajectory, report, mesh, tightening)) {
+    if (round >= kMaxOptimizeRounds || termination() || !refine(planning, report, mesh, tightening)) {
       r.status = OptimizeStatus::infeasible;
       r.message = fmt::format("the optimized motion fails check after {} round(s): {}", round, report.failures.front());
       return;

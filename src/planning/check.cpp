@@ -138,6 +138,7 @@ bool TrajectoryCheck::resimulate(int i) {
   const Sample& a = t_.samples[i];
   const Sample& b = t_.samples[i + 1];
   const double dt = b.t - a.t;
+  r_.interval_errors[i] = std::numeric_limits<double>::infinity();  // until re-simulated
   if (dt < 0.0) {
     r_.failures.push_back(fmt::format("interval {}: time runs backwards", i));
     return false;
@@ -168,6 +169,7 @@ bool TrajectoryCheck::resimulate(int i) {
   if (eq > r_.max_resimulation_q || ev > r_.max_resimulation_v) r_.worst_interval = i;
   r_.max_resimulation_q = std::max(r_.max_resimulation_q, eq);
   r_.max_resimulation_v = std::max(r_.max_resimulation_v, ev);
+  r_.interval_errors[i] = std::max(eq / r_.tolerances.resimulation_q, ev / r_.tolerances.resimulation_v);
   return true;
 }
 
@@ -184,6 +186,7 @@ void TrajectoryCheck::intervals() {
                                  kMaxCheckSteps));
   r_.min_abs_det_resimulated = r_.min_abs_det_samples;
   r_.min_clearance_resimulated = r_.min_clearance_samples;
+  r_.interval_errors.assign(std::max(0, r_.samples - 1), 0.0);
   for (int i = 0; i + 1 < r_.samples; ++i)
     if (i != junction_) resimulate(i);
 }

@@ -15,8 +15,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 namespace kinoatlas {
 namespace {
@@ -126,22 +128,32 @@ TEST(Transcription, DefectsOfATrueMotionFallAsTheFourthPowerOfTheStep) {
   }
 }
 
-// A mesh whose re-simulation agrees is left alone; a coarse one is split.
+// The check's error of each interval is its re-simulation's, the largest
+// the report's; a mesh whose re-simulation agrees is left alone, one that
+// disagrees is split.
 TEST(MeshRefinement, SplitsOnlyTheIntervalsThatDisagree) {
   Problem problem = planning_problem(shipped_problem("five_bar_throw"));
   const Trajectory seed = true_motion(problem, (VecX(2) << 5.0, -4.0).finished(), 0.4);
   // The motion's own samples re-simulate to themselves.
   const std::vector<double> fine = uniform_mesh(static_cast<int>(seed.samples.size()) - 1);
-  EXPECT_EQ(detail::refine_mesh(problem, seed, fine).split, 0);
-  // Samples two apart with the first's action held are wrong where the action is not what moved them.
+  const CheckReport agrees = check_trajectory(problem, seed);
+  ASSERT_EQ(agrees.interval_errors.size(), fine.size());
+  EXPECT_EQ(detail::refine_mesh(agrees, fine).split, 0);
+  // Every other interval's action halved: those intervals disagree.
   Trajectory wrong = seed;
   for (std::size_t i = 0; i < wrong.samples.size(); i += 2) wrong.samples[i].u *= 0.5;
-  const detail::MeshRefinement refined = detail::refine_mesh(problem, wrong, fine);
+  const CheckReport disagrees = check_trajectory(problem, wrong);
+  const CheckTolerances& tol = disagrees.tolerances;
+  EXPECT_DOUBLE_EQ(
+      *std::max_element(disagrees.interval_errors.begin(), disagrees.interval_errors.end()),
+      std::max(disagrees.max_resimulation_q / tol.resimulation_q, disagrees.max_resimulation_v / tol.resimulation_v));
+  const detail::MeshRefinement refined = detail::refine_mesh(disagrees, fine);
   EXPECT_GT(refined.split, 0);
   EXPECT_GT(refined.mesh.size(), fine.size());
   double sum = 0.0;
   for (double w : refined.mesh) sum += w;
   EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_THROW(detail::refine_mesh(disagrees, uniform_mesh(3)), std::invalid_argument);
 }
 
 class Optimize : public ::testing::Test {

@@ -61,6 +61,11 @@ struct CheckReport {
   double max_b_error = 0.0;
   double max_resimulation_q = 0.0, max_resimulation_v = 0.0;
   int worst_interval = -1;
+  /// Per interval i (samples i to i + 1): how far its re-simulation ends from
+  /// sample i + 1, relative to the tolerances, max(|dq| / resimulation_q,
+  /// |dv| / resimulation_v); 0 for the junction's, +infinity where the
+  /// re-simulation failed or time runs backwards.
+  std::vector<double> interval_errors;
   bool checks_collisions = false;  ///< the problem has pairs to check
   double clearance = 0.0;          ///< the problem's
   double min_clearance_samples = std::numeric_limits<double>::infinity();
