@@ -22,6 +22,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace kinoatlas {
@@ -103,6 +104,23 @@ TEST(GoughStewart, HomeIsAssembledAtTheReferenceLegLengths) {
   const SpatialPathKinematics walk = g.platform_pose(g.home, nullptr);
   EXPECT_LT((walk.point - kHome.p).norm(), 1e-12);
   EXPECT_LT((walk.rotation - Mat3::Identity()).norm(), 1e-12);
+}
+
+// The tilt's states are given as the platform's pose and twist
+// (end_effector with orientation): solved for the joints, they are the
+// states the closed-form legs give through forward kinematics.
+TEST(GoughStewart, TiltStatesFromThePlatformsPoseAreTheLegs) {
+  const Problem problem = testing::shipped_problem("gough_stewart_tilt");
+  for (const auto& [pose, q, v] :
+       {std::tuple{kHome, problem.start_q, problem.start_v}, std::tuple{kGoal, problem.goal_q, problem.goal_v}}) {
+    VecX expected_q, expected_v;
+    platform().state(pose, expected_q, expected_v);
+    EXPECT_LT((q - expected_q).norm(), 1e-12);
+    EXPECT_LT((v - expected_v).norm(), 1e-11);
+    const SpatialPathKinematics walk = platform().platform_pose(q, &v);
+    EXPECT_LT((walk.rotation - pose.rotation()).norm(), 1e-12);
+    EXPECT_LT((walk.angular_rate - pose.omega).norm(), 1e-11);
+  }
 }
 
 TEST(GoughStewart, EnergiesAtStartAndGoal) {

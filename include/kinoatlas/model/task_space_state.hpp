@@ -1,12 +1,14 @@
 #pragma once
 /// @file
-/// States given in task space: where the end effector is and how fast it
-/// moves. The joint state that puts it there solves the loop closure and
-/// the end effector's position together, F(q) = (Phi(q), x_ee(q) - x) = 0, by
-/// Newton from a guess; the rates solve (Phi_q; J_ee) v = (0, xdot).
+/// States given in task space: where the end effector is, how it is turned
+/// and how fast it moves. The joint state that puts it there solves the loop
+/// closure and the end effector's pose together, F(q) = (Phi(q), x_ee(q) - x,
+/// e(q)) = 0, by Newton from a guess (e: the orientation error, when an
+/// orientation is given); the rates solve (Phi_q; J_ee) v = (0, xdot, w).
 
 #include <kinoatlas/model/model.hpp>
 
+#include <optional>
 #include <string>
 
 namespace kinoatlas {
@@ -16,12 +18,27 @@ struct TaskSpaceSettings {
   int max_iterations = 50;
 };
 
+/// Where the end effector is to be and how it is to move.
+struct EndEffectorTarget {
+  VecX position;  ///< 2 numbers in a planar model, 3 in a spatial one
+  VecX velocity;  ///< as many; empty: at rest
+  /// The end effector link's orientation: its rotation in the world frame
+  /// (spatial), or its angle in rad (planar: a rotation about z). Empty:
+  /// only the position is given.
+  std::optional<Mat3> orientation;
+  VecX angular_velocity;  ///< world frame, rad/s: 3 numbers (spatial) or 1 (planar); empty: 0
+};
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll), angles in rad.
+Mat3 roll_pitch_yaw_rotation(double roll, double pitch, double yaw);
+
 enum class TaskSpaceStatus {
   solved,
-  no_end_effector,  ///< the model names none
-  out_of_reach,     ///< Newton did not bring F to the tolerance
-  underdetermined,  ///< the position leaves some coordinates free (3-RRR: its angle)
-  outside_limits,   ///< solved, but a coordinate is beyond its position limits
+  no_end_effector,       ///< the model names none
+  out_of_reach,          ///< Newton did not bring F to the tolerance
+  underdetermined,       ///< the pose leaves some coordinates free (3-RRR's position: its angle)
+  outside_limits,        ///< solved, but a coordinate is beyond its position limits
+  velocity_unreachable,  ///< the joints cannot give the end effector this velocity
 };
 
 struct TaskSpaceState {
@@ -34,10 +51,14 @@ struct TaskSpaceState {
   std::string message;       ///< what went wrong, for an error line
 };
 
-/// Solves for the joint state from a position and velocity of the model's
-/// end effector (2 numbers each in a planar model, 3 in a spatial one),
-/// starting Newton at `guess` (nq). For a spatial model all six closure rows
-/// of every loop take part; a least-squares Newton step copes with dependent ones.
+/// Solves for the joint state that puts the model's end effector at
+/// `target`, starting Newton at `guess` (nq). For a spatial model all six
+/// closure rows of every loop take part; a least-squares Newton step copes
+/// with dependent ones.
+TaskSpaceState solve_task_space_state(const Model& model, const EndEffectorTarget& target, const VecX& guess,
+                                      const TaskSpaceSettings& settings = {});
+
+/// The position and velocity alone.
 TaskSpaceState solve_task_space_state(const Model& model, const VecX& position, const VecX& velocity, const VecX& guess,
                                       const TaskSpaceSettings& settings = {});
 

@@ -1,4 +1,6 @@
 #include <kinoatlas/core/error.hpp>
+#include <kinoatlas/manifold/manifold.hpp>
+#include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/model_io.hpp>
 #include <kinoatlas/model/task_space_state.hpp>
@@ -10,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 namespace kinoatlas {
@@ -73,6 +77,9 @@ class ProblemReader {
   void read_state(const std::string& key, VecX& q, VecX& v, bool project);
   void choose_closure_rows(const VecX& q, int line);
   void read_task_space_state(const YAML::Node& node, const std::string& key, VecX& q, VecX& v);
+  Mat3 read_orientation(const YAML::Node& node, const std::string& field);
+  VecX angles(const YAML::Node& node, const std::string& field);
+  void require_reachable_mode(const YAML::Node& node, const std::string& key, const VecX& q);
 
   YAML::Node root_;
   detail::YamlFields in_;
@@ -229,24 +236,69 @@ void ProblemReader::choose_closure_rows(const VecX& q, int line) {
                                  p_.model.name, rank.kept, rank.rows, p_.model.dof(), p_.model.na()));
 }
 
-// A state given by its end effector's position and velocity; `q`, when
-// given, is Newton's starting guess (else q = 0).
+// A state given by its end effector's pose and velocity (docs/PROBLEM_FORMAT.md,
+// "States in task space"); `q`, when given, is Newton's starting guess
+// (else q = 0, moved into every coordinate's position limits).
 void ProblemReader::read_task_space_state(const YAML::Node& node, const std::string& key, VecX& q, VecX& v) {
   const std::string field = key + ".end_effector";
   const YAML::Node ee = node["end_effector"];
   in_.require_map(ee, field);
-  in_.allow_only(ee, {"position", "velocity"}, field);
+  in_.allow_only(ee, {"position", "velocity", "orientation", "angular_velocity"}, field);
   if (node["v"])
     in_.fail(node["v"], key + ".v", "give the velocity as end_effector.velocity, or v without end_effector");
-  const int nq = p_.model.nq(), dims = p_.model.spatial ? 3 : 2;
+  const Model& model = p_.model;
+  const int dims = model.spatial ? 3 : 2;
   const YAML::Node position_node = in_.require(ee, "position", field);
-  const VecX position = in_.vector(position_node, field + ".position", dims);
-  const VecX velocity = ee["velocity"] ? in_.vector(ee["velocity"], field + ".velocity", dims) : VecX::Zero(dims);
-  const VecX guess = node["q"] ? in_.vector(node["q"], key + ".q", nq) : VecX::Zero(nq);
-  const TaskSpaceState state = solve_task_space_state(p_.model, position, velocity, guess);
+  EndEffectorTarget target;
+  target.position = in_.vector(position_node, field + ".position", dims);
+  target.velocity = ee["velocity"] ? in_.vector(ee["velocity"], field + ".velocity", dims) : VecX::Zero(dims);
+  if (ee["orientation"]) target.orientation = read_orientation(ee["orientation"], field + ".orientation");
+  if (ee["angular_velocity"]) {
+    if (!target.orientation)
+      in_.fail(ee["angular_velocity"], field + ".angular_velocity", "give the orientation with the angular velocity");
+    target.angular_velocity = angles(ee["angular_velocity"], field + ".angular_velocity");
+  }
+  VecX guess = node["q"] ? in_.vector(node["q"], key + ".q", model.nq()) : VecX::Zero(model.nq());
+  if (!node["q"])
+    for (int i = 0; i < model.nq(); ++i)
+      guess[i] = std::clamp(0.0, model.joints[i].lower.value_or(-INFINITY), model.joints[i].upper.value_or(INFINITY));
+  const TaskSpaceState state = solve_task_space_state(model, target, guess);
   if (state.status != TaskSpaceStatus::solved) in_.fail(position_node, field + ".position", state.message);
   q = state.q;
   v = state.v;
+}
+
+// Roll, pitch and yaw in degrees, R = Rz(yaw) Ry(pitch) Rx(roll) (spatial),
+// or one angle in degrees (planar).
+Mat3 ProblemReader::read_orientation(const YAML::Node& node, const std::string& field) {
+  const VecX degrees = angles(node, field);
+  if (!(degrees.array().abs() <= 360.0).all()) in_.fail(node, field, "angles must be within +-360 degrees");
+  const VecX r = degrees * (M_PI / 180.0);
+  return p_.model.spatial ? roll_pitch_yaw_rotation(r[0], r[1], r[2]) : roll_pitch_yaw_rotation(0.0, 0.0, r[0]);
+}
+
+// Three numbers in space; one in the plane, alone or in a list.
+VecX ProblemReader::angles(const YAML::Node& node, const std::string& field) {
+  if (!p_.model.spatial && !node.IsSequence()) return VecX::Constant(1, in_.number(node, field));
+  return in_.vector(node, field, p_.model.spatial ? 3 : 1);
+}
+
+// A pose solved inside the singularity margin, or on the other side of the
+// forward singularity from the start (another assembly mode: no motion on
+// the manifold joins them), is refused naming the pose.
+void ProblemReader::require_reachable_mode(const YAML::Node& node, const std::string& key, const VecX& q) {
+  const std::string field = key + ".end_effector";
+  const int line = node["end_effector"].Mark().line + 1;
+  require_outside_margin(p_.model, q, p_.avoidance, {p_.source, line, field, field});
+  if (key == "start" || !p_.avoidance.enabled) return;
+  DynamicsData data(p_.model);
+  const double here = singularity_function(p_.model, q, data), start = singularity_function(p_.model, p_.start_q, data);
+  if ((here > 0) != (start > 0))
+    throw InputError(p_.source, line, field,
+                     fmt::format("across the forward singularity from the start (det(Phi_r) = {:+.4g} here, {:+.4g} "
+                                 "at the start): no singularity-free motion joins them; give {}.q as Newton's "
+                                 "guess on the start's side",
+                                 here, start, key));
 }
 
 // Reads a state and moves it onto the manifold (accept_state: silently
@@ -266,6 +318,7 @@ void ProblemReader::read_state(const std::string& key, VecX& q, VecX& v, bool pr
   }
   if (key == "start" && p_.model.spatial) choose_closure_rows(q, line);
   accept_state(p_.model, q, v, {p_.source, line, key + ".q", key + ".v"}, project);
+  if (node["end_effector"]) require_reachable_mode(node, key, q);
 }
 
 }  // namespace
