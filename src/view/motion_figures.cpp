@@ -46,6 +46,7 @@ SpatialMotion spatial_motion(const Problem& problem, const Trajectory& trajector
     walk_spatial_path(model, model.link_paths[model.end_effector->link], model.end_effector->point, problem.goal_q,
                       &problem.goal_v, walk);
     m.goal_velocity = walk.point_rate;
+    m.goal_orientation = Eigen::Quaterniond(walk.rotation);
   }
   return m;
 }

@@ -25,6 +25,10 @@ json flat(const std::vector<Vec3>& points) {
 
 json vec(const Vec3& v) { return {rounded(v.x()), rounded(v.y()), rounded(v.z())}; }
 
+json quaternion(const Eigen::Quaterniond& r) {
+  return {rounded(r.x()), rounded(r.y()), rounded(r.z()), rounded(r.w())};
+}
+
 // A shape in its owner's frame: `owner` a moving link, or -1 for the world
 // (an obstacle, or the base's), drawn in `colour`.
 json shape_json(const Shape& s, int owner, const std::string& colour) {
@@ -49,22 +53,24 @@ json page_data(const Problem& problem, const MotionFigures& motion, const detail
     if (l > 0 && !model.links[l].shapes.empty()) shaped.push_back(l);
   }
   for (const Obstacle& o : motion.obstacles) shapes.push_back(shape_json(o.shape, -1, kObstacleColour));
-  // Per sample: the sketch's points, and (x, y, z, qx, qy, qz, qw) of each shaped link.
-  json points = json::array(), frames = json::array();
+  // Per sample: the sketch's points, (x, y, z, qx, qy, qz, qw) of each
+  // shaped link, and the end effector link's orientation (its frame drawn
+  // at the end effector).
+  json points = json::array(), frames = json::array(), orientations = json::array();
   for (std::size_t k = 0; k < m.poses.size(); ++k) {
     points.push_back(flat(m.poses[k]));
     json f = json::array();
     for (const json& l : shaped) {
       const SpatialMotion::Frame& frame = m.link_frames[k][l.get<std::size_t>()];
       for (int i = 0; i < 3; ++i) f.push_back(rounded(frame.position[i]));
-      for (double c : {frame.rotation.x(), frame.rotation.y(), frame.rotation.z(), frame.rotation.w()})
-        f.push_back(rounded(c));
+      for (const json& c : quaternion(frame.rotation)) f.push_back(c);
     }
     frames.push_back(std::move(f));
+    if (model.end_effector) orientations.push_back(quaternion(m.link_frames[k][model.end_effector->link].rotation));
   }
   json kinds = json::array();
   for (const TimePlot& plot : motion.plots) kinds.push_back(plot.kind);
-  return {{"frames", {{"t", motion.t}, {"points", points}, {"links", frames}}},
+  return {{"frames", {{"t", motion.t}, {"points", points}, {"links", frames}, {"end_effector", orientations}}},
           {"sketch",
            {{"links", motion.sketch.links},
             {"joints", motion.sketch.joints},
@@ -75,6 +81,7 @@ json page_data(const Problem& problem, const MotionFigures& motion, const detail
           {"start", flat(m.start_pose)},
           {"goal", flat(m.goal_pose)},
           {"goal_arrow", vec(detail::kArrowSeconds * m.goal_velocity)},
+          {"goal_orientation", quaternion(m.goal_orientation)},
           {"gravity", vec(model.gravity)},
           {"plots", kinds},
           {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(layout.t1)}}}};
@@ -92,8 +99,8 @@ std::string render_spatial_page_html(const Problem& problem, const Trajectory& t
   detail::replace_all(page, "<!--KINOATLAS:PLOTS-->", plots);
   detail::fill_page(page, problem,
                     fmt::format("model {} in 3-D (drag to orbit, wheel to zoom); start green, goal orange "
-                                "(arrow: end-effector velocity over {:g} s), end-effector trace blue, "
-                                "obstacles grey",
+                                "(arrow: end-effector velocity over {:g} s), end-effector trace blue and its frame "
+                                "(x red, y green, z blue), obstacles grey",
                                 problem.model.name, detail::kArrowSeconds),
                     detail::stats_table(problem, trajectory, stats, motion, check),
                     page_data(problem, motion, layout).dump());

@@ -46,6 +46,8 @@ struct SpatialMotion {
   std::vector<std::vector<Frame>> link_frames;  ///< per sample, per link
   std::vector<Vec3> start_pose, goal_pose;
   Vec3 goal_velocity = Vec3::Zero();  ///< of the end effector
+  /// The end effector link's orientation at the goal (identity without one).
+  Eigen::Quaterniond goal_orientation = Eigen::Quaterniond::Identity();
 };
 
 /// What a motion looks like, sample by sample.

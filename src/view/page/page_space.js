@@ -147,6 +147,32 @@
                                       4 * stick, 2.5 * stick));
     }
   }
+  // The end effector link's frame (x red, y green, z blue): moving with the
+  // motion, and in thin lines where the goal wants it.
+  // Drawn over the link's own shapes (a platform's plate would hide it).
+  const axesLength = 0.3 * radius;
+  function frameAxes(thin) {
+    const group = new THREE.Group();
+    [0xd62728, 0x2ca02c, 0x1f77b4].forEach((colour, i) => {
+      const axis = new THREE.Vector3().setComponent(i, 1);
+      const arrow = thin ? new THREE.Line(new THREE.BufferGeometry().setFromPoints(
+        [new THREE.Vector3(), axis.multiplyScalar(axesLength)]), new THREE.LineBasicMaterial({ color: colour }))
+        : new THREE.ArrowHelper(axis, new THREE.Vector3(), axesLength, colour, 4 * stick, 2.5 * stick);
+      arrow.traverse((part) => {
+        if (part.material) Object.assign(part.material, { depthTest: false, transparent: true });
+        part.renderOrder = 1;  // after the link's (transparent) shapes
+      });
+      group.add(arrow);
+    });
+    scene.add(group);
+    return group;
+  }
+  const eeFrame = ee >= 0 && frames.end_effector.length > 0 ? frameAxes(false) : null;
+  if (eeFrame) {
+    const goalFrame = frameAxes(true);
+    goalFrame.position.copy(v3(data.goal, ee));
+    goalFrame.quaternion.fromArray(data.goal_orientation);
+  }
 
   const up = new THREE.Vector3(0, 1, 0);
   let shown = -1;  // the frame on the canvas: software WebGL is slow, draw each once
@@ -165,6 +191,10 @@
       s.mesh.scale.set(stick, length, stick);
     }
     for (const m of marks) m.mesh.position.copy(v3(pose, m.point));
+    if (eeFrame) {
+      eeFrame.position.copy(v3(pose, ee));
+      eeFrame.quaternion.fromArray(frames.end_effector[k]);
+    }
     const f = frames.links[k];
     data.sketch.shaped.forEach((link, i) => {
       const group = linkGroups.get(link);
