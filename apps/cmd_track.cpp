@@ -46,11 +46,13 @@ int run_track(const TrackOptions& o, bool feedback) {
   const TrackingReport& r = result.report;
   std::cout << fmt::format(
       "kinoatlas {} on {} ({} steps, mass error {:+.0f}%): max error {:.3g} rad (rms {:.3g}, final "
-      "{:.3g}), all joints {:.3g} rad, rates {:.3g} rad/s; max |u|/limit {:.2f}, saturated {:.1f}% of "
+      "{:.3g}), all joints {:.3g} rad, rates {:.3g} rad/s{}; max |u|/limit {:.2f}, saturated {:.1f}% of "
       "steps; min |det(Phi_r)| {:.4f}; loop residual <= {:.2g} m; written to {}\n",
       feedback ? "track" : "replay", robot->name(), r.steps, 100 * o.mass_error, r.max_error, r.rms_error,
-      r.final_error, r.max_full_error, r.max_velocity_error, r.max_effort_ratio,
-      r.steps > 0 ? 100.0 * r.saturated_steps / r.steps : 0.0, r.min_abs_det, r.max_loop_residual, o.out);
+      r.final_error, r.max_full_error, r.max_velocity_error,
+      problem.model.end_effector ? fmt::format(", end effector {:.3g} m", r.max_end_effector_error) : "",
+      r.max_effort_ratio, r.steps > 0 ? 100.0 * r.saturated_steps / r.steps : 0.0, r.min_abs_det, r.max_loop_residual,
+      o.out);
   if (!r.message.empty()) {
     std::cerr << "kinoatlas " << (feedback ? "track" : "replay") << ": " << r.message << '\n';
     return kExitFailed;

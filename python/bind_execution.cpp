@@ -70,6 +70,7 @@ void bind_results(py::module_& m) {
       .def_readonly("rms_error", &TrackingReport::rms_error)
       .def_readonly("final_error", &TrackingReport::final_error)
       .def_readonly("max_full_error", &TrackingReport::max_full_error)
+      .def_readonly("max_end_effector_error", &TrackingReport::max_end_effector_error)
       .def_readonly("max_velocity_error", &TrackingReport::max_velocity_error)
       .def_readonly("max_effort_ratio", &TrackingReport::max_effort_ratio)
       .def_readonly("max_loop_residual", &TrackingReport::max_loop_residual)

@@ -3,6 +3,8 @@
 #include <kinoatlas/execution/state_estimator.hpp>
 #include <kinoatlas/execution/tracking.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
+#include <kinoatlas/model/kinematics.hpp>
+#include <kinoatlas/model/spatial_kinematics.hpp>
 
 #include <fmt/format.h>
 
@@ -31,6 +33,27 @@ void perturbed_start(const Model& model, const Sample& first, double error, VecX
   v = start.v();
 }
 
+// Where the model's end effector is, planar (z = 0) or spatial: the
+// tracking error in task space.
+class EndEffectorPoint {
+ public:
+  explicit EndEffectorPoint(const Model& model) : model_(model), planar_(model), spatial_(model) {}
+  Vec3 at(const VecX& q) {
+    const EndEffector& ee = *model_.end_effector;
+    if (model_.spatial) {
+      walk_spatial_path(model_, model_.link_paths[ee.link], ee.point, q, nullptr, spatial_);
+      return spatial_.point;
+    }
+    walk_path(model_, model_.link_paths[ee.link], ee.point, q, nullptr, planar_);
+    return Vec3(planar_.point.x(), planar_.point.y(), 0.0);
+  }
+
+ private:
+  const Model& model_;
+  PathKinematics planar_;
+  SpatialPathKinematics spatial_;
+};
+
 // One execution of a plan: the robot, the controller, the reference and
 // the report, stepped one control period at a time.
 class TrackingRun {
@@ -45,6 +68,7 @@ class TrackingRun {
         reference_(model),
         estimator_(model),
         dynamics_(model),
+        end_effector_(model),
         rng_(settings.seed),
         limit_(effort_limits(model)),
         qa_(model.na()),
@@ -85,6 +109,7 @@ class TrackingRun {
   ProjectedRk4 reference_;
   ActuatorStateEstimator estimator_;
   DynamicsData dynamics_;
+  EndEffectorPoint end_effector_;
   Rng rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
   VecX limit_, qa_, va_, u_, q_, v_, q_ref_, v_ref_;  // (q_, v_): the robot's state, read after every step
@@ -128,6 +153,9 @@ void TrackingRun::measure() {
   }
   report_.max_error = std::max(report_.max_error, error);
   report_.max_full_error = std::max(report_.max_full_error, full);
+  if (model_.end_effector)
+    report_.max_end_effector_error =
+        std::max(report_.max_end_effector_error, (end_effector_.at(q_) - end_effector_.at(q_ref_)).norm());
   report_.final_error = error;
   sum_sq_ += error * error;
   report_.max_loop_residual = std::max(report_.max_loop_residual, robot_.loop_residual());

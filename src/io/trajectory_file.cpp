@@ -71,6 +71,7 @@ json tracking_report_json(const TrackingReport& r) {
           {"rms_error", r.rms_error},
           {"final_error", r.final_error},
           {"max_full_error", r.max_full_error},
+          {"max_end_effector_error", r.max_end_effector_error},
           {"max_velocity_error", r.max_velocity_error},
           {"max_effort_ratio", r.max_effort_ratio},
           {"max_loop_residual", r.max_loop_residual},

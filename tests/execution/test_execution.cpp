@@ -100,6 +100,27 @@ TEST(Tracking, TenPercentMassErrorStaysBoundedWhereOpenLoopDrifts) {
   EXPECT_GT(open.report.max_error, 10 * closed.report.max_error);
 }
 
+// The pendulum's tip (1 m from the pivot) replayed from an angle off by
+// 0.05 rad: the tip's distance from its reference is the chord of the
+// angle's error, 2 sin(e / 2), at every step, so at the largest error too.
+TEST(Tracking, EndEffectorErrorIsTheChordOfThePendulumsAngleError) {
+  const Model model = testing::shipped_model("pendulum");
+  SimulationRequest request;
+  request.q0 = VecX::Constant(1, 1.0);
+  request.v0 = VecX::Zero(1);
+  request.u = VecX::Constant(1, 0.5);
+  request.duration = 1.0;
+  const Trajectory swing = simulate(model, request).trajectory;
+  const auto robot = make_simulated_robot("kinoatlas", model);
+  TrackingSettings settings;
+  settings.feedback = false;
+  settings.initial_error = 0.05;
+  const TrackingResult r = track(model, swing, *robot, settings);
+  ASSERT_TRUE(r.completed()) << r.report.message;
+  EXPECT_GT(r.report.max_error, 0.045);  // about the offset, open loop
+  EXPECT_NEAR(r.report.max_end_effector_error, 2.0 * std::sin(r.report.max_error / 2.0), 1e-12);
+}
+
 TEST(Tracking, SensorNoiseIsSeededAndBounded) {
   const LiftPlan& l = lift();
   const auto robot = make_simulated_robot("kinoatlas", l.problem.model);

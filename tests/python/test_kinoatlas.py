@@ -55,6 +55,28 @@ def test_five_bar_reference_derived_checks():
     assert np.linalg.norm(ka.forward_dynamics(m, throw.start_q, zero, u)) < 1e-9
 
 
+def test_gough_stewart_reference_derived_checks():
+    # docs/REFERENCE_TASKS.md, "The Gough-Stewart tilt": the problem's poses
+    # (task space, with orientation) solved for the joints give the
+    # reference's leg lengths, rates, s and energies.
+    tilt = ka.load_problem("problems/gough_stewart_tilt.yaml")
+    m = tilt.model
+    legs = [m.coordinates.index(name) for name in m.actuated]
+    assert m.actuated == ["l0", "l1", "l2", "l3", "l4", "l5"]
+    np.testing.assert_allclose(tilt.start_q[legs], 0.755110839, atol=1e-9)
+    np.testing.assert_allclose(tilt.goal_q[legs], [0.775740599, 0.911643054, 0.884614295, 0.839596223,
+                                                    0.789805692, 0.887291892], atol=1e-9)
+    np.testing.assert_allclose(tilt.goal_v[legs], [0.036935036, 0.333740763, 0.549036077, 0.201288582,
+                                                    0.125902255, 0.123080080], atol=1e-9)
+    assert ka.singularity_function(m, tilt.start_q) == pytest.approx(-1.561147, abs=1e-6)
+    assert ka.singularity_function(m, tilt.goal_q) == pytest.approx(-0.925700, abs=1e-6)
+    assert ka.kinetic_energy(m, tilt.goal_q, tilt.goal_v) == pytest.approx(1.000932, abs=1e-6)
+    assert ka.potential_energy(m, tilt.goal_q) == pytest.approx(110.275508, abs=1e-6)
+    # The holding forces keep the start at rest.
+    zero = np.zeros(m.nq)
+    np.testing.assert_allclose(ka.inverse_dynamics(m, tilt.start_q, zero, zero), 23.314633, atol=1e-6)
+
+
 def test_four_bar_reference_derived_checks(lift):
     # docs/REFERENCE_TASKS.md, "The four-bar lift", "Derived checks"
     m, zero = lift.model, np.zeros(4)

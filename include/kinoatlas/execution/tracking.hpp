@@ -37,12 +37,13 @@ struct TrackingReport {
   double max_error = 0.0;   ///< max |a - a_ref| over actuated joints, rad (or m)
   double rms_error = 0.0;   ///< of the same
   double final_error = 0.0;
-  double max_full_error = 0.0;      ///< max over all joints, wrapped
-  double max_velocity_error = 0.0;  ///< max |v - v_ref| over all joints
-  double max_effort_ratio = 0.0;    ///< max |u_i| / limit_i commanded
-  double max_loop_residual = 0.0;   ///< m, of the simulated robot
-  double min_abs_det = 0.0;         ///< of the simulated robot's det(Phi_r)
-  bool estimator_failed = false;    ///< forward kinematics failed (near a singularity)
+  double max_full_error = 0.0;          ///< max over all joints, wrapped
+  double max_end_effector_error = 0.0;  ///< m, max distance of the end effector from its reference (0: none)
+  double max_velocity_error = 0.0;      ///< max |v - v_ref| over all joints
+  double max_effort_ratio = 0.0;        ///< max |u_i| / limit_i commanded
+  double max_loop_residual = 0.0;       ///< m, of the simulated robot
+  double min_abs_det = 0.0;             ///< of the simulated robot's det(Phi_r)
+  bool estimator_failed = false;        ///< forward kinematics failed (near a singularity)
   bool engine_failed = false;
   bool contact = false;  ///< a checked pair touched (the robot hit something)
   std::string message;
