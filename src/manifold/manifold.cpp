@@ -94,19 +94,12 @@ void StateManifold::vector_field(const VecX& x, const VecX& u, ManifoldData& dat
   data.v = x.segment(nq, nq);
   data.dx.head(nq) = data.v;
   // One closure evaluation serves the dynamics and db/dt: with d/dt(Phi_q)
-  // on planar models (and the dynamics' Phi_r^-1), with Phi_qq on spatial ones.
-  const ClosureOrder order = !has_b()          ? ClosureOrder::velocity
-                             : model_->spatial ? ClosureOrder::hessian
-                                               : ClosureOrder::jacobian_rate;
+  // (and the dynamics' Phi_r^-1) when b is a coordinate.
+  const ClosureOrder order = has_b() ? ClosureOrder::jacobian_rate : ClosureOrder::velocity;
   compute_mass_and_bias(*model_, data.q, data.v, data.dynamics, order);
   data.dx.segment(nq, nq) = solve_forward_dynamics(*model_, u, data.dynamics);
-  if (order == ClosureOrder::jacobian_rate) {
-    // Eq. (6) by Jacobi's formula: db/dt = -b d/dt log|det(Phi_r)|.
-    data.dx[2 * nq] = -b(x) * singularity_log_rate(*model_, data.dynamics);
-  } else if (has_b()) {
-    const double det = singularity_gradient_from_closure(*model_, data.dynamics);
-    data.dx[2 * nq] = -(b(x) / det) * data.dynamics.det_gradient.dot(data.v);  // Eq. (6)
-  }
+  // Eq. (6) by Jacobi's formula: db/dt = -b d/dt log|det(Phi_r)|.
+  if (has_b()) data.dx[2 * nq] = -b(x) * singularity_log_rate(*model_, data.dynamics);
 }
 
 void require_outside_margin(const Model& model, const VecX& q, const SingularityAvoidance& avoidance,

@@ -18,6 +18,8 @@ ClosureData::ClosureData(const Model& model)
       loop_phi(Vec6::Zero()),
       loop_rate(Vec6::Zero()),
       loop_jacobian(Mat6X::Zero(6, model.spatial ? model.nq() : 0)),
+      loop_jacobian_rate(Mat6X::Zero(6, model.spatial ? model.nq() : 0)),
+      walk_jacobian_rate(Mat6X::Zero(6, model.spatial ? model.nq() : 0)),
       loop_hessian(Mat6X::Zero(6, model.spatial ? model.nq() * model.nq() : 0)),
       jacobian_derivative(Mat6X::Zero(6, model.spatial ? model.nq() * model.nq() : 0)),
       gram(MatX::Zero(model.ne(), model.ne())),
@@ -59,8 +61,17 @@ void spatial_loop_rows(const Model& model, const Path& loop, const VecX& q, cons
   data.loop_jacobian.bottomRows<3>().noalias() = turn * walk.jacobian.bottomRows<3>();
   if (v) {
     const Mat3 rotation_rate = cross_matrix(walk.angular_rate) * rotation;
+    const Mat3 turn_rate = skew_part_rate(rotation_rate);
     data.loop_rate << walk.jacobian_rate_times_v.head<3>(),
-        skew_part_rate(rotation_rate) * walk.angular_rate + turn * walk.jacobian_rate_times_v.tail<3>();
+        turn_rate * walk.angular_rate + turn * walk.jacobian_rate_times_v.tail<3>();
+    if (order == ClosureOrder::jacobian_rate) {
+      // d/dt (J_p; turn J_w): the Jacobian's rate without its derivative in
+      // every direction (nq times less work than the Hessian).
+      spatial_jacobian_rate(model, loop, walk, data.walk_jacobian_rate);
+      data.loop_jacobian_rate.topRows<3>() = data.walk_jacobian_rate.topRows<3>();
+      data.loop_jacobian_rate.bottomRows<3>().noalias() = turn_rate * walk.jacobian.bottomRows<3>();
+      data.loop_jacobian_rate.bottomRows<3>().noalias() += turn * data.walk_jacobian_rate.bottomRows<3>();
+    }
   }
   if (order != ClosureOrder::hessian) return;
   const int nq = model.nq();
@@ -90,6 +101,8 @@ void compute_spatial_closure(const Model& model, const VecX& q, const VecX* v, C
       if (order == ClosureOrder::residual) continue;
       data.phi_q.row(row) = data.loop_jacobian.row(local);
       if (want_rates) data.phi_q_rate_v[row] = data.loop_rate[local];
+      if (want_rates && order == ClosureOrder::jacobian_rate)
+        data.phi_q_rate.row(row) = data.loop_jacobian_rate.row(local);
       if (order == ClosureOrder::hessian) data.phi_qq.row(row) = data.loop_hessian.row(local);
     }
   }

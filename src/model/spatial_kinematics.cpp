@@ -16,6 +16,26 @@ SpatialPathKinematics::SpatialPathKinematics(const Model& model) : jacobian(Mat6
   leaving_angular_rate.resize(n);
 }
 
+namespace {
+
+// d/dt of column j of the walk's Jacobian: (a_j x (x - o_j), a_j) of a
+// revolute joint, (a_j, 0) of a prismatic one. The axis turns with the link
+// it is fixed in, the one the walk leaves.
+Vec6 jacobian_rate_column(const Model& model, const PathStep& step, std::size_t i, const SpatialPathKinematics& walk) {
+  const Vec3& axis = walk.joint_axis[i];
+  const Vec3 axis_rate = walk.leaving_angular_rate[i].cross(axis);
+  Vec6 column;
+  if (model.joints[step.joint].type == JointType::revolute) {
+    const Vec3 lever = walk.point - walk.joint_point[i], lever_rate = walk.point_rate - walk.joint_point_rate[i];
+    column << axis_rate.cross(lever) + axis.cross(lever_rate), axis_rate;
+  } else {
+    column << axis_rate, Vec3::Zero();
+  }
+  return column;
+}
+
+}  // namespace
+
 void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_point, const VecX& q, const VecX* v,
                        SpatialPathKinematics& out) {
   Vec3 origin = Vec3::Zero(), origin_rate = Vec3::Zero(), omega = Vec3::Zero();
@@ -61,21 +81,19 @@ void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_p
   for (std::size_t i = 0; i < path.size(); ++i) {
     const int j = path[i].joint;
     const Vec3& axis = out.joint_axis[i];
-    // The axis turns with the link it is fixed in, the one the walk leaves.
-    const Vec3 axis_rate = out.leaving_angular_rate[i].cross(axis);
-    if (model.joints[j].type == JointType::revolute) {
-      const Vec3 lever = out.point - out.joint_point[i];
-      out.jacobian.col(j) << axis.cross(lever), axis;
-      if (v) {
-        const Vec3 lever_rate = out.point_rate - out.joint_point_rate[i];
-        out.jacobian_rate_times_v.head<3>() += (*v)[j] * (axis_rate.cross(lever) + axis.cross(lever_rate));
-        out.jacobian_rate_times_v.tail<3>() += (*v)[j] * axis_rate;
-      }
-    } else {
+    if (model.joints[j].type == JointType::revolute)
+      out.jacobian.col(j) << axis.cross(out.point - out.joint_point[i]), axis;
+    else
       out.jacobian.col(j) << axis, Vec3::Zero();
-      if (v) out.jacobian_rate_times_v.head<3>() += (*v)[j] * axis_rate;
-    }
+    if (v) out.jacobian_rate_times_v += (*v)[j] * jacobian_rate_column(model, path[i], i, out);
   }
+}
+
+void spatial_jacobian_rate(const Model& model, const Path& path, const SpatialPathKinematics& walk,
+                           Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> jacobian_rate) {
+  jacobian_rate.setZero();
+  for (std::size_t i = 0; i < path.size(); ++i)
+    jacobian_rate.col(path[i].joint) = jacobian_rate_column(model, path[i], i, walk);
 }
 
 void spatial_jacobian_derivative(const Model& model, const Path& path, const SpatialPathKinematics& walk,

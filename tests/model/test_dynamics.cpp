@@ -241,7 +241,7 @@ VecX five_bar_with_aligned_distal_links(double q1) {
 // log|det| along v; with the inverse the partitioned solve left and without.
 TEST_P(ShippedModel, LogRateOfTheSingularityFunctionIsJacobisFormula) {
   const Model model = shipped_model(GetParam());
-  if (model.spatial || model.ne() == 0) GTEST_SKIP() << "planar loops only";
+  if (model.ne() == 0) GTEST_SKIP() << "no loops";
   DynamicsData data(model), reference(model);
   const double eps = 1e-6;
   at_random_states(model, 27, 10, [&](const VecX& q, const VecX& v, const VecX& u, int trial) {
@@ -259,6 +259,14 @@ TEST_P(ShippedModel, LogRateOfTheSingularityFunctionIsJacobisFormula) {
       EXPECT_NEAR(data.phi_r_det, det, 1e-12 * std::abs(det)) << "trial " << trial;
       EXPECT_NEAR(rate, expected, 1e-10 * (1 + std::abs(expected))) << "trial " << trial << ", solved " << solved;
     }
+    // d/dt(Phi_q) is the Hessian contracted with v: sum_k Phi_qq(:, j, k) v_k.
+    const int nq = model.nq();
+    compute_closure(model, q, &v, ClosureOrder::hessian, reference.closure);
+    MatX contracted = MatX::Zero(model.ne(), nq);
+    for (int j = 0; j < nq; ++j)
+      for (int k = 0; k < nq; ++k) contracted.col(j) += v[k] * reference.closure.phi_qq.col(j * nq + k);
+    const double size = 1.0 + contracted.cwiseAbs().maxCoeff();
+    EXPECT_LT((data.closure.phi_q_rate - contracted).cwiseAbs().maxCoeff(), 1e-12 * size) << "trial " << trial;
   });
 }
 

@@ -231,6 +231,10 @@ TEST(GoughStewart, SingularityGradientIsTheFiniteDifferenceOfS) {
     const double fd = (singularity_function(g.model, qa, data) - singularity_function(g.model, qb, data)) / (2 * h);
     EXPECT_NEAR(rate, fd, 1e-6 * (1 + std::abs(fd)));
     EXPECT_NEAR(s, reference_s(x), 1e-9);
+    // The integrator's db/dt takes d/dt log|s| from d/dt(Phi_q) (Jacobi's
+    // formula, less the factor's rate): the same rate.
+    compute_mass_and_bias(g.model, q, v, data, ClosureOrder::jacobian_rate);
+    EXPECT_NEAR(singularity_log_rate(g.model, data), rate / s, 1e-9 * (1 + std::abs(rate / s)));
   }
 }
 

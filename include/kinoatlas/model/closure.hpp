@@ -29,14 +29,14 @@ struct ClosureData {
   MatX phi_q;         ///< dPhi/dq, ne x nq
   VecX phi_q_rate_v;  ///< d/dt(Phi_q) v, ne (the acceleration's velocity term)
   MatX phi_qq;        ///< d^2 Phi / dq_j dq_k in column j*nq + k, ne x nq^2
-  MatX phi_q_rate;    ///< d/dt(Phi_q), ne x nq (planar, ClosureOrder::jacobian_rate)
+  MatX phi_q_rate;    ///< d/dt(Phi_q), ne x nq (ClosureOrder::jacobian_rate)
   PathKinematics walk;
 
   /// Spatial models only (empty otherwise): one loop's six rows before the
   /// dependent ones are dropped, and the walk's Jacobian derivative.
   SpatialPathKinematics spatial_walk;
   Vec6 loop_phi, loop_rate;
-  Mat6X loop_jacobian, loop_hessian, jacobian_derivative;
+  Mat6X loop_jacobian, loop_jacobian_rate, walk_jacobian_rate, loop_hessian, jacobian_derivative;
 
   /// Scratch of the projections onto Phi = 0 (constraint_projection.hpp):
   /// the Gram matrix Phi_q Phi_q^T and its factors, a right-hand side (ne)
@@ -51,7 +51,7 @@ enum class ClosureOrder {
   residual,       ///< phi
   jacobian,       ///< + phi_q
   velocity,       ///< + phi_q_rate_v (needs v)
-  jacobian_rate,  ///< + phi_q_rate (needs v; planar models only)
+  jacobian_rate,  ///< + phi_q_rate (needs v)
   hessian         // + phi_qq (and phi_q_rate_v when v is given)
 };
 

@@ -44,6 +44,12 @@ struct SpatialPathKinematics {
 void walk_spatial_path(const Model& model, const Path& path, const Vec3& local_point, const VecX& q, const VecX* v,
                        SpatialPathKinematics& out);
 
+/// After walk_spatial_path with velocities: d/dt of the walk's Jacobian
+/// (6 x nq), column by column, the time derivative of each joint's axis and
+/// lever. jacobian_rate * v is jacobian_rate_times_v.
+void spatial_jacobian_rate(const Model& model, const Path& path, const SpatialPathKinematics& walk,
+                           Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> jacobian_rate);
+
 /// After walk_spatial_path: column j*nq + k of `jacobian_derivative`
 /// (6 x nq*nq) is d(column j of the Jacobian)/dq_k. Its top rows are the
 /// point's second derivatives; the bottom rows are the angular Jacobian's
