@@ -15,6 +15,9 @@ where NAME is a record docs/results/NAME.json and KIND says how it is shown:
             grow with the trees
   kernels   a Google Benchmark record (bench_kernels --benchmark_out):
             median real time per kernel, with the build and the machine
+  dimension a Google Benchmark record of the BM_Dimension kernels, then bench
+            records: a row per task (the kernels' label), its kernels beside
+            the median nodes, charts, time and heap per node of its plans
 
 Everything between the markers is replaced. With --check nothing is written:
 the exit status is 1, and the first difference printed, when the document
@@ -71,6 +74,50 @@ def kernel_table(path):
     return "\n".join(lines) + "\n"
 
 
+DIMENSION_KERNELS = ("ForwardDynamics", "ChartStep", "AmbientStep", "Chart")
+
+
+def median(values):
+    values = sorted(values)
+    n = len(values)
+    return (values[n // 2] + values[(n - 1) // 2]) / 2 if n else float("nan")
+
+
+def dimension_table(kernel_path, bench_paths):
+    """The BM_Dimension kernels per task beside its plans' per-node figures."""
+    with open(kernel_path, encoding="utf-8") as f:
+        record = json.load(f)
+    tasks = {}  # label -> {"dim_X", "loop_equations", kernel -> microseconds}
+    for b in record["benchmarks"]:
+        if b.get("aggregate_name", "median") != "median" or not b["run_name"].startswith("BM_Dimension"):
+            continue
+        kernel = b["run_name"].split("/")[0][len("BM_Dimension"):]
+        row = tasks.setdefault(b["label"], {"dim_X": b["dim_X"], "loop_equations": b["loop_equations"]})
+        row[kernel] = b["real_time"] * UNITS[b["time_unit"]]
+    runs = {}  # problem name -> solved runs' stats
+    for path in bench_paths:
+        with open(path, encoding="utf-8") as f:
+            for experiment in json.load(f)["experiments"]:
+                name = os.path.splitext(os.path.basename(experiment["problem"]))[0]
+                for planner in experiment["planners"]:
+                    if planner["planner"] == "atlas-rrt":
+                        runs[name] = [r["stats"] for r in planner["runs"] if r["solved"]]
+    lines = ["| task | dim X | loop equations | forward dynamics | chart step | ambient step | new chart | "
+             "nodes | charts | time per node | heap per node |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for label, row in tasks.items():
+        stats = runs.get(label, [])
+        per_node = [s["planning_time_s"] * 1e6 / s["nodes"] for s in stats]
+        heap = [s["heap_bytes"] / s["nodes"] / 1024 for s in stats]
+        cells = [time_text(row[k]) for k in DIMENSION_KERNELS]
+        plans = [f"{median([s['nodes'] for s in stats]):.0f}", f"{median([s['charts'] for s in stats]):.0f}",
+                 time_text(median(per_node)), f"{median(heap):.2g} kB"] if stats else ["-"] * 4
+        lines.append(f"| {label} | {row['dim_X']:.0f} | {row['loop_equations']:.0f} | " + " | ".join(cells + plans) + " |")
+    context = record["context"]
+    lines += ["", f"Kernels: {context.get('kinoatlas_build', 'build not recorded')} on {context['host_name']}. "
+              f"Started {context['date']}. Plans: the records {', '.join(os.path.basename(p) for p in bench_paths)}."]
+    return "\n".join(lines) + "\n"
+
+
 def regenerate(text, kinoatlas, records):
     def block(match):
         kind, names = match.group(2), match.group(3).split()
@@ -82,6 +129,8 @@ def regenerate(text, kinoatlas, records):
             body = bench_summary(kinoatlas, paths, kind == "growth")
         elif kind == "kernels":
             body = "".join(kernel_table(p) for p in paths)
+        elif kind == "dimension":
+            body = dimension_table(paths[0], paths[1:])
         else:
             sys.exit(f"results.py: unknown kind of block '{kind}'")
         return match.group(1) + "\n" + body + "\n" + match.group(5)

@@ -6,6 +6,7 @@
 #
 #   scripts/run_results.sh sweep &   # the throw from 15 to 6 N m, about an hour
 #   scripts/run_results.sh rest      # the other tasks, growth, kernels: about 30 min
+#   scripts/run_results.sh stewart   # the Gough-Stewart tilt, three planners: about 40 min
 #   scripts/run_results.sh threads   # after both: two threads against one (two cores)
 #   /usr/bin/python3 scripts/results.py
 set -euo pipefail
@@ -21,6 +22,11 @@ bench() {  # NAME, then bench's arguments
   "$KINOATLAS" bench "$@" --jobs 1 --out "$OUT/$name.json" > /dev/null
 }
 
+kernels() {  # FILTER, NAME: a Google Benchmark record of bench_kernels
+  build/bench/bench_kernels --benchmark_filter="$1" --benchmark_repetitions=3 \
+    --benchmark_report_aggregates_only=true --benchmark_out="$OUT/$2.json" --benchmark_out_format=json > /dev/null
+}
+
 sweep() {
   for e in 15 12 10 9 8 7 6; do
     bench "throw_E$e" problems/five_bar_throw.yaml --effort-limit "$e" --seeds 1-20 --planners "$BASELINE" \
@@ -29,12 +35,11 @@ sweep() {
 }
 
 rest() {
-  build/bench/bench_kernels --benchmark_filter=-BM_PlanThrow --benchmark_repetitions=3 \
-    --benchmark_report_aggregates_only=true --benchmark_out="$OUT/kernels.json" --benchmark_out_format=json \
-    > /dev/null
+  kernels "-BM_PlanThrow|BM_Dimension" kernels
+  kernels BM_Dimension dimension
   bench shipped problems/five_bar_throw.yaml problems/five_bar_throw_obstacle.yaml problems/four_bar_lift.yaml \
-    problems/pendulum_swing_up.yaml problems/three_rrr_move.yaml problems/delta_pick_place.yaml --seeds 1-10 \
-    --planners atlas-rrt --time-limit 120
+    problems/pendulum_swing_up.yaml problems/three_rrr_move.yaml problems/delta_pick_place.yaml \
+    problems/gough_stewart_tilt.yaml --seeds 1-10 --planners atlas-rrt --time-limit 120
   for e in 3 1 0.6 0.4 0.25; do
     bench "swing_up_E$e" problems/pendulum_swing_up.yaml --effort-limit "$e" --seeds 1-10 --planners "$BASELINE" \
       --time-limit 30
@@ -48,6 +53,11 @@ rest() {
     --time-limit 1500 --max-nodes 200000 --growth
 }
 
+stewart() {
+  bench gough_stewart_tilt problems/gough_stewart_tilt.yaml --seeds 1-10 \
+    --planners atlas-rrt,ompl-kpiece,ompl-kpiece-ambient --time-limit 120
+}
+
 threads() {
   for t in 1 2; do
     bench "throw_E8_threads$t" problems/five_bar_throw.yaml --effort-limit 8 --seeds 1-10 --planners atlas-rrt \
@@ -55,4 +65,4 @@ threads() {
   done
 }
 
-"${1:?usage: run_results.sh sweep|rest|threads}"
+"${1:?usage: run_results.sh sweep|rest|stewart|threads}"
