@@ -127,7 +127,7 @@ set(KINOATLAS_PLANNING src/planning/problem/problem.cpp src/planning/problem/pro
     src/planning/gap_closing/box_least_squares.cpp src/planning/ompl/ambient_propagation.cpp
     src/planning/planner.cpp src/planning/plan_result.cpp src/planning/check.cpp)
 set(KINOATLAS_OPTIMIZATION src/optimization/optimize.cpp src/optimization/seed_grid.cpp src/optimization/transcription.cpp
-    src/optimization/mesh_refinement.cpp src/optimization/nlp_solver.cpp)
+    src/optimization/mesh_refinement.cpp src/optimization/nlp_solver.cpp src/optimization/plan_and_optimize.cpp)
 set(KINOATLAS_EXECUTION src/execution/simulated_robot.cpp src/execution/state_estimator.cpp
     src/execution/computed_torque.cpp src/execution/tracking.cpp src/execution/set_points.cpp)
 set(KINOATLAS_IO src/io/json_fields.cpp src/io/trajectory_file.cpp src/io/set_points_file.cpp)

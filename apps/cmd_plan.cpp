@@ -1,6 +1,8 @@
 // kinoatlas plan: plan a problem and write the trajectory.
 #include "cli_common.hpp"
 
+#include <kinoatlas/io/trajectory_file.hpp>
+#include <kinoatlas/optimization/plan_and_optimize.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
 #include <fmt/format.h>
@@ -19,6 +21,7 @@ namespace {
 
 struct PlanOptions {
   std::string problem, out = "plan.json", planner = "atlas-rrt";
+  std::optional<std::string> optimize;
   std::optional<std::uint64_t> seed;
   std::optional<double> time_limit, effort_reserve;
   std::optional<int> threads;
@@ -30,9 +33,22 @@ std::string progress_line(const PlannerStats& s) {
                      s.goal_tree_nodes, s.charts, s.best_gap);
 }
 
-int run_plan(const PlanOptions& o) {
-  Problem problem = load_problem(o.problem);
-  require_writable_outputs({{"--out", o.out}}, problem_inputs(problem));
+// The second stage's line: its figures, or why the plan was written as planned.
+void report_optimization(const OptimizeResult& r, const std::string& out) {
+  if (r.succeeded())
+    std::cerr << fmt::format(
+        "kinoatlas plan: optimized ({}, {}): duration {:.4g} s -> {:.4g} s, integral of u^2 {:.4g} -> {:.4g}, "
+        "{:.2f} s; {} holds the optimized motion\n",
+        to_string(r.objective), to_string(r.status), r.duration_before, r.duration_after, r.effort_before,
+        r.effort_after, r.solve_time_s, out);
+  else
+    std::cerr << fmt::format("kinoatlas plan: not optimized ({}: {}); {} holds the plan as planned\n",
+                             to_string(r.status), r.message, out);
+}
+
+// The options' overrides of the problem's settings, and the fields they
+// stand for (so that an out-of-range value is blamed on the option).
+OptionFields apply_options(const PlanOptions& o, Problem& problem) {
   OptionFields overrides;
   if (o.seed) problem.planner.seed = *o.seed;
   if (o.time_limit) {
@@ -50,30 +66,19 @@ int run_plan(const PlanOptions& o) {
   if (o.no_avoidance) problem.avoidance.enabled = false;
   if (o.single_tree) problem.planner.bidirectional = false;
   if (o.no_close_gap) problem.planner.close_gap = false;
-  validate_overrides(problem, overrides);
-  const PlannerKind kind = planner_option(o.planner, "--planner");
-  try {
-    require_planner_settings(problem, kind);
-  } catch (const InputError& e) {
-    rethrow_as_option(e, overrides, problem.source);
+  if (o.optimize) {
+    Objective objective;
+    if (!parse_objective(*o.optimize, objective))
+      throw InputError("", 0, "--optimize", fmt::format("unknown objective '{}' (time or effort)", *o.optimize));
+    problem.planner.optimize = objective;
+    overrides.emplace_back("planner.optimize", "--optimize");
   }
+  return overrides;
+}
 
-  const bool terminal = !o.quiet && isatty(STDERR_FILENO);
-  PlanControl control;
-  if (terminal)
-    control.progress = [](const PlannerStats& s) {
-      std::cerr << '\r' << progress_line(s) << std::flush;
-      return true;
-    };
-  const PlanResult result = plan_with(problem, kind, control);
-  if (terminal) std::cerr << '\r' << std::string(70, ' ') << '\r';
-  write_plan(result, o.out);
-
-  if (result.status != PlanStatus::solved) {
-    std::cerr << fmt::format("kinoatlas plan: {} [{}]; statistics in {}\n", result.message, progress_line(result.stats),
-                             o.out);
-    return kExitFailed;
-  }
+// The solved plan's line (and the optimization's after it).
+void report_solved(const Problem& problem, const OptimizedPlan& both, const std::string& out) {
+  const PlanResult& result = both.plan;
   const Trajectory& t = result.trajectory;
   if (result.gap_closing && result.gap_closing->rejected_meetings > 0)
     std::cerr << fmt::format(
@@ -89,8 +94,48 @@ int run_plan(const PlanOptions& o) {
   std::cerr << fmt::format(
       "kinoatlas plan: solved in {:.2f} s ({}): {:.2f} s motion, {} samples, "
       "{} nodes, {} charts, junction gap {:.3g}; written to {}\n",
-      result.stats.planning_time_s, seed, t.samples.back().t, t.samples.size(), result.stats.nodes, result.stats.charts,
-      t.junction ? t.junction->gap : 0.0, o.out);
+      s.planning_time_s, seed, t.samples.back().t, t.samples.size(), s.nodes, s.charts,
+      t.junction ? t.junction->gap : 0.0, out);
+  if (both.optimization) report_optimization(*both.optimization, out);
+}
+
+int run_plan(const PlanOptions& o) {
+  Problem problem = load_problem(o.problem);
+  require_writable_outputs({{"--out", o.out}}, problem_inputs(problem));
+  const OptionFields overrides = apply_options(o, problem);
+  validate_overrides(problem, overrides);
+  const PlannerKind kind = planner_option(o.planner, "--planner");
+  try {
+    require_planner_settings(problem, kind);
+  } catch (const InputError& e) {
+    rethrow_as_option(e, overrides, problem.source);
+  }
+
+  const bool terminal = !o.quiet && isatty(STDERR_FILENO);
+  PlanControl control;
+  if (terminal)
+    control.progress = [](const PlannerStats& s) {
+      std::cerr << '\r' << progress_line(s) << std::flush;
+      return true;
+    };
+  OptimizedPlan both;
+  try {
+    both = problem.planner.optimize ? plan_and_optimize(problem, kind, *problem.planner.optimize, control)
+                                    : OptimizedPlan{plan_with(problem, kind, control), std::nullopt};
+  } catch (const InputError& e) {
+    rethrow_as_option(e, overrides, problem.source);
+  }
+  if (terminal) std::cerr << '\r' << std::string(70, ' ') << '\r';
+  if (both.optimized())
+    write_optimization(*both.optimization, o.out);
+  else
+    write_plan(both.plan, o.out);
+  if (!both.plan.solved()) {
+    std::cerr << fmt::format("kinoatlas plan: {} [{}]; statistics in {}\n", both.plan.message,
+                             progress_line(both.plan.stats), o.out);
+    return kExitFailed;
+  }
+  report_solved(problem, both, o.out);
   return kExitOk;
 }
 
@@ -127,6 +172,9 @@ Command add_plan(CLI::App& app) {
   sub->add_flag("--single-tree", o->single_tree, "Grow only the start tree, towards the goal");
   sub->add_flag("--no-close-gap", o->no_close_gap,
                 "Keep the raw plan: do not refine the actions before the junction to close its gap");
+  sub->add_option("--optimize", o->optimize,
+                  "Then optimize the plan, time or effort (kinoatlas optimize's defaults), within the same "
+                  "--time-limit (default: the problem's planner.optimize; none)");
   sub->add_flag("--quiet", o->quiet, "No progress line, even on a terminal");
   return {sub, [o] { return run_plan(*o); }};
 }

@@ -49,6 +49,7 @@
 #include <kinoatlas/planning/steering.hpp>
 
 #include <kinoatlas/optimization/optimize.hpp>
+#include <kinoatlas/optimization/plan_and_optimize.hpp>
 
 #include <kinoatlas/execution/computed_torque.hpp>
 #include <kinoatlas/execution/simulated_robot.hpp>

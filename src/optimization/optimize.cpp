@@ -15,18 +15,6 @@
 
 namespace kinoatlas {
 
-const char* to_string(Objective objective) { return objective == Objective::time ? "time" : "effort"; }
-
-bool parse_objective(const std::string& name, Objective& objective) {
-  if (name == "time")
-    objective = Objective::time;
-  else if (name == "effort")
-    objective = Objective::effort;
-  else
-    return false;
-  return true;
-}
-
 const char* to_string(OptimizeStatus status) {
   switch (status) {
     case OptimizeStatus::optimal:

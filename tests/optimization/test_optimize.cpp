@@ -4,6 +4,7 @@
 #include <kinoatlas/io/trajectory_file.hpp>
 #include <kinoatlas/manifold/metric.hpp>
 #include <kinoatlas/optimization/optimize.hpp>
+#include <kinoatlas/optimization/plan_and_optimize.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/trajectory/simulate.hpp>
 
@@ -313,6 +314,49 @@ TEST_F(Optimize, CommandWritesAPlanThatCheckPasses) {
                              &err),
             1)
       << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.json"));
+}
+
+// Both stages in one call: the plan, then its optimization with what the
+// plan left of the one time limit.
+TEST_F(Optimize, PlanAndOptimizeRunsBothStagesWithinTheOneLimit) {
+  Problem problem = shipped_problem("four_bar_lift");
+  problem.planner.seed = 2;
+  problem.planner.time_limit = 1e5;  // the same plan and optimum in every build
+  const OptimizedPlan both = plan_and_optimize(problem, PlannerKind::atlas_rrt, Objective::effort);
+  ASSERT_TRUE(both.plan.solved()) << both.plan.message;
+  ASSERT_TRUE(both.optimized());
+  expect_valid(problem, *both.optimization);
+  EXPECT_EQ(&both.trajectory(), &both.optimization->trajectory);
+  EXPECT_NEAR(both.optimization->duration_after, both.plan.trajectory.duration(), 1e-12);
+  EXPECT_LT(both.optimization->effort_after, both.optimization->effort_before);
+  EXPECT_NEAR(both.optimization->effort_before, effort_integral(both.plan.trajectory), 1e-9);
+}
+
+TEST_F(Optimize, PlanCommandOptimizesOrKeepsThePlan) {
+  const std::string dir = testing::test_dir(), lift = testing::source_path("problems/four_bar_lift.yaml");
+  std::string err;
+  ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 2 --optimize time --out " + dir + "/fast.json", &err), 0) << err;
+  EXPECT_NE(err.find("optimized (time, optimal)"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("check " + lift + " " + dir + "/fast.json", &err), 0) << err;
+  EXPECT_NE(testing::read_text(dir + "/fast.json").find("\"optimization\""), std::string::npos);
+  // No time left for the optimum: the plan is written as planned, and passes.
+  ASSERT_EQ(testing::run_cli(
+                "plan " + lift + " --seed 2 --optimize effort --time-limit 0.1 --out " + dir + "/kept.json", &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("not optimized"), std::string::npos) << err;
+  EXPECT_EQ(testing::read_text(dir + "/kept.json").find("\"optimization\""), std::string::npos);
+  EXPECT_EQ(testing::run_cli("check " + lift + " " + dir + "/kept.json", &err), 0) << err;
+  // An unknown objective, on the command line or in the problem file.
+  EXPECT_EQ(testing::run_cli("plan " + lift + " --optimize fast --out " + dir + "/bad.json", &err), 2);
+  EXPECT_NE(err.find("--optimize: unknown objective 'fast'"), std::string::npos) << err;
+  std::string text = testing::read_text(lift);
+  text.replace(text.find("model: ../"), 10, "model: " + testing::source_path("") + "/");
+  text.replace(text.find("planner:"), 8, "planner:\n  optimize: fast");
+  std::ofstream(dir + "/lift.yaml") << text;
+  EXPECT_EQ(testing::run_cli("plan " + dir + "/lift.yaml --out " + dir + "/bad.json", &err), 2);
+  EXPECT_NE(err.find("planner.optimize: unknown objective 'fast'"), std::string::npos) << err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.json"));
 }
 

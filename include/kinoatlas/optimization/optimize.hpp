@@ -26,13 +26,6 @@
 
 namespace kinoatlas {
 
-enum class Objective {
-  time,   ///< the least duration
-  effort  // the least integral of |u|^2 over a given duration
-};
-const char* to_string(Objective objective);  ///< "time", "effort"
-bool parse_objective(const std::string& name, Objective& objective);
-
 /// The grid has at most this many intervals (the seed's duration over
 /// OptimizeSettings::interval).
 inline constexpr int kMaxOptimizeIntervals = 4000;

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,15 @@ inline constexpr int kMaxPlannerThreads = 64;
 /// extension, so that no budget would plan it (validate_problem, "model").
 inline constexpr int kMaxPlanningJoints = 128;
 
+/// What the optimization stage after a plan minimises (planner.optimize;
+/// optimization/optimize.hpp, docs/OPTIMIZE.md).
+enum class Objective {
+  time,   ///< the least duration
+  effort  // the least integral of |u|^2 over a given duration
+};
+const char* to_string(Objective objective);  ///< "time", "effort"
+bool parse_objective(const std::string& name, Objective& objective);
+
 struct PlannerSettings {
   bool bidirectional = true;
   bool close_gap = true;  ///< refine the plan where the trees met (gap_closing.hpp)
@@ -79,6 +89,9 @@ struct PlannerSettings {
   /// depends on the seed and the thread count only (docs/PLANNER.md,
   /// "Threads").
   int threads = 1;
+  /// When set, `plan` (the command) and plan_and_optimize optimize the plan
+  /// in this objective within the same time_limit (docs/OPTIMIZE.md).
+  std::optional<Objective> optimize;
 
   int candidates(const Model& model) const {
     return actions_per_extension > 0 ? actions_per_extension : 2 * model.na();

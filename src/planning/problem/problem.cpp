@@ -2,6 +2,18 @@
 
 namespace kinoatlas {
 
+const char* to_string(Objective objective) { return objective == Objective::time ? "time" : "effort"; }
+
+bool parse_objective(const std::string& name, Objective& objective) {
+  if (name == "time")
+    objective = Objective::time;
+  else if (name == "effort")
+    objective = Objective::effort;
+  else
+    return false;
+  return true;
+}
+
 Problem planning_problem(const Problem& problem) {
   Problem planning = problem;
   for (int a : planning.model.actuated) planning.model.joints[a].effort_limit *= 1.0 - problem.planner.effort_reserve;

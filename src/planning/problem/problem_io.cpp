@@ -110,9 +110,10 @@ void ProblemReader::read_avoidance() {
 
 void ProblemReader::read_planner() {
   const std::string f = "planner";
-  const YAML::Node node = section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions",
-                                      "always_extend", "steering", "effort_reserve", "goal_bias", "connect_bias",
-                                      "integrator", "step", "max_nodes", "time_limit", "seed", "close_gap", "threads"});
+  const YAML::Node node =
+      section(f, {"bidirectional", "action_time", "actions_per_extension", "simulated_actions", "always_extend",
+                  "steering", "effort_reserve", "goal_bias", "connect_bias", "integrator", "step", "max_nodes",
+                  "time_limit", "seed", "close_gap", "threads", "optimize"});
   if (!node) return;
   PlannerSettings& s = p_.planner;
   auto field = [&](const char* key) { return get(node, key, sub_field(f, key)); };
@@ -154,6 +155,13 @@ void ProblemReader::read_planner_choices(const YAML::Node& node) {
     const std::string name = in_.text(n, "planner.integrator");
     if (!parse_integration_method(name, s.integration.method) || s.integration.method == IntegrationMethod::ambient_rk4)
       in_.fail(n, "planner.integrator", fmt::format("unknown integrator '{}' (rk4, trapezoid or projected-rk4)", name));
+  }
+  if (auto n = get(node, "optimize", "planner.optimize")) {
+    const std::string name = in_.text(n, "planner.optimize");
+    Objective objective;
+    if (!parse_objective(name, objective))
+      in_.fail(n, "planner.optimize", fmt::format("unknown objective '{}' (time or effort)", name));
+    s.optimize = objective;
   }
 }
 
