@@ -20,6 +20,16 @@ struct TrackOptions {
   double mass_error = 0.0;
 };
 
+// "rad", "m" or "rad or m": the unit of the (actuated) joints' positions.
+std::string position_unit(const Model& model, bool actuated_only) {
+  bool turns = false, slides = false;
+  for (const Joint& joint : model.joints) {
+    if (actuated_only && !joint.actuated) continue;
+    (joint.type == JointType::revolute ? turns : slides) = true;
+  }
+  return turns && slides ? "rad or m" : slides ? "m" : "rad";
+}
+
 int run_track(const TrackOptions& o, bool feedback) {
   const Problem problem = load_problem(o.problem);
   std::vector<std::string> inputs = problem_inputs(problem);
@@ -44,12 +54,13 @@ int run_track(const TrackOptions& o, bool feedback) {
   }
   write_tracking(result, o.out);
   const TrackingReport& r = result.report;
+  const std::string actuated = position_unit(problem.model, true), all = position_unit(problem.model, false);
   std::cout << fmt::format(
-      "kinoatlas {} on {} ({} steps, mass error {:+.0f}%): max error {:.3g} rad (rms {:.3g}, final "
-      "{:.3g}), all joints {:.3g} rad, rates {:.3g} rad/s{}; max |u|/limit {:.2f}, saturated {:.1f}% of "
+      "kinoatlas {} on {} ({} steps, mass error {:+.0f}%): max error {:.3g} {} (rms {:.3g}, final "
+      "{:.3g}), all joints {:.3g} {}, rates {:.3g} {}{}; max |u|/limit {:.2f}, saturated {:.1f}% of "
       "steps; min |det(Phi_r)| {:.4f}; loop residual <= {:.2g} m; written to {}\n",
-      feedback ? "track" : "replay", robot->name(), r.steps, 100 * o.mass_error, r.max_error, r.rms_error,
-      r.final_error, r.max_full_error, r.max_velocity_error,
+      feedback ? "track" : "replay", robot->name(), r.steps, 100 * o.mass_error, r.max_error, actuated, r.rms_error,
+      r.final_error, r.max_full_error, all, r.max_velocity_error, all == "rad or m" ? "rad/s or m/s" : all + "/s",
       problem.model.end_effector ? fmt::format(", end effector {:.3g} m", r.max_end_effector_error) : "",
       r.max_effort_ratio, r.steps > 0 ? 100.0 * r.saturated_steps / r.steps : 0.0, r.min_abs_det, r.max_loop_residual,
       o.out);
