@@ -124,7 +124,9 @@ TEST(Transcription, DefectsOfATrueMotionFallAsTheFourthPowerOfTheStep) {
     }
     const double defect = g.head(defects).cwiseAbs().maxCoeff();
     // Towards 16 (10 from 16 to 32 intervals, 16 from 32 to 64); second order would give 4.
-    if (previous > 0.0) EXPECT_GT(previous / defect, n == 64 ? 13.0 : 8.0) << n << " intervals";
+    if (previous > 0.0) {
+      EXPECT_GT(previous / defect, n == 64 ? 13.0 : 8.0) << n << " intervals";
+    }
     previous = defect;
   }
 }
