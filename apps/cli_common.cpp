@@ -98,6 +98,13 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text, const std::strin
   return seeds;
 }
 
+Objective objective_option(const std::string& name, const char* option) {
+  Objective objective;
+  if (!parse_objective(name, objective))
+    throw InputError("command line", 0, option, "unknown objective '" + name + "' (time or effort)");
+  return objective;
+}
+
 }  // namespace kinoatlas::cli
 
 namespace kinoatlas::cli {

@@ -60,6 +60,8 @@ void validate_overrides(const Problem& problem, const OptionFields& overrides);
 // A planner kind named on the command line, built into this kinoatlas
 // (InputError naming `option` otherwise).
 PlannerKind planner_option(const std::string& name, const char* option);
+/// The objective an option names (time or effort); InputError naming the option otherwise.
+Objective objective_option(const std::string& name, const char* option);
 
 // A message as one printable line: control characters (a newline in a name,
 // a key or a path) written as escapes, so one error stays one line.

@@ -33,8 +33,7 @@ int run_optimize(OptimizeOptions& o) {
   std::vector<std::string> inputs = problem_inputs(problem);
   inputs.push_back(o.trajectory);
   require_writable_outputs({{"--out", o.out}}, inputs);
-  if (!parse_objective(o.objective, o.settings.objective))
-    throw InputError("", 0, "--objective", fmt::format("unknown objective '{}' (time or effort)", o.objective));
+  o.settings.objective = objective_option(o.objective, "--objective");
   o.settings.duration = o.duration;
   const Trajectory seed = read_trajectory(o.trajectory);
   OptimizeResult result;

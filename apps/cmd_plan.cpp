@@ -67,10 +67,7 @@ OptionFields apply_options(const PlanOptions& o, Problem& problem) {
   if (o.single_tree) problem.planner.bidirectional = false;
   if (o.no_close_gap) problem.planner.close_gap = false;
   if (o.optimize) {
-    Objective objective;
-    if (!parse_objective(*o.optimize, objective))
-      throw InputError("", 0, "--optimize", fmt::format("unknown objective '{}' (time or effort)", *o.optimize));
-    problem.planner.optimize = objective;
+    problem.planner.optimize = objective_option(*o.optimize, "--optimize");
     overrides.emplace_back("planner.optimize", "--optimize");
   }
   return overrides;

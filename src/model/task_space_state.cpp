@@ -99,11 +99,12 @@ Mat3 roll_pitch_yaw_rotation(double roll, double pitch, double yaw) {
 
 namespace {
 
+using Solver = Eigen::CompleteOrthogonalDecomposition<MatX>;
+
 // Least-squares, minimum-norm Newton steps from out.q until ||F|| is at the
 // tolerance; false if it is not reached.
-bool newton(TaskSpaceSystem& system, const TaskSpaceSettings& settings, TaskSpaceState& out, VecX& f, MatX& f_q) {
-  Eigen::CompleteOrthogonalDecomposition<MatX> solver;
-  solver.setThreshold(kRankTolerance);
+bool newton(TaskSpaceSystem& system, const TaskSpaceSettings& settings, Solver& solver, TaskSpaceState& out, VecX& f,
+            MatX& f_q) {
   for (;;) {
     system.evaluate(out.q, f, f_q);
     out.residual = f.norm();
@@ -145,14 +146,14 @@ TaskSpaceState solve_task_space_state(const Model& model, const EndEffectorTarge
   TaskSpaceSystem system(model, target);
   VecX f;
   MatX f_q;
-  if (!newton(system, settings, out, f, f_q))
+  Solver solver;
+  solver.setThreshold(kRankTolerance);
+  if (!newton(system, settings, solver, out, f, f_q))
     return refused(out, TaskSpaceStatus::out_of_reach,
                    fmt::format("out of reach: the loops and the end effector's {} leave a residual of {:.3g} "
                                "after {} Newton steps",
                                what, out.residual, out.iterations));
   for (int i = 0; i < model.nq(); ++i) out.q[i] = wrapped(model.joints[i], out.q[i]);
-  Eigen::CompleteOrthogonalDecomposition<MatX> solver;
-  solver.setThreshold(kRankTolerance);
   solver.compute(f_q);
   out.free_coordinates = model.nq() - static_cast<int>(solver.rank());
   if (out.free_coordinates > 0)

@@ -1,5 +1,4 @@
 #include <kinoatlas/core/error.hpp>
-#include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/model/dynamics.hpp>
 #include <kinoatlas/model/closure_rows.hpp>
 #include <kinoatlas/model/model_io.hpp>
@@ -291,13 +290,12 @@ VecX ProblemReader::angles(const YAML::Node& node, const std::string& field) {
   return in_.vector(node, field, p_.model.spatial ? 3 : 1);
 }
 
-// A pose solved inside the singularity margin, or on the other side of the
-// forward singularity from the start (another assembly mode: no motion on
-// the manifold joins them), is refused naming the pose.
+// A goal pose solved on the other side of the forward singularity from the
+// start (another assembly mode: no motion on the manifold joins them) is
+// refused naming the pose. (Inside the margin, validate_problem names it.)
 void ProblemReader::require_reachable_mode(const YAML::Node& node, const std::string& key, const VecX& q) {
   const std::string field = key + ".end_effector";
   const int line = node["end_effector"].Mark().line + 1;
-  require_outside_margin(p_.model, q, p_.avoidance, {p_.source, line, field, field});
   if (key == "start" || !p_.avoidance.enabled) return;
   DynamicsData data(p_.model);
   const double here = singularity_function(p_.model, q, data), start = singularity_function(p_.model, p_.start_q, data);
@@ -325,8 +323,16 @@ void ProblemReader::read_state(const std::string& key, VecX& q, VecX& v, bool pr
     v = node["v"] ? in_.vector(node["v"], key + ".v", nq) : VecX::Zero(nq);
   }
   if (key == "start" && p_.model.spatial) choose_closure_rows(q, line);
-  accept_state(p_.model, q, v, {p_.source, line, key + ".q", key + ".v"}, project);
-  if (node["end_effector"]) require_reachable_mode(node, key, q);
+  // A state given in task space is named by its end_effector field, here
+  // and in validate_problem.
+  if (node["end_effector"]) {
+    const std::string field = key + ".end_effector";
+    lines_[field] = node["end_effector"].Mark().line + 1;
+    accept_state(p_.model, q, v, {p_.source, lines_[field], field, field}, project);
+    require_reachable_mode(node, key, q);
+  } else {
+    accept_state(p_.model, q, v, {p_.source, line, key + ".q", key + ".v"}, project);
+  }
 }
 
 }  // namespace

@@ -42,7 +42,9 @@ class Checks {
 
 void Checks::state(const VecX& q, const VecX& v, const std::string& which) const {
   const Model& m = problem_.model;
-  const std::string qf = which + ".q", vf = which + ".v";
+  // A state the file gives in task space is named by its end_effector field.
+  const bool task_space = lines_.count(which + ".end_effector") > 0;
+  const std::string qf = task_space ? which + ".end_effector" : which + ".q", vf = task_space ? qf : which + ".v";
   if (q.size() != m.nq()) fail(qf, fmt::format("expected {} positions, got {}", m.nq(), q.size()));
   if (v.size() != m.nq()) fail(vf, fmt::format("expected {} velocities, got {}", m.nq(), v.size()));
   if (!q.allFinite()) fail(qf, "positions must be finite numbers");
