@@ -5,6 +5,7 @@
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 #include <kinoatlas/optimization/optimize.hpp>
+#include <kinoatlas/optimization/plan_and_optimize.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/planner.hpp>
 #include <kinoatlas/planning/problem_io.hpp>
@@ -151,6 +152,21 @@ PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t>
   return run_interruptible([&](const PlanControl& control) { return plan_with(p, kind, control); });
 }
 
+OptimizedPlan plan_and_optimize_from_python(const Problem& problem, const std::string& objective,
+                                            std::optional<std::uint64_t> seed, std::optional<double> time_limit,
+                                            std::optional<int> threads, const std::string& planner) {
+  Problem p = problem;
+  if (seed) p.planner.seed = *seed;
+  if (time_limit) p.planner.time_limit = *time_limit;
+  if (threads) p.planner.threads = *threads;
+  PlannerKind kind;
+  if (!parse_planner_kind(planner, kind))
+    throw InputError("", 0, "planner", "'" + planner + "' (" + planner_kind_names() + ")");
+  Objective goal;
+  if (!parse_objective(objective, goal)) throw InputError("", 0, "objective", "'" + objective + "' (time or effort)");
+  return run_interruptible([&](const PlanControl& control) { return plan_and_optimize(p, kind, goal, control); });
+}
+
 OptimizeResult optimize_from_python(const Problem& problem, const Trajectory& seed, const std::string& objective,
                                     std::optional<double> duration, double interval, double time_limit,
                                     int max_iterations) {
@@ -193,6 +209,29 @@ void bind_optimize(py::module_& m) {
         "u^2 over `duration`, default the seed's), ending at the goal state exactly (docs/OPTIMIZE.md). The GIL "
         "is released; Ctrl-C stops it.");
   m.def("optimizer_available", &optimizer_available, "Whether this build has Ipopt (optimize).");
+  py::class_<OptimizedPlan>(m, "OptimizedPlan", "What plan_and_optimize returns: both stages.")
+      .def_readonly("plan", &OptimizedPlan::plan, "The PlanResult of the first stage")
+      .def_readonly("optimization", &OptimizedPlan::optimization,
+                    "The OptimizeResult of the second, or None when the plan was not solved")
+      .def_property_readonly("optimized", &OptimizedPlan::optimized)
+      .def_property_readonly(
+          "trajectory", [](const OptimizedPlan& r) { return r.trajectory(); },
+          "The optimized motion when there is one, else the plan's")
+      .def(
+          "save",
+          [](const OptimizedPlan& r, const std::string& path) {
+            if (r.optimized())
+              write_optimization(*r.optimization, path);
+            else
+              write_plan(r.plan, path);
+          },
+          py::arg("path"), "Writes the optimized plan file, or the plan as planned when it was not optimized.");
+  m.def("plan_and_optimize", &plan_and_optimize_from_python, py::arg("problem"), py::kw_only(),
+        py::arg("objective") = "time", py::arg("seed") = py::none(), py::arg("time_limit") = py::none(),
+        py::arg("threads") = py::none(), py::arg("planner") = "atlas-rrt",
+        "Plans, then optimizes the plan for 'time' or 'effort' with what the plan left of time_limit "
+        "(kinoatlas plan --optimize; docs/OPTIMIZE.md). A plan that is found is kept when the optimization "
+        "fails. The GIL is released; Ctrl-C stops it.");
 }
 
 void bind_plan(py::module_& m) {

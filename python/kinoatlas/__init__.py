@@ -16,6 +16,7 @@ from ._core import (
     Junction,
     Model,
     NumericalError,
+    OptimizedPlan,
     OptimizeResult,
     PlannerStats,
     PlanResult,
@@ -40,6 +41,7 @@ from ._core import (
     parse_model,
     parse_problem,
     plan,
+    plan_and_optimize,
     potential_energy,
     read_trajectory,
     render,
@@ -53,10 +55,10 @@ from ._core import (
 
 __all__ = [
     "CheckReport", "CheckTolerances", "GapClosing", "GrowthPoint", "InputError", "Junction", "Model",
-    "NumericalError", "OptimizeResult", "PlannerStats", "PlanResult", "Problem", "SetPoints", "SimulationResult", "TrackingReport",
+    "NumericalError", "OptimizedPlan", "OptimizeResult", "PlannerStats", "PlanResult", "Problem", "SetPoints", "SimulationResult", "TrackingReport",
     "TrackingResult", "Trajectory", "TrajectoryFile", "__version__", "check", "closure", "engine_available",
     "forward_dynamics", "inverse_dynamics", "kinetic_energy", "load_model", "load_problem", "optimize", "optimizer_available", "parse_model",
-    "parse_problem", "plan", "potential_energy", "read_trajectory", "render", "replay", "search_count",
+    "parse_problem", "plan", "plan_and_optimize", "potential_energy", "read_trajectory", "render", "replay", "search_count",
     "simulate", "singularity_function", "track", "write_set_points",
 ]
 

@@ -39,3 +39,20 @@ def test_bad_objective_and_duration(lift):
         ka.optimize(problem, seed, objective="speed")
     with pytest.raises(ka.InputError, match="duration"):
         ka.optimize(problem, seed, objective="effort", duration=-1.0)
+
+
+def test_plan_and_optimize_runs_both_stages_in_one_call(tmp_path):
+    problem = ka.load_problem(LIFT)
+    both = ka.plan_and_optimize(problem, objective="time", seed=1, time_limit=120)
+    assert both.plan.solved, both.plan.message
+    assert both.optimized, both.optimization.message
+    assert both.optimization.duration_before == pytest.approx(both.plan.trajectory.duration)
+    assert both.trajectory.duration == pytest.approx(both.optimization.duration_after)
+    assert both.trajectory.duration < both.plan.trajectory.duration
+    report = ka.check(problem, both.trajectory)
+    assert report.passed, report.failures
+    path = tmp_path / "both.json"
+    both.save(str(path))
+    assert ka.read_trajectory(str(path)).trajectory.duration == pytest.approx(both.optimization.duration_after)
+    with pytest.raises(ka.InputError, match="objective"):
+        ka.plan_and_optimize(problem, objective="speed")
