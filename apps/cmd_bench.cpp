@@ -28,6 +28,7 @@ struct BenchOptions {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<double> time_limit, effort_limit, goal_tolerance, margin;
   std::optional<int> max_nodes, threads;
+  std::optional<std::string> optimize;
   bool no_avoidance = false, growth = false;
 };
 
@@ -67,6 +68,7 @@ std::string bench_command(const BenchOptions& o) {
   add("--margin", o.margin);
   add("--max-nodes", o.max_nodes);
   add("--threads", o.threads);
+  add("--optimize", o.optimize);
   if (o.shard != "1/1") command += " --shard " + shell_word(o.shard);
   if (o.no_avoidance) command += " --no-singularity-avoidance";
   if (o.growth) command += " --growth";
@@ -87,8 +89,9 @@ std::vector<std::string> planner_list(const std::string& names) {
 std::string problem_name(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
 std::string saved_plan_path(const std::string& dir, const std::string& problem, const std::string& planner,
-                            std::uint64_t seed) {
-  return fmt::format("{}/{}_{}_seed{}.json", dir, problem_name(problem), planner, seed);
+                            std::uint64_t seed, bool optimized = false) {
+  return fmt::format("{}/{}_{}_seed{}{}.json", dir, problem_name(problem), planner, seed,
+                     optimized ? "_optimized" : "");
 }
 
 // The record beside the plans: DIR/bench.json, or DIR/bench_shard-K-of-N.json.
@@ -124,6 +127,13 @@ void apply_overrides(Problem& problem, const BenchOptions& o) {
     problem.planner.threads = *o.threads;
     overrides.emplace_back("planner.threads", "--threads");
   }
+  if (o.optimize) {
+    problem.planner.optimize = objective_option(*o.optimize, "--optimize");
+    overrides.emplace_back("planner.optimize", "--optimize");
+  }
+  if (problem.planner.optimize && !optimizer_available())
+    throw InputError(o.optimize ? "command line" : problem.source, 0, o.optimize ? "--optimize" : "planner.optimize",
+                     "this build has no optimizer (Ipopt)");
   if (o.no_avoidance) problem.avoidance.enabled = false;
   validate_overrides(problem, overrides);
 }
@@ -223,11 +233,14 @@ int run_bench(const BenchOptions& o) {
     for (const std::string& problem : grid.problems)
       for (const std::string& name : grid.planners)
         for (std::uint64_t seed : grid.seeds)
-          require_writable_outputs({{"--save", saved_plan_path(o.save, problem, name, seed)}}, inputs);
+          for (bool optimized : {false, true})
+            require_writable_outputs({{"--save", saved_plan_path(o.save, problem, name, seed, optimized)}}, inputs);
 
   Progress progress(shard_run_count(grid, shard));
   auto on_run = [&](const std::string& problem, const std::string& planner, const BenchmarkRun& r) {
     if (!o.save.empty() && r.solved) write_plan(r.plan, saved_plan_path(o.save, problem, planner, r.seed));
+    if (!o.save.empty() && r.optimization && r.optimization->succeeded())
+      write_optimization(*r.optimization, saved_plan_path(o.save, problem, planner, r.seed, true));
     progress.run_done(planner, r);
   };
   BenchmarkRecord record = run_benchmark_grid(grid, problems, shard, o.jobs, on_run);
@@ -346,6 +359,9 @@ Command add_bench(CLI::App& app) {
       ->check(whole_number_in(1, kMaxPlannerThreads));
   sub->add_option("--max-nodes", o->max_nodes, "Cap on the nodes of both trees together, 2 to 1e8")
       ->check(whole_number_in(2, 100000000));
+  sub->add_option("--optimize", o->optimize,
+                  "Optimize every plan too, time or effort, within its --time-limit, as plan --optimize does; "
+                  "the table gives both durations (default: each problem's planner.optimize; none)");
   sub->add_flag("--growth", o->growth, "Also print how the time per iteration and the heap grow with the trees");
   add_merge(*sub, *m);
   add_summary(*sub, *s);

@@ -1,4 +1,5 @@
 #include <kinoatlas/benchmark/benchmark.hpp>
+#include <kinoatlas/optimization/plan_and_optimize.hpp>
 #include <kinoatlas/planning/planner.hpp>
 
 #include "benchmark/summary_statistics.hpp"
@@ -17,6 +18,9 @@
 
 namespace kinoatlas {
 
+using detail::summarise;
+using detail::Summary;
+
 namespace {
 
 // One seed planned and its plan checked.
@@ -24,7 +28,14 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
   Problem p = problem;
   p.planner.seed = seed;
   BenchmarkRun run;
-  run.plan = plan_with(p, planner);
+  if (p.planner.optimize) {
+    OptimizedPlan both = plan_and_optimize(p, planner, *p.planner.optimize);
+    run.plan = std::move(both.plan);
+    if (both.optimization) run.optimization_time_s = both.optimization->solve_time_s;
+    run.optimization = std::move(both.optimization);
+  } else {
+    run.plan = plan_with(p, planner);
+  }
   run.seed = seed;
   run.status = run.plan.status;
   run.solved = run.plan.solved();
@@ -42,7 +53,43 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
   const CheckReport check = check_trajectory(p, t);
   run.check_passed = check.passed();
   run.crosses_singularity = check.det_sign_changes;
+  if (run.optimization && run.optimization->succeeded()) {
+    run.optimized_duration = run.optimization->trajectory.duration();
+    run.optimized_check_passed = check_trajectory(p, run.optimization->trajectory).passed();
+  }
   return run;
+}
+
+// The second stage of runs with planner.optimize: per seed the planned and
+// the optimized durations; nothing for runs without it.
+std::string optimization_table(const std::vector<BenchmarkRun>& runs) {
+  const bool any = std::any_of(runs.begin(), runs.end(), [](const BenchmarkRun& r) {
+    return r.optimized_duration || r.optimization_time_s > 0.0;
+  });
+  if (!any) return "";
+  std::string out =
+      "\n| seed | planned (s) | optimized (s) | ratio | optimizing (s) | check |\n|---:|---:|---:|---:|---:|:---:|\n";
+  std::vector<double> ratios, optimized, times;
+  int checked = 0;
+  for (const BenchmarkRun& r : runs) {
+    if (!r.solved) continue;
+    times.push_back(r.optimization_time_s);
+    if (!r.optimized_duration) {
+      out += fmt::format("| {} | {:.3f} | - | - | {:.2f} | - |\n", r.seed, r.duration, r.optimization_time_s);
+      continue;
+    }
+    const double ratio = *r.optimized_duration / r.duration;
+    ratios.push_back(ratio);
+    optimized.push_back(*r.optimized_duration);
+    checked += r.optimized_check_passed;
+    out += fmt::format("| {} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {} |\n", r.seed, r.duration, *r.optimized_duration,
+                       ratio, r.optimization_time_s, r.optimized_check_passed ? "pass" : "FAIL");
+  }
+  const Summary d = summarise(optimized), q = summarise(ratios);
+  return out + fmt::format(
+                   "\noptimized {}/{} solved (check passed {}): duration median {:.3f} s (min {:.3f}, max {:.3f}), "
+                   "median {:.2f}x the plan's; optimization time median {:.2f} s\n",
+                   optimized.size(), times.size(), checked, d.median, d.min, d.max, q.median, summarise(times).median);
 }
 
 }  // namespace
@@ -85,9 +132,6 @@ std::vector<BenchmarkRun> run_benchmark(const Problem& problem, const std::vecto
   return runs;
 }
 
-using detail::summarise;
-using detail::Summary;
-
 std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::string& title) {
   std::string out = fmt::format("### {}\n\n", title);
   out +=
@@ -117,6 +161,7 @@ std::string benchmark_table(const std::vector<BenchmarkRun>& runs, const std::st
     durations.push_back(r.duration);
   }
   const Summary t = summarise(times), n = summarise(nodes), c = summarise(charts), d = summarise(durations);
+  out += optimization_table(runs);
   out += fmt::format(
       "\nsolved {}/{} (check passed {}, crossing the singularity {}); over solved runs: planning time "
       "median {:.2f} s (min {:.2f}, max {:.2f}), nodes median {:.0f}, charts median {:.0f}, "

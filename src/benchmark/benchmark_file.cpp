@@ -27,6 +27,10 @@ json run_json(const BenchmarkRun& r) {
             {"gap_closing_time_s", r.gap_closing_time_s},
             {"goal_error", r.goal_error ? json(*r.goal_error) : json(nullptr)},
             {"stats", detail::stats_json(r.stats)}};
+  if (r.optimized_duration || r.optimization_time_s > 0.0)
+    j["optimization"] = {{"duration_s", r.optimized_duration ? json(*r.optimized_duration) : json(nullptr)},
+                         {"time_s", r.optimization_time_s},
+                         {"check_passed", r.optimized_check_passed}};
   return j;
 }
 
@@ -161,6 +165,7 @@ class BenchmarkReader {
     run.gap_closing_time_s = figure(j, "gap_closing_time_s", at + ".gap_closing_time_s");
     if (j.contains("goal_error") && !j["goal_error"].is_null())
       run.goal_error = figure(j, "goal_error", at + ".goal_error");
+    if (j.contains("optimization")) read_optimization(j["optimization"], at + ".optimization", run);
     if (!j.contains("stats") || !j["stats"].is_object()) in_.fail(at + ".stats", "expected an object");
     run.stats = detail::read_stats_json(in_, j["stats"], at + ".stats");
     const PlannerStats& s = run.stats;
@@ -174,6 +179,14 @@ class BenchmarkReader {
       for (double value : {s.growth[i].time_s, s.growth[i].nearest_time_s, s.growth[i].heap_bytes})
         bounded(value, fmt::format("{}.stats.growth[{}]", at, i));
     return run;
+  }
+
+  void read_optimization(const json& j, const std::string& at, BenchmarkRun& run) const {
+    if (!j.is_object()) in_.fail(at, "expected an object");
+    if (j.contains("duration_s") && !j["duration_s"].is_null())
+      run.optimized_duration = figure(j, "duration_s", at + ".duration_s");
+    run.optimization_time_s = figure(j, "time_s", at + ".time_s");
+    run.optimized_check_passed = in_.boolean(j, "check_passed", at + ".check_passed");
   }
 
   // A line of text that tables print: no control characters.

@@ -53,7 +53,7 @@ struct PlannerFigures {
 
 PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
   const double closed_gap = GapClosingSettings().accept;  // a junction this close is closed
-  std::vector<double> times, motions;
+  std::vector<double> times, motions, optimized;
   int solved = 0, checked = 0, closed = 0;
   for (const BenchmarkRun& r : runs) {
     times.push_back(r.stats.planning_time_s);
@@ -62,11 +62,14 @@ PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
     checked += r.check_passed;
     closed += r.junction_gap <= closed_gap;
     motions.push_back(r.duration);
+    if (r.optimized_duration) optimized.push_back(*r.optimized_duration);
   }
   const double time = detail::summarise(times).median;
-  return {fmt::format(" {}/{} | {} | {} | {:.3g} | {} |", solved, runs.size(), checked, closed, time,
-                      motions.empty() ? "-" : fmt::format("{:.3g}", detail::summarise(motions).median)),
-          time};
+  std::string motion = motions.empty() ? "-" : fmt::format("{:.3g}", detail::summarise(motions).median);
+  // Runs with planner.optimize: the optimized motions' median beside the plans'.
+  if (!optimized.empty())
+    motion += fmt::format(" (optimized {}: {:.3g})", optimized.size(), detail::summarise(optimized).median);
+  return {fmt::format(" {}/{} | {} | {} | {:.3g} | {} |", solved, runs.size(), checked, closed, time, motion), time};
 }
 
 std::string header(const std::vector<std::string>& planners) {

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <sqlite3.h>
 
+#include <nlohmann/json.hpp>
+
 #include <fmt/format.h>
 
 #include <map>
@@ -197,6 +199,62 @@ TEST(BenchmarkSummary, OneRowPerExperimentWithThePlannersSideBySide) {
     EXPECT_NE(std::string(e.what()).find("s.json: grid.planners: must be the planners of r.json"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(BenchmarkSummary, OptimizedRunsGiveBothMotions) {
+  BenchmarkRecord record = fake_record(small_grid(), {1, 1});
+  // Planner 0 of problem 0 optimizes its runs of seeds 1 and 2 (motions 1.1
+  // and 1.2 s) to half their duration; seed 4's optimization fails.
+  for (BenchmarkRun& r : record.experiments[0].planners[0].second) {
+    if (!r.solved) continue;
+    r.optimization_time_s = 2.0;
+    if (r.seed > 2) continue;
+    r.optimized_duration = 0.5 * r.duration;
+    r.optimized_check_passed = true;
+  }
+  const BenchmarkRecord back = parse_benchmark(benchmark_json(record), "record.json");
+  EXPECT_EQ(benchmark_json(back), benchmark_json(record));
+  const BenchmarkRun& first = back.experiments[0].planners[0].second[0];
+  ASSERT_TRUE(first.optimized_duration);
+  EXPECT_DOUBLE_EQ(*first.optimized_duration, 0.55);
+  EXPECT_FALSE(back.experiments[0].planners[0].second[3].optimized_duration);  // seed 4
+  EXPECT_DOUBLE_EQ(back.experiments[0].planners[0].second[3].optimization_time_s, 2.0);
+  const std::string table = summary_table({back}, {"r.json"});
+  EXPECT_NE(table.find("| one | - | 1-5 | 120 | 4/5 | 4 | 4 | 0.03 | 1.3 (optimized 2: 0.575) | 3/5 |"),
+            std::string::npos)
+      << table;
+  const std::string runs = benchmark_table(back.experiments[0].planners[0].second, "one");
+  EXPECT_NE(runs.find("| 1 | 1.100 | 0.550 | 0.50 | 2.00 | pass |"), std::string::npos) << runs;
+  EXPECT_NE(runs.find("| 4 | 1.400 | - | - | 2.00 | - |"), std::string::npos) << runs;
+  EXPECT_NE(runs.find("optimized 2/4 solved (check passed 2): duration median 0.575 s"), std::string::npos) << runs;
+  nlohmann::json bad = nlohmann::json::parse(benchmark_json(record));
+  bad["experiments"][0]["planners"][0]["runs"][0]["optimization"]["duration_s"] = -1.0;
+  try {
+    parse_benchmark(bad.dump(), "record.json");
+    ADD_FAILURE() << "a negative optimized duration was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("runs[0].optimization.duration_s: must be at least 0"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(BenchmarkOptimize, PlansAndOptimizesEachSeedAndChecksBoth) {
+  if (!optimizer_available()) GTEST_SKIP() << "built without Ipopt";
+  Problem problem = load_problem(testing::source_path("problems/four_bar_lift.yaml"));
+  problem.planner.optimize = Objective::time;
+  problem.planner.time_limit = 120;
+  const std::vector<BenchmarkRun> runs = run_benchmark(problem, {1}, 1);
+  ASSERT_EQ(runs.size(), 1u);
+  const BenchmarkRun& r = runs[0];
+  ASSERT_TRUE(r.solved);
+  ASSERT_TRUE(r.optimization && r.optimization->succeeded()) << (r.optimization ? r.optimization->message : "");
+  ASSERT_TRUE(r.optimized_duration);
+  EXPECT_DOUBLE_EQ(r.duration, r.plan.trajectory.duration());
+  EXPECT_LT(*r.optimized_duration, r.duration);
+  EXPECT_TRUE(r.optimized_check_passed);
+  EXPECT_GT(r.optimization_time_s, 0.0);
+  const CheckReport check = check_trajectory(problem, r.optimization->trajectory);  // the independent model
+  EXPECT_TRUE(check.passed()) << format_report(check, problem);
 }
 
 TEST(BenchmarkRecordFile, RefusesRunsThatAreNotTheShards) {

@@ -362,5 +362,23 @@ TEST_F(Optimize, PlanCommandOptimizesOrKeepsThePlan) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.json"));
 }
 
+TEST_F(Optimize, BenchCommandGivesBothDurations) {
+  const std::string dir = testing::test_dir(), lift = testing::source_path("problems/four_bar_lift.yaml");
+  std::string err;
+  ASSERT_EQ(
+      testing::run_cli(
+          "bench " + lift + " --seeds 1 --jobs 1 --optimize time --save " + dir + " > " + dir + "/bench.md", &err),
+      0)
+      << err;
+  const std::string out = testing::read_text(dir + "/bench.md");
+  EXPECT_NE(out.find("| seed | planned (s) | optimized (s) | ratio | optimizing (s) | check |"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("optimized 1/1 solved (check passed 1)"), std::string::npos) << out;
+  const std::string optimized = dir + "/four_bar_lift_atlas-rrt_seed1_optimized.json";
+  EXPECT_EQ(testing::run_cli("check " + lift + " " + optimized, &err), 0) << err;
+  EXPECT_EQ(testing::run_cli("bench " + lift + " --seeds 1 --optimize fast", &err), 2);
+  EXPECT_NE(err.find("--optimize: unknown objective 'fast'"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace kinoatlas

@@ -2,6 +2,7 @@
 /// @file
 /// Running the planner over many seeds and summarising it (kinoatlas bench).
 
+#include <kinoatlas/optimization/optimize.hpp>
 #include <kinoatlas/planning/check.hpp>
 #include <kinoatlas/planning/plan_result.hpp>
 
@@ -26,6 +27,14 @@ struct BenchmarkRun {
   double gap_closing_time_s = 0.0;   ///< part of stats.planning_time_s
   std::optional<double> goal_error;  ///< metric, the plan's end to the goal (solved)
   PlanResult plan;                   ///< as the planner returned it (empty when read from a file)
+  /// With planner.optimize (plan_and_optimize): the optimized motion's
+  /// duration, when the optimizer gave one; its solve time (after the
+  /// planning time, within the one time limit), and whether the
+  /// independent check passes it.
+  std::optional<double> optimized_duration;
+  double optimization_time_s = 0.0;
+  bool optimized_check_passed = false;
+  std::optional<OptimizeResult> optimization;  ///< as the optimizer returned it (none when read from a file)
 };
 
 /// Runs per planner name, in the order they were asked for.
