@@ -32,6 +32,9 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
     OptimizedPlan both = plan_and_optimize(p, planner, *p.planner.optimize);
     run.plan = std::move(both.plan);
     if (both.optimization) run.optimization_time_s = both.optimization->solve_time_s;
+    if (both.optimization && !both.optimized())
+      run.optimization_message =
+          fmt::format("{}: {}", to_string(both.optimization->status), both.optimization->message);
     run.optimization = std::move(both.optimization);
   } else {
     run.plan = plan_with(p, planner);
@@ -60,6 +63,13 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
   return run;
 }
 
+// Text in a table cell: one line, a `|` escaped.
+std::string table_cell(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : c == '\n' ? std::string(" ") : std::string(1, c);
+  return out;
+}
+
 // The second stage of runs with planner.optimize: per seed the planned and
 // the optimized durations; nothing for runs without it.
 std::string optimization_table(const std::vector<BenchmarkRun>& runs) {
@@ -68,28 +78,31 @@ std::string optimization_table(const std::vector<BenchmarkRun>& runs) {
   });
   if (!any) return "";
   std::string out =
-      "\n| seed | planned (s) | optimized (s) | ratio | optimizing (s) | check |\n|---:|---:|---:|---:|---:|:---:|\n";
+      "\n| seed | planned (s) | optimized (s) | ratio | optimizing (s) | check | not optimized because |\n"
+      "|---:|---:|---:|---:|---:|:---:|---|\n";
   std::vector<double> ratios, optimized, times;
   int checked = 0;
   for (const BenchmarkRun& r : runs) {
     if (!r.solved) continue;
     times.push_back(r.optimization_time_s);
     if (!r.optimized_duration) {
-      out += fmt::format("| {} | {:.3f} | - | - | {:.2f} | - |\n", r.seed, r.duration, r.optimization_time_s);
+      out += fmt::format("| {} | {:.3f} | - | - | {:.2f} | - | {} |\n", r.seed, r.duration, r.optimization_time_s,
+                         table_cell(r.optimization_message));
       continue;
     }
     const double ratio = *r.optimized_duration / r.duration;
     ratios.push_back(ratio);
     optimized.push_back(*r.optimized_duration);
     checked += r.optimized_check_passed;
-    out += fmt::format("| {} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {} |\n", r.seed, r.duration, *r.optimized_duration,
+    out += fmt::format("| {} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {} | |\n", r.seed, r.duration, *r.optimized_duration,
                        ratio, r.optimization_time_s, r.optimized_check_passed ? "pass" : "FAIL");
   }
   const Summary d = summarise(optimized), q = summarise(ratios);
-  return out + fmt::format(
-                   "\noptimized {}/{} solved (check passed {}): duration median {:.3f} s (min {:.3f}, max {:.3f}), "
-                   "median {:.2f}x the plan's; optimization time median {:.2f} s\n",
-                   optimized.size(), times.size(), checked, d.median, d.min, d.max, q.median, summarise(times).median);
+  out += fmt::format("\noptimized {}/{} solved (check passed {})", optimized.size(), times.size(), checked);
+  if (!optimized.empty())
+    out += fmt::format(": duration median {:.3f} s (min {:.3f}, max {:.3f}), median {:.2f}x the plan's", d.median,
+                       d.min, d.max, q.median);
+  return out + fmt::format("; optimization time median {:.2f} s\n", summarise(times).median);
 }
 
 }  // namespace

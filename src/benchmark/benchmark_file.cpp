@@ -30,7 +30,8 @@ json run_json(const BenchmarkRun& r) {
   if (r.optimized_duration || r.optimization_time_s > 0.0)
     j["optimization"] = {{"duration_s", r.optimized_duration ? json(*r.optimized_duration) : json(nullptr)},
                          {"time_s", r.optimization_time_s},
-                         {"check_passed", r.optimized_check_passed}};
+                         {"check_passed", r.optimized_check_passed},
+                         {"message", r.optimization_message}};
   return j;
 }
 
@@ -187,13 +188,15 @@ class BenchmarkReader {
       run.optimized_duration = figure(j, "duration_s", at + ".duration_s");
     run.optimization_time_s = figure(j, "time_s", at + ".time_s");
     run.optimized_check_passed = in_.boolean(j, "check_passed", at + ".check_passed");
+    if (j.contains("message")) run.optimization_message = line(j, "message", at + ".message");
   }
 
   // A line of text that tables print: no control characters.
-  std::string line(const json& obj, const char* key) const {
-    std::string text = in_.text(obj, key, key);
+  std::string line(const json& obj, const char* key) const { return line(obj, key, key); }
+  std::string line(const json& obj, const char* key, const std::string& field) const {
+    std::string text = in_.text(obj, key, field);
     if (const int c = detail::first_control_character(text); c >= 0)
-      in_.fail(key, fmt::format("contains the control character U+{:04X}", c));
+      in_.fail(field, fmt::format("contains the control character U+{:04X}", c));
     return text;
   }
 

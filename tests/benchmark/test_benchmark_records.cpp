@@ -208,7 +208,9 @@ TEST(BenchmarkSummary, OptimizedRunsGiveBothMotions) {
   for (BenchmarkRun& r : record.experiments[0].planners[0].second) {
     if (!r.solved) continue;
     r.optimization_time_s = 2.0;
+    r.optimization_message = "infeasible: a | b";
     if (r.seed > 2) continue;
+    r.optimization_message.clear();
     r.optimized_duration = 0.5 * r.duration;
     r.optimized_check_passed = true;
   }
@@ -224,9 +226,18 @@ TEST(BenchmarkSummary, OptimizedRunsGiveBothMotions) {
             std::string::npos)
       << table;
   const std::string runs = benchmark_table(back.experiments[0].planners[0].second, "one");
-  EXPECT_NE(runs.find("| 1 | 1.100 | 0.550 | 0.50 | 2.00 | pass |"), std::string::npos) << runs;
-  EXPECT_NE(runs.find("| 4 | 1.400 | - | - | 2.00 | - |"), std::string::npos) << runs;
+  EXPECT_NE(runs.find("| 1 | 1.100 | 0.550 | 0.50 | 2.00 | pass | |"), std::string::npos) << runs;
+  EXPECT_NE(runs.find("| 4 | 1.400 | - | - | 2.00 | - | infeasible: a \\| b |"), std::string::npos) << runs;
   EXPECT_NE(runs.find("optimized 2/4 solved (check passed 2): duration median 0.575 s"), std::string::npos) << runs;
+  for (BenchmarkRun& r : record.experiments[0].planners[0].second)
+    if (r.solved && !r.optimized_duration) r.optimization_time_s = 0.0, r.optimization_message = "no time left";
+  EXPECT_NE(benchmark_table(record.experiments[0].planners[0].second, "one")
+                .find("optimized 2/4 solved (check passed 2): duration median 0.575 s"),
+            std::string::npos);
+  for (BenchmarkRun& r : record.experiments[0].planners[0].second) r.optimized_duration.reset();
+  EXPECT_NE(benchmark_table(record.experiments[0].planners[0].second, "one")
+                .find("optimized 0/4 solved (check passed 0); optimization time median 1.00 s"),
+            std::string::npos);
   nlohmann::json bad = nlohmann::json::parse(benchmark_json(record));
   bad["experiments"][0]["planners"][0]["runs"][0]["optimization"]["duration_s"] = -1.0;
   try {

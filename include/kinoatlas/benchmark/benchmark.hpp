@@ -34,6 +34,7 @@ struct BenchmarkRun {
   std::optional<double> optimized_duration;
   double optimization_time_s = 0.0;
   bool optimized_check_passed = false;
+  std::string optimization_message;            ///< why it was not optimized ("" when it was)
   std::optional<OptimizeResult> optimization;  ///< as the optimizer returned it (none when read from a file)
 };
 
