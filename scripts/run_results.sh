@@ -8,6 +8,7 @@
 #   scripts/run_results.sh rest      # the other tasks, growth, kernels: about 30 min
 #   scripts/run_results.sh stewart   # the Gough-Stewart tilt, three planners: about 40 min
 #   scripts/run_results.sh threads   # after both: two threads against one (two cores)
+#   scripts/run_results.sh optimize  # plans optimized, two runs at a time: about 25 min
 #   /usr/bin/python3 scripts/results.py
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -58,6 +59,15 @@ stewart() {
     --planners atlas-rrt,ompl-kpiece,ompl-kpiece-ambient --time-limit 120
 }
 
+optimize() {  # both cores: the objectives side by side, then the tasks among obstacles side by side
+  bench optimize_throw_time problems/five_bar_throw.yaml --seeds 1-20 --time-limit 120 --optimize time &
+  bench optimize_throw_effort problems/five_bar_throw.yaml --seeds 1-20 --time-limit 120 --optimize effort
+  wait
+  bench optimize_delta problems/delta_pick_place.yaml --seeds 1-10 --time-limit 120 --optimize time &
+  bench optimize_crate problems/five_bar_throw_obstacle.yaml --seeds 1-10 --time-limit 120 --optimize time
+  wait
+}
+
 threads() {
   for t in 1 2; do
     bench "throw_E8_threads$t" problems/five_bar_throw.yaml --effort-limit 8 --seeds 1-10 --planners atlas-rrt \
@@ -65,4 +75,4 @@ threads() {
   done
 }
 
-"${1:?usage: run_results.sh sweep|rest|stewart|threads}"
+"${1:?usage: run_results.sh sweep|rest|stewart|threads|optimize}"

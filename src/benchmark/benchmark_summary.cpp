@@ -53,7 +53,7 @@ struct PlannerFigures {
 
 PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
   const double closed_gap = GapClosingSettings().accept;  // a junction this close is closed
-  std::vector<double> times, motions, optimized;
+  std::vector<double> times, motions, optimized, ratios, optimizing;
   int solved = 0, checked = 0, closed = 0;
   for (const BenchmarkRun& r : runs) {
     times.push_back(r.stats.planning_time_s);
@@ -63,12 +63,17 @@ PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
     closed += r.junction_gap <= closed_gap;
     motions.push_back(r.duration);
     if (r.optimized_duration) optimized.push_back(*r.optimized_duration);
+    if (r.optimized_duration) ratios.push_back(*r.optimized_duration / r.duration);
+    if (r.optimized_duration || r.optimization_time_s > 0.0) optimizing.push_back(r.optimization_time_s);
   }
   const double time = detail::summarise(times).median;
   std::string motion = motions.empty() ? "-" : fmt::format("{:.3g}", detail::summarise(motions).median);
   // Runs with planner.optimize: the optimized motions' median beside the plans'.
-  if (!optimized.empty())
-    motion += fmt::format(" (optimized {}: {:.3g})", optimized.size(), detail::summarise(optimized).median);
+  if (!optimizing.empty())
+    motion += optimized.empty() ? fmt::format(" (optimized 0 of {})", optimizing.size())
+                                : fmt::format(" (optimized {} of {}: {:.3g}, {:.2f}x, in {:.3g} s)", optimized.size(),
+                                              optimizing.size(), detail::summarise(optimized).median,
+                                              detail::summarise(ratios).median, detail::summarise(optimizing).median);
   return {fmt::format(" {}/{} | {} | {} | {:.3g} | {} |", solved, runs.size(), checked, closed, time, motion), time};
 }
 

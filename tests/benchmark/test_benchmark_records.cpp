@@ -222,7 +222,7 @@ TEST(BenchmarkSummary, OptimizedRunsGiveBothMotions) {
   EXPECT_FALSE(back.experiments[0].planners[0].second[3].optimized_duration);  // seed 4
   EXPECT_DOUBLE_EQ(back.experiments[0].planners[0].second[3].optimization_time_s, 2.0);
   const std::string table = summary_table({back}, {"r.json"});
-  EXPECT_NE(table.find("| one | - | 1-5 | 120 | 4/5 | 4 | 4 | 0.03 | 1.3 (optimized 2: 0.575) | 3/5 |"),
+  EXPECT_NE(table.find("| one | - | 1-5 | 120 | 4/5 | 4 | 4 | 0.03 | 1.3 (optimized 2 of 4: 0.575, 0.50x, in 2 s) | 3/5 |"),
             std::string::npos)
       << table;
   const std::string runs = benchmark_table(back.experiments[0].planners[0].second, "one");
