@@ -49,6 +49,7 @@ json experiment_json(const BenchmarkExperiment& e) {
           {"goal_tolerance", e.goal_tolerance},
           {"max_nodes", e.max_nodes},
           {"effort_limits", e.effort_limits},
+          {"optimize", e.optimize ? json(to_string(*e.optimize)) : json(nullptr)},
           {"planners", std::move(planners)}};
 }
 
@@ -130,6 +131,12 @@ class BenchmarkReader {
     const json& limits = in_.array(j, "effort_limits", at + ".effort_limits");
     const VecX read_limits = in_.vector(j, "effort_limits", at + ".effort_limits", limits.size());
     out.effort_limits.assign(read_limits.data(), read_limits.data() + read_limits.size());
+    if (j.contains("optimize") && !j["optimize"].is_null()) {
+      Objective objective;
+      if (!parse_objective(in_.text(j, "optimize", at + ".optimize"), objective))
+        in_.fail(at + ".optimize", "expected time or effort");
+      out.optimize = objective;
+    }
     const json& planners = in_.array(j, "planners", at + ".planners");
     if (planners.size() != r.grid.planners.size()) in_.fail(at + ".planners", "expected one per planner of the grid");
     for (std::size_t k = 0; k < planners.size(); ++k) {

@@ -61,6 +61,7 @@ BenchmarkExperiment experiment_of(const std::string& file, const Problem& proble
   e.margin = problem.avoidance.margin;
   e.goal_tolerance = problem.goal_tolerance;
   e.max_nodes = problem.planner.max_nodes;
+  e.optimize = problem.planner.optimize;
   const VecX limits = effort_limits(problem.model);
   e.effort_limits.assign(limits.data(), limits.data() + limits.size());
   return e;
@@ -69,7 +70,8 @@ BenchmarkExperiment experiment_of(const std::string& file, const Problem& proble
 bool same_settings(const BenchmarkExperiment& a, const BenchmarkExperiment& b) {
   return a.problem == b.problem && a.time_limit_s == b.time_limit_s &&
          a.singularity_avoidance == b.singularity_avoidance && a.margin == b.margin &&
-         a.goal_tolerance == b.goal_tolerance && a.max_nodes == b.max_nodes && a.effort_limits == b.effort_limits;
+         a.goal_tolerance == b.goal_tolerance && a.max_nodes == b.max_nodes && a.effort_limits == b.effort_limits &&
+         a.optimize == b.optimize;
 }
 
 std::size_t shard_run_count(const BenchmarkGrid& grid, BenchmarkShard shard) {

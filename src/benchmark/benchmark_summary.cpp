@@ -38,12 +38,14 @@ std::string seeds_text(const std::vector<std::uint64_t>& seeds) {
   return seeds.size() == 1 ? fmt::format("{}", seeds[0]) : fmt::format("{}-{}", seeds.front(), seeds.back());
 }
 
-// ", 2 threads" when the runs planned with more than one (planner.threads).
+// ", 2 threads" when the runs planned with more than one (planner.threads);
+// ", optimized for time" when every plan was optimized too.
 std::string threads_text(const BenchmarkExperiment& e) {
   int threads = 1;
   for (const auto& [name, runs] : e.planners)
     for (const BenchmarkRun& r : runs) threads = std::max(threads, r.stats.threads);
-  return threads > 1 ? fmt::format(", {} threads", threads) : "";
+  return (threads > 1 ? fmt::format(", {} threads", threads) : "") +
+         (e.optimize ? fmt::format(", optimized for {}", to_string(*e.optimize)) : "");
 }
 
 struct PlannerFigures {

@@ -214,15 +214,20 @@ TEST(BenchmarkSummary, OptimizedRunsGiveBothMotions) {
     r.optimized_duration = 0.5 * r.duration;
     r.optimized_check_passed = true;
   }
+  record.experiments[0].optimize = Objective::time;
   const BenchmarkRecord back = parse_benchmark(benchmark_json(record), "record.json");
   EXPECT_EQ(benchmark_json(back), benchmark_json(record));
+  EXPECT_EQ(back.experiments[0].optimize, Objective::time);
+  EXPECT_FALSE(back.experiments[1].optimize);
   const BenchmarkRun& first = back.experiments[0].planners[0].second[0];
   ASSERT_TRUE(first.optimized_duration);
   EXPECT_DOUBLE_EQ(*first.optimized_duration, 0.55);
   EXPECT_FALSE(back.experiments[0].planners[0].second[3].optimized_duration);  // seed 4
   EXPECT_DOUBLE_EQ(back.experiments[0].planners[0].second[3].optimization_time_s, 2.0);
   const std::string table = summary_table({back}, {"r.json"});
-  EXPECT_NE(table.find("| one | - | 1-5 | 120 | 4/5 | 4 | 4 | 0.03 | 1.3 (optimized 2 of 4: 0.575, 0.50x, in 2 s) | 3/5 |"),
+  EXPECT_NE(table.find("| one, optimized for time | - | 1-5 | 120 | 4/5 | 4 | 4 | 0.03 | 1.3 (optimized 2 of 4: 0.575, "
+                       "0.50x, in 2 s) | "
+                       "3/5 |"),
             std::string::npos)
       << table;
   const std::string runs = benchmark_table(back.experiments[0].planners[0].second, "one");

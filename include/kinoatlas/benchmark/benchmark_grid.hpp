@@ -43,6 +43,7 @@ struct BenchmarkExperiment {
   double goal_tolerance = 0.0;
   int max_nodes = 0;
   std::vector<double> effort_limits;  ///< per actuator
+  std::optional<Objective> optimize;  ///< planner.optimize: every plan optimized too
   PlannerRuns planners;
 };
 /// An experiment without runs, with `problem`'s settings.
