@@ -20,6 +20,7 @@ namespace kinoatlas {
 
 using detail::summarise;
 using detail::Summary;
+using detail::table_cell;
 
 namespace {
 
@@ -61,13 +62,6 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
     run.optimized_check_passed = check_trajectory(p, run.optimization->trajectory).passed();
   }
   return run;
-}
-
-// Text in a table cell: one line, a `|` escaped.
-std::string table_cell(const std::string& text) {
-  std::string out;
-  for (char c : text) out += c == '|' ? std::string("\\|") : c == '\n' ? std::string(" ") : std::string(1, c);
-  return out;
 }
 
 // The second stage of runs with planner.optimize: per seed the planned and

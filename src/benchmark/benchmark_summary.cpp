@@ -13,13 +13,6 @@ namespace kinoatlas {
 
 namespace {
 
-// Text from a record in a table cell: a `|` would end the cell.
-std::string cell(const std::string& text) {
-  std::string out;
-  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
-  return out;
-}
-
 // "8" when every actuator has the same limit, else "8, 6".
 std::string effort_text(const std::vector<double>& limits) {
   if (limits.empty()) return "-";
@@ -83,7 +76,7 @@ std::string header(const std::vector<std::string>& planners) {
   std::string names = "| problem | effort limit | seeds | time limit (s) |";
   std::string rule = "|---|---:|---:|---:|";
   for (const std::string& p : planners) {
-    names += fmt::format(" {0} solved | check | closed | median time (s) | median motion (s) |", cell(p));
+    names += fmt::format(" {0} solved | check | closed | median time (s) | median motion (s) |", detail::table_cell(p));
     rule += "---:|---:|---:|---:|---:|";
   }
   if (planners.size() == 2) {
@@ -134,8 +127,9 @@ std::string summary_table(const std::vector<BenchmarkRecord>& records, const std
       throw InputError(sources[i], 0, "grid.planners",
                        fmt::format("must be the planners of {}: one table compares one set", sources.front()));
     for (const BenchmarkExperiment& e : record.experiments) {
-      out += fmt::format("| {}{} | {} | {} | {:g} |", cell(std::filesystem::path(e.problem).stem().string()),
-                         threads_text(e), effort_text(e.effort_limits), seeds_text(record.grid.seeds), e.time_limit_s);
+      out +=
+          fmt::format("| {}{} | {} | {} | {:g} |", detail::table_cell(std::filesystem::path(e.problem).stem().string()),
+                      threads_text(e), effort_text(e.effort_limits), seeds_text(record.grid.seeds), e.time_limit_s);
       std::vector<double> times;
       for (const auto& [name, runs] : e.planners) {
         const PlannerFigures f = planner_figures(runs);
