@@ -67,9 +67,8 @@ BenchmarkRun measure_run(const Problem& problem, std::uint64_t seed, PlannerKind
 // The second stage of runs with planner.optimize: per seed the planned and
 // the optimized durations; nothing for runs without it.
 std::string optimization_table(const std::vector<BenchmarkRun>& runs) {
-  const bool any = std::any_of(runs.begin(), runs.end(), [](const BenchmarkRun& r) {
-    return r.optimized_duration || r.optimization_time_s > 0.0;
-  });
+  const bool any =
+      std::any_of(runs.begin(), runs.end(), [](const BenchmarkRun& r) { return r.optimization_attempted(); });
   if (!any) return "";
   std::string out =
       "\n| seed | planned (s) | optimized (s) | ratio | optimizing (s) | check | not optimized because |\n"

@@ -27,7 +27,7 @@ json run_json(const BenchmarkRun& r) {
             {"gap_closing_time_s", r.gap_closing_time_s},
             {"goal_error", r.goal_error ? json(*r.goal_error) : json(nullptr)},
             {"stats", detail::stats_json(r.stats)}};
-  if (r.optimized_duration || r.optimization_time_s > 0.0)
+  if (r.optimization_attempted())
     j["optimization"] = {{"duration_s", r.optimized_duration ? json(*r.optimized_duration) : json(nullptr)},
                          {"time_s", r.optimization_time_s},
                          {"check_passed", r.optimized_check_passed},

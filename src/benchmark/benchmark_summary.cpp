@@ -59,7 +59,7 @@ PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
     motions.push_back(r.duration);
     if (r.optimized_duration) optimized.push_back(*r.optimized_duration);
     if (r.optimized_duration) ratios.push_back(*r.optimized_duration / r.duration);
-    if (r.optimized_duration || r.optimization_time_s > 0.0) optimizing.push_back(r.optimization_time_s);
+    if (r.optimization_attempted()) optimizing.push_back(r.optimization_time_s);
   }
   const double time = detail::summarise(times).median;
   std::string motion = motions.empty() ? "-" : fmt::format("{:.3g}", detail::summarise(motions).median);

@@ -234,8 +234,10 @@ TEST(BenchmarkSummary, OptimizedRunsGiveBothMotions) {
   EXPECT_NE(runs.find("| 1 | 1.100 | 0.550 | 0.50 | 2.00 | pass | |"), std::string::npos) << runs;
   EXPECT_NE(runs.find("| 4 | 1.400 | - | - | 2.00 | - | infeasible: a \\| b |"), std::string::npos) << runs;
   EXPECT_NE(runs.find("optimized 2/4 solved (check passed 2): duration median 0.575 s"), std::string::npos) << runs;
+  // No time left for the second stage: a run of it all the same.
   for (BenchmarkRun& r : record.experiments[0].planners[0].second)
     if (r.solved && !r.optimized_duration) r.optimization_time_s = 0.0, r.optimization_message = "no time left";
+  EXPECT_NE(benchmark_json(record).find("\"message\": \"no time left\""), std::string::npos);
   EXPECT_NE(benchmark_table(record.experiments[0].planners[0].second, "one")
                 .find("optimized 2/4 solved (check passed 2): duration median 0.575 s"),
             std::string::npos);

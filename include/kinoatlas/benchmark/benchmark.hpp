@@ -34,7 +34,11 @@ struct BenchmarkRun {
   std::optional<double> optimized_duration;
   double optimization_time_s = 0.0;
   bool optimized_check_passed = false;
-  std::string optimization_message;            ///< why it was not optimized ("" when it was)
+  std::string optimization_message;  ///< why it was not optimized ("" when it was)
+  /// Whether the run had a second stage (planner.optimize and a plan).
+  bool optimization_attempted() const {
+    return optimized_duration || optimization_time_s > 0.0 || !optimization_message.empty();
+  }
   std::optional<OptimizeResult> optimization;  ///< as the optimizer returned it (none when read from a file)
 };
 
