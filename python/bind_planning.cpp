@@ -140,30 +140,42 @@ auto run_interruptible(Work&& work) {
   return result;
 }
 
-PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed, std::optional<double> time_limit,
-                            std::optional<int> threads, const std::string& planner) {
+// plan()'s and plan_and_optimize()'s overrides of the problem's settings.
+Problem with_overrides(const Problem& problem, std::optional<std::uint64_t> seed, std::optional<double> time_limit,
+                       std::optional<int> threads) {
   Problem p = problem;
   if (seed) p.planner.seed = *seed;
   if (time_limit) p.planner.time_limit = *time_limit;
   if (threads) p.planner.threads = *threads;
+  return p;
+}
+
+PlannerKind planner_from_python(const std::string& planner) {
   PlannerKind kind;
   if (!parse_planner_kind(planner, kind))
     throw InputError("", 0, "planner", "'" + planner + "' (" + planner_kind_names() + ")");
+  return kind;
+}
+
+Objective objective_from_python(const std::string& objective) {
+  Objective goal;
+  if (!parse_objective(objective, goal)) throw InputError("", 0, "objective", "'" + objective + "' (time or effort)");
+  return goal;
+}
+
+PlanResult plan_from_python(const Problem& problem, std::optional<std::uint64_t> seed, std::optional<double> time_limit,
+                            std::optional<int> threads, const std::string& planner) {
+  const Problem p = with_overrides(problem, seed, time_limit, threads);
+  const PlannerKind kind = planner_from_python(planner);
   return run_interruptible([&](const PlanControl& control) { return plan_with(p, kind, control); });
 }
 
 OptimizedPlan plan_and_optimize_from_python(const Problem& problem, const std::string& objective,
                                             std::optional<std::uint64_t> seed, std::optional<double> time_limit,
                                             std::optional<int> threads, const std::string& planner) {
-  Problem p = problem;
-  if (seed) p.planner.seed = *seed;
-  if (time_limit) p.planner.time_limit = *time_limit;
-  if (threads) p.planner.threads = *threads;
-  PlannerKind kind;
-  if (!parse_planner_kind(planner, kind))
-    throw InputError("", 0, "planner", "'" + planner + "' (" + planner_kind_names() + ")");
-  Objective goal;
-  if (!parse_objective(objective, goal)) throw InputError("", 0, "objective", "'" + objective + "' (time or effort)");
+  const Problem p = with_overrides(problem, seed, time_limit, threads);
+  const PlannerKind kind = planner_from_python(planner);
+  const Objective goal = objective_from_python(objective);
   return run_interruptible([&](const PlanControl& control) { return plan_and_optimize(p, kind, goal, control); });
 }
 
@@ -171,8 +183,7 @@ OptimizeResult optimize_from_python(const Problem& problem, const Trajectory& se
                                     std::optional<double> duration, double interval, double time_limit,
                                     int max_iterations) {
   OptimizeSettings settings;
-  if (!parse_objective(objective, settings.objective))
-    throw InputError("", 0, "objective", "'" + objective + "' (time or effort)");
+  settings.objective = objective_from_python(objective);
   settings.duration = duration;
   settings.interval = interval;
   settings.time_limit = time_limit;

@@ -57,8 +57,10 @@ PlannerFigures planner_figures(const std::vector<BenchmarkRun>& runs) {
     checked += r.check_passed;
     closed += r.junction_gap <= closed_gap;
     motions.push_back(r.duration);
-    if (r.optimized_duration) optimized.push_back(*r.optimized_duration);
-    if (r.optimized_duration) ratios.push_back(*r.optimized_duration / r.duration);
+    if (r.optimized_duration) {
+      optimized.push_back(*r.optimized_duration);
+      ratios.push_back(*r.optimized_duration / r.duration);
+    }
     if (r.optimization_attempted()) optimizing.push_back(r.optimization_time_s);
   }
   const double time = detail::summarise(times).median;
