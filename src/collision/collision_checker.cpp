@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 
 namespace kinoatlas {
 
@@ -43,7 +44,9 @@ struct CollisionChecker::Impl {
         clearance(settings.clearance),
         pairs(checked_pairs(m, o, settings)),
         walk(m),
-        spatial_walk(m) {
+        spatial_walk(m),
+        jacobian_a(3, m.nq()),
+        jacobian_b(3, m.nq()) {
     const int links = static_cast<int>(m.links.size());
     const int entities = links + static_cast<int>(o.size());
     // The checked pairs as sorted keys: memory in the pairs, not in the
@@ -69,6 +72,9 @@ struct CollisionChecker::Impl {
       }
       if (e > 0 && e < links) moving.push_back(e);
     }
+    shape_begin.assign(entities + 1, 0);  // an entity's shapes are consecutive
+    for (const ShapeObject& s : shapes) ++shape_begin[s.entity + 1];
+    for (int e = 0; e < entities; ++e) shape_begin[e + 1] += shape_begin[e];
     // The links' shapes and the obstacles' in trees of their own: a query
     // refits only the links' and never visits a pair of obstacles (with one
     // tree for all, 10,000 obstacles made a query cost milliseconds). All at
@@ -110,17 +116,60 @@ struct CollisionChecker::Impl {
   }
 
   // Link frames at q into the shapes' transforms (one walk a link: a link's
-  // shapes are consecutive); the tree refitted.
-  void place(const VecX& q) {
+  // shapes are consecutive), with their bounding boxes on request.
+  void move_links(const VecX& q, bool boxes) {
     int placed = -1;
-    Eigen::Isometry3d frame;
+    Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
     for (ShapeObject& s : shapes) {
       if (s.entity == 0 || s.entity >= static_cast<int>(model.links.size())) continue;
       if (s.entity != placed) frame = link_frame(placed = s.entity, q);
       s.object->setTransform(frame * s.local);
-      s.object->computeAABB();
+      if (boxes) s.object->computeAABB();
     }
+  }
+
+  // The shapes moved to q and the tree refitted.
+  void place(const VecX& q) {
+    move_links(q, true);
     link_manager.update();
+  }
+
+  // d(p)/dq of the world point p carried by entity e (zero for the base and
+  // the obstacles): the walk to p in its link's frame.
+  void point_jacobian(int e, const Vec3& p, const VecX& q, Mat3X& jacobian) {
+    jacobian.setZero();
+    if (e == 0 || e >= static_cast<int>(model.links.size())) return;
+    Vec3 local = link_frame(e, q).inverse() * p;
+    if (model.spatial) {
+      walk_spatial_path(model, model.link_paths[e], local, q, nullptr, spatial_walk);
+      jacobian = spatial_walk.jacobian.topRows(3);
+    } else {
+      local.z() = 0.0;
+      walk_path(model, model.link_paths[e], local, q, nullptr, walk);
+      jacobian.topRows(2) = walk.jacobian.topRows(2);
+    }
+  }
+
+  // The least distance over the shapes of entities a and b as they are
+  // placed, with its witness points (the centres where two shapes overlap).
+  double closest_shapes(int a, int b, Vec3& point_a, Vec3& point_b) {
+    double least = std::numeric_limits<double>::infinity();
+    for (int i = shape_begin[a]; i < shape_begin[a + 1]; ++i)
+      for (int j = shape_begin[b]; j < shape_begin[b + 1]; ++j) {
+        fcl::DistanceResultd result;
+        const fcl::CollisionObjectd &sa = *shapes[i].object, &sb = *shapes[j].object;
+        double d = fcl::distance(&sa, &sb, witness_request, result);
+        if (d < 0.0) {  // FCL: -1 on overlap
+          d = 0.0;
+          result.nearest_points[0] = sa.getTranslation();
+          result.nearest_points[1] = sb.getTranslation();
+        }
+        if (d >= least) continue;
+        least = d;
+        point_a = result.nearest_points[0];
+        point_b = result.nearest_points[1];
+      }
+    return least;
   }
 
   static int entity_of(const fcl::CollisionObjectd* o) {
@@ -153,11 +202,14 @@ struct CollisionChecker::Impl {
   std::vector<double> reach, speed;    // per entity
   std::vector<int> moving;             // links in a pair, other than the base
   std::vector<ShapeObject> shapes;
+  std::vector<int> shape_begin;  // entity e's shapes: [shape_begin[e], shape_begin[e + 1])
   fcl::DynamicAABBTreeCollisionManagerd link_manager, obstacle_manager;
   PathKinematics walk;
   SpatialPathKinematics spatial_walk;
   // Exact GJK (libccd's is off by about 1e-4 m on a capsule and a box).
   fcl::DistanceRequestd request{false, false, 1e-8, 1e-6, 1e-6, fcl::GST_INDEP};
+  fcl::DistanceRequestd witness_request{true, false, 1e-8, 1e-6, 1e-12, fcl::GST_INDEP};
+  Mat3X jacobian_a, jacobian_b;
   Clearance best;
 };
 
@@ -189,6 +241,25 @@ double CollisionChecker::approach_speed(const VecX& q, const VecX& v) {
   double fastest = 0.0;
   for (const EntityPair& p : impl.pairs) fastest = std::max(fastest, impl.speed[p.a] + impl.speed[p.b]);
   return fastest;
+}
+
+void CollisionChecker::pair_distances(const VecX& q, const std::vector<int>& pairs, Eigen::Ref<VecX> distances,
+                                      MatX* gradients) {
+  Impl& impl = *impl_;
+  impl.move_links(q, false);
+  if (gradients) gradients->resize(static_cast<Eigen::Index>(pairs.size()), impl.model.nq());
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const EntityPair& p = impl.pairs.at(pairs[i]);
+    Vec3 point_a, point_b;
+    distances[i] = impl.closest_shapes(p.a, p.b, point_a, point_b);
+    if (!gradients) continue;
+    const Vec3 apart = point_a - point_b;
+    const double length = apart.norm();
+    const Vec3 n = length > 0.0 ? Vec3(apart / length) : Vec3::Zero();
+    impl.point_jacobian(p.a, point_a, q, impl.jacobian_a);
+    impl.point_jacobian(p.b, point_b, q, impl.jacobian_b);
+    gradients->row(i) = n.transpose() * (impl.jacobian_a - impl.jacobian_b);
+  }
 }
 
 std::string CollisionChecker::pair_label(const EntityPair& pair) const {

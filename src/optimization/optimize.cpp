@@ -133,14 +133,20 @@ void set_status(OptimizeResult& r, const detail::NlpOutcome& outcome, double vio
 constexpr double kInitialVelocityShare = 0.01;
 // The most a round adds to the singularity margin, as a share of it.
 constexpr double kMaxMarginShare = 0.1;
+// m added to the clearance in the first round: the samples must keep it
+// exactly, the solver holds its bounds to its tolerance.
+constexpr double kInitialClearanceMargin = 1e-6;
+// m, the most the rounds add to the clearance.
+constexpr double kMaxClearanceMargin = 0.01;
 
 // How far the limits of a round are drawn in from the problem's: the
 // transcription holds them at nodes and midpoints only, and a rate at its
 // limit may bulge past it in between.
 struct Tightening {
-  double velocity_share = 0.0;   // of every velocity limit
-  double position_margin = 0.0;  // rad or m, inside every position limit
-  double margin_share = 0.0;     // of the singularity margin, added to it
+  double velocity_share = 0.0;    // of every velocity limit
+  double position_margin = 0.0;   // rad or m, inside every position limit
+  double margin_share = 0.0;      // of the singularity margin, added to it
+  double clearance_margin = 0.0;  // m, added to the clearance
 };
 
 Problem tightened(const Problem& planning, const Tightening& t) {
@@ -151,6 +157,7 @@ Problem tightened(const Problem& planning, const Tightening& t) {
     if (j.upper) *j.upper -= t.position_margin;
   }
   p.avoidance.margin *= 1.0 + t.margin_share;
+  p.collisions.clearance += t.clearance_margin;
   return p;
 }
 
@@ -185,6 +192,11 @@ bool refine(const Problem& planning, const CheckReport& report, std::vector<doub
         std::min(kMaxMarginShare, t.margin_share + 2.0 * (margin - report.min_abs_det_resimulated) / margin);
     changed = true;
   }
+  const double clearance = planning.collisions.clearance, closest = report.min_clearance_resimulated;
+  if (report.checks_collisions && closest < clearance && t.clearance_margin < kMaxClearanceMargin) {
+    t.clearance_margin = std::min(kMaxClearanceMargin, t.clearance_margin + 2.0 * (clearance - closest));
+    changed = true;
+  }
   return changed;
 }
 
@@ -199,7 +211,7 @@ Round solve_round(const Problem& problem, const Problem& limits, const Trajector
                   const std::vector<double>& mesh, double duration, const OptimizeSettings& s,
                   const Termination& termination, const std::function<bool(int)>& progress, double progress_interval) {
   const detail::SeedGrid grid = detail::seed_grid(limits, seed, mesh, duration);
-  detail::Transcription nlp(limits, mesh, s.objective, grid.sign);
+  detail::Transcription nlp(limits, mesh, s.objective, grid.sign, grid.z);
   const detail::Bounds variables = s.objective == Objective::time
                                        ? nlp.variable_bounds(grid.start, grid.goal, duration / 20, 4 * duration)
                                        : nlp.variable_bounds(grid.start, grid.goal, duration, duration);
@@ -229,7 +241,7 @@ void run_rounds(const Problem& problem, const Trajectory& seed, const OptimizeSe
   Trajectory current = seed;
   double duration = settings.duration.value_or(seed.duration());
   std::vector<double> mesh = initial_mesh(seed, settings);
-  Tightening tightening{kInitialVelocityShare, 0.0};
+  Tightening tightening{kInitialVelocityShare, 0.0, 0.0, kInitialClearanceMargin};
   for (int round = 1;; ++round) {
     const Problem limits = tightened(planning, tightening);
     Round rd =

@@ -24,7 +24,8 @@ double relative_step(double x, double step) { return step * std::max(1.0, std::a
 
 }  // namespace
 
-Transcription::Transcription(const Problem& problem, const std::vector<double>& mesh, Objective objective, double sign)
+Transcription::Transcription(const Problem& problem, const std::vector<double>& mesh, Objective objective, double sign,
+                             const VecX& seed)
     : model_(problem.model),
       avoidance_(problem.avoidance),
       layout_{problem.model.nq(), problem.model.na(), static_cast<int>(mesh.size())},
@@ -42,12 +43,32 @@ Transcription::Transcription(const Problem& problem, const std::vector<double>& 
   for (VecX* f : {&f_node_, &f_mid_, &f_end_}) f->resize(2 * na);
   for (MatX* m : {&fx_node_, &fx_mid_, &fx_end_}) m->resize(2 * na, 2 * nq);
   for (MatX* m : {&fu_node_, &fu_mid_, &fu_end_}) m->resize(2 * na, na);
+  collisions_.emplace(problem.model, problem.obstacles, problem.collisions);
+  choose_clearance_pairs(seed);
+}
+
+void Transcription::choose_clearance_pairs(const VecX& seed) {
+  const int pairs = static_cast<int>(collisions_->pairs().size());
+  std::vector<int> all(pairs);
+  for (int i = 0; i < pairs; ++i) all[i] = i;
+  if (pairs > kMaxClearancePairs) {  // the closest along the seed, ties by index
+    std::vector<double> least(pairs, kInfinity);
+    VecX d(pairs);
+    for (int p = 0; p < points(); ++p) {
+      collisions_->pair_distances(q_at(seed, point_column(p)), all, d, nullptr);
+      for (int i = 0; i < pairs; ++i) least[i] = std::min(least[i], d[i]);
+    }
+    std::stable_sort(all.begin(), all.end(), [&](int a, int b) { return least[a] < least[b]; });
+    all.resize(kMaxClearancePairs);
+    std::sort(all.begin(), all.end());
+  }
+  clearance_pairs_ = std::move(all);
+  distances_.resize(clearance_rows());
 }
 
 int Transcription::jacobian_entries() const {
   const int defect_columns = 6 * layout_.nq + layout_.na + 1;
-  const int closure = 2 * model_.ne() * layout_.state() + (has_sign_row() ? layout_.nq : 0);
-  return defect_rows() * defect_columns + points() * closure;
+  return defect_rows() * defect_columns + points() * point_entries();
 }
 
 Bounds Transcription::variable_bounds(const VecX& start, const VecX& goal, double t_lower, double t_upper) const {
@@ -80,12 +101,12 @@ Bounds Transcription::variable_bounds(const VecX& start, const VecX& goal, doubl
 
 Bounds Transcription::constraint_bounds() const {
   Bounds b{VecX::Zero(constraints()), VecX::Zero(constraints())};
-  if (has_sign_row()) {
-    for (int p = 0; p < points(); ++p) {
-      const int row = defect_rows() + p * point_rows() + point_rows() - 1;
-      b.lower[row] = avoidance_.margin;
-      b.upper[row] = kInfinity;
-    }
+  const int ne = model_.ne();
+  for (int p = 0; p < points(); ++p) {
+    const int first = defect_rows() + p * point_rows() + 2 * ne;
+    if (has_sign_row()) b.lower[first] = avoidance_.margin;
+    b.lower.segment(first + (has_sign_row() ? 1 : 0), clearance_rows()).setConstant(collisions_->clearance());
+    b.upper.segment(first, point_rows() - 2 * ne).setConstant(kInfinity);
   }
   return b;
 }
@@ -167,6 +188,7 @@ void Transcription::point_values(const VecX& z, int p, Eigen::Ref<VecX> g) {
     g.segment(ne, ne).noalias() = data_.closure.phi_q * v_;
   }
   if (has_sign_row()) g[2 * ne] = sign_ * singularity_function_from_closure(model_, data_);
+  if (clearance_rows() > 0) collisions_->pair_distances(q_, clearance_pairs_, g.tail(clearance_rows()), nullptr);
 }
 
 bool Transcription::constraint_values(const VecX& z, VecX& g) {
@@ -217,10 +239,12 @@ void Transcription::jacobian_structure(std::vector<int>& rows, std::vector<int>&
         columns.push_back(column + c);
       }
     }
-    if (!has_sign_row()) continue;
-    for (int c = 0; c < l.nq; ++c) {
-      rows.push_back(first + 2 * ne);
-      columns.push_back(column + c);
+    // The sign and clearance rows, in q.
+    for (int r = 2 * ne; r < point_rows(); ++r) {
+      for (int c = 0; c < l.nq; ++c) {
+        rows.push_back(first + r);
+        columns.push_back(column + c);
+      }
     }
   }
 }
@@ -244,9 +268,14 @@ void Transcription::point_jacobian(const VecX& z, int p, double* values) {
     }
     for (int c = 0; c < nq; ++c) *values++ = phi_q(r, c);
   }
-  if (!has_sign_row()) return;
-  singularity_gradient_from_closure(model_, data_);
-  for (int c = 0; c < nq; ++c) *values++ = sign_ * data_.det_gradient[c];
+  if (has_sign_row()) {
+    singularity_gradient_from_closure(model_, data_);
+    for (int c = 0; c < nq; ++c) *values++ = sign_ * data_.det_gradient[c];
+  }
+  if (clearance_rows() == 0) return;
+  collisions_->pair_distances(q_, clearance_pairs_, distances_, &distance_gradients_);
+  for (int r = 0; r < clearance_rows(); ++r)
+    for (int c = 0; c < nq; ++c) *values++ = distance_gradients_(r, c);
 }
 
 bool Transcription::jacobian_values(const VecX& z, VecX& values) {
@@ -288,8 +317,7 @@ bool Transcription::jacobian_values(const VecX& z, VecX& values) {
     for (int r = 0; r < 4 * na; ++r)
       for (int c = 0; c <= width; ++c) *out++ = block(r, c);
   }
-  const int per_point = 2 * model_.ne() * l.state() + (has_sign_row() ? nq : 0);
-  for (int p = 0; p < points(); ++p, out += per_point) point_jacobian(z, p, out);
+  for (int p = 0; p < points(); ++p, out += point_entries()) point_jacobian(z, p, out);
   return values.allFinite();
 }
 

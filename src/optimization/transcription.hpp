@@ -11,11 +11,15 @@
 //   S M_k - (S X_k + S X_k+1) / 2 - h/8 (F(X_k) - F(X_k+1))     = 0  (2 na)
 //   S X_k+1 - S X_k - h/6 (F(X_k) + 4 F(M_k) + F(X_k+1))         = 0  (2 na)
 // all under U_k; then for every midpoint and every inner node the closure
-// Phi(q) = 0, Phi_q v = 0 (2 ne) and, with avoidance, sign * s(q) >= margin.
+// Phi(q) = 0, Phi_q v = 0 (2 ne), with avoidance sign * s(q) >= margin, and
+// with obstacles or checked link pairs the distance of each pair >= the
+// clearance (one row a pair, the kMaxClearancePairs closest along the seed).
 
+#include <kinoatlas/collision/collision_checker.hpp>
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/optimization/optimize.hpp>
 
+#include <optional>
 #include <vector>
 
 namespace kinoatlas::detail {
@@ -40,16 +44,20 @@ struct Bounds {
 class Transcription {
  public:
   // `problem` is the planning problem (effort limits with the reserve
-  // applied); `mesh` the intervals' fractions of the duration; `sign` that
-  // of the seed's s(q).
-  Transcription(const Problem& problem, const std::vector<double>& mesh, Objective objective, double sign);
-  Transcription(Problem&&, const std::vector<double>&, Objective, double) = delete;  // would dangle
+  // applied, its clearance the constraints' bound); `mesh` the intervals'
+  // fractions of the duration; `sign` that of the seed's s(q); `seed` the
+  // variables the pairs with clearance rows are chosen along.
+  Transcription(const Problem& problem, const std::vector<double>& mesh, Objective objective, double sign,
+                const VecX& seed);
+  Transcription(Problem&&, const std::vector<double>&, Objective, double, const VecX&) = delete;  // would dangle
 
   const GridLayout& layout() const { return layout_; }
   const std::vector<double>& mesh() const { return mesh_; }
   int constraints() const { return defect_rows() + points() * point_rows(); }
   int jacobian_entries() const;
   const Objective& objective() const { return objective_; }
+  // The checked pairs (indices into CollisionChecker::pairs()) with a row.
+  const std::vector<int>& clearance_pairs() const { return clearance_pairs_; }
 
   // Bounds of the variables: the start and goal fixed, limits, T within
   // [t_lower, t_upper] (equal to fix it).
@@ -71,7 +79,12 @@ class Transcription {
  private:
   int defect_rows() const { return 4 * layout_.na * layout_.intervals; }
   int points() const { return 2 * layout_.intervals - 1; }  // midpoints and inner nodes
-  int point_rows() const { return 2 * model_.ne() + (has_sign_row() ? 1 : 0); }
+  int point_rows() const { return 2 * model_.ne() + (has_sign_row() ? 1 : 0) + clearance_rows(); }
+  int clearance_rows() const { return static_cast<int>(clearance_pairs_.size()); }
+  // Jacobian entries of a point: the closure's in (q, v), the others' in q.
+  int point_entries() const {
+    return 2 * model_.ne() * layout_.state() + (point_rows() - 2 * model_.ne()) * layout_.nq;
+  }
   bool has_sign_row() const { return avoidance_.enabled && model_.ne() > 0; }
   // The state column of point p: midpoint p / 2 (even p), node (p + 1) / 2.
   int point_column(int p) const { return p % 2 == 0 ? layout_.midpoint(p / 2) : layout_.node((p + 1) / 2); }
@@ -81,6 +94,7 @@ class Transcription {
   bool accelerations(const VecX& q, const VecX& v, const VecX& u, VecX& ddq_a);
   void point_values(const VecX& z, int p, Eigen::Ref<VecX> g);
   void point_jacobian(const VecX& z, int p, double* values);
+  void choose_clearance_pairs(const VecX& seed);
 
   const Model& model_;
   SingularityAvoidance avoidance_;
@@ -88,6 +102,10 @@ class Transcription {
   std::vector<double> mesh_;
   Objective objective_;
   double sign_;
+  std::optional<CollisionChecker> collisions_;
+  std::vector<int> clearance_pairs_;
+  VecX distances_;
+  MatX distance_gradients_;
   DynamicsData data_;
   VecX q_, v_, u_, ddq_a_, plus_, minus_;
   VecX f_node_, f_mid_, f_end_;

@@ -105,6 +105,82 @@ TEST(CollisionChecker, OverlapIsZeroAndNoPairsIsInfinity) {
   EXPECT_TRUE(std::isinf(none.distance(q).distance));
 }
 
+// Each pair's distance is the least over its shapes (their minimum is the
+// checker's distance), and its gradient in q from the witness points is
+// that of central differences, planar and spatial, with link pairs too.
+void expect_pair_gradients_are_differences(const Problem& problem, std::mt19937& rng, double spread) {
+  CollisionChecker checker(problem.model, problem.obstacles, problem.collisions);
+  const int pairs = static_cast<int>(checker.pairs().size()), nq = problem.model.nq();
+  ASSERT_GT(pairs, 0);
+  std::vector<int> all(pairs);
+  for (int i = 0; i < pairs; ++i) all[i] = i;
+  VecX d(pairs), plus(pairs), minus(pairs);
+  MatX gradients;
+  int separated = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    VecX q = testing::random_configuration(problem.model, problem.start_q, rng, spread);
+    checker.pair_distances(q, all, d, &gradients);
+    ASSERT_EQ(gradients.rows(), pairs);
+    // The same up to the checker's GJK tolerance (1e-6 of the distance; the pairs' is 1e-12).
+    EXPECT_NEAR(d.minCoeff(), checker.distance(q).distance, 2e-6 * (1.0 + d.minCoeff())) << "trial " << trial;
+    for (int c = 0; c < nq; ++c) {
+      const double h = 1e-5, saved = q[c];
+      q[c] = saved + h;
+      checker.pair_distances(q, all, plus, nullptr);
+      q[c] = saved - h;
+      checker.pair_distances(q, all, minus, nullptr);
+      q[c] = saved;
+      for (int i = 0; i < pairs; ++i) {
+        if (!(std::min({d[i], plus[i], minus[i]}) > 1e-3)) continue;  // separated around q
+        ++separated;
+        EXPECT_NEAR(gradients(i, c), (plus[i] - minus[i]) / (2 * h), 1e-5)
+            << checker.pair_label(checker.pairs()[i]) << ", q" << c << ", trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(separated, 10 * nq);
+}
+
+TEST(CollisionChecker, PairDistanceGradientsAreCentralDifferences) {
+  std::mt19937 rng(11);
+  Problem crate = testing::shipped_problem("five_bar_throw_obstacle");
+  expect_pair_gradients_are_differences(crate, rng, 1.0);
+  crate.collisions.check = std::vector<NamePair>{{"link2", "link4"}, {"link3", "crate"}, {"link5", "link3"}};
+  expect_pair_gradients_are_differences(crate, rng, 1.0);
+  // In space, a ball on the platform against the boxes: FCL's distance of a
+  // sphere and a box is its closed form (GJK's between boxes and a cylinder
+  // scatters by about 1e-6 m, too much for a difference of 1e-5 rad).
+  Problem delta = testing::shipped_problem("delta_pick_place");
+  delta.model.links[delta.model.link_index("platform")].shapes = {sphere(Vec3(0.0, 0.03, -0.1), 0.12)};
+  expect_pair_gradients_are_differences(delta, rng, 0.3);
+}
+
+// Where two shapes overlap the distance is 0 and its gradient still points
+// apart: steps along it separate every pair.
+TEST(CollisionChecker, OverlapGradientPointsApart) {
+  const Model m = testing::shipped_model("five_bar");
+  VecX q = testing::five_bar_start_q();
+  const Vec2 weight = five_bar_points(m, q)[2];
+  const std::vector<Obstacle> on_it{{"ball", sphere(Vec3(weight.x() + 0.01, weight.y(), 0), 0.05)}};
+  CollisionChecker checker(m, on_it, {});
+  std::vector<int> all(checker.pairs().size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  VecX d(all.size());
+  MatX gradients;
+  checker.pair_distances(q, all, d, &gradients);
+  EXPECT_EQ(d.minCoeff(), 0.0);
+  int steps = 0;
+  for (; d.minCoeff() <= 0.0 && steps < 100; ++steps) {
+    Eigen::Index closest = 0;
+    d.minCoeff(&closest);
+    const VecX direction = gradients.row(closest).transpose();
+    ASSERT_GT(direction.norm(), 0.0);
+    q += 0.01 * direction.normalized();
+    checker.pair_distances(q, all, d, &gradients);
+  }
+  EXPECT_GT(d.minCoeff(), 0.0) << "after " << steps << " steps";
+}
+
 // Many obstacles: the checked pairs are kept as pairs, not as a table of
 // every entity against every other (47,000 obstacles overflowed an int
 // there): 60,000 far-away balls beside one near ball give the near ball's

@@ -26,8 +26,8 @@ namespace {
 
 using testing::shipped_problem;
 
-static_assert(
-    !std::is_constructible_v<detail::Transcription, Problem&&, const std::vector<double>&, Objective, double>);
+static_assert(!std::is_constructible_v<detail::Transcription, Problem&&, const std::vector<double>&, Objective, double,
+                                       const VecX&>);
 
 // A seed of `problem` that is a true motion: its start held under `u` for
 // `duration`, and the problem's goal moved to where that motion ends.
@@ -52,7 +52,7 @@ std::vector<double> uniform_mesh(int n) { return std::vector<double>(n, 1.0 / n)
 void expect_jacobian_matches_differences(const Problem& problem, const Trajectory& seed, Objective objective) {
   const std::vector<double> mesh = uniform_mesh(6);
   const detail::SeedGrid grid = detail::seed_grid(problem, seed, mesh, seed.duration());
-  detail::Transcription nlp(problem, mesh, objective, grid.sign);
+  detail::Transcription nlp(problem, mesh, objective, grid.sign, grid.z);
   std::vector<int> rows, columns;
   nlp.jacobian_structure(rows, columns);
   VecX values;
@@ -74,6 +74,8 @@ void expect_jacobian_matches_differences(const Problem& problem, const Trajector
       worst = std::max(worst, std::abs(jacobian(r, c) - difference[r]) / (1.0 + std::abs(difference[r])));
   }
   EXPECT_LT(worst, 1e-6) << problem.model.name;
+  EXPECT_EQ(nlp.clearance_pairs().size(),
+            CollisionChecker(problem.model, problem.obstacles, problem.collisions).pairs().size());
   // The objective's gradient too.
   VecX gradient;
   nlp.objective_gradient(grid.z, gradient);
@@ -93,13 +95,45 @@ TEST(Transcription, JacobianMatchesCentralDifferences) {
     const char* problem;
     double u, duration;
   };
-  for (const Case& c : {Case{"five_bar_throw", 3.0, 0.3}, Case{"four_bar_lift", 2.0, 0.3},
-                        Case{"pendulum_swing_up", 1.0, 0.3}, Case{"delta_pick_place", -2.0, 0.1}}) {
+  for (const Case& c :
+       {Case{"five_bar_throw", 3.0, 0.3}, Case{"four_bar_lift", 2.0, 0.3}, Case{"pendulum_swing_up", 1.0, 0.3},
+        Case{"delta_pick_place", -2.0, 0.1}, Case{"five_bar_throw_obstacle", 3.0, 0.3}}) {
     Problem problem = planning_problem(shipped_problem(c.problem));
+    // The clearance rows too: the Delta's platform a ball, whose distance to
+    // a box FCL gives in closed form (GJK's between boxes scatters by 1e-6 m,
+    // more than a difference of 1e-6 resolves).
+    if (problem.model.name == "delta")
+      problem.model.links[problem.model.link_index("platform")].shapes = {sphere(Vec3(0.0, 0.03, -0.1), 0.12)};
     const Trajectory seed = true_motion(problem, VecX::Constant(problem.model.na(), c.u), c.duration);
     for (Objective objective : {Objective::time, Objective::effort})
       expect_jacobian_matches_differences(problem, seed, objective);
   }
+}
+
+// A work cell of more pairs than kMaxClearancePairs: the rows are those of
+// the pairs closest along the seed (the crate's, then the nearest balls').
+TEST(Transcription, ClearanceRowsAreThoseOfTheClosestPairs) {
+  Problem problem = planning_problem(shipped_problem("five_bar_throw_obstacle"));
+  for (int i = 0; i < 40; ++i)
+    problem.obstacles.push_back({fmt::format("ball{}", i), sphere(Vec3(4.0 + 0.5 * i, 4.0, 0.0), 0.1)});
+  const Trajectory seed = true_motion(problem, (VecX(2) << 3.0, -2.0).finished(), 0.3);
+  const detail::SeedGrid grid = detail::seed_grid(problem, seed, uniform_mesh(6), seed.duration());
+  detail::Transcription nlp(problem, uniform_mesh(6), Objective::time, grid.sign, grid.z);
+  const CollisionChecker checker(problem.model, problem.obstacles, problem.collisions);
+  ASSERT_GT(checker.pairs().size(), static_cast<std::size_t>(4 * kMaxClearancePairs));
+  const std::vector<int>& rows = nlp.clearance_pairs();
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kMaxClearancePairs));
+  EXPECT_TRUE(std::is_sorted(rows.begin(), rows.end()));
+  const int links = static_cast<int>(problem.model.links.size());
+  int crate = 0;
+  for (int i : rows) {
+    const int obstacle = checker.pairs()[i].b - links;  // a link and an obstacle
+    if (obstacle == 0) ++crate;
+    EXPECT_LT(obstacle, 11) << checker.pair_label(checker.pairs()[i]);
+  }
+  int crate_pairs = 0;
+  for (const EntityPair& p : checker.pairs()) crate_pairs += p.b == links ? 1 : 0;
+  EXPECT_EQ(crate, crate_pairs);
 }
 
 // On a true motion the closure holds at every node and midpoint and the
@@ -111,7 +145,7 @@ TEST(Transcription, DefectsOfATrueMotionFallAsTheFourthPowerOfTheStep) {
   double previous = 0.0;
   for (int n : {16, 32, 64}) {
     const detail::SeedGrid grid = detail::seed_grid(problem, seed, uniform_mesh(n), seed.duration());
-    detail::Transcription nlp(problem, uniform_mesh(n), Objective::time, grid.sign);
+    detail::Transcription nlp(problem, uniform_mesh(n), Objective::time, grid.sign, grid.z);
     VecX g;
     ASSERT_TRUE(nlp.constraint_values(grid.z, g));
     const int defects = 4 * problem.model.na() * n;
@@ -200,6 +234,63 @@ TEST_F(Optimize, ShortensAndSoftensATrueMotionOfTheThrow) {
   ASSERT_EQ(again.trajectory.samples.size(), softest.trajectory.samples.size());
   for (std::size_t i = 0; i < again.trajectory.samples.size(); ++i)
     EXPECT_EQ(again.trajectory.samples[i].u, softest.trajectory.samples[i].u);
+}
+
+// The weight's centre (the end of link3) along a motion.
+std::vector<Vec2> weight_path(const Model& model, const Trajectory& t) {
+  PathKinematics walk(model);
+  std::vector<Vec2> path;
+  for (const Sample& s : t.samples)
+    path.push_back(link_point_position(model, model.link_index("link3"), Vec3(0.9, 0.0, 0.0), s.q, walk));
+  return path;
+}
+
+// The least distance of the problem's checked pairs along a motion's samples.
+double least_clearance(const Problem& problem, const Trajectory& t) {
+  CollisionChecker checker(problem.model, problem.obstacles, problem.collisions);
+  double least = std::numeric_limits<double>::infinity();
+  for (const Sample& s : t.samples) least = std::min(least, checker.distance(s.q).distance);
+  return least;
+}
+
+// A ball just beside the fastest motion's path, on the side away from the
+// seed's: the fastest motion comes within half the clearance, the seed keeps
+// it. The motion optimized among the ball keeps the clearance (the check
+// re-simulates it) and takes longer than the fastest motion without it.
+TEST_F(Optimize, KeepsTheClearanceOfAnObstacleInTheFastestMotionsWay) {
+  Problem problem = shipped_problem("five_bar_throw");
+  problem.planner.effort_reserve = 0.2;
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
+  const OptimizeResult free = optimize(problem, seed, {});
+  expect_valid(problem, free);
+  const std::vector<Vec2> seed_path = weight_path(problem.model, seed);
+  const std::vector<Vec2> fast_path = weight_path(problem.model, free.trajectory);
+  const Vec2 fast = fast_path[fast_path.size() / 2];
+  Vec2 nearest = seed_path.front();
+  for (const Vec2& p : seed_path)
+    if ((p - fast).norm() < (nearest - fast).norm()) nearest = p;
+  const Vec2 away = (fast - nearest).normalized();
+  problem.collisions.clearance = 0.01;
+  problem.collisions.check = std::vector<NamePair>{{"link3", "ball"}};
+  const double radius = 0.05;
+  auto place = [&](double offset) {
+    const Vec2 c = fast + offset * away;
+    problem.obstacles = {{"ball", sphere(Vec3(c.x(), c.y(), 0.0), radius)}};
+  };
+  double offset = 1.0;  // the distance grows with the offset at about 1 m/m
+  for (int i = 0; i < 5; ++i) {
+    place(offset);
+    offset += 0.5 * problem.collisions.clearance - least_clearance(problem, free.trajectory);
+  }
+  place(offset);
+  ASSERT_LT(least_clearance(problem, free.trajectory), 0.7 * problem.collisions.clearance);
+  ASSERT_GT(least_clearance(problem, seed), problem.collisions.clearance);
+  validate_problem(problem);
+  const OptimizeResult among = optimize(problem, seed, {});
+  expect_valid(problem, among);
+  EXPECT_GE(least_clearance(problem, among.trajectory), problem.collisions.clearance);
+  EXPECT_GT(among.duration_after, free.duration_after);
+  EXPECT_LT(among.duration_after, seed.duration());
 }
 
 // A longer duration asks for less effort: the optimal integral of u^2 falls.

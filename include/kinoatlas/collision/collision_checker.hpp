@@ -44,6 +44,16 @@ class CollisionChecker {
   /// entities (|origin velocity| + |angular rate| * reach of the shapes).
   double approach_speed(const VecX& q, const VecX& v);
 
+  /// For an optimizer's clearance constraints: the distance of each listed
+  /// pair (indices into pairs()) at q, the least over the two entities'
+  /// shapes, into `distances`; with `gradients` (pairs x nq), each one's
+  /// derivative in q at its closest shapes' witness points p_a, p_b:
+  /// n . (J_a(p_a) - J_b(p_b)), n = (p_a - p_b) / |p_a - p_b|, exact where
+  /// the witness points are unique (separated convex shapes). Where two
+  /// shapes overlap the distance is 0 and its gradient that of their
+  /// centres' distance, so that it still points apart.
+  void pair_distances(const VecX& q, const std::vector<int>& pairs, Eigen::Ref<VecX> distances, MatX* gradients);
+
   /// "link 'link3' and obstacle 'shelf'".
   std::string pair_label(const EntityPair& pair) const;
 

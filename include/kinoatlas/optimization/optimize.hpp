@@ -54,6 +54,11 @@ inline constexpr int kMaxOptimizeRounds = 8;
 /// The most a round draws the velocity limits in, as a share of them.
 inline constexpr double kMaxVelocityShare = 0.1;
 
+/// The most checked pairs with clearance constraints: where a work cell has
+/// more, those that come closest along the seed (docs/OPTIMIZE.md,
+/// "Among obstacles").
+inline constexpr int kMaxClearancePairs = 32;
+
 /// Every constraint of the transcription holds to this at a solution
 /// (closure, defects, start and goal, in their own units).
 inline constexpr double kOptimizeConstraintTolerance = 1e-9;
