@@ -208,6 +208,8 @@ struct CollisionChecker::Impl {
   SpatialPathKinematics spatial_walk;
   // Exact GJK (libccd's is off by about 1e-4 m on a capsule and a box).
   fcl::DistanceRequestd request{false, false, 1e-8, 1e-6, 1e-6, fcl::GST_INDEP};
+  // The optimizer's: its gradients come from the witness points, which GJK
+  // finds less accurately than the distance (at 1e-9, to about 1e-5).
   fcl::DistanceRequestd witness_request{true, false, 1e-8, 1e-6, 1e-12, fcl::GST_INDEP};
   Mat3X jacobian_a, jacobian_b;
   Clearance best;
