@@ -1,6 +1,8 @@
 // The optimizer: the transcription's derivatives against central
 // differences, its defects against true motions, and optimizations end to
 // end, re-checked by the independent check; bad input.
+#include <kinoatlas/execution/simulated_robot.hpp>
+#include <kinoatlas/execution/tracking.hpp>
 #include <kinoatlas/io/trajectory_file.hpp>
 #include <kinoatlas/manifold/metric.hpp>
 #include <kinoatlas/optimization/optimize.hpp>
@@ -291,6 +293,28 @@ TEST_F(Optimize, KeepsTheClearanceOfAnObstacleInTheFastestMotionsWay) {
   EXPECT_GE(least_clearance(problem, among.trajectory), problem.collisions.clearance);
   EXPECT_GT(among.duration_after, free.duration_after);
   EXPECT_LT(among.duration_after, seed.duration());
+}
+
+// Optimized with a 20% effort reserve, the throw runs at the reduced limits
+// (the time-optimal motion lies on them) and is tracked on a robot 10%
+// heavier: the controller's forces stay within the full limits, and the
+// error within the order of what the mass error asks of the feedback
+// (0.1 |ddq| / kp: a few mrad at kp = 400 and the throw's tens of rad/s^2).
+TEST_F(Optimize, OptimizedMotionIsTrackedOnAHeavierRobot) {
+  Problem problem = shipped_problem("five_bar_throw");
+  problem.planner.effort_reserve = 0.2;
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
+  const OptimizeResult fastest = optimize(problem, seed, {});
+  expect_valid(problem, fastest);
+  const std::string engine = engine_available("mujoco") ? "mujoco" : "kinoatlas";
+  const auto robot = make_simulated_robot(engine, with_scaled_masses(problem.model, 1.1));
+  const TrackingResult r = track(problem.model, fastest.trajectory, *robot, {});
+  ASSERT_TRUE(r.completed()) << r.report.message;
+  EXPECT_LT(r.report.max_error, 1e-2) << engine;
+  EXPECT_LT(r.report.final_error, 5e-3) << engine;
+  const VecX limits = effort_limits(problem.model);
+  for (const Sample& s : r.executed.samples)
+    for (int a = 0; a < limits.size(); ++a) ASSERT_LE(std::abs(s.u[a]), limits[a] * (1 + 1e-12));
 }
 
 // A longer duration asks for less effort: the optimal integral of u^2 falls.
