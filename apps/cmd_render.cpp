@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <limits>
 #include <iostream>
 #include <memory>
@@ -19,7 +20,7 @@ namespace kinoatlas::cli {
 namespace {
 
 struct RenderOptions {
-  std::string problem, trajectory, out;
+  std::string problem, trajectory, out, beside;
   int frames = 8;
   std::vector<std::string> plots;  // KIND or KIND=FILE
   int samples = ReachableRegionSettings{}.configuration_samples;
@@ -50,17 +51,21 @@ int run_render(const RenderOptions& o) {
   const Problem problem = load_problem(o.problem);
   std::vector<std::string> inputs = problem_inputs(problem);
   inputs.push_back(o.trajectory);
+  if (!o.beside.empty()) inputs.push_back(o.beside);
   require_writable_outputs(paths, inputs);
   const TrajectoryFile file = read_trajectory_file(o.trajectory);
   const Trajectory& trajectory = file.trajectory;
+  const std::optional<Trajectory> beside =
+      o.beside.empty() ? std::nullopt : std::optional(read_trajectory_file(o.beside).trajectory);
   std::vector<OutputText> outputs;
   try {
-    outputs.push_back(
-        {o.out, render_figure(problem, trajectory, file.stats ? &*file.stats : nullptr, ext, {o.frames, o.samples})});
+    outputs.push_back({o.out, render_figure(problem, trajectory, file.stats ? &*file.stats : nullptr, ext,
+                                            {o.frames, o.samples, beside ? &*beside : nullptr})});
   } catch (const InputError& e) {
     rethrow_as_option(e, {{"frames", "--frames"}, {"samples", "--samples"}});
   }
-  const MotionFigures motion = o.plots.empty() ? MotionFigures{} : describe_motion(problem, trajectory);
+  MotionFigures motion = o.plots.empty() ? MotionFigures{} : describe_motion(problem, trajectory);
+  if (beside && !o.plots.empty()) add_beside(motion, describe_motion(problem, *beside));
   for (const std::string& plot : o.plots) {
     const auto [kind, path] = plot_output(plot, o.out);
     outputs.push_back({path, render_plot_svg(motion, kind, "--plot")});
@@ -121,6 +126,9 @@ Command add_render(CLI::App& app) {
   sub->add_option("--samples", o->samples,
                   "Random configurations for the workspace and loci, 1000 to 2000000 (default 200000)")
       ->check(whole_number_in(1000, 2000000));
+  sub->add_option("--beside", o->beside,
+                  "Another motion of the problem (JSON) drawn beside this one, dashed: e.g. the plan an optimized "
+                  "motion came from");
   return {sub, [o] { return run_render(*o); }};
 }
 

@@ -16,6 +16,7 @@
 #include <pybind11/stl.h>
 
 #include <filesystem>
+#include <optional>
 
 namespace py = pybind11;
 
@@ -116,14 +117,17 @@ void bind_execution(py::module_& m) {
   m.def("engine_available", &engine_available, py::arg("engine"), "Whether this build has the simulated robot.");
   m.def(
       "render",
-      [](const Problem& problem, const Trajectory& trajectory, const std::string& path, int frames, int samples) {
+      [](const Problem& problem, const Trajectory& trajectory, const std::string& path, int frames, int samples,
+         const std::optional<Trajectory>& beside) {
         py::gil_scoped_release release;
         const std::string extension = std::filesystem::path(path).extension().string();
-        write_file_atomically(path, render_figure(problem, trajectory, nullptr, extension, {frames, samples}));
+        write_file_atomically(path, render_figure(problem, trajectory, nullptr, extension,
+                                                  {frames, samples, beside ? &*beside : nullptr}));
       },
       py::arg("problem"), py::arg("trajectory"), py::arg("path"), py::kw_only(), py::arg("frames") = 8,
-      py::arg("samples") = RenderSettings{}.samples,
-      "Writes the page (.html) or the strip of snapshots (.svg) of a trajectory, as `kinoatlas render`.");
+      py::arg("samples") = RenderSettings{}.samples, py::arg("beside") = std::nullopt,
+      "Writes the page (.html) or the strip of snapshots (.svg) of a trajectory, as `kinoatlas render`; "
+      "`beside`: another motion of the problem drawn dashed beside it (--beside).");
 }
 
 }  // namespace kinoatlas::python

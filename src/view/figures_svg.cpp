@@ -31,6 +31,10 @@ void draw_background(Svg& svg, const Model& model, const MotionFigures& motion, 
     if (mode < 0) svg.close_group();
   }
   const int ee = motion.sketch.end_effector;
+  if (!motion.beside_trace.empty())
+    svg.polyline(motion.beside_trace, fmt::format("class=\"beside\" stroke=\"#555\" stroke-width=\"{:.4f}\" "
+                                                  "stroke-opacity=\"0.6\" stroke-dasharray=\"{:.4f} {:.4f}\"",
+                                                  0.5 * scale, 4 * scale, 2 * scale));
   if (ee >= 0) {
     std::vector<Vec2> trace;
     for (std::size_t k = 0; k < std::min(trace_end, motion.poses.size()); ++k) trace.push_back(motion.poses[k][ee]);

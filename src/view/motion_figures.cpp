@@ -146,4 +146,22 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
   return m;
 }
 
+void add_beside(MotionFigures& motion, const MotionFigures& other) {
+  for (TimePlot& plot : motion.plots) {
+    for (const TimePlot& theirs : other.plots) {
+      if (theirs.kind != plot.kind) continue;
+      for (TimeSeries series : theirs.series) {
+        if (series.beside) continue;
+        series.t = other.t;
+        series.beside = true;
+        plot.series.push_back(std::move(series));
+      }
+    }
+  }
+  const int ee = other.sketch.end_effector;
+  motion.beside_trace.clear();
+  if (ee >= 0)
+    for (const auto& pose : other.poses) motion.beside_trace.push_back(pose[ee]);
+}
+
 }  // namespace kinoatlas

@@ -62,7 +62,8 @@ nlohmann::json page_data(const Problem& problem, const MotionFigures& motion, co
            {{"links", links}, {"joints", motion.sketch.joints}, {"loads", motion.sketch.loads}, {"shaped", shaped}}},
           {"mode_labels", labels},
           {"plots", kinds},
-          {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(layout.t1)}}}};
+          // The cursor spans this motion's time (a motion beside may be longer).
+          {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(motion.t.back())}}}};
 }
 
 std::string row(const std::string& name, const std::string& value) {
@@ -144,8 +145,9 @@ std::string render_page_html(const Problem& problem, const Trajectory& trajector
   replace_all(page, "<!--KINOATLAS:SCRIPT-->", std::string(detail::kPagePlayer) + detail::kPagePlane);
   detail::fill_page(page, problem,
                     fmt::format("model {}; start green, goal orange (arrow: end-effector velocity over {:g} s), "
-                                "end-effector trace blue, reachable region grey",
-                                model.name, detail::kArrowSeconds),
+                                "end-effector trace blue{}, reachable region grey",
+                                model.name, detail::kArrowSeconds,
+                                motion.beside_trace.empty() ? "" : " (the motion beside: dashed grey)"),
                     detail::stats_table(problem, trajectory, stats, motion, check),
                     page_data(problem, motion, layout).dump());
   return page;

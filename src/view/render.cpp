@@ -14,7 +14,8 @@ std::string render_figure(const Problem& problem, const Trajectory& trajectory, 
   if (!problem.model.end_effector)
     throw InputError(problem.model.source, 0, "end_effector",
                      "render draws the end effector's workspace: name one in the model file");
-  const MotionFigures motion = describe_motion(problem, trajectory);
+  MotionFigures motion = describe_motion(problem, trajectory);
+  if (settings.beside) add_beside(motion, describe_motion(problem, *settings.beside));
   if (problem.model.spatial) {  // no workspace in space (yet): the scene and the strip
     if (extension == ".svg") return render_spatial_strip_svg(problem, motion, settings.frames);
     return render_spatial_page_html(problem, trajectory, stats, motion, check_trajectory(problem, trajectory));

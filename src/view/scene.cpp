@@ -203,6 +203,8 @@ PlotLayout plot_layout(const MotionFigures& motion, const TimePlot& plot) {
   PlotLayout layout;
   layout.t0 = motion.t.front();
   layout.t1 = std::max(motion.t.back(), layout.t0 + 1e-6);
+  for (const TimeSeries& s : plot.series)
+    if (!s.t.empty()) layout.t1 = std::max(layout.t1, s.t.back());
   double lo = 0.0, hi = 0.0;
   bool first = true;
   auto include = [&](double v) {
@@ -247,19 +249,30 @@ void draw_plot(Svg& svg, const MotionFigures& motion, const TimePlot& plot, cons
              "fill=\"#d62728\" fill-opacity=\"0.15\"");
   for (double limit : plot.limits)
     svg.line({L.left, L.y(limit)}, {right, L.y(limit)}, "stroke=\"#d62728\" stroke-dasharray=\"5 3\"");
-  for (std::size_t s = 0; s < plot.series.size(); ++s) {
-    const TimeSeries& series = plot.series[s];
+  // A motion drawn beside (add_beside) first, dashed and pale, each series
+  // in the colour of its counterpart; one legend entry says so.
+  std::size_t own = 0, other = 0;
+  for (const TimeSeries& series : plot.series) {
+    const std::vector<double>& t = series.t.empty() ? motion.t : series.t;
     std::vector<Vec2> points;
-    for (std::size_t k = 0; k < series.values.size(); ++k) {
-      points.emplace_back(L.x(motion.t[k]), L.y(series.values[k]));
-      if (plot.steps && k + 1 < series.values.size()) points.emplace_back(L.x(motion.t[k + 1]), L.y(series.values[k]));
+    for (std::size_t k = 0; k < series.values.size() && k < t.size(); ++k) {
+      points.emplace_back(L.x(t[k]), L.y(series.values[k]));
+      if (plot.steps && k + 1 < series.values.size()) points.emplace_back(L.x(t[k + 1]), L.y(series.values[k]));
     }
+    const std::size_t s = series.beside ? other++ : own++;
     const char* colour = kPalette[s % kPalette.size()];
+    if (series.beside) {
+      svg.polyline(points, fmt::format("class=\"beside\" stroke=\"{}\" stroke-width=\"1\" stroke-opacity=\"0.45\" "
+                                       "stroke-dasharray=\"4 2\"",
+                                       colour));
+      continue;
+    }
     svg.polyline(points, fmt::format("stroke=\"{}\" stroke-width=\"1.3\"", colour));
     const double lx = L.left + 8 + 78.0 * s;
     svg.line({lx, L.top + 9}, {lx + 14, L.top + 9}, fmt::format("stroke=\"{}\" stroke-width=\"2\"", colour));
     svg.text({lx + 17, L.top + 13}, series.name, "font-size=\"10\" fill=\"#222\"");
   }
+  if (other > 0) svg.text({L.left, bottom + 24}, "dashed: the motion beside", "font-size=\"10\" fill=\"#555\"");
   if (!cursor_id.empty())
     svg.raw(
         fmt::format("<line id=\"{}\" x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" "

@@ -84,7 +84,7 @@ json page_data(const Problem& problem, const MotionFigures& motion, const detail
           {"goal_orientation", quaternion(m.goal_orientation)},
           {"gravity", vec(model.gravity)},
           {"plots", kinds},
-          {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(layout.t1)}}}};
+          {"cursor", {{"left", layout.x(layout.t0)}, {"right", layout.x(motion.t.back())}}}};  // this motion's time
 }
 
 }  // namespace

@@ -329,6 +329,25 @@ TEST(RenderCommand, WritesPageStripAndPlotsAndRejectsBadOutputs) {
       testing::run_cli("render " + problem_path("five_bar_throw") + " " + motion + " --out " + dir + "/x.html", &err),
       2);
   EXPECT_NE(err.find("trajectory is for 'four_bar'"), std::string::npos) << err;
+  // Another plan beside this one: its curves dashed, in the page and the plots.
+  const std::string other = dir + "/render_other.json";
+  ASSERT_EQ(testing::run_cli("plan " + lift + " --seed 3 --quiet --out " + other, &err), 0) << err;
+  ASSERT_EQ(testing::run_cli("render " + lift + " " + motion + " --beside " + other + " --out " + dir +
+                                 "/beside.html --samples 5000 --plot torques=" + dir + "/beside_torques.svg",
+                             &err),
+            0)
+      << err;
+  EXPECT_NE(testing::read_text(dir + "/beside.html").find("class=\"beside\""), std::string::npos);
+  EXPECT_NE(testing::read_text(dir + "/beside_torques.svg").find("class=\"beside\""), std::string::npos);
+  const std::string throw_plan = dir + "/render_throw.json";
+  ASSERT_EQ(testing::run_cli("plan " + problem_path("five_bar_throw") + " --quiet --out " + throw_plan, &err), 0);
+  EXPECT_EQ(testing::run_cli("render " + lift + " " + motion + " --beside " + throw_plan + " --out " + dir +
+                                 "/x.html --samples 5000",
+                             &err),
+            2);
+  EXPECT_NE(err.find("render_throw.json"), std::string::npos) << err;
+  EXPECT_NE(err.find("trajectory is for 'five_bar'"), std::string::npos) << err;
+  EXPECT_EQ(testing::run_cli("render " + lift + " " + motion + " --beside " + other + " --out " + other, &err), 2);
 }
 
 TEST(WorkspaceCommand, DrawsAndNeedsAnEndEffector) {

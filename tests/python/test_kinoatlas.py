@@ -327,6 +327,13 @@ def test_render_writes_a_page_and_a_strip(lift, lift_plan, tmp_path):
     assert strip.read_text() == (tmp_path / "cli.svg").read_text()
     with pytest.raises(ka.InputError):
         ka.render(lift, lift_plan.trajectory, str(tmp_path / "lift.png"))
+    # Another plan beside it, dashed; one of another model refused.
+    other = ka.plan(lift, seed=3)
+    ka.render(lift, lift_plan.trajectory, str(page), samples=2000, beside=other.trajectory)
+    assert 'class="beside"' in page.read_text()
+    pendulum = ka.load_problem("problems/pendulum_swing_up.yaml")
+    with pytest.raises(ka.InputError, match="trajectory is for"):
+        ka.render(lift, lift_plan.trajectory, str(page), samples=2000, beside=ka.plan(pendulum, seed=1).trajectory)
 
 
 def test_render_of_the_delta_is_a_3d_page(tmp_path):

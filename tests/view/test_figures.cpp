@@ -39,6 +39,16 @@ const Fixture& fixture() {
   return f;
 }
 
+// A short motion of the lift from its start.
+Trajectory longer_lift(const Problem& lift) {
+  SimulationRequest request;
+  request.q0 = lift.start_q;
+  request.v0 = lift.start_v;
+  request.u = VecX::Constant(1, 1.0);
+  request.duration = 0.1;
+  return simulate(lift.model, request).trajectory;
+}
+
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
@@ -112,6 +122,60 @@ TEST(Page, SelfContainedWithEveryMovingPartAndLocus) {
   for (const TimePlot& plot : m.plots) EXPECT_NE(page.find("id=\"cursor-" + plot.kind + "\""), std::string::npos);
   EXPECT_EQ(page.find("id=\"cursor-clearance\""), std::string::npos);
   EXPECT_NE(page.find("kinoatlas check"), std::string::npos);
+}
+
+// A motion beside (the seed of an optimized one): every plot gains its
+// series on its own, longer, time axis, dashed; the scene its end-effector
+// path; the cursor still spans the page's motion.
+TEST(Page, AMotionBesideIsDrawnDashedOnItsOwnTimes) {
+  const Fixture& f = fixture();
+  SimulationRequest request;
+  request.q0 = f.problem.start_q;
+  request.v0 = f.problem.start_v;
+  request.u = Vec2(-2.0, 1.0);
+  request.duration = 1.0;
+  const Trajectory longer = simulate(f.problem.model, request).trajectory;
+  const MotionFigures other = describe_motion(f.problem, longer);
+  MotionFigures m = describe_motion(f.problem, f.trajectory);
+  add_beside(m, other);
+  ASSERT_EQ(m.beside_trace.size(), longer.samples.size());
+  EXPECT_EQ(m.beside_trace.back(), other.poses.back()[other.sketch.end_effector]);
+  for (std::size_t i = 0; i < m.plots.size(); ++i) {
+    const TimePlot& plot = m.plots[i];
+    const std::size_t own = other.plots[i].series.size();
+    ASSERT_EQ(plot.series.size(), 2 * own) << plot.kind;
+    for (std::size_t s = own; s < plot.series.size(); ++s) {
+      EXPECT_TRUE(plot.series[s].beside);
+      EXPECT_EQ(plot.series[s].t, other.t);
+      EXPECT_EQ(plot.series[s].values, other.plots[i].series[s - own].values);
+    }
+    const std::string svg = render_plot_svg(m, plot.kind, "--plot");
+    EXPECT_NE(svg.find(">1</text>"), std::string::npos) << plot.kind;  // the time axis to 1 s, the longer end
+    EXPECT_EQ(count(svg, "class=\"beside\""), own) << plot.kind;
+  }
+  const CheckReport check = check_trajectory(f.problem, f.trajectory);
+  const std::string page = render_page_html(f.problem, f.trajectory, nullptr, m, f.workspace, check);
+  std::size_t series = 0;
+  for (const TimePlot& plot : other.plots) series += plot.series.size();
+  EXPECT_EQ(count(page, "class=\"beside\""), series + 1);  // and the path in the scene
+  // The cursor spans the page's motion: 0.6 of the axis' 1 s.
+  auto cursor = [](const std::string& html) {
+    const std::size_t at = html.find('{', html.find("\"cursor\":"));
+    return nlohmann::json::parse(html.substr(at, html.find('}', at) - at + 1));
+  };
+  const auto alone = cursor(
+      render_page_html(f.problem, f.trajectory, nullptr, describe_motion(f.problem, f.trajectory), f.workspace, check));
+  const auto beside = cursor(page);
+  const double left = alone["left"], right = alone["right"];
+  EXPECT_DOUBLE_EQ(beside["left"].get<double>(), left);
+  EXPECT_NEAR(beside["right"].get<double>(),
+              left + f.trajectory.samples.back().t / longer.samples.back().t * (right - left), 1e-3);
+  // A motion of another model is refused, naming its file.
+  Problem lift = testing::shipped_problem("four_bar_lift");
+  RenderSettings settings;
+  settings.samples = 1000;
+  settings.beside = &f.trajectory;
+  EXPECT_THROW(render_figure(lift, longer_lift(lift), nullptr, ".html", settings), InputError);
 }
 
 TEST(Strip, OnePanelPerFrameWithItsModesLocus) {

@@ -22,6 +22,8 @@ namespace kinoatlas {
 struct TimeSeries {
   std::string name;
   std::vector<double> values;  ///< one per sample
+  std::vector<double> t;       ///< the series' own sample times (empty: the motion's)
+  bool beside = false;         ///< another motion's (add_beside), drawn dashed
 };
 struct TimePlot {
   std::string kind;  ///< torques, singularity, velocities, energy
@@ -62,10 +64,16 @@ struct MotionFigures {
   std::vector<Vec2> start_pose, goal_pose;
   Vec2 goal_velocity{0.0, 0.0};          ///< of the end effector (zero without one)
   std::optional<SpatialMotion> spatial;  ///< a spatial model's poses and frames
+  std::vector<Vec2> beside_trace;        ///< another motion's end-effector path (add_beside), planar
 };
 
 /// Throws InputError when the trajectory does not belong to the problem's model.
 MotionFigures describe_motion(const Problem& problem, const Trajectory& trajectory);
+
+/// Draws `other` beside `motion` (both of one problem): each plot gains
+/// other's series of its kind, dashed on their own times, and the planar
+/// scene its end-effector path, dashed grey.
+void add_beside(MotionFigures& motion, const MotionFigures& other);
 
 /// What `kinoatlas render` draws, by the output's extension: ".html" the
 /// page (with the check report and `stats` when given), ".svg" the strip of
@@ -77,6 +85,9 @@ MotionFigures describe_motion(const Problem& problem, const Trajectory& trajecto
 struct RenderSettings {
   int frames = 8;
   int samples = 200000;
+  /// Another motion of the problem drawn beside this one (the plan an
+  /// optimized motion came from): add_beside.
+  const Trajectory* beside = nullptr;
 };
 std::string render_figure(const Problem& problem, const Trajectory& trajectory, const PlannerStats* stats,
                           const std::string& extension, const RenderSettings& settings = {});
