@@ -255,16 +255,33 @@ double least_clearance(const Problem& problem, const Trajectory& t) {
   return least;
 }
 
+// The throw with a 20% effort reserve, a true motion of it and that motion
+// optimized for time, valid: made once for the tests that start from it.
+struct FastestThrow {
+  Problem problem = shipped_problem("five_bar_throw");
+  Trajectory seed;
+  OptimizeResult result;
+  FastestThrow() {
+    problem.planner.effort_reserve = 0.2;
+    seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
+    result = optimize(problem, seed, {});
+    expect_valid(problem, result);
+  }
+};
+const FastestThrow& fastest_throw() {
+  static const FastestThrow t;
+  return t;
+}
+
 // A ball just beside the fastest motion's path, on the side away from the
 // seed's: the fastest motion comes within half the clearance, the seed keeps
 // it. The motion optimized among the ball keeps the clearance (the check
 // re-simulates it) and takes longer than the fastest motion without it.
 TEST_F(Optimize, KeepsTheClearanceOfAnObstacleInTheFastestMotionsWay) {
-  Problem problem = shipped_problem("five_bar_throw");
-  problem.planner.effort_reserve = 0.2;
-  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
-  const OptimizeResult free = optimize(problem, seed, {});
-  expect_valid(problem, free);
+  const FastestThrow& fastest = fastest_throw();
+  Problem problem = fastest.problem;
+  const Trajectory& seed = fastest.seed;
+  const OptimizeResult& free = fastest.result;
   const std::vector<Vec2> seed_path = weight_path(problem.model, seed);
   const std::vector<Vec2> fast_path = weight_path(problem.model, free.trajectory);
   const Vec2 fast = fast_path[fast_path.size() / 2];
@@ -301,11 +318,9 @@ TEST_F(Optimize, KeepsTheClearanceOfAnObstacleInTheFastestMotionsWay) {
 // error within the order of what the mass error asks of the feedback
 // (0.1 |ddq| / kp: a few mrad at kp = 400 and the throw's tens of rad/s^2).
 TEST_F(Optimize, OptimizedMotionIsTrackedOnAHeavierRobot) {
-  Problem problem = shipped_problem("five_bar_throw");
-  problem.planner.effort_reserve = 0.2;
-  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.5);
-  const OptimizeResult fastest = optimize(problem, seed, {});
-  expect_valid(problem, fastest);
+  const FastestThrow& throw_ = fastest_throw();
+  const Problem& problem = throw_.problem;
+  const OptimizeResult& fastest = throw_.result;
   const std::string engine = engine_available("mujoco") ? "mujoco" : "kinoatlas";
   const auto robot = make_simulated_robot(engine, with_scaled_masses(problem.model, 1.1));
   const TrackingResult r = track(problem.model, fastest.trajectory, *robot, {});
