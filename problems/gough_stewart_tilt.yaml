@@ -24,3 +24,8 @@ singularity_avoidance:
 planner:
   seed: 1
   time_limit: 120
+  # Open loop the platform under force control is unstable (errors grow
+  # about e^(4.6 t)): RK4 steps of at most 5 ms, whose error is 32 times
+  # smaller than at 10 ms, keep an open-loop replay of a 4 s plan within
+  # a millimetre (docs/GOUGH_STEWART.md, "Executed on MuJoCo").
+  step: 0.005

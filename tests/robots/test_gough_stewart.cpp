@@ -239,7 +239,8 @@ TEST(GoughStewart, SingularityGradientIsTheFiniteDifferenceOfS) {
 }
 
 // The reference tilt plans on the 12-dimensional manifold, passes check,
-// and is tracked on MuJoCo (its spherical joints as three hinges).
+// and is tracked and replayed open loop on MuJoCo (its spherical joints as
+// three hinges).
 TEST(GoughStewart, TiltPlansPassesCheckAndIsTrackedOnMuJoCo) {
 #ifdef KINOATLAS_TEST_SANITIZED
   GTEST_SKIP() << "seconds of planning in Release, minutes under the sanitizers";
@@ -257,6 +258,15 @@ TEST(GoughStewart, TiltPlansPassesCheckAndIsTrackedOnMuJoCo) {
   const TrackingResult tracked = track(problem.model, r.trajectory, *robot, {});
   ASSERT_TRUE(tracked.completed()) << tracked.report.message;
   EXPECT_LT(tracked.report.max_error, 1e-5);  // m, every leg
+  // Open loop, the platform amplifies the plan's integration error about
+  // e^(4.6 t); with the problem's 5 ms steps it stays within the
+  // millimetre of the reference task (about 2 mm with 10 ms steps).
+  const auto open_loop = make_simulated_robot("mujoco", problem.model);
+  TrackingSettings replay;
+  replay.feedback = false;
+  const TrackingResult replayed = track(problem.model, r.trajectory, *open_loop, replay);
+  ASSERT_TRUE(replayed.completed()) << replayed.report.message;
+  EXPECT_LT(replayed.report.max_end_effector_error, 1e-3);  // m, the platform
 #endif
 }
 
