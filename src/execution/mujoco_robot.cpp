@@ -7,6 +7,7 @@
 #include <kinoatlas/core/error.hpp>
 
 #include "mujoco_robot.hpp"
+#include "spherical_joint.hpp"
 
 #include <mujoco/mujoco.h>
 
@@ -18,8 +19,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <map>
+#include <mutex>
 #include <numeric>
+#include <utility>
 
 namespace kinoatlas::detail {
 
@@ -40,14 +44,18 @@ constexpr double kMinMass = 1e-9;
 constexpr double kInertiaFloor = 1e-10;
 
 // The joints of a spanning tree (actuated first, so that every actuator is
-// a MuJoCo joint) and the cut joints that close the loops.
+// a MuJoCo joint) and the cut joints that close the loops. The engine's
+// tree writes each spherical joint as one ball (without its cross links);
+// a cut one is one connect, a point held together.
 struct Tree {
-  std::vector<bool> in_tree;
+  std::vector<bool> in_tree;  // MuJoCo hinges and slides
   std::vector<int> cut;
   std::vector<int> walked_backwards;  // tree joints whose child is the body nearer the base
+  std::vector<SphericalJoint> spherical;
+  std::vector<bool> ball_in_tree;  // of each spherical joint; else it is cut
 };
 
-Tree spanning_tree(const Model& model) {
+Tree spanning_tree(const Model& model, bool balls) {
   std::vector<int> root(model.links.size());
   std::iota(root.begin(), root.end(), 0);
   auto find = [&](int l) {
@@ -58,14 +66,25 @@ Tree spanning_tree(const Model& model) {
   for (int u : model.unactuated) order.push_back(u);
   Tree tree;
   tree.in_tree.assign(model.nq(), false);
+  if (balls) tree.spherical = spherical_joints(model);
+  std::vector<int> ball_of(model.nq(), -1);
+  for (std::size_t g = 0; g < tree.spherical.size(); ++g)
+    for (int j : tree.spherical[g].joints) ball_of[j] = static_cast<int>(g);
+  tree.ball_in_tree.assign(tree.spherical.size(), false);
+  std::vector<char> joined(tree.spherical.size(), 0);
   for (int j : order) {
-    const int a = find(model.joints[j].parent), b = find(model.joints[j].child);
-    if (a == b) {
+    const int g = ball_of[j];
+    if (g >= 0 && std::exchange(joined[g], 1)) continue;  // one edge per ball
+    const int parent = g >= 0 ? tree.spherical[g].parent : model.joints[j].parent;
+    const int child = g >= 0 ? tree.spherical[g].child : model.joints[j].child;
+    const int a = find(parent), b = find(child);
+    if (a != b) root[a] = b;
+    if (g >= 0)
+      tree.ball_in_tree[g] = a != b;
+    else if (a == b)
       tree.cut.push_back(j);
-    } else {
-      root[a] = b;
+    else
       tree.in_tree[j] = true;
-    }
   }
   // From the base out, as write_body walks it: which joints it crosses from child to parent.
   std::vector<int> reached{0};
@@ -233,21 +252,45 @@ std::string joint_xml(const Model& model, int index, bool forward, const XmlStyl
   return xml + "/>\n";
 }
 
-void write_body(const Model& model, const Tree& tree, int link, int from_joint, std::string& xml, int depth,
+// The tree edge a body hangs from: a joint, or a spherical joint as a ball.
+struct Edge {
+  int joint = -1, ball = -1;
+};
+
+// A ball joint at the spherical joint's centre, in the body's frame, and
+// where the body sits in its MuJoCo parent at q = 0.
+std::string ball_xml(const SphericalJoint& s, int index, bool forward, BodyPlace& place) {
+  Joint centre;  // the spherical joint's two points, as one joint's at q = 0
+  centre.parent_point = s.parent_point;
+  centre.child_point = s.child_point;
+  place = body_place(centre, forward, 0.0);
+  // Its damping is applied as torques, exactly as on the three angles (step).
+  return fmt::format("<joint name=\"ball_{}\" type=\"ball\" pos=\"{}\" damping=\"0\"/>\n", index,
+                     vec_xml(forward ? s.child_point : s.parent_point));
+}
+
+void write_body(const Model& model, const Tree& tree, int link, Edge from, std::string& xml, int depth,
                 const XmlStyle& style) {
   const std::string pad(2 * depth, ' ');
-  if (from_joint >= 0) {
-    const Joint& j = model.joints[from_joint];
-    const bool forward = j.child == link;  // walked from parent to child
-    // Our frames at q = 0: the child's origin is at parent_point - child_point
-    // in the parent's frame, with the same orientation (docs/EXECUTION.md).
-    const BodyPlace place = body_place(j, forward, style.pose.size() > 0 ? style.pose[from_joint] : 0.0);
+  if (from.joint >= 0 || from.ball >= 0) {
+    BodyPlace place;
+    std::string joint;
+    if (from.ball >= 0) {
+      joint = ball_xml(tree.spherical[from.ball], from.ball, tree.spherical[from.ball].child == link, place);
+    } else {
+      const Joint& j = model.joints[from.joint];
+      const bool forward = j.child == link;  // walked from parent to child
+      // Our frames at q = 0: the child's origin is at parent_point - child_point
+      // in the parent's frame, with the same orientation (docs/EXECUTION.md).
+      place = body_place(j, forward, style.pose.size() > 0 ? style.pose[from.joint] : 0.0);
+      joint = joint_xml(model, from.joint, forward, style);
+    }
     const Inertial in = link_inertial(model, link, style.named != nullptr);
     const Mat3& I = in.inertia;
     xml += fmt::format("{}<body name=\"{}\" pos=\"{}\" quat=\"{:.17g} {:.17g} {:.17g} {:.17g}\">\n", pad,
                        body_name(link, style), vec_xml(place.pos), place.turn.w(), place.turn.x(), place.turn.y(),
                        place.turn.z());
-    xml += pad + "  " + joint_xml(model, from_joint, forward, style);
+    xml += pad + "  " + joint;
     xml += fmt::format(
         "{}  <inertial pos=\"{}\" mass=\"{:.17g}\" fullinertia=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\"/>\n",
         pad, vec_xml(in.com), in.mass, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
@@ -256,12 +299,18 @@ void write_body(const Model& model, const Tree& tree, int link, int from_joint, 
       xml += fmt::format("{}  <site name=\"end_effector\" pos=\"{}\"/>\n", pad, vec_xml(model.end_effector->point));
   }
   for (int k = 0; k < model.nq(); ++k) {
-    if (!tree.in_tree[k] || k == from_joint) continue;
+    if (!tree.in_tree[k] || k == from.joint) continue;
     const Joint& j = model.joints[k];
-    if (j.parent == link) write_body(model, tree, j.child, k, xml, depth + 1, style);
-    if (j.child == link) write_body(model, tree, j.parent, k, xml, depth + 1, style);
+    if (j.parent == link) write_body(model, tree, j.child, {k, -1}, xml, depth + 1, style);
+    if (j.child == link) write_body(model, tree, j.parent, {k, -1}, xml, depth + 1, style);
   }
-  if (from_joint >= 0) xml += pad + "</body>\n";
+  for (int g = 0; g < static_cast<int>(tree.spherical.size()); ++g) {
+    const SphericalJoint& b = tree.spherical[g];
+    if (!tree.ball_in_tree[g] || g == from.ball) continue;
+    if (b.parent == link) write_body(model, tree, b.child, {-1, g}, xml, depth + 1, style);
+    if (b.child == link) write_body(model, tree, b.parent, {-1, g}, xml, depth + 1, style);
+  }
+  if (from.joint >= 0 || from.ball >= 0) xml += pad + "</body>\n";
 }
 
 // The equality connects that close the cut joints: a connect holds one
@@ -276,6 +325,10 @@ struct Connect {
 
 std::vector<Connect> connects(const Model& model, const Tree& tree) {
   std::vector<Connect> out;
+  for (std::size_t g = 0; g < tree.spherical.size(); ++g) {
+    const SphericalJoint& b = tree.spherical[g];
+    if (!tree.ball_in_tree[g]) out.push_back({b.joints[2], false, b.parent, b.child, b.parent_point, b.child_point});
+  }
   for (int j : tree.cut) {
     const Joint& joint = model.joints[j];
     out.push_back({j, false, joint.parent, joint.child, joint.parent_point, joint.child_point});
@@ -332,6 +385,7 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
                    const std::vector<EntityPair>& pairs, const XmlStyle& style = {}) {
   std::string xml = fmt::format("<mujoco model=\"{}\">\n", style.named ? escaped(model.name) : "kinoatlas");
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
+  if (!style.named) xml += "  <size nuserdata=\"1\"/>\n";  // the robot, for the damping (MujocoRobot)
   xml += fmt::format(
       "  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
       "  </option>\n",
@@ -341,7 +395,7 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
   const int links = static_cast<int>(model.links.size());
   for (std::size_t o = 0; o < obstacles.size(); ++o)
     xml += geoms_xml({obstacles[o].shape}, links + static_cast<int>(o), "    ");
-  write_body(model, tree, 0, -1, xml, 1, style);
+  write_body(model, tree, 0, {}, xml, 1, style);
   xml += "  </worldbody>\n  <contact>\n";
   for (const EntityPair& p : pairs) {
     const std::size_t na = entity_shapes(model, obstacles, p.a).size(),
@@ -378,6 +432,11 @@ class MujocoRobot final : public SimulatedRobot {
     std::filesystem::remove(path);
     if (!m_) throw NumericalError(std::string("MuJoCo could not load the model: ") + error);
     d_ = mj_makeData(m_);
+    static std::once_flag installed;
+    std::call_once(installed, [] { mjcb_passive = &MujocoRobot::add_damping; });
+    store_in_user_slot();
+    for (int j : tree_.cut) damped_ = damped_ || model_.joints[j].damping > 0;
+    for (const SphericalJoint& b : tree_.spherical) damped_ = damped_ || b.damping > 0;
     // The compiler placed each connect's second anchor where body2 is at
     // qpos = 0, where our loops are open: put it at the joint's point.
     const std::vector<Connect> cs = connects(model_, tree_);
@@ -387,8 +446,19 @@ class MujocoRobot final : public SimulatedRobot {
       qpos_[j] = tree_.in_tree[j] ? m_->jnt_qposadr[mj_name2id(m_, mjOBJ_JOINT, joint_name(j).c_str())] : -1;
       dof_[j] = tree_.in_tree[j] ? m_->jnt_dofadr[mj_name2id(m_, mjOBJ_JOINT, joint_name(j).c_str())] : -1;
     }
+    for (std::size_t g = 0; g < tree_.spherical.size(); ++g) {
+      if (!tree_.ball_in_tree[g]) continue;
+      const int id = mj_name2id(m_, mjOBJ_JOINT, fmt::format("ball_{}", g).c_str());
+      ball_qpos_[g] = m_->jnt_qposadr[id];
+      ball_dof_[g] = m_->jnt_dofadr[id];
+    }
     for (std::size_t l = 0; l < model_.links.size(); ++l)
       body_.push_back(mj_name2id(m_, mjOBJ_BODY, body_name(static_cast<int>(l)).c_str()));
+    for (int body : body_) {
+      int depth = body < 0 ? -1 : 0;
+      for (int k = body; k > 0; k = m_->body_parentid[k]) ++depth;
+      link_depth_.push_back(depth);
+    }
     q_ = VecX::Zero(model_.nq());
     v_ = VecX::Zero(model_.nq());
     const int entities = static_cast<int>(model_.links.size() + obstacles_.size());
@@ -405,11 +475,13 @@ class MujocoRobot final : public SimulatedRobot {
 
   void reset(const VecX& q, const VecX& v) override {
     mj_resetData(m_, d_);
+    store_in_user_slot();
     for (int j = 0; j < model_.nq(); ++j)
       if (qpos_[j] >= 0) {
         d_->qpos[qpos_[j]] = q[j];
         d_->qvel[dof_[j]] = v[j];
       }
+    for (const auto& [g, adr] : ball_qpos_) set_ball(tree_.spherical[g], adr, ball_dof_.at(g), q, v);
     q_ = q;
     v_ = v;
     current_ = false;
@@ -419,18 +491,7 @@ class MujocoRobot final : public SimulatedRobot {
     const int n = std::max(1, static_cast<int>(std::ceil(h / kMaxTimestep - 1e-9)));
     m_->opt.timestep = h / n;
     mju_zero(d_->qfrc_applied, m_->nv);
-    mju_zero(d_->xfrc_applied, 6 * m_->nbody);
     for (int a = 0; a < model_.na(); ++a) d_->qfrc_applied[dof_[model_.actuated[a]]] = u[a];
-    // Damping of the cut joints, as equal and opposite torques on their links.
-    read_cut_joints();
-    for (int j : tree_.cut) {
-      const Joint& joint = model_.joints[j];
-      const Vec3 torque = -joint.damping * v_[j] * world_axis(joint);  // on the child
-      for (int k = 0; k < 3; ++k) {
-        d_->xfrc_applied[6 * body_[joint.child] + 3 + k] += torque[k];
-        d_->xfrc_applied[6 * body_[joint.parent] + 3 + k] -= torque[k];
-      }
-    }
     for (int i = 0; i < n; ++i) mj_step(m_, d_);
     current_ = false;
     for (int i = 0; i < m_->nv; ++i)
@@ -469,6 +530,10 @@ class MujocoRobot final : public SimulatedRobot {
     if (current_) return;
     current_ = true;
     mj_forward(m_, d_);
+    read_joints();
+  }
+  // The same from the link poses and velocities MuJoCo holds.
+  void read_joints() {
     for (int j = 0; j < model_.nq(); ++j)
       if (qpos_[j] >= 0) {
         q_[j] = d_->qpos[qpos_[j]];
@@ -482,6 +547,68 @@ class MujocoRobot final : public SimulatedRobot {
       q_[j] += wrap_angle(value - q_[j]);
       v_[j] = world_axis(joint).dot(omega(body_[joint.child]) - omega(body_[joint.parent]));
     }
+    // Every spherical joint's angles and rates from its two links, as a cut joint's.
+    for (const SphericalJoint& b : tree_.spherical) {
+      const Mat3 parent = rotation(body_[b.parent]);
+      set_spherical_angles(model_, b, parent.transpose() * rotation(body_[b.child]), q_);
+      const Vec3 rates = spherical_rate_map(model_, b, q_)
+                             .partialPivLu()
+                             .solve(parent.transpose() * (omega(body_[b.child]) - omega(body_[b.parent])));
+      for (int i = 0; i < 3; ++i) v_[b.joints[i]] = rates[i];
+    }
+  }
+  // MuJoCo's passive forces of every stage of its integrator come here
+  // (mjcb_passive; the robot is in its data's user slot): the damping of
+  // the joints MuJoCo does not have as joints, the cut ones and the
+  // spherical ones, as equal and opposite torques on their two links that
+  // do the work -d_i v_i^2 of each of their angles. Held over whole steps,
+  // they were first-order: 2.5e-3 rad off after 0.2 s on a damped platform.
+  static void add_damping(const mjModel* m, mjData* d) {
+    if (m->nuserdata < 1) return;
+    MujocoRobot* robot = nullptr;
+    std::memcpy(&robot, d->userdata, sizeof robot);
+    if (robot && robot->damped_) robot->add_damping();
+  }
+  void add_damping() {
+    read_joints();  // positions and velocities of this stage
+    const auto apply = [&](const Vec3& torque, int child, int parent) {
+      Vec3 force = Vec3::Zero(), point = Vec3::Zero(), opposite = -torque;
+      mj_applyFT(m_, d_, force.data(), torque.data(), point.data(), body_[child], d_->qfrc_passive);
+      mj_applyFT(m_, d_, force.data(), opposite.data(), point.data(), body_[parent], d_->qfrc_passive);
+    };
+    for (int j : tree_.cut) {
+      const Joint& joint = model_.joints[j];
+      if (joint.damping > 0) apply(-joint.damping * v_[j] * world_axis(joint), joint.child, joint.parent);
+    }
+    for (const SphericalJoint& b : tree_.spherical) {
+      if (b.damping == 0) continue;
+      Vec3 tau;  // on the three angles; the torque whose work they are: map^-T tau
+      for (int i = 0; i < 3; ++i) tau[i] = -model_.joints[b.joints[i]].damping * v_[b.joints[i]];
+      const Mat3 map = rotation(body_[b.parent]) * spherical_rate_map(model_, b, q_);
+      apply(map.transpose().partialPivLu().solve(tau), b.child, b.parent);
+    }
+  }
+  void store_in_user_slot() {
+    MujocoRobot* self = this;
+    std::memcpy(d_->userdata, &self, sizeof self);
+  }
+
+  // A ball in the tree at the three angles and rates: its quaternion turns
+  // the body from its place in its MuJoCo parent; its rates are the body's
+  // angular velocity relative to that parent, in the body's axes.
+  void set_ball(const SphericalJoint& b, int qpos, int dof, const VecX& q, const VecX& v) {
+    const Mat3 turn = spherical_rotation(model_, b, q);  // the child's, in the parent's axes
+    Vec3 rates;
+    for (int i = 0; i < 3; ++i) rates[i] = v[b.joints[i]];
+    const Vec3 omega = spherical_rate_map(model_, b, q) * rates;  // the child's, in the parent's axes
+    const bool forward = link_depth_[b.child] > link_depth_[b.parent];
+    const Eigen::Quaterniond quat(forward ? turn : Mat3(turn.transpose()));
+    const Vec3 w = forward ? Vec3(turn.transpose() * omega) : Vec3(-omega);
+    d_->qpos[qpos] = quat.w();
+    d_->qpos[qpos + 1] = quat.x();
+    d_->qpos[qpos + 2] = quat.y();
+    d_->qpos[qpos + 3] = quat.z();
+    for (int k = 0; k < 3; ++k) d_->qvel[dof + k] = w[k];
   }
   Mat3 rotation(int body) const {  // xmat is row-major
     return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d_->xmat + 9 * body);
@@ -498,16 +625,19 @@ class MujocoRobot final : public SimulatedRobot {
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
   std::map<int, int> qpos_, dof_;
+  std::map<int, int> ball_qpos_, ball_dof_;  // of the balls in the tree, by spherical joint
+  std::vector<int> link_depth_;              // MuJoCo's body depth of each link (-1: a cross link)
   std::vector<int> body_;
   VecX q_, v_;
   bool current_ = false;  // q_, v_ read from d_ since the last reset or step
+  bool damped_ = false;   // a cut or spherical joint has damping
 };
 
 }  // namespace
 
 std::unique_ptr<SimulatedRobot> make_mujoco_robot(const Model& model, const std::vector<Obstacle>& obstacles,
                                                   const CollisionSettings& collisions) {
-  return std::make_unique<MujocoRobot>(model, spanning_tree(model), obstacles, collisions);
+  return std::make_unique<MujocoRobot>(model, spanning_tree(model, true), obstacles, collisions);
 }
 
 std::string mujoco_model_xml(const Model& model, const VecX& pose) {
@@ -519,12 +649,12 @@ std::string mujoco_model_xml(const Model& model, const VecX& pose) {
       throw InputError(model.source, 0, "joints",
                        fmt::format("'{}': MJCF's lists of names are split at spaces", j.name));
   XmlStyle style{&model, pose};
-  return xml_of(model, spanning_tree(model), {}, {}, style);
+  return xml_of(model, spanning_tree(model, false), {}, {}, style);
 }
 
 std::string mujoco_xml(const Model& model, const std::vector<Obstacle>& obstacles,
                        const CollisionSettings& collisions) {
-  return xml_of(model, spanning_tree(model), obstacles, checked_pairs(model, obstacles, collisions));
+  return xml_of(model, spanning_tree(model, true), obstacles, checked_pairs(model, obstacles, collisions));
 }
 
 }  // namespace kinoatlas::detail

@@ -10,9 +10,16 @@
 
 #include "test_support.hpp"
 
+#ifdef KINOATLAS_TEST_MUJOCO
+#include "../../src/execution/mujoco_robot.hpp"
+#include "../../src/execution/spherical_joint.hpp"
+#endif
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
+#include <random>
 
 namespace kinoatlas {
 namespace {
@@ -174,6 +181,124 @@ TEST(Mujoco, AgreesWithOurDynamicsOnTheDeltaFalling) {
 TEST(Mujoco, AgreesWithOurDynamicsOnTheDeltaUnderConstantTorques) {
   compare_engines("problems/delta_pick_place.yaml", Vec3(-4.0, 2.0, 3.0), 0.3, 3e-4, 1e-2);
 }
+// A spherical joint's three angles from the relative orientation they
+// give (either branch, any multiple of 2 pi, from a nearby guess), and its
+// rate map against central differences of that orientation: dR/dt R^T is
+// the angular velocity's cross-product matrix.
+TEST(SphericalJoint, AnglesFromTheOrientationAndRatesFromItsDerivative) {
+  const Model model = testing::shipped_model("gough_stewart");
+  const std::vector<detail::SphericalJoint> balls = detail::spherical_joints(model);
+  ASSERT_EQ(balls.size(), 6u);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2);
+  for (const detail::SphericalJoint& b : balls)
+    for (int trial = 0; trial < 20; ++trial) {
+      VecX q = VecX::Zero(model.nq()), v = VecX::Zero(model.nq());
+      for (int j : b.joints) q[j] = angle(rng) + (trial % 2 ? 2 * std::numbers::pi : 0.0), v[j] = angle(rng);
+      const Mat3 r = detail::spherical_rotation(model, b, q);
+      VecX guess = q;
+      for (int j : b.joints) guess[j] += 0.1 * angle(rng);
+      detail::set_spherical_angles(model, b, r, guess);
+      EXPECT_LT((guess - q).cwiseAbs().maxCoeff(), 1e-12);
+      const double h = 1e-6;
+      const Mat3 rate =
+          (detail::spherical_rotation(model, b, q + h * v) - detail::spherical_rotation(model, b, q - h * v)) /
+          (2 * h) * r.transpose();
+      Vec3 rates;
+      for (int i = 0; i < 3; ++i) rates[i] = v[b.joints[i]];
+      const Vec3 w = detail::spherical_rate_map(model, b, q) * rates;
+      EXPECT_LT((Vec3(rate(2, 1), rate(0, 2), rate(1, 0)) - w).norm(), 1e-8);
+    }
+}
+
+// The Gough-Stewart platform: MuJoCo simulates its spherical joints as
+// balls, five of them cut (connects), without the cross links.
+TEST(Mujoco, AgreesWithOurDynamicsOnTheGoughStewartPlatformFalling) {
+  const Model model = testing::shipped_model("gough_stewart");
+  const std::string xml = detail::mujoco_xml(model);
+  auto count = [&](const std::string& text) {
+    int n = 0;
+    for (std::size_t at = xml.find(text); at != std::string::npos; at = xml.find(text, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("type=\"ball\""), 1);
+  EXPECT_EQ(count("<connect"), 5);
+  EXPECT_EQ(count("<body "), static_cast<int>(model.links.size()) - 1 - 12);  // no spherical crosses
+  compare_engines("problems/gough_stewart_tilt.yaml", VecX::Zero(6), 0.3, 1e-5, 1e-4);
+}
+
+// A moving state set on MuJoCo is the state read back from it: the balls'
+// quaternions and angular velocities (in the tree) and the cut spherical
+// joints' angles and rates from their links (to the connects' softness).
+TEST(Mujoco, SetsAndReadsTheGoughStewartPlatformsMovingState) {
+  const Problem p = testing::shipped_problem("gough_stewart_tilt");
+  const auto mujoco = make_simulated_robot("mujoco", p.model);
+  mujoco->reset(p.goal_q, p.goal_v);
+  VecX q, v;
+  mujoco->state(q, v);
+  EXPECT_LT((q - p.goal_q).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((v - p.goal_v).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT(p.goal_v.cwiseAbs().maxCoeff(), 0.1);
+}
+
+// Damped spherical joints, in the tree and cut: MuJoCo's balls with the
+// angles' damping applied as torques move as our three damped revolutes do,
+// and unlike undamped ones.
+TEST(Mujoco, DampedBallsMoveAsThreeDampedRevolutes) {
+  const Problem p = testing::shipped_problem("gough_stewart_tilt");
+  Model damped = p.model;
+  for (const detail::SphericalJoint& b : detail::spherical_joints(damped))
+    for (int j : b.joints) damped.joints[j].damping = 0.5;
+  const auto run = [&](const Model& model, const std::string& engine) {
+    const auto robot = make_simulated_robot(engine, model);
+    robot->reset(p.goal_q, p.goal_v);
+    for (int i = 0; i < 200; ++i) robot->step(VecX::Constant(6, 150.0), 1e-3);
+    VecX q, v;
+    robot->state(q, v);
+    return std::pair{q, v};
+  };
+  const auto [qa, va] = run(damped, "kinoatlas");
+  const auto [qb, vb] = run(damped, "mujoco");
+  const auto [qc, vc] = run(p.model, "mujoco");
+  // 6e-6 rad and 4e-5 rad/s apart after 0.2 s, the damping 14 rad/s.
+  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), 2e-5) << (qa - qb).transpose();
+  EXPECT_LT((va - vb).cwiseAbs().maxCoeff(), 2e-4) << (va - vb).transpose();
+  EXPECT_GT((vb - vc).cwiseAbs().maxCoeff(), 1.0);  // the damping mattered
+}
+
+// Leg 0's spherical joint written from the platform to the piston (its
+// axes in reverse order): the ball in MuJoCo's tree is then walked from
+// its child to its parent. A moving state of ours set on MuJoCo reads back.
+TEST(Mujoco, SetsAndReadsABallWalkedFromItsChild) {
+  std::string text = testing::read_text(testing::source_path("models/gough_stewart.yaml"));
+  const std::string from =
+      "  - {name: top0, type: spherical, axes: [[0.292117223797062, -0.9563825215681733, 0.0], "
+      "[-0.8865821157681323, -0.2707974063575053, -0.3750212216797212], "
+      "[-0.3586637416316286, -0.1095501581420627, 0.9270162260121716]],\n"
+      "     parent: piston0, parent_point: [0.0, 0.0, 0.0], child: platform, child_point: p0,";
+  const std::string to =
+      "  - {name: top0, type: spherical, axes: [[-0.3586637416316286, -0.1095501581420627, 0.9270162260121716], "
+      "[-0.8865821157681323, -0.2707974063575053, -0.3750212216797212], "
+      "[0.292117223797062, -0.9563825215681733, 0.0]],\n"
+      "     parent: platform, parent_point: p0, child: piston0, child_point: [0.0, 0.0, 0.0],";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), to);
+  const Model model = parse_model(text, testing::source_path("models/gough_stewart_reversed.yaml"));
+  // A moving state: ours after 0.2 s of falling from home.
+  const auto ours = make_simulated_robot("kinoatlas", model);
+  const VecX home = testing::shipped_problem("gough_stewart_tilt").start_q;
+  ours->reset(home, VecX::Zero(model.nq()));
+  for (int i = 0; i < 200; ++i) ours->step(VecX::Zero(6), 1e-3);
+  VecX q0, v0, q, v;
+  ours->state(q0, v0);
+  const auto mujoco = make_simulated_robot("mujoco", model);
+  mujoco->reset(q0, v0);
+  mujoco->state(q, v);
+  EXPECT_LT((q - q0).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((v - v0).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_GT(v0.cwiseAbs().maxCoeff(), 0.1);
+}
+
 // Names from the model file never reach MuJoCo's XML or the temporary
 // file's name: quotes, markup, a path, MuJoCo's own "world" all work.
 TEST(Mujoco, AnyNameOfTheModelFileWorks) {
