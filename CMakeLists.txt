@@ -141,7 +141,8 @@ if(KINOATLAS_WITH_OMPL)
   list(APPEND KINOATLAS_PLANNING src/planning/ompl/ompl_planner.cpp)
 endif()
 if(KINOATLAS_WITH_MUJOCO)
-  list(APPEND KINOATLAS_EXECUTION src/execution/mujoco_robot.cpp src/execution/spherical_joint.cpp)
+  list(APPEND KINOATLAS_EXECUTION src/execution/mujoco_mjcf.cpp src/execution/mujoco_robot.cpp
+       src/execution/spherical_joint.cpp)
 endif()
 
 add_library(kinoatlas ${KINOATLAS_CORE} ${KINOATLAS_MODEL} ${KINOATLAS_COLLISION} ${KINOATLAS_MANIFOLD} ${KINOATLAS_TRAJECTORY}
