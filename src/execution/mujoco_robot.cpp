@@ -20,10 +20,18 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <utility>
 
 namespace kinoatlas::detail {
 
 namespace {
+
+// A spherical joint this close to its gimbal lock (the cosine of its second
+// angle) has no rates.
+constexpr double kGimbalCosine = 1e-6;
+constexpr const char* kGimbalLock =
+    "MuJoCo: a spherical joint reached its gimbal lock (its second angle a quarter turn), where its three angles "
+    "have no rates";
 
 class MujocoRobot final : public SimulatedRobot {
  public:
@@ -101,8 +109,9 @@ class MujocoRobot final : public SimulatedRobot {
     m_->opt.timestep = h / n;
     mju_zero(d_->qfrc_applied, m_->nv);
     for (int a = 0; a < model_.na(); ++a) d_->qfrc_applied[dof_[model_.actuated[a]]] = u[a];
-    for (int i = 0; i < n; ++i) mj_step(m_, d_);
+    for (int i = 0; i < n && !gimbal_lock_; ++i) mj_step(m_, d_);
     current_ = false;
+    if (std::exchange(gimbal_lock_, false)) throw NumericalError(kGimbalLock);
     for (int i = 0; i < m_->nv; ++i)
       if (!std::isfinite(d_->qvel[i])) throw NumericalError("MuJoCo: the state is not finite");
   }
@@ -140,6 +149,7 @@ class MujocoRobot final : public SimulatedRobot {
     current_ = true;
     mj_forward(m_, d_);
     read_joints();
+    if (std::exchange(gimbal_lock_, false)) throw NumericalError(kGimbalLock);
   }
   // The same from the link poses and velocities MuJoCo holds.
   void read_joints() {
@@ -160,9 +170,11 @@ class MujocoRobot final : public SimulatedRobot {
     for (const SphericalJoint& b : tree_.spherical) {
       const Mat3 parent = rotation(body_[b.parent]);
       set_spherical_angles(model_, b, parent.transpose() * rotation(body_[b.child]), q_);
-      const Vec3 rates = spherical_rate_map(model_, b, q_)
-                             .partialPivLu()
-                             .solve(parent.transpose() * (omega(body_[b.child]) - omega(body_[b.parent])));
+      const Mat3 map = spherical_rate_map(model_, b, q_);
+      // |det| is the cosine of the second angle: at the lock the three rates are not defined.
+      gimbal_lock_ = gimbal_lock_ || !(std::abs(map.determinant()) > kGimbalCosine);
+      const Vec3 rates =
+          map.partialPivLu().solve(parent.transpose() * (omega(body_[b.child]) - omega(body_[b.parent])));
       for (int i = 0; i < 3; ++i) v_[b.joints[i]] = rates[i];
     }
   }
@@ -179,7 +191,8 @@ class MujocoRobot final : public SimulatedRobot {
     if (robot && robot->damped_) robot->add_damping();
   }
   void add_damping() {
-    read_joints();  // positions and velocities of this stage
+    read_joints();             // positions and velocities of this stage
+    if (gimbal_lock_) return;  // step() reports it
     const auto apply = [&](const Vec3& torque, int child, int parent) {
       Vec3 force = Vec3::Zero(), point = Vec3::Zero(), opposite = -torque;
       mj_applyFT(m_, d_, force.data(), torque.data(), point.data(), body_[child], d_->qfrc_passive);
@@ -238,8 +251,9 @@ class MujocoRobot final : public SimulatedRobot {
   std::vector<int> link_depth_;              // MuJoCo's body depth of each link (-1: a cross link)
   std::vector<int> body_;
   VecX q_, v_;
-  bool current_ = false;  // q_, v_ read from d_ since the last reset or step
-  bool damped_ = false;   // a cut or spherical joint has damping
+  bool current_ = false;      // q_, v_ read from d_ since the last reset or step
+  bool damped_ = false;       // a cut or spherical joint has damping
+  bool gimbal_lock_ = false;  // a spherical joint was read at its lock (by a stage of the last step)
 };
 
 }  // namespace

@@ -299,6 +299,19 @@ TEST(Mujoco, SetsAndReadsABallWalkedFromItsChild) {
   EXPECT_GT(v0.cwiseAbs().maxCoeff(), 0.1);
 }
 
+// A spherical joint driven to its gimbal lock (a quarter turn of its second
+// angle) has no rates: the engine says so instead of returning them.
+TEST(Mujoco, GimbalLockOfABallIsANumericalError) {
+  const Problem p = testing::shipped_problem("gough_stewart_tilt");
+  const auto mujoco = make_simulated_robot("mujoco", p.model);
+  VecX q = p.start_q, v;
+  q[p.model.joint_index("top0_2")] = std::numbers::pi / 2;
+  mujoco->reset(q, VecX::Zero(p.model.nq()));
+  EXPECT_THROW(mujoco->state(q, v), NumericalError);
+  mujoco->reset(p.start_q, VecX::Zero(p.model.nq()));
+  EXPECT_NO_THROW(mujoco->state(q, v));
+}
+
 // Names from the model file never reach MuJoCo's XML or the temporary
 // file's name: quotes, markup, a path, MuJoCo's own "world" all work.
 TEST(Mujoco, AnyNameOfTheModelFileWorks) {
