@@ -5,7 +5,8 @@
 # parts at once, one on each core (each run uses one):
 #
 #   scripts/run_results.sh sweep &   # the throw from 15 to 6 N m, about an hour
-#   scripts/run_results.sh rest      # the other tasks, growth, kernels: about 30 min
+#   scripts/run_results.sh rest      # the other tasks and kernels: about 30 min
+#   scripts/run_results.sh growth    # the trees grown to 10^6 nodes: about 40 min
 #   scripts/run_results.sh stewart   # the Gough-Stewart tilt, three planners: about 40 min
 #   scripts/run_results.sh threads   # after both: two threads against one (two cores)
 #   scripts/run_results.sh optimize  # plans optimized, two runs at a time: about 25 min
@@ -49,9 +50,12 @@ rest() {
     bench "lift_E$e" problems/four_bar_lift.yaml --effort-limit "$e" --seeds 1-10 --planners "$BASELINE" \
       --time-limit 30
   done
-  # Both trees that never meet (a goal tolerance of 1e-6), grown to 2 x 10^5 nodes.
+}
+
+growth() {  # one core, about 40 min, 1 GB
+  # Both trees that never meet (a goal tolerance of 1e-6), grown to 10^6 nodes.
   bench growth problems/five_bar_throw.yaml --effort-limit 8 --goal-tolerance 1e-6 --seeds 1 --planners atlas-rrt \
-    --time-limit 1500 --max-nodes 200000 --growth
+    --time-limit 6000 --max-nodes 1000000 --growth
 }
 
 stewart() {
@@ -75,4 +79,4 @@ threads() {
   done
 }
 
-"${1:?usage: run_results.sh sweep|rest|stewart|threads|optimize}"
+"${1:?usage: run_results.sh sweep|rest|growth|stewart|threads|optimize}"
