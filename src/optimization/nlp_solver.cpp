@@ -182,11 +182,6 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
   }
   options.SetStringValue("sb", "yes");
   options.SetStringValue("hessian_approximation", "limited-memory");
-  // The barrier parameter chosen at every iteration from the iterate (Mehrotra's
-  // probing) instead of lowered in fixed steps: on the throw's seeds 1-6,
-  // 140-300 iterations in 5-10 s against 270-4,400 in 9-120 s (two ran out
-  // of time), the motions as fast or faster (docs/OPTIMIZE.md).
-  options.SetStringValue("mu_strategy", "adaptive");
   options.SetNumericValue("tol", settings.tolerance);
   options.SetNumericValue("constr_viol_tol", kOptimizeConstraintTolerance);
   options.SetIntegerValue("max_iter", settings.max_iterations);
