@@ -272,7 +272,6 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
                    const std::vector<EntityPair>& pairs, const XmlStyle& style = {}) {
   std::string xml = fmt::format("<mujoco model=\"{}\">\n", style.named ? escaped(model.name) : "kinoatlas");
   xml += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-  if (!style.named) xml += "  <size nuserdata=\"1\"/>\n";  // the robot, for the damping (MujocoRobot)
   xml += fmt::format(
       "  <option timestep=\"{:g}\" integrator=\"RK4\" gravity=\"{}\">\n"
       "  </option>\n",

@@ -15,11 +15,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <unordered_map>
 #include <utility>
 
 namespace kinoatlas::detail {
@@ -49,11 +49,14 @@ class MujocoRobot final : public SimulatedRobot {
     std::filesystem::remove(path);
     if (!m_) throw NumericalError(std::string("MuJoCo could not load the model: ") + error);
     d_ = mj_makeData(m_);
-    static std::once_flag installed;
-    std::call_once(installed, [] { mjcb_passive = &MujocoRobot::add_damping; });
-    store_in_user_slot();
     for (int j : tree_.cut) damped_ = damped_ || model_.joints[j].damping > 0;
     for (const SphericalJoint& b : tree_.spherical) damped_ = damped_ || b.damping > 0;
+    if (damped_) {
+      static std::once_flag installed;
+      std::call_once(installed, [] { mjcb_passive = &MujocoRobot::add_damping; });
+      const std::lock_guard<std::mutex> lock(damped_robots_mutex());
+      damped_robots()[d_] = this;
+    }
     // The compiler placed each connect's second anchor where body2 is at
     // qpos = 0, where our loops are open: put it at the joint's point.
     const std::vector<Connect> cs = connects(model_, tree_);
@@ -84,6 +87,10 @@ class MujocoRobot final : public SimulatedRobot {
         geom_entity_[mj_name2id(m_, mjOBJ_GEOM, geom_name(e, i).c_str())] = e;
   }
   ~MujocoRobot() override {
+    if (damped_) {
+      const std::lock_guard<std::mutex> lock(damped_robots_mutex());
+      damped_robots().erase(d_);
+    }
     mj_deleteData(d_);
     mj_deleteModel(m_);
   }
@@ -92,7 +99,6 @@ class MujocoRobot final : public SimulatedRobot {
 
   void reset(const VecX& q, const VecX& v) override {
     mj_resetData(m_, d_);
-    store_in_user_slot();
     for (int j = 0; j < model_.nq(); ++j)
       if (qpos_[j] >= 0) {
         d_->qpos[qpos_[j]] = q[j];
@@ -179,16 +185,29 @@ class MujocoRobot final : public SimulatedRobot {
     }
   }
   // MuJoCo's passive forces of every stage of its integrator come here
-  // (mjcb_passive; the robot is in its data's user slot): the damping of
+  // (mjcb_passive, one for the process: only the damped robots' data, by
+  // their address, get anything; a model MuJoCo loads otherwise, a user's
+  // file read by the importer, is left alone): the damping of
   // the joints MuJoCo does not have as joints, the cut ones and the
   // spherical ones, as equal and opposite torques on their two links that
   // do the work -d_i v_i^2 of each of their angles. Held over whole steps,
   // they were first-order: 2.5e-3 rad off after 0.2 s on a damped platform.
-  static void add_damping(const mjModel* m, mjData* d) {
-    if (m->nuserdata < 1) return;
+  static void add_damping(const mjModel*, mjData* d) {
     MujocoRobot* robot = nullptr;
-    std::memcpy(&robot, d->userdata, sizeof robot);
-    if (robot && robot->damped_) robot->add_damping();
+    {
+      const std::lock_guard<std::mutex> lock(damped_robots_mutex());
+      const auto found = damped_robots().find(d);
+      if (found != damped_robots().end()) robot = found->second;
+    }
+    if (robot) robot->add_damping();
+  }
+  static std::unordered_map<const mjData*, MujocoRobot*>& damped_robots() {
+    static std::unordered_map<const mjData*, MujocoRobot*> robots;
+    return robots;
+  }
+  static std::mutex& damped_robots_mutex() {
+    static std::mutex mutex;
+    return mutex;
   }
   void add_damping() {
     read_joints();             // positions and velocities of this stage
@@ -210,11 +229,6 @@ class MujocoRobot final : public SimulatedRobot {
       apply(map.transpose().partialPivLu().solve(tau), b.child, b.parent);
     }
   }
-  void store_in_user_slot() {
-    MujocoRobot* self = this;
-    std::memcpy(d_->userdata, &self, sizeof self);
-  }
-
   // A ball in the tree at the three angles and rates: its quaternion turns
   // the body from its place in its MuJoCo parent; its rates are the body's
   // angular velocity relative to that parent, in the body's axes.
