@@ -302,6 +302,31 @@ std::string xml_of(const Model& model, const Tree& tree, const std::vector<Obsta
   return xml + "</mujoco>\n";
 }
 
+// From the base out, as write_body walks the tree: which joints and balls
+// it crosses from child to parent.
+void record_walk(const Model& model, Tree& tree) {
+  std::vector<int> reached{0};
+  std::vector<bool> crossed(model.nq(), false), ball_crossed(tree.spherical.size(), false);
+  tree.ball_walked_backwards.assign(tree.spherical.size(), false);
+  for (std::size_t i = 0; i < reached.size(); ++i) {
+    const int link = reached[i];
+    for (int k = 0; k < model.nq(); ++k) {
+      const Joint& j = model.joints[k];
+      if (!tree.in_tree[k] || crossed[k] || (j.parent != link && j.child != link)) continue;
+      crossed[k] = true;
+      if (j.child == link) tree.walked_backwards.push_back(k);
+      reached.push_back(j.child == link ? j.parent : j.child);
+    }
+    for (std::size_t g = 0; g < tree.spherical.size(); ++g) {
+      const SphericalJoint& b = tree.spherical[g];
+      if (!tree.ball_in_tree[g] || ball_crossed[g] || (b.parent != link && b.child != link)) continue;
+      ball_crossed[g] = true;
+      tree.ball_walked_backwards[g] = b.child == link;
+      reached.push_back(b.child == link ? b.parent : b.child);
+    }
+  }
+}
+
 }  // namespace
 
 Tree spanning_tree(const Model& model, bool balls) {
@@ -335,17 +360,7 @@ Tree spanning_tree(const Model& model, bool balls) {
     else
       tree.in_tree[j] = true;
   }
-  // From the base out, as write_body walks it: which joints it crosses from child to parent.
-  std::vector<int> reached{0};
-  std::vector<bool> crossed(model.nq(), false);
-  for (std::size_t i = 0; i < reached.size(); ++i)
-    for (int k = 0; k < model.nq(); ++k) {
-      const Joint& j = model.joints[k];
-      if (!tree.in_tree[k] || crossed[k] || (j.parent != reached[i] && j.child != reached[i])) continue;
-      crossed[k] = true;
-      if (j.child == reached[i]) tree.walked_backwards.push_back(k);
-      reached.push_back(j.child == reached[i] ? j.parent : j.child);
-    }
+  record_walk(model, tree);
   for (int j : tree.cut) {
     const Joint& joint = model.joints[j];
     if (joint.actuated || joint.type != JointType::revolute)

@@ -27,7 +27,8 @@ struct Tree {
   std::vector<int> cut;
   std::vector<int> walked_backwards;  // tree joints whose child is the body nearer the base
   std::vector<SphericalJoint> spherical;
-  std::vector<bool> ball_in_tree;  // of each spherical joint; else it is cut
+  std::vector<bool> ball_in_tree;           // of each spherical joint; else it is cut
+  std::vector<bool> ball_walked_backwards;  // of each ball in the tree: its child is the body nearer the base
 };
 
 Tree spanning_tree(const Model& model, bool balls);

@@ -74,11 +74,6 @@ class MujocoRobot final : public SimulatedRobot {
     }
     for (std::size_t l = 0; l < model_.links.size(); ++l)
       body_.push_back(mj_name2id(m_, mjOBJ_BODY, engine_body_name(static_cast<int>(l)).c_str()));
-    for (int body : body_) {
-      int depth = body < 0 ? -1 : 0;
-      for (int k = body; k > 0; k = m_->body_parentid[k]) ++depth;
-      link_depth_.push_back(depth);
-    }
     q_ = VecX::Zero(model_.nq());
     v_ = VecX::Zero(model_.nq());
     const int entities = static_cast<int>(model_.links.size() + obstacles_.size());
@@ -104,7 +99,8 @@ class MujocoRobot final : public SimulatedRobot {
         d_->qpos[qpos_[j]] = q[j];
         d_->qvel[dof_[j]] = v[j];
       }
-    for (const auto& [g, adr] : ball_qpos_) set_ball(tree_.spherical[g], adr, ball_dof_.at(g), q, v);
+    for (const auto& [g, adr] : ball_qpos_)
+      set_ball(tree_.spherical[g], !tree_.ball_walked_backwards[g], adr, ball_dof_.at(g), q, v);
     q_ = q;
     v_ = v;
     current_ = false;
@@ -230,14 +226,14 @@ class MujocoRobot final : public SimulatedRobot {
     }
   }
   // A ball in the tree at the three angles and rates: its quaternion turns
-  // the body from its place in its MuJoCo parent; its rates are the body's
-  // angular velocity relative to that parent, in the body's axes.
-  void set_ball(const SphericalJoint& b, int qpos, int dof, const VecX& q, const VecX& v) {
+  // the body from its place in its MuJoCo parent (the child's link, or the
+  // parent's when walked backwards); its rates are the body's angular
+  // velocity relative to that parent, in the body's axes.
+  void set_ball(const SphericalJoint& b, bool forward, int qpos, int dof, const VecX& q, const VecX& v) {
     const Mat3 turn = spherical_rotation(model_, b, q);  // the child's, in the parent's axes
     Vec3 rates;
     for (int i = 0; i < 3; ++i) rates[i] = v[b.joints[i]];
     const Vec3 omega = spherical_rate_map(model_, b, q) * rates;  // the child's, in the parent's axes
-    const bool forward = link_depth_[b.child] > link_depth_[b.parent];
     const Eigen::Quaterniond quat(forward ? turn : Mat3(turn.transpose()));
     const Vec3 w = forward ? Vec3(turn.transpose() * omega) : Vec3(-omega);
     d_->qpos[qpos] = quat.w();
@@ -262,7 +258,6 @@ class MujocoRobot final : public SimulatedRobot {
   mjData* d_ = nullptr;
   std::map<int, int> qpos_, dof_;
   std::map<int, int> ball_qpos_, ball_dof_;  // of the balls in the tree, by spherical joint
-  std::vector<int> link_depth_;              // MuJoCo's body depth of each link (-1: a cross link)
   std::vector<int> body_;
   VecX q_, v_;
   bool current_ = false;      // q_, v_ read from d_ since the last reset or step
