@@ -16,17 +16,21 @@
 namespace kinoatlas {
 namespace {
 
+// The problem's robot from its start state under the constant action u.
+Trajectory motion_from_start(const Problem& problem, const VecX& u, double duration) {
+  SimulationRequest request;
+  request.q0 = problem.start_q;
+  request.v0 = problem.start_v;
+  request.u = u;
+  request.duration = duration;
+  return simulate(problem.model, request).trajectory;
+}
+
 struct Fixture {
   Problem problem = testing::shipped_problem("five_bar_throw");
-  Trajectory trajectory;
+  Trajectory trajectory = motion_from_start(problem, Vec2(3.0, -2.0), 0.6);
   ReachableRegion workspace;
   Fixture() {
-    SimulationRequest request;
-    request.q0 = problem.start_q;
-    request.v0 = problem.start_v;
-    request.u = Vec2(3.0, -2.0);
-    request.duration = 0.6;
-    trajectory = simulate(problem.model, request).trajectory;
     ReachableRegionSettings settings;
     settings.configuration_samples = 20000;
     settings.singularity_samples = 3000;
@@ -37,16 +41,6 @@ struct Fixture {
 const Fixture& fixture() {
   static const Fixture f;
   return f;
-}
-
-// A short motion of the lift from its start.
-Trajectory longer_lift(const Problem& lift) {
-  SimulationRequest request;
-  request.q0 = lift.start_q;
-  request.v0 = lift.start_v;
-  request.u = VecX::Constant(1, 1.0);
-  request.duration = 0.1;
-  return simulate(lift.model, request).trajectory;
 }
 
 std::size_t count(const std::string& text, const std::string& what) {
@@ -129,12 +123,7 @@ TEST(Page, SelfContainedWithEveryMovingPartAndLocus) {
 // path; the cursor still spans the page's motion.
 TEST(Page, AMotionBesideIsDrawnDashedOnItsOwnTimes) {
   const Fixture& f = fixture();
-  SimulationRequest request;
-  request.q0 = f.problem.start_q;
-  request.v0 = f.problem.start_v;
-  request.u = Vec2(-2.0, 1.0);
-  request.duration = 1.0;
-  const Trajectory longer = simulate(f.problem.model, request).trajectory;
+  const Trajectory longer = motion_from_start(f.problem, Vec2(-2.0, 1.0), 1.0);
   const MotionFigures other = describe_motion(f.problem, longer);
   MotionFigures m = describe_motion(f.problem, f.trajectory);
   add_beside(m, other);
@@ -175,7 +164,8 @@ TEST(Page, AMotionBesideIsDrawnDashedOnItsOwnTimes) {
   RenderSettings settings;
   settings.samples = 1000;
   settings.beside = &f.trajectory;
-  EXPECT_THROW(render_figure(lift, longer_lift(lift), nullptr, ".html", settings), InputError);
+  EXPECT_THROW(render_figure(lift, motion_from_start(lift, VecX::Constant(1, 1.0), 0.1), nullptr, ".html", settings),
+               InputError);
 }
 
 TEST(Strip, OnePanelPerFrameWithItsModesLocus) {
@@ -247,15 +237,7 @@ namespace {
 // The Delta pushed from its start for 0.25 s: its 3-D figures.
 struct SpatialFixture {
   Problem problem = testing::shipped_problem("delta_pick_place");
-  Trajectory trajectory;
-  SpatialFixture() {
-    SimulationRequest request;
-    request.q0 = problem.start_q;
-    request.v0 = problem.start_v;
-    request.u = Vec3(3.0, -2.0, 1.0);
-    request.duration = 0.25;
-    trajectory = simulate(problem.model, request).trajectory;
-  }
+  Trajectory trajectory = motion_from_start(problem, Vec3(3.0, -2.0, 1.0), 0.25);
 };
 
 const SpatialFixture& spatial_fixture() {
