@@ -192,7 +192,9 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
   // two runs of one input differ; its own AMF orders the same way every time.
   options.SetIntegerValue("mumps_pivot_order", 2);
   options.SetNumericValue("max_cpu_time", settings.time_limit);
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  // No options file: an ipopt.opt in the working directory would otherwise
+  // change the solve (and Ipopt could write where it names).
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) {
     outcome.reason = "Ipopt could not start";
     return outcome;
   }

@@ -399,6 +399,23 @@ TEST_F(Optimize, ReportsAnInfeasibleDuration) {
   EXPECT_FALSE(r.message.empty());
 }
 
+// An ipopt.opt in the working directory is not read: it would change the
+// solve, and Ipopt would write the output_file it names.
+TEST_F(Optimize, IgnoresAnIpoptOptionsFileInTheWorkingDirectory) {
+  Problem problem = shipped_problem("five_bar_throw");
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.4);
+  const std::filesystem::path dir = testing::test_dir(), before = std::filesystem::current_path();
+  std::ofstream(dir / "ipopt.opt") << "output_file ipopt_output.txt\n";
+  std::filesystem::current_path(dir);
+  OptimizeSettings s;
+  s.objective = Objective::effort;
+  s.time_limit = 20.0;
+  const OptimizeResult r = optimize(problem, seed, s);
+  std::filesystem::current_path(before);
+  EXPECT_TRUE(r.succeeded()) << r.message;
+  EXPECT_FALSE(std::filesystem::exists(dir / "ipopt_output.txt"));
+}
+
 TEST_F(Optimize, CommandWritesAPlanThatCheckPasses) {
   Problem problem = shipped_problem("five_bar_throw");
   const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.4);
