@@ -30,7 +30,11 @@ DynamicsData::DynamicsData(const Model& model)
       phi_r(MatX::Zero(model.ne(), model.ne())),
       phi_r_lu(model.ne()),
       phi_r_inverse(MatX::Zero(model.ne(), model.ne())),
-      det_gradient(VecX::Zero(model.nq())) {}
+      det_gradient(VecX::Zero(model.nq())),
+      actuation_map(MatX::Zero(model.nq(), model.na())),
+      reduced_inverse(MatX::Zero(model.na(), model.na())),
+      kkt_actuation(MatX::Zero(model.nq() + model.ne(), model.na())),
+      kkt_actuation_solution(MatX::Zero(model.nq() + model.ne(), model.na())) {}
 
 namespace {
 
@@ -185,7 +189,8 @@ const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, c
 }
 
 const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsData& data) {
-  if (solve_partitioned(model, u, data)) {
+  data.partitioned = solve_partitioned(model, u, data);
+  if (data.partitioned) {
     require_finite(data.ddq, "forward dynamics");
     return data.ddq;
   }
@@ -205,6 +210,21 @@ const VecX& solve_forward_dynamics(const Model& model, const VecX& u, DynamicsDa
   data.lambda = data.kkt_solution.tail(ne);
   require_finite(data.kkt_solution, "forward dynamics");
   return data.ddq;
+}
+
+const MatX& forward_dynamics_actuation_map(const Model& model, DynamicsData& data) {
+  const int na = model.na();
+  if (data.partitioned) {  // ddq = offset + T (T^T M T)^-1 T^T (B u - ...), and T^T B = I
+    data.reduced_inverse.setIdentity();
+    data.reduced_llt.solveInPlace(data.reduced_inverse);
+    data.actuation_map.noalias() = data.tangent * data.reduced_inverse;
+    return data.actuation_map;
+  }
+  data.kkt_actuation.setZero();
+  for (int i = 0; i < na; ++i) data.kkt_actuation(model.actuated[i], i) = 1.0;
+  data.kkt_actuation_solution = data.kkt_lu.solve(data.kkt_actuation);
+  data.actuation_map = data.kkt_actuation_solution.topRows(model.nq());
+  return data.actuation_map;
 }
 
 const VecX& inverse_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& ddq, DynamicsData& data) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace kinoatlas::detail {
 
@@ -12,13 +13,13 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-// Central-difference steps, relative to max(1, |x|). ddq is affine in u and
-// quadratic in v at a fixed q (M, Phi_q and Phi_r depend on q alone), so
-// their central differences are exact but for rounding, which a large step
-// keeps small; in q the step balances truncation (step^2) against rounding.
+// Central-difference steps, relative to max(1, |x|). ddq is quadratic in v
+// at a fixed q (M, Phi_q and Phi_r depend on q alone), so its central
+// differences in v are exact but for rounding, which a large step keeps
+// small; in q the step balances truncation (step^2) against rounding. In u
+// ddq is affine: its derivative is the forward dynamics' actuation map.
 constexpr double kStepQ = 6e-6;
 constexpr double kStepV = 1e-2;
-constexpr double kStepU = 1e-1;
 
 double relative_step(double x, double step) { return step * std::max(1.0, std::abs(x)); }
 
@@ -36,13 +37,11 @@ Transcription::Transcription(const Problem& problem, const std::vector<double>& 
   const int nq = model_.nq(), na = model_.na();
   q_.resize(nq);
   v_.resize(nq);
-  u_.resize(na);
-  ddq_a_.resize(na);
-  plus_.resize(na);
-  minus_.resize(na);
-  for (VecX* f : {&f_node_, &f_mid_, &f_end_}) f->resize(2 * na);
-  for (MatX* m : {&fx_node_, &fx_mid_, &fx_end_}) m->resize(2 * na, 2 * nq);
-  for (MatX* m : {&fu_node_, &fu_mid_, &fu_end_}) m->resize(2 * na, na);
+  for (VecX& u : actions_) u.resize(na);
+  for (MatX* m : {&ddq_a_, &plus_, &minus_, &difference_}) m->resize(na, 2);
+  PointDynamics point{MatX(2 * na, 2), {MatX(2 * na, 2 * nq), MatX(2 * na, 2 * nq)}, MatX(2 * na, na)};
+  nodes_.assign(layout_.intervals + 1, point);
+  midpoint_ = point;
   collisions_.emplace(problem.model, problem.obstacles, problem.collisions);
   choose_clearance_pairs(seed);
 }
@@ -135,47 +134,78 @@ void Transcription::objective_gradient(const VecX& z, VecX& gradient) const {
   gradient[l.duration()] = sum;
 }
 
-bool Transcription::accelerations(const VecX& q, const VecX& v, const VecX& u, VecX& ddq_a) {
+bool Transcription::accelerations(int count, MatX& ddq_a) {
+  const std::vector<int>& actuated = model_.actuated;
   try {
-    const VecX& ddq = forward_dynamics(model_, q, v, u, data_);
-    for (int a = 0; a < layout_.na; ++a) ddq_a[a] = ddq[model_.actuated[a]];
+    const VecX& ddq = forward_dynamics(model_, q_, v_, actions_[0], data_);
+    for (int a = 0; a < layout_.na; ++a) ddq_a(a, 0) = ddq[actuated[a]];
+    if (count > 1) {
+      const MatX& map = forward_dynamics_actuation_map(model_, data_);
+      for (int a = 0; a < layout_.na; ++a)
+        ddq_a(a, 1) = ddq_a(a, 0) + map.row(actuated[a]).dot(actions_[1] - actions_[0]);
+    }
   } catch (const NumericalError&) {
     return false;
   }
-  return ddq_a.allFinite();
+  return ddq_a.leftCols(count).allFinite();
 }
 
-bool Transcription::dynamics(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> u, VecX& f, MatX* f_x, MatX* f_u) {
+bool Transcription::dynamics(Eigen::Ref<const VecX> x, int count, PointDynamics& out, bool derivatives) {
   const int nq = layout_.nq, na = layout_.na;
+  const std::vector<int>& actuated = model_.actuated;
   q_ = x.head(nq);
   v_ = x.tail(nq);
-  u_ = u;
-  for (int a = 0; a < na; ++a) f[a] = v_[model_.actuated[a]];
-  if (!accelerations(q_, v_, u_, ddq_a_)) return false;
-  f.tail(na) = ddq_a_;
-  if (!f_x) return true;
-  f_x->setZero();
-  f_u->setZero();
-  for (int a = 0; a < na; ++a) (*f_x)(a, nq + model_.actuated[a]) = 1.0;
-  // One central difference per column of (q, v, u), each in its own vector.
-  auto column = [&](VecX& variable, int j, double step, auto out) {
+  if (!accelerations(count, ddq_a_)) return false;
+  for (int i = 0; i < count; ++i) {
+    for (int a = 0; a < na; ++a) out.f(a, i) = v_[actuated[a]];
+    out.f.col(i).tail(na) = ddq_a_.col(i);
+  }
+  if (!derivatives) return true;
+  // dF/du exactly, from the factorisation the forward dynamics made.
+  const MatX& map = forward_dynamics_actuation_map(model_, data_);
+  out.f_u.topRows(na).setZero();
+  for (int a = 0; a < na; ++a) out.f_u.row(na + a) = map.row(actuated[a]);
+  for (int i = 0; i < count; ++i) {
+    out.f_x[i].setZero();
+    for (int a = 0; a < na; ++a) out.f_x[i](a, nq + actuated[a]) = 1.0;
+  }
+  // Central differences of ddq_a in one coordinate, under the first
+  // `actions` actions, into difference_.
+  auto column = [&](VecX& variable, int j, double step, int actions) {
     const double saved = variable[j];
     const double e = relative_step(saved, step);
     variable[j] = saved + e;
-    const bool ok = accelerations(q_, v_, u_, plus_);
+    const bool ok = accelerations(actions, plus_);
     variable[j] = saved - e;
-    const bool ok2 = ok && accelerations(q_, v_, u_, minus_);
+    const bool ok2 = ok && accelerations(actions, minus_);
     variable[j] = saved;
-    if (ok2) out = (plus_ - minus_) / (2.0 * e);
+    if (ok2) difference_.leftCols(actions) = (plus_.leftCols(actions) - minus_.leftCols(actions)) / (2.0 * e);
     return ok2;
   };
   for (int j = 0; j < nq; ++j) {
-    if (!column(q_, j, kStepQ, f_x->col(j).tail(na))) return false;
-    if (!column(v_, j, kStepV, f_x->col(nq + j).tail(na))) return false;
+    if (!column(q_, j, kStepQ, count)) return false;
+    for (int i = 0; i < count; ++i) out.f_x[i].col(j).tail(na) = difference_.col(i);
+    // The actuation map depends on q alone: dF/dv is the same under every action.
+    if (!column(v_, j, kStepV, 1)) return false;
+    for (int i = 0; i < count; ++i) out.f_x[i].col(nq + j).tail(na) = difference_.col(0);
   }
-  for (int j = 0; j < na; ++j)
-    if (!column(u_, j, kStepU, f_u->col(j).tail(na))) return false;
   return true;
+}
+
+bool Transcription::all_node_dynamics(const VecX& z, bool derivatives) {
+  const GridLayout& l = layout_;
+  for (int k = 0; k <= l.intervals; ++k) {
+    int count = 0;  // the actions of the intervals before and after node k, as_first and kAsLast say
+    if (k > 0) actions_[count++] = z.segment(l.action(k - 1), l.na);
+    if (k < l.intervals) actions_[count++] = z.segment(l.action(k), l.na);
+    if (!dynamics(z.segment(l.node(k), l.state()), count, nodes_[k], derivatives)) return false;
+  }
+  return true;
+}
+
+bool Transcription::midpoint_dynamics(const VecX& z, int k, bool derivatives) {
+  actions_[0] = z.segment(layout_.action(k), layout_.na);
+  return dynamics(z.segment(layout_.midpoint(k), layout_.state()), 1, midpoint_, derivatives);
 }
 
 void Transcription::point_values(const VecX& z, int p, Eigen::Ref<VecX> g) {
@@ -195,12 +225,11 @@ bool Transcription::constraint_values(const VecX& z, VecX& g) {
   const GridLayout& l = layout_;
   const int na = l.na;
   g.resize(constraints());
+  if (!all_node_dynamics(z, false)) return false;
   for (int k = 0; k < l.intervals; ++k) {
-    const auto u = z.segment(l.action(k), na);
-    if (!dynamics(z.segment(l.node(k), l.state()), u, f_node_, nullptr, nullptr) ||
-        !dynamics(z.segment(l.midpoint(k), l.state()), u, f_mid_, nullptr, nullptr) ||
-        !dynamics(z.segment(l.node(k + 1), l.state()), u, f_end_, nullptr, nullptr))
-      return false;
+    if (!midpoint_dynamics(z, k, false)) return false;
+    const auto f_node = nodes_[k].f.col(as_first(k)), f_end = nodes_[k + 1].f.col(kAsLast);
+    const auto f_mid = midpoint_.f.col(0);
     const double h = z[l.duration()] * mesh_[k];
     auto defect = g.segment(4 * na * k, 4 * na);
     for (int a = 0; a < na; ++a) {
@@ -208,8 +237,8 @@ bool Transcription::constraint_values(const VecX& z, VecX& g) {
       for (int part = 0; part < 2; ++part) {  // q_a, then v_a
         const int c = part * l.nq + j, r = part * na + a;
         const double x0 = z[l.node(k) + c], xm = z[l.midpoint(k) + c], x1 = z[l.node(k + 1) + c];
-        defect[r] = xm - 0.5 * (x0 + x1) - h / 8.0 * (f_node_[r] - f_end_[r]);
-        defect[2 * na + r] = x1 - x0 - h / 6.0 * (f_node_[r] + 4.0 * f_mid_[r] + f_end_[r]);
+        defect[r] = xm - 0.5 * (x0 + x1) - h / 8.0 * (f_node[r] - f_end[r]);
+        defect[2 * na + r] = x1 - x0 - h / 6.0 * (f_node[r] + 4.0 * f_mid[r] + f_end[r]);
       }
     }
   }
@@ -286,26 +315,28 @@ bool Transcription::jacobian_values(const VecX& z, VecX& values) {
   auto selected = [&](int r) { return (r < na ? 0 : nq) + model_.actuated[r % na]; };
   double* out = values.data();
   MatX block(4 * na, width + 1);
+  if (!all_node_dynamics(z, true)) return false;
   for (int k = 0; k < l.intervals; ++k) {
-    const auto u = z.segment(l.action(k), na);
-    if (!dynamics(z.segment(l.node(k), l.state()), u, f_node_, &fx_node_, &fu_node_) ||
-        !dynamics(z.segment(l.midpoint(k), l.state()), u, f_mid_, &fx_mid_, &fu_mid_) ||
-        !dynamics(z.segment(l.node(k + 1), l.state()), u, f_end_, &fx_end_, &fu_end_))
-      return false;
+    if (!midpoint_dynamics(z, k, true)) return false;
+    const PointDynamics &node = nodes_[k], &end = nodes_[k + 1];
+    const auto f_node = node.f.col(as_first(k)), f_end = end.f.col(kAsLast);
+    const auto f_mid = std::as_const(midpoint_).f.col(0);
+    const MatX &fx_node = node.f_x[as_first(k)], &fx_end = end.f_x[kAsLast], &fx_mid = midpoint_.f_x[0];
+    const MatX &fu_node = node.f_u, &fu_end = end.f_u, &fu_mid = midpoint_.f_u;
     const double h = z[l.duration()] * mesh_[k], w = mesh_[k];
     const int x0 = 0, uk = 2 * nq, xm = 2 * nq + na, x1 = 4 * nq + na;
     block.setZero();
     auto mid = block.topRows(2 * na);
     auto simpson = block.bottomRows(2 * na);
-    mid.middleCols(x0, 2 * nq) = -h / 8.0 * fx_node_;
-    mid.middleCols(x1, 2 * nq) = h / 8.0 * fx_end_;
-    mid.middleCols(uk, na) = -h / 8.0 * (fu_node_ - fu_end_);
-    mid.col(width) = -w / 8.0 * (f_node_ - f_end_);
-    simpson.middleCols(x0, 2 * nq) = -h / 6.0 * fx_node_;
-    simpson.middleCols(xm, 2 * nq) = -4.0 * h / 6.0 * fx_mid_;
-    simpson.middleCols(x1, 2 * nq) = -h / 6.0 * fx_end_;
-    simpson.middleCols(uk, na) = -h / 6.0 * (fu_node_ + 4.0 * fu_mid_ + fu_end_);
-    simpson.col(width) = -w / 6.0 * (f_node_ + 4.0 * f_mid_ + f_end_);
+    mid.middleCols(x0, 2 * nq) = -h / 8.0 * fx_node;
+    mid.middleCols(x1, 2 * nq) = h / 8.0 * fx_end;
+    mid.middleCols(uk, na) = -h / 8.0 * (fu_node - fu_end);
+    mid.col(width) = -w / 8.0 * (f_node - f_end);
+    simpson.middleCols(x0, 2 * nq) = -h / 6.0 * fx_node;
+    simpson.middleCols(xm, 2 * nq) = -4.0 * h / 6.0 * fx_mid;
+    simpson.middleCols(x1, 2 * nq) = -h / 6.0 * fx_end;
+    simpson.middleCols(uk, na) = -h / 6.0 * (fu_node + 4.0 * fu_mid + fu_end);
+    simpson.col(width) = -w / 6.0 * (f_node + 4.0 * f_mid + f_end);
     for (int r = 0; r < 2 * na; ++r) {
       const int s = selected(r);
       mid(r, xm + s) += 1.0;

@@ -19,6 +19,7 @@
 #include <kinoatlas/manifold/manifold.hpp>
 #include <kinoatlas/optimization/optimize.hpp>
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -89,9 +90,26 @@ class Transcription {
   // The state column of point p: midpoint p / 2 (even p), node (p + 1) / 2.
   int point_column(int p) const { return p % 2 == 0 ? layout_.midpoint(p / 2) : layout_.node((p + 1) / 2); }
 
-  // F(x, u) into f; with `jacobian`, dF/dx (2 na x 2 nq) and dF/du (2 na x na).
-  bool dynamics(Eigen::Ref<const VecX> x, Eigen::Ref<const VecX> u, VecX& f, MatX* f_x, MatX* f_u);
-  bool accelerations(const VecX& q, const VecX& v, const VecX& u, VecX& ddq_a);
+  // F = (v_a, ddq_a) at one state under one or two actions: a node's
+  // under the actions of the intervals before and after it.
+  struct PointDynamics {
+    MatX f;                   // 2 na x 2: column i under action i
+    std::array<MatX, 2> f_x;  // dF/dx under action i, 2 na x 2 nq
+    MatX f_u;                 // dF/du, 2 na x na: F is affine in u, the same under every action
+  };
+  // F(x, actions_[i]) for i < count into out; with `derivatives`, its
+  // derivatives too.
+  bool dynamics(Eigen::Ref<const VecX> x, int count, PointDynamics& out, bool derivatives);
+  // ddq_a under actions_[i], i < count, into column i of ddq_a (at q_, v_):
+  // one forward dynamics, and the actuation map for the second action.
+  bool accelerations(int count, MatX& ddq_a);
+  // The column of nodes_[k].f (and f_x) under interval k's action (k is
+  // the interval's first node) or under interval k - 1's (its last).
+  static int as_first(int k) { return k > 0 ? 1 : 0; }
+  static constexpr int kAsLast = 0;
+  // Every node's F (nodes_); interval k's midpoint's (midpoint_).
+  bool all_node_dynamics(const VecX& z, bool derivatives);
+  bool midpoint_dynamics(const VecX& z, int k, bool derivatives);
   void point_values(const VecX& z, int p, Eigen::Ref<VecX> g);
   void point_jacobian(const VecX& z, int p, double* values);
   void choose_clearance_pairs(const VecX& seed);
@@ -107,9 +125,11 @@ class Transcription {
   VecX distances_;
   MatX distance_gradients_;
   DynamicsData data_;
-  VecX q_, v_, u_, ddq_a_, plus_, minus_;
-  VecX f_node_, f_mid_, f_end_;
-  MatX fx_node_, fx_mid_, fx_end_, fu_node_, fu_mid_, fu_end_;
+  VecX q_, v_;
+  std::array<VecX, 2> actions_;
+  MatX ddq_a_, plus_, minus_, difference_;  // na x 2
+  std::vector<PointDynamics> nodes_;        // per node
+  PointDynamics midpoint_;                  // of the interval at hand
 };
 
 }  // namespace kinoatlas::detail

@@ -184,6 +184,30 @@ TEST_P(ShippedModel, AccelerationsSatisfyTheConstraints) {
   });
 }
 
+// ddq is affine in u: the actuation map of one solve gives the
+// accelerations under other forces, each checked by its own forward dynamics.
+void expect_actuation_map_gives_other_forces(const Model& model, const VecX& q, const VecX& v, const VecX& u,
+                                             std::mt19937& rng, DynamicsData& data) {
+  const VecX ddq = forward_dynamics(model, q, v, u, data);
+  const MatX map = forward_dynamics_actuation_map(model, data);
+  ASSERT_EQ(map.rows(), model.nq());
+  ASSERT_EQ(map.cols(), model.na());
+  for (int trial = 0; trial < 3; ++trial) {
+    const VecX other = testing::random_action(model, rng);
+    const VecX expected = forward_dynamics(model, q, v, other, data);
+    EXPECT_LT((ddq + map * (other - u) - expected).norm(), 1e-9 * (1.0 + expected.norm()));
+  }
+}
+
+TEST_P(ShippedModel, ActuationMapGivesTheAccelerationsUnderOtherForces) {
+  const Model model = shipped_model(GetParam());
+  DynamicsData data(model);
+  std::mt19937 rng(27);
+  at_random_states(model, 25, 10, [&](const VecX& q, const VecX& v, const VecX& u, int) {
+    expect_actuation_map_gives_other_forces(model, q, v, u, rng, data);
+  });
+}
+
 // The Lagrange system [M Phi_q^T; Phi_q 0] [ddq; lambda] = [B u - h; -Phi_q' v]
 // of the terms compute_mass_and_bias left in `data`, solved by a full-pivot LU.
 VecX lagrange_solution(const Model& model, const VecX& u, const DynamicsData& data) {
@@ -289,6 +313,8 @@ TEST(FiveBar, AccelerationsAtAForwardSingularity) {
     const VecX expected = lagrange_solution(model, u, data);
     EXPECT_LT((ddq - expected.head(model.nq())).norm(), 1e-8 * (1.0 + expected.norm()));
     EXPECT_LT((data.closure.phi_q * ddq + data.closure.phi_q_rate_v).norm(), 1e-10);
+    EXPECT_FALSE(data.partitioned);  // the KKT system's solve, whose actuation map follows
+    expect_actuation_map_gives_other_forces(model, q, v, u, rng, data);
   }
 }
 

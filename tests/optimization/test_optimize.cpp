@@ -55,14 +55,18 @@ void expect_jacobian_matches_differences(const Problem& problem, const Trajector
   const std::vector<double> mesh = uniform_mesh(6);
   const detail::SeedGrid grid = detail::seed_grid(problem, seed, mesh, seed.duration());
   detail::Transcription nlp(problem, mesh, objective, grid.sign, grid.z);
+  // Each interval's action its own, so that a node's derivatives under the
+  // actions of the intervals on either side differ.
+  VecX z = grid.z, plus, minus;
+  for (int k = 0; k < nlp.layout().intervals; ++k)
+    for (int a = 0; a < nlp.layout().na; ++a) z[nlp.layout().action(k) + a] += 0.4 * std::sin(1.0 + 2.0 * k + a);
   std::vector<int> rows, columns;
   nlp.jacobian_structure(rows, columns);
   VecX values;
-  ASSERT_TRUE(nlp.jacobian_values(grid.z, values));
+  ASSERT_TRUE(nlp.jacobian_values(z, values));
   ASSERT_EQ(values.size(), static_cast<Eigen::Index>(rows.size()));
   MatX jacobian = MatX::Zero(nlp.constraints(), nlp.layout().variables());
   for (std::size_t i = 0; i < rows.size(); ++i) jacobian(rows[i], columns[i]) += values[i];
-  VecX z = grid.z, plus, minus;
   double worst = 0.0;
   for (int c = 0; c < z.size(); ++c) {
     const double e = 1e-6 * std::max(1.0, std::abs(z[c]));
@@ -80,7 +84,7 @@ void expect_jacobian_matches_differences(const Problem& problem, const Trajector
             CollisionChecker(problem.model, problem.obstacles, problem.collisions).pairs().size());
   // The objective's gradient too.
   VecX gradient;
-  nlp.objective_gradient(grid.z, gradient);
+  nlp.objective_gradient(z, gradient);
   for (int c = 0; c < z.size(); ++c) {
     const double e = 1e-6 * std::max(1.0, std::abs(z[c]));
     z[c] += e;

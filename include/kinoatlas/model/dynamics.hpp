@@ -49,7 +49,10 @@ struct DynamicsData {
   /// (set where Phi_r is inverted, cleared by compute_mass_and_bias).
   bool phi_r_inverted = false;
   double phi_r_det = 0.0;
-  VecX det_gradient;  ///< result of singularity_gradient
+  VecX det_gradient;         ///< result of singularity_gradient
+  bool partitioned = false;  ///< whether the last solve_forward_dynamics was the partitioned one
+  MatX actuation_map;        ///< result of forward_dynamics_actuation_map, nq x na
+  MatX reduced_inverse, kkt_actuation, kkt_actuation_solution;  ///< its scratch
 };
 
 /// M(q) and h(q, v) into data.mass and data.bias; also leaves Phi, Phi_q and
@@ -70,6 +73,12 @@ inline constexpr double kPartitionedRcond = 1e-6;
 /// ddq = f(q, v, u) into data.ddq (and lambda). Throws NumericalError when
 /// the constrained system is singular (Phi_q rank deficient) or not finite.
 const VecX& forward_dynamics(const Model& model, const VecX& q, const VecX& v, const VecX& u, DynamicsData& data);
+
+/// d ddq / du at the state of the last solve_forward_dynamics, from that
+/// solve's factorisation, into data.actuation_map (nq x na). ddq is affine
+/// in u at a fixed state, so ddq(u') = ddq(u) + map (u' - u) exactly: a
+/// change of the forces costs a product, not another forward dynamics.
+const MatX& forward_dynamics_actuation_map(const Model& model, DynamicsData& data);
 
 /// The actuator forces u that make (q, v) accelerate by `ddq` (which must
 /// satisfy Phi_q ddq = -d/dt(Phi_q) v). Valid where Phi_r is invertible;
