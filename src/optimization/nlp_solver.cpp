@@ -191,6 +191,10 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
   // MUMPS's automatic choice may order with SCOTCH, whose random seed made
   // two runs of one input differ; its own AMF orders the same way every time.
   options.SetIntegerValue("mumps_pivot_order", 2);
+  // MUMPS's automatic scaling, computed again at every factorisation, made
+  // the Delta's optimizations take about twice the time (seeds 1-6; the
+  // throw's as long either way).
+  options.SetIntegerValue("mumps_scaling", 0);
   options.SetNumericValue("max_cpu_time", settings.time_limit);
   // No options file: an ipopt.opt in the working directory would otherwise
   // change the solve (and Ipopt could write where it names).
