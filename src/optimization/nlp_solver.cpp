@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <mutex>
 #include <vector>
 
 namespace kinoatlas::detail {
@@ -168,6 +169,11 @@ class TranscriptionNlp : public Ipopt::TNLP {
 NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0, const OptimizeSettings& settings,
                      const Termination& termination, const std::function<bool(int)>& progress,
                      double progress_interval) {
+  // Debian's MUMPS is its sequential build, whose Fortran state is global:
+  // two solves at once (bench --jobs 2 --optimize) crashed inside it. The
+  // lock outlives the application, whose destruction frees MUMPS's state.
+  static std::mutex one_solve_at_a_time;
+  const std::lock_guard<std::mutex> lock(one_solve_at_a_time);
   NlpOutcome outcome;
   outcome.z = z0;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();

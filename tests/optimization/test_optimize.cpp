@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 namespace kinoatlas {
 namespace {
@@ -418,6 +419,28 @@ TEST_F(Optimize, IgnoresAnIpoptOptionsFileInTheWorkingDirectory) {
   std::filesystem::current_path(before);
   EXPECT_TRUE(r.succeeded()) << r.message;
   EXPECT_FALSE(std::filesystem::exists(dir / "ipopt_output.txt"));
+}
+
+// Optimizations on several threads at once, as bench --jobs 2 --optimize
+// runs them: Debian's MUMPS keeps global state, so the solves take turns,
+// and each gives what it gives alone.
+TEST_F(Optimize, ThreadsAtOnceGiveWhatEachGivesAlone) {
+  Problem problem = shipped_problem("five_bar_throw");
+  const Trajectory seed = true_motion(problem, (VecX(2) << 4.0, -3.0).finished(), 0.4);
+  OptimizeSettings s;
+  s.objective = Objective::effort;
+  s.time_limit = 60.0;
+  const OptimizeResult alone = optimize(problem, seed, s);
+  ASSERT_TRUE(alone.succeeded()) << alone.message;
+  std::vector<OptimizeResult> results(8);
+  std::vector<std::thread> threads;
+  for (OptimizeResult& r : results) threads.emplace_back([&, out = &r] { *out = optimize(problem, seed, s); });
+  for (std::thread& t : threads) t.join();
+  for (const OptimizeResult& r : results) {
+    EXPECT_TRUE(r.succeeded()) << r.message;
+    EXPECT_EQ(r.objective_after, alone.objective_after);
+    EXPECT_EQ(r.iterations, alone.iterations);
+  }
 }
 
 TEST_F(Optimize, CommandWritesAPlanThatCheckPasses) {
