@@ -188,6 +188,10 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
   }
   options.SetStringValue("sb", "yes");
   options.SetStringValue("hessian_approximation", "limited-memory");
+  // One curvature pair, not Ipopt's 6: an iteration needs the fewest solves,
+  // and fewer iterations were needed too (the throw's seeds 1-20: 0.68x the
+  // time at the median; the Delta's 0.88x; docs/OPTIMIZE.md "Solver").
+  options.SetIntegerValue("limited_memory_max_history", 1);
   options.SetNumericValue("tol", settings.tolerance);
   options.SetNumericValue("constr_viol_tol", kOptimizeConstraintTolerance);
   options.SetIntegerValue("max_iter", settings.max_iterations);
