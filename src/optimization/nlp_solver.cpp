@@ -188,10 +188,12 @@ NlpOutcome solve_nlp(Transcription& nlp, const Bounds& variables, const VecX& z0
   }
   options.SetStringValue("sb", "yes");
   options.SetStringValue("hessian_approximation", "limited-memory");
-  // One curvature pair, not Ipopt's 6: an iteration needs the fewest solves,
-  // and fewer iterations were needed too (the throw's seeds 1-20: 0.68x the
-  // time at the median; the Delta's 0.88x; docs/OPTIMIZE.md "Solver").
-  options.SetIntegerValue("limited_memory_max_history", 1);
+  // For the least time, one curvature pair, not Ipopt's 6: an iteration
+  // needs the fewest solves, and fewer iterations were needed too (the
+  // throw's seeds 1-20: 0.66x the time at the median; the Delta's 0.88x).
+  // For the least effort six: with one, the throw's 20 optimizations took
+  // longer (median 20 s against 16 s) and 4 failed against 1.
+  options.SetIntegerValue("limited_memory_max_history", nlp.objective() == Objective::time ? 1 : 6);
   options.SetNumericValue("tol", settings.tolerance);
   options.SetNumericValue("constr_viol_tol", kOptimizeConstraintTolerance);
   options.SetIntegerValue("max_iter", settings.max_iterations);
