@@ -135,6 +135,14 @@ TEST_P(KernelAllocations, SteeringAllocatesNothing) {
   LinearisedSteering steering(model, metric);
   VecX u(model.na());
   EXPECT_EQ(allocations_of([&] { steering.action(x, target, 0.05, u); }), 0);
+  // Nor does steering from a linearisation the planner kept for a node.
+  std::vector<double> saved(steering.linearisation_size());
+  steering.save_linearisation(saved.data());
+  EXPECT_EQ(allocations_of([&] {
+              steering.load_linearisation(x, saved.data());
+              steering.action(target, 0.05, u);
+            }),
+            0);
 }
 
 // Nor does the box-constrained quadratic alone at the gap closer's size

@@ -118,5 +118,34 @@ TEST(Steering, OneLinearisationServesEveryHorizonAndTarget) {
   }
 }
 
+// A linearisation saved at one state and loaded after another's (as the
+// planner keeps one per node) steers as linearising there again does: the
+// same actions and predictions, bit for bit.
+TEST(Steering, ASavedLinearisationSteersAsAFreshOne) {
+  FastState s;
+  const VecX start = testing::on_manifold(s.manifold, testing::five_bar_start_q(), VecX::Zero(s.model.nq()));
+  LinearisedSteering steering(s.model, s.metric);
+  ASSERT_TRUE(steering.linearise(s.x));
+  std::vector<double> saved(steering.linearisation_size());
+  steering.save_linearisation(saved.data());
+  ASSERT_TRUE(steering.linearise(start));  // another state's in between
+  steering.load_linearisation(s.x, saved.data());
+  std::mt19937 rng(13);
+  int differing = 0;
+  for (double time : {0.1, 0.05, -0.025}) {
+    const VecX target = predicted(s, 2.0 * testing::random_action(s.model, rng), time);
+    LinearisedSteering fresh(s.model, s.metric);
+    VecX u_loaded, u_fresh, u_start;
+    ASSERT_TRUE(steering.action(target, time, u_loaded));
+    ASSERT_TRUE(fresh.action(s.x, target, time, u_fresh));
+    EXPECT_EQ(u_loaded, u_fresh) << "time " << time;
+    EXPECT_EQ(steering.predicted_distance(), fresh.predicted_distance());
+    // The state matters: from the start the same target asks for another action.
+    ASSERT_TRUE(fresh.action(start, target, time, u_start));
+    differing += (u_start - u_fresh).norm() > 1e-6;
+  }
+  EXPECT_GT(differing, 0);
+}
+
 }  // namespace
 }  // namespace kinoatlas

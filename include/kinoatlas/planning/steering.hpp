@@ -32,6 +32,13 @@ class LinearisedSteering {
   /// part); false when the dynamics at x are singular. One linearisation
   /// serves every horizon and target from x.
   bool linearise(Eigen::Ref<const VecX> x);
+  /// The linearisation as doubles (a0, then A column by column), to keep
+  /// per state: linearisation_size() of them.
+  int linearisation_size() const { return static_cast<int>(a0_.size() + effect_.size()); }
+  void save_linearisation(double* out) const;
+  /// As linearise(x) after the linearisation `saved` was saved at x: the
+  /// same numbers, without the dynamics.
+  void load_linearisation(Eigen::Ref<const VecX> x, const double* saved);
   /// The action for holding time `time` from the linearised state towards
   /// the target (its (q, v) part). Requires a successful linearise().
   bool action(Eigen::Ref<const VecX> target, double time, VecX& u);

@@ -42,6 +42,19 @@ bool LinearisedSteering::linearise(Eigen::Ref<const VecX> x) {
   return true;
 }
 
+void LinearisedSteering::save_linearisation(double* out) const {
+  std::copy_n(a0_.data(), a0_.size(), out);
+  std::copy_n(effect_.data(), effect_.size(), out + a0_.size());
+}
+
+void LinearisedSteering::load_linearisation(Eigen::Ref<const VecX> x, const double* saved) {
+  const int nq = model_->nq();
+  q_ = x.head(nq);
+  v_ = x.segment(nq, nq);
+  std::copy_n(saved, a0_.size(), a0_.data());
+  std::copy_n(saved + a0_.size(), effect_.size(), effect_.data());
+}
+
 bool LinearisedSteering::action(Eigen::Ref<const VecX> target, double time, VecX& u) {
   const int nq = model_->nq(), na = model_->na();
   u.setZero(na);

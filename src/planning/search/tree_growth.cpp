@@ -52,12 +52,30 @@ VecX TreeGrower::draw_target(OtherTree& other) {
   return atlas_.sample_target(rng_);
 }
 
+bool TreeGrower::linearise_at(const MotionTree& tree, int node) {
+  Linearisations& cache = linearisations_[tree.direction() > 0 ? 0 : 1];
+  const std::size_t size = steering_.linearisation_size();
+  if (cache.known.size() < static_cast<std::size_t>(tree.size())) {
+    cache.known.resize(tree.size(), 0);
+    cache.values.resize(tree.size() * size);
+  }
+  double* values = cache.values.data() + node * size;
+  signed char& known = cache.known[node];
+  if (known == 0) {
+    known = steering_.linearise(tree.state(node)) ? 1 : -1;
+    if (known > 0) steering_.save_linearisation(values);
+  } else if (known > 0) {
+    steering_.load_linearisation(tree.state(node), values);
+  }
+  return known > 0;
+}
+
 int TreeGrower::draw_candidates(const MotionTree& tree, int from, const VecX& target) {
   const PlannerSettings& settings = problem_.planner;
   const double time = tree.direction() * settings.action_time;
   const int candidates = settings.candidates(model_);
   // One linearisation at the node serves every horizon.
-  const bool steered = settings.steering == Steering::linearised && steering_.linearise(tree.state(from));
+  const bool steered = settings.steering == Steering::linearised && linearise_at(tree, from);
   for (int c = 0; c < candidates; ++c) {
     // Steered candidates aim over halving horizons (T, T/2, ...): the
     // prediction is best over short ones, long ones reach further.

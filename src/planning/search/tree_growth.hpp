@@ -18,6 +18,7 @@
 
 #include "search_monitor.hpp"
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -76,6 +77,11 @@ class TreeGrower {
     double distance = 0.0;  // to the target
   };
 
+  // The steering linearised at node `node` of `tree`, once per node: at low
+  // effort limits most extensions start from a node that was extended
+  // before (docs/PLANNER.md, "The cost of a node"). False where the
+  // dynamics there are singular.
+  bool linearise_at(const MotionTree& tree, int node);
   void random_action(VecX& u);
   VecX draw_target(OtherTree& other);
   // The extension's candidate actions into candidate_u_, the ones to
@@ -105,6 +111,13 @@ class TreeGrower {
   Motion motion_;                  // the best motion of the current extension
   Motion fallback_;                // its best-predicted action's whole motion (always_extend)
   long extensions_ = 0;
+  // Each tree's linearisations (the forward tree's first), node by node:
+  // whether known (0 not yet, 1 regular, -1 singular) and the numbers.
+  struct Linearisations {
+    std::vector<signed char> known;
+    std::vector<double> values;
+  };
+  std::array<Linearisations, 2> linearisations_;
 };
 
 }  // namespace kinoatlas::detail
