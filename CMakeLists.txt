@@ -109,7 +109,7 @@ kinoatlas_embed_text(${CMAKE_CURRENT_BINARY_DIR}/generated/page_assets.cpp
     kOrbitControls ${KINOATLAS_THREE_DIR}/examples/js/controls/OrbitControls.js)
 
 # The library, stage by stage (docs/DESIGN.md: each group uses only those above it).
-set(KINOATLAS_CORE src/core/box_quadratic.cpp src/core/error.cpp src/core/output_file.cpp src/core/point_index.cpp
+set(KINOATLAS_CORE src/core/box_quadratic.cpp src/core/error.cpp src/core/output_file.cpp src/core/nearest_index.cpp src/core/point_index.cpp
     src/core/fork_join.cpp src/core/termination.cpp src/core/yaml_fields.cpp src/core/input_text.cpp
     src/core/version.cpp)
 set(KINOATLAS_MODEL src/model/model_io.cpp src/model/kinematics.cpp src/model/closure.cpp

@@ -16,6 +16,7 @@
 #include <kinoatlas/model/constraint_projection.hpp>
 
 #include <benchmark/benchmark.h>
+#include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 
 #include <random>
@@ -295,27 +296,78 @@ BENCHMARK(BM_ProjectedRk4StepOf)->Arg(25)->Arg(100);
 // per iteration. The states fill a 4-dimensional set as the throw's do (X
 // has dimension 4): angles and rates are fixed linear maps of (s, t) and
 // (r, w), drawn uniformly; queries come from the same distribution.
+struct TreeStates {
+  explicit TreeStates(int n) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    const MatX angle_map = MatX::Random(5, 2), rate_map = 10.0 * MatX::Random(5, 2);
+    auto random_state = [&] {
+      VecX x(11);
+      x << 3.0 * angle_map * Eigen::Vector2d(unit(rng), unit(rng)), rate_map * Eigen::Vector2d(unit(rng), unit(rng)),
+          1.0;
+      return x;
+    };
+    for (int i = 0; i < n; ++i) states.push_back(random_state());
+    for (int i = 0; i < 1024; ++i) queries.push_back(random_state());
+  }
+  std::vector<VecX> states, queries;
+};
+
 void BM_TreeNearest(benchmark::State& state) {
   FiveBarManifold m;
   const StateMetric metric(m.manifold);
-  const int n = static_cast<int>(state.range(0));
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const MatX angle_map = MatX::Random(5, 2), rate_map = 10.0 * MatX::Random(5, 2);
-  auto random_state = [&] {
-    VecX x(11);
-    x << 3.0 * angle_map * Eigen::Vector2d(unit(rng), unit(rng)), rate_map * Eigen::Vector2d(unit(rng), unit(rng)), 1.0;
-    return x;
-  };
+  const TreeStates sample(static_cast<int>(state.range(0)));
   MotionTree tree(metric, +1, 11, 2);
   const VecX no_action = VecX::Zero(2);
-  for (int i = 0; i < n; ++i) tree.add(random_state(), 0, i - 1, no_action, 0.1);
-  std::vector<VecX> queries;
-  for (int i = 0; i < 1024; ++i) queries.push_back(random_state());
+  for (const VecX& x : sample.states) tree.add(x, 0, tree.size() - 1, no_action, 0.1);
   std::size_t k = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(tree.nearest(queries[k++ % queries.size()]));
+  for (auto _ : state) benchmark::DoNotOptimize(tree.nearest(sample.queries[k++ % sample.queries.size()]));
 }
 BENCHMARK(BM_TreeNearest)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
+
+// The peer of the trees' index (NearestIndex): nanoflann's dynamic k-d tree
+// over the same embedded states, asked for the same 8 candidates with the
+// same approximation (exact below 10,000 points, as MotionTree asks), with
+// the metric's re-ranking left out.
+struct EmbeddedPoints {
+  std::vector<double> coords;
+  int dim = 0;
+  std::size_t kdtree_get_point_count() const { return coords.size() / dim; }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return coords[i * dim + d]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+void BM_TreeNearestDynamicKdTree(benchmark::State& state) {
+  FiveBarManifold m;
+  const StateMetric metric(m.manifold);
+  const TreeStates sample(static_cast<int>(state.range(0)));
+  EmbeddedPoints points;
+  points.dim = metric.embedding_dim();
+  using Dynamic = nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, EmbeddedPoints>,
+                                                             EmbeddedPoints, -1, int>;
+  Dynamic index(points.dim, points, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  VecX e;
+  for (const VecX& x : sample.states) {
+    metric.embed(x, e);
+    points.coords.insert(points.coords.end(), e.data(), e.data() + e.size());
+    index.addPoints(points.kdtree_get_point_count() - 1, points.kdtree_get_point_count() - 1);
+  }
+  const float eps = state.range(0) < 10000 ? 0.0f : 1.0f;
+  int found[8];
+  double distances[8];
+  std::size_t k = 0;
+  for (auto _ : state) {
+    metric.embed(sample.queries[k++ % sample.queries.size()], e);
+    nanoflann::KNNResultSet<double, int> result(8);
+    result.init(found, distances);
+    index.findNeighbors(result, e.data(), nanoflann::SearchParams(0, eps));
+    benchmark::DoNotOptimize(found[0]);
+  }
+}
+BENCHMARK(BM_TreeNearestDynamicKdTree)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMicrosecond);
 
 // Whole plans of the throw, seeds 1-20 in turn, with planner.threads =
 // range(0); the one-thread plans also by two benchmark threads at once,

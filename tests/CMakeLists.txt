@@ -4,7 +4,7 @@ include(GoogleTest)
 # The suite mirrors the library's layers (src/), with the robots' and the
 # command line's tests in folders of their own.
 set(KINOATLAS_TESTS
-  core/test_box_quadratic core/test_fork_join core/test_point_index core/test_output_file
+  core/test_box_quadratic core/test_fork_join core/test_point_index core/test_nearest_index core/test_output_file
   model/test_model_io model/test_kinematics model/test_dynamics model/test_spatial_model model/test_task_space
   model/test_reachable_region model/test_mjcf
   collision/test_collisions

@@ -6,6 +6,7 @@
 #include <kinoatlas/core/box_quadratic.hpp>
 #include <kinoatlas/core/error.hpp>
 #include <kinoatlas/core/output_file.hpp>
+#include <kinoatlas/core/nearest_index.hpp>
 #include <kinoatlas/core/point_index.hpp>
 #include <kinoatlas/core/termination.hpp>
 #include <kinoatlas/core/types.hpp>

@@ -48,18 +48,6 @@ int PointIndex::add(const double* point) {
   return index;
 }
 
-void PointIndex::nearest(const double* query, int k, std::vector<int>& out, double approximation) const {
-  out.clear();
-  k = std::min(k, size());
-  if (k <= 0) return;
-  indices_.resize(k);
-  distances_.resize(k);
-  nanoflann::KNNResultSet<double, int> result(k);
-  result.init(indices_.data(), distances_.data());
-  tree_->index.findNeighbors(result, query, nanoflann::SearchParams(0, static_cast<float>(approximation)));
-  for (std::size_t i = 0; i < result.size(); ++i) out.push_back(indices_[i]);
-}
-
 void PointIndex::within(const double* query, double radius, std::vector<int>& out) const {
   out.clear();
   hits_.clear();

@@ -5,6 +5,7 @@
 #include "test_support.hpp"
 
 #include <kinoatlas/core/box_quadratic.hpp>
+#include <kinoatlas/core/nearest_index.hpp>
 #include <kinoatlas/manifold/integrator.hpp>
 #include <kinoatlas/manifold/metric.hpp>
 #include <kinoatlas/manifold/projected_rk4.hpp>
@@ -160,6 +161,20 @@ TEST(BoxQuadraticAllocations, MinimiseAllocatesNothing) {
               box.minimise(h, g, lo, hi, x);
             }),
             0);
+}
+
+// Nor do a tree's nearest-node queries, exact and approximate (every
+// iteration makes two), over a few trees and the points not yet in one.
+TEST(NearestIndexAllocations, NearestAllocatesNothing) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  const int dim = 12;
+  NearestIndex index(dim);
+  for (int i = 0; i < 5000; ++i) index.add(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
+  const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return 3.0 * normal(rng); });
+  std::vector<int> found;
+  for (const double eps : {0.0, 1.0})
+    EXPECT_EQ(allocations_of([&] { index.nearest(query.data(), 8, found, eps); }), 0) << eps;
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedModels, KernelAllocations,

@@ -5,7 +5,7 @@
 /// forward motion from the child to its parent.
 
 #include <kinoatlas/manifold/metric.hpp>
-#include <kinoatlas/core/point_index.hpp>
+#include <kinoatlas/core/nearest_index.hpp>
 
 #include <vector>
 
@@ -48,7 +48,7 @@ class MotionTree {
   std::vector<double> states_, actions_, duration_;
   std::vector<int> parent_, chart_;
   std::vector<int> first_child_, next_sibling_;  ///< -1: none
-  PointIndex index_;
+  NearestIndex index_;
   mutable VecX embedded_, target_state_;
   mutable std::vector<int> candidates_;
 };
