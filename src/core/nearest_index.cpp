@@ -59,14 +59,15 @@ struct NearestIndex::Tree {
   StaticTree index;
 };
 
-NearestIndex::NearestIndex(int dim) : dim_(dim), cell_distances_(static_cast<std::size_t>(dim)) {}
+NearestIndex::NearestIndex(int dim)
+    : dim_(dim), coords_(std::make_unique<std::vector<double>>()), cell_distances_(static_cast<std::size_t>(dim)) {}
 NearestIndex::~NearestIndex() = default;
 NearestIndex::NearestIndex(NearestIndex&&) noexcept = default;
 NearestIndex& NearestIndex::operator=(NearestIndex&&) noexcept = default;
 
 int NearestIndex::add(const double* point) {
   const int index = size();
-  coords_.insert(coords_.end(), point, point + dim_);
+  coords_->insert(coords_->end(), point, point + dim_);
   if (size() - in_trees_ < kBlock) return index;
   // A tree of the last block, merged with the trees before it that are
   // less than kMergeRatio times its size.
@@ -76,7 +77,7 @@ int NearestIndex::add(const double* point) {
     count += trees_.back()->run.count;
     trees_.pop_back();
   }
-  trees_.push_back(std::make_unique<Tree>(&coords_, dim_, first, count));
+  trees_.push_back(std::make_unique<Tree>(coords_.get(), dim_, first, count));
   in_trees_ = size();
   return index;
 }

@@ -45,6 +45,11 @@ TEST(NearestIndex, ExactNearestAgreesWithBruteForceAsItGrows) {
   EXPECT_TRUE(std::equal(points[1234].begin(), points[1234].end(), index.point(1234)));
   index.nearest(points[0].data(), 0, found);
   EXPECT_TRUE(found.empty());
+  // Moved (as a tree that holds it is), it answers as before.
+  const NearestIndex moved = std::move(index);
+  const VecX query = VecX::Constant(dim, 0.3);
+  moved.nearest(query.data(), 5, found);
+  EXPECT_EQ(found, brute_force_nearest(points, query, 5));
 }
 
 // An approximate search finds points within sqrt(1 + eps) of the true

@@ -28,7 +28,7 @@ class NearestIndex {
   NearestIndex& operator=(NearestIndex&&) noexcept;
 
   int dim() const { return dim_; }
-  int size() const { return static_cast<int>(coords_.size() / dim_); }
+  int size() const { return static_cast<int>(coords_->size() / dim_); }
 
   /// Adds a point; its index is the number of points added before it.
   int add(const double* point);
@@ -43,17 +43,17 @@ class NearestIndex {
   /// same points as any exact k-d tree (ties aside).
   void nearest(const double* query, int k, std::vector<int>& out, double approximation = 0.0) const;
 
-  const double* point(int index) const { return coords_.data() + static_cast<std::size_t>(index) * dim_; }
+  const double* point(int index) const { return coords_->data() + static_cast<std::size_t>(index) * dim_; }
 
  private:
   struct Tree;
   void search_buffer(const double* query, struct Found& found) const;
 
   int dim_;
-  std::vector<double> coords_;
-  std::vector<std::unique_ptr<Tree>> trees_;  ///< over consecutive runs, oldest (largest) first
-  int in_trees_ = 0;                          ///< points in trees_; the rest are searched one by one
-  mutable std::vector<int> indices_;          ///< nearest's buffers
+  std::unique_ptr<std::vector<double>> coords_;  ///< on the heap: the trees keep a pointer to it
+  std::vector<std::unique_ptr<Tree>> trees_;     ///< over consecutive runs, oldest (largest) first
+  int in_trees_ = 0;                             ///< points in trees_; the rest are searched one by one
+  mutable std::vector<int> indices_;             ///< nearest's buffers
   mutable std::vector<double> distances_, cell_distances_;
 };
 
