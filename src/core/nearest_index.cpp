@@ -42,7 +42,7 @@ using StaticTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adap
 
 // The k best so far over all trees, in the index's numbering: nanoflann's
 // result set, each tree's point numbers shifted by its run's first.
-struct Found {
+struct NearestIndex::Found {
   nanoflann::KNNResultSet<double, int> best;
   int first = 0;
   std::size_t size() const { return best.size(); }

@@ -47,7 +47,8 @@ class NearestIndex {
 
  private:
   struct Tree;
-  void search_buffer(const double* query, struct Found& found) const;
+  struct Found;  ///< the k best so far, over the trees and the list
+  void search_buffer(const double* query, Found& found) const;
 
   int dim_;
   std::unique_ptr<std::vector<double>> coords_;  ///< on the heap: the trees keep a pointer to it
