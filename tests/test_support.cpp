@@ -156,6 +156,11 @@ VecX random_action(const Model& model, std::mt19937& rng) {
   return u;
 }
 
+VecX random_normal_point(int dim, std::mt19937& rng, double scale) {
+  std::normal_distribution<double> normal(0.0, scale);
+  return VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); });
+}
+
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   std::stringstream buffer;

@@ -38,6 +38,8 @@ VecX delta_rates(const Vec3& p, const Vec3& velocity);
 VecX random_configuration(const Model& model, const VecX& seed_q, std::mt19937& rng, double spread = 0.3);
 VecX random_tangent_velocity(const Model& model, const VecX& q, std::mt19937& rng, double speed = 3.0);
 VecX random_action(const Model& model, std::mt19937& rng);
+// A point of `dim` independent normal coordinates of deviation `scale`.
+VecX random_normal_point(int dim, std::mt19937& rng, double scale = 1.0);
 // A generic starting configuration for each shipped model.
 VecX seed_configuration(const Model& model);
 

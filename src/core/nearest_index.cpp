@@ -88,7 +88,7 @@ void NearestIndex::search_buffer(const double* query, Found& found) const {
     const double* p = point(i);
     double d = 0.0;
     for (int j = 0; j < dim_; ++j) d += (p[j] - query[j]) * (p[j] - query[j]);
-    if (!found.full() || d < found.worstDist()) found.addPoint(d, i);
+    if (d < found.worstDist()) found.addPoint(d, i);  // the worst is +inf until k are found, as in a leaf
   }
 }
 

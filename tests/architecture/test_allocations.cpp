@@ -167,11 +167,10 @@ TEST(BoxQuadraticAllocations, MinimiseAllocatesNothing) {
 // iteration makes two), over a few trees and the points not yet in one.
 TEST(NearestIndexAllocations, NearestAllocatesNothing) {
   std::mt19937 rng(11);
-  std::normal_distribution<double> normal;
   const int dim = 12;
   NearestIndex index(dim);
-  for (int i = 0; i < 5000; ++i) index.add(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
-  const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return 3.0 * normal(rng); });
+  for (int i = 0; i < 5000; ++i) index.add(testing::random_normal_point(dim, rng));
+  const VecX query = testing::random_normal_point(dim, rng, 3.0);
   std::vector<int> found;
   for (const double eps : {0.0, 1.0})
     EXPECT_EQ(allocations_of([&] { index.nearest(query.data(), 8, found, eps); }), 0) << eps;

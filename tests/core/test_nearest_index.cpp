@@ -28,17 +28,16 @@ std::vector<int> brute_force_nearest(const std::vector<VecX>& points, const VecX
 // tree is built, and trees less than 8 times apart are merged).
 TEST(NearestIndex, ExactNearestAgreesWithBruteForceAsItGrows) {
   std::mt19937 rng(3);
-  std::normal_distribution<double> normal;
   const int dim = 4, n = 3000;
   NearestIndex index(dim);
   std::vector<VecX> points;
   std::vector<int> found;
   for (int i = 0; i < n; ++i) {
-    points.push_back(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
+    points.push_back(testing::random_normal_point(dim, rng));
     ASSERT_EQ(index.add(points.back()), i);
     ASSERT_EQ(index.size(), i + 1);
     if (i % 7 != 0 && i < n - 1) continue;
-    const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return 1.5 * normal(rng); });
+    const VecX query = testing::random_normal_point(dim, rng, 1.5);
     index.nearest(query.data(), 5, found);
     ASSERT_EQ(found, brute_force_nearest(points, query, 5)) << "after " << i + 1 << " points";
   }
@@ -57,19 +56,18 @@ TEST(NearestIndex, ExactNearestAgreesWithBruteForceAsItGrows) {
 // at fewer cells for it: far queries, as a planner's targets are.
 TEST(NearestIndex, ApproximateNearestIsWithinItsBoundOfBruteForce) {
   std::mt19937 rng(5);
-  std::normal_distribution<double> normal;
   const int dim = 6, n = 20000;
   NearestIndex index(dim);
   std::vector<VecX> points;
   for (int i = 0; i < n; ++i) {
-    points.push_back(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
+    points.push_back(testing::random_normal_point(dim, rng));
     index.add(points.back());
   }
   std::vector<int> found;
   int differs = 0;
   for (const double eps : {0.5, 1.0, 3.0}) {
     for (int k = 0; k < 100; ++k) {
-      const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return 4.0 * normal(rng); });
+      const VecX query = testing::random_normal_point(dim, rng, 4.0);
       const int nearest = brute_force_nearest(points, query, 1)[0];
       index.nearest(query.data(), 1, found, eps);
       ASSERT_EQ(found.size(), 1u);

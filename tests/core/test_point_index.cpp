@@ -11,17 +11,16 @@ namespace {
 
 TEST(PointIndex, WithinAgreesWithBruteForce) {
   std::mt19937 rng(3);
-  std::normal_distribution<double> normal;
   const int dim = 4, n = 3000;
   PointIndex index(dim);
   std::vector<VecX> points;
   for (int i = 0; i < n; ++i) {
-    points.push_back(VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); }));
+    points.push_back(testing::random_normal_point(dim, rng));
     EXPECT_EQ(index.add(points.back()), i);
   }
   std::vector<int> found;
   for (int k = 0; k < 100; ++k) {
-    const VecX query = VecX::NullaryExpr(dim, [&](Eigen::Index) { return normal(rng); });
+    const VecX query = testing::random_normal_point(dim, rng);
     std::vector<std::pair<double, int>> by_distance;
     for (int i = 0; i < n; ++i) by_distance.emplace_back((points[i] - query).norm(), i);
     std::sort(by_distance.begin(), by_distance.end());
