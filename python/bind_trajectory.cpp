@@ -70,6 +70,7 @@ void bind_stats(py::module_& m) {
       .def_readonly("search_seed", &PlannerStats::search_seed, "The seed of the search whose result this is")
       .def_readonly("best_gap", &PlannerStats::best_gap, "Closest the trees (or tree and goal) came, metric")
       .def_readonly("repeated_motions", &PlannerStats::repeated_motions)
+      .def_readonly("goal_tree_extensions", &PlannerStats::goal_tree_extensions)
       .def_readonly("nearest_time_s", &PlannerStats::nearest_time_s)
       .def_readonly("heap_bytes", &PlannerStats::heap_bytes)
       .def_readonly("growth", &PlannerStats::growth, "As the trees passed 1000, 2000, 5000, ... nodes")

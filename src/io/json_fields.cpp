@@ -109,6 +109,7 @@ json stats_json(const PlannerStats& s) {
           {"goal_tree_nodes", s.goal_tree_nodes},
           {"charts", s.charts},
           {"iterations", s.iterations},
+          {"goal_tree_extensions", s.goal_tree_extensions},
           {"seed", s.seed},
           {"threads", s.threads},
           {"search_seed", s.search_seed},
@@ -143,6 +144,7 @@ PlannerStats read_stats_json(const JsonFields& in, const json& s, const std::str
   stats.goal_tree_nodes = integer(s, "goal_tree_nodes", field);
   stats.charts = integer(s, "charts", field);
   stats.iterations = integer(s, "iterations", field);
+  stats.goal_tree_extensions = integer(s, "goal_tree_extensions", field);
   if (s.contains("seed")) stats.seed = in.unsigned_integer(s, "seed", field + ".seed");
   stats.search_seed =
       s.contains("search_seed") ? in.unsigned_integer(s, "search_seed", field + ".search_seed") : stats.seed;

@@ -220,6 +220,29 @@ TEST(Planner, AlwaysExtendGrowsBothTreesMostIterations) {
   EXPECT_LT(closer.stats.nodes, 0.7 * closer.stats.iterations);
 }
 
+// The goal tree takes its turn only while its extensions add nodes at least
+// half as often as the start tree's. Grown backward from the throw's fast
+// release with 8 N m, its frontier repeats saturated motions and it falls
+// behind (measured: about 0.4 as many nodes per extension); with 15 N m it
+// keeps up and takes every turn. On two threads its lane grows throughout.
+TEST(Planner, AGoalTreeThatAddsFewNodesPerExtensionSkipsTurns) {
+  const auto grown = [](double effort_limit, int threads) {
+    Problem p = problem("five_bar_throw");
+    for (int j : p.model.actuated) p.model.joints[j].effort_limit = effort_limit;
+    p.goal_tolerance = 1e-9;
+    p.planner.max_nodes = 3000;
+    p.planner.threads = threads;
+    const PlanResult r = plan(p);
+    EXPECT_EQ(r.status, PlanStatus::limit_reached) << r.message;
+    return r.stats;
+  };
+  const PlannerStats weak = grown(8.0, 1), strong = grown(15.0, 1), paired = grown(8.0, 2);
+  EXPECT_LT(weak.goal_tree_extensions, 0.8 * weak.iterations);
+  EXPECT_GE(weak.goal_tree_extensions, 0.1 * weak.iterations);
+  EXPECT_GE(strong.goal_tree_extensions, strong.iterations - 1);
+  EXPECT_GE(paired.goal_tree_extensions, 0.5 * paired.iterations);
+}
+
 // A motion that ends where a sibling's does is not added: the throw's
 // saturated steering repeats motions often (about one in four).
 TEST(Planner, ARepeatedMotionIsNotAdded) {

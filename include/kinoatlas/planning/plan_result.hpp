@@ -57,6 +57,10 @@ struct PlannerStats {
   int nodes = 0, start_tree_nodes = 0, goal_tree_nodes = 0;
   int charts = 0;
   long iterations = 0;
+  /// The goal tree's extensions; the start tree's are the iterations. One
+  /// thread skips the goal tree's turn while its extensions add nodes less
+  /// than half as often as the start tree's (docs/PLANNER.md).
+  long goal_tree_extensions = 0;
   std::uint64_t seed = 0;
   int threads = 1;                ///< searches run in parallel (planner.threads)
   std::uint64_t search_seed = 0;  ///< seed of the search whose result this is (= seed with one thread)

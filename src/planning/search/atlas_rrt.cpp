@@ -124,9 +124,25 @@ bool AtlasRrt::may_go_on(SearchMonitor& monitor) const {
          monitor.nodes() < settings_.max_nodes && charts() < problem_.atlas.max_charts;
 }
 
+namespace {
+
+// Nodes a tree has added per extension, its root counting as one.
+double yield(const MotionTree& tree, long extensions) { return tree.size() / (extensions + 1.0); }
+
+}  // namespace
+
 // Grow both trees in turn until they meet, and (with gap closing on) until
 // a meeting's gap is closed: a meeting that cannot be closed is no plan,
 // and the search goes on for another.
+//
+// A tree whose extensions mostly repeat (saturated forces steer its
+// frontier nodes to the same motions again) spends its iterations on
+// nothing, so the goal tree takes its turn only while its extensions add
+// nodes at least kGoalTreeYield as often as the start tree's. On the throw
+// at 9-15 N m it adds 0.5-0.9 as many and takes every turn; at 8 N m, grown
+// backward from the fast release, 0.3-0.45 as many, and the start tree
+// searches mostly alone, for the goal region or the goal tree's nodes, as
+// its own yield falls (docs/PLANNER.md, "Meetings at low effort limits").
 std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
   TreeGrower& grower = *start_grower_;
   const auto grow = [&](MotionTree& tree, const MotionTree& other) -> std::optional<Meeting> {
@@ -138,9 +154,12 @@ std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
     if (gap >= problem_.goal_tolerance) return std::nullopt;
     return tree.direction() > 0 ? Meeting{added, partner} : Meeting{partner, added};
   };
+  const long& goal_extensions = monitor.counts.goal_tree_extensions;  // the start tree's: the iterations
   while (may_go_on(monitor)) {
     std::optional<Meeting> meeting = grow(start_tree(), goal_tree());
-    if (!meeting && settings_.bidirectional) meeting = grow(goal_tree(), start_tree());
+    if (!meeting && settings_.bidirectional &&
+        yield(goal_tree(), goal_extensions) >= kGoalTreeYield * yield(start_tree(), monitor.iterations() + 1))
+      meeting = grow(goal_tree(), start_tree());
     const bool met = meeting && accept(*meeting, monitor.iterations() + 1);
     monitor.end_iteration();
     if (met) return meeting;

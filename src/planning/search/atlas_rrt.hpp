@@ -67,7 +67,10 @@ class AtlasRrt {
   Trajectory extract(int start_node, std::optional<int> goal_node);
   PlanResult result(std::optional<Meeting> meeting, SearchMonitor& monitor);
 
-  // The paper's loop: both trees in turn, one grower.
+  // The paper's loop: both trees in turn, one grower; the goal tree skips
+  // its turn while its extensions add nodes less than kGoalTreeYield as
+  // often as the start tree's.
+  static constexpr double kGoalTreeYield = 0.5;
   std::optional<Meeting> search_alternating(SearchMonitor& monitor);
 
   const Problem& problem_;

@@ -59,6 +59,7 @@ double thread_cpu_seconds() {
 
 SearchCounts& SearchCounts::operator+=(const SearchCounts& other) {
   repeated_motions += other.repeated_motions;
+  goal_tree_extensions += other.goal_tree_extensions;
   nearest_time_s += other.nearest_time_s;
   helper_cpu_s += other.helper_cpu_s;
   return *this;
@@ -82,6 +83,7 @@ void SearchMonitor::update() {
   stats_.heap_bytes = heap_in_use() - heap_start_;
   stats_.best_gap = counts.best_gap;
   stats_.repeated_motions = counts.repeated_motions;
+  stats_.goal_tree_extensions = counts.goal_tree_extensions;
 }
 
 void SearchMonitor::end_iteration() {

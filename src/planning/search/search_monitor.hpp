@@ -36,6 +36,7 @@ struct SearchCounts {
 
   double best_gap = 0.0;      // closest approach so far, metric
   long repeated_motions = 0;  // extensions that would have repeated a sibling
+  long goal_tree_extensions = 0;
   double nearest_time_s = 0.0;
   double helper_cpu_s = 0.0;  // CPU time of threads other than the monitor's
 };

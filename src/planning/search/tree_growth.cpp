@@ -157,6 +157,7 @@ bool TreeGrower::extend(const MotionTree& tree, int from, const VecX& target, Mo
 
 int TreeGrower::grow(MotionTree& tree, OtherTree& other, SearchCounts& counts, const Termination& termination) {
   ++extensions_;
+  if (tree.direction() < 0) ++counts.goal_tree_extensions;
   const VecX target = draw_target(other);
   const int near = counts.timed_nearest(tree, target);
   if (!extend(tree, near, target, motion_, counts.repeated_motions, termination)) return -1;
