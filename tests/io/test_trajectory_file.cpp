@@ -29,6 +29,8 @@ TEST(TrajectoryFile, PlanRoundTripKeepsEveryNumberAndTheJunction) {
   ASSERT_TRUE(file.stats);
   EXPECT_EQ(file.stats->nodes, planned.stats.nodes);
   EXPECT_EQ(file.stats->seed, planned.stats.seed);
+  EXPECT_EQ(file.stats->goal_tree_extensions, planned.stats.goal_tree_extensions);
+  EXPECT_GT(planned.stats.goal_tree_extensions, 0);
   // The keys readers of kinoatlas.trajectory.v1 know.
   const nlohmann::json doc = nlohmann::json::parse(testing::read_text(path));
   for (const char* key : {"format", "success", "model", "coordinates", "actuated", "samples", "junction", "goal_error",

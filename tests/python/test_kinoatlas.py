@@ -97,6 +97,8 @@ def test_lift_plan_passes_check(lift, lift_plan):
     assert "check passed" in report.text
     stats = lift_plan.stats
     assert stats.seed == 2 and stats.nodes == stats.start_tree_nodes + stats.goal_tree_nodes
+    # The goal tree grew on at most one turn per iteration, and added at most a node per turn.
+    assert stats.goal_tree_nodes - 1 <= stats.goal_tree_extensions <= stats.iterations
 
 
 def test_trajectory_arrays_have_numpy_shapes_and_dtypes(lift_plan):
