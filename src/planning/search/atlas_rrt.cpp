@@ -139,10 +139,11 @@ double yield(const MotionTree& tree, long extensions) { return tree.size() / (ex
 // frontier nodes to the same motions again) spends its iterations on
 // nothing, so the goal tree takes its turn only while its extensions add
 // nodes at least kGoalTreeYield as often as the start tree's. On the throw
-// at 9-15 N m it adds 0.5-0.9 as many and takes every turn; at 8 N m, grown
-// backward from the fast release, 0.3-0.45 as many, and the start tree
-// searches mostly alone, for the goal region or the goal tree's nodes, as
-// its own yield falls (docs/PLANNER.md, "Meetings at low effort limits").
+// at 10-15 N m it adds 0.5-0.9 as many and takes nearly every turn; at
+// 8 N m, grown backward from the fast release, 0.3-0.45 as many, and the
+// start tree searches mostly alone, for the goal region or the goal tree's
+// nodes, until its own yield has fallen to twice the goal tree's
+// (docs/PLANNER.md, "Meetings at low effort limits").
 std::optional<Meeting> AtlasRrt::search_alternating(SearchMonitor& monitor) {
   TreeGrower& grower = *start_grower_;
   const auto grow = [&](MotionTree& tree, const MotionTree& other) -> std::optional<Meeting> {
