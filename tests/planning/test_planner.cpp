@@ -214,8 +214,9 @@ TEST(Planner, AlwaysExtendGrowsBothTreesMostIterations) {
   p.planner.always_extend = false;
   const PlanResult closer = plan(p);
   ASSERT_EQ(closer.status, PlanStatus::limit_reached) << closer.message;
-  // Nodes per iteration (two extensions each; an action a sibling already
-  // ran adds none either way): measured 0.87 and 0.62.
+  // Nodes per iteration (two extensions each, the goal tree keeping up: it
+  // took all 827 turns and 1,350 of 1,359; an action a sibling already ran
+  // adds none either way): measured 0.97 and 0.59.
   EXPECT_GT(always.stats.nodes, 0.8 * always.stats.iterations);
   EXPECT_LT(closer.stats.nodes, 0.7 * closer.stats.iterations);
 }
